@@ -1,0 +1,1 @@
+"""The ``brepmatch`` command line."""

@@ -1,0 +1,59 @@
+"""``brepmatch``: one entry point, sub-commands. Exit 0 ok, 2 bad usage or input, 1 internal error."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from brepmatch import __version__
+from brepmatch.cli import inspect_cmd, match_cmd
+from brepmatch.errors import BadInputError
+
+COMMANDS = (inspect_cmd, match_cmd)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2
+        sys.stderr.write(f"brepmatch: error: {message} (see '{self.prog} --help')\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="brepmatch", description="Match the faces, edges and vertices of an updated "
+                     "CAD part to the original's.")
+    parser.add_argument("--version", action="version", version=f"brepmatch {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for cmd in COMMANDS:
+        p = cmd.add_parser(sub)
+        p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+        p.set_defaults(run=cmd.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return int(args.run(args) or 0)
+    except BadInputError as exc:
+        sys.stderr.write(f"brepmatch: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("brepmatch: interrupted\n")
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:  # noqa: BLE001 - the one place internal errors are reported
+        if os.environ.get("BREPMATCH_DEBUG"):
+            raise
+        sys.stderr.write(f"brepmatch: internal error: {type(exc).__name__}: {exc} "
+                         "(set BREPMATCH_DEBUG=1 for the traceback)\n")
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

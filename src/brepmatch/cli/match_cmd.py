@@ -1,0 +1,55 @@
+"""``brepmatch match OLD NEW [-o OUT.json] [--method M] [--threshold T] [--seeds S.json]``."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from brepmatch.errors import BadInputError
+from brepmatch.loading.part import load
+from brepmatch.matching.methods import DEFAULT_METHOD, METHODS, match
+from brepmatch.matching.result import read_json, to_json, write_json_atomic
+
+
+def add_parser(sub):
+    p = sub.add_parser("match", help="match the entities of an updated part to the original's",
+                       description="Match the faces, edges and vertices of NEW (the updated part) to "
+                       "those of OLD (the original) and print a summary; -o writes the SPEC matches file.")
+    p.add_argument("old", help="original part (STEP, IGES or BREP)")
+    p.add_argument("new", help="updated part")
+    p.add_argument("-o", "--output", help="write the matches file here (JSON)")
+    p.add_argument("--method", default=DEFAULT_METHOD, help=f"matching method: {', '.join(sorted(METHODS))} "
+                   f"(default {DEFAULT_METHOD})")
+    p.add_argument("--threshold", type=float, default=None, help="score threshold for scoring methods, in [0, 1]")
+    p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
+    p.add_argument("--delta", type=float, default=None, help="exact-match distance δ in mm "
+                   "(default: 1e-5 of the pair's bounding-box diagonal)")
+    return p
+
+
+def run(args) -> int:
+    if args.threshold is not None and not 0.0 <= args.threshold <= 1.0:
+        raise BadInputError(f"--threshold must be in [0, 1], got {args.threshold}")
+    if args.delta is not None and not args.delta > 0:
+        raise BadInputError(f"--delta must be positive, got {args.delta}")
+    if args.method not in METHODS:
+        raise BadInputError(f"unknown method {args.method!r} (available: {', '.join(sorted(METHODS))})")
+    t0 = time.perf_counter()
+    old, new = load(args.old), load(args.new)
+    seeds = None
+    if args.seeds:
+        seeds, _ = read_json(args.seeds, counts=(old.counts(), new.counts()))
+    t1 = time.perf_counter()
+    result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta)
+    t2 = time.perf_counter()
+    if args.output:
+        write_json_atomic(to_json(result, old, new), args.output)
+    if not args.quiet:
+        for part in (old, new):
+            for w in part.warnings:
+                sys.stderr.write(f"brepmatch: warning: {part.path}: {w}\n")
+        print(f"{args.method} matching of {new.path} against {old.path}")
+        for line in result.summary(old.counts(), new.counts()):
+            print("  " + line)
+        print(f"  read {t1 - t0:.2f} s, match {t2 - t1:.2f} s" + (f"; wrote {args.output}" if args.output else ""))
+    return 0

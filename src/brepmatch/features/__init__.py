@@ -1,0 +1,1 @@
+"""Features: per-entity geometric feature matrices, UV grids, and the pair normalisation."""

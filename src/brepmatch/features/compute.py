@@ -1,0 +1,94 @@
+"""Compute the entity graph and every feature of a part from the kernel's topology walk."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from brepmatch.features import faces as ff
+from brepmatch.features import layout, surfaces
+from brepmatch.features.convexity import edge_convexity
+from brepmatch.features.edges import EdgeGeometry, edge_geometry, edge_matrix
+from brepmatch.features.frame import Frame
+from brepmatch.features.loops import loop_matrix, vertex_matrix
+from brepmatch.kernel import geometry as kg
+from brepmatch.kernel.topology import RawTopology, ShapeIndex
+from brepmatch.loading.graph import EntityGraph, build_graph
+
+
+@dataclass
+class Features:
+    """Per-entity features of one part in the file's units (mm), laid out as in
+    :mod:`brepmatch.features.layout`. ``ref`` is the point canonical parameters refer to (the
+    part's box centre unless re-referenced by :meth:`in_frame`)."""
+
+    face: np.ndarray  # (F, FACE.width)
+    edge: np.ndarray  # (E, EDGE.width)
+    loop: np.ndarray  # (L, LOOP.width)
+    vertex: np.ndarray  # (V, VERTEX.width)
+    face_grid: np.ndarray  # (F, G, G, 7) float32: x, y, z, nx, ny, nz, inside
+    edge_samples: np.ndarray  # (E, S, 6): x, y, z, tx, ty, tz, equal arc-length steps
+    surfaces: kg.SurfaceData
+    edges: EdgeGeometry
+    ref: np.ndarray  # (3,)
+
+    def bbox(self) -> np.ndarray:
+        """(6,) box of the whole part (union of its face boxes; vertices if it has no face)."""
+        if len(self.face):
+            b = self.face[:, layout.FACE["bbox"]]
+        elif len(self.vertex):
+            p = self.vertex[:, layout.VERTEX["point"]]
+            b = np.concatenate([p, p], axis=1)
+        else:
+            return np.zeros(6)
+        return np.r_[b[:, :3].min(axis=0), b[:, 3:].max(axis=0)]
+
+    def in_frame(self, frame: Frame) -> "Features":
+        """These features in a pair's common frame, canonical points re-referenced to its centre."""
+        s, c = self.surfaces, self.edges.curves
+        face = self.face.copy()
+        canon = surfaces.canonical_surface_params(s.code, s.frame, s.radii, s.angle, frame.centre)
+        face[:, layout.FACE["origin"]] = canon[:, 3:6]
+        edge = self.edge.copy()
+        canon = surfaces.canonical_curve_params(c.code, c.frame, c.radii, frame.centre)
+        edge[:, layout.EDGE["origin"]] = canon[:, 3:6]
+        samples = self.edge_samples.copy()
+        samples[..., :3] = frame.points(samples[..., :3])
+        return replace(self, face=frame.matrix(face, layout.FACE), edge=frame.matrix(edge, layout.EDGE),
+                       loop=frame.matrix(self.loop, layout.LOOP), vertex=frame.matrix(self.vertex, layout.VERTEX),
+                       face_grid=frame.grid(self.face_grid), edge_samples=samples, ref=frame.centre)
+
+
+def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]:
+    """Build the entity graph (with convexity) and all feature matrices."""
+    vxyz = kg.vertex_points(index.vertices)
+    geo = edge_geometry(index.edges, raw.edge_degenerate, vxyz, raw.edge_vertices)
+    surf = kg.surface_data(index.faces)
+    coedge_face = raw.loop_face[raw.coedge_loop] if len(raw.coedge_loop) else np.zeros(0, np.int64)
+    convexity = edge_convexity(index.faces, index.coedges, surf, raw.face_reversed, coedge_face,
+                               raw.coedge_edge, raw.coedge_reversed, geo.mid, geo.tangents[:, geo.points.shape[1] // 2],
+                               geo.mid_param, raw.edge_degenerate)
+    graph = build_graph(raw.loop_face, raw.loop_outer, raw.coedge_loop, raw.coedge_edge, raw.coedge_reversed,
+                        raw.edge_vertices, raw.edge_degenerate, raw.face_reversed, raw.face_solid,
+                        len(index.vertices), convexity)
+    fe = graph.face_edges()
+    bbox = ff.face_bbox(index.faces, surf, fe, geo.bbox)
+    part_box = np.r_[bbox[:, :3].min(axis=0), bbox[:, 3:].max(axis=0)] if len(bbox) else np.zeros(6)
+    if len(bbox) == 0 and len(vxyz):
+        part_box = np.r_[vxyz.min(axis=0), vxyz.max(axis=0)]
+    ref = (part_box[:3] + part_box[3:]) / 2.0
+    length = geo.curves.length
+    perimeter = np.bincount(graph.coedge_face, weights=length[graph.coedge_edge], minlength=graph.n_faces)
+    n_loops = np.bincount(graph.loop_face, minlength=graph.n_faces)
+    n_co = np.bincount(graph.coedge_face, minlength=graph.n_faces)
+    feats = Features(
+        face=ff.face_matrix(surf, raw.face_reversed, bbox, perimeter, n_loops, n_co, ref),
+        edge=edge_matrix(geo, convexity, raw.edge_degenerate, graph.edge_seam, raw.edge_vertices, ref),
+        loop=loop_matrix(raw.loop_outer, graph.coedge_loop, graph.coedge_edge, length, geo.curves.centroid, geo.bbox),
+        vertex=vertex_matrix(vxyz, graph.vertex_degree()),
+        face_grid=ff.uv_grid(index.faces, index.coedges, surf, raw.face_reversed, graph.coedge_face,
+                             graph.coedge_edge, geo.points, (geo.curves.code == surfaces.LINE) | raw.edge_degenerate),
+        edge_samples=np.concatenate([geo.points, geo.tangents], axis=-1),
+        surfaces=surf, edges=geo, ref=ref)
+    return graph, feats

@@ -1,0 +1,96 @@
+"""Edge geometry: samples along each edge, end points and tangents, boxes, and the edge matrix.
+
+Line and circle edges are sampled in numpy (equal parameter steps are equal arc-length steps
+there); every other curve is sampled by the kernel at equal arc-length steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from brepmatch.features import layout, surfaces
+from brepmatch.kernel import geometry as kg
+
+#: samples per edge, ends included (odd, so the middle sample is the arc-length midpoint)
+EDGE_SAMPLES = 9
+
+
+@dataclass
+class EdgeGeometry:
+    """Sampled geometry of E edges, mm."""
+
+    curves: kg.CurveData
+    points: np.ndarray  # (E, S, 3) equally spaced by arc length, first = start, last = end
+    tangents: np.ndarray  # (E, S, 3) unit, curve direction (0 for degenerate edges)
+    params: np.ndarray  # (E, S) curve parameters of the samples
+    bbox: np.ndarray  # (E, 6)
+
+    @property
+    def mid(self) -> np.ndarray:
+        return self.points[:, EDGE_SAMPLES // 2]
+
+    @property
+    def mid_param(self) -> np.ndarray:
+        return self.params[:, EDGE_SAMPLES // 2]
+
+
+def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
+                  edge_vertices: np.ndarray) -> EdgeGeometry:
+    """Sample every edge and compute its box (tight for every curve type)."""
+    curves = kg.curve_data(edges, degenerate)
+    n, s = len(edges), EDGE_SAMPLES
+    pts = np.zeros((n, s, 3))
+    tan = np.zeros((n, s, 3))
+    prm = np.zeros((n, s))
+    frac = np.linspace(0.0, 1.0, s)
+    for code in (surfaces.LINE, surfaces.CIRCLE):
+        m = np.flatnonzero((curves.code == code) & ~degenerate)
+        if len(m):
+            t = curves.trange[m, :1] + frac[None, :] * (curves.trange[m, 1:] - curves.trange[m, :1])
+            pts[m], tan[m] = surfaces.curve_points(code, curves.frame[m], curves.radii[m], t)
+            prm[m] = t
+    other = np.flatnonzero((curves.code > surfaces.CIRCLE) & ~degenerate)
+    if len(other):
+        pts[other], tan[other], prm[other] = kg.sample_curves(edges, other, curves.trange, s)
+    deg = np.flatnonzero(degenerate)
+    if len(deg):
+        v = np.maximum(edge_vertices[deg, 0], 0)
+        pts[deg] = vertex_xyz[v][:, None, :] if len(vertex_xyz) else 0.0
+
+    bbox = np.concatenate([pts.min(axis=1), pts.max(axis=1)], axis=1)
+    circ = np.flatnonzero((curves.code == surfaces.CIRCLE) & ~degenerate)
+    if len(circ):
+        bbox[circ] = surfaces.circle_arc_bbox(curves.frame[circ], curves.radii[circ, 0], curves.trange[circ])
+    curved = np.flatnonzero((curves.code > surfaces.CIRCLE) & ~degenerate)
+    for i in curved:
+        bbox[i] = kg.tight_bbox(edges[i])
+    return EdgeGeometry(curves, pts, tan, prm, bbox)
+
+
+def edge_matrix(geo: EdgeGeometry, convexity: np.ndarray, degenerate: np.ndarray,
+                seam: np.ndarray, edge_vertices: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """The (E, EDGE.width) feature matrix, canonical points taken relative to ``ref`` (3,)."""
+    lay = layout.EDGE
+    c = geo.curves
+    out = np.zeros((len(c.code), lay.width))
+    out[np.arange(len(c.code)), lay["curve"].start + c.code] = 1.0
+    canon = surfaces.canonical_curve_params(c.code, c.frame, c.radii, ref)
+    out[:, lay["axis"]] = canon[:, 0:3]
+    out[:, lay["origin"]] = canon[:, 3:6]
+    out[:, lay["radius"]] = canon[:, 6:8]
+    out[:, lay["length"]] = c.length[:, None]
+    out[:, lay["start"]] = geo.points[:, 0]
+    out[:, lay["end"]] = geo.points[:, -1]
+    out[:, lay["mid"]] = geo.mid
+    out[:, lay["start_tangent"]] = geo.tangents[:, 0]
+    out[:, lay["end_tangent"]] = geo.tangents[:, -1]
+    out[:, lay["bbox"]] = geo.bbox
+    out[:, lay["centroid"]] = c.centroid
+    defined = convexity >= 0
+    out[np.flatnonzero(defined), lay["convexity"].start + convexity[defined]] = 1.0
+    out[:, lay["degenerate"]] = degenerate[:, None]
+    out[:, lay["seam"]] = seam[:, None]
+    out[:, lay["closed"]] = (edge_vertices[:, 0] == edge_vertices[:, 1])[:, None]
+    return out

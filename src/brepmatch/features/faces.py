@@ -1,0 +1,125 @@
+"""Face features: the face matrix and the UV grid of sample points, normals and inside mask.
+
+The grid has G × G samples at the cell centres of the face's parameter-space box. Analytic
+faces are evaluated in numpy; free-form faces by the kernel. A sample is inside when the
+even-odd rule puts it within the face's boundary, traced from the coedges' parameter-space
+curves (straight pcurves exactly, curved ones as polylines of :data:`PCURVE_SAMPLES` points).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from brepmatch.features import layout, surfaces
+from brepmatch.kernel import geometry as kg
+
+#: samples per side of the UV grid
+GRID = 10
+#: points per curved parameter-space boundary curve in the inside test
+PCURVE_SAMPLES = 12
+#: channels of the grid: x, y, z, nx, ny, nz (material normal), inside
+GRID_CHANNELS = 7
+
+
+def _boundary_segments(faces: list, coedge_uses: list, surf: kg.SurfaceData, coedge_face: np.ndarray,
+                       coedge_edge: np.ndarray, edge_points: np.ndarray, edge_straight: np.ndarray) -> list:
+    """Per face, its boundary in parameter space as segments (s, 2, 2).
+
+    Planar faces project their edges' 3-d samples into the plane's frame (no kernel call);
+    other faces sample their coedges' pcurves through the kernel.
+    """
+    n = len(faces)
+    order = np.argsort(coedge_face, kind="stable")
+    bounds = np.searchsorted(coedge_face[order], np.arange(n + 1))
+    out = []
+    for f in range(n):
+        cos = order[bounds[f]:bounds[f + 1]]
+        if surf.code[f] == surfaces.PLANE:
+            loc, x, y = surf.frame[f, 0], surf.frame[f, 1], surf.frame[f, 2]
+            straight = edge_straight[coedge_edge[cos]]
+            pts = edge_points[coedge_edge[cos]]  # (c, S, 3)
+            rel = pts - loc
+            uv = np.stack([rel @ x, rel @ y], axis=-1)  # (c, S, 2)
+            curved = np.stack([uv[~straight, :-1], uv[~straight, 1:]], axis=2).reshape(-1, 2, 2)
+            lines = np.stack([uv[straight, 0], uv[straight, -1]], axis=1)
+            out.append(np.concatenate([lines, curved]))
+            continue
+        segs = []
+        for c in cos:
+            poly = kg.pcurve_samples(coedge_uses[c], faces[f], PCURVE_SAMPLES)
+            if len(poly) > 1:
+                segs.append(np.stack([poly[:-1], poly[1:]], axis=1))
+        out.append(np.concatenate(segs) if segs else np.zeros((0, 2, 2)))
+    return out
+
+
+def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed: np.ndarray,
+            coedge_face: np.ndarray, coedge_edge: np.ndarray, edge_points: np.ndarray,
+            edge_straight: np.ndarray) -> np.ndarray:
+    """(F, G, G, 7) float32 grid of points, material normals and the inside mask."""
+    n = len(faces)
+    g = (np.arange(GRID) + 0.5) / GRID
+    u0, u1, v0, v1 = (surf.uv_bounds[:, i, None, None] for i in range(4))
+    uu = u0 + (u1 - u0) * g[None, :, None]
+    vv = v0 + (v1 - v0) * g[None, None, :]
+    uu, vv = np.broadcast_to(uu, (n, GRID, GRID)), np.broadcast_to(vv, (n, GRID, GRID))
+    flat_u, flat_v = uu.reshape(n, -1), vv.reshape(n, -1)
+    pts = np.zeros((n, GRID * GRID, 3))
+    nrm = np.zeros((n, GRID * GRID, 3))
+    for code in range(surfaces.TORUS + 1):
+        m = np.flatnonzero(surf.code == code)
+        if len(m):
+            pts[m], nrm[m] = surfaces.surface_points(code, surf.frame[m], surf.radii[m], surf.angle[m],
+                                                     flat_u[m], flat_v[m])
+    free = np.flatnonzero(surf.code > surfaces.TORUS)
+    if len(free):
+        pts[free], nrm[free] = kg.evaluate_faces(faces, free, np.stack([flat_u[free], flat_v[free]], -1))
+    nrm = np.where(face_reversed[:, None, None], -nrm, nrm)
+
+    inside = np.zeros((n, GRID * GRID), dtype=bool)
+    uv = np.stack([flat_u, flat_v], axis=-1)
+    segments = _boundary_segments(faces, coedge_uses, surf, coedge_face, coedge_edge, edge_points, edge_straight)
+    for f in range(n):
+        inside[f] = surfaces.points_in_polygon(uv[f], segments[f])
+    out = np.concatenate([pts, nrm, inside[..., None]], axis=-1).reshape(n, GRID, GRID, GRID_CHANNELS)
+    return out.astype(np.float32)
+
+
+def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray) -> np.ndarray:
+    """(F, 6) tight boxes. Planes, cylinders and cones reach their extremes on their boundary,
+    so their box is the union of their edges' boxes; other faces ask the kernel."""
+    n = len(faces)
+    lo = np.full((n, 3), np.inf)
+    hi = np.full((n, 3), -np.inf)
+    if len(face_edges):
+        np.minimum.at(lo, face_edges[:, 0], edge_bbox[face_edges[:, 1], :3])
+        np.maximum.at(hi, face_edges[:, 0], edge_bbox[face_edges[:, 1], 3:])
+    out = np.concatenate([lo, hi], axis=1)
+    ask = (surf.code > surfaces.CONE) | ~np.isfinite(out).all(axis=1)
+    for f in np.flatnonzero(ask):
+        out[f] = kg.tight_bbox(faces[f])
+    return out
+
+
+def face_matrix(surf: kg.SurfaceData, face_reversed: np.ndarray, bbox: np.ndarray, perimeter: np.ndarray,
+                n_loops: np.ndarray, n_coedges: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """The (F, FACE.width) feature matrix, canonical points taken relative to ``ref`` (3,)."""
+    lay = layout.FACE
+    n = len(surf.code)
+    out = np.zeros((n, lay.width))
+    out[np.arange(n), lay["surface"].start + surf.code] = 1.0
+    canon = surfaces.canonical_surface_params(surf.code, surf.frame, surf.radii, surf.angle, ref)
+    out[:, lay["axis"]] = canon[:, 0:3]
+    out[:, lay["origin"]] = canon[:, 3:6]
+    out[:, lay["radius"]] = canon[:, 6:8]
+    out[:, lay["angle"]] = canon[:, 8:9]
+    out[:, lay["reversed"]] = face_reversed[:, None]
+    out[:, lay["area"]] = surf.area[:, None]
+    out[:, lay["perimeter"]] = perimeter[:, None]
+    out[:, lay["bbox"]] = bbox
+    out[:, lay["centroid"]] = surf.centroid
+    i = surf.inertia
+    out[:, lay["inertia"]] = np.stack([i[:, 0, 0], i[:, 1, 1], i[:, 2, 2], i[:, 0, 1], i[:, 0, 2], i[:, 1, 2]], 1)
+    out[:, lay["loops"]] = n_loops[:, None]
+    out[:, lay["coedges"]] = n_coedges[:, None]
+    return out

@@ -1,0 +1,291 @@
+"""Geometry read from the kernel into arrays: surface and curve descriptors, mass properties,
+bounding boxes, parameter-space boundaries, and point evaluation for free-form geometry.
+
+Analytic geometry is handed over as descriptors (a frame and radii) so that everything else can
+be computed in numpy (:mod:`brepmatch.features.surfaces`); only free-form surfaces and curves
+need per-point kernel calls, which are here. Lengths in mm, angles in radians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from OCP.Bnd import Bnd_Box
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
+from OCP.BRepBndLib import BRepBndLib
+from OCP.BRepGProp import BRepGProp
+from OCP.BRepTools import BRepTools
+from OCP.GCPnts import GCPnts_AbscissaPoint, GCPnts_UniformAbscissa
+from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
+from OCP.GProp import GProp_GProps
+from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
+
+#: Surface names (SPEC order); the integer code of a surface type is its position here.
+SURFACE_TYPES = ("plane", "cylinder", "cone", "sphere", "torus", "bspline", "bezier",
+                 "revolution", "extrusion", "offset", "other")
+#: Curve names (SPEC order); the integer code of a curve type is its position here.
+CURVE_TYPES = ("line", "circle", "ellipse", "hyperbola", "parabola", "bspline", "bezier",
+               "offset", "other")
+
+_ST = GeomAbs_SurfaceType
+_SURFACE_CODE = {
+    _ST.GeomAbs_Plane: 0, _ST.GeomAbs_Cylinder: 1, _ST.GeomAbs_Cone: 2, _ST.GeomAbs_Sphere: 3,
+    _ST.GeomAbs_Torus: 4, _ST.GeomAbs_BSplineSurface: 5, _ST.GeomAbs_BezierSurface: 6,
+    _ST.GeomAbs_SurfaceOfRevolution: 7, _ST.GeomAbs_SurfaceOfExtrusion: 8,
+    _ST.GeomAbs_OffsetSurface: 9, _ST.GeomAbs_OtherSurface: 10,
+}
+_CT = GeomAbs_CurveType
+_CURVE_CODE = {
+    _CT.GeomAbs_Line: 0, _CT.GeomAbs_Circle: 1, _CT.GeomAbs_Ellipse: 2, _CT.GeomAbs_Hyperbola: 3,
+    _CT.GeomAbs_Parabola: 4, _CT.GeomAbs_BSplineCurve: 5, _CT.GeomAbs_BezierCurve: 6,
+    _CT.GeomAbs_OffsetCurve: 7, _CT.GeomAbs_OtherCurve: 8,
+}
+ANALYTIC_SURFACES = frozenset(range(5))  # plane .. torus: evaluated in numpy
+ANALYTIC_CURVES = frozenset((0, 1, 2))  # line, circle, ellipse: evaluated in numpy
+
+
+def _xyz(p) -> tuple[float, float, float]:
+    return (p.X(), p.Y(), p.Z())
+
+
+def _frame(ax) -> list[tuple[float, float, float]]:
+    return [_xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), _xyz(ax.Direction())]
+
+
+@dataclass
+class SurfaceData:
+    """Per-face surface descriptors and mass properties (F faces)."""
+
+    code: np.ndarray  # (F,) int, index into SURFACE_TYPES
+    frame: np.ndarray  # (F, 4, 3) location, x, y, z axes of the surface's own frame (0 if none)
+    radii: np.ndarray  # (F, 2) radius (cyl, cone ref, sphere, torus major), torus minor radius
+    angle: np.ndarray  # (F,) cone semi-angle
+    area: np.ndarray  # (F,) mm^2
+    centroid: np.ndarray  # (F, 3) area-weighted
+    inertia: np.ndarray  # (F, 3, 3) second moments of area about the centroid, mm^4
+    uv_bounds: np.ndarray  # (F, 4) umin, umax, vmin, vmax
+
+
+@dataclass
+class CurveData:
+    """Per-edge curve descriptors and mass properties (E edges)."""
+
+    code: np.ndarray  # (E,) int, index into CURVE_TYPES
+    frame: np.ndarray  # (E, 4, 3) line: point, direction in row 3; conics: centre, x, y, z
+    radii: np.ndarray  # (E, 2) circle radius; ellipse major, minor
+    trange: np.ndarray  # (E, 2) first, last parameter
+    length: np.ndarray  # (E,) mm (0 for degenerate edges)
+    centroid: np.ndarray  # (E, 3) length-weighted
+
+
+def surface_data(faces: list) -> SurfaceData:
+    """Read surface descriptors, area, centroid and inertia of every face."""
+    n = len(faces)
+    code = np.full(n, 10, dtype=np.int64)
+    frame = np.zeros((n, 4, 3))
+    radii = np.zeros((n, 2))
+    angle = np.zeros(n)
+    area = np.zeros(n)
+    centroid = np.zeros((n, 3))
+    inertia = np.zeros((n, 3, 3))
+    uvb = np.zeros((n, 4))
+    props = GProp_GProps()
+    for i, face in enumerate(faces):
+        a = BRepAdaptor_Surface(face, False)
+        c = _SURFACE_CODE.get(a.GetType(), 10)
+        code[i] = c
+        if c == 0:
+            frame[i] = _frame(a.Plane().Position())
+        elif c == 1:
+            s = a.Cylinder()
+            frame[i] = _frame(s.Position())
+            radii[i, 0] = s.Radius()
+        elif c == 2:
+            s = a.Cone()
+            frame[i] = _frame(s.Position())
+            radii[i, 0] = s.RefRadius()
+            angle[i] = s.SemiAngle()
+        elif c == 3:
+            s = a.Sphere()
+            frame[i] = _frame(s.Position())
+            radii[i, 0] = s.Radius()
+        elif c == 4:
+            s = a.Torus()
+            frame[i] = _frame(s.Position())
+            radii[i] = (s.MajorRadius(), s.MinorRadius())
+        props = GProp_GProps()
+        BRepGProp.SurfaceProperties_s(face, props)
+        area[i] = props.Mass()
+        centroid[i] = _xyz(props.CentreOfMass())
+        m = props.MatrixOfInertia()
+        inertia[i] = [[m.Value(r, k) for k in (1, 2, 3)] for r in (1, 2, 3)]
+        uvb[i] = BRepTools.UVBounds_s(face)
+    return SurfaceData(code, frame, radii, angle, area, centroid, inertia, uvb)
+
+
+def curve_data(edges: list, degenerate: np.ndarray) -> CurveData:
+    """Read curve descriptors, parameter range, length and centroid of every edge."""
+    n = len(edges)
+    code = np.full(n, 8, dtype=np.int64)
+    frame = np.zeros((n, 4, 3))
+    radii = np.zeros((n, 2))
+    trange = np.zeros((n, 2))
+    length = np.zeros(n)
+    centroid = np.zeros((n, 3))
+    for i, edge in enumerate(edges):
+        if degenerate[i]:
+            centroid[i] = _xyz(BRep_Tool.Pnt_s(_first_vertex(edge)))
+            continue
+        a = BRepAdaptor_Curve(edge)
+        c = _CURVE_CODE.get(a.GetType(), 8)
+        code[i] = c
+        trange[i] = (a.FirstParameter(), a.LastParameter())
+        if c == 0:
+            ln = a.Line()
+            frame[i, 0] = _xyz(ln.Location())
+            frame[i, 3] = _xyz(ln.Direction())
+        elif c == 1:
+            s = a.Circle()
+            frame[i] = _frame(s.Position())
+            radii[i, 0] = s.Radius()
+        elif c == 2:
+            s = a.Ellipse()
+            frame[i] = _frame(s.Position())
+            radii[i] = (s.MajorRadius(), s.MinorRadius())
+        props = GProp_GProps()
+        BRepGProp.LinearProperties_s(edge, props)
+        length[i] = props.Mass()
+        centroid[i] = _xyz(props.CentreOfMass())
+    return CurveData(code, frame, radii, trange, length, centroid)
+
+
+def _first_vertex(edge):
+    from OCP.TopExp import TopExp
+
+    return TopExp.FirstVertex_s(edge)
+
+
+def vertex_points(vertices: list) -> np.ndarray:
+    """(V, 3) vertex positions in mm."""
+    out = np.empty((len(vertices), 3))
+    for i, v in enumerate(vertices):
+        out[i] = _xyz(BRep_Tool.Pnt_s(v))
+    return out
+
+
+def tight_bbox(shape) -> tuple[float, ...]:
+    """Tight axis-aligned box of a face or edge: (xmin, ymin, zmin, xmax, ymax, zmax)."""
+    box = Bnd_Box()
+    BRepBndLib.AddOptimal_s(shape, box, False, False)
+    if box.IsVoid():
+        return (np.nan,) * 6
+    return _xyz(box.CornerMin()) + _xyz(box.CornerMax())
+
+
+def sample_curves(edges: list, which: np.ndarray, trange: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sample the edges listed in ``which`` at ``count`` points equally spaced in arc length.
+
+    Returns (points (k, count, 3), unit tangents (k, count, 3), parameters (k, count)).
+    Falls back to equal parameter steps where the kernel cannot space by arc length.
+    """
+    k = len(which)
+    pts = np.zeros((k, count, 3))
+    tan = np.zeros((k, count, 3))
+    prm = np.zeros((k, count))
+    p, d = gp_Pnt(), gp_Vec()
+    for row, ei in enumerate(which):
+        a = BRepAdaptor_Curve(edges[ei])
+        t0, t1 = trange[ei]
+        ts = None
+        try:
+            ua = GCPnts_UniformAbscissa(a, count, t0, t1)
+            if ua.IsDone() and ua.NbPoints() == count:
+                ts = [ua.Parameter(j) for j in range(1, count + 1)]
+        except Exception:  # noqa: BLE001 - kernel refuses odd curves; fall back below
+            ts = None
+        if ts is None:
+            ts = list(np.linspace(t0, t1, count))
+        prm[row] = ts
+        for j, t in enumerate(ts):
+            a.D1(t, p, d)
+            pts[row, j] = _xyz(p)
+            tan[row, j] = _xyz(d)
+    norm = np.linalg.norm(tan, axis=-1, keepdims=True)
+    tan = np.divide(tan, norm, out=np.zeros_like(tan), where=norm > 1e-300)
+    return pts, tan, prm
+
+
+def arc_length_midpoint(edge, t0: float, t1: float, length: float) -> float:
+    """Parameter of the point halfway along the edge by arc length."""
+    a = BRepAdaptor_Curve(edge)
+    try:
+        ap = GCPnts_AbscissaPoint(a, 0.5 * length, t0)
+        if ap.IsDone():
+            return ap.Parameter()
+    except Exception:  # noqa: BLE001
+        pass
+    return 0.5 * (t0 + t1)
+
+
+def evaluate_faces(faces: list, which: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Evaluate free-form faces at parameter points: ``uv`` (k, m, 2) for the k faces in ``which``.
+
+    Returns points (k, m, 3) and natural unit normals (D1U x D1V, before face orientation).
+    """
+    k, m = uv.shape[:2]
+    pts = np.zeros((k, m, 3))
+    nrm = np.zeros((k, m, 3))
+    p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    for row, fi in enumerate(which):
+        a = BRepAdaptor_Surface(faces[fi], False)
+        for j in range(m):
+            try:
+                a.D1(float(uv[row, j, 0]), float(uv[row, j, 1]), p, du, dv)
+            except Exception:  # noqa: BLE001 - evaluation outside a trimmed surface's domain
+                continue
+            pts[row, j] = _xyz(p)
+            nrm[row, j] = _xyz(du.Crossed(dv))
+    norm = np.linalg.norm(nrm, axis=-1, keepdims=True)
+    nrm = np.divide(nrm, norm, out=np.zeros_like(nrm), where=norm > 1e-300)
+    return pts, nrm
+
+
+def pcurve_samples(edge_use, face, count: int) -> np.ndarray:
+    """Parameter-space polyline (n, 2) of an edge use on a face: 2 points for a straight pcurve,
+    ``count`` otherwise. Empty when the edge has no curve on the face."""
+    try:
+        c = BRepAdaptor_Curve2d(edge_use, face)
+    except Exception:  # noqa: BLE001
+        return np.zeros((0, 2))
+    t0, t1 = c.FirstParameter(), c.LastParameter()
+    n = 2 if c.GetType() == _CT.GeomAbs_Line else count
+    out = []
+    for j in range(n):
+        q = c.Value(t0 + (t1 - t0) * j / (n - 1))
+        out.append((q.X(), q.Y()))
+    return np.array(out)
+
+
+def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Point and natural unit normal of ``face`` where the edge use passes at parameter ``t``."""
+    c = BRepAdaptor_Curve2d(edge_use, face)
+    uv, d2 = gp_Pnt2d(), gp_Vec2d()
+    c.D1(t, uv, d2)
+    a = BRepAdaptor_Surface(face, False)
+    p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    a.D1(uv.X(), uv.Y(), p, du, dv)
+    n = np.array(_xyz(du.Crossed(dv)))
+    ln = np.linalg.norm(n)
+    return np.array(_xyz(p)), (n / ln if ln > 1e-300 else n)
+
+
+def curve_point_and_tangent(edge, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Point and unit tangent (natural direction) of an edge's curve at parameter ``t``."""
+    a = BRepAdaptor_Curve(edge)
+    p, d = gp_Pnt(), gp_Vec()
+    a.D1(t, p, d)
+    v = np.array(_xyz(d))
+    ln = np.linalg.norm(v)
+    return np.array(_xyz(p)), (v / ln if ln > 1e-300 else v)

@@ -1,0 +1,126 @@
+"""Reading and writing shapes with OpenCASCADE (STEP, IGES, BREP, binary BREP).
+
+These functions run the kernel in the calling process; untrusted files go through
+:mod:`brepmatch.loading.reader`, which calls them in a child process with a time limit.
+Lengths are millimetres: the STEP and IGES readers convert to the session unit (mm).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from OCP.BinTools import BinTools
+from OCP.BRep import BRep_Builder
+from OCP.BRepTools import BRepTools
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.IGESControl import IGESControl_Reader
+from OCP.Interface import Interface_Static
+from OCP.Message import Message, Message_Gravity
+from OCP.STEPControl import STEPControl_AsIs, STEPControl_Reader, STEPControl_Writer
+from OCP.TopoDS import TopoDS_Shape
+
+FORMATS = ("step", "iges", "brep")
+
+
+class KernelReadError(Exception):
+    """The kernel could not turn the file into a shape; the message says why, in one line."""
+
+
+def quiet_kernel() -> None:
+    """Silence OpenCASCADE's own console messages (they would mix with our one-line errors)."""
+    printers = Message.DefaultMessenger_s().Printers()
+    for i in range(1, printers.Length() + 1):
+        printers.Value(i).SetTraceLevel(Message_Gravity.Message_Fail)
+
+
+def sniff_format(path: str | os.PathLike[str]) -> str | None:
+    """The CAD format of a file from its first bytes, or None when it is none we read.
+
+    Content decides, not the extension: a renamed file is still read, and a text file named
+    ``.step`` is refused.
+    """
+    with open(path, "rb") as fh:
+        head = fh.read(4096)
+    text = head.lstrip(b"\xef\xbb\xbf").lstrip()
+    if text.startswith(b"ISO-10303-21"):
+        return "step"
+    if text.startswith(b"DBRep_DrawableShape") or text.startswith(b"CASCADE Topology"):
+        return "brep"
+    if head.startswith(b"Open CASCADE Topology") or b"BinTools" in head[:64]:
+        return "bin"
+    lines = head.split(b"\n")
+    first = lines[0].rstrip(b"\r")
+    if len(first) >= 73 and first[72:73] == b"S":
+        return "iges"
+    return None
+
+
+def _check_step_complete(path: Path) -> None:
+    size = path.stat().st_size
+    with open(path, "rb") as fh:
+        fh.seek(max(0, size - 4096))
+        tail = fh.read()
+    if b"END-ISO-10303-21" not in tail:
+        raise KernelReadError("truncated STEP file (no END-ISO-10303-21 trailer)")
+
+
+def read_shape(path: str | os.PathLike[str], fmt: str) -> TopoDS_Shape:
+    """Read ``path`` in format ``fmt`` (one of :data:`FORMATS` or ``"bin"``) into one shape.
+
+    Raises :class:`KernelReadError` when the kernel reports failure or transfers nothing.
+    """
+    p = Path(path)
+    if fmt == "step":
+        _check_step_complete(p)
+        reader = STEPControl_Reader()
+        status = reader.ReadFile(str(p))
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise KernelReadError(f"not a readable STEP file ({status.name.removeprefix('IFSelect_')})")
+        if reader.NbRootsForTransfer() == 0:
+            raise KernelReadError("STEP file has no shape to transfer")
+        reader.TransferRoots()
+        shape = reader.OneShape()
+    elif fmt == "iges":
+        reader = IGESControl_Reader()
+        status = reader.ReadFile(str(p))
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise KernelReadError(f"not a readable IGES file ({status.name.removeprefix('IFSelect_')})")
+        reader.TransferRoots()
+        shape = reader.OneShape()
+    elif fmt == "brep":
+        shape = TopoDS_Shape()
+        if not BRepTools.Read_s(shape, str(p), BRep_Builder()):
+            raise KernelReadError("not a readable BREP file")
+    elif fmt == "bin":
+        shape = TopoDS_Shape()
+        if not BinTools.Read_s(shape, str(p)):
+            raise KernelReadError("not a readable binary BREP file")
+    else:
+        raise KernelReadError(f"unknown format {fmt!r}")
+    if shape is None or shape.IsNull():
+        raise KernelReadError("the file holds no geometry")
+    return shape
+
+
+def write_bin(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
+    """Write ``shape`` in OpenCASCADE's binary form: exact, fast, and keeps sub-shape order."""
+    if not BinTools.Write_s(shape, str(path)):
+        raise OSError(f"could not write {path}")
+
+
+def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
+    """Write ``shape`` as an AP214 STEP file in mm. Raises OSError on failure."""
+    quiet_kernel()
+    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    writer = STEPControl_Writer()
+    writer.Transfer(shape, STEPControl_AsIs)
+    if writer.Write(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"could not write STEP file {path}")
+
+
+def write_brep(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
+    """Write ``shape`` as an OpenCASCADE text ``.brep`` file."""
+    if not BRepTools.Write_s(shape, str(path)):
+        raise OSError(f"could not write {path}")

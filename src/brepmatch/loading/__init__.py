@@ -1,0 +1,1 @@
+"""Loading: safe reading of CAD files and the entity graph (``brepmatch.loading.part.load``)."""

@@ -1,0 +1,127 @@
+"""A loaded part: the file's identity, its entity graph, its features, and the kernel handles."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from brepmatch.errors import BadInputError
+from brepmatch.features import layout
+from brepmatch.features.compute import Features, compute
+from brepmatch.kernel import geometry as kg
+from brepmatch.kernel.topology import ShapeIndex, extract
+from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
+from brepmatch.loading.reader import read
+
+
+def sha256_of(path: str | os.PathLike[str]) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+@dataclass
+class Part:
+    """One part: everything downstream reads parts through this object.
+
+    ``graph`` and ``features`` are numpy-only; ``index`` holds the kernel handles for the few
+    stages that must call the kernel again (overlap tests, tessellation, editing).
+    """
+
+    path: str
+    sha256: str
+    fmt: str
+    index: ShapeIndex
+    graph: EntityGraph
+    features: Features
+    warnings: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def solids(self) -> int:
+        return self.index.solids
+
+    @property
+    def shape(self):
+        """The kernel shape (TopoDS_Shape)."""
+        return self.index.shape
+
+    def counts(self) -> dict[str, int]:
+        return self.graph.counts()
+
+    def size(self) -> float:
+        """Diagonal of the part's bounding box, mm."""
+        b = self.features.bbox()
+        return float(np.linalg.norm(b[3:] - b[:3]))
+
+    def describe(self) -> dict:
+        """The SPEC ``inspect --json`` form (plus graph details: loops, convexity, incidences)."""
+        f, e, v = self.features.face, self.features.edge, self.features.vertex
+        F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
+        code = self.features.surfaces.code
+        ccode = self.features.edges.curves.code
+        fe = self.graph.face_edges()
+        face_edges = [[] for _ in range(self.graph.n_faces)]
+        for fi, ei in fe:
+            face_edges[fi].append(int(ei))
+        r = lambda a: [round(float(x), 9) for x in a]  # noqa: E731
+        faces = [{"index": i, "surface": kg.SURFACE_TYPES[code[i]], "area": round(float(f[i, F["area"]][0]), 9),
+                  "centroid": r(f[i, F["centroid"]]), "bbox": r(f[i, F["bbox"]]),
+                  "reversed": bool(self.graph.face_reversed[i]), "solid": int(self.graph.face_solid[i]),
+                  "loops": int(f[i, F["loops"]][0]), "edges": face_edges[i]}
+                 for i in range(self.graph.n_faces)]
+        edges = [{"index": i, "curve": kg.CURVE_TYPES[ccode[i]], "length": round(float(e[i, E["length"]][0]), 9),
+                  "centroid": r(e[i, E["centroid"]]), "bbox": r(e[i, E["bbox"]]),
+                  "vertices": [int(x) for x in self.graph.edge_vertices[i]],
+                  "convexity": CONVEXITY_NAMES[int(self.graph.edge_convexity[i])],
+                  "degenerate": bool(self.graph.edge_degenerate[i]), "seam": bool(self.graph.edge_seam[i])}
+                 for i in range(self.graph.n_edges)]
+        vertices = [{"index": i, "point": r(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
+        return {"path": self.path, "units": "mm", "solids": self.solids, "sha256": self.sha256,
+                "format": self.fmt, "warnings": self.warnings, "counts": self.counts(),
+                "faces": faces, "edges": edges, "vertices": vertices}
+
+
+def from_shape(shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape",
+               warnings: list[str] | None = None) -> Part:
+    """Build a :class:`Part` from a kernel shape already in memory (tests, the generator)."""
+    t0 = time.perf_counter()
+    index, raw = extract(shape)
+    t1 = time.perf_counter()
+    graph, feats = compute(index, raw)
+    t2 = time.perf_counter()
+    part = Part(path=path, sha256=sha256, fmt=fmt, index=index, graph=graph, features=feats,
+                warnings=list(warnings or []), timings={"graph": t1 - t0, "features": t2 - t1})
+    if graph.n_faces == 0:
+        raise BadInputError("the file holds no faces (no surface geometry)", path)
+    if index.solids == 0:
+        part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
+    return part
+
+
+def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None) -> Part:
+    """Read a STEP/IGES/BREP file (mm) and build its entity graph and features.
+
+    ``isolate`` reads in a child process so a kernel crash or hang is a clear error; ``timeout``
+    limits that read (seconds). Raises :class:`BadInputError` for bad input.
+    """
+    t0 = time.perf_counter()
+    res = read(path, isolate=isolate, timeout=timeout)
+    t1 = time.perf_counter()
+    part = from_shape(res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings)
+    part.timings = {"read": t1 - t0, **part.timings}
+    return part
+
+
+def example_pair() -> tuple[Path, Path]:
+    """Paths of the bundled example pair (a bracket before and after an edit)."""
+    here = Path(__file__).resolve().parent.parent / "examples"
+    return here / "bracket_v1.step", here / "bracket_v2.step"

@@ -1,0 +1,146 @@
+"""Safe reading of CAD files: checks first, then the kernel in a child process with a time limit.
+
+OpenCASCADE's STEP reader can crash the whole process on some corrupted files, or run for a
+very long time. By default the file is read in a forked child that hands the shape back in the
+kernel's exact binary form; a crash, a time-out or a failure becomes a :class:`BadInputError`
+with one clear line, never a dead or hung brepmatch.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import shutil
+import signal
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from brepmatch.errors import BadInputError
+
+#: refuse files larger than this (MiB); override with BREPMATCH_MAX_FILE_MB
+DEFAULT_MAX_MB = 512.0
+#: give up reading after this many seconds; override with BREPMATCH_READ_TIMEOUT
+DEFAULT_TIMEOUT_S = 300.0
+
+EXTENSIONS = {".step": "step", ".stp": "step", ".p21": "step", ".iges": "iges", ".igs": "iges",
+              ".brep": "brep", ".brp": "brep"}
+
+
+@dataclass
+class ReadResult:
+    shape: object  # TopoDS_Shape
+    fmt: str
+    warnings: list[str] = field(default_factory=list)
+
+
+def _env_float(name: str, default: float) -> float:
+    try:
+        return float(os.environ.get(name, default))
+    except ValueError:
+        return default
+
+
+def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tuple[Path, str]:
+    """Check that ``path`` is a non-empty file of a readable size in a format we read.
+
+    Returns the path and its format; raises :class:`BadInputError` otherwise.
+    """
+    from brepmatch.kernel.io import sniff_format
+
+    p = Path(path)
+    name = str(path)
+    if not p.exists():
+        raise BadInputError("no such file", name)
+    if p.is_dir():
+        raise BadInputError("is a directory, not a CAD file", name)
+    if not p.is_file():
+        raise BadInputError("not a regular file", name)
+    size = p.stat().st_size
+    if size == 0:
+        raise BadInputError("empty file", name)
+    limit = max_mb if max_mb is not None else _env_float("BREPMATCH_MAX_FILE_MB", DEFAULT_MAX_MB)
+    if size > limit * 2**20:
+        raise BadInputError(f"file is {size / 2**20:.0f} MiB, over the {limit:.0f} MiB limit "
+                            "(set BREPMATCH_MAX_FILE_MB to raise it)", name)
+    try:
+        fmt = sniff_format(p)
+    except OSError as exc:
+        raise BadInputError(f"cannot read: {exc.strerror or exc}", name) from None
+    if fmt is None:
+        raise BadInputError("not a STEP, IGES or BREP file", name)
+    return p, fmt
+
+
+def _child(path: str, fmt: str, out: str, conn) -> None:
+    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, write_bin
+
+    try:
+        quiet_kernel()
+        shape = read_shape(path, fmt)
+        write_bin(shape, out)
+        conn.send(("ok", ""))
+    except KernelReadError as exc:
+        conn.send(("bad", str(exc)))
+    except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
+        conn.send(("bad", f"the kernel failed to read it ({type(exc).__name__}: {exc})"))
+    finally:
+        conn.close()
+
+
+def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None,
+         max_mb: float | None = None) -> ReadResult:
+    """Read a CAD file into one shape (mm), checking it first.
+
+    ``isolate`` runs the kernel in a child process (default; set False only for files you
+    wrote yourself). ``timeout`` is in seconds. Raises :class:`BadInputError` on bad input.
+    """
+    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape
+
+    p, fmt = check_path(path, max_mb)
+    name = str(path)
+    if not isolate:
+        try:
+            quiet_kernel()
+            return ReadResult(read_shape(p, fmt), fmt)
+        except KernelReadError as exc:
+            raise BadInputError(str(exc), name) from None
+
+    limit = timeout if timeout is not None else _env_float("BREPMATCH_READ_TIMEOUT", DEFAULT_TIMEOUT_S)
+    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
+    ctx = mp.get_context(method)
+    tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
+    out = os.path.join(tmp, "shape.bin")
+    try:
+        parent, child = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_child, args=(str(p), fmt, out, child), daemon=True)
+        proc.start()
+        child.close()
+        message = None
+        if parent.poll(limit):
+            try:
+                message = parent.recv()
+            except EOFError:
+                message = None
+        proc.join(5.0 if message is not None else 0.1)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
+            if message is None:
+                raise BadInputError(f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT "
+                                    "to allow more)", name)
+        if message is None:
+            code = proc.exitcode or 0
+            why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
+            raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably "
+                                "corrupt", name)
+        status, text = message
+        if status != "ok":
+            raise BadInputError(text, name)
+        try:
+            shape = read_shape(out, "bin")
+        except KernelReadError as exc:
+            raise BadInputError(f"could not take the shape over from the reader ({exc})", name) from None
+        return ReadResult(shape, fmt)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

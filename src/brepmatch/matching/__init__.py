@@ -1,0 +1,1 @@
+"""Matching: the matcher interface, the matches file, and the matching methods."""

@@ -1,0 +1,213 @@
+"""Exact matching: entities that did not change between the two parts.
+
+Candidates come from the shifted-grid hash of centroids (vertices: positions) within δ; each is
+then confirmed geometrically, and a face or edge only counts as unchanged when its boundary
+did not change either:
+
+* vertex: same position and the same fan of incident edge directions;
+* edge: same curve type and samples along it coinciding within δ (in either direction), same
+  length; degenerate edges: same pole point;
+* face: same surface type, same surface (plane, axis, apex or centre and radii within δ and
+  the angular tolerance; free-form faces: the UV grids coincide), same area, perimeter and
+  second moments within what a δ move of the boundary allows, and every boundary edge exactly
+  matched onto the other face's boundary edges.
+
+Ties are broken deterministically: by centroid distance, then original index, then updated
+index. The result is one-to-one per entity type.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from brepmatch.features import layout, surfaces
+from brepmatch.matching.grid import grid_pairs
+from brepmatch.matching.result import Match, Matches
+
+F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
+
+#: default δ as a fraction of the diagonal of the two parts' common bounding box
+DEFAULT_DELTA_FRACTION = 1e-5
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    delta: float  # mm: points within δ coincide
+    angle: float  # rad: directions within this coincide
+
+    @classmethod
+    def for_pair(cls, original, updated, delta: float | None = None) -> "Tolerances":
+        """δ from the pair's size unless given; the angle tolerance follows δ / size."""
+        b1, b2 = original.features.bbox(), updated.features.bbox()
+        lo, hi = np.minimum(b1[:3], b2[:3]), np.maximum(b1[3:], b2[3:])
+        diag = float(np.linalg.norm(hi - lo)) or 1.0
+        d = float(delta) if delta is not None else DEFAULT_DELTA_FRACTION * diag
+        if not d > 0:
+            raise ValueError("delta must be positive")
+        return cls(delta=d, angle=max(1e-6, 10.0 * d / diag))
+
+
+def _greedy_one_to_one(pairs: np.ndarray, cost: np.ndarray) -> np.ndarray:
+    """Keep pairs in order of (cost, original, updated), skipping any index already used."""
+    if len(pairs) == 0:
+        return pairs
+    order = np.lexsort((pairs[:, 1], pairs[:, 0], cost))
+    used_a, used_b, keep = set(), set(), []
+    for k in order:
+        a, b = int(pairs[k, 0]), int(pairs[k, 1])
+        if a not in used_a and b not in used_b:
+            used_a.add(a)
+            used_b.add(b)
+            keep.append(k)
+    return pairs[np.sort(np.asarray(keep, dtype=np.int64))]
+
+
+def _parallel(d1: np.ndarray, d2: np.ndarray, tol: float) -> np.ndarray:
+    return np.abs(np.einsum("ki,ki->k", d1, d2)) >= np.cos(tol)
+
+
+def _vertex_fans(part) -> list[np.ndarray]:
+    """Per vertex, the unit directions of the edges leaving it (degenerate edges left out)."""
+    g, ef = part.graph, part.features.edge
+    fans: list[list] = [[] for _ in range(g.n_vertices)]
+    st, en = ef[:, E["start_tangent"]], ef[:, E["end_tangent"]]
+    for e in np.flatnonzero(~g.edge_degenerate):
+        v0, v1 = g.edge_vertices[e]
+        if v0 >= 0:
+            fans[v0].append(st[e])
+        if v1 >= 0:
+            fans[v1].append(-en[e])
+    return [np.array(f).reshape(-1, 3) for f in fans]
+
+
+def _same_fan(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    if len(a) != len(b):
+        return False
+    if len(a) == 0:
+        return True
+    close = (a @ b.T) >= np.cos(tol)
+    return bool(close.any(axis=1).all() and close.any(axis=0).all())
+
+
+def match_vertices(original, updated, tol: Tolerances) -> np.ndarray:
+    pa = original.features.vertex[:, V["point"]]
+    pb = updated.features.vertex[:, V["point"]]
+    cand = grid_pairs(pa, pb, tol.delta)
+    fa, fb = _vertex_fans(original), _vertex_fans(updated)
+    ok = np.array([_same_fan(fa[i], fb[j], 10 * tol.angle) for i, j in cand], dtype=bool)
+    cand = cand[ok] if len(cand) else cand
+    cost = np.linalg.norm(pa[cand[:, 0]] - pb[cand[:, 1]], axis=1) if len(cand) else np.zeros(0)
+    return _greedy_one_to_one(cand, cost)
+
+
+def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
+    ea, eb = original.features.edge, updated.features.edge
+    ca, cb = ea[:, E["centroid"]], eb[:, E["centroid"]]
+    cand = grid_pairs(ca, cb, tol.delta)
+    if len(cand) == 0:
+        return cand
+    i, j = cand[:, 0], cand[:, 1]
+    code_a, code_b = original.features.edges.curves.code, updated.features.edges.curves.code
+    deg_a, deg_b = original.graph.edge_degenerate, updated.graph.edge_degenerate
+    ok = (code_a[i] == code_b[j]) & (deg_a[i] == deg_b[j])
+    la, lb = ea[i, E["length"]][:, 0], eb[j, E["length"]][:, 0]
+    ok &= np.abs(la - lb) <= 2 * tol.delta + 1e-9 * np.maximum(la, lb)
+    sa, sb = original.features.edge_samples[i, :, :3], updated.features.edge_samples[j, :, :3]
+    fwd = np.linalg.norm(sa - sb, axis=-1).max(axis=1) <= tol.delta
+    rev = np.linalg.norm(sa - sb[:, ::-1], axis=-1).max(axis=1) <= tol.delta
+    ok &= fwd | rev
+    circ = (code_a[i] == surfaces.CIRCLE) | (code_a[i] == surfaces.ELLIPSE)
+    ok &= ~circ | (np.abs(ea[i, E["radius"]] - eb[j, E["radius"]]).max(axis=1) <= tol.delta)
+    ok &= ~circ | _parallel(ea[i, E["axis"]], eb[j, E["axis"]], tol.angle)
+    cand = cand[ok]
+    cost = np.linalg.norm(ca[cand[:, 0]] - cb[cand[:, 1]], axis=1)
+    return _greedy_one_to_one(cand, cost)
+
+
+def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+    """Row-wise: do faces i (original) and j (updated) lie on the same surface?"""
+    sa, sb = original.features.surfaces, updated.features.surfaces
+    fa, fb = original.features.face, updated.features.face
+    code = sa.code[i]
+    ok = code == sb.code[j]
+    ax_ok = _parallel(fa[i, F["axis"]], fb[j, F["axis"]], tol.angle)
+    oa, ob = fa[i, F["origin"]], fb[j, F["origin"]]
+    axis = fa[i, F["axis"]]
+    diff = ob - oa
+    along = np.einsum("ki,ki->k", diff, axis)
+    off_axis = np.linalg.norm(diff - along[:, None] * axis, axis=1)
+    radii_ok = np.abs(fa[i, F["radius"]] - fb[j, F["radius"]]).max(axis=1) <= tol.delta
+    angle_ok = np.abs(fa[i, F["angle"]][:, 0] - fb[j, F["angle"]][:, 0]) <= tol.angle
+    point_ok = np.linalg.norm(diff, axis=1) <= tol.delta
+    same = np.zeros(len(i), dtype=bool)
+    m = code == surfaces.PLANE
+    same[m] = ax_ok[m] & (np.abs(along[m]) <= tol.delta)
+    m = code == surfaces.CYLINDER
+    same[m] = ax_ok[m] & (off_axis[m] <= tol.delta) & radii_ok[m]
+    m = code == surfaces.CONE
+    same[m] = ax_ok[m] & point_ok[m] & angle_ok[m]
+    m = code == surfaces.SPHERE
+    same[m] = point_ok[m] & radii_ok[m]
+    m = code == surfaces.TORUS
+    same[m] = ax_ok[m] & point_ok[m] & radii_ok[m]
+    m = code > surfaces.TORUS
+    if m.any():
+        ga, gb = original.features.face_grid[i[m]], updated.features.face_grid[j[m]]
+        pts = np.linalg.norm(ga[..., :3] - gb[..., :3], axis=-1).reshape(m.sum(), -1).max(axis=1)
+        same[m] = (pts <= tol.delta) & (ga[..., 6] == gb[..., 6]).reshape(m.sum(), -1).all(axis=1)
+    return ok & same
+
+
+def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> np.ndarray:
+    fa, fb = original.features.face, updated.features.face
+    ca, cb = fa[:, F["centroid"]], fb[:, F["centroid"]]
+    cand = grid_pairs(ca, cb, tol.delta)
+    if len(cand) == 0:
+        return cand
+    i, j = cand[:, 0], cand[:, 1]
+    ok = _same_surface(original, updated, i, j, tol)
+    pa, pb = fa[i, F["perimeter"]][:, 0], fb[j, F["perimeter"]][:, 0]
+    ncoedges = fa[i, F["coedges"]][:, 0]
+    ok &= np.abs(pa - pb) <= 2 * tol.delta * ncoedges + 1e-9 * pa
+    aa, ab = fa[i, F["area"]][:, 0], fb[j, F["area"]][:, 0]
+    ok &= np.abs(aa - ab) <= tol.delta * pa + 1e-9 * aa
+    size = np.linalg.norm(fa[i, F["bbox"]][:, 3:] - fa[i, F["bbox"]][:, :3], axis=1)
+    ia, ib = fa[i, F["inertia"]], fb[j, F["inertia"]]
+    ok &= np.abs(ia - ib).max(axis=1) <= 4 * tol.delta * pa * size**2 + 1e-9 * np.abs(ia).max(axis=1)
+    ok &= (fa[i, F["loops"]] == fb[j, F["loops"]])[:, 0] & (fa[i, F["coedges"]] == fb[j, F["coedges"]])[:, 0]
+
+    # boundary: every edge of the original face exactly matched onto an edge of the updated face
+    emap = dict(zip(edge_pairs[:, 0].tolist(), edge_pairs[:, 1].tolist()))
+    edges_a = _face_edge_sets(original)
+    edges_b = _face_edge_sets(updated)
+    for k in np.flatnonzero(ok):
+        image = {emap.get(e, -1) for e in edges_a[i[k]]}
+        ok[k] = image == edges_b[j[k]]
+    cand = cand[ok]
+    cost = np.linalg.norm(ca[cand[:, 0]] - cb[cand[:, 1]], axis=1)
+    return _greedy_one_to_one(cand, cost)
+
+
+def _face_edge_sets(part) -> list[set]:
+    sets: list[set] = [set() for _ in range(part.graph.n_faces)]
+    for f, e in zip(part.graph.coedge_face.tolist(), part.graph.coedge_edge.tolist()):
+        sets[f].add(e)
+    return sets
+
+
+def exact_match(original, updated, delta: float | None = None) -> Matches:
+    """Match every entity that coincides exactly (within δ mm) between two parts.
+
+    δ defaults to :data:`DEFAULT_DELTA_FRACTION` of the pair's bounding-box diagonal.
+    """
+    tol = Tolerances.for_pair(original, updated, delta)
+    vp = match_vertices(original, updated, tol)
+    ep = match_edges(original, updated, tol)
+    fp = match_faces(original, updated, tol, ep)
+    out = Matches(method="exact", threshold=None)
+    out.faces = [Match(int(a), int(b), 1.0, "exact") for a, b in fp]
+    out.edges = [Match(int(a), int(b), 1.0, "exact") for a, b in ep]
+    out.vertices = [Match(int(a), int(b), 1.0, "exact") for a, b in vp]
+    return out

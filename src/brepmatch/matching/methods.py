@@ -1,0 +1,59 @@
+"""The matcher interface and the registry of methods (``brepmatch match --method NAME``).
+
+A matcher takes two loaded parts, optional seed matches and a threshold, and returns
+one-to-one :class:`~brepmatch.matching.result.Matches` with scores in [0, 1].
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Protocol
+
+from brepmatch.errors import BadInputError
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import KINDS, Match, Matches
+
+
+class Matcher(Protocol):
+    def __call__(self, original, updated, *, seeds: Matches | None = None,
+                 threshold: float | None = None, delta: float | None = None) -> Matches: ...
+
+
+def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
+    """Seeds first (kept as given, source ``seed``), then every found match that touches no
+    seeded index. The result is one-to-one."""
+    if seeds is None:
+        return found
+    out = Matches(method=found.method, threshold=found.threshold)
+    for kind in KINDS:
+        given = [Match(m.original, m.updated, 1.0, "seed", m.also) for m in seeds.of(kind)]
+        used_a = {m.original for m in given}
+        used_b = {m.updated for m in given}
+        rest = [m for m in found.of(kind) if m.original not in used_a and m.updated not in used_b]
+        setattr(out, kind, given + rest)
+    return out
+
+
+def _exact(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    return merge_seeds(seeds, exact_match(original, updated, delta=delta))
+
+
+METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact}
+DEFAULT_METHOD = "exact"
+
+
+def register(name: str, fn: Callable[..., Matches]) -> None:
+    """Add a method to the registry (later issues add overlap, adjacency, clr, model)."""
+    METHODS[name] = fn
+
+
+def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
+          threshold: float | None = None, delta: float | None = None) -> Matches:
+    """Match two loaded parts with the named method."""
+    try:
+        fn = METHODS[method]
+    except KeyError:
+        raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
+    result = fn(original, updated, seeds=seeds, threshold=threshold, delta=delta)
+    result.method = method
+    result.check_one_to_one()
+    return result
