@@ -73,8 +73,11 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
 
 
 def _child(path: str, fmt: str, out: str, conn) -> None:
+    import faulthandler
+
     from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, write_bin
 
+    faulthandler.disable()  # a kernel crash is reported by the parent, in one line
     try:
         quiet_kernel()
         shape = read_shape(path, fmt)

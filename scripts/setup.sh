@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Create .venv and install brepmatch (and, with --test, its test extras). Idempotent.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3.11}
+command -v "$PY" >/dev/null 2>&1 || PY=python3
+[ -x .venv/bin/python ] || "$PY" -m venv .venv
+. .venv/bin/activate
+python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null 2>&1 || true
+if [ "${1:-}" = "--test" ]; then
+  python -m pip install -q --disable-pip-version-check -e '.[test]'
+else
+  python -m pip install -q --disable-pip-version-check -e .
+fi

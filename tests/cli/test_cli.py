@@ -1,0 +1,107 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+import parts
+from brepmatch.cli.main import main
+from brepmatch.loading.part import example_pair
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_match_example_pair_writes_spec_file(tmp_path, capsys):
+    old, new = example_pair()
+    out = tmp_path / "m.json"
+    code, stdout, _ = run(capsys, "match", str(old), str(new), "-o", str(out))
+    assert code == 0
+    assert "faces" in stdout and "matched" in stdout
+    data = json.loads(out.read_text())
+    assert data["format"] == "brepmatch.matches" and data["version"] == 1
+    assert data["method"] == "exact"
+    for side, path in (("original", old), ("updated", new)):
+        assert data[side]["path"] == str(path) and len(data[side]["sha256"]) == 64
+    for kind in ("faces", "edges", "vertices"):
+        rows = data[kind]
+        assert rows, kind
+        assert len({r["original"] for r in rows}) == len(rows) == len({r["updated"] for r in rows})
+        assert all(r["score"] == 1.0 and r["source"] == "exact" for r in rows)
+
+
+def test_inspect_json_is_spec_form(capsys):
+    old, _ = example_pair()
+    code, stdout, _ = run(capsys, "inspect", str(old), "--json")
+    assert code == 0
+    d = json.loads(stdout)
+    assert d["units"] == "mm" and d["solids"] == 1
+    assert [f["index"] for f in d["faces"]] == list(range(len(d["faces"])))
+    f = d["faces"][0]
+    assert {"index", "surface", "area", "centroid", "bbox"} <= set(f)
+    assert len(f["bbox"]) == 6 and len(f["centroid"]) == 3
+    assert {"index", "curve", "length", "centroid", "bbox"} <= set(d["edges"][0])
+    assert {"index", "point"} <= set(d["vertices"][0])
+
+
+def test_inspect_table(capsys):
+    old, _ = example_pair()
+    code, stdout, _ = run(capsys, "inspect", str(old))
+    assert code == 0 and "surfaces:" in stdout and "face" in stdout
+
+
+def test_seeds_are_kept(tmp_path, capsys):
+    old, new = example_pair()
+    seeds = tmp_path / "s.json"
+    seeds.write_text(json.dumps({"faces": [{"original": 0, "updated": 1}], "edges": [], "vertices": []}))
+    out = tmp_path / "m.json"
+    assert run(capsys, "match", str(old), str(new), "--seeds", str(seeds), "-o", str(out))[0] == 0
+    faces = json.loads(out.read_text())["faces"]
+    assert {"original": 0, "updated": 1, "score": 1.0, "source": "seed"} in faces
+    assert sum(1 for r in faces if r["original"] == 0 or r["updated"] == 1) == 1
+
+
+BAD = {
+    "missing": lambda d: d / "none.step",
+    "directory": lambda d: d,
+    "empty": lambda d: (d / "e.step").write_bytes(b"") or d / "e.step",
+    "not_cad": lambda d: (d / "t.step").write_text("plain text\n") or d / "t.step",
+    "truncated": lambda d: (d / "tr.step").write_bytes(example_pair()[0].read_bytes()[:5000]) or d / "tr.step",
+}
+
+
+@pytest.mark.parametrize("kind", BAD)
+def test_bad_input_exits_2_with_one_line_and_no_output(tmp_path, kind):
+    bad_dir = tmp_path / "in"
+    bad_dir.mkdir()
+    bad = BAD[kind](bad_dir)
+    out = tmp_path / "m.json"
+    old, _ = example_pair()
+    for argv in (["inspect", str(bad)], ["match", str(old), str(bad), "-o", str(out)]):
+        p = subprocess.run([sys.executable, "-m", "brepmatch.cli.main", *argv], capture_output=True, text=True)
+        assert p.returncode == 2, p.stderr
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and str(bad) in lines[0] and "Traceback" not in p.stderr
+        assert not out.exists()
+
+
+def test_bad_usage_exits_2(capsys, tmp_path):
+    old, new = example_pair()
+    assert run(capsys, "match", str(old), str(new), "--method", "nope")[0] == 2
+    assert run(capsys, "match", str(old), str(new), "--threshold", "2")[0] == 2
+    with pytest.raises(SystemExit) as e:
+        main(["match", str(old)])
+    assert e.value.code == 2
+    bad_seeds = tmp_path / "s.json"
+    bad_seeds.write_text('{"faces": [{"original": 999, "updated": 0}]}')
+    code, _, err = run(capsys, "match", str(old), str(new), "--seeds", str(bad_seeds))
+    assert code == 2 and "out of range" in err
+
+
+def test_multi_solid_reported(step_file, capsys):
+    p = step_file(parts.multi_solid())
+    code, stdout, _ = run(capsys, "inspect", str(p))
+    assert code == 0 and "3 solid(s)" in stdout

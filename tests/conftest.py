@@ -1,0 +1,20 @@
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from brepmatch.kernel.io import write_step  # noqa: E402
+
+
+@pytest.fixture
+def step_file(tmp_path):
+    """Write a shape to a STEP file in tmp and return its path."""
+
+    def make(shape, name="part.step"):
+        p = tmp_path / name
+        write_step(shape, p)
+        return p
+
+    return make

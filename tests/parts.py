@@ -1,0 +1,91 @@
+"""Small procedural parts built with the kernel, for tests (no corpus needed)."""
+
+from __future__ import annotations
+
+from OCP.BRep import BRep_Builder
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
+from OCP.BRepAdaptor import BRepAdaptor_Curve
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS, TopoDS_Compound
+
+
+def box(x=30.0, y=20.0, z=10.0):
+    return BRepPrimAPI_MakeBox(x, y, z).Shape()
+
+
+def cylinder(r=5.0, h=12.0):
+    return BRepPrimAPI_MakeCylinder(r, h).Shape()
+
+
+def sphere(r=5.0):
+    return BRepPrimAPI_MakeSphere(r).Shape()
+
+
+def hole(shape, x, y, r, z0=-1.0, h=100.0):
+    tool = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, y, z0), gp_Dir(0, 0, 1)), r, h).Shape()
+    return BRepAlgoAPI_Cut(shape, tool).Shape()
+
+
+def box_with_holes():
+    s = box(40.0, 30.0, 8.0)
+    for x, y, r in ((10.0, 10.0, 3.0), (30.0, 10.0, 2.0), (20.0, 22.0, 4.0)):
+        s = hole(s, x, y, r)
+    return s
+
+
+def edges_of(shape):
+    out = []
+    ex = TopExp_Explorer(shape, TopAbs_EDGE)
+    while ex.More():
+        e = TopoDS.Edge(ex.Current())
+        if not any(e.IsSame(o) for o in out):
+            out.append(e)
+        ex.Next()
+    return out
+
+
+def faces_of(shape):
+    out = []
+    ex = TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        out.append(TopoDS.Face(ex.Current()))
+        ex.Next()
+    return out
+
+
+def edge_at(shape, x, y, z, tol=1e-6):
+    """The edge whose midpoint is (x, y, z)."""
+    for e in edges_of(shape):
+        c = BRepAdaptor_Curve(e)
+        p = c.Value(0.5 * (c.FirstParameter() + c.LastParameter()))
+        if abs(p.X() - x) < tol and abs(p.Y() - y) < tol and abs(p.Z() - z) < tol:
+            return e
+    raise LookupError((x, y, z))
+
+
+def filleted_chamfered_block():
+    s = box(30.0, 20.0, 10.0)
+    mk = BRepFilletAPI_MakeFillet(s)
+    mk.Add(2.0, edge_at(s, 15.0, 0.0, 10.0))
+    s = mk.Shape()
+    ch = BRepFilletAPI_MakeChamfer(s)
+    ch.Add(1.5, edge_at(s, 30.0, 20.0, 5.0))
+    return ch.Shape()
+
+
+def multi_solid():
+    comp = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(comp)
+    b.Add(comp, box(10.0, 10.0, 10.0))
+    b.Add(comp, BRepPrimAPI_MakeBox(gp_Pnt(20.0, 0.0, 0.0), 5.0, 5.0, 5.0).Shape())
+    b.Add(comp, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(40.0, 0.0, 0.0), gp_Dir(0, 0, 1)), 3.0, 6.0).Shape())
+    return comp
+
+
+def single_face_sheet():
+    return faces_of(box(10.0, 10.0, 10.0))[0]
