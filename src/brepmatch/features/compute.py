@@ -73,7 +73,9 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
                         raw.edge_vertices, raw.edge_degenerate, raw.face_reversed, raw.face_solid,
                         len(index.vertices), convexity)
     fe = graph.face_edges()
-    bbox = ff.face_bbox(index.faces, surf, fe, geo.bbox)
+    grid = ff.uv_grid(index.faces, index.coedges, surf, raw.face_reversed, graph.coedge_face,
+                      graph.coedge_edge, geo.points, (geo.curves.code == surfaces.LINE) | raw.edge_degenerate)
+    bbox = ff.face_bbox(index.faces, surf, fe, geo.bbox, grid)
     part_box = np.r_[bbox[:, :3].min(axis=0), bbox[:, 3:].max(axis=0)] if len(bbox) else np.zeros(6)
     if len(bbox) == 0 and len(vxyz):
         part_box = np.r_[vxyz.min(axis=0), vxyz.max(axis=0)]
@@ -87,8 +89,7 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
         edge=edge_matrix(geo, convexity, raw.edge_degenerate, graph.edge_seam, raw.edge_vertices, ref),
         loop=loop_matrix(raw.loop_outer, graph.coedge_loop, graph.coedge_edge, length, geo.curves.centroid, geo.bbox),
         vertex=vertex_matrix(vxyz, graph.vertex_degree()),
-        face_grid=ff.uv_grid(index.faces, index.coedges, surf, raw.face_reversed, graph.coedge_face,
-                             graph.coedge_edge, geo.points, (geo.curves.code == surfaces.LINE) | raw.edge_degenerate),
+        face_grid=grid,
         edge_samples=np.concatenate([geo.points, geo.tangents], axis=-1),
         surfaces=surf, edges=geo, ref=ref)
     return graph, feats

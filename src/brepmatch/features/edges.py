@@ -38,7 +38,8 @@ class EdgeGeometry:
 
 def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
                   edge_vertices: np.ndarray) -> EdgeGeometry:
-    """Sample every edge and compute its box (tight for every curve type)."""
+    """Sample every edge and compute its box: exact for lines and circles, the box of the
+    arc-length samples for other curves (the kernel's optimal box costs more than the read)."""
     curves = kg.curve_data(edges, degenerate)
     n, s = len(edges), EDGE_SAMPLES
     pts = np.zeros((n, s, 3))
@@ -63,9 +64,6 @@ def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
     circ = np.flatnonzero((curves.code == surfaces.CIRCLE) & ~degenerate)
     if len(circ):
         bbox[circ] = surfaces.circle_arc_bbox(curves.frame[circ], curves.radii[circ, 0], curves.trange[circ])
-    curved = np.flatnonzero((curves.code > surfaces.CIRCLE) & ~degenerate)
-    for i in curved:
-        bbox[i] = kg.tight_bbox(edges[i])
     return EdgeGeometry(curves, pts, tan, prm, bbox)
 
 

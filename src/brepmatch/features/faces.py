@@ -71,7 +71,7 @@ def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed:
         if len(m):
             pts[m], nrm[m] = surfaces.surface_points(code, surf.frame[m], surf.radii[m], surf.angle[m],
                                                      flat_u[m], flat_v[m])
-    free = np.flatnonzero(surf.code > surfaces.TORUS)
+    free = np.flatnonzero(surf.code > surfaces.CONE)
     if len(free):
         pts[free], nrm[free] = kg.evaluate_faces(faces, free, np.stack([flat_u[free], flat_v[free]], -1))
     nrm = np.where(face_reversed[:, None, None], -nrm, nrm)
@@ -85,17 +85,29 @@ def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed:
     return out.astype(np.float32)
 
 
-def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray) -> np.ndarray:
-    """(F, 6) tight boxes. Planes, cylinders and cones reach their extremes on their boundary,
-    so their box is the union of their edges' boxes; other faces ask the kernel."""
+def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray,
+              grid: np.ndarray) -> np.ndarray:
+    """(F, 6) boxes: the union of the face's edge boxes and its inside grid samples.
+
+    Planes, cylinders and cones reach their extremes on their boundary, so their box is exact.
+    Spheres, tori and free-form faces add their inside UV-grid samples to the boundary (a
+    bulge between samples can be missed by at most the surface's sag over one grid cell): the
+    kernel's optimal box costs more than reading the file.
+    """
     n = len(faces)
     lo = np.full((n, 3), np.inf)
     hi = np.full((n, 3), -np.inf)
     if len(face_edges):
         np.minimum.at(lo, face_edges[:, 0], edge_bbox[face_edges[:, 1], :3])
         np.maximum.at(hi, face_edges[:, 0], edge_bbox[face_edges[:, 1], 3:])
+    free = np.flatnonzero(surf.code > surfaces.CONE)
+    if len(free):
+        pts = grid[free, ..., :3].reshape(len(free), -1, 3).astype(float)
+        inside = grid[free, ..., 6].reshape(len(free), -1) > 0.5
+        lo[free] = np.minimum(lo[free], np.where(inside[..., None], pts, np.inf).min(axis=1))
+        hi[free] = np.maximum(hi[free], np.where(inside[..., None], pts, -np.inf).max(axis=1))
     out = np.concatenate([lo, hi], axis=1)
-    ask = (surf.code > surfaces.CONE) | ~np.isfinite(out).all(axis=1)
+    ask = ~np.isfinite(out).all(axis=1)
     for f in np.flatnonzero(ask):
         out[f] = kg.tight_bbox(faces[f])
     return out

@@ -195,8 +195,9 @@ def points_in_polygon(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     px, py = points[:, None, 0], points[:, None, 1]
     straddles = (a[..., 1] > py) != (b[..., 1] > py)
     dy = b[..., 1] - a[..., 1]
-    safe = np.where(dy == 0, 1.0, dy)
-    x_cross = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / safe
+    safe = np.where(straddles, dy, 1.0)  # only straddling segments matter; they have dy != 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        x_cross = a[..., 0] + (py - a[..., 1]) * (b[..., 0] - a[..., 0]) / safe
     hits = straddles & (px < x_cross)
     return (np.count_nonzero(hits, axis=1) % 2) == 1
 
