@@ -122,3 +122,41 @@ def test_sheet_is_accepted_with_warning(step_file):
     assert part.counts()["faces"] == 1
     assert any("no solid" in w for w in part.warnings)
     assert (part.graph.edge_convexity == -1).all()
+
+
+def test_shape_without_faces(tmp_path):
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.gp import gp_Pnt
+    from OCP.TopoDS import TopoDS_Compound
+
+    comp = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(comp)
+    empty = tmp_path / "empty.brep"
+    write_brep(comp, empty)
+    with pytest.raises(BadInputError, match="no faces"):
+        load(empty)
+    b.Add(comp, BRepBuilderAPI_MakeEdge(gp_Pnt(0, 0, 0), gp_Pnt(1, 0, 0)).Edge())
+    wire = tmp_path / "wire.brep"
+    write_brep(comp, wire)
+    with pytest.raises(BadInputError, match="1 edges and 2 vertices"):
+        load(wire)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_corrupted_step_never_escapes_as_internal_error(tmp_path, step_file, seed):
+    import random
+
+    src = bytearray(step_file(parts.filleted_chamfered_block()).read_bytes())
+    rng = random.Random(seed)
+    for _ in range(60):
+        src[rng.randrange(len(src))] = rng.choice(b"#=(),;0123456789.E-'")
+    p = tmp_path / "mut.step"
+    p.write_bytes(bytes(src))
+    try:
+        part = load(p)
+    except BadInputError as exc:
+        assert str(p) in str(exc)
+    else:
+        assert part.counts()["faces"] > 0

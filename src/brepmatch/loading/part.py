@@ -95,13 +95,14 @@ def from_shape(shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape
     """Build a :class:`Part` from a kernel shape already in memory (tests, the generator)."""
     t0 = time.perf_counter()
     index, raw = extract(shape)
+    if len(index.faces) == 0:
+        what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
+        raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     t1 = time.perf_counter()
     graph, feats = compute(index, raw)
     t2 = time.perf_counter()
     part = Part(path=path, sha256=sha256, fmt=fmt, index=index, graph=graph, features=feats,
                 warnings=list(warnings or []), timings={"graph": t1 - t0, "features": t2 - t1})
-    if graph.n_faces == 0:
-        raise BadInputError("the file holds no faces (no surface geometry)", path)
     if index.solids == 0:
         part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
     return part
