@@ -44,7 +44,7 @@ class Layout:
 
     def markdown(self) -> str:
         """The layout as a Markdown table (used in the README)."""
-        rows = [f"| columns | name | kind | meaning |", "| --- | --- | --- | --- |"]
+        rows = ["| columns | name | kind | meaning |", "| --- | --- | --- | --- |"]
         for c in self.columns:
             s = self[c.name]
             span = f"{s.start}" if c.width == 1 else f"{s.start}–{s.stop - 1}"

@@ -17,10 +17,11 @@ from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_
 from OCP.BRepBndLib import BRepBndLib
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
-from OCP.GCPnts import GCPnts_AbscissaPoint, GCPnts_UniformAbscissa
+from OCP.GCPnts import GCPnts_UniformAbscissa
 from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GProp import GProp_GProps
 from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
+from OCP.TopExp import TopExp
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
 SURFACE_TYPES = ("plane", "cylinder", "cone", "sphere", "torus", "bspline", "bezier",
@@ -42,8 +43,6 @@ _CURVE_CODE = {
     _CT.GeomAbs_Parabola: 4, _CT.GeomAbs_BSplineCurve: 5, _CT.GeomAbs_BezierCurve: 6,
     _CT.GeomAbs_OffsetCurve: 7, _CT.GeomAbs_OtherCurve: 8,
 }
-ANALYTIC_SURFACES = frozenset(range(5))  # plane .. torus: evaluated in numpy
-ANALYTIC_CURVES = frozenset((0, 1, 2))  # line, circle, ellipse: evaluated in numpy
 
 
 def _xyz(p) -> tuple[float, float, float]:
@@ -162,8 +161,6 @@ def curve_data(edges: list, degenerate: np.ndarray) -> CurveData:
 
 
 def _first_vertex(edge):
-    from OCP.TopExp import TopExp
-
     return TopExp.FirstVertex_s(edge)
 
 
@@ -217,18 +214,6 @@ def sample_curves(edges: list, which: np.ndarray, trange: np.ndarray, count: int
     return pts, tan, prm
 
 
-def arc_length_midpoint(edge, t0: float, t1: float, length: float) -> float:
-    """Parameter of the point halfway along the edge by arc length."""
-    a = BRepAdaptor_Curve(edge)
-    try:
-        ap = GCPnts_AbscissaPoint(a, 0.5 * length, t0)
-        if ap.IsDone():
-            return ap.Parameter()
-    except Exception:  # noqa: BLE001
-        pass
-    return 0.5 * (t0 + t1)
-
-
 def evaluate_faces(faces: list, which: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Evaluate free-form faces at parameter points: ``uv`` (k, m, 2) for the k faces in ``which``.
 
@@ -279,13 +264,3 @@ def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.nd
     n = np.array(_xyz(du.Crossed(dv)))
     ln = np.linalg.norm(n)
     return np.array(_xyz(p)), (n / ln if ln > 1e-300 else n)
-
-
-def curve_point_and_tangent(edge, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """Point and unit tangent (natural direction) of an edge's curve at parameter ``t``."""
-    a = BRepAdaptor_Curve(edge)
-    p, d = gp_Pnt(), gp_Vec()
-    a.D1(t, p, d)
-    v = np.array(_xyz(d))
-    ln = np.linalg.norm(v)
-    return np.array(_xyz(p)), (v / ln if ln > 1e-300 else v)

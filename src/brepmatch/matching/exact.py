@@ -64,6 +64,13 @@ def _greedy_one_to_one(pairs: np.ndarray, cost: np.ndarray) -> np.ndarray:
     return pairs[np.sort(np.asarray(keep, dtype=np.int64))]
 
 
+def _accept(cand: np.ndarray, ok: np.ndarray, pa: np.ndarray, pb: np.ndarray) -> np.ndarray:
+    """The confirmed candidates, made one-to-one nearest first (points pa, pb rank them)."""
+    cand = cand[ok]
+    cost = np.linalg.norm(pa[cand[:, 0]] - pb[cand[:, 1]], axis=1)
+    return _greedy_one_to_one(cand, cost)
+
+
 def _parallel(d1: np.ndarray, d2: np.ndarray, tol: float) -> np.ndarray:
     return np.abs(np.einsum("ki,ki->k", d1, d2)) >= np.cos(tol)
 
@@ -96,10 +103,8 @@ def match_vertices(original, updated, tol: Tolerances) -> np.ndarray:
     pb = updated.features.vertex[:, V["point"]]
     cand = grid_pairs(pa, pb, tol.delta)
     fa, fb = _vertex_fans(original), _vertex_fans(updated)
-    ok = np.array([_same_fan(fa[i], fb[j], 10 * tol.angle) for i, j in cand], dtype=bool)
-    cand = cand[ok] if len(cand) else cand
-    cost = np.linalg.norm(pa[cand[:, 0]] - pb[cand[:, 1]], axis=1) if len(cand) else np.zeros(0)
-    return _greedy_one_to_one(cand, cost)
+    ok = np.array([_same_fan(fa[i], fb[j], 10 * tol.angle) for i, j in cand], dtype=bool).reshape(-1)
+    return _accept(cand, ok, pa, pb)
 
 
 def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
@@ -121,9 +126,7 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     circ = (code_a[i] == surfaces.CIRCLE) | (code_a[i] == surfaces.ELLIPSE)
     ok &= ~circ | (np.abs(ea[i, E["radius"]] - eb[j, E["radius"]]).max(axis=1) <= tol.delta)
     ok &= ~circ | _parallel(ea[i, E["axis"]], eb[j, E["axis"]], tol.angle)
-    cand = cand[ok]
-    cost = np.linalg.norm(ca[cand[:, 0]] - cb[cand[:, 1]], axis=1)
-    return _greedy_one_to_one(cand, cost)
+    return _accept(cand, ok, ca, cb)
 
 
 def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
@@ -185,9 +188,7 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> n
     for k in np.flatnonzero(ok):
         image = {emap.get(e, -1) for e in edges_a[i[k]]}
         ok[k] = image == edges_b[j[k]]
-    cand = cand[ok]
-    cost = np.linalg.norm(ca[cand[:, 0]] - cb[cand[:, 1]], axis=1)
-    return _greedy_one_to_one(cand, cost)
+    return _accept(cand, ok, ca, cb)
 
 
 def _face_edge_sets(part) -> list[set]:
