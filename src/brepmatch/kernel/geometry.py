@@ -46,7 +46,7 @@ _CURVE_CODE = {
 
 
 def _xyz(p) -> tuple[float, float, float]:
-    return (p.X(), p.Y(), p.Z())
+    return p.Coord()
 
 
 def _frame(ax) -> list[tuple[float, float, float]]:
