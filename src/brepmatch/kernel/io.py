@@ -109,8 +109,12 @@ def write_bin(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
         raise OSError(f"could not write {path}")
 
 
-def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
-    """Write ``shape`` as an AP214 STEP file in mm. Raises OSError on failure."""
+def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str], fixed_time: bool = False) -> None:
+    """Write ``shape`` as an AP214 STEP file in mm. Raises OSError on failure.
+
+    ``fixed_time`` writes a constant time stamp in the header, so the same shape always gives
+    the same bytes (the dataset generator's runs are reproducible to the byte).
+    """
     quiet_kernel()
     Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
     Interface_Static.SetCVal_s("write.step.unit", "MM")
@@ -118,6 +122,13 @@ def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
     writer.Transfer(shape, STEPControl_AsIs)
     if writer.Write(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
         raise OSError(f"could not write STEP file {path}")
+    if fixed_time:
+        import re
+
+        data = Path(path).read_bytes()
+        head, sep, rest = data.partition(b"ENDSEC;")
+        head = re.sub(rb"'\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d'", b"'2000-01-01T00:00:00'", head, count=1)
+        Path(path).write_bytes(head + sep + rest)
 
 
 def write_brep(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:

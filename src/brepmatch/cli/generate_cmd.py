@@ -1,0 +1,50 @@
+"""``brepmatch generate``: synthetic variations with kernel-history ground truth."""
+
+from __future__ import annotations
+
+import os
+
+from brepmatch.errors import BadInputError
+from brepmatch.synthesis.dataset import DATASET_KINDS, generate
+
+
+def _range(text: str) -> tuple[int, int]:
+    try:
+        lo, _, hi = text.partition("-")
+        return int(lo), int(hi or lo)
+    except ValueError:
+        raise BadInputError(f"--variations must look like 4-18, got {text!r}") from None
+
+
+def add_parser(sub):
+    p = sub.add_parser("generate", help="make a dataset of part variations with ground-truth matches",
+                       description="Edit every source part in the kernel (geometric deformations and/or "
+                       "constructive operations) and write (original, updated, truth) pairs in the SPEC "
+                       "dataset layout. Resumable: rerun the same command to continue.")
+    p.add_argument("--corpus", default=None, help="folder of source STEP files (e.g. ../shared/corpus)")
+    p.add_argument("--out", required=True, help="dataset folder to write (or resume)")
+    p.add_argument("--kind", default="complete", choices=DATASET_KINDS)
+    p.add_argument("--variations", default="4-18", help="variations per part, MIN-MAX (default 4-18)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--limit", type=int, default=None, help="use only the first N source parts")
+    p.add_argument("--procedural", type=int, default=0, help="add N procedural parts to the sources")
+    p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
+    return p
+
+
+def run(args) -> int:
+    if args.corpus is None and args.procedural == 0:
+        raise BadInputError("give --corpus DIR and/or --procedural N")
+    card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
+                    workers=args.workers, limit=args.limit, procedural_count=args.procedural,
+                    part_timeout=args.part_timeout, progress=not args.quiet)
+    if not args.quiet:
+        print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
+              f"{card['rejected_total']} variations rejected) -> {args.out}")
+        print("  splits: " + ", ".join(f"{k} {v}" for k, v in card["split_pairs"].items()))
+        print("  share of updated entities with a true match: " +
+              ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_with_true_match"].items()))
+        print("  share of true matches exact matching finds: " +
+              ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_of_truth_found_by_exact"].items()))
+    return 0

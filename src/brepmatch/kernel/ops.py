@@ -1,0 +1,261 @@
+"""Modelling operations for the variation generator, each returning the new shape and the
+operation's history (a ``modified(sub_shape) -> list`` function). Points and vectors are
+numpy-like (3,) in mm. Failures raise :class:`OpFailed` with a short reason.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from OCP.BOPAlgo import BOPAlgo_GlueOff
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Defeaturing, BRepAlgoAPI_Fuse
+from OCP.BRepBuilderAPI import (
+    BRepBuilderAPI_MakeFace,
+    BRepBuilderAPI_MakePolygon,
+    BRepBuilderAPI_Transform,
+)
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
+from OCP.BRepGProp import BRepGProp
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
+from OCP.collections import List_TopoDS_Shape
+from OCP.GC import GC_MakeCircle
+from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
+from OCP.GProp import GProp_GProps
+from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+from OCP.TopAbs import TopAbs_SOLID
+from OCP.TopExp import TopExp_Explorer
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+
+FUZZY = 1e-5  # mm: booleans treat gaps this small as contact
+
+
+class OpFailed(Exception):
+    """The kernel refused or botched an operation."""
+
+
+def _pnt(p) -> gp_Pnt:
+    return gp_Pnt(float(p[0]), float(p[1]), float(p[2]))
+
+
+def _dir(d) -> gp_Dir:
+    return gp_Dir(float(d[0]), float(d[1]), float(d[2]))
+
+
+def _vec(v) -> gp_Vec:
+    return gp_Vec(float(v[0]), float(v[1]), float(v[2]))
+
+
+def _listed(fn):
+    def modified(s):
+        return list(fn(s))
+
+    return modified
+
+
+def _boolean(cls, a, b):
+    op = cls()
+    args, tools = List_TopoDS_Shape(), List_TopoDS_Shape()
+    args.Append(a)
+    tools.Append(b)
+    op.SetArguments(args)
+    op.SetTools(tools)
+    op.SetFuzzyValue(FUZZY)
+    op.SetGlue(BOPAlgo_GlueOff)
+    op.SetNonDestructive(True)  # never touch the arguments' tolerances: sources are reused
+    op.SetRunParallel(False)
+    op.Build()
+    if not op.IsDone() or op.Shape().IsNull():
+        raise OpFailed(f"{cls.__name__.removeprefix('BRepAlgoAPI_').lower()} failed")
+    return op.Shape(), _listed(op.Modified)
+
+
+def fuse(a, b):
+    """Boolean union; returns (shape, modified)."""
+    return _boolean(BRepAlgoAPI_Fuse, a, b)
+
+
+def cut(a, b):
+    """Boolean difference a − b; returns (shape, modified)."""
+    return _boolean(BRepAlgoAPI_Cut, a, b)
+
+
+def common(a, b):
+    """Boolean intersection; returns (shape, modified)."""
+    return _boolean(BRepAlgoAPI_Common, a, b)
+
+
+def compound(*shapes):
+    """One compound holding the shapes (sub-shapes stay the same)."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    c = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(c)
+    for s in shapes:
+        b.Add(c, s)
+    return c
+
+
+def box(corner, size):
+    """Axis-aligned box solid from ``corner`` with sides ``size`` (3,)."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+
+    return BRepPrimAPI_MakeBox(_pnt(corner), float(size[0]), float(size[1]), float(size[2])).Shape()
+
+
+def planar_faces_at(shape, normal, offset: float, tol: float) -> list:
+    """Faces of ``shape`` lying in the plane {x : x·normal = offset} (within ``tol`` mm)."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopoDS import TopoDS
+
+    n = np.asarray(normal, float)
+    out, ex = [], TopExp_Explorer(shape, TopAbs_FACE)
+    while ex.More():
+        face = TopoDS.Face(ex.Current())
+        a = BRepAdaptor_Surface(face)
+        if a.GetType() == GeomAbs_SurfaceType.GeomAbs_Plane:
+            pl = a.Plane()
+            d = pl.Axis().Direction()
+            loc = pl.Location()
+            dn = np.array([d.X(), d.Y(), d.Z()])
+            if abs(abs(dn @ n) - 1) < 1e-9 and abs(np.array([loc.X(), loc.Y(), loc.Z()]) @ n - offset) < tol:
+                out.append(face)
+        ex.Next()
+    return out
+
+
+def unify(shape):
+    """Merge faces lying on one surface and edges on one curve; returns (shape, modified)."""
+    u = ShapeUpgrade_UnifySameDomain(shape, True, True, True)
+    u.Build()
+    hist = u.History()
+    return u.Shape(), _listed(hist.Modified)
+
+
+def prism(shape, vector):
+    """Sweep a face (or any shape) along ``vector``; returns (solid, top) where ``top(s)`` is
+    the image at the far end of a sub-shape ``s`` of the swept shape."""
+    mk = BRepPrimAPI_MakePrism(shape, _vec(vector), True)
+    mk.Build()
+    if not mk.IsDone():
+        raise OpFailed("prism failed")
+    return mk.Shape(), mk.LastShape
+
+
+def cylinder(base, axis, radius: float, height: float):
+    """Solid cylinder from ``base`` along unit ``axis``; returns the solid."""
+    if radius <= 0 or height <= 0:
+        raise OpFailed("degenerate cylinder")
+    return BRepPrimAPI_MakeCylinder(gp_Ax2(_pnt(base), _dir(axis)), float(radius), float(height)).Shape()
+
+
+def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, angle: float = 0.0):
+    """A planar face in the plane through ``centre`` with ``normal``: ``circle`` (radius
+    ``size``), ``rectangle`` (half-sides size and size·aspect) or ``hexagon`` (circumradius)."""
+    n = np.asarray(normal, float)
+    n = n / np.linalg.norm(n)
+    ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(n, ref)
+    x /= np.linalg.norm(x)
+    y = np.cross(n, x)
+    c = np.asarray(centre, float)
+    if kind == "circle":
+        circ = gp_Circ(gp_Ax2(_pnt(c), _dir(n), _dir(x)), float(size))
+        edge = BRepBuilderAPI_MakeEdge(GC_MakeCircle(circ).Value()).Edge()
+        wire = BRepBuilderAPI_MakeWire(edge).Wire()
+        face = BRepBuilderAPI_MakeFace(gp_Pln(_pnt(c), _dir(n)), wire, True)
+    else:
+        if kind == "rectangle":
+            corners = [(size, size * aspect), (-size, size * aspect), (-size, -size * aspect), (size, -size * aspect)]
+        elif kind == "hexagon":
+            corners = [(size * math.cos(k * math.pi / 3), size * math.sin(k * math.pi / 3)) for k in range(6)]
+        else:
+            raise ValueError(kind)
+        ca, sa = math.cos(angle), math.sin(angle)
+        poly = BRepBuilderAPI_MakePolygon()
+        for u, v in corners:
+            ru, rv = ca * u - sa * v, sa * u + ca * v
+            poly.Add(_pnt(c + ru * x + rv * y))
+        poly.Close()
+        face = BRepBuilderAPI_MakeFace(poly.Wire(), True)
+    if not face.IsDone():
+        raise OpFailed("sketch face failed")
+    return face.Face()
+
+
+def fillet(shape, edges: list, radius: float):
+    mk = BRepFilletAPI_MakeFillet(shape)
+    for e in edges:
+        mk.Add(float(radius), e)
+    try:
+        mk.Build()
+    except Exception as exc:  # noqa: BLE001 - the kernel throws on impossible fillets
+        raise OpFailed(f"fillet failed ({type(exc).__name__})") from None
+    if not mk.IsDone():
+        raise OpFailed("fillet failed")
+    return mk.Shape(), _listed(mk.Modified)
+
+
+def chamfer(shape, edges: list, distance: float):
+    mk = BRepFilletAPI_MakeChamfer(shape)
+    for e in edges:
+        mk.Add(float(distance), e)
+    try:
+        mk.Build()
+    except Exception as exc:  # noqa: BLE001
+        raise OpFailed(f"chamfer failed ({type(exc).__name__})") from None
+    if not mk.IsDone():
+        raise OpFailed("chamfer failed")
+    return mk.Shape(), _listed(mk.Modified)
+
+
+def defeature(shape, faces: list):
+    algo = BRepAlgoAPI_Defeaturing()
+    algo.SetShape(shape)
+    for f in faces:
+        algo.AddFaceToRemove(f)
+    algo.SetRunParallel(False)
+    algo.SetToFillHistory(True)
+    algo.Build()
+    if not algo.IsDone() or algo.Shape().IsNull():
+        raise OpFailed("defeaturing failed")
+    return algo.Shape(), _listed(algo.Modified)
+
+
+def translate(shape, vector):
+    t = gp_Trsf()
+    t.SetTranslation(_vec(vector))
+    mk = BRepBuilderAPI_Transform(shape, t, True)
+    return mk.Shape(), _listed(mk.Modified)
+
+
+def copy(shape):
+    """A deep copy (new sub-shapes, copied geometry), so edits can never alter ``shape``;
+    returns (copy, modified)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
+
+    mk = BRepBuilderAPI_Copy(shape, True, False)
+    return mk.Shape(), _listed(mk.Modified)
+
+
+def volume(shape) -> float:
+    p = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, p)
+    return p.Mass()
+
+
+def solid_count(shape) -> int:
+    n, ex = 0, TopExp_Explorer(shape, TopAbs_SOLID)
+    while ex.More():
+        n += 1
+        ex.Next()
+    return n
+
+
+def is_valid(shape) -> bool:
+    return BRepCheck_Analyzer(shape).IsValid()

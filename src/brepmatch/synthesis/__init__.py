@@ -1,0 +1,1 @@
+"""Synthesis: source parts, edits with kernel history, variations and their ground truth."""

@@ -1,0 +1,356 @@
+"""``brepmatch generate``: build a dataset of (original, updated, truth) pairs (SPEC layout).
+
+Work is split by source part. Each part runs in its own forked worker with a time limit, so a
+pathological part cannot hang or crash the run. Every variation draws from its own random
+stream (seed, part, variation number), so the output does not depend on the number of
+workers or on interruptions: a rerun skips finished pairs and finished parts, and recomputes
+the rest identically. Pairs appear atomically (written in a scratch folder, then renamed).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import shutil
+import time
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from brepmatch import __version__
+from brepmatch.errors import BadInputError
+from brepmatch.kernel import ops
+from brepmatch.kernel.io import write_step
+from brepmatch.loading.part import from_shape, load
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import FORMAT, VERSION, write_json_atomic
+from brepmatch.synthesis import procedural
+from brepmatch.synthesis.history import KINDS
+from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
+
+DATASET_KINDS = ("complete", "geometric", "constructive")
+CAD_SUFFIXES = (".step", ".stp")
+
+
+@dataclass(frozen=True)
+class Source:
+    id: str  # unique, file-name safe
+    key: str  # split key: all versions of one part share it
+    path: str | None  # corpus file, or None for a procedural part
+    seed: int = 0  # procedural seed
+
+
+def list_sources(corpus: str | None, procedural_count: int = 0) -> list[Source]:
+    """Every STEP file under ``corpus`` (split key repo + path from its MANIFEST.json when there
+    is one) and ``procedural_count`` procedural parts, in a fixed order."""
+    out: list[Source] = []
+    if corpus:
+        root = Path(corpus)
+        if not root.is_dir():
+            raise BadInputError("corpus is not a directory", str(corpus))
+        keys = {}
+        manifest = root / "MANIFEST.json"
+        if manifest.exists():
+            for m in json.loads(manifest.read_text()):
+                keys[str(Path(m["file"]).name)] = f"{m.get('repo', '')}/{m.get('path', m['file'])}"
+        for p in sorted(q for q in root.rglob("*") if q.suffix.lower() in CAD_SUFFIXES and q.is_file()):
+            rel = p.relative_to(root).as_posix()
+            sid = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in p.stem)[:80]
+            out.append(Source(id=sid, key=keys.get(p.name, rel), path=str(p)))
+        ids = [s.id for s in out]
+        if len(set(ids)) != len(ids):  # disambiguate equal stems in different folders
+            out = [Source(id=f"{s.id}_{zlib.crc32(s.path.encode()):08x}", key=s.key, path=s.path) for s in out]
+    out += [Source(id=f"proc{k:04d}", key=f"procedural/{k}", path=None, seed=k) for k in range(procedural_count)]
+    return out
+
+
+def _stream(*parts) -> np.random.Generator:
+    return np.random.default_rng([int(p) if isinstance(p, (int, np.integer)) else zlib.crc32(str(p).encode())
+                                  for p in parts])
+
+
+def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> int:
+    """Variations per part in [lo, hi], more for larger parts (log of the face count)."""
+    bias = float(np.clip(np.log(max(faces, 1) / 10.0) / np.log(100.0), 0.0, 1.0))
+    return int(lo + round((hi - lo) * bias * rng.uniform(0.6, 1.0)))
+
+
+def _pair_stats(orig_disk, upd_disk, rows: dict) -> dict:
+    """Per kind: updated entities, those with a true match, and true matches exact matching finds."""
+    ex = exact_match(orig_disk, upd_disk)
+    out = {}
+    for kind in KINDS:
+        t = {(r["original"], r["updated"]) for r in rows[kind]}
+        e = {(m.original, m.updated) for m in ex.of(kind)}
+        out[kind] = [upd_disk.counts()[kind], len(t), len(t & e), len(e - t)]
+    return out
+
+
+def _truth_json(rows: dict, orig, upd) -> dict:
+    head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
+    return {"format": FORMAT, "version": VERSION, "original": head(orig, "original.step"),
+            "updated": head(upd, "updated.step"), "method": "truth", "threshold": None, **rows}
+
+
+def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> dict:
+    """Make every variation of one source part; returns its result record."""
+    t0 = time.perf_counter()
+    res = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": [],
+           "rejected": {}, "edits": {}, "stats": {}, "skipped": None}
+    work = out / ".work" / src.id
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        if src.path:
+            source = load(src.path, isolate=False)
+        else:
+            source = from_shape(procedural.make_part(src.seed), path=src.id)
+    except (BadInputError, ops.OpFailed) as exc:
+        res["skipped"] = f"unreadable: {str(exc).split(': ', 1)[-1]}"
+        return res
+    if source.solids != 1 or ops.solid_count(source.shape) != 1:
+        res["skipped"] = "not a single solid"
+        return res
+    if not ops.is_valid(source.shape):
+        res["skipped"] = "invalid source solid"
+        return res
+    orig_file = work / "original.step"
+    write_step(source.shape, orig_file, fixed_time=True)
+    orig_disk = load(orig_file, isolate=False)
+    try:
+        map_orig = round_trip_map(source, orig_disk)
+    except Rejected as exc:
+        res["skipped"] = f"original: {exc}"
+        return res
+    n = variation_count(source.counts()["faces"], lo, hi, _stream(seed, src.id, kind, "count"))
+    res["variations"] = n
+    for k in range(n):
+        pid = f"{src.id}-{k:02d}"
+        final = out / "pairs" / pid
+        if (final / "truth.json").exists():
+            prev = json.loads((final / "edits.json").read_text())
+            res["pairs"].append(pid)
+            res["stats"][pid] = prev.get("stats", {})
+            for e in prev["edits"]:
+                res["edits"][e["edit"]] = res["edits"].get(e["edit"], 0) + 1
+            continue
+        outcome = _in_child(_make_pair, source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k)
+        if outcome[0] != "ok":
+            res["rejected"][outcome[1]] = res["rejected"].get(outcome[1], 0) + 1
+            continue
+        res["pairs"].append(pid)
+        res["stats"][pid] = outcome[1]
+        for e in outcome[2]:
+            res["edits"][e] = res["edits"].get(e, 0) + 1
+    res["seconds"] = round(time.perf_counter() - t0, 3)
+    return res
+
+
+def _make_pair(source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str, kind: str, seed: int,
+               src: Source, k: int) -> tuple:
+    """Make, check and write one pair; returns ("ok", stats, edit names) or ("rejected", why)."""
+    final = out / "pairs" / pid
+    rng = _stream(seed, src.id, kind, k)
+    tmp = out / "pairs" / f".tmp-{pid}"
+    try:
+        var = make_variation(source, kind, rng)
+        upd_mem = from_shape(var.shape)
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        write_step(var.shape, tmp / "updated.step", fixed_time=True)
+        upd_disk = load(tmp / "updated.step", isolate=False)
+        map_upd = round_trip_map(upd_mem, upd_disk)
+    except Rejected as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        return ("rejected", str(exc))
+    shutil.copyfile(orig_file, tmp / "original.step")
+    rows = truth(source, upd_mem, var.history, map_orig, map_upd)
+    stats = _pair_stats(orig_disk, upd_disk, rows)
+    write_json_atomic(_truth_json(rows, orig_disk, upd_disk), tmp / "truth.json")
+    write_json_atomic({"pair": pid, "source": src.path or f"procedural:{src.seed}", "kind": kind, "seed": seed,
+                       "variation": k, "edits": var.edits, "stats": stats}, tmp / "edits.json")
+    shutil.rmtree(final, ignore_errors=True)
+    os.replace(tmp, final)
+    return ("ok", stats, [e["edit"] for e in var.edits])
+
+
+def _in_child(fn, *args, timeout: float = 300.0) -> tuple:
+    """Run ``fn(*args)`` in a forked child and return its result.
+
+    Each variation starts from the same process state (the kernel's maps are ordered by
+    memory address, so a variation computed after others could come out numbered
+    differently): that is what makes a resumed run give the same files as a fresh one.
+    A crash, an exception or a time-out becomes ("rejected", why).
+    """
+    ctx = mp.get_context("fork")
+    parent, child = ctx.Pipe(duplex=False)
+
+    def target():
+        try:
+            child.send(fn(*args))
+        except Exception as exc:  # noqa: BLE001 - reported as a rejection reason
+            child.send(("rejected", f"internal: {type(exc).__name__}"))
+        finally:
+            child.close()
+
+    p = ctx.Process(target=target, daemon=True)
+    p.start()
+    child.close()
+    result = None
+    if parent.poll(timeout):
+        try:
+            result = parent.recv()
+        except EOFError:
+            result = None
+    p.join(1.0)
+    if p.is_alive():
+        p.kill()
+        p.join()
+    if result is None:
+        return ("rejected", "time limit" if p.exitcode is None or p.exitcode == -9 else "kernel crashed")
+    return result
+
+
+def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int) -> None:
+    import faulthandler
+
+    from brepmatch.kernel.io import quiet_kernel
+
+    faulthandler.disable()
+    quiet_kernel()
+    res = run_part(src, Path(out), kind, seed, lo, hi)
+    write_json_atomic(res, Path(out) / ".work" / "results" / f"{src.id}.json")
+
+
+def _existing_pairs(out: Path, sid: str) -> list[str]:
+    return sorted(p.name for p in (out / "pairs").glob(f"{sid}-*") if (p / "truth.json").exists())
+
+
+def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
+             seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
+             part_timeout: float = 600.0, progress: bool = True) -> dict:
+    """Generate (or resume) a dataset; returns the dataset card written to dataset.json."""
+    if kind not in DATASET_KINDS:
+        raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
+    lo, hi = variations
+    if not 1 <= lo <= hi:
+        raise BadInputError(f"bad --variations {lo}-{hi}")
+    sources = list_sources(corpus, procedural_count)
+    if limit is not None:
+        sources = sources[:limit]
+    if not sources:
+        raise BadInputError("no source parts (empty corpus and no --procedural parts)")
+    root = Path(out)
+    (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
+    (root / "pairs").mkdir(exist_ok=True)
+    config = {"kind": kind, "seed": seed, "variations": [lo, hi]}
+    cfg_file = root / ".work" / "config.json"
+    if cfg_file.exists() and json.loads(cfg_file.read_text()) != config:
+        raise BadInputError(f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
+                            "use a new --out folder")
+    write_json_atomic(config, cfg_file)
+
+    results: dict[str, dict] = {}
+    todo = []
+    for s in sources:
+        f = root / ".work" / "results" / f"{s.id}.json"
+        if f.exists():
+            results[s.id] = json.loads(f.read_text())
+        else:
+            todo.append(s)
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(sources), initial=len(results), unit="part", disable=not progress, desc=f"generate {kind}")
+    running: dict[str, tuple] = {}
+    queue = list(todo)
+    try:
+        while queue or running:
+            while queue and len(running) < max(1, workers):
+                s = queue.pop(0)
+                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi))
+                p.start()
+                running[s.id] = (p, s, time.monotonic())
+            time.sleep(0.05)
+            for sid, (p, s, started) in list(running.items()):
+                late = time.monotonic() - started > part_timeout
+                if p.is_alive() and not late:
+                    continue
+                if p.is_alive():
+                    p.kill()
+                p.join()
+                f = root / ".work" / "results" / f"{sid}.json"
+                if f.exists():
+                    results[sid] = json.loads(f.read_text())
+                else:
+                    why = "time limit" if late else f"worker died (exit {p.exitcode})"
+                    results[sid] = {"part": sid, "key": s.key, "source": s.path or f"procedural:{s.seed}",
+                                    "pairs": _existing_pairs(root, sid), "rejected": {}, "edits": {}, "stats": {},
+                                    "skipped": why if not _existing_pairs(root, sid) else None, "stopped": why}
+                    write_json_atomic(results[sid], f)
+                del running[sid]
+                bar.update(1)
+                bar.set_postfix(pairs=sum(len(r["pairs"]) for r in results.values()))
+    finally:
+        for p, _, _ in running.values():
+            p.kill()
+        bar.close()
+    return write_card(root, sources, results, config, corpus)
+
+
+def split_keys(keys: list[str], seed: int) -> dict[str, str]:
+    """80/10/10 train/val/test by split key, in a fixed hashed order (no key on two sides)."""
+    uniq = sorted(set(keys), key=lambda k: (zlib.crc32(f"{seed}:{k}".encode()), k))
+    n = len(uniq)
+    n_train, n_val = int(round(0.8 * n)), int(round(0.1 * n))
+    return {k: ("train" if i < n_train else "val" if i < n_train + n_val else "test") for i, k in enumerate(uniq)}
+
+
+def write_card(root: Path, sources: list[Source], results: dict, config: dict, corpus: str | None) -> dict:
+    """Write splits.json and dataset.json from the per-part results."""
+    order = [s.id for s in sources if s.id in results]
+    side = split_keys([results[i]["key"] for i in order], config["seed"])
+    splits = {"train": [], "val": [], "test": []}
+    rejected: dict[str, int] = {}
+    edits: dict[str, int] = {}
+    skipped: dict[str, int] = {}
+    totals = {k: np.zeros(4, dtype=np.int64) for k in KINDS}
+    per_pair = []
+    for sid in order:
+        r = results[sid]
+        splits[side[r["key"]]] += r["pairs"]
+        for why, c in r["rejected"].items():
+            rejected[why] = rejected.get(why, 0) + c
+        for e, c in r["edits"].items():
+            edits[e] = edits.get(e, 0) + c
+        if r.get("skipped"):
+            skipped[r["skipped"]] = skipped.get(r["skipped"], 0) + 1
+        for pid in r["pairs"]:
+            st = r["stats"].get(pid)
+            if st:
+                per_pair.append(st)
+                for k in KINDS:
+                    totals[k] += np.asarray(st[k])
+    for v in splits.values():
+        v.sort()
+    write_json_atomic(splits, root / "splits.json")
+    n_pairs = sum(len(v) for v in splits.values())
+    card = {
+        "generator": f"brepmatch {__version__}", **config, "corpus": str(corpus) if corpus else None,
+        "parts": {"listed": len(sources), "used": sum(1 for s in order if results[s]["pairs"]),
+                  "skipped": sum(skipped.values()), "skipped_by_reason": skipped},
+        "pairs": n_pairs, "split_pairs": {k: len(v) for k, v in splits.items()},
+        "split_parts": {k: sum(1 for s in order if side[results[s]["key"]] == k and results[s]["pairs"])
+                        for k in splits},
+        "edits": dict(sorted(edits.items())), "rejected": dict(sorted(rejected.items(), key=lambda x: -x[1])),
+        "rejected_total": sum(rejected.values()),
+        "mean_entities_updated": {k: round(float(totals[k][0]) / max(n_pairs, 1), 1) for k in KINDS},
+        "share_with_true_match": {k: round(float(totals[k][1]) / max(int(totals[k][0]), 1), 4) for k in KINDS},
+        "share_of_truth_found_by_exact": {k: round(float(totals[k][2]) / max(int(totals[k][1]), 1), 4) for k in KINDS},
+        "exact_matches_not_in_truth": {k: int(totals[k][3]) for k in KINDS},
+        "seconds": round(sum(results[s].get("seconds", 0.0) for s in order), 1),
+    }
+    write_json_atomic(card, root / "dataset.json")
+    return card

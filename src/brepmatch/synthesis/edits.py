@@ -1,0 +1,420 @@
+"""The edits designers make, done in the kernel with history.
+
+Every edit takes the current shape, its :class:`~brepmatch.loading.part.Part` (to choose what to
+edit from numpy features), a ``numpy.random.Generator`` and a :class:`History` to update, and
+returns the new shape and the parameters it used. Sizes are drawn relative to the part and
+to the local geometry so that edits stay plausible. An edit that cannot be done raises
+:class:`EditFailed` with a short reason.
+
+Geometric deformations keep topology mostly: ``push_pull`` (one face or all coplanar faces,
+along the normal), ``hole_resize``, ``hole_move``, ``stretch`` (the part cut by a section plane
+and one side moved away, the gap filled). Constructive operations add or remove material:
+``boss``, ``pocket``, ``through_hole`` (sketch a circle or polygon on a planar face and extrude
+it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from brepmatch.features import layout, surfaces
+from brepmatch.kernel import ops
+from brepmatch.synthesis.history import History
+
+F, E = layout.FACE, layout.EDGE
+
+
+class EditFailed(Exception):
+    """The edit could not be applied to this part (no candidate, or the kernel failed)."""
+
+
+def _size(part) -> float:
+    return part.size()
+
+
+def _outward_plane_normals(part) -> np.ndarray:
+    s = part.features.surfaces
+    n = np.cross(s.frame[:, 1], s.frame[:, 2])
+    return np.where(part.graph.face_reversed[:, None], -n, n)
+
+
+def _planar_faces(part, min_share: float = 0.002) -> np.ndarray:
+    area = part.features.face[:, F["area"]][:, 0]
+    inside = part.features.face_grid[..., 6].reshape(len(area), -1).sum(axis=1)
+    ok = (part.features.surfaces.code == surfaces.PLANE) & (area >= min_share * area.sum()) & (inside >= 4)
+    return np.flatnonzero(ok)
+
+
+def _holes(part) -> np.ndarray:
+    """Full-circle cylindrical faces whose material lies outside (holes)."""
+    s = part.features.surfaces
+    full = (s.uv_bounds[:, 1] - s.uv_bounds[:, 0]) > 2 * np.pi - 1e-6
+    cyl = np.flatnonzero((s.code == surfaces.CYLINDER) & full)
+    out = []
+    for f in cyl:
+        g = part.features.face_grid[f]
+        p, n = g[..., :3].reshape(-1, 3), g[..., 3:6].reshape(-1, 3)
+        loc, z = s.frame[f, 0], s.frame[f, 3]
+        d = p - loc
+        radial = d - (d @ z)[:, None] * z
+        if np.mean(np.einsum("ki,ki->k", radial, n)) < 0:
+            out.append(f)
+    return np.asarray(out, dtype=np.int64)
+
+
+def _extent_along(part, n: np.ndarray) -> float:
+    p = part.features.vertex[:, :3]
+    proj = p @ n
+    return float(proj.max() - proj.min()) if len(proj) else 0.0
+
+
+def _alias_face_and_boundary(hist: History, part, f: int, top: Callable) -> None:
+    """Alias a face, its edges and vertices to their images at the far end of a prism."""
+    face = part.index.faces[f]
+    hist.alias("faces", face, top(face))
+    g = part.graph
+    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    for e in edges:
+        hist.alias("edges", part.index.edges[e], top(part.index.edges[e]))
+    for v in np.unique(g.edge_vertices[edges].reshape(-1)):
+        if v >= 0:
+            hist.alias("vertices", part.index.vertices[v], top(part.index.vertices[v]))
+
+
+def _finish(shape, hist: History, op_result) -> object:
+    new, modified = op_result
+    hist.apply(new, modified)
+    return new
+
+
+def _unified(shape, hist: History):
+    try:
+        return _finish(shape, hist, ops.unify(shape))
+    except Exception:  # noqa: BLE001 - keep the un-unified shape
+        return shape
+
+
+def push_pull(shape, part, rng: np.random.Generator, hist: History) -> tuple[object, dict]:
+    """Move one planar face, or all faces coplanar with it, along its normal."""
+    cands = _planar_faces(part)
+    if len(cands) == 0:
+        raise EditFailed("no planar face")
+    f = int(rng.choice(cands))
+    normals = _outward_plane_normals(part)
+    n = normals[f] / np.linalg.norm(normals[f])
+    group = [f]
+    if rng.random() < 0.4:
+        offs = part.features.face[cands, F["centroid"]] @ n
+        same = (np.einsum("ki,i->k", normals[cands], n) > 1 - 1e-9) & (np.abs(offs - offs[list(cands).index(f)]) < 1e-6 * _size(part))
+        group = [int(c) for c in cands[same]]
+    ext = _extent_along(part, n)
+    local = np.sqrt(part.features.face[f, F["area"]][0])
+    out = bool(rng.random() < 0.5)
+    d = float(rng.uniform(0.05, 0.3) * min(ext if ext > 0 else local, 2 * local))
+    if d <= 0:
+        raise EditFailed("no room")
+    vec = n * (d if out else -d)
+    for g in group:
+        tool, top = ops.prism(part.index.faces[g], vec)
+        _alias_face_and_boundary(hist, part, g, top)
+        shape = _finish(shape, hist, (ops.fuse if out else ops.cut)(shape, tool))
+    shape = _unified(shape, hist)
+    return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
+
+
+def _hole_params(part, f: int):
+    s = part.features.surfaces
+    loc, z = s.frame[f, 0], s.frame[f, 3]
+    v0, v1 = s.uv_bounds[f, 2], s.uv_bounds[f, 3]
+    return loc + v0 * z, z, float(s.radii[f, 0]), float(v1 - v0)
+
+
+def _replace_hole(shape, part, hist: History, f: int, new_base, radius: float):
+    """Fill hole face ``f`` with a plug, then cut the new hole; the old hole's face, rim circles
+    and seam live on as the new hole's (the cutting cylinder's) face, circles and seam."""
+    base, axis, r, h = _hole_params(part, f)
+    g = part.graph
+    face = part.index.faces[f]
+    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    owners = {"face": hist.owners("faces", face)}
+    ends = {}
+    for e in edges:
+        mid = part.features.edge[e, E["mid"]]
+        axial = float((mid - base) @ axis)
+        role = "seam" if g.edge_seam[e] else ("bottom" if axial < 0.5 * h else "top")
+        ends.setdefault(role, []).extend(hist.owners("edges", part.index.edges[e]))
+    corners = {}
+    for v in np.unique(g.edge_vertices[edges].reshape(-1)):
+        if v >= 0:
+            axial = float((part.features.vertex[v, :3] - base) @ axis)
+            corners.setdefault("bottom" if axial < 0.5 * h else "top", []).extend(
+                hist.owners("vertices", part.index.vertices[v]))
+    plug = ops.cylinder(base, axis, r, h)
+    shape = _finish(shape, hist, ops.fuse(shape, plug))
+    tool = ops.cylinder(new_base, axis, radius, h)
+    lateral, rims = _cylinder_parts(tool)
+    hist.add("faces", owners["face"], lateral)
+    for role, es in ends.items():
+        if role in rims:
+            hist.add("edges", es, rims[role])
+    from OCP.TopExp import TopExp
+    from OCP.TopoDS import TopoDS
+
+    for role, vs in corners.items():
+        if len(vs) == 1 and role in rims:  # one vertex on that rim: the circle's own vertex
+            hist.add("vertices", vs, TopExp.FirstVertex_s(TopoDS.Edge(rims[role])))
+    shape = _finish(shape, hist, ops.cut(shape, tool))
+    return _unified(shape, hist)
+
+
+def _cylinder_parts(cyl_solid):
+    """The lateral face of a primitive cylinder and its edges by role: "bottom" and "top"
+    circles (along the axis) and the "seam"."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_CurveType
+    from OCP.TopoDS import TopoDS
+
+    from brepmatch.synthesis.history import shape_map
+
+    lateral = _lateral_face(cyl_solid)
+    axis = np.array(BRepAdaptor_Surface(lateral).Cylinder().Axis().Direction().Coord())
+    em = shape_map(lateral, "edges")
+    circles, rims = [], {}
+    for i in range(1, em.Extent() + 1):
+        e = em.FindKey(i)
+        c = BRepAdaptor_Curve(TopoDS.Edge(e))
+        if c.GetType() == GeomAbs_CurveType.GeomAbs_Circle:
+            circles.append((float(np.dot(c.Circle().Location().Coord(), axis)), i, e))
+        else:
+            rims["seam"] = e
+    if len(circles) == 2:
+        circles.sort(key=lambda t: (t[0], t[1]))
+        rims["bottom"], rims["top"] = circles[0][2], circles[1][2]
+    return lateral, rims
+
+
+def _lateral_face(cyl_solid):
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    ex = TopExp_Explorer(cyl_solid, TopAbs_FACE)
+    while ex.More():
+        face = TopoDS.Face(ex.Current())
+        if BRepAdaptor_Surface(face).GetType() == GeomAbs_SurfaceType.GeomAbs_Cylinder:
+            return face
+        ex.Next()
+    raise EditFailed("cylinder without a lateral face")
+
+
+def hole_resize(shape, part, rng, hist):
+    """Change a hole's radius by 25–60 % (up or down)."""
+    holes = _holes(part)
+    if len(holes) == 0:
+        raise EditFailed("no hole")
+    f = int(rng.choice(holes))
+    base, axis, r, h = _hole_params(part, f)
+    factor = float(rng.uniform(1.25, 1.6) if rng.random() < 0.5 else rng.uniform(0.4, 0.75))
+    shape = _replace_hole(shape, part, hist, f, base, r * factor)
+    return shape, {"face": f, "radius": r, "new_radius": r * factor}
+
+
+def hole_move(shape, part, rng, hist):
+    """Move a hole sideways by 0.5–2 radii."""
+    holes = _holes(part)
+    if len(holes) == 0:
+        raise EditFailed("no hole")
+    f = int(rng.choice(holes))
+    base, axis, r, h = _hole_params(part, f)
+    ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(axis, ref)
+    x /= np.linalg.norm(x)
+    y = np.cross(axis, x)
+    ang = rng.uniform(0, 2 * np.pi)
+    shift = float(rng.uniform(0.5, 2.0) * r) * (np.cos(ang) * x + np.sin(ang) * y)
+    shape = _replace_hole(shape, part, hist, f, base + shift, r)
+    return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
+
+
+def stretch(shape, part, rng, hist):
+    """Cut the part by a plane across one box axis and move the far side along the axis:
+    away from the plane (the gap filled by sweeping the section), or towards it (the band
+    in between removed). Everything beyond the plane moves; faces across it stretch."""
+    box = part.features.bbox()
+    axis = int(rng.integers(3))
+    lo, hi = float(box[axis]), float(box[axis + 3])
+    if hi - lo <= 1e-6:
+        raise EditFailed("flat part")
+    at = float(lo + rng.uniform(0.3, 0.7) * (hi - lo))
+    grow = bool(rng.random() < 0.7)
+    d = float(rng.uniform(0.05, 0.25) * (hi - lo)) if grow else float(rng.uniform(0.03, 0.12) * (hi - lo))
+    n = np.zeros(3)
+    n[axis] = 1.0
+    big = 4.0 * _size(part) + 1.0
+    corner = (box[:3] + box[3:]) / 2 - big / 2
+
+    def slab(start: float):
+        c = corner.copy()
+        c[axis] = start
+        return ops.box(c, np.full(3, big))
+
+    near, mod_near = ops.cut(shape, slab(at if grow else at - d))
+    far, mod_far = ops.common(shape, slab(at))
+    if ops.solid_count(near) == 0 or ops.solid_count(far) == 0:
+        raise EditFailed("section missed the part")
+    split = ops.compound(near, far)
+    hist.apply(split, lambda s: mod_near(s) + mod_far(s))
+    moved, mod_move = ops.translate(far, n * (d if grow else -d))
+    hist.apply(ops.compound(near, moved), mod_move)
+    pieces = ops.compound(near, moved)
+    if grow:
+        section = ops.planar_faces_at(far, n, at, 1e-6 * big)
+        if not section:
+            raise EditFailed("no section face")
+        for sf in section:
+            filler, _ = ops.prism(sf, n * d)
+            pieces = _finish(pieces, hist, ops.fuse(pieces, filler))
+    else:
+        pieces = _finish(pieces, hist, ops.fuse(near, moved))
+    return _unified(pieces, hist), {"axis": axis, "at": at, "distance": d if grow else -d}
+
+
+def _sketch_site(part, rng, f: int):
+    """A point inside planar face f, and the largest size that keeps a sketch inside it."""
+    g = part.features.face_grid[f]
+    inside = g[..., 6].reshape(-1) > 0.5
+    pts = g[..., :3].reshape(-1, 3)[inside]
+    gr = part.graph
+    edges = np.unique(gr.coedge_edge[gr.coedge_face == f])
+    bound = part.features.edge_samples[edges, :, :3].reshape(-1, 3)
+    if len(pts) == 0 or len(bound) == 0:
+        raise EditFailed("no room on face")
+    dist = np.linalg.norm(pts[:, None, :] - bound[None, :, :], axis=-1).min(axis=1)
+    k = int(rng.choice(np.flatnonzero(dist >= 0.5 * dist.max())))
+    return pts[k].astype(float), float(dist[k])
+
+
+def _sketch_on_face(part, rng):
+    cands = _planar_faces(part, min_share=0.01)
+    if len(cands) == 0:
+        raise EditFailed("no planar face")
+    f = int(rng.choice(cands))
+    centre, room = _sketch_site(part, rng, f)
+    n = _outward_plane_normals(part)[f]
+    n = n / np.linalg.norm(n)
+    kind = str(rng.choice(["circle", "rectangle", "hexagon"]))
+    size = float(rng.uniform(0.3, 0.7) * room / (1.5 if kind == "rectangle" else 1.0))
+    if size <= 1e-3:
+        raise EditFailed("no room on face")
+    aspect = float(rng.uniform(0.5, 1.5))
+    angle = float(rng.uniform(0, np.pi))
+    face = ops.sketch_face(centre, n, kind, size, aspect, angle)
+    return f, face, centre, n, kind, size, aspect, angle
+
+
+def boss(shape, part, rng, hist):
+    """Extrude a sketch on a planar face outwards (add material)."""
+    f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
+    h = float(rng.uniform(0.3, 1.5) * size)
+    tool, _ = ops.prism(face, n * h)
+    shape = _finish(shape, hist, ops.fuse(shape, tool))
+    return _unified(shape, hist), {"face": f, "sketch": kind, "size": size, "aspect": aspect, "height": h,
+                                   "centre": centre.round(6).tolist()}
+
+
+def pocket(shape, part, rng, hist):
+    """Extrude a sketch on a planar face inwards (remove material), not through the part."""
+    f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
+    depth = float(rng.uniform(0.15, 0.6) * min(_extent_along(part, n), 2 * size))
+    tool, _ = ops.prism(face, -n * depth)
+    shape = _finish(shape, hist, ops.cut(shape, tool))
+    return _unified(shape, hist), {"face": f, "sketch": kind, "size": size, "aspect": aspect, "depth": depth,
+                                   "centre": centre.round(6).tolist()}
+
+
+def through_hole(shape, part, rng, hist):
+    """Drill a round hole through the part, normal to a planar face."""
+    cands = _planar_faces(part, min_share=0.01)
+    if len(cands) == 0:
+        raise EditFailed("no planar face")
+    f = int(rng.choice(cands))
+    centre, room = _sketch_site(part, rng, f)
+    n = _outward_plane_normals(part)[f]
+    n = n / np.linalg.norm(n)
+    r = float(rng.uniform(0.2, 0.6) * room)
+    length = 2.0 * _size(part) + 1.0
+    tool = ops.cylinder(centre + n * (0.5 * length), -n, r, length)
+    shape = _finish(shape, hist, ops.cut(shape, tool))
+    return shape, {"face": f, "radius": r, "centre": centre.round(6).tolist()}
+
+
+def _edge_candidates(part, convexity: tuple[int, ...]) -> np.ndarray:
+    g = part.graph
+    code = part.features.edges.curves.code
+    ok = np.isin(g.edge_convexity, convexity) & np.isin(code, (surfaces.LINE, surfaces.CIRCLE)) & ~g.edge_degenerate
+    return np.flatnonzero(ok)
+
+
+def _local_size(part, e: int) -> float:
+    faces = part.graph.edge_faces()[e]
+    areas = part.features.face[faces[faces >= 0], F["area"]][:, 0]
+    length = part.features.edge[e, E["length"]][0]
+    return float(min(length, np.sqrt(areas.min()) if len(areas) else length))
+
+
+def _pick_edges(part, rng, convexity) -> list[int]:
+    cands = _edge_candidates(part, convexity)
+    if len(cands) == 0:
+        cands = _edge_candidates(part, (0, 1))
+    if len(cands) == 0:
+        raise EditFailed("no edge to round")
+    first = int(rng.choice(cands))
+    chosen = [first]
+    if rng.random() < 0.3:  # a few more edges of the same kind and about the same length
+        ln = part.features.edge[cands, E["length"]][:, 0]
+        l0 = part.features.edge[first, E["length"]][0]
+        similar = cands[(np.abs(ln - l0) <= 0.05 * l0) & (cands != first)]
+        if len(similar):
+            chosen += [int(x) for x in rng.choice(similar, size=min(len(similar), int(rng.integers(1, 4))), replace=False)]
+    return chosen
+
+
+def fillet(shape, part, rng, hist):
+    """Round one or a few edges (and their tangent chains), radius relative to local size."""
+    conv = (0,) if rng.random() < 0.6 else (1,)
+    edges = _pick_edges(part, rng, conv)
+    r = float(rng.uniform(0.08, 0.3) * min(_local_size(part, e) for e in edges))
+    shape = _finish(shape, hist, ops.fillet(shape, [part.index.edges[e] for e in edges], r))
+    return shape, {"edges": edges, "radius": r}
+
+
+def chamfer(shape, part, rng, hist):
+    """Chamfer one or a few convex edges, size relative to local size."""
+    edges = _pick_edges(part, rng, (0,))
+    d = float(rng.uniform(0.08, 0.3) * min(_local_size(part, e) for e in edges))
+    shape = _finish(shape, hist, ops.chamfer(shape, [part.index.edges[e] for e in edges], d))
+    return shape, {"edges": edges, "distance": d}
+
+
+def defeature(shape, part, rng, hist):
+    """Remove a hole or a fillet face with the kernel's defeaturing."""
+    g = part.graph
+    smooth = np.bincount(g.coedge_face[g.edge_convexity[g.coedge_edge] == 2], minlength=g.n_faces)
+    code = part.features.surfaces.code
+    fillets = np.flatnonzero(((code == surfaces.CYLINDER) | (code == surfaces.TORUS)) & (smooth >= 2))
+    cands = np.r_[_holes(part), fillets]
+    if len(cands) == 0:
+        raise EditFailed("no feature to remove")
+    f = int(rng.choice(cands))
+    shape = _finish(shape, hist, ops.defeature(shape, [part.index.faces[f]]))
+    return shape, {"face": f}
+
+
+GEOMETRIC: dict[str, Callable] = {"push_pull": push_pull, "hole_resize": hole_resize, "hole_move": hole_move,
+                                  "stretch": stretch}
+CONSTRUCTIVE: dict[str, Callable] = {"boss": boss, "pocket": pocket, "through_hole": through_hole,
+                                     "fillet": fillet, "chamfer": chamfer, "defeature": defeature}

@@ -1,0 +1,170 @@
+"""One variation of a source part: draw edits, apply them with history, validate, and turn the
+composed history into ground truth on the indices of the written STEP files."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.kernel import ops
+from brepmatch.loading.part import Part, from_shape
+from brepmatch.matching.exact import exact_match
+from brepmatch.synthesis import edits as ed
+from brepmatch.synthesis.history import KINDS, History
+
+#: volume may change by at most this fraction of the original's
+MAX_VOLUME_CHANGE = 0.6
+#: and by at least this (else the edit did nothing)
+MIN_VOLUME_CHANGE = 1e-5
+TRIES_PER_EDIT = 4
+
+
+class Rejected(Exception):
+    """The variation is not kept; the message is the reason recorded in dataset.json."""
+
+
+@dataclass
+class Variation:
+    shape: object
+    history: History
+    edits: list[dict] = field(default_factory=list)
+
+
+def plan(kind: str, rng: np.random.Generator) -> list[str]:
+    """The families of edits for one variation of dataset kind ``kind``."""
+    if kind == "geometric":
+        return ["geometric"] * int(rng.integers(1, 4))
+    if kind == "constructive":
+        return ["constructive"] * int(rng.integers(1, 4))
+    if kind == "complete":
+        return ["geometric"] * int(rng.integers(1, 3)) + ["constructive"] * int(rng.integers(1, 3))
+    raise ValueError(f"unknown kind {kind!r}")
+
+
+def make_variation(source: Part, kind: str, rng: np.random.Generator) -> Variation:
+    """Apply the planned edits to ``source``; raises :class:`Rejected` with the reason."""
+    hist = History(source.index)
+    # edits run on a deep copy: kernel operations may retouch sub-shapes they keep, and the
+    # source is shared by every variation of the part
+    shape, modified = ops.copy(source.shape)
+    hist.apply(shape, modified, renames=True)
+    part = from_shape(shape)
+    done: list[dict] = []
+    v0 = ops.volume(shape)
+    for family in plan(kind, rng):
+        table = ed.GEOMETRIC if family == "geometric" else ed.CONSTRUCTIVE
+        names = sorted(table)
+        last = "no edit applies"
+        for _ in range(TRIES_PER_EDIT):
+            name = str(rng.choice(names))
+            trial = hist.copy()
+            try:
+                new, params = table[name](shape, part, rng, trial)
+            except (ed.EditFailed, ops.OpFailed) as exc:
+                last = f"{name}: {exc}"
+                continue
+            except Exception as exc:  # noqa: BLE001 - the kernel throws on odd geometry
+                last = f"{name}: kernel error {type(exc).__name__}"
+                continue
+            if ops.solid_count(new) != 1:
+                last = f"{name}: result is {ops.solid_count(new)} solids"
+                continue
+            if not ops.is_valid(new):
+                last = f"{name}: invalid result"
+                continue
+            try:
+                part = from_shape(new)
+            except Exception as exc:  # noqa: BLE001
+                last = f"{name}: result unreadable ({type(exc).__name__})"
+                continue
+            shape, hist = new, trial
+            done.append({"edit": name, "family": family, **params})
+            break
+        else:
+            raise Rejected(_reason(last))
+    if not done:
+        raise Rejected("no edit applies")
+    v1 = ops.volume(shape)
+    change = abs(v1 - v0) / max(abs(v0), 1e-12)
+    if change > MAX_VOLUME_CHANGE:
+        raise Rejected("volume changed too much")
+    if change < MIN_VOLUME_CHANGE:
+        raise Rejected("volume unchanged")
+    return Variation(shape=shape, history=hist, edits=done)
+
+
+def _reason(last: str) -> str:
+    """A countable reason: the edit's name and the kind of failure, without numbers."""
+    name, _, why = last.partition(": ")
+    why = "".join(ch for ch in why if not ch.isdigit()).strip()
+    return f"{name}: {why}" if why else name
+
+
+def round_trip_map(mem: Part, disk: Part) -> dict[str, np.ndarray]:
+    """Index map from a part in memory to the same part read back from its STEP file.
+
+    Confirmed geometrically by exact matching; raises :class:`Rejected` unless every entity
+    of both maps one-to-one (the write and read must not change the part).
+    """
+    if mem.counts() != disk.counts():
+        raise Rejected("STEP round trip changed entity counts")
+    m = exact_match(mem, disk)
+    out = {}
+    for kind in KINDS:
+        pairs = m.pairs(kind)
+        n = mem.counts()[kind]
+        if len(pairs) != n:
+            raise Rejected("STEP round trip not confirmed geometrically")
+        a = np.full(n, -1, dtype=np.int64)
+        a[pairs[:, 0]] = pairs[:, 1]
+        out[kind] = a
+    return out
+
+
+def _sizes(part: Part, kind: str) -> np.ndarray:
+    if kind == "faces":
+        return part.features.face[:, layout.FACE["area"]][:, 0]
+    if kind == "edges":
+        return part.features.edge[:, layout.EDGE["length"]][:, 0]
+    return np.zeros(part.graph.n_vertices)
+
+
+def truth(source: Part, updated: Part, hist: History, map_orig: dict, map_upd: dict) -> dict[str, list[dict]]:
+    """Ground-truth entries per kind, in the written files' indices.
+
+    An original entity with several images gets the largest (area, length; then lowest index)
+    as its scored match and the rest in ``also``. When originals merge into one updated
+    entity, the one whose own sub-shape survived keeps it, else the largest, else the lowest
+    index; the others are left without a match.
+    """
+    images = hist.to_indices(updated.index)
+    kept = hist.kept()
+    out: dict[str, list[dict]] = {}
+    for kind in KINDS:
+        size_u = _sizes(updated, kind)
+        size_o = _sizes(source, kind)
+        claims: dict[int, list[int]] = {}
+        main: dict[int, int] = {}
+        for i, imgs in enumerate(images[kind]):
+            if not imgs:
+                continue
+            j = max(imgs, key=lambda k: (size_u[k], -k))
+            main[i] = j
+            claims.setdefault(j, []).append(i)
+        winners = {}
+        for j, origs in claims.items():
+            winners[j] = max(origs, key=lambda i: (kept[kind][i], size_o[i], -i))
+        mains = set(winners)
+        rows = []
+        for j, i in winners.items():
+            also = sorted(map_upd[kind][k] for k in images[kind][i] if k != j and k not in mains)
+            row = {"original": int(map_orig[kind][i]), "updated": int(map_upd[kind][j]), "score": 1.0,
+                   "source": "kept" if kept[kind][i] else "modified"}
+            if also:
+                row["also"] = [int(x) for x in also]
+            rows.append(row)
+        rows.sort(key=lambda r: r["updated"])
+        out[kind] = rows
+    return out

@@ -1,0 +1,107 @@
+"""The generator end to end on procedural parts: layout, invariants, determinism, resuming."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from brepmatch.cli.main import main
+from brepmatch.loading.part import load
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import read_json
+
+KINDS = ("faces", "edges", "vertices")
+
+
+def _gen(out, kind="complete", workers=2, procedural=5):
+    code = main(["generate", "--procedural", str(procedural), "--out", str(out), "--kind", kind,
+                 "--variations", "2-3", "--seed", "7", "--workers", str(workers), "--quiet"])
+    assert code == 0
+    return json.loads((out / "dataset.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ds") / "complete"
+    return out, _gen(out)
+
+
+def test_layout_and_card(dataset):
+    out, card = dataset
+    splits = json.loads((out / "splits.json").read_text())
+    ids = sorted(p.name for p in (out / "pairs").iterdir())
+    assert sorted(sum(splits.values(), [])) == ids
+    assert card["pairs"] == len(ids) > 0
+    for pid in ids:
+        d = out / "pairs" / pid
+        assert {p.name for p in d.iterdir()} == {"original.step", "updated.step", "truth.json", "edits.json"}
+        assert json.loads((d / "edits.json").read_text())["edits"]
+    parts_by_side = {side: {pid.rsplit("-", 1)[0] for pid in v} for side, v in splits.items()}
+    assert not (parts_by_side["train"] & parts_by_side["val"]) and not (parts_by_side["train"] & parts_by_side["test"])
+    assert set(card["share_with_true_match"]) == set(KINDS)
+
+
+def test_truth_invariants(dataset):
+    out, _ = dataset
+    for d in sorted((out / "pairs").iterdir())[:6]:
+        orig, upd = load(d / "original.step"), load(d / "updated.step")
+        t, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))  # checks one-to-one, ranges
+        assert raw["method"] == "truth" and raw["updated"]["sha256"] == upd.sha256
+        ex = exact_match(orig, upd)
+        for kind in KINDS:
+            truth_pairs = {tuple(p) for p in t.pairs(kind).tolist()}
+            # every entity exact matching finds unchanged is in the truth with the same partner
+            assert {tuple(p) for p in ex.pairs(kind).tolist()} <= truth_pairs
+        kept = [m for m in t.faces if m.source == "kept"]
+        F = orig.features.face
+        from brepmatch.features.layout import FACE
+
+        for m in kept:  # unchanged faces coincide
+            assert np.allclose(F[m.original, FACE["centroid"]], upd.features.face[m.updated, FACE["centroid"]], atol=1e-6)
+            assert np.isclose(F[m.original, FACE["area"]][0], upd.features.face[m.updated, FACE["area"]][0], rtol=1e-6)
+
+
+def _files(out: Path) -> dict:
+    res = {}
+    for p in sorted(out.rglob("*")):
+        if p.is_file() and ".work" not in p.parts:
+            data = p.read_bytes()
+            if p.name == "dataset.json":
+                d = json.loads(data)
+                d.pop("seconds")
+                data = json.dumps(d, sort_keys=True).encode()
+            res[str(p.relative_to(out))] = data
+    return res
+
+
+def test_same_seed_same_files_any_workers_and_resume(dataset, tmp_path):
+    out, _ = dataset
+    again = tmp_path / "again"
+    _gen(again, workers=1)
+    assert _files(again) == _files(out)
+    # interrupt: lose a finished part and one pair of another; the rerun restores them identically
+    results = sorted((again / ".work" / "results").iterdir())
+    results[0].unlink()
+    victim = sorted((again / "pairs").iterdir())[-1]
+    shutil.rmtree(victim)
+    (again / ".work" / "results" / f"{victim.name.rsplit('-', 1)[0]}.json").unlink(missing_ok=True)
+    _gen(again, workers=2)
+    assert _files(again) == _files(out)
+
+
+def test_other_settings_refused(dataset, capsys):
+    out, _ = dataset
+    code = main(["generate", "--procedural", "2", "--out", str(out), "--kind", "geometric", "--quiet"])
+    assert code == 2 and "other settings" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", ["geometric", "constructive"])
+def test_kinds_use_their_families(tmp_path, kind):
+    out = tmp_path / kind
+    card = _gen(out, kind=kind, procedural=3)
+    from brepmatch.synthesis.edits import CONSTRUCTIVE, GEOMETRIC
+
+    allowed = GEOMETRIC if kind == "geometric" else CONSTRUCTIVE
+    assert card["pairs"] > 0 and set(card["edits"]) <= set(allowed)
