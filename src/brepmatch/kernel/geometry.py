@@ -264,3 +264,15 @@ def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.nd
     n = np.array(_xyz(du.Crossed(dv)))
     ln = np.linalg.norm(n)
     return np.array(_xyz(p)), (n / ln if ln > 1e-300 else n)
+
+
+def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
+    """Distance (m,) from points (m, 3) to the (untrimmed) surface of ``face``, mm."""
+    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+
+    sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
+    out = np.empty(len(points))
+    for k, p in enumerate(points):
+        sas.ValueOfUV(gp_Pnt(float(p[0]), float(p[1]), float(p[2])), 1e-9)
+        out[k] = sas.Gap()
+    return out

@@ -8,8 +8,8 @@ did not change either:
 * edge: same curve type and samples along it coinciding within δ (in either direction), same
   length; degenerate edges: same pole point;
 * face: same surface type, same surface (plane, axis, apex or centre and radii within δ and
-  the angular tolerance; free-form faces: the UV grids coincide), same area, perimeter and
-  second moments within what a δ move of the boundary allows, and every boundary edge exactly
+  the angular tolerance; free-form faces: inside samples of each lie on the other's surface),
+  the same perimeter, area and second moments within 5 %, and every boundary edge exactly
   matched onto the other face's boundary edges.
 
 Ties are broken deterministically: by centroid distance, then original index, then updated
@@ -30,6 +30,10 @@ F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
 
 #: default δ as a fraction of the diagonal of the two parts' common bounding box
 DEFAULT_DELTA_FRACTION = 1e-5
+#: relative slack on face area and second moments: the kernel's integration over a boundary
+#: re-read from STEP can differ by a few per cent on small curved faces, while surface and
+#: boundary decide; the area only has to tell a face from the rest of its closed surface
+AREA_RTOL = 0.05
 
 
 @dataclass(frozen=True)
@@ -155,18 +159,54 @@ def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Toleranc
     same[m] = point_ok[m] & radii_ok[m]
     m = code == surfaces.TORUS
     same[m] = ax_ok[m] & point_ok[m] & radii_ok[m]
-    m = code > surfaces.TORUS
-    if m.any():
-        ga, gb = original.features.face_grid[i[m]], updated.features.face_grid[j[m]]
-        pts = np.linalg.norm(ga[..., :3] - gb[..., :3], axis=-1).reshape(m.sum(), -1).max(axis=1)
-        same[m] = (pts <= tol.delta) & (ga[..., 6] == gb[..., 6]).reshape(m.sum(), -1).all(axis=1)
+    for k in np.flatnonzero(ok & (code > surfaces.TORUS)):
+        same[k] = _on_each_other(original, updated, int(i[k]), int(j[k]), tol.delta)
     return ok & same
+
+
+def _inside_samples(part, f: int, count: int = 9) -> np.ndarray:
+    g = part.features.face_grid[f]
+    pts = g[..., :3][g[..., 6] > 0.5].astype(float)
+    if len(pts) > count:
+        pts = pts[np.linspace(0, len(pts) - 1, count).round().astype(int)]
+    return pts
+
+
+def _on_each_other(original, updated, i: int, j: int, delta: float) -> bool:
+    """Free-form faces: do the inside samples of each lie on the other's surface? (A face's
+    parametrisation can shift through a STEP round trip, so samples are not compared as such.)"""
+    from brepmatch.kernel.geometry import distance_to_surface
+
+    for a, b, fa, fb in ((original, updated, i, j), (updated, original, j, i)):
+        pts = _inside_samples(a, fa)
+        if len(pts) == 0 or distance_to_surface(b.index.faces[fb], pts).max() > delta:
+            return False
+    return True
+
+
+def boundary_centroids(part) -> np.ndarray:
+    """(F, 3) length-weighted centroid of each face's boundary edges.
+
+    Unlike the area centroid, it depends only on the edges' 3-d curves: a STEP write and read
+    can recompute a free-form face's parameter-space boundary, which moves its area centroid
+    by more than δ while its edges stay put.
+    """
+    L = layout.LOOP
+    loops = part.features.loop
+    w = loops[:, L["length"]][:, 0]
+    n = part.graph.n_faces
+    total = np.bincount(part.graph.loop_face, weights=w, minlength=n)
+    out = np.stack([np.bincount(part.graph.loop_face, weights=w * loops[:, L["centroid"]][:, k], minlength=n)
+                    for k in range(3)], axis=1)
+    return out / np.where(total > 0, total, 1.0)[:, None]
 
 
 def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> np.ndarray:
     fa, fb = original.features.face, updated.features.face
     ca, cb = fa[:, F["centroid"]], fb[:, F["centroid"]]
-    cand = grid_pairs(ca, cb, tol.delta)
+    cand = np.unique(np.concatenate([grid_pairs(ca, cb, tol.delta),
+                                     grid_pairs(boundary_centroids(original), boundary_centroids(updated), tol.delta)]),
+                     axis=0)
     if len(cand) == 0:
         return cand
     i, j = cand[:, 0], cand[:, 1]
@@ -174,11 +214,13 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> n
     pa, pb = fa[i, F["perimeter"]][:, 0], fb[j, F["perimeter"]][:, 0]
     ncoedges = fa[i, F["coedges"]][:, 0]
     ok &= np.abs(pa - pb) <= 2 * tol.delta * ncoedges + 1e-9 * pa
+    # the surface and the boundary decide; area and moments only guard against the other side
+    # of a closed surface, with room for the kernel's integration over a recomputed boundary
     aa, ab = fa[i, F["area"]][:, 0], fb[j, F["area"]][:, 0]
-    ok &= np.abs(aa - ab) <= tol.delta * pa + 1e-9 * aa
+    ok &= np.abs(aa - ab) <= tol.delta * pa + AREA_RTOL * aa
     size = np.linalg.norm(fa[i, F["bbox"]][:, 3:] - fa[i, F["bbox"]][:, :3], axis=1)
     ia, ib = fa[i, F["inertia"]], fb[j, F["inertia"]]
-    ok &= np.abs(ia - ib).max(axis=1) <= 4 * tol.delta * pa * size**2 + 1e-9 * np.abs(ia).max(axis=1)
+    ok &= np.abs(ia - ib).max(axis=1) <= 4 * tol.delta * pa * size**2 + AREA_RTOL * np.abs(ia).max(axis=1)
     ok &= (fa[i, F["loops"]] == fb[j, F["loops"]])[:, 0] & (fa[i, F["coedges"]] == fb[j, F["coedges"]])[:, 0]
 
     # boundary: every edge of the original face exactly matched onto an edge of the updated face

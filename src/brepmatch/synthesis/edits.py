@@ -418,3 +418,5 @@ GEOMETRIC: dict[str, Callable] = {"push_pull": push_pull, "hole_resize": hole_re
                                   "stretch": stretch}
 CONSTRUCTIVE: dict[str, Callable] = {"boss": boss, "pocket": pocket, "through_hole": through_hole,
                                      "fillet": fillet, "chamfer": chamfer, "defeature": defeature}
+#: how often each edit is drawn within its family (relative weights; default 1)
+WEIGHTS: dict[str, float] = {"stretch": 2.0, "push_pull": 1.5}

@@ -37,11 +37,13 @@ class History:
         """``index``: the original part's :class:`~brepmatch.kernel.topology.ShapeIndex`."""
         self.images: dict[str, list[list]] = {k: [[s] for s in getattr(index, k)] for k in KINDS}
         self.changed: dict[str, list[bool]] = {k: [False] * len(v) for k, v in self.images.items()}
+        self.pending: list[tuple[str, object, object]] = []  # (kind, alias, shape it stands in for)
 
     def copy(self) -> "History":
         out = History.__new__(History)
         out.images = {k: [list(v) for v in lists] for k, lists in self.images.items()}
         out.changed = {k: list(v) for k, v in self.changed.items()}
+        out.pending = list(self.pending)
         return out
 
     def owners(self, kind: str, shape) -> list[int]:
@@ -55,13 +57,16 @@ class History:
                 self.images[kind][i].append(image)
 
     def alias(self, kind: str, shape, alias) -> int:
-        """Make ``alias`` a further image of every original entity that ``shape`` is an image
-        of. Returns how many originals it applied to."""
+        """Let ``alias`` (a tool's sub-shape) carry on the identity of ``shape`` if the next
+        operation removes ``shape``; if ``shape`` survives it, the alias is dropped. Returns
+        how many originals it applied to."""
         n = 0
         for imgs in self.images[kind]:
             if any(s.IsSame(shape) for s in imgs) and not any(s.IsSame(alias) for s in imgs):
                 imgs.append(alias)
                 n += 1
+        if n:
+            self.pending.append((kind, alias, shape))
         return n
 
     def apply(self, result, modified, renames: bool = False) -> None:
@@ -71,9 +76,13 @@ class History:
         An entity counts as changed once an image of it had to be replaced or was lost, unless
         ``renames`` says the operation only copies (the geometry stays as it was).
         """
+        maps = {kind: shape_map(result, kind) for kind in KINDS}
+        void = {kind: [a for k, a, src in self.pending if k == kind and maps[kind].Contains(src)] for kind in KINDS}
+        self.pending = []
         for kind in KINDS:
-            present = shape_map(result, kind)
+            present = maps[kind]
             for i, imgs in enumerate(self.images[kind]):
+                imgs[:] = [s for s in imgs if not any(s.IsSame(a) for a in void[kind])]
                 before = len(imgs)
                 kept_as_is = 0
                 new: list = []

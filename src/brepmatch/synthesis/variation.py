@@ -39,7 +39,7 @@ def plan(kind: str, rng: np.random.Generator) -> list[str]:
     if kind == "constructive":
         return ["constructive"] * int(rng.integers(1, 4))
     if kind == "complete":
-        return ["geometric"] * int(rng.integers(1, 3)) + ["constructive"] * int(rng.integers(1, 3))
+        return ["geometric"] * int(rng.integers(1, 4)) + ["constructive"] * int(rng.integers(1, 4))
     raise ValueError(f"unknown kind {kind!r}")
 
 
@@ -56,9 +56,10 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator) -> Variati
     for family in plan(kind, rng):
         table = ed.GEOMETRIC if family == "geometric" else ed.CONSTRUCTIVE
         names = sorted(table)
+        weights = np.array([ed.WEIGHTS.get(n, 1.0) for n in names])
         last = "no edit applies"
         for _ in range(TRIES_PER_EDIT):
-            name = str(rng.choice(names))
+            name = str(rng.choice(names, p=weights / weights.sum()))
             trial = hist.copy()
             try:
                 new, params = table[name](shape, part, rng, trial)
@@ -97,8 +98,10 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator) -> Variati
 
 def _reason(last: str) -> str:
     """A countable reason: the edit's name and the kind of failure, without numbers."""
+    import re
+
     name, _, why = last.partition(": ")
-    why = "".join(ch for ch in why if not ch.isdigit()).strip()
+    why = re.sub(r"\d+", "N", why).strip()
     return f"{name}: {why}" if why else name
 
 
@@ -134,28 +137,39 @@ def _sizes(part: Part, kind: str) -> np.ndarray:
 def truth(source: Part, updated: Part, hist: History, map_orig: dict, map_upd: dict) -> dict[str, list[dict]]:
     """Ground-truth entries per kind, in the written files' indices.
 
-    An original entity with several images gets the largest (area, length; then lowest index)
-    as its scored match and the rest in ``also``. When originals merge into one updated
-    entity, the one whose own sub-shape survived keeps it, else the largest, else the lowest
-    index; the others are left without a match.
+    An entity that exact matching finds unchanged in place is matched to that partner (the
+    kernel sometimes rebuilds an entity identically). Otherwise an original entity with
+    several images gets the largest (area, length; then lowest index) as its scored match and
+    the rest in ``also``. When originals merge into one updated entity, the exact partner wins,
+    then the one the kernel kept, then the largest, then the lowest index; the others are left
+    without a match.
     """
     images = hist.to_indices(updated.index)
     kept = hist.kept()
+    # an entity that sits unchanged in place is the same entity, whatever the kernel rebuilt:
+    # exact matches take precedence, the history's other images go to "also"
+    same = exact_match(source, updated)
+    for kind in KINDS:
+        for m in same.of(kind):
+            imgs = images[kind][m.original]
+            images[kind][m.original] = [m.updated] + [k for k in imgs if k != m.updated]
+            kept[kind][m.original] = True
     out: dict[str, list[dict]] = {}
     for kind in KINDS:
         size_u = _sizes(updated, kind)
         size_o = _sizes(source, kind)
         claims: dict[int, list[int]] = {}
         main: dict[int, int] = {}
+        exact = {m.original: m.updated for m in same.of(kind)}
         for i, imgs in enumerate(images[kind]):
             if not imgs:
                 continue
-            j = max(imgs, key=lambda k: (size_u[k], -k))
+            j = exact[i] if i in exact else max(imgs, key=lambda k: (size_u[k], -k))
             main[i] = j
             claims.setdefault(j, []).append(i)
         winners = {}
         for j, origs in claims.items():
-            winners[j] = max(origs, key=lambda i: (kept[kind][i], size_o[i], -i))
+            winners[j] = max(origs, key=lambda i: (exact.get(i) == j, kept[kind][i], size_o[i], -i))
         mains = set(winners)
         rows = []
         for j, i in winners.items():
