@@ -276,3 +276,15 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
         sas.ValueOfUV(gp_Pnt(float(p[0]), float(p[1]), float(p[2])), 1e-9)
         out[k] = sas.Gap()
     return out
+
+
+def common_area(face_a, face_b) -> float:
+    """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+
+    op = BRepAlgoAPI_Common(face_a, face_b)
+    if not op.IsDone() or op.Shape().IsNull():
+        return 0.0
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(op.Shape(), props)
+    return max(0.0, props.Mass())

@@ -33,11 +33,30 @@ def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
     return out
 
 
-def _exact(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _seeded_base(original, updated, seeds, delta) -> Matches:
+    """Exact matches with the seeds put first (seeds win any conflict)."""
     return merge_seeds(seeds, exact_match(original, updated, delta=delta))
 
 
-METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact}
+def _exact(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    return _seeded_base(original, updated, seeds, delta)
+
+
+def _overlap(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    from brepmatch.matching.overlap import overlap_match
+
+    return overlap_match(original, updated, delta=delta, base=_seeded_base(original, updated, seeds, delta))
+
+
+def _adjacency(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    from brepmatch.matching.adjacency import adjacency_match
+
+    return adjacency_match(original, updated, delta=delta, base=_seeded_base(original, updated, seeds, delta))
+
+
+METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency}
+#: methods whose result depends on a score threshold (swept by ``evaluate``)
+THRESHOLDED: set[str] = set()
 DEFAULT_METHOD = "exact"
 
 
