@@ -1,0 +1,1 @@
+"""Evaluation: metrics against ground truth, the harness behind `brepmatch evaluate`, reports."""

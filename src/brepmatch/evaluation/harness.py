@@ -1,0 +1,123 @@
+"""``brepmatch evaluate``: run matching methods on a dataset's pairs and score them.
+
+Each pair is loaded once; exact matching is run once to know which updated entities it
+settles (the "unsettled" figures are restricted to the rest, where methods differ); then
+every method (every threshold of a thresholded method) runs and is scored with
+:func:`~brepmatch.evaluation.metrics.classify`. Pairs run in parallel worker processes.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from brepmatch.errors import BadInputError
+from brepmatch.evaluation.metrics import Counts, classify
+from brepmatch.loading.part import load
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.methods import METHODS, THRESHOLDED, match
+from brepmatch.matching.result import KINDS, read_json
+
+
+@dataclass(frozen=True)
+class Record:
+    pair: str
+    method: str
+    threshold: float | None
+    subset: str  # "all" or "unsettled"
+    kind: str
+    counts: tuple[int, ...]
+    seconds: float
+
+
+def dataset_pairs(dataset: str, split: str | None) -> list[Path]:
+    """Pair folders of ``split`` (all pairs when None) in sorted order."""
+    root = Path(dataset)
+    if not (root / "pairs").is_dir():
+        raise BadInputError("not a dataset (no pairs/ folder)", dataset)
+    if split is None or split == "all":
+        ids = sorted(p.name for p in (root / "pairs").iterdir() if (p / "truth.json").exists())
+    else:
+        splits_file = root / "splits.json"
+        if not splits_file.exists():
+            raise BadInputError("dataset has no splits.json", dataset)
+        splits = json.loads(splits_file.read_text())
+        if split not in splits:
+            raise BadInputError(f"no split {split!r} (have {', '.join(splits)})", dataset)
+        ids = sorted(splits[split])
+    return [root / "pairs" / i for i in ids]
+
+
+def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> list[Record]:
+    """Score every method on one pair."""
+    orig = load(pair / "original.step", isolate=False)
+    upd = load(pair / "updated.step", isolate=False)
+    truth, _ = read_json(pair / "truth.json", counts=(orig.counts(), upd.counts()))
+    n = upd.counts()
+    settled = exact_match(orig, upd)
+    unsettled = {k: set(range(n[k])) - {m.updated for m in settled.of(k)} for k in KINDS}
+    out = []
+    for method in methods:
+        for t in (thresholds if method in THRESHOLDED else [None]):
+            t0 = time.perf_counter()
+            pred = match(orig, upd, method, threshold=t)
+            dt = time.perf_counter() - t0
+            for subset, sel in (("all", None), ("unsettled", unsettled)):
+                for kind, c in classify(pred, truth, n, sel).items():
+                    out.append(Record(pair.name, method, t, subset, kind, tuple(int(x) for x in c.values), dt))
+    return out
+
+
+def _run(args) -> list[Record] | str:
+    pair, methods, thresholds = args
+    try:
+        return evaluate_pair(pair, methods, thresholds)
+    except BadInputError as exc:
+        return f"{pair.name}: {exc}"
+
+
+def evaluate(dataset: str, split: str | None, methods: list[str], thresholds: list[float],
+             workers: int = 1, progress: bool = True, limit: int | None = None) -> tuple[list[Record], list[str]]:
+    """Records for every pair × method × threshold × subset × entity type, and skipped pairs."""
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(METHODS))})")
+    pairs = dataset_pairs(dataset, split)[:limit]
+    if not pairs:
+        raise BadInputError(f"no pairs in split {split!r}", dataset)
+    from tqdm import tqdm
+
+    jobs = [(p, methods, thresholds) for p in pairs]
+    records: list[Record] = []
+    failed: list[str] = []
+    bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="evaluate")
+    if workers > 1:
+        ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+        with ctx.Pool(workers, maxtasksperchild=50) as pool:
+            for res in pool.imap(_run, jobs):
+                (failed.append(res) if isinstance(res, str) else records.extend(res))
+                bar.update(1)
+    else:
+        for job in jobs:
+            res = _run(job)
+            (failed.append(res) if isinstance(res, str) else records.extend(res))
+            bar.update(1)
+    bar.close()
+    return records, failed
+
+
+def pooled(records: list[Record]) -> dict[tuple, tuple[Counts, int, float]]:
+    """(method, threshold, subset, kind) -> (summed counts, pairs, mean seconds per pair)."""
+    acc: dict[tuple, list] = {}
+    for r in records:
+        key = (r.method, r.threshold, r.subset, r.kind)
+        a = acc.setdefault(key, [Counts(), set(), {}])
+        a[0] = a[0] + Counts(np.asarray(r.counts))
+        a[1].add(r.pair)
+        a[2][r.pair] = r.seconds
+    return {k: (c, len(p), sum(s.values()) / max(len(s), 1)) for k, (c, p, s) in acc.items()}

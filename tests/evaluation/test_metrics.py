@@ -1,0 +1,40 @@
+from brepmatch.evaluation.metrics import classify
+from brepmatch.matching.result import Match, Matches
+
+
+def M(faces=(), edges=(), vertices=()):
+    mk = lambda rows: [Match(*r) if len(r) <= 4 else Match(r[0], r[1], 1.0, "truth", r[4]) for r in rows]  # noqa: E731
+    return Matches(faces=mk(faces), edges=mk(edges), vertices=mk(vertices))
+
+
+def test_every_class():
+    # updated faces 0..5: 0 TP, 1 incorrect, 2 missed, 3 TN, 4 FP, 5 TN
+    truth = M(faces=[(10, 0), (11, 1), (12, 2)])
+    pred = M(faces=[(10, 0), (99, 1), (13, 4)])
+    c = classify(pred, truth, {"faces": 6, "edges": 0, "vertices": 0})["faces"]
+    assert c.values.tolist() == [1, 2, 1, 1, 1]
+    assert abs(c.correct() - 3 / 6) < 1e-12 and abs(c.wrong() - 2 / 6) < 1e-12
+
+
+def test_one_to_many_truth():
+    # original 5 became updated 0 (main) and 1, 2 (also)
+    truth = M(edges=[(5, 0, 1.0, "truth", (1, 2))])
+    n = {"faces": 0, "edges": 4, "vertices": 0}
+    c = classify(M(edges=[(5, 0)]), truth, n)["edges"]
+    assert c.values.tolist() == [1, 3, 0, 0, 0]  # 1, 2 and 3 correctly left alone
+    c = classify(M(edges=[(5, 1)]), truth, n)["edges"]
+    assert c.values.tolist() == [1, 3, 0, 0, 0]  # matched to an "also" entity: fine, main counts TN
+    c = classify(M(edges=[(7, 2)]), truth, n)["edges"]
+    assert c.values.tolist() == [0, 2, 1, 1, 0]  # 2 matched elsewhere; main 0 missed
+    c = classify(M(edges=[(5, 3)]), truth, n)["edges"]
+    assert c.values.tolist() == [0, 2, 1, 0, 1]  # 3 has no partner: FP; main missed
+
+
+def test_empty_parts_and_subset():
+    n = {"faces": 0, "edges": 0, "vertices": 0}
+    c = classify(M(), M(), n)
+    assert all(x.entities == 0 for x in c.values()) and c["faces"].correct() == 0.0
+    truth = M(vertices=[(0, 0), (1, 1)])
+    pred = M(vertices=[(0, 0)])
+    sub = classify(pred, truth, {"faces": 0, "edges": 0, "vertices": 2}, {"faces": set(), "edges": set(), "vertices": {1}})
+    assert sub["vertices"].values.tolist() == [0, 0, 1, 0, 0]

@@ -1,0 +1,54 @@
+import numpy as np
+
+import parts
+from brepmatch.features.layout import EDGE, FACE
+from brepmatch.kernel import ops
+from brepmatch.loading.part import from_shape, load
+from brepmatch.matching.adjacency import adjacency_match
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.methods import METHODS, match
+from brepmatch.matching.overlap import overlap_match
+
+
+def test_overlap_matches_the_shrunk_faces_of_a_filleted_box():
+    a = from_shape(parts.box(30.0, 20.0, 10.0))
+    shape, _ = ops.fillet(a.shape, [parts.edge_at(a.shape, 15.0, 0.0, 10.0)], 2.0)
+    b = from_shape(shape)
+    ex = exact_match(a, b)
+    m = overlap_match(a, b)
+    assert len(ex.faces) == 2 and len(m.faces) == 6  # the 4 faces next to the fillet by overlap
+    for x in m.faces:
+        fa, fb = a.features.face[x.original], b.features.face[x.updated]
+        assert np.allclose(fa[FACE['surface']], fb[FACE['surface']])
+        assert np.allclose(np.abs(fa[FACE['axis']]), np.abs(fb[FACE['axis']]))
+    assert {x.source for x in m.faces} == {"exact", "overlap"}
+    assert all(0.8 <= x.score <= 1.0 for x in m.faces)
+    m.check_one_to_one()
+
+
+def test_adjacency_matches_a_moved_end_face_and_its_edges():
+    a = from_shape(ops.box((0, 0, 0), (30, 20, 10)))
+    b = from_shape(ops.box((0, 0, 0), (36, 20, 10)))
+    m = adjacency_match(a, b)
+    assert {k: len(m.of(k)) for k in ("faces", "edges", "vertices")} == {"faces": 6, "edges": 12, "vertices": 8}
+    end_a = int(np.argmax(a.features.face[:, FACE['centroid']][:, 0]))  # the x=30 face
+    adj = [x for x in m.faces if x.source == "adjacency"]
+    assert len(adj) == 1 and adj[0].original == end_a
+    assert np.isclose(b.features.face[adj[0].updated, FACE['centroid']][0], 36.0)
+    # its four edges follow it; the far end stays exact
+    moved_edges = [x for x in m.edges if x.source == "adjacency"]
+    assert len(moved_edges) == 4
+    for x in moved_edges:
+        assert np.isclose(b.features.edge[x.updated, EDGE['centroid']][0], 36.0)
+
+
+def test_methods_are_pluggable_and_respect_seeds():
+    old, new = (load(p) for p in __import__("brepmatch").example_pair())
+    for name in ("exact", "overlap", "adjacency"):
+        assert name in METHODS
+        r = match(old, new, name)
+        r.check_one_to_one()
+        seeds = __import__("brepmatch").Matches(faces=[__import__("brepmatch").Match(0, 11, 1.0, "seed")])
+        s = match(old, new, name, seeds=seeds)
+        assert any(m.original == 0 and m.updated == 11 and m.source == "seed" for m in s.faces)
+        s.check_one_to_one()
