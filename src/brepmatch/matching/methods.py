@@ -54,9 +54,42 @@ def _adjacency(original, updated, *, seeds=None, threshold=None, delta=None) -> 
     return adjacency_match(original, updated, delta=delta, base=_seeded_base(original, updated, seeds, delta))
 
 
-METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency}
+_MODELS: dict[str, object] = {}
+
+
+def _loaded(kind: str):
+    """The shipped model of ``kind`` (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL`` override)."""
+    import os
+
+    if kind not in _MODELS:
+        from brepmatch.learning.weights import SHIPPED, load_model
+
+        env = "BREPMATCH_MODEL" if kind == "model" else "BREPMATCH_CLR_MODEL"
+        default = SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors")
+        _MODELS[kind] = load_model(os.environ.get(env) or default, kind=kind)[0]
+    return _MODELS[kind]
+
+
+def _model(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    from brepmatch.learning.infer import DEFAULT_THRESHOLD, model_match
+
+    model = _loaded("model")
+    t = DEFAULT_THRESHOLD if threshold is None else threshold
+    return model_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
+
+
+def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
+
+    model = _loaded("clr")
+    t = DEFAULT_THRESHOLD if threshold is None else threshold
+    return clr_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
+
+
+METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
+                                              "model": _model, "clr": _clr}
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
-THRESHOLDED: set[str] = set()
+THRESHOLDED: set[str] = {"model", "clr"}
 DEFAULT_METHOD = "exact"
 
 

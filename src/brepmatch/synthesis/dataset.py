@@ -32,6 +32,8 @@ from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 
 DATASET_KINDS = ("complete", "geometric", "constructive")
+#: one variation normally takes 0.1–5 s; one that runs past this is rejected ("time limit")
+VARIATION_TIMEOUT_S = 60.0
 CAD_SUFFIXES = (".step", ".stp")
 
 
@@ -136,7 +138,8 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> 
             for e in prev["edits"]:
                 res["edits"][e["edit"]] = res["edits"].get(e["edit"], 0) + 1
             continue
-        outcome = _in_child(_make_pair, source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k)
+        outcome = _in_child(_make_pair, source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k,
+                            timeout=VARIATION_TIMEOUT_S)
         if outcome[0] != "ok":
             res["rejected"][outcome[1]] = res["rejected"].get(outcome[1], 0) + 1
             continue
@@ -156,7 +159,7 @@ def _make_pair(source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str
     tmp = out / "pairs" / f".tmp-{pid}"
     try:
         var = make_variation(source, kind, rng)
-        upd_mem = from_shape(var.shape)
+        upd_mem = var.part
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         write_step(var.shape, tmp / "updated.step", fixed_time=True)

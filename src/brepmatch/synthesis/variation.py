@@ -30,6 +30,7 @@ class Variation:
     shape: object
     history: History
     edits: list[dict] = field(default_factory=list)
+    part: Part | None = None  # the loaded result (graph and features of ``shape``)
 
 
 def plan(kind: str, rng: np.random.Generator) -> list[str]:
@@ -93,7 +94,7 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator) -> Variati
         raise Rejected("volume changed too much")
     if change < MIN_VOLUME_CHANGE:
         raise Rejected("volume unchanged")
-    return Variation(shape=shape, history=hist, edits=done)
+    return Variation(shape=shape, history=hist, edits=done, part=part)
 
 
 def _reason(last: str) -> str:

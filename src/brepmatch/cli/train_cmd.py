@@ -1,0 +1,42 @@
+"""``brepmatch train DATASET``: fit the learned matcher (or the contrastive baseline)."""
+
+from __future__ import annotations
+
+import json
+
+from brepmatch.errors import BadInputError
+
+
+def add_parser(sub):
+    p = sub.add_parser("train", help="train the learned matcher on a generated dataset",
+                       description="Train on the dataset's train split, validate on val, keep the best "
+                       "checkpoint; resumable (rerun the same command to continue).")
+    p.add_argument("dataset")
+    p.add_argument("--out", default="model.safetensors")
+    p.add_argument("--epochs", type=int, default=12)
+    p.add_argument("--workers", type=int, default=2, help="processes for caching, threads for training")
+    p.add_argument("--clr", action="store_true", help="train the contrastive (CLR) baseline instead")
+    p.add_argument("--max-pairs", type=int, default=None, help="use at most N training pairs")
+    p.add_argument("--time-limit", type=float, default=None, help="stop after the epoch that passes N seconds")
+    p.add_argument("--config", default=None, help='JSON overrides, e.g. \'{"neg_weight": 1.0}\'')
+    p.add_argument("--seed", type=int, default=0)
+    return p
+
+
+def run(args) -> int:
+    from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, train
+
+    try:
+        extra = json.loads(args.config) if args.config else {}
+    except json.JSONDecodeError as exc:
+        raise BadInputError(f"--config is not JSON ({exc})") from None
+    base = CLR_CONFIG if args.clr else DEFAULT_CONFIG
+    unknown = set(extra) - set(base)
+    if unknown:
+        raise BadInputError(f"unknown config keys: {', '.join(sorted(unknown))}")
+    card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
+                 config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed)
+    if not args.quiet:
+        print(f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
+              f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}")
+    return 0

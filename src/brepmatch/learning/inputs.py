@@ -1,0 +1,135 @@
+"""Model inputs: a pair of parts as tensors in the pair's common frame.
+
+Feature matrices come from :mod:`brepmatch.features` mapped into the pair frame; magnitudes
+are made O(1): areas by their square root, second moments by their fourth root, counts by
+log(1 + n). Grids are channel-first (F, 7, G, G). Everything here is plain tensors, so pairs
+can be cached with safetensors and an epoch never re-reads a STEP file.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from brepmatch.features import layout
+from brepmatch.features.frame import Frame
+
+TYPES = ("faces", "loops", "edges", "vertices")
+
+
+def _soft(m: np.ndarray, lay: layout.Layout) -> np.ndarray:
+    out = m.astype(np.float64, copy=True)
+    for kind, power in (("area", 0.5), ("moment", 0.25)):
+        cols = lay.kind_mask(kind)
+        if cols:
+            out[:, cols] = np.sign(out[:, cols]) * np.abs(out[:, cols]) ** power
+    cols = lay.kind_mask("count")
+    if cols:
+        out[:, cols] = np.log1p(np.maximum(out[:, cols], 0))
+    return out
+
+
+@dataclass
+class PartTensors:
+    """One part's inputs (normalised in its pair's frame) and incidences (int64)."""
+
+    x: dict[str, torch.Tensor]  # per type: (n, d) float32
+    grid: torch.Tensor  # (F, 7, G, G) float32
+    samples: torch.Tensor  # (E, 6·S) float32: edge samples flattened
+    pos: dict[str, torch.Tensor]  # faces/edges/vertices: (n, 3) centroids / points in the frame
+    code: dict[str, torch.Tensor]  # faces: surface code, edges: curve code
+    loop_face: torch.Tensor
+    coedge_loop: torch.Tensor
+    coedge_edge: torch.Tensor
+    edge_vertices: torch.Tensor  # (E, 2), -1 possible
+    face_adjacency: torch.Tensor  # (K, 2)
+
+    def counts(self) -> dict[str, int]:
+        return {t: int(self.x[t].shape[0]) for t in TYPES}
+
+    def to_dict(self, prefix: str) -> dict[str, torch.Tensor]:
+        d = {f"{prefix}x.{t}": v for t, v in self.x.items()}
+        d.update({f"{prefix}pos.{t}": v for t, v in self.pos.items()})
+        d.update({f"{prefix}code.{t}": v for t, v in self.code.items()})
+        for name in ("grid", "samples", "loop_face", "coedge_loop", "coedge_edge", "edge_vertices", "face_adjacency"):
+            d[prefix + name] = getattr(self, name)
+        return {k: v.contiguous() for k, v in d.items()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, torch.Tensor], prefix: str) -> "PartTensors":
+        def group(name):
+            return {k[len(prefix) + len(name) + 1:]: v for k, v in d.items() if k.startswith(f"{prefix}{name}.")}
+
+        return cls(x=group("x"), grid=d[prefix + "grid"], samples=d[prefix + "samples"], pos=group("pos"),
+                   code=group("code"), loop_face=d[prefix + "loop_face"], coedge_loop=d[prefix + "coedge_loop"],
+                   coedge_edge=d[prefix + "coedge_edge"], edge_vertices=d[prefix + "edge_vertices"],
+                   face_adjacency=d[prefix + "face_adjacency"])
+
+
+def part_tensors(part, frame: Frame) -> PartTensors:
+    """Tensors of one loaded part in ``frame``."""
+    f = part.features.in_frame(frame)
+    g = part.graph
+    t = lambda a, dt=torch.float32: torch.as_tensor(np.ascontiguousarray(a), dtype=dt)  # noqa: E731
+    x = {"faces": t(_soft(f.face, layout.FACE)), "loops": t(_soft(f.loop, layout.LOOP)),
+         "edges": t(_soft(f.edge, layout.EDGE)), "vertices": t(_soft(f.vertex, layout.VERTEX))}
+    pos = {"faces": t(f.face[:, layout.FACE["centroid"]]), "edges": t(f.edge[:, layout.EDGE["centroid"]]),
+           "vertices": t(f.vertex[:, layout.VERTEX["point"]])}
+    code = {"faces": t(part.features.surfaces.code, torch.int64), "edges": t(part.features.edges.curves.code, torch.int64)}
+    return PartTensors(
+        x=x, grid=t(np.transpose(f.face_grid, (0, 3, 1, 2))), samples=t(f.edge_samples.reshape(len(f.edge_samples), -1)),
+        pos=pos, code=code, loop_face=t(g.loop_face, torch.int64), coedge_loop=t(g.coedge_loop, torch.int64),
+        coedge_edge=t(g.coedge_edge, torch.int64), edge_vertices=t(g.edge_vertices, torch.int64),
+        face_adjacency=t(g.face_adjacency[:, :2], torch.int64))
+
+
+@dataclass
+class PairTensors:
+    a: PartTensors  # original
+    b: PartTensors  # updated
+    truth: dict[str, torch.Tensor]  # faces/edges/vertices: (k, 2) true (original, updated) pairs
+
+
+def pair_tensors(original, updated, truth=None) -> PairTensors:
+    """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given."""
+    frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
+    tr = {}
+    for kind in ("faces", "edges", "vertices"):
+        p = truth.pairs(kind) if truth is not None else np.zeros((0, 2), dtype=np.int64)
+        tr[kind] = torch.as_tensor(p, dtype=torch.int64).reshape(-1, 2)
+    return PairTensors(part_tensors(original, frame), part_tensors(updated, frame), tr)
+
+
+def save_pair(p: PairTensors, path: Path) -> None:
+    """Cache a pair as one safetensors file (written atomically)."""
+    from safetensors.torch import save_file
+
+    d = {**p.a.to_dict("a."), **p.b.to_dict("b."), **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()}}
+    tmp = path.with_suffix(".tmp")
+    save_file(d, str(tmp), metadata={"format": "brepmatch.pair", "version": "1"})
+    tmp.replace(path)
+
+
+def load_pair(path: Path) -> PairTensors:
+    from safetensors.torch import load_file
+
+    d = load_file(str(path))
+    return PairTensors(PartTensors.from_dict(d, "a."), PartTensors.from_dict(d, "b."),
+                       {k[6:]: v for k, v in d.items() if k.startswith("truth.")})
+
+
+def input_dims() -> dict[str, int]:
+    """Widths of the per-type inputs (for building the model)."""
+    from brepmatch.features.edges import EDGE_SAMPLES
+
+    return {"faces": layout.FACE.width, "loops": layout.LOOP.width, "edges": layout.EDGE.width,
+            "vertices": layout.VERTEX.width, "samples": EDGE_SAMPLES * 6}
+
+
+def describe_cache(root: Path) -> dict:
+    f = root / "cache.json"
+    return json.loads(f.read_text()) if f.exists() else {}

@@ -1,0 +1,227 @@
+"""The networks: SB-GCN encoder, match-conditioned GAT, and per-type pair scorers.
+
+* :class:`Encoder` — per-type input layers (faces also read their UV grid with a small CNN,
+  edges their samples) to ``hidden`` features, then message passing up the hierarchy
+  (vertex→edge→loop→face), face–face layers over adjacency, and back down
+  (face→loop→edge→vertex); every step residual.
+* :class:`Conditioner` — one joint graph of both parts: incidence edges (typed) plus one
+  cross-part edge per current match (typed by entity kind), a part flag on every node, and
+  ``layers`` graph-attention layers (``heads`` heads) with edge-type messages.
+* :class:`Scorer` — per entity type, an MLP on symmetric pair features (the two embeddings,
+  their absolute difference and product) plus a few geometric pair features, giving a logit.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch_geometric.nn import GATConv
+from torch_geometric.utils import scatter
+
+from brepmatch.features import layout
+from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
+
+KINDS = ("faces", "edges", "vertices")
+# incidence edge types (both directions get their own type) and match types
+EDGE_TYPES = ("loop>face", "face>loop", "edge>loop", "loop>edge", "vertex>edge", "edge>vertex", "face~face",
+              "match:faces", "match:edges", "match:vertices")
+
+
+def mlp(i: int, h: int, o: int) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(i, h), nn.SiLU(), nn.Linear(h, o))
+
+
+class GridCNN(nn.Module):
+    """Reads a face's UV grid (7 × G × G) into a vector."""
+
+    def __init__(self, out: int) -> None:
+        super().__init__()
+        self.net = nn.Sequential(nn.Conv2d(7, 16, 3, padding=1), nn.SiLU(), nn.Conv2d(16, 32, 3, padding=1, stride=2),
+                                 nn.SiLU(), nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(32, out))
+
+    def forward(self, g: torch.Tensor) -> torch.Tensor:
+        if g.shape[0] == 0:
+            return g.new_zeros((0, self.net[-1].out_features))
+        return self.net(g)
+
+
+class Step(nn.Module):
+    """h_dst += MLP([h_dst, mean of messages from src])."""
+
+    def __init__(self, h: int) -> None:
+        super().__init__()
+        self.f = mlp(2 * h, h, h)
+        self.norm = nn.LayerNorm(h)
+
+    def forward(self, h_src, h_dst, src_idx, dst_idx) -> torch.Tensor:
+        agg = scatter(h_src[src_idx], dst_idx, dim=0, dim_size=h_dst.shape[0], reduce="mean")
+        return self.norm(h_dst + self.f(torch.cat([h_dst, agg], dim=1)))
+
+
+class Encoder(nn.Module):
+    def __init__(self, dims: dict[str, int], hidden: int = 64, face_layers: int = 2) -> None:
+        super().__init__()
+        self.inp = nn.ModuleDict({"faces": mlp(dims["faces"], hidden, hidden), "loops": mlp(dims["loops"], hidden, hidden),
+                                  "edges": mlp(dims["edges"] + dims["samples"], hidden, hidden),
+                                  "vertices": mlp(dims["vertices"], hidden, hidden)})
+        self.grid = GridCNN(hidden)
+        names = ["v2e", "e2l", "l2f"] + [f"ff{k}" for k in range(face_layers)] + ["f2l", "l2e", "e2v"]
+        self.steps = nn.ModuleDict({n: Step(hidden) for n in names})
+        self.face_layers = face_layers
+        self.hidden = hidden
+
+    def forward(self, p: PartTensors) -> dict[str, torch.Tensor]:
+        h = {"faces": self.inp["faces"](p.x["faces"]) + self.grid(p.grid),
+             "loops": self.inp["loops"](p.x["loops"]),
+             "edges": self.inp["edges"](torch.cat([p.x["edges"], p.samples], dim=1)),
+             "vertices": self.inp["vertices"](p.x["vertices"])}
+        ev = p.edge_vertices
+        e_of = torch.arange(ev.shape[0]).repeat_interleave(2)
+        v_of = ev.reshape(-1)
+        ok = v_of >= 0
+        e_of, v_of = e_of[ok], v_of[ok]
+        s = self.steps
+        h["edges"] = s["v2e"](h["vertices"], h["edges"], v_of, e_of)
+        h["loops"] = s["e2l"](h["edges"], h["loops"], p.coedge_edge, p.coedge_loop)
+        h["faces"] = s["l2f"](h["loops"], h["faces"], torch.arange(p.loop_face.shape[0]), p.loop_face)
+        adj = p.face_adjacency
+        for k in range(self.face_layers):
+            h["faces"] = s[f"ff{k}"](h["faces"], h["faces"], adj[:, 1], adj[:, 0])
+        h["loops"] = s["f2l"](h["faces"], h["loops"], p.loop_face, torch.arange(p.loop_face.shape[0]))
+        h["edges"] = s["l2e"](h["loops"], h["edges"], p.coedge_loop, p.coedge_edge)
+        h["vertices"] = s["e2v"](h["edges"], h["vertices"], e_of, v_of)
+        return h
+
+
+def _offsets(a: PartTensors, b: PartTensors) -> dict[tuple[str, str], int]:
+    """Node offsets of (part, type) in the joint graph: a's types, then b's."""
+    off, at = {}, 0
+    for side, p in (("a", a), ("b", b)):
+        for t in TYPES:
+            off[(side, t)] = at
+            at += p.counts()[t]
+    off[("end", "")] = at
+    return off
+
+
+def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor, torch.Tensor]:
+    """(2, k) edges and (k,) type ids of one part's incidences, both directions."""
+    o = {t: off[(side, t)] for t in TYPES}
+    pairs = []
+    lf = p.loop_face
+    loops = torch.arange(lf.shape[0])
+    pairs.append((loops + o["loops"], lf + o["faces"], 0))
+    pairs.append((lf + o["faces"], loops + o["loops"], 1))
+    pairs.append((p.coedge_edge + o["edges"], p.coedge_loop + o["loops"], 2))
+    pairs.append((p.coedge_loop + o["loops"], p.coedge_edge + o["edges"], 3))
+    ev = p.edge_vertices
+    e = torch.arange(ev.shape[0]).repeat_interleave(2)
+    v = ev.reshape(-1)
+    ok = v >= 0
+    pairs.append((v[ok] + o["vertices"], e[ok] + o["edges"], 4))
+    pairs.append((e[ok] + o["edges"], v[ok] + o["vertices"], 5))
+    adj = p.face_adjacency
+    pairs.append((adj[:, 0] + o["faces"], adj[:, 1] + o["faces"], 6))
+    src = torch.cat([s for s, _, _ in pairs])
+    dst = torch.cat([d for _, d, _ in pairs])
+    typ = torch.cat([torch.full((s.shape[0],), t, dtype=torch.int64) for s, _, t in pairs])
+    return torch.stack([src, dst]), typ
+
+
+class Conditioner(nn.Module):
+    def __init__(self, hidden: int = 64, layers: int = 4, heads: int = 8) -> None:
+        super().__init__()
+        self.type_emb = nn.Embedding(len(TYPES), hidden)
+        self.side_emb = nn.Embedding(2, hidden)
+        self.convs = nn.ModuleList(GATConv(hidden, hidden // heads, heads=heads, edge_dim=len(EDGE_TYPES),
+                                           add_self_loops=True, fill_value="mean") for _ in range(layers))
+        self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
+        self.act = nn.SiLU()
+
+    def forward(self, ha: dict, hb: dict, base_edges: torch.Tensor, base_types: torch.Tensor, off: dict,
+                matches: dict[str, torch.Tensor]) -> tuple[dict, dict]:
+        xs = []
+        for side, h in (("a", ha), ("b", hb)):
+            for ti, t in enumerate(TYPES):
+                xs.append(h[t] + self.type_emb.weight[ti] + self.side_emb.weight[0 if side == "a" else 1])
+        x = torch.cat(xs)
+        edges, types = [base_edges], [base_types]
+        for kind in KINDS:
+            m = matches.get(kind)
+            if m is not None and m.shape[0]:
+                s = m[:, 0] + off[("a", kind)]
+                d = m[:, 1] + off[("b", kind)]
+                t = torch.full((2 * m.shape[0],), EDGE_TYPES.index(f"match:{kind}"), dtype=torch.int64)
+                edges.append(torch.stack([torch.cat([s, d]), torch.cat([d, s])]))
+                types.append(t)
+        ei = torch.cat(edges, dim=1)
+        ea = nn.functional.one_hot(torch.cat(types), len(EDGE_TYPES)).float()
+        for conv, norm in zip(self.convs, self.norms):
+            x = norm(x + self.act(conv(x, ei, ea)))
+        out_a, out_b = {}, {}
+        for side, out in (("a", out_a), ("b", out_b)):
+            for t in TYPES:
+                start = off[(side, t)]
+                n = (ha if side == "a" else hb)[t].shape[0]
+                out[t] = x[start:start + n]
+        return out_a, out_b
+
+
+PAIR_FEATURES = {"faces": 5, "edges": 5, "vertices": 1}
+
+
+def pair_features(kind: str, a: PartTensors, b: PartTensors, i: torch.Tensor, j: torch.Tensor) -> torch.Tensor:
+    """Geometric features of candidate pairs (k, PAIR_FEATURES[kind]), in the pair frame."""
+    d = (a.pos[kind][i] - b.pos[kind][j]).norm(dim=1, keepdim=True)
+    if kind == "vertices":
+        return d
+    lay = layout.FACE if kind == "faces" else layout.EDGE
+    size_col = lay["area"].start if kind == "faces" else lay["length"].start
+    ax = lay["axis"]
+    same = (a.code[kind][i] == b.code[kind][j]).float().unsqueeze(1)
+    dot = (a.x[kind][i, ax] * b.x[kind][j, ax]).sum(dim=1, keepdim=True).abs()
+    sa, sb = a.x[kind][i, size_col], b.x[kind][j, size_col]
+    ratio = (torch.log((sa + 1e-6) / (sb + 1e-6))).abs().unsqueeze(1)
+    origin = lay["origin"]
+    do = (a.x[kind][i, origin] - b.x[kind][j, origin]).norm(dim=1, keepdim=True)
+    return torch.cat([d, same, dot, ratio, do], dim=1)
+
+
+class Scorer(nn.Module):
+    def __init__(self, hidden: int = 64) -> None:
+        super().__init__()
+        self.mlps = nn.ModuleDict({k: nn.Sequential(nn.Linear(4 * hidden + PAIR_FEATURES[k], 2 * hidden), nn.SiLU(),
+                                                    nn.Linear(2 * hidden, hidden), nn.SiLU(), nn.Linear(hidden, 1))
+                                   for k in KINDS})
+
+    def forward(self, kind: str, za, zb, i, j, feats) -> torch.Tensor:
+        x, y = za[i], zb[j]
+        return self.mlps[kind](torch.cat([x, y, (x - y).abs(), x * y, feats], dim=1)).squeeze(1)
+
+
+class MatchModel(nn.Module):
+    """Encoder + conditioner + scorer; ``config`` is stored beside the weights."""
+
+    def __init__(self, config: dict) -> None:
+        super().__init__()
+        self.config = dict(config)
+        h = config["hidden"]
+        self.encoder = Encoder(config["dims"], h, config.get("face_layers", 2))
+        self.conditioner = Conditioner(h, config.get("gat_layers", 4), config.get("heads", 8))
+        self.scorer = Scorer(h)
+
+    def encode(self, pair: PairTensors):
+        ha, hb = self.encoder(pair.a), self.encoder(pair.b)
+        off = _offsets(pair.a, pair.b)
+        ea, ta = incidence_edges(pair.a, off, "a")
+        eb, tb = incidence_edges(pair.b, off, "b")
+        return ha, hb, off, torch.cat([ea, eb], dim=1), torch.cat([ta, tb])
+
+    def condition(self, enc, matches: dict[str, torch.Tensor]):
+        ha, hb, off, edges, types = enc
+        if not self.config.get("condition", True):
+            return ha, hb
+        return self.conditioner(ha, hb, edges, types, off, matches)
+
+    def score(self, kind: str, za, zb, pair: PairTensors, i, j) -> torch.Tensor:
+        return self.scorer(kind, za[kind], zb[kind], i, j, pair_features(kind, pair.a, pair.b, i, j))

@@ -1,0 +1,142 @@
+import numpy as np
+import pytest
+import torch
+
+import parts
+from brepmatch.errors import BadInputError
+from brepmatch.learning.clr import clr_match, contrastive_loss
+from brepmatch.learning.infer import model_match
+from brepmatch.learning.inputs import PartTensors, input_dims, load_pair, pair_tensors, save_pair
+from brepmatch.learning.model import MatchModel
+from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, pair_loss, sample_prior
+from brepmatch.learning.weights import load_model, save_model
+from brepmatch.loading.part import from_shape
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import Match, Matches
+from brepmatch.synthesis.variation import make_variation, truth
+
+KINDS = ("faces", "edges", "vertices")
+
+
+def small_model(**over):
+    torch.manual_seed(0)
+    return MatchModel({**DEFAULT_CONFIG, "dims": input_dims(), "hidden": 32, **over})
+
+
+@pytest.fixture(scope="module")
+def pair():
+    src = from_shape(parts.box_with_holes())
+    var = make_variation(src, "complete", np.random.default_rng(3))
+    up = from_shape(var.shape)
+    ident = {k: np.arange(src.counts()[k]) for k in KINDS}
+    identu = {k: np.arange(up.counts()[k]) for k in KINDS}
+    rows = truth(src, up, var.history, ident, identu)
+    t = Matches(**{k: [Match(r["original"], r["updated"]) for r in rows[k]] for k in KINDS})
+    return src, up, t, pair_tensors(src, up, t)
+
+
+def test_shapes_and_cache_round_trip(pair, tmp_path):
+    src, up, t, p = pair
+    m = small_model()
+    ha = m.encoder(p.a)
+    for ty, n in p.a.counts().items():
+        assert ha[ty].shape == (n, 32)
+    enc = m.encode(p)
+    za, zb = m.condition(enc, {k: torch.as_tensor(t.pairs(k)[:3]) for k in KINDS})
+    assert zb["faces"].shape == (up.counts()["faces"], 32)
+    i = torch.arange(3)
+    assert m.score("faces", za, zb, p, i, i).shape == (3,)
+    save_pair(p, tmp_path / "p.safetensors")
+    q = load_pair(tmp_path / "p.safetensors")
+    assert torch.equal(q.a.x["faces"], p.a.x["faces"]) and torch.equal(q.truth["edges"], p.truth["edges"])
+
+
+def _permute_faces(p: PartTensors, perm: torch.Tensor) -> PartTensors:
+    inv = torch.argsort(perm)  # new index of old face f is inv[f]
+    x = dict(p.x)
+    x["faces"] = p.x["faces"][perm]
+    pos = dict(p.pos)
+    pos["faces"] = p.pos["faces"][perm]
+    code = dict(p.code)
+    code["faces"] = p.code["faces"][perm]
+    return PartTensors(x=x, grid=p.grid[perm], samples=p.samples, pos=pos, code=code, loop_face=inv[p.loop_face],
+                       coedge_loop=p.coedge_loop, coedge_edge=p.coedge_edge, edge_vertices=p.edge_vertices,
+                       face_adjacency=inv[p.face_adjacency])
+
+
+def test_renumbering_faces_renumbers_the_output(pair):
+    _, _, _, p = pair
+    m = small_model().eval()
+    perm = torch.randperm(p.a.counts()["faces"], generator=torch.Generator().manual_seed(1))
+    with torch.no_grad():
+        h = m.encoder(p.a)
+        hp = m.encoder(_permute_faces(p.a, perm))
+    assert torch.allclose(hp["faces"], h["faces"][perm], atol=1e-5)
+    assert torch.allclose(hp["edges"], h["edges"], atol=1e-5)
+
+
+def test_training_steps_lower_the_loss(pair):
+    _, _, _, p = pair
+    m = small_model()
+    opt = torch.optim.Adam(m.parameters(), lr=3e-3)
+    prior = sample_prior(p.truth, p.a.counts(), p.b.counts(), np.random.default_rng(0), frac=0.5, wrong=False)
+    before = float(pair_loss(m, p, prior, 2.0)[0].detach())
+    for _ in range(15):
+        loss, _ = pair_loss(m, p, prior, 2.0)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    after = float(pair_loss(m, p, prior, 2.0)[0].detach())
+    assert after < 0.7 * before
+
+
+def test_inference_keeps_seeds_and_is_one_to_one(pair):
+    src, up, _, _ = pair
+    m = small_model()
+    base = exact_match(src, up)
+    seed = Match(0, up.counts()["faces"] - 1, 1.0, "seed")
+    base.faces = [x for x in base.faces if x.original != seed.original and x.updated != seed.updated] + [seed]
+    r = model_match(m, src, up, base, threshold=0.05)
+    r.check_one_to_one()
+    assert seed in r.faces
+    assert all(x.source == "model" for x in r.faces if x not in base.faces)
+    only = model_match(m, src, up, base, threshold=1.0)
+    assert {k: len(only.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}
+    single = model_match(m, src, up, base, threshold=0.05, iterate=False)
+    single.check_one_to_one()
+
+
+def test_model_files(tmp_path):
+    m = small_model()
+    path = tmp_path / "m.safetensors"
+    save_model(m, path, {"note": "test"})
+    back, card = load_model(path, kind="model")
+    assert card == {"note": "test"}
+    for a, b in zip(m.state_dict().values(), back.state_dict().values()):
+        assert torch.equal(a.float(), b)
+    with pytest.raises(BadInputError, match="not found"):
+        load_model(tmp_path / "none.safetensors")
+    (tmp_path / "bad.safetensors").write_bytes(b"garbage")
+    with pytest.raises(BadInputError, match="not a safetensors"):
+        load_model(tmp_path / "bad.safetensors")
+    with pytest.raises(BadInputError, match="not 'clr'"):
+        load_model(path, kind="clr")
+    other = MatchModel({**DEFAULT_CONFIG, "dims": input_dims(), "hidden": 16})
+    save_model(other, tmp_path / "o.safetensors")
+    import json
+    from safetensors.torch import load_file, save_file
+
+    st = load_file(str(tmp_path / "o.safetensors"))
+    cfg = {**other.config, "hidden": 32}
+    save_file(st, str(tmp_path / "mis.safetensors"), metadata={"format": "brepmatch.model", "config": json.dumps(cfg)})
+    with pytest.raises(BadInputError, match="does not fit"):
+        load_model(tmp_path / "mis.safetensors")
+
+
+def test_clr_loss_and_matching(pair):
+    src, up, _, p = pair
+    m = MatchModel({**CLR_CONFIG, "dims": input_dims(), "hidden": 32})
+    loss = contrastive_loss(m, p)
+    assert loss is not None and torch.isfinite(loss)
+    r = clr_match(m, src, up, exact_match(src, up), threshold=0.5)
+    r.check_one_to_one()
