@@ -32,8 +32,8 @@ from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 
 DATASET_KINDS = ("complete", "geometric", "constructive")
-#: one variation normally takes 0.1–5 s; one that runs past this is rejected ("time limit")
-VARIATION_TIMEOUT_S = 60.0
+#: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
+VARIATION_TIMEOUT_S = 30.0
 CAD_SUFFIXES = (".step", ".stp")
 
 
@@ -158,7 +158,7 @@ def _make_pair(source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str
     rng = _stream(seed, src.id, kind, k)
     tmp = out / "pairs" / f".tmp-{pid}"
     try:
-        var = make_variation(source, kind, rng)
+        var = make_variation(source, kind, rng, throwaway=True)
         upd_mem = var.part
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)

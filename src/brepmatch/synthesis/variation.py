@@ -44,14 +44,20 @@ def plan(kind: str, rng: np.random.Generator) -> list[str]:
     raise ValueError(f"unknown kind {kind!r}")
 
 
-def make_variation(source: Part, kind: str, rng: np.random.Generator) -> Variation:
-    """Apply the planned edits to ``source``; raises :class:`Rejected` with the reason."""
+def make_variation(source: Part, kind: str, rng: np.random.Generator, throwaway: bool = False) -> Variation:
+    """Apply the planned edits to ``source``; raises :class:`Rejected` with the reason.
+
+    Kernel operations may retouch sub-shapes they keep, so edits run on a deep copy of the
+    source, unless ``throwaway`` says this process ends with the variation (the generator
+    forks one per variation) and the source may be used directly.
+    """
     hist = History(source.index)
-    # edits run on a deep copy: kernel operations may retouch sub-shapes they keep, and the
-    # source is shared by every variation of the part
-    shape, modified = ops.copy(source.shape)
-    hist.apply(shape, modified, renames=True)
-    part = from_shape(shape)
+    if throwaway:
+        shape, part = source.shape, source
+    else:
+        shape, modified = ops.copy(source.shape)
+        hist.apply(shape, modified, renames=True)
+        part = from_shape(shape)
     done: list[dict] = []
     v0 = ops.volume(shape)
     for family in plan(kind, rng):
