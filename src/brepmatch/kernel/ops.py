@@ -188,30 +188,27 @@ def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, ang
     return face.Face()
 
 
-def fillet(shape, edges: list, radius: float):
-    mk = BRepFilletAPI_MakeFillet(shape)
+def _round_edges(maker, shape, edges: list, size: float, name: str):
+    mk = maker(shape)
     for e in edges:
-        mk.Add(float(radius), e)
+        mk.Add(float(size), e)
     try:
         mk.Build()
-    except Exception as exc:  # noqa: BLE001 - the kernel throws on impossible fillets
-        raise OpFailed(f"fillet failed ({type(exc).__name__})") from None
+    except Exception as exc:  # noqa: BLE001 - the kernel throws on impossible roundings
+        raise OpFailed(f"{name} failed ({type(exc).__name__})") from None
     if not mk.IsDone():
-        raise OpFailed("fillet failed")
+        raise OpFailed(f"{name} failed")
     return mk.Shape(), _listed(mk.Modified)
+
+
+def fillet(shape, edges: list, radius: float):
+    """Round edges (and their tangent chains) with ``radius``; returns (shape, modified)."""
+    return _round_edges(BRepFilletAPI_MakeFillet, shape, edges, radius, "fillet")
 
 
 def chamfer(shape, edges: list, distance: float):
-    mk = BRepFilletAPI_MakeChamfer(shape)
-    for e in edges:
-        mk.Add(float(distance), e)
-    try:
-        mk.Build()
-    except Exception as exc:  # noqa: BLE001
-        raise OpFailed(f"chamfer failed ({type(exc).__name__})") from None
-    if not mk.IsDone():
-        raise OpFailed("chamfer failed")
-    return mk.Shape(), _listed(mk.Modified)
+    """Chamfer edges by ``distance``; returns (shape, modified)."""
+    return _round_edges(BRepFilletAPI_MakeChamfer, shape, edges, distance, "chamfer")
 
 
 def defeature(shape, faces: list):

@@ -211,13 +211,17 @@ def _lateral_face(cyl_solid):
     raise EditFailed("cylinder without a lateral face")
 
 
-def hole_resize(shape, part, rng, hist):
-    """Change a hole's radius by 25–60 % (up or down)."""
+def _pick_hole(part, rng):
     holes = _holes(part)
     if len(holes) == 0:
         raise EditFailed("no hole")
     f = int(rng.choice(holes))
-    base, axis, r, h = _hole_params(part, f)
+    return (f, *_hole_params(part, f))
+
+
+def hole_resize(shape, part, rng, hist):
+    """Change a hole's radius by 25–60 % (up or down)."""
+    f, base, axis, r, h = _pick_hole(part, rng)
     factor = float(rng.uniform(1.25, 1.6) if rng.random() < 0.5 else rng.uniform(0.4, 0.75))
     shape = _replace_hole(shape, part, hist, f, base, r * factor)
     return shape, {"face": f, "radius": r, "new_radius": r * factor}
@@ -225,11 +229,7 @@ def hole_resize(shape, part, rng, hist):
 
 def hole_move(shape, part, rng, hist):
     """Move a hole sideways by 0.5–2 radii."""
-    holes = _holes(part)
-    if len(holes) == 0:
-        raise EditFailed("no hole")
-    f = int(rng.choice(holes))
-    base, axis, r, h = _hole_params(part, f)
+    f, base, axis, r, h = _pick_hole(part, rng)
     ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
     x = np.cross(axis, ref)
     x /= np.linalg.norm(x)
