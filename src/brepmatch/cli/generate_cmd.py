@@ -28,6 +28,7 @@ def add_parser(sub):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--limit", type=int, default=None, help="use only the first N source parts")
+    p.add_argument("--every", type=int, default=1, help="use every K-th source part (a spread-out subset)")
     p.add_argument("--procedural", type=int, default=0, help="add N procedural parts to the sources")
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
@@ -38,7 +39,7 @@ def run(args) -> int:
         raise BadInputError("give --corpus DIR and/or --procedural N")
     card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
                     workers=args.workers, limit=args.limit, procedural_count=args.procedural,
-                    part_timeout=args.part_timeout, progress=not args.quiet)
+                    part_timeout=args.part_timeout, progress=not args.quiet, every=args.every)
     if not args.quiet:
         print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
               f"{card['rejected_total']} variations rejected) -> {args.out}")

@@ -233,14 +233,14 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
 
 def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
              seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
-             part_timeout: float = 600.0, progress: bool = True) -> dict:
+             part_timeout: float = 600.0, progress: bool = True, every: int = 1) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
     if not 1 <= lo <= hi:
         raise BadInputError(f"bad --variations {lo}-{hi}")
-    sources = list_sources(corpus, procedural_count)
+    sources = list_sources(corpus, procedural_count)[:: max(1, every)]
     if limit is not None:
         sources = sources[:limit]
     if not sources:
@@ -248,9 +248,9 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     root = Path(out)
     (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
     (root / "pairs").mkdir(exist_ok=True)
-    config = {"kind": kind, "seed": seed, "variations": [lo, hi]}
+    config = {"kind": kind, "seed": seed, "variations": [lo, hi], "every": max(1, every)}
     cfg_file = root / ".work" / "config.json"
-    if cfg_file.exists() and json.loads(cfg_file.read_text()) != config:
+    if cfg_file.exists() and {"every": 1, **json.loads(cfg_file.read_text())} != config:
         raise BadInputError(f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
                             "use a new --out folder")
     write_json_atomic(config, cfg_file)
