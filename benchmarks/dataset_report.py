@@ -33,18 +33,18 @@ def main() -> None:
     print(f"mean entities of an updated part: {card['mean_entities_updated']}")
     for key in ("share_with_true_match", "share_of_truth_found_by_exact"):
         print(f"{key}: " + ", ".join(f"{k} {100 * v:.1f}%" for k, v in card[key].items()))
-    by_family: dict[str, list[str]] = defaultdict(list)
+    by_edit: dict[str, list[tuple[int, str]]] = defaultdict(list)
     for d in sorted((root / "pairs").iterdir()):
         f = d / "edits.json"
         if not f.exists():
             continue
-        edits = json.loads(f.read_text())["edits"]
-        names = sorted({e["edit"] for e in edits})
-        if len(names) == 1:
-            by_family[names[0]].append(d.name)
-    print("example pairs with a single kind of edit:")
-    for name, ids in sorted(by_family.items()):
-        print(f"  {name:<13} {', '.join(ids[: args.examples])}")
+        names = sorted({e["edit"] for e in json.loads(f.read_text())["edits"]})
+        for name in names:
+            by_edit[name].append((len(names), d.name))
+    print("example pairs for each edit (those with the fewest other kinds of edit first):")
+    for name, ids in sorted(by_edit.items()):
+        ids.sort()
+        print(f"  {name:<13} " + ", ".join(f"{i} ({n} kind{'s' if n > 1 else ''})" for n, i in ids[: args.examples]))
 
 
 if __name__ == "__main__":
