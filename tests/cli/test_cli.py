@@ -105,3 +105,13 @@ def test_multi_solid_reported(step_file, capsys):
     p = step_file(parts.multi_solid())
     code, stdout, _ = run(capsys, "inspect", str(p))
     assert code == 0 and "3 solid(s)" in stdout
+
+
+def test_model_method_without_a_model_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    old, new = example_pair()
+    monkeypatch.setenv("BREPMATCH_MODEL", str(tmp_path / "missing.safetensors"))
+    from brepmatch.matching import methods
+
+    methods._MODELS.clear()
+    code, _, err = run(capsys, "match", str(old), str(new), "--method", "model")
+    assert code == 2 and "model file not found" in err and len(err.strip().splitlines()) == 1

@@ -105,3 +105,13 @@ def test_kinds_use_their_families(tmp_path, kind):
 
     allowed = GEOMETRIC if kind == "geometric" else CONSTRUCTIVE
     assert card["pairs"] > 0 and set(card["edits"]) <= set(allowed)
+
+
+def test_every_takes_a_spread_out_subset(tmp_path):
+    out = tmp_path / "every"
+    code = main(["generate", "--procedural", "4", "--every", "2", "--out", str(out), "--variations", "1-1",
+                 "--workers", "1", "--quiet"])
+    assert code == 0
+    card = json.loads((out / "dataset.json").read_text())
+    assert card["parts"]["listed"] == 2 and card["every"] == 2
+    assert {p.name.rsplit("-", 1)[0] for p in (out / "pairs").iterdir()} <= {"proc0000", "proc0002"}
