@@ -298,14 +298,19 @@ def _sketch_site(part, rng, f: int):
     return pts[k].astype(float), float(dist[k])
 
 
-def _sketch_on_face(part, rng):
+def _pick_site(part, rng):
+    """A planar face (1 %+ of the area), a roomy point on it, the room there, its unit normal."""
     cands = _planar_faces(part, min_share=0.01)
     if len(cands) == 0:
         raise EditFailed("no planar face")
     f = int(rng.choice(cands))
     centre, room = _sketch_site(part, rng, f)
     n = _outward_plane_normals(part)[f]
-    n = n / np.linalg.norm(n)
+    return f, centre, room, n / np.linalg.norm(n)
+
+
+def _sketch_on_face(part, rng):
+    f, centre, room, n = _pick_site(part, rng)
     kind = str(rng.choice(["circle", "rectangle", "hexagon"]))
     size = float(rng.uniform(0.3, 0.7) * room / (1.5 if kind == "rectangle" else 1.0))
     if size <= 1e-3:
@@ -338,13 +343,7 @@ def pocket(shape, part, rng, hist):
 
 def through_hole(shape, part, rng, hist):
     """Drill a round hole through the part, normal to a planar face."""
-    cands = _planar_faces(part, min_share=0.01)
-    if len(cands) == 0:
-        raise EditFailed("no planar face")
-    f = int(rng.choice(cands))
-    centre, room = _sketch_site(part, rng, f)
-    n = _outward_plane_normals(part)[f]
-    n = n / np.linalg.norm(n)
+    f, centre, room, n = _pick_site(part, rng)
     r = float(rng.uniform(0.2, 0.6) * room)
     length = 2.0 * _size(part) + 1.0
     tool = ops.cylinder(centre + n * (0.5 * length), -n, r, length)
