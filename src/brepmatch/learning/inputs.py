@@ -8,7 +8,6 @@ can be cached with safetensors and an epoch never re-reads a STEP file.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -128,8 +127,3 @@ def input_dims() -> dict[str, int]:
 
     return {"faces": layout.FACE.width, "loops": layout.LOOP.width, "edges": layout.EDGE.width,
             "vertices": layout.VERTEX.width, "samples": EDGE_SAMPLES * 6}
-
-
-def describe_cache(root: Path) -> dict:
-    f = root / "cache.json"
-    return json.loads(f.read_text()) if f.exists() else {}
