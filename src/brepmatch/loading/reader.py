@@ -8,7 +8,6 @@ with one clear line, never a dead or hung brepmatch.
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 import shutil
 import signal
@@ -16,6 +15,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from brepmatch.child import call_in_child
 from brepmatch.errors import BadInputError
 
 #: refuse files larger than this (MiB); override with BREPMATCH_MAX_FILE_MB
@@ -72,23 +72,17 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
     return p, fmt
 
 
-def _child(path: str, fmt: str, out: str, conn) -> None:
-    import faulthandler
-
+def _child(path: str, fmt: str, out: str) -> tuple[str, str]:
     from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, write_bin
 
-    faulthandler.disable()  # a kernel crash is reported by the parent, in one line
     try:
         quiet_kernel()
-        shape = read_shape(path, fmt)
-        write_bin(shape, out)
-        conn.send(("ok", ""))
+        write_bin(read_shape(path, fmt), out)
+        return ("ok", "")
     except KernelReadError as exc:
-        conn.send(("bad", str(exc)))
+        return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
-        conn.send(("bad", f"the kernel failed to read it ({type(exc).__name__}: {exc})"))
-    finally:
-        conn.close()
+        return ("bad", f"the kernel failed to read it ({type(exc).__name__}: {exc})")
 
 
 def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None,
@@ -110,34 +104,19 @@ def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
             raise BadInputError(str(exc), name) from None
 
     limit = timeout if timeout is not None else _env_float("BREPMATCH_READ_TIMEOUT", DEFAULT_TIMEOUT_S)
-    method = "fork" if "fork" in mp.get_all_start_methods() else "spawn"
-    ctx = mp.get_context(method)
     tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
     out = os.path.join(tmp, "shape.bin")
     try:
-        parent, child = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_child, args=(str(p), fmt, out, child), daemon=True)
-        proc.start()
-        child.close()
-        message = None
-        if parent.poll(limit):
-            try:
-                message = parent.recv()
-            except EOFError:
-                message = None
-        proc.join(5.0 if message is not None else 0.1)
-        if proc.is_alive():
-            proc.kill()
-            proc.join()
-            if message is None:
-                raise BadInputError(f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT "
-                                    "to allow more)", name)
-        if message is None:
-            code = proc.exitcode or 0
+        res = call_in_child(_child, str(p), fmt, out, timeout=limit)
+        if res.timed_out:
+            raise BadInputError(f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT "
+                                "to allow more)", name)
+        if not res.done:
+            code = res.exitcode or 0
             why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
             raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably "
                                 "corrupt", name)
-        status, text = message
+        status, text = res.value
         if status != "ok":
             raise BadInputError(text, name)
         try:

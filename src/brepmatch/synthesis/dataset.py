@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from brepmatch import __version__
+from brepmatch.child import call_in_child
 from brepmatch.errors import BadInputError
 from brepmatch.kernel import ops
 from brepmatch.kernel.io import write_step
@@ -187,33 +188,17 @@ def _in_child(fn, *args, timeout: float = 300.0) -> tuple:
     differently): that is what makes a resumed run give the same files as a fresh one.
     A crash, an exception or a time-out becomes ("rejected", why).
     """
-    ctx = mp.get_context("fork")
-    parent, child = ctx.Pipe(duplex=False)
+    res = call_in_child(_guarded, fn, args, timeout=timeout)
+    if res.done:
+        return res.value
+    return ("rejected", "time limit" if res.timed_out else "kernel crashed")
 
-    def target():
-        try:
-            child.send(fn(*args))
-        except Exception as exc:  # noqa: BLE001 - reported as a rejection reason
-            child.send(("rejected", f"internal: {type(exc).__name__}"))
-        finally:
-            child.close()
 
-    p = ctx.Process(target=target, daemon=True)
-    p.start()
-    child.close()
-    result = None
-    if parent.poll(timeout):
-        try:
-            result = parent.recv()
-        except EOFError:
-            result = None
-    p.join(1.0)
-    if p.is_alive():
-        p.kill()
-        p.join()
-    if result is None:
-        return ("rejected", "time limit" if p.exitcode is None or p.exitcode == -9 else "kernel crashed")
-    return result
+def _guarded(fn, args) -> tuple:
+    try:
+        return fn(*args)
+    except Exception as exc:  # noqa: BLE001 - reported as a rejection reason
+        return ("rejected", f"internal: {type(exc).__name__}")
 
 
 def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int) -> None:

@@ -1,0 +1,49 @@
+"""Run a function in a forked child process with a time limit, so that a kernel crash or hang
+becomes a result the caller can report instead of a dead or stuck brepmatch."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from dataclasses import dataclass
+from typing import Any, Callable
+
+
+@dataclass
+class ChildResult:
+    value: Any  # what the function returned, None if it produced nothing
+    done: bool  # the function returned (or raised) and its value came back
+    timed_out: bool  # killed at the time limit
+    exitcode: int | None  # the child's exit code (negative: killed by that signal)
+
+
+def call_in_child(fn: Callable[..., Any], *args, timeout: float) -> ChildResult:
+    """``fn(*args)`` in a forked child (spawned where fork is missing); exceptions in the child
+    are the function's business: let it return what should be reported."""
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_run, args=(fn, args, child), daemon=True)
+    proc.start()
+    child.close()
+    value, done = None, False
+    if parent.poll(timeout):
+        try:
+            value, done = parent.recv(), True
+        except EOFError:
+            pass
+    proc.join(5.0 if done else 0.1)
+    timed_out = False
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
+        timed_out = not done
+    return ChildResult(value, done, timed_out, proc.exitcode)
+
+
+def _run(fn, args, conn) -> None:
+    import faulthandler
+
+    faulthandler.disable()  # a crash is reported by the parent, in one line
+    try:
+        conn.send(fn(*args))
+    finally:
+        conn.close()
