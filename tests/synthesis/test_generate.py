@@ -15,9 +15,9 @@ from brepmatch.matching.result import read_json
 KINDS = ("faces", "edges", "vertices")
 
 
-def _gen(out, kind="complete", workers=2, procedural=5):
+def _gen(out, kind="complete", workers=2, procedural=5, variations="2-3"):
     code = main(["generate", "--procedural", str(procedural), "--out", str(out), "--kind", kind,
-                 "--variations", "2-3", "--seed", "7", "--workers", str(workers), "--quiet"])
+                 "--variations", variations, "--seed", "7", "--workers", str(workers), "--quiet"])
     assert code == 0
     return json.loads((out / "dataset.json").read_text())
 
@@ -89,6 +89,20 @@ def test_same_seed_same_files_any_workers_and_resume(dataset, tmp_path):
     (again / ".work" / "results" / f"{victim.name.rsplit('-', 1)[0]}.json").unlink(missing_ok=True)
     _gen(again, workers=2)
     assert _files(again) == _files(out)
+
+
+def test_raising_the_variation_range_extends_like_a_fresh_run(tmp_path):
+    small, wide = tmp_path / "small", tmp_path / "wide"
+    _gen(small, procedural=3, variations="1-1")
+    kept = {p.name: (p / "updated.step").read_bytes() for p in (small / "pairs").iterdir()}
+    card = _gen(small, procedural=3, variations="1-60")
+    assert all((small / "pairs" / k / "updated.step").read_bytes() == v for k, v in kept.items())
+    assert card["variations"] == [1, 60] and card["pairs"] > len(kept)
+    _gen(wide, procedural=3, variations="1-60")
+    assert _files(small) == _files(wide)
+    code = main(["generate", "--procedural", "3", "--out", str(small), "--variations", "2-60", "--seed", "7",
+                 "--quiet"])
+    assert code == 2
 
 
 def test_other_settings_refused(dataset, capsys):

@@ -98,11 +98,16 @@ def _truth_json(rows: dict, orig, upd) -> dict:
             "updated": head(upd, "updated.step"), "method": "truth", "threshold": None, **rows}
 
 
-def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> dict:
-    """Make every variation of one source part; returns its result record."""
+def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, prior: dict | None = None) -> dict:
+    """Make every variation of one source part; returns its result record.
+
+    ``prior`` is the part's record from a run with a narrower --variations range (same seed
+    and kind): its variations are settled (kept pairs are reused, its rejections are carried
+    over and not retried), only the new variation numbers are run.
+    """
     t0 = time.perf_counter()
     res = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": [],
-           "rejected": {}, "edits": {}, "stats": {}, "skipped": None}
+           "rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]}
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
     try:
@@ -129,6 +134,10 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> 
         return res
     n = variation_count(source.counts()["faces"], lo, hi, _stream(seed, src.id, kind, "count"))
     res["variations"] = n
+    settled = 0
+    if prior and prior.get("variations") is not None and not prior.get("stopped"):
+        settled = min(int(prior["variations"]), n)
+        res["rejected"] = dict(prior["rejected"])
     for k in range(n):
         pid = f"{src.id}-{k:02d}"
         final = out / "pairs" / pid
@@ -139,6 +148,8 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> 
             for e in prev["edits"]:
                 res["edits"][e["edit"]] = res["edits"].get(e["edit"], 0) + 1
             continue
+        if k < settled:  # rejected in the earlier run
+            continue
         outcome = _in_child(_make_pair, source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k,
                             timeout=VARIATION_TIMEOUT_S)
         if outcome[0] != "ok":
@@ -148,7 +159,7 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int) -> 
         res["stats"][pid] = outcome[1]
         for e in outcome[2]:
             res["edits"][e] = res["edits"].get(e, 0) + 1
-    res["seconds"] = round(time.perf_counter() - t0, 3)
+    res["seconds"] = round(time.perf_counter() - t0 + (prior or {}).get("seconds", 0.0), 3)
     return res
 
 
@@ -201,14 +212,14 @@ def _guarded(fn, args) -> tuple:
         return ("rejected", f"internal: {type(exc).__name__}")
 
 
-def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int) -> None:
+def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None) -> None:
     import faulthandler
 
     from brepmatch.kernel.io import quiet_kernel
 
     faulthandler.disable()
     quiet_kernel()
-    res = run_part(src, Path(out), kind, seed, lo, hi)
+    res = run_part(src, Path(out), kind, seed, lo, hi, prior)
     write_json_atomic(res, Path(out) / ".work" / "results" / f"{src.id}.json")
 
 
@@ -235,17 +246,26 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     (root / "pairs").mkdir(exist_ok=True)
     config = {"kind": kind, "seed": seed, "variations": [lo, hi], "every": max(1, every)}
     cfg_file = root / ".work" / "config.json"
-    if cfg_file.exists() and {"every": 1, **json.loads(cfg_file.read_text())} != config:
-        raise BadInputError(f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
-                            "use a new --out folder")
+    extend = False
+    if cfg_file.exists():
+        old = {"every": 1, **json.loads(cfg_file.read_text())}
+        extend = _widens(old, config)
+        if old != config and not extend:
+            raise BadInputError(f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
+                                "use a new --out folder (only the top of --variations may be raised)")
     write_json_atomic(config, cfg_file)
 
     results: dict[str, dict] = {}
-    todo = []
+    todo, priors = [], {}
     for s in sources:
         f = root / ".work" / "results" / f"{s.id}.json"
         if f.exists():
-            results[s.id] = json.loads(f.read_text())
+            rec = json.loads(f.read_text())
+            if extend and not rec.get("skipped") and rec.get("range") != [lo, hi]:
+                priors[s.id] = rec
+                todo.append(s)
+            else:
+                results[s.id] = rec
         else:
             todo.append(s)
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
@@ -258,7 +278,7 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
         while queue or running:
             while queue and len(running) < max(1, workers):
                 s = queue.pop(0)
-                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi))
+                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi, priors.get(s.id)))
                 p.start()
                 running[s.id] = (p, s, time.monotonic())
             time.sleep(0.05)
@@ -286,6 +306,13 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
             p.kill()
         bar.close()
     return write_card(root, sources, results, config, corpus)
+
+
+def _widens(old: dict, new: dict) -> bool:
+    """True when ``new`` only raises the top of the variations range of ``old``."""
+    same = {k: v for k, v in old.items() if k != "variations"} == {k: v for k, v in new.items() if k != "variations"}
+    (lo0, hi0), (lo1, hi1) = old["variations"], new["variations"]
+    return same and lo0 == lo1 and hi1 >= hi0
 
 
 def split_keys(keys: list[str], seed: int) -> dict[str, str]:
