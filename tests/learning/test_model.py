@@ -140,3 +140,47 @@ def test_clr_loss_and_matching(pair):
     assert loss is not None and torch.isfinite(loss)
     r = clr_match(m, src, up, exact_match(src, up), threshold=0.5)
     r.check_one_to_one()
+
+
+def test_same_kind_neighbours_match_brute_force(pair):
+    import itertools
+
+    from brepmatch.learning.model import same_kind_neighbours
+
+    _, _, _, p = pair
+    ev = [set(v for v in row if v >= 0) for row in p.a.edge_vertices.tolist()]
+    brute = {(a, b) for a, b in itertools.permutations(range(len(ev)), 2) if ev[a] & ev[b]}
+    assert set(map(tuple, same_kind_neighbours(p.a, "edges").T.tolist())) == brute
+    verts = {(a, b) for row in p.a.edge_vertices.tolist() for a, b in itertools.permutations(row, 2) if a != b}
+    assert set(map(tuple, same_kind_neighbours(p.a, "vertices").T.tolist())) == verts
+
+
+def test_shift_features_favour_the_partner_that_moved_with_its_neighbours():
+    from brepmatch.kernel import ops
+    from brepmatch.learning.model import neighbour_shifts, shift_features
+
+    src = from_shape(parts.box_with_holes())
+    moved = from_shape(ops.translate(src.shape, (3.0, 1.0, 0.0))[0])
+    truth = Matches(**{k: [Match(i, i) for i in range(src.counts()[k])] for k in KINDS})
+    p = pair_tensors(src, moved, truth)
+    half = {k: p.truth[k][::2] for k in KINDS}
+    sh = neighbour_shifts(p, half)
+    for k in KINDS:
+        t = p.truth[k][1::2]
+        good = shift_features(k, p, sh, t[:, 0], t[:, 1])
+        bad = shift_features(k, p, sh, t[:, 0], t[:, 1].roll(1))
+        has = good[:, 0] > 0
+        assert has.any()
+        assert torch.all(good[has, 1] > 0.9) and torch.all(bad[has, 1] < good[has, 1])
+    empty = neighbour_shifts(p, {})
+    assert all(float(v[1].sum()) == 0 for v in empty.values())
+
+
+def test_batched_rounds_stay_one_to_one_and_above_threshold(pair):
+    src, up, _, _ = pair
+    m = small_model()
+    base = exact_match(src, up)
+    for batch in (1, None):
+        r = model_match(m, src, up, base, threshold=0.3, batch=batch)
+        r.check_one_to_one()
+        assert all(x.score >= 0.3 for k in KINDS for x in r.of(k))

@@ -1,15 +1,25 @@
 """Iterative greedy inference with a trained model (``brepmatch match --method model``).
 
 Seed with exact matches (and the user's seeds), encode both parts once, then repeat: condition
-on the current matches, score the candidate pairs of unmatched entities, and accept the best
-pair; stop when the best probability falls below the threshold. To keep it fast, a round
-accepts every non-conflicting pair scoring at least :data:`BATCH_ACCEPT` (and at least the
-threshold), and only the single best when none does.
+on the current matches (only the GAT and the scorers re-run), score the candidate pairs of
+unmatched entities, and accept the best pair; stop when the best probability falls below the
+threshold.
+
+Accepting one pair per round costs one GAT pass per accepted pair (thousands on a large part).
+A round therefore accepts up to ``max(MIN_BATCH, ROUND_FRACTION × free entities)`` pairs, in
+order of decreasing probability, taking only pairs that are *mutually best* (no other free
+candidate of either entity scores higher), so a round never accepts a pair that an earlier
+acceptance in the same round could have changed the ranking of by competing for the same
+entity. ``batch=1`` gives the one-pair-per-round greedy of the paper;
+``benchmarks/model_checks.py`` compares the two.
 """
 
 from __future__ import annotations
 
+import math
+
 import torch
+from torch_geometric.utils import scatter
 
 from brepmatch.learning.candidates import candidates
 from brepmatch.learning.inputs import pair_tensors
@@ -17,56 +27,78 @@ from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.matching.result import Match, Matches
 
 DEFAULT_THRESHOLD = 0.7
-BATCH_ACCEPT = 0.95
-MAX_ROUNDS = 400
+ROUND_FRACTION = 0.1
+MIN_BATCH = 4
+MAX_ROUNDS = 10_000
+
+
+def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb: int) -> torch.Tensor:
+    """Mask of candidates that are the highest-scoring free candidate of both their entities."""
+    best_a = scatter(p, i, dim=0, dim_size=na, reduce="max")
+    best_b = scatter(p, j, dim=0, dim_size=nb, reduce="max")
+    return (p >= best_a[i]) & (p >= best_b[j])
 
 
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
-                iterate: bool = True, condition: bool = True) -> Matches:
-    """Grow ``base`` (exact + seeds) with model-scored matches down to ``threshold``.
+                iterate: bool = True, condition: bool = True, batch: int | None = None) -> Matches:
+    """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
-    (the single-shot ablation); ``condition=False`` hides the current matches from the model.
+    (the single-shot ablation); ``condition=False`` hides the current matches from the model;
+    ``batch`` caps the pairs accepted per round (None: the adaptive cap described above).
+    Scores are the model's probabilities, in [threshold, 1].
     """
     model.eval()
     pair = pair_tensors(original, updated)
     enc = model.encode(pair)
     ha, hb = enc[0], enc[1]
+    counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
     cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
     out = Matches(faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="model",
                   threshold=threshold)
-    used_a = {k: {m.original for m in out.of(k)} for k in KINDS}
-    used_b = {k: {m.updated for m in out.of(k)} for k in KINDS}
+    used_a = {k: torch.zeros(counts[k][0], dtype=torch.bool) for k in KINDS}
+    used_b = {k: torch.zeros(counts[k][1], dtype=torch.bool) for k in KINDS}
+    for k in KINDS:
+        for m in out.of(k):
+            used_a[k][m.original] = True
+            used_b[k][m.updated] = True
     for _ in range(MAX_ROUNDS):
         prior = {k: torch.tensor([(m.original, m.updated) for m in out.of(k)], dtype=torch.int64).reshape(-1, 2)
                  for k in KINDS} if condition else {}
         za, zb = model.condition(enc, prior)
-        scored = []
+        shifts = model.shifts(pair, prior)
+        scored = []  # (p, kind, i, j) tensors per kind
+        free_total = 0
         for k in KINDS:
             c = cand[k]
             if c.shape[0] == 0:
                 continue
-            free = torch.tensor([int(i) not in used_a[k] and int(j) not in used_b[k] for i, j in c.tolist()],
-                                dtype=torch.bool)
-            c = c[free]
+            c = c[~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]]
+            free_total += int((~used_b[k]).sum())
             if c.shape[0] == 0:
                 continue
-            p = torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1]))
+            p = torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts))
             keep = p >= threshold
-            scored += [(float(s), k, int(i), int(j)) for s, (i, j) in zip(p[keep].tolist(), c[keep].tolist())]
+            if iterate:
+                keep &= _mutual_best(p, c[:, 0], c[:, 1], *counts[k])
+            if keep.any():
+                scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
         if not scored:
             break
-        scored.sort(key=lambda t: (-t[0], t[1], t[3], t[2]))
+        rows = [(float(s), k, int(i), int(j)) for p, k, ci, cj in scored
+                for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())]
+        rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
+        cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
         accepted = 0
-        for s, k, i, j in scored:
-            if i in used_a[k] or j in used_b[k]:
-                continue
-            if iterate and accepted and s < BATCH_ACCEPT:
+        for s, k, i, j in rows:
+            if accepted >= cap:
                 break
+            if used_a[k][i] or used_b[k][j]:
+                continue
             out.of(k).append(Match(i, j, round(s, 6), "model"))
-            used_a[k].add(i)
-            used_b[k].add(j)
+            used_a[k][i] = True
+            used_b[k][j] = True
             accepted += 1
         if not iterate or accepted == 0:
             break

@@ -9,6 +9,9 @@
   ``layers`` graph-attention layers (``heads`` heads) with edge-type messages.
 * :class:`Scorer` — per entity type, an MLP on symmetric pair features (the two embeddings,
   their absolute difference and product) plus a few geometric pair features, giving a logit.
+  With ``config["shift"]`` it also reads how well a candidate's displacement agrees with the
+  displacement of the entity's already-matched neighbours (a stretched or moved region moves
+  together; a look-alike feature next door does not).
 """
 
 from __future__ import annotations
@@ -168,6 +171,78 @@ class Conditioner(nn.Module):
 
 
 PAIR_FEATURES = {"faces": 5, "edges": 5, "vertices": 1}
+#: columns added by the neighbour-shift features (:func:`shift_features`)
+SHIFT_FEATURES = 4
+
+
+def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
+    """(2, k) directed pairs of distinct neighbours of one kind: faces sharing an edge, edges
+    sharing a vertex, vertices sharing an edge. Cached on ``p``."""
+    cache = p.__dict__.setdefault("_neighbours", {})
+    if kind in cache:
+        return cache[kind]
+    ev = p.edge_vertices
+    if kind == "faces":
+        pairs = p.face_adjacency.T
+    else:
+        e = torch.arange(ev.shape[0]).repeat_interleave(2)
+        v = ev.reshape(-1)
+        ok = v >= 0
+        e, v = e[ok], v[ok]
+        if kind == "vertices":
+            pairs = ev[(ev >= 0).all(dim=1)].T
+        else:  # edges sharing a vertex: join the (edge, vertex) incidences on the vertex
+            order = torch.argsort(v, stable=True)
+            e, v = e[order], v[order]
+            starts = torch.searchsorted(v, v, right=False)
+            ends = torch.searchsorted(v, v, right=True)
+            reps = ends - starts
+            src = e.repeat_interleave(reps)
+            idx = torch.repeat_interleave(starts, reps) + (torch.arange(int(reps.sum())) -
+                                                          torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps))
+            pairs = torch.stack([src, e[idx]])
+    pairs = torch.cat([pairs, pairs.flip(0)], dim=1) if pairs.numel() else pairs.reshape(2, 0)
+    pairs = pairs[:, pairs[0] != pairs[1]]
+    out = torch.unique(pairs, dim=1) if pairs.numel() else pairs.reshape(2, 0).to(torch.int64)
+    cache[kind] = out
+    return out
+
+
+def _mean_shift(nbr: torch.Tensor, disp: torch.Tensor, has: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:
+    src, dst = nbr[0], nbr[1]
+    s = scatter(disp[src] * has[src, None], dst, dim=0, dim_size=n, reduce="sum")
+    c = scatter(has[src], dst, dim=0, dim_size=n, reduce="sum")
+    return s / c.clamp(min=1.0)[:, None], (c > 0).float()
+
+
+def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, tuple]:
+    """Per kind, for every entity of each part: the mean displacement (updated − original, in
+    the pair frame) of its matched same-kind neighbours, and whether it has any."""
+    out = {}
+    for kind in KINDS:
+        na, nb = pair.a.pos[kind].shape[0], pair.b.pos[kind].shape[0]
+        da, ha = torch.zeros(na, 3), torch.zeros(na)
+        db, hb = torch.zeros(nb, 3), torch.zeros(nb)
+        m = matches.get(kind)
+        if m is not None and m.shape[0]:
+            d = pair.b.pos[kind][m[:, 1]] - pair.a.pos[kind][m[:, 0]]
+            da[m[:, 0]], ha[m[:, 0]] = d, 1.0
+            db[m[:, 1]], hb[m[:, 1]] = d, 1.0
+        sa, fa = _mean_shift(same_kind_neighbours(pair.a, kind), da, ha, na)
+        sb, fb = _mean_shift(same_kind_neighbours(pair.b, kind), db, hb, nb)
+        out[kind] = (sa, fa, sb, fb)
+    return out
+
+
+def shift_features(kind: str, pair: PairTensors, shifts: dict, i: torch.Tensor, j: torch.Tensor) -> torch.Tensor:
+    """(k, 4): for each side, whether the entity has matched neighbours and how well the
+    candidate's displacement agrees with theirs (1 = within 1e-4 of the frame, 0 = a frame apart)."""
+    sa, fa, sb, fb = shifts[kind]
+    d = pair.b.pos[kind][j] - pair.a.pos[kind][i]
+    agree = lambda dev: (-torch.log10(dev + 1e-4) / 4.0).clamp(0.0, 1.0)  # noqa: E731
+    ga = agree((d - sa[i]).norm(dim=1)) * fa[i]
+    gb = agree((d - sb[j]).norm(dim=1)) * fb[j]
+    return torch.stack([fa[i], ga, fb[j], gb], dim=1)
 
 
 def pair_features(kind: str, a: PartTensors, b: PartTensors, i: torch.Tensor, j: torch.Tensor) -> torch.Tensor:
@@ -188,9 +263,9 @@ def pair_features(kind: str, a: PartTensors, b: PartTensors, i: torch.Tensor, j:
 
 
 class Scorer(nn.Module):
-    def __init__(self, hidden: int = 64) -> None:
+    def __init__(self, hidden: int = 64, extra: int = 0) -> None:
         super().__init__()
-        self.mlps = nn.ModuleDict({k: nn.Sequential(nn.Linear(4 * hidden + PAIR_FEATURES[k], 2 * hidden), nn.SiLU(),
+        self.mlps = nn.ModuleDict({k: nn.Sequential(nn.Linear(4 * hidden + PAIR_FEATURES[k] + extra, 2 * hidden), nn.SiLU(),
                                                     nn.Linear(2 * hidden, hidden), nn.SiLU(), nn.Linear(hidden, 1))
                                    for k in KINDS})
 
@@ -208,7 +283,7 @@ class MatchModel(nn.Module):
         h = config["hidden"]
         self.encoder = Encoder(config["dims"], h, config.get("face_layers", 2))
         self.conditioner = Conditioner(h, config.get("gat_layers", 4), config.get("heads", 8))
-        self.scorer = Scorer(h)
+        self.scorer = Scorer(h, SHIFT_FEATURES if config.get("shift") else 0)
 
     def encode(self, pair: PairTensors):
         ha, hb = self.encoder(pair.a), self.encoder(pair.b)
@@ -223,5 +298,14 @@ class MatchModel(nn.Module):
             return ha, hb
         return self.conditioner(ha, hb, edges, types, off, matches)
 
-    def score(self, kind: str, za, zb, pair: PairTensors, i, j) -> torch.Tensor:
-        return self.scorer(kind, za[kind], zb[kind], i, j, pair_features(kind, pair.a, pair.b, i, j))
+    def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict | None:
+        """Neighbour-shift inputs for :meth:`score` (None when the model does not use them)."""
+        if not self.config.get("shift"):
+            return None
+        return neighbour_shifts(pair, matches if self.config.get("condition", True) else {})
+
+    def score(self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None) -> torch.Tensor:
+        feats = pair_features(kind, pair.a, pair.b, i, j)
+        if self.config.get("shift"):
+            feats = torch.cat([feats, shift_features(kind, pair, shifts or neighbour_shifts(pair, {}), i, j)], dim=1)
+        return self.scorer(kind, za[kind], zb[kind], i, j, feats)

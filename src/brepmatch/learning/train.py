@@ -27,7 +27,7 @@ from brepmatch.learning.model import KINDS, MatchModel
 
 DEFAULT_CONFIG = {"kind": "model", "hidden": 64, "face_layers": 2, "gat_layers": 4, "heads": 8,
                   "neg_weight": 2.0, "lr": 1e-3, "condition": True, "contrastive": False,
-                  "prior_frac": None, "wrong_priors": None}
+                  "prior_frac": None, "wrong_priors": None, "shift": True}
 CLR_CONFIG = {**DEFAULT_CONFIG, "kind": "clr", "contrastive": True, "condition": False}
 
 
@@ -100,6 +100,7 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
     always included, so the model sees every positive)."""
     enc = model.encode(pair)
     za, zb = model.condition(enc, prior)
+    shifts = model.shifts(pair, prior)
     ha, hb = enc[0], enc[1]
     losses, stats = [], {}
     for k in KINDS:
@@ -121,7 +122,7 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
         key = c[:, 0] * nb + c[:, 1]
         pos_key = tfree[:, 0] * nb + tfree[:, 1]
         y = torch.isin(key, pos_key).float()
-        logit = model.score(k, za, zb, pair, c[:, 0], c[:, 1])
+        logit = model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts)
         w = torch.where(y > 0, torch.ones_like(y), torch.full_like(y, neg_weight))
         losses.append(torch.nn.functional.binary_cross_entropy_with_logits(logit, y, weight=w))
         stats[k] = (int(y.sum()), int(c.shape[0]))
