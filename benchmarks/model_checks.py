@@ -1,7 +1,8 @@
-"""Checks of a trained model: recall of true pairs in the candidate sets, and matching time
-against read time for parts of about 50, 200 and 700 faces.
+"""Checks of a trained model: recall of true pairs in the candidate sets; batched rounds
+against one pair per round (quality and time, on small val pairs); and matching time against
+read time for test pairs of about 50, 200 and 700 faces (the nearest sizes the split has).
 
-    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40]
+    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12]
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from brepmatch.learning.candidates import candidates
@@ -28,7 +30,9 @@ def main() -> None:
     ap.add_argument("dataset")
     ap.add_argument("--model", required=True)
     ap.add_argument("--pairs", type=int, default=40)
+    ap.add_argument("--greedy", type=int, default=12, help="val pairs (<= 150 faces) for the batching check")
     args = ap.parse_args()
+    torch.set_num_threads(1)
     root = Path(args.dataset)
     model, _ = load_model(args.model)
     ids = json.loads((root / "splits.json").read_text())["val"][: args.pairs]
@@ -52,9 +56,10 @@ def main() -> None:
             sizes.append((p.b.counts()["faces"], i))
     print("candidate recall of true pairs (val): " +
           ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
+    _batching(root, model, args.greedy)
     targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
-    print(f"{'pair':<52} {'faces':>6} {'read s':>7} {'model s':>8} {'ratio':>6}")
+    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'model/read':>10}")
     for target in targets:
         best = None
         for i in all_ids:
@@ -66,10 +71,48 @@ def main() -> None:
         d = root / "pairs" / i
         a, b = load(d / "original.step"), load(d / "updated.step")
         read = a.timings["read"] + b.timings["read"]
+        prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
         t0 = time.perf_counter()
-        model_match(model, a, b, exact_match(a, b))
-        dt = time.perf_counter() - t0
-        print(f"{i[:52]:<52} {n:>6} {read:>7.3f} {dt:>8.3f} {dt / read:>6.2f}")
+        ex = exact_match(a, b)
+        t1 = time.perf_counter()
+        model_match(model, a, b, ex)
+        dt = time.perf_counter() - t1
+        print(f"{i[:44]:<44} {n:>6} {read:>7.3f} {prep:>10.3f} {t1 - t0:>8.3f} {dt:>8.3f} {(t1 - t0 + dt) / read:>10.2f}")
+
+
+def _batching(root: Path, model, n: int) -> None:
+    """Batched rounds (the default) against one pair per round, on the first ``n`` small val pairs."""
+    from brepmatch.evaluation.metrics import classify
+    from brepmatch.matching.result import read_json
+
+    ids = json.loads((root / "splits.json").read_text())["val"]
+    tot = {m: {k: np.zeros(5, dtype=np.int64) for k in KINDS} for m in ("batched", "one per round")}
+    secs = {m: 0.0 for m in tot}
+    used = 0
+    for i in ids:
+        if used >= n:
+            break
+        d = root / "pairs" / i
+        if json.loads((d / "truth.json").read_text())["updated"]["faces"] > 150:
+            continue
+        a, b = load(d / "original.step"), load(d / "updated.step")
+        truth, _ = read_json(d / "truth.json", counts=(a.counts(), b.counts()))
+        ex = exact_match(a, b)
+        for mode, batch in (("batched", None), ("one per round", 1)):
+            t0 = time.perf_counter()
+            r = model_match(model, a, b, ex, batch=batch)
+            secs[mode] += time.perf_counter() - t0
+            c = classify(r, truth, b.counts())
+            for k in KINDS:
+                tot[mode][k] += c[k].values
+        used += 1
+    print(f"batched rounds vs one pair per round, {used} val pairs of <= 150 faces, threshold 0.7 (correct / wrong %):")
+    for mode, per in tot.items():
+        cells = []
+        for k in KINDS:
+            v = per[k]
+            cells.append(f"{k} {100 * (v[0] + v[1]) / max(v.sum(), 1):.2f} / {100 * (v[3] + v[4]) / max(v.sum(), 1):.2f}")
+        print(f"  {mode:<14} " + ", ".join(cells) + f"; {secs[mode] / max(used, 1):.2f} s per pair")
 
 
 if __name__ == "__main__":

@@ -84,14 +84,23 @@ def _edges_in_order(wire, face: TopoDS_Face) -> list:
     return walked if len(walked) == len(listed) else listed
 
 
+def entity_lists(shape: TopoDS_Shape) -> tuple[list, list, list]:
+    """Faces, edges and vertices of ``shape`` in index order (the order every part uses)."""
+    return _lists(_map(shape, TopAbs_FACE), _map(shape, TopAbs_EDGE), _map(shape, TopAbs_VERTEX))
+
+
+def _lists(fmap, emap, vmap) -> tuple[list, list, list]:
+    return ([TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],
+            [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)],
+            [TopoDS.Vertex(vmap.FindKey(i)) for i in range(1, vmap.Extent() + 1)])
+
+
 def extract(shape: TopoDS_Shape) -> tuple[ShapeIndex, RawTopology]:
     """Index the shape's entities and read every incidence relation into arrays."""
     fmap, emap, vmap = _map(shape, TopAbs_FACE), _map(shape, TopAbs_EDGE), _map(shape, TopAbs_VERTEX)
     smap = _map(shape, TopAbs_SOLID)
     index = ShapeIndex(shape=shape, solids=smap.Extent(), shells=_map(shape, TopAbs_SHELL).Extent())
-    index.faces = [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)]
-    index.edges = [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)]
-    index.vertices = [TopoDS.Vertex(vmap.FindKey(i)) for i in range(1, vmap.Extent() + 1)]
+    index.faces, index.edges, index.vertices = _lists(fmap, emap, vmap)
 
     face_solid = np.full(len(index.faces), -1, dtype=np.int64)
     for s in range(smap.Extent(), 0, -1):  # first solid wins

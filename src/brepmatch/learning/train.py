@@ -4,7 +4,8 @@ Each step takes one pair and conditions on a random subset of its true matches (
 time 50 %, otherwise a fraction drawn from [0, 0.9], plus a few wrong priors a third of the
 time, so the model copes with its own mistakes); the remaining entities' candidate pairs are
 scored with binary cross-entropy, negatives weighted 2. Validation uses fixed 50 % priors on
-the val split; the best checkpoint by validation loss is kept. Pairs are cached as
+the val split; the best checkpoint by validation loss is kept. The learning rate decays along
+a cosine to 5 % over the planned epochs. Pairs are cached as
 safetensors tensors (``DATASET/.cache``) so epochs never re-read STEP files; training resumes
 from its last epoch.
 """
@@ -174,12 +175,15 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
     t_start = time.perf_counter()
     rng = np.random.default_rng(seed + start_epoch)
     card = {}
+    total_steps = max(1, epochs * len(pairs_tr))
     for epoch in range(start_epoch, epochs):
         model.train()
         order = rng.permutation(len(pairs_tr))
         total, n = 0.0, 0
         bar = tqdm(order, disable=not progress, desc=f"epoch {epoch + 1}/{epochs}", unit="pair")
-        for idx in bar:
+        for step, idx in enumerate(bar, start=epoch * len(pairs_tr)):
+            for group in opt.param_groups:  # cosine decay to 5 % of the rate over the run
+                group["lr"] = cfg["lr"] * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / total_steps)))
             loss = step_loss(model, pairs_tr[idx], rng, cfg)
             if loss is None:
                 continue

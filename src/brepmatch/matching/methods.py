@@ -78,6 +78,32 @@ def _model(original, updated, *, seeds=None, threshold=None, delta=None) -> Matc
     return model_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
 
 
+def _seed_subset(base: Matches, fraction: float) -> Matches:
+    """A fixed pseudo-random ``fraction`` of the exact matches of each type (for ablations)."""
+    import numpy as np
+
+    out = Matches(method=base.method, threshold=base.threshold)
+    for kind in KINDS:
+        ms = base.of(kind)
+        keep = np.random.default_rng(0).permutation(len(ms))[: int(round(fraction * len(ms)))]
+        setattr(out, kind, [ms[i] for i in sorted(keep)])
+    return out
+
+
+def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0):
+    """Ablations of the learned matcher (same model, inference changed)."""
+
+    def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+        from brepmatch.learning.infer import DEFAULT_THRESHOLD, model_match
+
+        base = _seed_subset(exact_match(original, updated, delta=delta), seed_fraction)
+        t = DEFAULT_THRESHOLD if threshold is None else threshold
+        return model_match(_loaded("model"), original, updated, merge_seeds(seeds, base), threshold=t,
+                           iterate=iterate, condition=condition)
+
+    return run
+
+
 def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
 
@@ -88,8 +114,14 @@ def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matche
 
 METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
                                               "model": _model, "clr": _clr}
+#: ablations of the learned matcher, for ``evaluate`` (single-shot scoring, matches hidden from
+#: the model, only 30 % / none of the exact matches as seeds)
+ABLATIONS: dict[str, Callable[..., Matches]] = {
+    "model-single": _model_variant(iterate=False), "model-nocond": _model_variant(condition=False),
+    "model-seed30": _model_variant(seed_fraction=0.3), "model-seed0": _model_variant(seed_fraction=0.0)}
+METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
-THRESHOLDED: set[str] = {"model", "clr"}
+THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
 DEFAULT_METHOD = "exact"
 
 

@@ -104,13 +104,17 @@ def to_json(matches: Matches, original, updated) -> dict:
 
 def write_json_atomic(data: dict, path: str | os.PathLike[str]) -> None:
     """Write JSON so that ``path`` either keeps its old content or gets the whole new one."""
+    write_bytes_atomic((json.dumps(data, indent=1) + "\n").encode(), path)
+
+
+def write_bytes_atomic(data: bytes, path: str | os.PathLike[str]) -> None:
+    """Write a file so that ``path`` either keeps its old content or gets the whole new one."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
     try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(data, fh, indent=1)
-            fh.write("\n")
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a matches file is an ordinary file

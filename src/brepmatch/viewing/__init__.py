@@ -1,0 +1,1 @@
+"""Seeing matches: the browser viewer (with review mode) and static renders."""

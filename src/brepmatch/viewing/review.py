@@ -1,0 +1,85 @@
+"""Review files: a person's judgements of a matching, saved as they are made.
+
+A judgement is about one entity of the updated part (the metric counts updated entities):
+
+* ``correct`` — its match (or its being unmatched) is right;
+* ``wrong`` — it is matched to the wrong original entity (``original``: the right one, if known);
+* ``extraneous`` — it is matched but should match nothing;
+* ``missed`` — it is unmatched but should match ``original``.
+
+Files carry both parts' sha256 so judgements are never applied to other parts. ``evaluate
+--review`` counts them per entity type as partial truth for real pairs.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from brepmatch.errors import BadInputError
+from brepmatch.matching.result import KINDS, write_json_atomic
+
+FORMAT = "brepmatch.review"
+VERSION = 1
+VERDICTS = ("correct", "wrong", "extraneous", "missed")
+
+
+def new_review(original, updated, matches_path: str | None, method: str | None) -> dict:
+    return {"format": FORMAT, "version": VERSION,
+            "original": {"path": str(original.path), "sha256": original.sha256},
+            "updated": {"path": str(updated.path), "sha256": updated.sha256},
+            "matches": matches_path, "method": method, "judgements": {k: {} for k in KINDS}}
+
+
+def load_review(path: str | Path, original=None, updated=None) -> dict:
+    """Read a review file; with parts given, refuse one made for other parts."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise BadInputError("review file not found", str(p)) from None
+    except (OSError, ValueError, UnicodeDecodeError):
+        raise BadInputError("not a review file (unreadable JSON)", str(p)) from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise BadInputError("not a brepmatch review file", str(p))
+    for side, part in (("original", original), ("updated", updated)):
+        if part is not None and data.get(side, {}).get("sha256") != part.sha256:
+            raise BadInputError(f"review file is for another {side} part (sha256 differs)", str(p))
+    data.setdefault("judgements", {})
+    for k in KINDS:
+        data["judgements"].setdefault(k, {})
+    return data
+
+
+def judge(review: dict, kind: str, updated: int, verdict: str | None, original: int | None, counts: dict) -> None:
+    """Record (or with ``verdict`` None, clear) one judgement; checks kinds and index ranges."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown entity type {kind!r}")
+    if not 0 <= updated < counts["updated"][kind]:
+        raise ValueError(f"updated {kind} index {updated} out of range")
+    if verdict is None:
+        review["judgements"][kind].pop(str(updated), None)
+        return
+    if verdict not in VERDICTS:
+        raise ValueError(f"unknown verdict {verdict!r}")
+    if original is not None and not 0 <= original < counts["original"][kind]:
+        raise ValueError(f"original {kind} index {original} out of range")
+    if verdict == "missed" and original is None:
+        raise ValueError("'missed' needs the original entity it should match")
+    review["judgements"][kind][str(updated)] = {"verdict": verdict, "original": original}
+
+
+def save_review(review: dict, path: str | Path) -> None:
+    write_json_atomic(review, path)
+
+
+def summary(review: dict) -> dict[str, dict[str, int]]:
+    """Per entity type: judged, and counts per verdict."""
+    out = {}
+    for k in KINDS:
+        js = review["judgements"].get(k, {}).values()
+        row = {v: 0 for v in VERDICTS}
+        for j in js:
+            row[j["verdict"]] = row.get(j["verdict"], 0) + 1
+        out[k] = {"judged": sum(row.values()), **row}
+    return out

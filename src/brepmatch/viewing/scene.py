@@ -1,0 +1,44 @@
+"""The data the viewer draws: both parts' tessellations (entity-tagged, base64 buffers) and the
+matches with their scores and sources, as one JSON-ready dict."""
+
+from __future__ import annotations
+
+import base64
+
+import numpy as np
+
+from brepmatch.kernel.mesh import Mesh, tessellate
+from brepmatch.matching.result import KINDS, Matches
+
+
+def _b64(a: np.ndarray) -> str:
+    return base64.b64encode(np.ascontiguousarray(a).tobytes()).decode("ascii")
+
+
+def mesh_json(mesh: Mesh) -> dict:
+    """Little-endian float32 / int32 buffers, base64."""
+    return {"positions": _b64(mesh.positions.astype("<f4")), "triangles": _b64(mesh.triangles.astype("<i4")),
+            "triangle_face": _b64(mesh.triangle_face.astype("<i4")), "edge_points": _b64(mesh.edge_points.astype("<f4")),
+            "edge_offsets": _b64(mesh.edge_offsets.astype("<i4")), "vertices": _b64(mesh.vertices.astype("<f4"))}
+
+
+def part_json(part, name: str) -> dict:
+    """A part's header, tessellation and per-face surface types (for the entity panel)."""
+    from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
+
+    mesh = tessellate(part.shape, part.size())
+    return {"name": name, "path": str(part.path), "sha256": part.sha256, "counts": part.counts(),
+            "bbox": [float(x) for x in part.features.bbox()],
+            "surface": [SURFACE_TYPES[c] for c in part.features.surfaces.code.tolist()],
+            "curve": [CURVE_TYPES[c] for c in part.features.edges.curves.code.tolist()], "mesh": mesh_json(mesh)}
+
+
+def matches_json(matches: Matches) -> dict:
+    """Per type: rows of [original, updated, score, source]."""
+    return {k: [[m.original, m.updated, float(m.score), m.source] for m in matches.of(k)] for k in KINDS}
+
+
+def scene(original, updated, matches: Matches, method: str | None = None) -> dict:
+    return {"original": part_json(original, "original"), "updated": part_json(updated, "updated"),
+            "matches": matches_json(matches), "method": method or matches.method,
+            "threshold": matches.threshold}

@@ -1,0 +1,447 @@
+// brepmatch viewer: both parts side by side (or overlaid) with one shared camera, matched
+// entities in the same colour, hover/click to see an entity's partner, filters, and review mode.
+import * as THREE from "./vendor/three.bundle.min.js";
+
+const KINDS = ["faces", "edges", "vertices"];
+const SIDES = ["original", "updated"];
+const UNMATCHED = { updated: hex("#e5322d"), original: hex("#f2a900") };
+const HILITE = hex("#ffe600");
+const PARTNER = hex("#ff4fd8");
+
+function hex(h) { const c = new THREE.Color(h); return [c.r, c.g, c.b]; }
+
+// the palette of brepmatch.viewing.colours.pair_colours (same formula)
+function pairColour(k) {
+  const hue = (100 + ((k * 137.508) % 190)) / 360;
+  const light = 0.45 + (0.15 * ((k * 7) % 3)) / 2;
+  const c = new THREE.Color().setHSL(hue, 0.65, light);
+  return [c.r, c.g, c.b];
+}
+
+function decode(b64, Type) {
+  const bin = atob(b64);
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  return new Type(bytes.buffer);
+}
+
+const state = {
+  data: null, threshold: 0, sources: new Set(), layers: { faces: true, edges: true, vertices: false },
+  overlay: false, hover: null, selected: null, partner: null, eff: null,
+  review: null, reviewKind: "faces", reviewIndex: -1, pickingPartner: false,
+};
+const parts = {};
+let renderer, camera, controls;
+const raycaster = new THREE.Raycaster();
+
+// ---------- effective matches (after the score and source filters) ----------
+function effective() {
+  const eff = {};
+  for (const k of KINDS) {
+    const o2u = new Map(), u2o = new Map();
+    state.data.matches[k].forEach(([o, u, score, source], row) => {
+      if (score + 1e-12 < state.threshold || !state.sources.has(source)) return;
+      const m = { o, u, score, source, row };
+      o2u.set(o, m); u2o.set(u, m);
+    });
+    eff[k] = { o2u, u2o };
+  }
+  return eff;
+}
+
+function matchOf(side, kind, idx) {
+  const e = state.eff[kind];
+  return side === "original" ? e.o2u.get(idx) : e.u2o.get(idx);
+}
+
+function same(a, b) { return a && b && a.side === b.side && a.kind === b.kind && a.index === b.index; }
+
+function colourOf(side, kind, idx, dim) {
+  const ent = { side, kind, index: idx };
+  if (same(ent, state.selected) || same(ent, state.hover)) return HILITE;
+  if (same(ent, state.partner)) return PARTNER;
+  const m = matchOf(side, kind, idx);
+  const c = m ? pairColour(m.row) : UNMATCHED[side];
+  return dim ? c.map((x) => x * dim) : c;
+}
+
+// ---------- building the scene ----------
+function buildPart(side, pj) {
+  const mesh = pj.mesh;
+  const pos = decode(mesh.positions, Float32Array);
+  const tri = decode(mesh.triangles, Int32Array);
+  const triFace = decode(mesh.triangle_face, Int32Array);
+  const nodeFace = new Int32Array(pos.length / 3).fill(-1);
+  for (let t = 0; t < triFace.length; t++) for (let c = 0; c < 3; c++) nodeFace[tri[3 * t + c]] = triFace[t];
+  const g = new THREE.BufferGeometry();
+  g.setAttribute("position", new THREE.BufferAttribute(pos, 3));
+  g.setAttribute("color", new THREE.BufferAttribute(new Float32Array(pos.length), 3));
+  g.setIndex(new THREE.BufferAttribute(new Uint32Array(tri), 1));
+  g.computeVertexNormals();
+  const faceMat = new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide,
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1, transparent: false });
+  const faces = new THREE.Mesh(g, faceMat);
+  faces.userData = { side, kind: "faces", triFace };
+
+  const ep = decode(mesh.edge_points, Float32Array);
+  const off = decode(mesh.edge_offsets, Int32Array);
+  const seg = [], segEdge = [];
+  for (let e = 0; e + 1 < off.length; e++) {
+    for (let p = off[e]; p + 1 < off[e + 1]; p++) {
+      seg.push(ep[3 * p], ep[3 * p + 1], ep[3 * p + 2], ep[3 * p + 3], ep[3 * p + 4], ep[3 * p + 5]);
+      segEdge.push(e, e);
+    }
+  }
+  const eg = new THREE.BufferGeometry();
+  eg.setAttribute("position", new THREE.BufferAttribute(new Float32Array(seg), 3));
+  eg.setAttribute("color", new THREE.BufferAttribute(new Float32Array(seg.length), 3));
+  const edges = new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ vertexColors: true }));
+  edges.userData = { side, kind: "edges", segEdge: Int32Array.from(segEdge) };
+
+  const vp = decode(mesh.vertices, Float32Array);
+  const vg = new THREE.BufferGeometry();
+  vg.setAttribute("position", new THREE.BufferAttribute(vp, 3));
+  vg.setAttribute("color", new THREE.BufferAttribute(new Float32Array(vp.length), 3));
+  const verts = new THREE.Points(vg, new THREE.PointsMaterial({ vertexColors: true, size: 7, sizeAttenuation: false }));
+  verts.userData = { side, kind: "vertices" };
+
+  const scene = new THREE.Scene();
+  scene.background = null;
+  scene.add(new THREE.AmbientLight(0xffffff, 1.2));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+  sun.position.set(1, -2, 3);
+  scene.add(sun);
+  const group = new THREE.Group();
+  group.add(faces, edges, verts);
+  scene.add(group);
+  return { side, pj, scene, group, faces, edges, verts, nodeFace };
+}
+
+function recolour() {
+  state.eff = effective();
+  for (const side of SIDES) {
+    const p = parts[side];
+    const fc = p.faces.geometry.attributes.color;
+    const cache = new Map();
+    for (let n = 0; n < p.nodeFace.length; n++) {
+      const f = p.nodeFace[n];
+      if (f < 0) continue;
+      let c = cache.get(f);
+      if (!c) { c = colourOf(side, "faces", f); cache.set(f, c); }
+      fc.setXYZ(n, c[0], c[1], c[2]);
+    }
+    fc.needsUpdate = true;
+    const ec = p.edges.geometry.attributes.color;
+    const se = p.edges.userData.segEdge;
+    for (let i = 0; i < se.length; i++) {
+      const c = colourOf(side, "edges", se[i], state.layers.faces ? 0.55 : 1);
+      ec.setXYZ(i, c[0], c[1], c[2]);
+    }
+    ec.needsUpdate = true;
+    const vc = p.verts.geometry.attributes.color;
+    for (let v = 0; v < vc.count; v++) {
+      const c = colourOf(side, "vertices", v, 0.8);
+      vc.setXYZ(v, c[0], c[1], c[2]);
+    }
+    vc.needsUpdate = true;
+    p.faces.visible = state.layers.faces;
+    p.edges.visible = state.layers.edges;
+    p.verts.visible = state.layers.vertices;
+    const overlaid = state.overlay && side === "original";
+    p.faces.material.transparent = overlaid;
+    p.faces.material.opacity = overlaid ? 0.35 : 1;
+    p.faces.material.depthWrite = !overlaid;
+    p.faces.material.needsUpdate = true;
+  }
+  legend();
+  matchList();
+  draw();
+}
+
+function legend() {
+  const out = {};
+  for (const k of KINDS) {
+    const n = state.eff[k].u2o.size;
+    out[k] = { matched: n, unmatched_updated: state.data.updated.counts[k] - n,
+               unmatched_original: state.data.original.counts[k] - n };
+    for (const cls of Object.keys(out[k])) {
+      document.querySelector(`#legend td[data-kind="${k}"][data-class="${cls}"]`).textContent = out[k][cls];
+    }
+  }
+  return out;
+}
+
+// ---------- drawing ----------
+function viewports() {
+  const w = renderer.domElement.clientWidth, h = renderer.domElement.clientHeight;
+  if (state.overlay) return { both: [0, 0, w, h] };
+  const half = Math.floor(w / 2);
+  return { original: [0, 0, half, h], updated: [half, 0, w - half, h] };
+}
+
+function draw() {
+  if (!renderer) return;
+  const canvas = renderer.domElement;
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (canvas.width !== Math.floor(w * devicePixelRatio) || canvas.height !== Math.floor(h * devicePixelRatio)) {
+    renderer.setSize(w, h, false);
+  }
+  renderer.setScissorTest(true);
+  renderer.autoClear = false;
+  renderer.setClearColor(0xf4f5f7, 1);
+  const vps = viewports();
+  if (vps.both) {
+    const [x, y, vw, vh] = vps.both;
+    camera.aspect = vw / Math.max(vh, 1); camera.updateProjectionMatrix();
+    renderer.setViewport(x, y, vw, vh); renderer.setScissor(x, y, vw, vh); renderer.clear();
+    renderer.render(parts.updated.scene, camera);
+    renderer.render(parts.original.scene, camera);
+  } else {
+    for (const side of SIDES) {
+      const [x, y, vw, vh] = vps[side];
+      camera.aspect = vw / Math.max(vh, 1); camera.updateProjectionMatrix();
+      renderer.setViewport(x, y, vw, vh); renderer.setScissor(x, y, vw, vh); renderer.clear();
+      renderer.render(parts[side].scene, camera);
+    }
+  }
+}
+
+function fitCamera() {
+  const bo = state.data.original.bbox, bu = state.data.updated.bbox;
+  const lo = [0, 1, 2].map((i) => Math.min(bo[i], bu[i]));
+  const hi = [0, 1, 2].map((i) => Math.max(bo[i + 3], bu[i + 3]));
+  const centre = new THREE.Vector3((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2);
+  const diag = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) || 1;
+  camera.near = diag / 1000; camera.far = diag * 100;
+  camera.up.set(0, 0, 1);
+  camera.position.copy(centre).add(new THREE.Vector3(1, -1.2, 0.9).normalize().multiplyScalar(diag * 1.9));
+  controls.target.copy(centre);
+  controls.update();
+  state.diag = diag;
+}
+
+// ---------- picking ----------
+function pick(ev) {
+  const rect = renderer.domElement.getBoundingClientRect();
+  const px = ev.clientX - rect.left, py = ev.clientY - rect.top;
+  const vps = viewports();
+  const hb = rect.height;
+  let candidates;
+  if (vps.both) candidates = [["original", vps.both], ["updated", vps.both]];
+  else candidates = [px < vps.original[2] ? ["original", vps.original] : ["updated", vps.updated]];
+  let best = null;
+  for (const [side, [x, , vw, vh]] of candidates) {
+    const ndc = new THREE.Vector2(((px - x) / vw) * 2 - 1, -((py - (hb - vh)) / vh) * 2 + 1);
+    camera.aspect = vw / Math.max(vh, 1); camera.updateProjectionMatrix();
+    raycaster.setFromCamera(ndc, camera);
+    const dist = camera.position.distanceTo(controls.target);
+    const perPixel = (2 * dist * Math.tan((camera.fov * Math.PI) / 360)) / vh;
+    raycaster.params.Line.threshold = 4 * perPixel;
+    raycaster.params.Points.threshold = 6 * perPixel;
+    const p = parts[side];
+    const faceHit = state.layers.faces ? raycaster.intersectObject(p.faces)[0] : null;
+    const limit = faceHit ? faceHit.distance + 8 * perPixel : Infinity;
+    let hit = null;
+    if (state.layers.vertices) {
+      const h = raycaster.intersectObject(p.verts).filter((x) => x.distance <= limit)[0];
+      if (h) hit = { side, kind: "vertices", index: h.index, distance: h.distance };
+    }
+    if (!hit && state.layers.edges) {
+      const h = raycaster.intersectObject(p.edges).filter((x) => x.distance <= limit)[0];
+      if (h) hit = { side, kind: "edges", index: p.edges.userData.segEdge[h.index], distance: h.distance };
+    }
+    if (!hit && faceHit) hit = { side, kind: "faces", index: p.faces.userData.triFace[faceHit.faceIndex], distance: faceHit.distance };
+    if (hit && (!best || hit.distance < best.distance)) best = hit;
+  }
+  return best ? { side: best.side, kind: best.kind, index: best.index } : null;
+}
+
+function partnerOf(ent) {
+  if (!ent) return null;
+  const m = matchOf(ent.side, ent.kind, ent.index);
+  if (!m) return null;
+  return ent.side === "original" ? { side: "updated", kind: ent.kind, index: m.u } : { side: "original", kind: ent.kind, index: m.o };
+}
+
+function describe(ent) {
+  if (!ent) return "<em>hover or click an entity</em>";
+  const pj = state.data[ent.side];
+  const type = ent.kind === "faces" ? pj.surface[ent.index] : ent.kind === "edges" ? pj.curve[ent.index] : "point";
+  const m = matchOf(ent.side, ent.kind, ent.index);
+  let html = `<b>${ent.side} ${ent.kind.slice(0, -1)} ${ent.index}</b> (${type})<br>`;
+  if (m) {
+    const other = ent.side === "original" ? `updated ${m.u}` : `original ${m.o}`;
+    html += `matched to <b>${other}</b>, score ${m.score.toFixed(3)}, source ${m.source}`;
+  } else {
+    html += ent.side === "updated" ? "unmatched (new in the updated part?)" : "unmatched (gone from the updated part?)";
+  }
+  if (state.review && ent.side === "updated") {
+    const j = state.review.judgements[ent.kind][String(ent.index)];
+    html += `<br>review: ${j ? j.verdict + (j.original !== null ? " → original " + j.original : "") : "not judged"}`;
+  }
+  return html;
+}
+
+function select(ent) {
+  if (state.pickingPartner && ent && ent.side === "original" && state.selected && ent.kind === state.selected.kind) {
+    const cur = state.selected;
+    state.pickingPartner = false;
+    const verdict = matchOf("updated", cur.kind, cur.index) ? "wrong" : "missed";
+    judge(verdict, ent.index);
+    return;
+  }
+  state.selected = ent;
+  state.partner = partnerOf(ent);
+  if (ent && ent.side === "updated") { state.reviewKind = ent.kind; state.reviewIndex = ent.index; }
+  document.getElementById("info").innerHTML = describe(ent);
+  showReviewCurrent();
+  recolour();
+}
+
+// ---------- match list ----------
+function matchList() {
+  const q = document.getElementById("search").value.trim().toLowerCase();
+  const ol = document.getElementById("match-list");
+  const items = [];
+  for (const k of KINDS) {
+    for (const m of state.eff[k].u2o.values()) {
+      const text = `${k.slice(0, -1)} ${m.o} ↔ ${m.u}  ${m.score.toFixed(2)} ${m.source}`;
+      if (q && !text.toLowerCase().includes(q)) continue;
+      items.push([k, m, text]);
+    }
+  }
+  ol.replaceChildren(...items.slice(0, 500).map(([k, m, text]) => {
+    const li = document.createElement("li");
+    li.textContent = text;
+    li.dataset.kind = k; li.dataset.updated = m.u;
+    if (state.selected && state.selected.kind === k && ((state.selected.side === "updated" && state.selected.index === m.u) ||
+        (state.selected.side === "original" && state.selected.index === m.o))) li.className = "selected";
+    li.onclick = () => select({ side: "updated", kind: k, index: m.u });
+    return li;
+  }));
+  if (items.length > 500) {
+    const li = document.createElement("li");
+    li.textContent = `… ${items.length - 500} more (refine the search)`;
+    ol.append(li);
+  }
+}
+
+// ---------- review ----------
+async function loadReview() {
+  const r = await (await fetch("/api/review")).json();
+  if (!r.review) return;
+  state.review = r.review;
+  document.getElementById("review").hidden = false;
+  showSummary(r.summary);
+}
+
+function showSummary(summary) {
+  const t = document.getElementById("review-summary");
+  const cols = ["judged", "correct", "wrong", "extraneous", "missed"];
+  t.innerHTML = `<tr><th></th>${cols.map((c) => `<th>${c}</th>`).join("")}</tr>` +
+    KINDS.map((k) => `<tr data-kind="${k}"><td>${k}</td>${cols.map((c) => `<td data-col="${c}">${summary[k][c]}</td>`).join("")}</tr>`).join("");
+}
+
+function showReviewCurrent() {
+  if (!state.review) return;
+  const el = document.getElementById("review-current");
+  document.getElementById("review-kind").value = state.reviewKind;
+  el.innerHTML = state.reviewIndex < 0 ? "step with n / p, or click an updated entity"
+    : `judging updated ${state.reviewKind.slice(0, -1)} ${state.reviewIndex} of ${state.data.updated.counts[state.reviewKind]}`;
+}
+
+async function judge(verdict, original = null) {
+  if (!state.review || state.reviewIndex < 0) return;
+  const body = { kind: state.reviewKind, updated: state.reviewIndex, verdict: verdict || null, original };
+  const status = document.getElementById("review-status");
+  const res = await fetch("/api/review", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const r = await res.json();
+  if (!res.ok) { status.textContent = `not saved: ${r.error}`; return; }
+  const js = state.review.judgements[state.reviewKind];
+  if (verdict) js[String(state.reviewIndex)] = { verdict, original }; else delete js[String(state.reviewIndex)];
+  status.textContent = verdict ? `saved: ${state.reviewKind.slice(0, -1)} ${state.reviewIndex} ${verdict}` +
+    (original !== null ? ` → original ${original}` : "") : `cleared ${state.reviewKind.slice(0, -1)} ${state.reviewIndex}`;
+  showSummary(r.summary);
+  document.getElementById("info").innerHTML = describe(state.selected);
+}
+
+function step(d) {
+  const n = state.data.updated.counts[state.reviewKind];
+  if (!n) return;
+  state.reviewIndex = ((state.reviewIndex < 0 ? (d > 0 ? -1 : 0) : state.reviewIndex) + d + n) % n;
+  select({ side: "updated", kind: state.reviewKind, index: state.reviewIndex });
+}
+
+function startShouldMatch() {
+  if (!state.review || state.reviewIndex < 0) return;
+  state.pickingPartner = true;
+  document.getElementById("review-status").textContent = "click the original entity it should match (Esc cancels)";
+}
+
+// ---------- set-up ----------
+function bindUi() {
+  document.getElementById("overlay").onchange = (e) => { state.overlay = e.target.checked; document.body.classList.toggle("overlay", state.overlay); recolour(); };
+  for (const box of document.querySelectorAll(".layer")) box.onchange = () => { state.layers[box.value] = box.checked; recolour(); };
+  const slider = document.getElementById("threshold");
+  slider.oninput = () => { state.threshold = Number(slider.value); document.getElementById("threshold-value").textContent = state.threshold.toFixed(2); recolour(); };
+  const sources = new Set();
+  for (const k of KINDS) for (const m of state.data.matches[k]) sources.add(m[3]);
+  const box = document.getElementById("sources");
+  for (const s of [...sources].sort()) {
+    state.sources.add(s);
+    const label = document.createElement("label");
+    label.innerHTML = `<input type="checkbox" class="source" value="${s}" checked> ${s} `;
+    label.firstChild.onchange = (e) => { if (e.target.checked) state.sources.add(s); else state.sources.delete(s); recolour(); };
+    box.append(label);
+  }
+  document.getElementById("search").oninput = matchList;
+  for (const b of document.querySelectorAll("#review button[data-verdict]")) b.onclick = () => judge(b.dataset.verdict);
+  document.getElementById("should-match").onclick = startShouldMatch;
+  document.getElementById("next").onclick = () => step(1);
+  document.getElementById("prev").onclick = () => step(-1);
+  document.getElementById("review-kind").onchange = (e) => { state.reviewKind = e.target.value; state.reviewIndex = -1; showReviewCurrent(); };
+  window.addEventListener("keydown", (e) => {
+    if (e.target.tagName === "INPUT" && e.target.type === "search") return;
+    const keys = { c: () => judge("correct"), w: () => judge("wrong"), x: () => judge("extraneous"), u: () => judge(""),
+                   m: startShouldMatch, n: () => step(1), p: () => step(-1),
+                   Escape: () => { state.pickingPartner = false; document.getElementById("review-status").textContent = ""; } };
+    if (keys[e.key] && (state.review || e.key === "Escape")) { keys[e.key](); e.preventDefault(); }
+  });
+  const canvas = renderer.domElement;
+  let down = null;
+  canvas.addEventListener("pointerdown", (e) => { down = [e.clientX, e.clientY]; });
+  canvas.addEventListener("pointerup", (e) => {
+    if (down && Math.hypot(e.clientX - down[0], e.clientY - down[1]) < 4) select(pick(e));
+    down = null;
+  });
+  canvas.addEventListener("pointermove", (e) => {
+    if (e.buttons) return;
+    const h = pick(e);
+    if (!same(h, state.hover) && (h || state.hover)) {
+      state.hover = h;
+      document.getElementById("info").innerHTML = describe(h || state.selected);
+      recolour();
+    }
+  });
+  window.addEventListener("resize", draw);
+}
+
+async function main() {
+  const data = await (await fetch("/api/scene")).json();
+  state.data = data;
+  document.getElementById("method").textContent = data.method ? `— ${data.method}` : "";
+  const canvas = document.getElementById("canvas");
+  renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(window.devicePixelRatio);
+  camera = new THREE.PerspectiveCamera(35, 1, 0.1, 1000);
+  controls = new THREE.OrbitControls(camera, canvas);
+  controls.addEventListener("change", draw);
+  for (const side of SIDES) parts[side] = buildPart(side, data[side]);
+  fitCamera();
+  bindUi();
+  await loadReview();
+  document.getElementById("loading").remove();
+  recolour();
+}
+
+window.brepmatch = { state, select, legend: () => legend(), pick, ready: main() };

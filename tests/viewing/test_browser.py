@@ -1,0 +1,99 @@
+"""End to end in headless Chromium: the page for the bundled pair shows legend counts equal to
+the matches file, a clicked face highlights its partner, and a review judgement is saved."""
+
+import json
+import shutil
+
+import pytest
+from conftest import serve
+
+from brepmatch.viewing import review as rv
+from brepmatch.viewing.scene import scene
+from brepmatch.viewing.server import make_server
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+playwright = pytest.importorskip("playwright.sync_api", reason="playwright not installed (scripts/setup.sh --test)")
+pytestmark = pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian chromium not installed")
+
+ARGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+        "--ignore-gpu-blocklist"]
+
+
+@pytest.fixture
+def page_for(bracket, tmp_path):
+    servers, browsers = [], []
+    pw = playwright.sync_playwright().start()
+
+    def open_page(review_path=None):
+        a, b, m = bracket
+        review = rv.new_review(a, b, None, "adjacency") if review_path else None
+        srv = serve(make_server(scene(a, b, m), port=0, review=review, review_path=str(review_path) if review_path else None))
+        servers.append(srv)
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        browsers.append(browser)
+        page = browser.new_page(viewport={"width": 1200, "height": 700})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(srv.url)
+        page.wait_for_function("window.brepmatch && window.brepmatch.state.eff !== null", timeout=30_000)
+        assert not errors, errors
+        return page
+
+    yield open_page
+    for b in browsers:
+        b.close()
+    pw.stop()
+    for s in servers:
+        s.shutdown()
+        s.server_close()
+
+
+def _cell(page, kind, cls):
+    return int(page.text_content(f'#legend td[data-kind="{kind}"][data-class="{cls}"]'))
+
+
+def test_legend_counts_equal_the_matches(page_for, bracket):
+    a, b, m = bracket
+    page = page_for()
+    for kind in ("faces", "edges", "vertices"):
+        n = len(m.of(kind))
+        assert _cell(page, kind, "matched") == n
+        assert _cell(page, kind, "unmatched_updated") == b.counts()[kind] - n
+        assert _cell(page, kind, "unmatched_original") == a.counts()[kind] - n
+    # the score slider re-colours live: at 1.0 only the exact (score 1) matches stay
+    page.fill("#threshold", "1")
+    page.dispatch_event("#threshold", "input")
+    assert _cell(page, "faces", "matched") == sum(1 for x in m.faces if x.score >= 1.0)
+
+
+def test_clicking_a_face_highlights_its_partner(page_for, bracket):
+    a, b, m = bracket
+    page = page_for()
+    box = page.locator("#canvas").bounding_box()
+    # click near the middle of the left (original) view until a face is hit
+    hit = None
+    for dx, dy in [(0, 0), (-40, 30), (40, -30), (0, 60), (-60, -20), (60, 40)]:
+        page.mouse.click(box["x"] + box["width"] / 4 + dx, box["y"] + box["height"] / 2 + dy)
+        hit = page.evaluate("window.brepmatch.state.selected")
+        if hit and hit["kind"] == "faces":
+            break
+    assert hit and hit["side"] == "original" and hit["kind"] == "faces"
+    partner = page.evaluate("window.brepmatch.state.partner")
+    want = {x.original: x.updated for x in m.faces}.get(hit["index"])
+    if want is None:
+        assert partner is None
+    else:
+        assert partner == {"side": "updated", "kind": "faces", "index": want}
+    assert f"original face {hit['index']}" in page.text_content("#info")
+
+
+def test_review_judgement_is_saved(page_for, tmp_path):
+    path = tmp_path / "review.json"
+    page = page_for(review_path=path)
+    assert page.is_visible("#review")
+    page.keyboard.press("n")  # first updated face
+    page.keyboard.press("w")  # its match is wrong
+    page.wait_for_function("document.querySelector('#review-status').textContent.startsWith('saved')")
+    saved = json.loads(path.read_text())
+    assert saved["judgements"]["faces"]["0"]["verdict"] == "wrong"
+    assert page.text_content('#review-summary tr[data-kind="faces"] td[data-col="wrong"]') == "1"
