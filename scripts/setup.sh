@@ -9,6 +9,12 @@ command -v "$PY" >/dev/null 2>&1 || PY=python3
 python -m pip install -q --disable-pip-version-check --upgrade pip >/dev/null 2>&1 || true
 if [ "${1:-}" = "--test" ]; then
   python -m pip install -q --disable-pip-version-check -e '.[test]'
+  # the viewer's end-to-end tests drive Debian's Chromium through Playwright
+  if ! command -v chromium >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
+    SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo -n"
+    { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq chromium chromium-driver; } >/dev/null 2>&1 \
+      || echo "setup: could not install chromium; the browser tests will be skipped" >&2
+  fi
 else
   python -m pip install -q --disable-pip-version-check -e .
 fi

@@ -33,3 +33,35 @@ def test_evaluate_end_to_end(tmp_path, capsys):
 def test_bad_dataset(tmp_path, capsys):
     assert main(["evaluate", str(tmp_path), "--quiet"]) == 2
     assert "not a dataset" in capsys.readouterr().err
+
+
+def test_worst_pairs_ranks_by_wrong_face_labels():
+    from brepmatch.evaluation.gallery import worst_pairs
+    from brepmatch.evaluation.harness import Record
+
+    recs = [Record("p1", "m", 0.7, "all", "faces", (5, 0, 0, 2, 1), 0.1),
+            Record("p2", "m", 0.7, "all", "faces", (5, 0, 0, 4, 0), 0.1),
+            Record("p3", "m", 0.7, "all", "faces", (5, 0, 0, 0, 0), 0.1),
+            Record("p2", "m", 0.5, "all", "faces", (5, 0, 0, 9, 0), 0.1),
+            Record("p1", "m", 0.7, "unsettled", "faces", (5, 0, 0, 9, 0), 0.1)]
+    assert worst_pairs(recs, "m", 0.7, 5) == [("p2", 4), ("p1", 3)]
+    assert worst_pairs(recs, "m", 0.7, 1) == [("p2", 4)]
+
+
+def test_review_files_are_counted(tmp_path, capsys):
+    from brepmatch.loading.part import example_pair, load
+    from brepmatch.viewing import review as rv
+
+    a, b = (load(p) for p in example_pair())
+    r = rv.new_review(a, b, None, "exact")
+    counts = {"original": a.counts(), "updated": b.counts()}
+    rv.judge(r, "faces", 0, "wrong", 1, counts)
+    rv.judge(r, "faces", 1, "correct", None, counts)
+    rv.judge(r, "edges", 2, "missed", 0, counts)
+    rv.save_review(r, tmp_path / "r.json")
+    assert main(["evaluate", "--review", str(tmp_path / "r.json")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    judged = next(line for line in out if line.startswith("judged")).split()
+    wrong = next(line for line in out if line.startswith("wrong ")).split()
+    assert judged[1:] == ["2", "1", "0"] and wrong[1] == "1"
+    assert next(line for line in out if line.startswith("wrong %")).split()[2] == "50.0%"

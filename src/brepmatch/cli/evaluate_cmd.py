@@ -16,17 +16,45 @@ def add_parser(sub):
     p = sub.add_parser("evaluate", help="score matching methods on a dataset's pairs",
                        description="Run each method on each pair of a dataset split and print the "
                        "paper-style table (all updated entities, then those exact matching leaves unsettled).")
-    p.add_argument("dataset")
+    p.add_argument("dataset", nargs="?", help="dataset folder (SPEC layout); optional with --review")
     p.add_argument("--split", default="test", help="train, val, test or all (default test)")
     p.add_argument("--methods", default="exact,overlap,adjacency", help="comma-separated method names")
     p.add_argument("--thresholds", default=DEFAULT_THRESHOLDS, help="swept for methods that take a threshold")
     p.add_argument("--out", default=None, help="write metrics.csv, metrics_unsettled.csv, pairs.csv and plots here")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--limit", type=int, default=None, help="evaluate only the first N pairs of the split")
+    p.add_argument("--renders", type=int, default=3, help="with --out: render this many worst pairs of the last "
+                   "method (at 0.7 if it takes a threshold) into OUT/worst (default 3; 0 for none)")
+    p.add_argument("--review", action="append", default=[], metavar="REVIEW.json",
+                   help="count the judgements of review files (from 'view --review') per entity type; repeatable")
     return p
 
 
+def review_table(paths: list[str]) -> str:
+    """Judged counts per entity type, summed over review files (partial truth for real pairs)."""
+    from brepmatch.viewing.review import VERDICTS, load_review, summary
+
+    tot = {k: {"judged": 0, **{v: 0 for v in VERDICTS}} for k in ("faces", "edges", "vertices")}
+    for p in paths:
+        for k, row in summary(load_review(p)).items():
+            for c, n in row.items():
+                tot[k][c] += n
+    lines = [f"== review judgements ({len(paths)} file{'s' if len(paths) != 1 else ''}) ==",
+             f"{'':<12}" + "".join(f"{k:>10}" for k in tot)]
+    for c in ("judged", *VERDICTS):
+        lines.append(f"{c:<12}" + "".join(f"{tot[k][c]:>10}" for k in tot))
+    lines.append(f"{'wrong %':<12}" + "".join(
+        f"{100 * (tot[k]['wrong'] + tot[k]['extraneous']) / max(tot[k]['judged'], 1):>9.1f}%" for k in tot))
+    return "\n".join(lines)
+
+
 def run(args) -> int:
+    if args.review:
+        print(review_table(args.review))
+        if not args.dataset:
+            return 0
+    if not args.dataset:
+        raise BadInputError("give a DATASET folder, or --review files")
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     try:
         thresholds = [float(t) for t in args.thresholds.split(",") if t.strip()]
@@ -48,6 +76,13 @@ def run(args) -> int:
         report.write_metrics_csv(pool, out / "metrics_unsettled.csv", "unsettled")
         report.write_pairs_csv(records, out / "pairs.csv")
         written = report.plots(pool, out, "all") + report.plots(pool, out, "unsettled")
+        if args.renders > 0 and methods:
+            from brepmatch.evaluation.gallery import render_worst
+            from brepmatch.matching.methods import THRESHOLDED
+
+            last = methods[-1]
+            t = (0.7 if 0.7 in thresholds else thresholds[-1]) if last in THRESHOLDED else None
+            written += render_worst(args.dataset, records, last, t, out, args.renders)
         if not args.quiet:
             print("wrote " + ", ".join(str(p) for p in [out / "metrics.csv", out / "pairs.csv", *written]))
     return 0
