@@ -52,3 +52,15 @@ def test_methods_are_pluggable_and_respect_seeds():
         s = match(old, new, name, seeds=seeds)
         assert any(m.original == 0 and m.updated == 11 and m.source == "seed" for m in s.faces)
         s.check_one_to_one()
+
+
+def test_seed_subsets_for_the_ablations_are_fixed_fractions():
+    from brepmatch.matching.methods import THRESHOLDED, _seed_subset
+    from brepmatch.matching.result import Match, Matches
+
+    base = Matches(faces=[Match(i, i + 1) for i in range(20)], edges=[Match(i, i) for i in range(7)])
+    half = _seed_subset(base, 0.3)
+    assert len(half.faces) == 6 and len(half.edges) == 2 and half.vertices == []
+    assert set(half.faces) <= set(base.faces) and _seed_subset(base, 0.3).faces == half.faces
+    assert _seed_subset(base, 0.0).faces == [] and _seed_subset(base, 1.0).faces == base.faces
+    assert {"model", "clr", "model-single", "model-nocond", "model-seed30", "model-seed0"} <= THRESHOLDED

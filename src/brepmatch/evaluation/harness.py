@@ -73,6 +73,16 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     return out
 
 
+def _one_thread() -> None:
+    """Parallel workers each use one thread for the model (no oversubscription)."""
+    try:
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover - torch is a dependency
+        pass
+
+
 def _run(args) -> list[Record] | str:
     pair, methods, thresholds = args
     try:
@@ -98,7 +108,7 @@ def evaluate(dataset: str, split: str | None, methods: list[str], thresholds: li
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="evaluate")
     if workers > 1:
         ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
-        with ctx.Pool(workers, maxtasksperchild=50) as pool:
+        with ctx.Pool(workers, initializer=_one_thread, maxtasksperchild=50) as pool:
             for res in pool.imap(_run, jobs):
                 (failed.append(res) if isinstance(res, str) else records.extend(res))
                 bar.update(1)
