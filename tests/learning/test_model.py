@@ -184,3 +184,22 @@ def test_batched_rounds_stay_one_to_one_and_above_threshold(pair):
         r = model_match(m, src, up, base, threshold=0.3, batch=batch)
         r.check_one_to_one()
         assert all(x.score >= 0.3 for k in KINDS for x in r.of(k))
+
+
+def test_runner_up_scores():
+    from brepmatch.learning.infer import _runner_up
+
+    p = torch.tensor([0.9, 0.5, 0.8, 0.8, 0.3])
+    idx = torch.tensor([0, 0, 1, 1, 2])
+    assert torch.allclose(_runner_up(p, idx, 3), torch.tensor([0.5, 0.9, 0.8, 0.8, 0.0]))
+
+
+def test_margin_leaves_ambiguous_pairs_unmatched(pair):
+    src, up, _, _ = pair
+    m = small_model()
+    base = exact_match(src, up)
+    loose = model_match(m, src, up, base, threshold=0.05)
+    assert sum(len(loose.of(k)) for k in KINDS) > sum(len(base.of(k)) for k in KINDS)
+    # no pair can beat all its rivals by a full 1.0: only the seeds remain
+    strict = model_match(m, src, up, base, threshold=0.05, margin=1.0)
+    assert {k: len(strict.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}

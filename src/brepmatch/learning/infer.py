@@ -32,6 +32,16 @@ MIN_BATCH = 4
 MAX_ROUNDS = 10_000
 
 
+def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
+    """For each candidate, the best score among the *other* candidates of its entity (0 if none)."""
+    best = scatter(p, idx, dim=0, dim_size=n, reduce="max")
+    is_best = p >= best[idx]
+    ties = scatter(is_best.float(), idx, dim=0, dim_size=n, reduce="sum")
+    second = scatter(torch.where(is_best, torch.zeros_like(p), p), idx, dim=0, dim_size=n, reduce="max")
+    second = torch.where(ties > 1, best, second)
+    return torch.where(is_best, second[idx], best[idx])
+
+
 def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb: int) -> torch.Tensor:
     """Mask of candidates that are the highest-scoring free candidate of both their entities."""
     best_a = scatter(p, i, dim=0, dim_size=na, reduce="max")
@@ -41,12 +51,15 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
 
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
-                iterate: bool = True, condition: bool = True, batch: int | None = None) -> Matches:
+                iterate: bool = True, condition: bool = True, batch: int | None = None,
+                margin: float = 0.0) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
     (the single-shot ablation); ``condition=False`` hides the current matches from the model;
-    ``batch`` caps the pairs accepted per round (None: the adaptive cap described above).
+    ``batch`` caps the pairs accepted per round (None: the adaptive cap described above);
+    ``margin`` > 0 only accepts a pair scoring at least that much above every rival candidate
+    of either entity (ambiguous pairs are left unmatched).
     Scores are the model's probabilities, in [threshold, 1].
     """
     model.eval()
@@ -80,6 +93,9 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
                 continue
             p = torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts))
             keep = p >= threshold
+            if margin > 0:
+                rival = torch.maximum(_runner_up(p, c[:, 0], counts[k][0]), _runner_up(p, c[:, 1], counts[k][1]))
+                keep &= p - rival >= margin
             if iterate:
                 keep &= _mutual_best(p, c[:, 0], c[:, 1], *counts[k])
             if keep.any():

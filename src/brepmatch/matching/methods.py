@@ -90,7 +90,7 @@ def _seed_subset(base: Matches, fraction: float) -> Matches:
     return out
 
 
-def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0):
+def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0, margin: float = 0.0):
     """Ablations of the learned matcher (same model, inference changed)."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
@@ -99,7 +99,7 @@ def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: 
         base = _seed_subset(exact_match(original, updated, delta=delta), seed_fraction)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
         return model_match(_loaded("model"), original, updated, merge_seeds(seeds, base), threshold=t,
-                           iterate=iterate, condition=condition)
+                           iterate=iterate, condition=condition, margin=margin)
 
     return run
 
@@ -118,7 +118,8 @@ METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overl
 #: the model, only 30 % / none of the exact matches as seeds)
 ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-single": _model_variant(iterate=False), "model-nocond": _model_variant(condition=False),
-    "model-seed30": _model_variant(seed_fraction=0.3), "model-seed0": _model_variant(seed_fraction=0.0)}
+    "model-seed30": _model_variant(seed_fraction=0.3), "model-seed0": _model_variant(seed_fraction=0.0),
+    "model-margin": _model_variant(margin=0.2)}
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
