@@ -53,7 +53,7 @@ def _draw(ax, mesh, colours: np.ndarray, elev: float, azim: float, lo, hi, title
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(np.maximum(hi - lo, 1e-9))
+    ax.set_box_aspect(np.maximum(hi - lo, 1e-9), zoom=1.35)
     ax.set_proj_type("ortho")
     ax.view_init(elev=elev, azim=azim)
     ax.set_axis_off()
