@@ -31,11 +31,14 @@ def main() -> None:
     ap.add_argument("--model", required=True)
     ap.add_argument("--pairs", type=int, default=40)
     ap.add_argument("--greedy", type=int, default=12, help="val pairs (<= 150 faces) for the batching check")
+    ap.add_argument("--extra", nargs="*", default=[], metavar="OLD:NEW",
+                    help="more pairs for the speed table (e.g. large revision pairs)")
+    ap.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = ap.parse_args()
     torch.set_num_threads(1)
     root = Path(args.dataset)
     model, _ = load_model(args.model)
-    ids = json.loads((root / "splits.json").read_text())["val"][: args.pairs]
+    ids = [] if args.speed_only else json.loads((root / "splits.json").read_text())["val"][: args.pairs]
     hit = {k: 0 for k in KINDS}
     total = {k: 0 for k in KINDS}
     sizes = []
@@ -54,22 +57,24 @@ def main() -> None:
                 hit[k] += sum(1 for a, b in t.tolist() if a * nb + b in keys)
                 total[k] += t.shape[0]
             sizes.append((p.b.counts()["faces"], i))
-    print("candidate recall of true pairs (val): " +
-          ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
-    _batching(root, model, args.greedy)
-    targets = (50, 200, 700)
+    if not args.speed_only:
+        print(f"candidate recall of true pairs ({len(sizes)} val pairs): " +
+              ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
+        _batching(root, model, args.greedy)
+    targets = () if args.speed_only and args.extra else (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
-    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'model/read':>10}")
+    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'match/read':>10}")
+    sizes_test = {i: json.loads((root / "pairs" / i / "truth.json").read_text())["updated"]["faces"] for i in all_ids}
+    jobs = []
     for target in targets:
-        best = None
-        for i in all_ids:
-            truth = json.loads((root / "pairs" / i / "truth.json").read_text())
-            n = truth["updated"]["faces"]
-            if best is None or abs(n - target) < abs(best[0] - target):
-                best = (n, i)
-        n, i = best
-        d = root / "pairs" / i
-        a, b = load(d / "original.step"), load(d / "updated.step")
+        i = min(all_ids, key=lambda x: (abs(sizes_test[x] - target), x))
+        jobs.append((i, root / "pairs" / i / "original.step", root / "pairs" / i / "updated.step"))
+    for e in args.extra:
+        old, new = e.split(":", 1)
+        jobs.append((Path(new).parent.name or new, Path(old), Path(new)))
+    for i, fa, fb in jobs:
+        a, b = load(fa), load(fb)
+        n = b.counts()["faces"]
         read = a.timings["read"] + b.timings["read"]
         prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
         t0 = time.perf_counter()

@@ -4,7 +4,7 @@
 #   2. train the model (6 epochs, ~1 h) and the CLR baseline, then the short ablation models
 #   3. evaluate every method on the test split of data/complete into runs/eval-complete
 #   4. ship: copy the trained model and CLR files into the package (src/brepmatch/learning/weights)
-# Usage: bash scripts/model_pipeline.sh [generate|train|ablations|evaluate|ship|all]   (default all)
+# Usage: bash scripts/model_pipeline.sh [generate|train|clr|ablations|evaluate|ship|all]   (default all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . .venv/bin/activate
@@ -16,6 +16,8 @@ if [[ $stage == generate || $stage == all ]]; then
 fi
 if [[ $stage == train || $stage == all ]]; then
   brepmatch train "$DATA" --out "$RUNS/model/model.safetensors" --epochs 6 --workers 2 --time-limit 3300
+fi
+if [[ $stage == clr || $stage == all ]]; then
   brepmatch train "$DATA" --out "$RUNS/clr/clr.safetensors" --clr --epochs 2 --max-pairs 800 --workers 2
 fi
 if [[ $stage == ablations || $stage == all ]]; then
@@ -29,11 +31,17 @@ if [[ $stage == evaluate || $stage == all ]]; then
   export BREPMATCH_MODEL=$RUNS/model/model.safetensors BREPMATCH_CLR_MODEL=$RUNS/clr/clr.safetensors
   brepmatch evaluate "$DATA" --split test --methods exact,overlap,adjacency,clr,model \
     --thresholds 0.3,0.5,0.7,0.8,0.9 --out "$RUNS/eval-complete"
-  brepmatch evaluate "$DATA" --split test --methods model-single,model-nocond,model-seed30,model-seed0 \
+  brepmatch evaluate "$DATA" --split test --methods model-single,model-nocond,model-seed30,model-seed0,model-margin \
     --thresholds 0.7 --out "$RUNS/eval-ablations" --renders 0
   for m in base unweighted nocond; do
     BREPMATCH_MODEL=$RUNS/short/$m.safetensors brepmatch evaluate "$DATA" --split test --methods model \
       --thresholds 0.7 --out "$RUNS/eval-short-$m" --renders 0
+  done
+  for kind in geometric constructive; do
+    if [[ -f data/$kind/splits.json ]]; then
+      brepmatch evaluate "data/$kind" --split test --methods exact,overlap,adjacency,clr,model --thresholds 0.5,0.7,0.9 \
+        --out "$RUNS/eval-$kind" --renders 0
+    fi
   done
 fi
 if [[ $stage == ship || $stage == all ]]; then
