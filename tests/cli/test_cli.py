@@ -23,14 +23,19 @@ def test_match_example_pair_writes_spec_file(tmp_path, capsys):
     assert "faces" in stdout and "matched" in stdout
     data = json.loads(out.read_text())
     assert data["format"] == "brepmatch.matches" and data["version"] == 1
-    assert data["method"] == "exact"
+    assert data["method"] == "model" and data["threshold"] == 0.7  # the shipped model is the default
     for side, path in (("original", old), ("updated", new)):
         assert data[side]["path"] == str(path) and len(data[side]["sha256"]) == 64
     for kind in ("faces", "edges", "vertices"):
         rows = data[kind]
         assert rows, kind
         assert len({r["original"] for r in rows}) == len(rows) == len({r["updated"] for r in rows})
-        assert all(r["score"] == 1.0 and r["source"] == "exact" for r in rows)
+        assert all(r["score"] == 1.0 for r in rows if r["source"] == "exact")
+        assert all(0.7 <= r["score"] <= 1.0 and r["source"] in ("exact", "model") for r in rows)
+    # the model adds matches beyond the exact ones on this pair (a hole moved, a fillet added)
+    exact = out.with_name("e.json")
+    assert run(capsys, "match", str(old), str(new), "--method", "exact", "-o", str(exact))[0] == 0
+    assert len(data["faces"]) > len(json.loads(exact.read_text())["faces"])
 
 
 def test_inspect_json_is_spec_form(capsys):

@@ -18,7 +18,7 @@ def add_parser(sub):
                        "paper-style table (all updated entities, then those exact matching leaves unsettled).")
     p.add_argument("dataset", nargs="?", help="dataset folder (SPEC layout); optional with --review")
     p.add_argument("--split", default="test", help="train, val, test or all (default test)")
-    p.add_argument("--methods", default="exact,overlap,adjacency", help="comma-separated method names")
+    p.add_argument("--methods", default="exact,overlap,adjacency,model", help="comma-separated method names")
     p.add_argument("--thresholds", default=DEFAULT_THRESHOLDS, help="swept for methods that take a threshold")
     p.add_argument("--out", default=None, help="write metrics.csv, metrics_unsettled.csv, pairs.csv and plots here")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)

@@ -102,16 +102,19 @@ def plots(pool: dict, out: Path, subset: str = "all") -> list[Path]:
         written.append(p)
 
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+    colour = {m: plt.get_cmap("tab10")(k % 10) for k, m in enumerate(methods)}  # one colour per method
     for ax, kind in zip(axes, KINDS):
         for method in methods:
             ts = sorted({t for m, t, s, _ in pool if m == method and s == subset and t is not None})
             if ts:
                 xs = [100 * pool[(method, t, subset, kind)][0].wrong() for t in ts]
                 ys = [100 * pool[(method, t, subset, kind)][0].correct() for t in ts]
-                ax.plot(xs, ys, marker=".", label=method)
+                ax.plot(xs, ys, marker=".", label=method, color=colour[method])
+                for x, y, t in zip(xs, ys, ts):
+                    ax.annotate(f"{t:g}", (x, y), fontsize=6, xytext=(2, 2), textcoords="offset points")
             elif (method, None, subset, kind) in pool:
                 c = pool[(method, None, subset, kind)][0]
-                ax.scatter([100 * c.wrong()], [100 * c.correct()], marker="s", label=method)
+                ax.scatter([100 * c.wrong()], [100 * c.correct()], marker="s", label=method, color=colour[method])
         ax.set_title(kind)
         ax.set_xlabel("wrong (incorrect + FP), %")
         ax.set_ylabel("correct (TP + TN), %")

@@ -123,7 +123,7 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
-DEFAULT_METHOD = "exact"
+DEFAULT_METHOD = "model"
 
 
 def register(name: str, fn: Callable[..., Matches]) -> None:
