@@ -61,7 +61,7 @@ def main() -> None:
         print(f"candidate recall of true pairs ({len(sizes)} val pairs): " +
               ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
         _batching(root, model, args.greedy)
-    targets = () if args.speed_only and args.extra else (50, 200, 700)
+    targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
     print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'match/read':>10}")
     sizes_test = {i: json.loads((root / "pairs" / i / "truth.json").read_text())["updated"]["faces"] for i in all_ids}

@@ -198,7 +198,7 @@ def test_margin_leaves_ambiguous_pairs_unmatched(pair):
     src, up, _, _ = pair
     m = small_model()
     base = exact_match(src, up)
-    loose = model_match(m, src, up, base, threshold=0.05)
+    loose = model_match(m, src, up, base, threshold=0.05, margin=0.0)
     assert sum(len(loose.of(k)) for k in KINDS) > sum(len(base.of(k)) for k in KINDS)
     # no pair can beat all its rivals by a full 1.0: only the seeds remain
     strict = model_match(m, src, up, base, threshold=0.05, margin=1.0)

@@ -63,4 +63,4 @@ def test_seed_subsets_for_the_ablations_are_fixed_fractions():
     assert len(half.faces) == 6 and len(half.edges) == 2 and half.vertices == []
     assert set(half.faces) <= set(base.faces) and _seed_subset(base, 0.3).faces == half.faces
     assert _seed_subset(base, 0.0).faces == [] and _seed_subset(base, 1.0).faces == base.faces
-    assert {"model", "clr", "model-single", "model-nocond", "model-seed30", "model-seed0"} <= THRESHOLDED
+    assert {"model", "clr", "model-single", "model-nocond", "model-seed30", "model-seed0", "model-nomargin"} <= THRESHOLDED

@@ -27,6 +27,9 @@ from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.matching.result import Match, Matches
 
 DEFAULT_THRESHOLD = 0.7
+#: a pair is accepted only if it beats every rival candidate of either entity by this much
+#: (chosen on the val split: fewer wrong *and* more correct labels than no margin)
+DEFAULT_MARGIN = 0.2
 ROUND_FRACTION = 0.1
 MIN_BATCH = 4
 MAX_ROUNDS = 10_000
@@ -52,14 +55,15 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
                 iterate: bool = True, condition: bool = True, batch: int | None = None,
-                margin: float = 0.0) -> Matches:
+                margin: float = DEFAULT_MARGIN) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
     (the single-shot ablation); ``condition=False`` hides the current matches from the model;
     ``batch`` caps the pairs accepted per round (None: the adaptive cap described above);
     ``margin`` > 0 only accepts a pair scoring at least that much above every rival candidate
-    of either entity (ambiguous pairs are left unmatched).
+    of either entity (ambiguous pairs are left unmatched; a later round may accept them once
+    the matches around them have settled the ambiguity).
     Scores are the model's probabilities, in [threshold, 1].
     """
     model.eval()

@@ -90,16 +90,18 @@ def _seed_subset(base: Matches, fraction: float) -> Matches:
     return out
 
 
-def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0, margin: float = 0.0):
+def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
+                   margin: float | None = None):
     """Ablations of the learned matcher (same model, inference changed)."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
-        from brepmatch.learning.infer import DEFAULT_THRESHOLD, model_match
+        from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
 
         base = _seed_subset(exact_match(original, updated, delta=delta), seed_fraction)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
         return model_match(_loaded("model"), original, updated, merge_seeds(seeds, base), threshold=t,
-                           iterate=iterate, condition=condition, margin=margin)
+                           iterate=iterate, condition=condition,
+                           margin=DEFAULT_MARGIN if margin is None else margin)
 
     return run
 
@@ -114,12 +116,14 @@ def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matche
 
 METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
                                               "model": _model, "clr": _clr}
-#: ablations of the learned matcher, for ``evaluate`` (single-shot scoring, matches hidden from
-#: the model, only 30 % / none of the exact matches as seeds)
+#: ablations of the learned matcher, for ``evaluate``: without the ambiguity margin, and from
+#: there single-shot scoring, matches hidden from the model, only 30 % / none of the exact
+#: matches as seeds
 ABLATIONS: dict[str, Callable[..., Matches]] = {
-    "model-single": _model_variant(iterate=False), "model-nocond": _model_variant(condition=False),
-    "model-seed30": _model_variant(seed_fraction=0.3), "model-seed0": _model_variant(seed_fraction=0.0),
-    "model-margin": _model_variant(margin=0.2)}
+    "model-nomargin": _model_variant(margin=0.0), "model-single": _model_variant(iterate=False, margin=0.0),
+    "model-nocond": _model_variant(condition=False, margin=0.0),
+    "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0),
+    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0)}
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
