@@ -214,7 +214,7 @@ function fitCamera() {
   const diag = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) || 1;
   camera.near = diag / 1000; camera.far = diag * 100;
   camera.up.set(0, 0, 1);
-  camera.position.copy(centre).add(new THREE.Vector3(1, -1.2, 0.9).normalize().multiplyScalar(diag * 1.9));
+  camera.position.copy(centre).add(new THREE.Vector3(1, -1.2, 0.9).normalize().multiplyScalar(diag * 2.7));
   controls.target.copy(centre);
   controls.update();
   state.diag = diag;
