@@ -29,8 +29,9 @@ if [[ $stage == ablations || $stage == all ]]; then
 fi
 if [[ $stage == evaluate || $stage == all ]]; then
   export BREPMATCH_MODEL=$RUNS/model/model.safetensors BREPMATCH_CLR_MODEL=$RUNS/clr/clr.safetensors
-  brepmatch evaluate "$DATA" --split test --methods exact,overlap,adjacency,clr,model \
+  brepmatch evaluate "$DATA" --split test --methods exact,overlap,adjacency,clr,model-nomargin \
     --thresholds 0.3,0.5,0.7,0.8,0.9 --out "$RUNS/eval-complete"
+  brepmatch evaluate "$DATA" --split test --methods model --thresholds 0.5,0.7,0.8,0.9 --out "$RUNS/eval-margin"
   brepmatch evaluate "$DATA" --split test --methods model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
     --thresholds 0.7 --out "$RUNS/eval-ablations" --renders 0
   for m in base unweighted nocond; do
@@ -39,7 +40,7 @@ if [[ $stage == evaluate || $stage == all ]]; then
   done
   for kind in geometric constructive; do
     if [[ -f data/$kind/splits.json ]]; then
-      brepmatch evaluate "data/$kind" --split test --methods exact,overlap,adjacency,clr,model --thresholds 0.5,0.7,0.9 \
+      brepmatch evaluate "data/$kind" --split test --methods exact,adjacency,clr,model --thresholds 0.7 \
         --out "$RUNS/eval-$kind" --renders 0
     fi
   done
