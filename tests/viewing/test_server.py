@@ -21,15 +21,14 @@ def test_tessellation_is_tagged_by_entity(bracket):
     m = tessellate(a.shape, a.size())
     assert set(m.triangle_face.tolist()) == set(range(a.counts()["faces"]))
     assert len(m.edge_offsets) == a.counts()["edges"] + 1 and np.all(np.diff(m.edge_offsets) >= 0)
-    from brepmatch.features.layout import VERTEX
+    from brepmatch.features.layout import FACE, VERTEX
 
     assert np.allclose(m.vertices, a.features.vertex[:, VERTEX["point"]], atol=1e-4)
     # every triangle lies on its face: its corners are inside the face's box
-    box = a.features.face_bbox() if hasattr(a.features, "face_bbox") else None
-    if box is not None:
-        lo, hi = box[m.triangle_face, :3] - 1e-3, box[m.triangle_face, 3:] + 1e-3
-        corners = m.positions[m.triangles]
-        assert np.all((corners >= lo[:, None]) & (corners <= hi[:, None]))
+    box = a.features.face[:, FACE["bbox"]]
+    lo, hi = box[m.triangle_face, :3] - 1e-3, box[m.triangle_face, 3:] + 1e-3
+    corners = m.positions[m.triangles]
+    assert np.all((corners >= lo[:, None]) & (corners <= hi[:, None]))
 
 
 def _get(url):

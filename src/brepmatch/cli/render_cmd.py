@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from brepmatch.loading.part import load
+from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 
 
 def add_parser(sub):
@@ -12,10 +12,7 @@ def add_parser(sub):
 
     p = sub.add_parser("render", help="write a picture of two parts coloured by their matches",
                        description="Headless PNG of OLD (left) and NEW (right), matched faces in the same colour.")
-    p.add_argument("old", help="original part")
-    p.add_argument("new", help="updated part")
-    p.add_argument("--matches", help="matches file (default: run 'match' first)")
-    p.add_argument("--method", default=None, help="method to run when no --matches is given")
+    add_pair_arguments(p)
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--view", default="iso", choices=sorted(VIEWS), help="camera direction (default iso)")
     p.add_argument("--size", default="1400x700", help="picture size in pixels, WxH (default 1400x700)")
@@ -24,7 +21,6 @@ def add_parser(sub):
 
 def run(args) -> int:
     from brepmatch.errors import BadInputError
-    from brepmatch.viewing.inputs import matches_for
     from brepmatch.viewing.render import render
 
     try:
@@ -35,8 +31,7 @@ def run(args) -> int:
         raise BadInputError(f"bad --size {args.size!r} (WxH, 100–8000 pixels each)") from None
     if not args.output.lower().endswith(".png"):
         raise BadInputError(f"-o must name a .png file, got {args.output!r}")
-    old, new = load(args.old), load(args.new)
-    matches = matches_for(old, new, args.matches, args.method, args.quiet)
+    old, new, matches = load_pair_and_matches(args)
     out = render(old, new, matches, args.output, args.view, (w, h),
                  title=f"{Path(new.path).name} vs {Path(old.path).name} ({matches.method or 'matches'})")
     if not args.quiet:

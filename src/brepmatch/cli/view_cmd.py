@@ -6,17 +6,14 @@ import sys
 import time
 from pathlib import Path
 
-from brepmatch.loading.part import load
+from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 
 
 def add_parser(sub):
     p = sub.add_parser("view", help="show the matches of two parts in the browser",
                        description="Serve a page on 127.0.0.1 that shows OLD and NEW side by side (or overlaid) "
                        "with matched entities in the same colour; --review records a person's judgements.")
-    p.add_argument("old", help="original part")
-    p.add_argument("new", help="updated part")
-    p.add_argument("--matches", help="matches file (default: run 'match' first)")
-    p.add_argument("--method", default=None, help="method to run when no --matches is given")
+    add_pair_arguments(p)
     p.add_argument("--port", type=int, default=8765, help="port on 127.0.0.1 (default 8765; 0 picks a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser, just print the address")
@@ -28,15 +25,13 @@ def add_parser(sub):
 def run(args) -> int:
     from brepmatch.errors import BadInputError
     from brepmatch.viewing import review as rv
-    from brepmatch.viewing.inputs import matches_for
     from brepmatch.viewing.scene import scene
     from brepmatch.viewing.server import make_server
 
     if not 0 <= args.port <= 65535:
         raise BadInputError(f"--port must be in 0–65535, got {args.port}")
     t0 = time.perf_counter()
-    old, new = load(args.old), load(args.new)
-    matches = matches_for(old, new, args.matches, args.method, args.quiet)
+    old, new, matches = load_pair_and_matches(args)
     review = None
     if args.review:
         review = (rv.load_review(args.review, old, new) if Path(args.review).exists()

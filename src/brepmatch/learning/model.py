@@ -34,6 +34,15 @@ def mlp(i: int, h: int, o: int) -> nn.Sequential:
     return nn.Sequential(nn.Linear(i, h), nn.SiLU(), nn.Linear(h, o))
 
 
+def edge_vertex_incidences(p: PartTensors) -> tuple[torch.Tensor, torch.Tensor]:
+    """(edge, vertex) index pairs of a part's edge ends, missing ends (-1) left out."""
+    ev = p.edge_vertices
+    e = torch.arange(ev.shape[0]).repeat_interleave(2)
+    v = ev.reshape(-1)
+    ok = v >= 0
+    return e[ok], v[ok]
+
+
 class GridCNN(nn.Module):
     """Reads a face's UV grid (7 × G × G) into a vector."""
 
@@ -78,11 +87,7 @@ class Encoder(nn.Module):
              "loops": self.inp["loops"](p.x["loops"]),
              "edges": self.inp["edges"](torch.cat([p.x["edges"], p.samples], dim=1)),
              "vertices": self.inp["vertices"](p.x["vertices"])}
-        ev = p.edge_vertices
-        e_of = torch.arange(ev.shape[0]).repeat_interleave(2)
-        v_of = ev.reshape(-1)
-        ok = v_of >= 0
-        e_of, v_of = e_of[ok], v_of[ok]
+        e_of, v_of = edge_vertex_incidences(p)
         s = self.steps
         h["edges"] = s["v2e"](h["vertices"], h["edges"], v_of, e_of)
         h["loops"] = s["e2l"](h["edges"], h["loops"], p.coedge_edge, p.coedge_loop)
@@ -117,12 +122,9 @@ def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor,
     pairs.append((lf + o["faces"], loops + o["loops"], 1))
     pairs.append((p.coedge_edge + o["edges"], p.coedge_loop + o["loops"], 2))
     pairs.append((p.coedge_loop + o["loops"], p.coedge_edge + o["edges"], 3))
-    ev = p.edge_vertices
-    e = torch.arange(ev.shape[0]).repeat_interleave(2)
-    v = ev.reshape(-1)
-    ok = v >= 0
-    pairs.append((v[ok] + o["vertices"], e[ok] + o["edges"], 4))
-    pairs.append((e[ok] + o["edges"], v[ok] + o["vertices"], 5))
+    e, v = edge_vertex_incidences(p)
+    pairs.append((v + o["vertices"], e + o["edges"], 4))
+    pairs.append((e + o["edges"], v + o["vertices"], 5))
     adj = p.face_adjacency
     pairs.append((adj[:, 0] + o["faces"], adj[:, 1] + o["faces"], 6))
     src = torch.cat([s for s, _, _ in pairs])
@@ -184,23 +186,19 @@ def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
     ev = p.edge_vertices
     if kind == "faces":
         pairs = p.face_adjacency.T
-    else:
-        e = torch.arange(ev.shape[0]).repeat_interleave(2)
-        v = ev.reshape(-1)
-        ok = v >= 0
-        e, v = e[ok], v[ok]
-        if kind == "vertices":
-            pairs = ev[(ev >= 0).all(dim=1)].T
-        else:  # edges sharing a vertex: join the (edge, vertex) incidences on the vertex
-            order = torch.argsort(v, stable=True)
-            e, v = e[order], v[order]
-            starts = torch.searchsorted(v, v, right=False)
-            ends = torch.searchsorted(v, v, right=True)
-            reps = ends - starts
-            src = e.repeat_interleave(reps)
-            idx = torch.repeat_interleave(starts, reps) + (torch.arange(int(reps.sum())) -
-                                                          torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps))
-            pairs = torch.stack([src, e[idx]])
+    elif kind == "vertices":
+        pairs = ev[(ev >= 0).all(dim=1)].T
+    else:  # edges sharing a vertex: join the (edge, vertex) incidences on the vertex
+        e, v = edge_vertex_incidences(p)
+        order = torch.argsort(v, stable=True)
+        e, v = e[order], v[order]
+        starts = torch.searchsorted(v, v, right=False)
+        ends = torch.searchsorted(v, v, right=True)
+        reps = ends - starts
+        src = e.repeat_interleave(reps)
+        idx = torch.repeat_interleave(starts, reps) + (torch.arange(int(reps.sum())) -
+                                                      torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps))
+        pairs = torch.stack([src, e[idx]])
     pairs = torch.cat([pairs, pairs.flip(0)], dim=1) if pairs.numel() else pairs.reshape(2, 0)
     pairs = pairs[:, pairs[0] != pairs[1]]
     out = torch.unique(pairs, dim=1) if pairs.numel() else pairs.reshape(2, 0).to(torch.int64)

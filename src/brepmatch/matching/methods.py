@@ -70,14 +70,6 @@ def _loaded(kind: str):
     return _MODELS[kind]
 
 
-def _model(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
-    from brepmatch.learning.infer import DEFAULT_THRESHOLD, model_match
-
-    model = _loaded("model")
-    t = DEFAULT_THRESHOLD if threshold is None else threshold
-    return model_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
-
-
 def _seed_subset(base: Matches, fraction: float) -> Matches:
     """A fixed pseudo-random ``fraction`` of the exact matches of each type (for ablations)."""
     import numpy as np
@@ -92,7 +84,7 @@ def _seed_subset(base: Matches, fraction: float) -> Matches:
 
 def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
                    margin: float | None = None):
-    """Ablations of the learned matcher (same model, inference changed)."""
+    """The learned matcher; with other than the defaults, its ablations (same model, inference changed)."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
@@ -104,6 +96,9 @@ def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: 
                            margin=DEFAULT_MARGIN if margin is None else margin)
 
     return run
+
+
+_model = _model_variant()
 
 
 def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
