@@ -1,0 +1,1 @@
+"""Parasolid XT (text) reading: the parser and the topology/geometry/attribute model."""
