@@ -1,0 +1,342 @@
+"""Build an OpenCASCADE solid from an XT body's plain records (:mod:`brepmatch.loading.xt.model`).
+
+Topology is shared exactly as in the XT file: one ``TopoDS_Edge`` per XT edge and one
+``TopoDS_Vertex`` per XT vertex. Curves and surfaces are made exactly where OpenCASCADE has
+the same form (lines, conics, B-splines, analytic surfaces, offset, swept and spun surfaces);
+intersection curves are interpolated through their chart points and SP-curves through points
+of their surface curve; procedural blend surfaces are rebuilt as a filling surface on their
+boundary. Parameter curves, seams, same-parameter and tolerances are then left to ShapeFix,
+which runs with one context so shared edges stay shared. Lengths are mm.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepLib import BRepLib
+from OCP.BRepOffsetAPI import BRepOffsetAPI_MakeFilling
+from OCP.collections import (Array1_double, Array1_gp_Pnt, Array1_gp_Pnt2d, Array1_int,
+                             Array2_double, Array2_gp_Pnt, HArray1_gp_Pnt)
+from OCP.GeomAbs import GeomAbs_C0
+from OCP.Geom import (Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle, Geom_ConicalSurface,
+                      Geom_CylindricalSurface, Geom_Ellipse, Geom_Line, Geom_OffsetSurface,
+                      Geom_Plane, Geom_SphericalSurface, Geom_SurfaceOfLinearExtrusion,
+                      Geom_SurfaceOfRevolution, Geom_ToroidalSurface)
+from OCP.Geom2d import Geom2d_BSplineCurve
+from OCP.GeomAPI import GeomAPI_Interpolate, GeomAPI_ProjectPointOnCurve
+from OCP.gp import gp_Ax1, gp_Ax2, gp_Ax3, gp_Circ, gp_Dir, gp_Elips, gp_Pnt, gp_Pnt2d
+from OCP.ShapeFix import ShapeFix_Edge, ShapeFix_Shape
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_VERTEX
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
+
+TOL = 1e-4  # mm; XT's default linear resolution is 1e-8 m
+
+
+class XtBuildError(Exception):
+    """The body could not be turned into a valid solid; the message says why."""
+
+
+@dataclass
+class Built:
+    """The solid and, per XT node, the kernel entity it became (before ShapeFix replacements)."""
+
+    shape: object
+    faces: dict[int, object] = field(default_factory=dict)
+    edges: dict[int, object] = field(default_factory=dict)
+    vertices: dict[int, object] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    valid: bool = False
+
+
+def _p(a) -> gp_Pnt:
+    return gp_Pnt(float(a[0]), float(a[1]), float(a[2]))
+
+
+def _d(a) -> gp_Dir:
+    return gp_Dir(float(a[0]), float(a[1]), float(a[2]))
+
+
+def _ax3(origin, z, x) -> gp_Ax3:
+    return gp_Ax3(_p(origin), _d(z), _d(x))
+
+
+def _reals(vals) -> Array1_double:
+    arr = Array1_double(1, len(vals))
+    for i, v in enumerate(vals, 1):
+        arr.SetValue(i, float(v))
+    return arr
+
+
+def _ints(vals) -> Array1_int:
+    arr = Array1_int(1, len(vals))
+    for i, v in enumerate(vals, 1):
+        arr.SetValue(i, int(v))
+    return arr
+
+
+def _bspline_curve(rec: dict):
+    poles = rec["poles"]
+    n, dim = poles.shape
+    if dim == 3:
+        arr = Array1_gp_Pnt(1, n)
+        for i in range(n):
+            arr.SetValue(i + 1, _p(poles[i]))
+        cls = Geom_BSplineCurve
+    else:
+        arr = Array1_gp_Pnt2d(1, n)
+        for i in range(n):
+            arr.SetValue(i + 1, gp_Pnt2d(float(poles[i, 0]), float(poles[i, 1])))
+        cls = Geom2d_BSplineCurve
+    knots, mults = _reals(rec["knots"]), _ints(rec["mults"])
+    if rec["weights"] is not None:
+        return cls(arr, _reals(rec["weights"]), knots, mults, rec["degree"], False)
+    return cls(arr, knots, mults, rec["degree"], False)
+
+
+def _interpolate(points: np.ndarray):
+    pts = [points[0]]
+    for q in points[1:]:
+        if np.linalg.norm(q - pts[-1]) > 1e-7:
+            pts.append(q)
+    if len(pts) < 2:
+        raise XtBuildError("curve with fewer than two distinct points")
+    arr = HArray1_gp_Pnt(1, len(pts))
+    for i, q in enumerate(pts, 1):
+        arr.SetValue(i, _p(q))
+    interp = GeomAPI_Interpolate(arr, False, 1e-7)
+    interp.Perform()
+    if not interp.IsDone():
+        raise XtBuildError("could not interpolate a curve through its points")
+    return interp.Curve()
+
+
+def make_surface(rec: dict):
+    """A ``Geom_Surface`` in its natural parametrisation, or None for an unsupported form."""
+    k = rec["kind"]
+    if k == "plane":
+        return Geom_Plane(_ax3(rec["point"], rec["normal"], rec["x_axis"]))
+    if k == "cylinder":
+        return Geom_CylindricalSurface(_ax3(rec["point"], rec["axis"], rec["x_axis"]), rec["radius"])
+    if k == "cone":
+        angle = math.atan2(rec["sin"], rec["cos"])
+        return Geom_ConicalSurface(_ax3(rec["point"], rec["axis"], rec["x_axis"]), angle, rec["radius"])
+    if k == "sphere":
+        return Geom_SphericalSurface(_ax3(rec["centre"], rec["axis"], rec["x_axis"]), rec["radius"])
+    if k == "torus":
+        return Geom_ToroidalSurface(_ax3(rec["centre"], rec["axis"], rec["x_axis"]),
+                                    rec["major"], rec["minor"])
+    if k == "bspline":
+        poles = rec["poles"]
+        nu, nv = poles.shape[:2]
+        arr = Array2_gp_Pnt(1, nu, 1, nv)
+        for i in range(nu):
+            for j in range(nv):
+                arr.SetValue(i + 1, j + 1, _p(poles[i, j]))
+        args = [_reals(rec["u_knots"]), _reals(rec["v_knots"]), _ints(rec["u_mults"]),
+                _ints(rec["v_mults"]), rec["u_degree"], rec["v_degree"], False, False]
+        if rec["weights"] is not None:
+            w = Array2_double(1, nu, 1, nv)
+            for i in range(nu):
+                for j in range(nv):
+                    w.SetValue(i + 1, j + 1, float(rec["weights"][i, j]))
+            return Geom_BSplineSurface(arr, w, *args)
+        return Geom_BSplineSurface(arr, *args)
+    if k == "offset":
+        basis = make_surface(rec["basis"])
+        if basis is None:
+            return None
+        off = rec["offset"] * (-1.0 if rec["basis"]["reversed"] else 1.0)
+        return Geom_OffsetSurface(basis, off)
+    if k == "swept":
+        return Geom_SurfaceOfLinearExtrusion(make_curve(rec["section"]), _d(rec["direction"]))
+    if k == "spun":
+        return Geom_SurfaceOfRevolution(make_curve(rec["profile"]), gp_Ax1(_p(rec["point"]), _d(rec["axis"])))
+    return None
+
+
+def make_curve(rec: dict):
+    """A 3D ``Geom_Curve`` for a curve record, in its natural direction."""
+    k = rec["kind"]
+    if k == "line":
+        return Geom_Line(_p(rec["point"]), _d(rec["direction"]))
+    if k == "circle":
+        return Geom_Circle(gp_Circ(gp_Ax2(_p(rec["centre"]), _d(rec["normal"]), _d(rec["x_axis"])),
+                                   rec["radius"]))
+    if k == "ellipse":
+        n, x = np.asarray(rec["normal"]), np.asarray(rec["x_axis"])
+        major, minor = rec["major"], rec["minor"]
+        if major < minor:
+            x = np.cross(n, x)
+            major, minor = minor, major
+        return Geom_Ellipse(gp_Elips(gp_Ax2(_p(rec["centre"]), _d(n), _d(x)), major, minor))
+    if k == "bspline":
+        return _bspline_curve(rec)
+    if k == "trimmed":
+        return make_curve(rec["basis"])
+    if k == "points":
+        return _interpolate(rec["points"])
+    if k == "sp":
+        surf = make_surface(rec["surface"])
+        c2 = _bspline_curve(rec["curve2d"])
+        if surf is None:
+            raise XtBuildError("SP-curve on an unsupported surface")
+        n = max(24, 6 * rec["curve2d"]["poles"].shape[0])
+        t0, t1 = c2.FirstParameter(), c2.LastParameter()
+        pts = []
+        for t in np.linspace(t0, t1, n):
+            uv = c2.Value(float(t))
+            q = surf.Value(uv.X(), uv.Y())
+            pts.append((q.X(), q.Y(), q.Z()))
+        return _interpolate(np.array(pts))
+    raise XtBuildError(f"curve kind {k} is not supported")
+
+
+def _param(curve, point: np.ndarray) -> tuple[float, float]:
+    best: tuple[float, float] | None = None
+    proj = GeomAPI_ProjectPointOnCurve(_p(point), curve)
+    if proj.NbPoints() > 0:
+        best = (proj.LowerDistanceParameter(), proj.LowerDistance())
+    for t in (curve.FirstParameter(), curve.LastParameter()):
+        if math.isfinite(t):
+            d = curve.Value(t).Distance(_p(point))
+            if best is None or d < best[1] - 1e-9:
+                best = (t, d)
+    if best is None:
+        raise XtBuildError("a vertex does not project onto its edge's curve")
+    return best
+
+
+def _edge(b: BRep_Builder, rec: dict, curve, v1, v2, p1: float, p2: float) -> TopoDS_Edge:
+    e = TopoDS_Edge()
+    b.MakeEdge(e, curve, TOL)
+    b.Add(e, v1.Oriented(TopAbs_FORWARD))
+    b.Add(e, v2.Oriented(TopAbs_REVERSED))
+    b.Range(e, p1, p2)
+    return e
+
+
+def _make_edge(b: BRep_Builder, xe, vertices: dict, vmap: dict, notes: list) -> TopoDS_Edge:
+    rec = xe.curve
+    if rec is None:
+        raise XtBuildError(f"edge {xe.node} has no curve")
+    curve = make_curve(rec)
+    if rec.get("reversed") and curve.IsPeriodic():
+        curve = curve.Reversed()
+    periodic = curve.IsPeriodic()
+    period = curve.Period() if periodic else 0.0
+    if xe.start is None:  # ring edge: the kernel needs one vertex on it
+        if rec["kind"] == "trimmed":
+            p1, p2 = rec["parms"]
+        else:
+            p1, p2 = curve.FirstParameter(), curve.LastParameter()
+        if not (math.isfinite(p1) and math.isfinite(p2)):
+            raise XtBuildError(f"ring edge {xe.node} on an unbounded curve")
+        q = curve.Value(p1)
+        v = TopoDS_Vertex()
+        b.MakeVertex(v, q, TOL)
+        return _edge(b, rec, curve, v, v, p1, p2)
+    v1, v2 = vmap[xe.start], vmap[xe.end]
+    p1, d1 = _param(curve, vertices[xe.start])
+    p2, d2 = _param(curve, vertices[xe.end])
+    if periodic:
+        if xe.start == xe.end:
+            p2 = p1 + period
+        else:
+            while p2 <= p1 + 1e-12:
+                p2 += period
+            while p2 - p1 > period:
+                p2 -= period
+    elif p2 < p1:
+        curve = curve.Reversed()
+        p1, d1 = _param(curve, vertices[xe.start])
+        p2, d2 = _param(curve, vertices[xe.end])
+    for v, d in ((v1, d1), (v2, d2)):
+        if d > BRep_Tool.Tolerance_s(v):
+            b.UpdateVertex(v, d * 1.01 + 1e-7)
+    if max(d1, d2) > 0.05:
+        notes.append(f"edge {xe.node}: vertex {max(d1, d2):.3g} mm off its curve")
+    return _edge(b, rec, curve, v1, v2, p1, p2)
+
+
+def _fill_surface(wires: list[TopoDS_Wire]):
+    fill = BRepOffsetAPI_MakeFilling()
+    exp = TopExp_Explorer(wires[0], TopAbs_EDGE)
+    while exp.More():
+        fill.Add(TopoDS.Edge(exp.Current()), GeomAbs_C0)
+        exp.Next()
+    fill.Build()
+    if not fill.IsDone():
+        raise XtBuildError("could not rebuild a blend surface from its boundary")
+    return BRep_Tool.Surface_s(TopoDS.Face(fill.Shape()))
+
+
+def build(xbody) -> Built:
+    """Build the solid for an :class:`~brepmatch.loading.xt.model.XtBody`.
+
+    Raises :class:`XtBuildError` when a piece cannot be made. ``Built.valid`` reports the
+    final BRepCheck verdict.
+    """
+    b = BRep_Builder()
+    out = Built(shape=None)
+    for node, q in xbody.vertices.items():
+        v = TopoDS_Vertex()
+        b.MakeVertex(v, _p(q), max(TOL, xbody.vertex_tolerance.get(node, 0.0)))
+        out.vertices[node] = v
+    for node, xe in xbody.edges.items():
+        out.edges[node] = _make_edge(b, xe, xbody.vertices, out.vertices, out.notes)
+    shell = TopoDS_Shell()
+    b.MakeShell(shell)
+    filled = 0
+    for xf in xbody.faces:
+        wires = []
+        for loop in xf.loops:
+            w = TopoDS_Wire()
+            b.MakeWire(w)
+            for edge_node, forward in loop:
+                e = out.edges[edge_node]
+                b.Add(w, e.Oriented(TopAbs_FORWARD if forward else TopAbs_REVERSED))
+            wires.append(w)
+        surf = make_surface(xf.surface)
+        if surf is None:
+            surf = _fill_surface(wires)
+            filled += 1
+        f = TopoDS_Face()
+        b.MakeFace(f, surf, TOL)
+        for w in wires:
+            b.Add(f, w)
+        fixer = ShapeFix_Edge()
+        exp = TopExp_Explorer(f, TopAbs_EDGE)
+        while exp.More():
+            fixer.FixAddPCurve(TopoDS.Edge(exp.Current()), f, False, TOL)
+            exp.Next()
+        if xf.reversed:
+            f.Reverse()
+        out.faces[xf.node] = f
+        b.Add(shell, f)
+    if filled:
+        out.notes.append(f"{filled} blend face(s) rebuilt as filling surfaces on their boundary")
+    solid = TopoDS_Solid()
+    b.MakeSolid(solid)
+    b.Add(solid, shell)
+    BRepLib.OrientClosedSolid_s(solid)
+    if BRepCheck_Analyzer(solid).IsValid():
+        out.shape, out.valid = solid, True
+        return out
+    sfs = ShapeFix_Shape(solid)
+    sfs.SetPrecision(TOL)
+    sfs.SetMaxTolerance(1.0)
+    sfs.Perform()
+    fixed = sfs.Shape()
+    ctx = sfs.Context()
+    for table in (out.faces, out.edges, out.vertices):
+        for node, s in list(table.items()):
+            table[node] = ctx.Value(s)
+    out.shape = fixed
+    out.valid = BRepCheck_Analyzer(fixed).IsValid()
+    out.notes.append("ShapeFix was needed")
+    return out

@@ -1,0 +1,278 @@
+"""From an XT node graph to plain data: topology, geometry records in mm, and attributes.
+
+Conventions (XT Format Reference, "Model structure"), checked on the sample files: an edge
+runs along its curve's natural direction times the curve's ``sense``; ``EDGE.fin`` is the
+edge's positive fin; a fin ends at ``FIN.vertex`` and starts where its ``backward`` fin ends;
+a face's normal is its surface's natural normal times the surface's and the face's senses.
+XT lengths are metres; every length here is converted to millimetres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from brepmatch.loading.xt.parser import Node, XtFile, XtFormatError
+
+#: millimetres per XT unit (metre)
+MM = 1000.0
+
+
+@dataclass
+class XtFace:
+    node: int
+    surface: dict
+    reversed: bool
+    #: loops, each a list of (edge node, forward?) in loop order
+    loops: list[list[tuple[int, bool]]]
+
+
+@dataclass
+class XtEdge:
+    node: int
+    curve: dict | None
+    start: int | None  # vertex node; None for a ring edge with no vertex
+    end: int | None
+
+
+@dataclass
+class XtBody:
+    """One solid body: its faces, edges and vertices (by XT node index) and their attributes."""
+
+    faces: list[XtFace]
+    edges: dict[int, XtEdge]
+    vertices: dict[int, np.ndarray]  # node -> point (mm)
+    vertex_tolerance: dict[int, float]
+    attributes: dict[int, dict[str, object]] = field(default_factory=dict)
+
+    def counts(self) -> dict[str, int]:
+        return {"faces": len(self.faces), "edges": len(self.edges), "vertices": len(self.vertices)}
+
+
+def _v(x) -> np.ndarray:
+    if any(c is None for c in x):
+        raise XtFormatError("unset vector in geometry")
+    return np.array(x, dtype=float)
+
+
+def _nurbs_curve(x: XtFile, n: Node, dim_space: int) -> dict:
+    verts = np.array(x.node(n["bspline_vertices"], expect="BSPLINE_VERTICES")["vertices"], dtype=float)
+    vdim = int(n["vertex_dim"])
+    rational = bool(n["rational"])
+    verts = verts.reshape(-1, vdim)
+    weights = None
+    if rational:
+        weights = verts[:, -1].copy()
+        verts = verts[:, :-1] / weights[:, None]
+    if dim_space == 3:
+        verts = verts * MM
+    nk = int(n["n_knots"])  # the arrays may hold unused slots past n_knots
+    mults = [int(m) for m in x.node(n["knot_mult"], expect="KNOT_MULT")["mult"][:nk]]
+    knots = [float(k) for k in x.node(n["knots"], expect="KNOT_SET")["knots"][:nk]]
+    return {"kind": "bspline", "degree": int(n["degree"]), "poles": verts, "weights": weights,
+            "knots": knots, "mults": mults, "periodic": bool(n["periodic"])}
+
+
+def _nurbs_surface(x: XtFile, n: Node) -> dict:
+    verts = np.array(x.node(n["bspline_vertices"], expect="BSPLINE_VERTICES")["vertices"], dtype=float)
+    vdim = int(n["vertex_dim"])
+    nu, nv = int(n["n_u_vertices"]), int(n["n_v_vertices"])
+    verts = verts.reshape(nu, nv, vdim) if verts.size == nu * nv * vdim else None
+    if verts is None:
+        raise XtFormatError("B-surface vertex count does not match its size")
+    weights = None
+    if n["rational"]:
+        weights = verts[:, :, -1].copy()
+        verts = verts[:, :, :-1] / weights[:, :, None]
+    nku, nkv = int(n["n_u_knots"]), int(n["n_v_knots"])
+    return {"kind": "bspline", "u_degree": int(n["u_degree"]), "v_degree": int(n["v_degree"]),
+            "poles": verts * MM, "weights": weights,
+            "u_knots": [float(k) for k in x.node(n["u_knots"])["knots"][:nku]],
+            "v_knots": [float(k) for k in x.node(n["v_knots"])["knots"][:nkv]],
+            "u_mults": [int(m) for m in x.node(n["u_knot_mult"])["mult"][:nku]],
+            "v_mults": [int(m) for m in x.node(n["v_knot_mult"])["mult"][:nkv]],
+            "u_periodic": bool(n["u_periodic"]), "v_periodic": bool(n["v_periodic"])}
+
+
+def curve_record(x: XtFile, index: int) -> dict:
+    """A curve node as a plain record in mm, in its natural direction, with ``reversed``."""
+    n = x.node(index)
+    rec: dict
+    if n.name == "LINE":
+        rec = {"kind": "line", "point": _v(n["pvec"]) * MM, "direction": _v(n["direction"])}
+    elif n.name == "CIRCLE":
+        rec = {"kind": "circle", "centre": _v(n["centre"]) * MM, "normal": _v(n["normal"]),
+               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+    elif n.name == "ELLIPSE":
+        rec = {"kind": "ellipse", "centre": _v(n["centre"]) * MM, "normal": _v(n["normal"]),
+               "x_axis": _v(n["x_axis"]), "major": n["major_radius"] * MM,
+               "minor": n["minor_radius"] * MM}
+    elif n.name == "B_CURVE":
+        rec = _nurbs_curve(x, x.node(n["nurbs"], expect="NURBS_CURVE"), 3)
+    elif n.name == "TRIMMED_CURVE":
+        rec = {"kind": "trimmed", "basis": curve_record(x, n["basis_curve"]),
+               "parms": (n["parm_1"], n["parm_2"])}
+    elif n.name == "SP_CURVE":
+        bc = x.node(n["b_curve"], expect="B_CURVE")
+        rec = {"kind": "sp", "surface": surface_record(x, n["surface"]),
+               "curve2d": _nurbs_curve(x, x.node(bc["nurbs"], expect="NURBS_CURVE"), 2),
+               "curve2d_reversed": bc["sense"] == "-"}
+    elif n.name == "INTERSECTION":
+        chart = x.node(n["chart"], expect="CHART")
+        pts = np.array([p for p in chart["hvec"]], dtype=float) * MM
+        rec = {"kind": "points", "points": pts,
+               "start": _limit_point(x, n["start"]), "end": _limit_point(x, n["end"])}
+    else:
+        raise XtFormatError(f"curve type {n.name} is not supported")
+    rec["reversed"] = n.get("sense") == "-"
+    rec["type"] = n.name
+    return rec
+
+
+def _limit_point(x: XtFile, index: int) -> np.ndarray | None:
+    if not index:
+        return None
+    lim = x.node(index, expect="LIMIT")
+    h = lim["hvec"]
+    return np.array(h[0], dtype=float) * MM if h else None
+
+
+def surface_record(x: XtFile, index: int) -> dict:
+    """A surface node as a plain record in mm, with ``reversed`` from its sense."""
+    n = x.node(index)
+    rec: dict
+    if n.name == "PLANE":
+        rec = {"kind": "plane", "point": _v(n["pvec"]) * MM, "normal": _v(n["normal"]),
+               "x_axis": _v(n["x_axis"])}
+    elif n.name == "CYLINDER":
+        rec = {"kind": "cylinder", "point": _v(n["pvec"]) * MM, "axis": _v(n["axis"]),
+               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+    elif n.name == "CONE":
+        rec = {"kind": "cone", "point": _v(n["pvec"]) * MM, "axis": _v(n["axis"]),
+               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM,
+               "sin": n["sin_half_angle"], "cos": n["cos_half_angle"]}
+    elif n.name == "SPHERE":
+        rec = {"kind": "sphere", "centre": _v(n["centre"]) * MM, "axis": _v(n["axis"]),
+               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+    elif n.name == "TORUS":
+        rec = {"kind": "torus", "centre": _v(n["centre"]) * MM, "axis": _v(n["axis"]),
+               "x_axis": _v(n["x_axis"]), "major": n["major_radius"] * MM,
+               "minor": n["minor_radius"] * MM}
+    elif n.name == "B_SURFACE":
+        rec = _nurbs_surface(x, x.node(n["nurbs"], expect="NURBS_SURF"))
+    elif n.name == "OFFSET_SURF":
+        rec = {"kind": "offset", "basis": surface_record(x, n["surface"]),
+               "offset": n["offset"] * MM}
+    elif n.name == "SWEPT_SURF":
+        rec = {"kind": "swept", "section": curve_record(x, n["section"]),
+               "direction": _v(n["sweep"])}
+    elif n.name == "SPUN_SURF":
+        rec = {"kind": "spun", "profile": curve_record(x, n["profile"]),
+               "point": _v(n["base"]) * MM, "axis": _v(n["axis"])}
+    else:
+        # procedural blends (BLENDED_EDGE, BLEND_BOUND) and others: rebuilt from the boundary
+        rec = {"kind": "unsupported"}
+    rec["reversed"] = n.get("sense") == "-"
+    rec["type"] = n.name
+    return rec
+
+
+def _fin_start(x: XtFile, fin: Node) -> int | None:
+    back = x.node(fin["backward"], expect="FIN")
+    return back["vertex"] or None
+
+
+def _string_of(x: XtFile, index: int):
+    n = x.node(index)
+    if n.name == "CHAR_VALUES":
+        return n["values"]
+    if n.name == "UNICODE_VALUES":
+        return "".join(chr(int(c)) for c in n["values"])
+    vals = n.get("values")
+    if isinstance(vals, list) and len(vals) == 1:
+        return vals[0]
+    return vals
+
+
+def attributes(x: XtFile) -> dict[int, dict[str, object]]:
+    """String, number and list attributes by owner node: ``{owner: {name: value}}``."""
+    out: dict[int, dict[str, object]] = {}
+    for a in x.of_type("ATTRIBUTE"):
+        try:
+            d = x.node(a["definition"], expect="ATTRIB_DEF")
+            name = x.node(d["identifier"], expect="ATT_DEF_ID")["string"]
+        except XtFormatError:
+            continue
+        values = [_string_of(x, p) for p in a["fields"] if p]
+        out.setdefault(a["owner"], {})[name] = values[0] if len(values) == 1 else values
+    return out
+
+
+def body(x: XtFile) -> XtBody:
+    """The file's one solid body; raises :class:`XtFormatError` for none or a broken graph."""
+    bodies = x.of_type("BODY")
+    if not bodies:
+        raise XtFormatError("no body in the file")
+    if len(bodies) > 1:
+        raise XtFormatError(f"{len(bodies)} bodies in the file; one solid was expected")
+    faces: list[XtFace] = []
+    edges: dict[int, XtEdge] = {}
+    vertices: dict[int, np.ndarray] = {}
+    vtol: dict[int, float] = {}
+    for fnode in x.of_type("FACE"):
+        surf = surface_record(x, fnode["surface"])
+        loops = []
+        lp = fnode["loop"]
+        seen_loops = 0
+        while lp:
+            loop = x.node(lp, expect="LOOP")
+            fins = []
+            first = loop["fin"]
+            fi = first
+            guard = 0
+            while True:
+                fin = x.node(fi, expect="FIN")
+                fins.append((fin["edge"], fin["sense"] == "+"))
+                _add_edge(x, fin["edge"], edges, vertices, vtol)
+                fi = fin["forward"]
+                guard += 1
+                if fi == first:
+                    break
+                if guard > 100000 or not fi:
+                    raise XtFormatError(f"loop {lp} does not close")
+            loops.append(fins)
+            lp = loop["next"]
+            seen_loops += 1
+            if seen_loops > 100000:
+                raise XtFormatError(f"face {fnode.index} has a cyclic loop list")
+        reversed_ = (fnode["sense"] == "-") != surf["reversed"]
+        faces.append(XtFace(fnode.index, surf, reversed_, loops))
+    if not faces:
+        raise XtFormatError("the body has no faces")
+    return XtBody(faces, edges, vertices, vtol, attributes(x))
+
+
+def _add_edge(x: XtFile, index: int, edges: dict, vertices: dict, vtol: dict) -> None:
+    if index in edges:
+        return
+    e = x.node(index, expect="EDGE")
+    fin = x.node(e["fin"], expect="FIN")
+    end = fin["vertex"] or None
+    start = _fin_start(x, fin) if end else None
+    if fin["sense"] != "+":
+        start, end = end, start
+    for v in (start, end):
+        if v and v not in vertices:
+            vn = x.node(v, expect="VERTEX")
+            vertices[v] = _v(x.node(vn["point"], expect="POINT")["pvec"]) * MM
+            tol = vn["tolerance"]
+            vtol[v] = float(tol) * MM if tol is not None else 0.0
+    curve = None
+    if e["curve"]:
+        curve = curve_record(x, e["curve"])
+    elif fin["curve"]:
+        curve = curve_record(x, fin["curve"])
+        if fin["sense"] != "+":
+            curve["reversed"] = not curve["reversed"]
+    edges[index] = XtEdge(index, curve, start, end)
