@@ -151,3 +151,39 @@ def extract(shape: TopoDS_Shape) -> tuple[ShapeIndex, RawTopology]:
         face_solid=face_solid,
     )
     return index, raw
+
+
+def entity_positions(shape: TopoDS_Shape, subshapes: dict) -> dict:
+    """For ``{key: sub-shape}``, the sub-shape's entity index in ``shape`` (key absent if none).
+
+    Sub-shapes are found by identity (orientation ignored); one that is not a face, edge or
+    vertex of ``shape`` (replaced or split by a repair) is left out.
+    """
+    maps = {TopAbs_FACE: _map(shape, TopAbs_FACE), TopAbs_EDGE: _map(shape, TopAbs_EDGE),
+            TopAbs_VERTEX: _map(shape, TopAbs_VERTEX)}
+    out = {}
+    for key, s in subshapes.items():
+        m = maps.get(s.ShapeType())
+        if m is not None:
+            i = m.FindIndex(s)
+            if i > 0:
+                out[key] = i - 1
+    return out
+
+
+def face_edge_shapes(face) -> list:
+    """The edges of one face (each once)."""
+    m = _map(face, TopAbs_EDGE)
+    return [m.FindKey(i) for i in range(1, m.Extent() + 1)]
+
+
+def positions_in(entities: list):
+    """A function giving, for sub-shapes, their positions in ``entities`` (identity, any orientation)."""
+    m = ShapeMap()
+    for e in entities:
+        m.Add(e)
+
+    def find(shapes: list) -> list[int]:
+        return [i - 1 for i in (m.FindIndex(s) for s in shapes) if i > 0]
+
+    return find

@@ -51,6 +51,10 @@ class Built:
     vertices: dict[int, object] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     valid: bool = False
+    #: XT face node -> its surface object (repairs keep the surface, so it traces the face)
+    surfaces: dict = field(default_factory=dict)
+    #: (id of the table, node) -> the entity as first built, where a repair replaced it
+    before: dict = field(default_factory=dict)
 
 
 def _p(a) -> gp_Pnt:
@@ -307,6 +311,7 @@ def build(xbody) -> Built:
             filled += 1
         f = TopoDS_Face()
         b.MakeFace(f, surf, TOL)
+        out.surfaces[xf.node] = surf
         for w in wires:
             b.Add(f, w)
         fixer = ShapeFix_Edge()
@@ -335,8 +340,25 @@ def build(xbody) -> Built:
     ctx = sfs.Context()
     for table in (out.faces, out.edges, out.vertices):
         for node, s in list(table.items()):
+            out.before[id(table), node] = s
             table[node] = ctx.Value(s)
     out.shape = fixed
     out.valid = BRepCheck_Analyzer(fixed).IsValid()
-    out.notes.append("ShapeFix was needed")
     return out
+
+
+def centre(s) -> np.ndarray:
+    """Centre of mass of a face (area), edge (length) or vertex (its point), mm."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    if s.ShapeType() == TopAbs_VERTEX:
+        q = BRep_Tool.Pnt_s(TopoDS.Vertex(s))
+        return np.array([q.X(), q.Y(), q.Z()])
+    g = GProp_GProps()
+    if s.ShapeType() == TopAbs_FACE:
+        BRepGProp.SurfaceProperties_s(s, g)
+    else:
+        BRepGProp.LinearProperties_s(s, g)
+    c = g.CentreOfMass()
+    return np.array([c.X(), c.Y(), c.Z()])

@@ -44,6 +44,8 @@ class Part:
     features: Features
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    #: per entity type, one dict of file attributes per entity (XT ``BTI/ExportId`` ...), or None
+    attributes: dict[str, list[dict]] | None = None
 
     @property
     def solids(self) -> int:
@@ -85,6 +87,11 @@ class Part:
                   "degenerate": bool(self.graph.edge_degenerate[i]), "seam": bool(self.graph.edge_seam[i])}
                  for i in range(self.graph.n_edges)]
         vertices = [{"index": i, "point": r(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
+        if self.attributes:
+            for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):
+                for item, attrs in zip(items, self.attributes.get(key, [])):
+                    if attrs:
+                        item["attributes"] = attrs
         return {"path": self.path, "units": "mm", "solids": self.solids, "sha256": self.sha256,
                 "format": self.fmt, "warnings": self.warnings, "counts": self.counts(),
                 "faces": faces, "edges": edges, "vertices": vertices}
@@ -109,7 +116,7 @@ def from_shape(shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape
 
 
 def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None) -> Part:
-    """Read a STEP/IGES/BREP file (mm) and build its entity graph and features.
+    """Read a STEP/IGES/BREP/Parasolid text file (mm) and build its entity graph and features.
 
     ``isolate`` reads in a child process so a kernel crash or hang is a clear error; ``timeout``
     limits that read (seconds). Raises :class:`BadInputError` for bad input.
@@ -118,6 +125,7 @@ def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
     res = read(path, isolate=isolate, timeout=timeout)
     t1 = time.perf_counter()
     part = from_shape(res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings)
+    part.attributes = res.attributes
     part.timings = {"read": t1 - t0, **part.timings}
     return part
 

@@ -24,7 +24,7 @@ DEFAULT_MAX_MB = 512.0
 DEFAULT_TIMEOUT_S = 300.0
 
 EXTENSIONS = {".step": "step", ".stp": "step", ".p21": "step", ".iges": "iges", ".igs": "iges",
-              ".brep": "brep", ".brp": "brep"}
+              ".brep": "brep", ".brp": "brep", ".x_t": "xt", ".xmt_txt": "xt"}
 
 
 @dataclass
@@ -32,6 +32,8 @@ class ReadResult:
     shape: object  # TopoDS_Shape
     fmt: str
     warnings: list[str] = field(default_factory=list)
+    #: per entity type, one dict per entity in index order (XT attributes; None for other formats)
+    attributes: dict[str, list[dict]] | None = None
 
 
 def _env_float(name: str, default: float) -> float:
@@ -68,17 +70,35 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
     except OSError as exc:
         raise BadInputError(f"cannot read: {exc.strerror or exc}", name) from None
     if fmt is None:
-        raise BadInputError("not a STEP, IGES or BREP file", name)
+        raise BadInputError("not a STEP, IGES, BREP or Parasolid text (.x_t) file", name)
+    if fmt == "xb":
+        raise BadInputError("Parasolid binary (.x_b) is not supported; export Parasolid text (.x_t)", name)
     return p, fmt
 
 
-def _child(path: str, fmt: str, out: str) -> tuple[str, str]:
+def _read_xt(path: str) -> tuple[object, dict, list[str]]:
+    from brepmatch.kernel.io import KernelReadError
+    from brepmatch.loading.xt.read import XtReadError, read_xt_text
+
+    try:
+        with open(path, encoding="latin-1") as fh:
+            got = read_xt_text(fh.read())
+    except XtReadError as exc:
+        raise KernelReadError(f"XT: {exc}") from None
+    return got.shape, got.attributes, got.notes
+
+
+def _child(path: str, fmt: str, out: str) -> tuple:
     from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, write_bin
 
     try:
         quiet_kernel()
+        if fmt == "xt":
+            shape, attrs, notes = _read_xt(path)
+            write_bin(shape, out)
+            return ("ok", "", attrs, notes)
         write_bin(read_shape(path, fmt), out)
-        return ("ok", "")
+        return ("ok", "", None, [])
     except KernelReadError as exc:
         return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
@@ -99,6 +119,9 @@ def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
     if not isolate:
         try:
             quiet_kernel()
+            if fmt == "xt":
+                shape, attrs, notes = _read_xt(str(p))
+                return ReadResult(shape, fmt, notes, attrs)
             return ReadResult(read_shape(p, fmt), fmt)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
@@ -116,13 +139,14 @@ def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
             why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
             raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably "
                                 "corrupt", name)
-        status, text = res.value
+        status, text, *extra = res.value
         if status != "ok":
             raise BadInputError(text, name)
+        attrs, notes = extra if extra else (None, [])
         try:
             shape = read_shape(out, "bin")
         except KernelReadError as exc:
             raise BadInputError(f"could not take the shape over from the reader ({exc})", name) from None
-        return ReadResult(shape, fmt)
+        return ReadResult(shape, fmt, list(notes), attrs)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -45,6 +45,8 @@ class XtBody:
     vertices: dict[int, np.ndarray]  # node -> point (mm)
     vertex_tolerance: dict[int, float]
     attributes: dict[int, dict[str, object]] = field(default_factory=dict)
+    #: vertices of vertex loops (no edge): the kernel represents them on degenerate edges
+    isolated: list[int] = field(default_factory=list)
 
     def counts(self) -> dict[str, int]:
         return {"faces": len(self.faces), "edges": len(self.edges), "vertices": len(self.vertices)}
@@ -220,6 +222,7 @@ def body(x: XtFile) -> XtBody:
     edges: dict[int, XtEdge] = {}
     vertices: dict[int, np.ndarray] = {}
     vtol: dict[int, float] = {}
+    isolated: list[int] = []
     for fnode in x.of_type("FACE"):
         surf = surface_record(x, fnode["surface"])
         loops = []
@@ -233,15 +236,20 @@ def body(x: XtFile) -> XtBody:
             guard = 0
             while True:
                 fin = x.node(fi, expect="FIN")
-                fins.append((fin["edge"], fin["sense"] == "+"))
-                _add_edge(x, fin["edge"], edges, vertices, vtol)
+                if fin["edge"]:
+                    fins.append((fin["edge"], fin["sense"] == "+"))
+                    _add_edge(x, fin["edge"], edges, vertices, vtol)
+                elif fin["vertex"]:  # a vertex loop (a cone apex, a sphere pole)
+                    _add_vertex(x, fin["vertex"], vertices, vtol)
+                    isolated.append(fin["vertex"])
                 fi = fin["forward"]
                 guard += 1
                 if fi == first:
                     break
                 if guard > 100000 or not fi:
                     raise XtFormatError(f"loop {lp} does not close")
-            loops.append(fins)
+            if fins:
+                loops.append(fins)
             lp = loop["next"]
             seen_loops += 1
             if seen_loops > 100000:
@@ -250,7 +258,15 @@ def body(x: XtFile) -> XtBody:
         faces.append(XtFace(fnode.index, surf, reversed_, loops))
     if not faces:
         raise XtFormatError("the body has no faces")
-    return XtBody(faces, edges, vertices, vtol, attributes(x))
+    return XtBody(faces, edges, vertices, vtol, attributes(x), isolated)
+
+
+def _add_vertex(x: XtFile, v: int, vertices: dict, vtol: dict) -> None:
+    if v not in vertices:
+        vn = x.node(v, expect="VERTEX")
+        vertices[v] = _v(x.node(vn["point"], expect="POINT")["pvec"]) * MM
+        tol = vn["tolerance"]
+        vtol[v] = float(tol) * MM if tol is not None else 0.0
 
 
 def _add_edge(x: XtFile, index: int, edges: dict, vertices: dict, vtol: dict) -> None:
@@ -263,11 +279,8 @@ def _add_edge(x: XtFile, index: int, edges: dict, vertices: dict, vtol: dict) ->
     if fin["sense"] != "+":
         start, end = end, start
     for v in (start, end):
-        if v and v not in vertices:
-            vn = x.node(v, expect="VERTEX")
-            vertices[v] = _v(x.node(vn["point"], expect="POINT")["pvec"]) * MM
-            tol = vn["tolerance"]
-            vtol[v] = float(tol) * MM if tol is not None else 0.0
+        if v:
+            _add_vertex(x, v, vertices, vtol)
     curve = None
     if e["curve"]:
         curve = curve_record(x, e["curve"])
