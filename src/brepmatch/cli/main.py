@@ -7,10 +7,11 @@ import os
 import sys
 
 from brepmatch import __version__
-from brepmatch.cli import evaluate_cmd, generate_cmd, inspect_cmd, match_cmd, render_cmd, train_cmd, view_cmd
+from brepmatch.cli import (evaluate_cmd, generate_cmd, import_xt_cmd, inspect_cmd, match_cmd, render_cmd,
+                           train_cmd, view_cmd)
 from brepmatch.errors import BadInputError
 
-COMMANDS = (inspect_cmd, match_cmd, generate_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd)
+COMMANDS = (inspect_cmd, match_cmd, generate_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, import_xt_cmd)
 
 
 class _Parser(argparse.ArgumentParser):

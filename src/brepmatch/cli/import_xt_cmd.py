@@ -1,0 +1,24 @@
+"""``brepmatch import-xt-pairs DIR --out DATASET``: released XT pairs as a test dataset."""
+
+from __future__ import annotations
+
+from brepmatch.synthesis.xt_import import import_pairs
+
+
+def add_parser(sub):
+    p = sub.add_parser("import-xt-pairs", help="import XT variation pairs with BTI/ExportId truth as a dataset",
+                       description="Turn a folder in the released layout (BrepsWithReference/*.x_t, "
+                       "Matches/*.json) into the SPEC dataset layout: STEP copies of both parts and "
+                       "truth.json from the id correspondences. Every pair goes to the test split.")
+    p.add_argument("dir", help="folder with BrepsWithReference/ and Matches/")
+    p.add_argument("--out", required=True, help="dataset folder to write")
+    return p
+
+
+def run(args) -> int:
+    card = import_pairs(args.dir, args.out, progress=not args.quiet)
+    if not args.quiet:
+        print(f"{card['pairs']} of {card['pairs_listed']} pairs imported -> {args.out}")
+        for f in card["failed"]:
+            print(f"  not converted: {f['pair']}: {f['reason']}")
+    return 0

@@ -1,0 +1,161 @@
+"""Import released XT variation pairs (``BrepsWithReference/*.x_t``, ``Matches/*.json``) as a dataset.
+
+Each ``Matches/NAMEV0k.json`` pairs ``NAMEV0.x_t`` (original) with ``NAMEVk.x_t`` (updated);
+its entries ``{"val1": ID0, "val2": IDk}`` are ``BTI/ExportId`` attribute values. A pair of
+ids found on entities of the same type becomes a true match; every other entity has no true
+match. Both parts are written as STEP and the truth is carried through that round trip
+(confirmed geometrically), so indices are those ``brepmatch inspect`` gives for the STEP
+files. Every pair goes to the ``test`` split; pairs that cannot be converted are listed in
+``dataset.json`` with the reason.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+from brepmatch import __version__
+from brepmatch.errors import BadInputError
+from brepmatch.kernel.io import write_step
+from brepmatch.loading.part import Part, load
+from brepmatch.matching.result import FORMAT, VERSION, write_json_atomic
+from brepmatch.synthesis.history import KINDS
+from brepmatch.synthesis.variation import Rejected, round_trip_map
+
+ID_ATTRIBUTE = "BTI/ExportId"
+
+
+def _ids(part: Part) -> dict[str, dict[str, int]]:
+    out: dict[str, dict[str, int]] = {}
+    for kind in KINDS:
+        table: dict[str, int] = {}
+        for i, attrs in enumerate((part.attributes or {}).get(kind, [])):
+            v = attrs.get(ID_ATTRIBUTE)
+            if isinstance(v, str) and v not in table:
+                table[v] = i
+        out[kind] = table
+    return out
+
+
+def truth_rows(original: Part, updated: Part, entries: list[dict]) -> tuple[dict[str, list[dict]], dict]:
+    """Truth rows per kind in the two parts' own indices, and counts of unusable entries."""
+    io, iu = _ids(original), _ids(updated)
+    rows: dict[str, list[dict]] = {k: [] for k in KINDS}
+    used = {k: (set(), set()) for k in KINDS}
+    stats = {"pairs_listed": len(entries), "not_found": 0, "type_mismatch": 0, "duplicate": 0}
+    for e in entries:
+        a, b = str(e.get("val1")), str(e.get("val2"))
+        ka = [k for k in KINDS if a in io[k]]
+        kb = [k for k in KINDS if b in iu[k]]
+        if not ka or not kb:
+            stats["not_found"] += 1
+            continue
+        if ka[0] != kb[0]:
+            stats["type_mismatch"] += 1
+            continue
+        k = ka[0]
+        i, j = io[k][a], iu[k][b]
+        if i in used[k][0] or j in used[k][1]:
+            stats["duplicate"] += 1
+            continue
+        used[k][0].add(i)
+        used[k][1].add(j)
+        rows[k].append({"original": i, "updated": j, "score": 1.0, "source": "truth"})
+    return rows, stats
+
+
+def _mapped(rows: dict, map_o: dict, map_u: dict) -> dict:
+    return {k: sorted(({**r, "original": int(map_o[k][r["original"]]), "updated": int(map_u[k][r["updated"]])}
+                       for r in rows[k]), key=lambda r: r["updated"]) for k in KINDS}
+
+
+def _pairs(folder: Path) -> list[tuple[str, Path, Path, Path]]:
+    breps, matches = folder / "BrepsWithReference", folder / "Matches"
+    if not breps.is_dir() or not matches.is_dir():
+        raise BadInputError("expected BrepsWithReference/ and Matches/ folders", str(folder))
+    out = []
+    for m in sorted(matches.glob("*.json")):
+        stem = m.stem
+        if len(stem) < 4 or stem[-3] != "V" or not stem[-2:].isdigit():
+            continue
+        base, k = stem[:-3], int(stem[-1])
+        out.append((stem, breps / f"{base}V0.x_t", breps / f"{base}V{k}.x_t", m))
+    return out
+
+
+def _step_copy(part: Part, path: Path) -> tuple[Part, dict]:
+    write_step(part.shape, path, fixed_time=True)
+    disk = load(path, isolate=False)
+    return disk, round_trip_map(part, disk)
+
+
+def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
+    """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card."""
+    src, root = Path(folder), Path(out)
+    pairs = _pairs(src)
+    if not pairs:
+        raise BadInputError("no Matches/*V0k.json files", folder)
+    (root / "pairs").mkdir(parents=True, exist_ok=True)
+    done, failed = [], []
+    t0 = time.perf_counter()
+    cache: dict[Path, Part | str] = {}
+
+    def part_of(p: Path):
+        if p not in cache:
+            try:
+                cache[p] = load(p) if p.exists() else "file missing"
+            except BadInputError as exc:
+                cache[p] = exc.message if hasattr(exc, "message") else str(exc)
+        return cache[p]
+
+    items = pairs
+    if progress:
+        from tqdm import tqdm
+
+        items = tqdm(pairs, desc="import", unit="pair")
+    totals = {k: [0, 0] for k in KINDS}
+    for pid, orig_path, upd_path, match_path in items:
+        o, u = part_of(orig_path), part_of(upd_path)
+        bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in ((orig_path, o), (upd_path, u)) if isinstance(x, str)]
+        if bad:
+            failed.append({"pair": pid, "reason": "; ".join(bad)})
+            continue
+        pdir = root / "pairs" / pid
+        tmp = root / "pairs" / f".{pid}.tmp"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        try:
+            entries = list(json.loads(match_path.read_text()).values())
+            rows, stats = truth_rows(o, u, entries)
+            od, mo = _step_copy(o, tmp / "original.step")
+            ud, mu = _step_copy(u, tmp / "updated.step")
+        except Rejected as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            failed.append({"pair": pid, "reason": f"STEP copy: {exc}"})
+            continue
+        except (ValueError, OSError, BadInputError) as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            failed.append({"pair": pid, "reason": str(exc)})
+            continue
+        head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
+        truth = {"format": FORMAT, "version": VERSION, "original": head(od, "original.step"),
+                 "updated": head(ud, "updated.step"), "method": "truth", "threshold": None,
+                 **_mapped(rows, mo, mu)}
+        write_json_atomic(truth, tmp / "truth.json")
+        write_json_atomic({"source": "xt", "original": orig_path.name, "updated": upd_path.name,
+                           "matches": match_path.name, "ids": stats}, tmp / "edits.json")
+        shutil.rmtree(pdir, ignore_errors=True)
+        tmp.rename(pdir)
+        for k in KINDS:
+            totals[k][0] += ud.counts()[k]
+            totals[k][1] += len(truth[k])
+        done.append(pid)
+    write_json_atomic({"train": [], "val": [], "test": done}, root / "splits.json")
+    card = {"generator": f"brepmatch {__version__} import-xt-pairs", "kind": "xt-import", "source": str(src),
+            "pairs": len(done), "pairs_listed": len(pairs), "failed": failed,
+            "share_with_true_match": {k: round(totals[k][1] / max(totals[k][0], 1), 4) for k in KINDS},
+            "seconds": round(time.perf_counter() - t0, 1)}
+    write_json_atomic(card, root / "dataset.json")
+    return card
