@@ -1,0 +1,64 @@
+"""The XT reader on every ``.x_t`` under a folder: conversion share, entity counts, time per file.
+
+    python benchmarks/xt_samples.py ../shared/xt [--list]
+
+For each file: parse + build + check (in this process), then compare the kernel solid's
+entity counts with the XT body's. The kernel needs a vertex on every ring edge (a closed edge
+with no vertex in XT) and a seam edge on periodic faces without one, so edges and vertices
+are compared after taking those out (entities traced to no XT node).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import sys
+import time
+from pathlib import Path
+
+from brepmatch.loading.xt.read import XtReadError, read_xt_text
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("folder")
+    ap.add_argument("--list", action="store_true", help="one line per file")
+    a = ap.parse_args()
+    files = sorted(Path(a.folder).rglob("*.x_t"))
+    reasons: collections.Counter = collections.Counter()
+    times, ok, traced_all, faces_equal, added = [], 0, 0, 0, [0, 0]
+    for f in files:
+        t0 = time.perf_counter()
+        try:
+            r = read_xt_text(f.read_text(encoding="latin-1"))
+        except XtReadError as exc:
+            reasons[str(exc).split(";")[0].split("(")[0].strip()] += 1
+            if a.list:
+                print(f"FAIL {f.name}: {exc}")
+            continue
+        times.append(time.perf_counter() - t0)
+        ok += 1
+        traced = {k: sum(x is not None for x in v) for k, v in r.nodes.items()}
+        faces_equal += len(r.nodes["faces"]) == r.xt_counts["faces"]
+        full = all(traced[k] == r.xt_counts[k] for k in traced)
+        traced_all += full
+        added[0] += len(r.nodes["edges"]) - traced["edges"]
+        added[1] += len(r.nodes["vertices"]) - traced["vertices"]
+        if a.list:
+            print(f"ok   {f.name}: XT {r.xt_counts} kernel "
+                  f"{ {k: len(v) for k, v in r.nodes.items()} } traced {traced} {times[-1]:.3f} s")
+    n = len(files)
+    print(f"files: {n}; valid solids: {ok} ({100 * ok / max(n, 1):.0f} %)")
+    print(f"face counts equal to the XT body's: {faces_equal} of {ok}")
+    print(f"every XT face, edge and vertex traced to one kernel entity: {traced_all} of {ok}")
+    print(f"entities the kernel added (seam/ring-vertex): {added[0]} edges, {added[1]} vertices")
+    if times:
+        times.sort()
+        print(f"time per converted file: median {times[len(times) // 2]:.3f} s, max {times[-1]:.3f} s")
+    for why, c in reasons.most_common():
+        print(f"  not converted ({c}): {why}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
