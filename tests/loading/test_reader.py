@@ -31,7 +31,7 @@ def test_empty(tmp_path):
 def test_not_cad(tmp_path):
     p = tmp_path / "x.step"
     p.write_text("hello, this is not a CAD file\n" * 10)
-    with pytest.raises(BadInputError, match="not a STEP, IGES or BREP"):
+    with pytest.raises(BadInputError, match="not a STEP, IGES, BREP or Parasolid"):
         load(p)
 
 

@@ -15,7 +15,7 @@ def add_parser(sub):
     p = sub.add_parser("match", help="match the entities of an updated part to the original's",
                        description="Match the faces, edges and vertices of NEW (the updated part) to "
                        "those of OLD (the original) and print a summary; -o writes the SPEC matches file.")
-    p.add_argument("old", help="original part (STEP, IGES or BREP)")
+    p.add_argument("old", help="original part (STEP, IGES, BREP or Parasolid .x_t)")
     p.add_argument("new", help="updated part")
     p.add_argument("-o", "--output", help="write the matches file here (JSON)")
     p.add_argument("--method", default=DEFAULT_METHOD, help=f"matching method: {', '.join(sorted(METHODS))} "
