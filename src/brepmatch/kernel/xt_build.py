@@ -51,8 +51,6 @@ class Built:
     vertices: dict[int, object] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     valid: bool = False
-    #: XT face node -> its surface object (repairs keep the surface, so it traces the face)
-    surfaces: dict = field(default_factory=dict)
     #: (id of the table, node) -> the entity as first built, where a repair replaced it
     before: dict = field(default_factory=dict)
 
@@ -215,7 +213,7 @@ def _param(curve, point: np.ndarray) -> tuple[float, float]:
     return best
 
 
-def _edge(b: BRep_Builder, rec: dict, curve, v1, v2, p1: float, p2: float) -> TopoDS_Edge:
+def _edge(b: BRep_Builder, curve, v1, v2, p1: float, p2: float) -> TopoDS_Edge:
     e = TopoDS_Edge()
     b.MakeEdge(e, curve, TOL)
     b.Add(e, v1.Oriented(TopAbs_FORWARD))
@@ -243,7 +241,7 @@ def _make_edge(b: BRep_Builder, xe, vertices: dict, vmap: dict, notes: list) -> 
         q = curve.Value(p1)
         v = TopoDS_Vertex()
         b.MakeVertex(v, q, TOL)
-        return _edge(b, rec, curve, v, v, p1, p2)
+        return _edge(b, curve, v, v, p1, p2)
     v1, v2 = vmap[xe.start], vmap[xe.end]
     p1, d1 = _param(curve, vertices[xe.start])
     p2, d2 = _param(curve, vertices[xe.end])
@@ -264,7 +262,7 @@ def _make_edge(b: BRep_Builder, xe, vertices: dict, vmap: dict, notes: list) -> 
             b.UpdateVertex(v, d * 1.01 + 1e-7)
     if max(d1, d2) > 0.05:
         notes.append(f"edge {xe.node}: vertex {max(d1, d2):.3g} mm off its curve")
-    return _edge(b, rec, curve, v1, v2, p1, p2)
+    return _edge(b, curve, v1, v2, p1, p2)
 
 
 def _fill_surface(wires: list[TopoDS_Wire]):
@@ -311,7 +309,6 @@ def build(xbody) -> Built:
             filled += 1
         f = TopoDS_Face()
         b.MakeFace(f, surf, TOL)
-        out.surfaces[xf.node] = surf
         for w in wires:
             b.Add(f, w)
         fixer = ShapeFix_Edge()

@@ -107,7 +107,7 @@ def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
             try:
                 cache[p] = load(p) if p.exists() else "file missing"
             except BadInputError as exc:
-                cache[p] = exc.message if hasattr(exc, "message") else str(exc)
+                cache[p] = str(exc)
         return cache[p]
 
     items = pairs

@@ -26,9 +26,9 @@ class XtRead:
 
 def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -> None:
     """Faces a repair rebuilt (a seam added): the XT face with the same traced boundary edges."""
-    from brepmatch.kernel.topology import entity_positions, face_edge_shapes
+    from brepmatch.kernel.topology import face_edge_shapes, positions_in
 
-    edge_pos = entity_positions_list(edges)
+    edge_pos = positions_in(edges)
     want = {xf.node: {e for loop in xf.loops for e, _ in loop} for xf in xb.faces}
     placed = {node for node in col if node is not None}
     for i, f in enumerate(faces):
@@ -45,12 +45,6 @@ def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -
         if best is not None and score >= 0.5:
             col[i] = best
             placed.add(best)
-
-
-def entity_positions_list(entities: list):
-    from brepmatch.kernel.topology import positions_in
-
-    return positions_in(entities)
 
 
 def _match_replaced(built, table: dict, col: list, entities: list) -> None:
