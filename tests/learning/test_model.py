@@ -203,3 +203,99 @@ def test_margin_leaves_ambiguous_pairs_unmatched(pair):
     # no pair can beat all its rivals by a full 1.0: only the seeds remain
     strict = model_match(m, src, up, base, threshold=0.05, margin=1.0)
     assert {k: len(strict.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}
+
+
+def _random_graph(n: int, e: int, seed: int):
+    from brepmatch.learning.model import EDGE_TYPES
+
+    g = torch.Generator().manual_seed(seed)
+    src, dst = torch.randint(0, n, (e,), generator=g), torch.randint(0, n, (e,), generator=g)
+    dst[:3] = src[:3]  # a few self loops, which GATConv drops and re-adds
+    keep = dst != n - 1  # the last node has no incoming edge
+    return src[keep], dst[keep], torch.randint(0, len(EDGE_TYPES), (int(keep.sum()),), generator=g)
+
+
+def test_typed_gat_equals_gatconv():
+    from torch_geometric.nn import GATConv
+
+    from brepmatch.learning.model import EDGE_TYPES, typed_gat
+
+    torch.manual_seed(0)
+    conv = GATConv(16, 4, heads=4, edge_dim=len(EDGE_TYPES), add_self_loops=True, fill_value="mean").eval()
+    torch.nn.init.normal_(conv.bias)
+    n = 40
+    x = torch.randn(n, 16)
+    src, dst, et = _random_graph(n, 150, 1)
+    with torch.no_grad():
+        ref = conv(x, torch.stack([src, dst]), torch.nn.functional.one_hot(et, len(EDGE_TYPES)).float())
+        keep = src != dst
+        out = typed_gat(conv, x, src[keep], dst[keep], et[keep])
+        assert torch.allclose(out, ref, atol=1e-5)
+        nodes = torch.zeros(n, dtype=torch.bool)
+        nodes[::3] = True
+        nodes[n - 1] = True
+        part = typed_gat(conv, x, src[keep], dst[keep], et[keep], nodes)
+        assert torch.allclose(part[nodes], ref[nodes], atol=1e-5)
+
+
+def test_incremental_conditioning_equals_a_full_pass(pair):
+    from brepmatch.learning.model import ConditionState
+
+    _, _, t, p = pair
+    m = small_model().eval()
+    with torch.no_grad():
+        enc = m.encode(p)
+        truth = {k: torch.as_tensor(t.pairs(k)).reshape(-1, 2) for k in KINDS}
+        first = {k: v[: len(v) // 3] for k, v in truth.items()}
+        state = ConditionState(m.conditioner, enc, first)
+        for lo, hi in ((1, 2), (2, 3)):
+            add = {k: v[len(v) * lo // 3: len(v) * hi // 3] for k, v in truth.items()}
+            dirty = state.add(add)
+            assert 0 < int(dirty.sum()) <= dirty.shape[0]
+        za, zb = state.outputs()
+        ra, rb = m.condition(enc, truth)
+        for ty in za:
+            assert torch.allclose(za[ty], ra[ty], atol=1e-5) and torch.allclose(zb[ty], rb[ty], atol=1e-5)
+        assert not state.add({k: v[:0] for k, v in truth.items()}).any()
+
+
+def test_factored_scorer_equals_the_mlp_on_concatenated_features(pair):
+    from brepmatch.learning.model import neighbour_shifts, pair_features, shift_features
+
+    _, _, t, p = pair
+    m = small_model().eval()
+    with torch.no_grad():
+        enc = m.encode(p)
+        za, zb = m.condition(enc, {})
+        sh = neighbour_shifts(p, {k: torch.as_tensor(t.pairs(k)[::2]).reshape(-1, 2) for k in KINDS})
+        for k in KINDS:
+            i = torch.randint(0, p.a.counts()[k], (30,))
+            j = torch.randint(0, p.b.counts()[k], (30,))
+            x, y = za[k][i], zb[k][j]
+            feats = torch.cat([pair_features(k, p.a, p.b, i, j), shift_features(k, p, sh, i, j)], dim=1)
+            ref = m.scorer.mlps[k](torch.cat([x, y, (x - y).abs(), x * y, feats], dim=1)).squeeze(1)
+            assert torch.allclose(m.score(k, za, zb, p, i, j, sh), ref, atol=1e-5)
+
+
+def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair, monkeypatch):
+    from brepmatch.learning.model import ConditionState
+
+    class FullState(ConditionState):
+        """Recomputes every layer and reports every node changed."""
+
+        def add(self, matches):
+            super().add(matches)
+            fresh = ConditionState(self.cond, (self.ha, self.hb, self.off, torch.stack([self.src, self.dst]), self.et), {})
+            self.xs = fresh.xs
+            return torch.ones(self.xs[0].shape[0], dtype=torch.bool)
+
+    src, up, _, _ = pair
+    m = small_model()
+    base = exact_match(src, up)
+    fast = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0)
+    monkeypatch.setattr(MatchModel, "condition_state", lambda self, enc, mt: FullState(self.conditioner, enc, mt))
+    full = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0)
+    assert len(fast.faces) + len(fast.edges) > len(base.faces) + len(base.edges) + 4  # several rounds ran
+    for k in KINDS:
+        assert [(x.original, x.updated) for x in fast.of(k)] == [(x.original, x.updated) for x in full.of(k)]
+        assert np.allclose([x.score for x in fast.of(k)], [x.score for x in full.of(k)], atol=1e-5)

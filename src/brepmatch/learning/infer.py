@@ -5,6 +5,12 @@ on the current matches (only the GAT and the scorers re-run), score the candidat
 unmatched entities, and accept the best pair; stop when the best probability falls below the
 threshold.
 
+Each round re-runs only what the new matches can change: the conditioner's layers at the
+nodes within reach of the new cross-part edges (:class:`~brepmatch.learning.model.ConditionState`)
+and the scores of the candidates whose conditioned embeddings or neighbour shifts changed; the
+other candidates keep their scores, which a full pass would reproduce exactly (to float
+rounding). The candidates' match-independent score terms are computed once.
+
 Accepting one pair per round costs one GAT pass per accepted pair (thousands on a large part).
 A round therefore accepts up to ``max(MIN_BATCH, ROUND_FRACTION × free entities)`` pairs, in
 order of decreasing probability, taking only pairs that are *mutually best* (no other free
@@ -45,6 +51,15 @@ def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
     return torch.where(is_best, second[idx], best[idx])
 
 
+def _pairs(ms: list[Match]) -> torch.Tensor:
+    return torch.tensor([(m.original, m.updated) for m in ms], dtype=torch.int64).reshape(-1, 2)
+
+
+def _changed(old: tuple, new: tuple) -> torch.Tensor:
+    """Rows whose neighbour-shift inputs (mean shift, has-neighbours flag) differ."""
+    return (old[0] != new[0]).any(dim=1) | (old[1] != new[1])
+
+
 def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb: int) -> torch.Tensor:
     """Mask of candidates that are the highest-scoring free candidate of both their entities."""
     best_a = scatter(p, i, dim=0, dim_size=na, reduce="max")
@@ -72,6 +87,7 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     ha, hb = enc[0], enc[1]
     counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
     cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
+    static = {k: model.static(k, pair, c[:, 0], c[:, 1]) for k, c in cand.items()}
     out = Matches(faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="model",
                   threshold=threshold)
     used_a = {k: torch.zeros(counts[k][0], dtype=torch.bool) for k in KINDS}
@@ -80,22 +96,27 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
         for m in out.of(k):
             used_a[k][m.original] = True
             used_b[k][m.updated] = True
+    prior = {k: _pairs(out.of(k)) for k in KINDS} if condition else {}
+    state = model.condition_state(enc, prior) if condition else None
+    za, zb = state.outputs() if state is not None else (ha, hb)
+    shifts = model.shifts(pair, prior)
+    # scores of every candidate, kept across rounds; a round rescores only the candidates
+    # whose inputs (conditioned embeddings or neighbour shifts) changed
+    prob = {k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k])) if c.shape[0]
+            else torch.zeros(0) for k, c in cand.items()}
     for _ in range(MAX_ROUNDS):
-        prior = {k: torch.tensor([(m.original, m.updated) for m in out.of(k)], dtype=torch.int64).reshape(-1, 2)
-                 for k in KINDS} if condition else {}
-        za, zb = model.condition(enc, prior)
-        shifts = model.shifts(pair, prior)
         scored = []  # (p, kind, i, j) tensors per kind
         free_total = 0
         for k in KINDS:
             c = cand[k]
             if c.shape[0] == 0:
                 continue
-            c = c[~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]]
+            free = ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
+            c = c[free]
             free_total += int((~used_b[k]).sum())
             if c.shape[0] == 0:
                 continue
-            p = torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts))
+            p = prob[k][free]
             keep = p >= threshold
             if margin > 0:
                 rival = torch.maximum(_runner_up(p, c[:, 0], counts[k][0]), _runner_up(p, c[:, 1], counts[k][1]))
@@ -111,15 +132,39 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
         rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
         cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
         accepted = 0
+        new = {k: [] for k in KINDS}
         for s, k, i, j in rows:
             if accepted >= cap:
                 break
             if used_a[k][i] or used_b[k][j]:
                 continue
-            out.of(k).append(Match(i, j, round(s, 6), "model"))
+            m = Match(i, j, round(s, 6), "model")
+            out.of(k).append(m)
+            new[k].append(m)
             used_a[k][i] = True
             used_b[k][j] = True
             accepted += 1
         if not iterate or accepted == 0:
             break
+        if state is None:
+            continue  # nothing the model reads depends on the matches
+        dirty = state.add({k: _pairs(v) for k, v in new.items()})
+        za, zb = state.outputs()
+        prior = {k: _pairs(out.of(k)) for k in KINDS}
+        fresh = model.shifts(pair, prior)
+        off = enc[2]
+        for k in KINDS:
+            c = cand[k]
+            if c.shape[0] == 0:
+                continue
+            chg_a = dirty[off[("a", k)]:off[("a", k)] + counts[k][0]]
+            chg_b = dirty[off[("b", k)]:off[("b", k)] + counts[k][1]]
+            if fresh is not None:
+                chg_a = chg_a | _changed(shifts[k][:2], fresh[k][:2])
+                chg_b = chg_b | _changed(shifts[k][2:], fresh[k][2:])
+            redo = (chg_a[c[:, 0]] | chg_b[c[:, 1]]) & ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
+            if redo.any():
+                prob[k][redo] = torch.sigmoid(model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh,
+                                                          static[k][redo]))
+        shifts = fresh
     return out

@@ -19,7 +19,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 from torch_geometric.nn import GATConv
-from torch_geometric.utils import scatter
+from torch_geometric.utils import scatter, softmax
 
 from brepmatch.features import layout
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
@@ -133,6 +133,55 @@ def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor,
     return torch.stack([src, dst]), typ
 
 
+def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tensor, etype: torch.Tensor,
+              nodes: torch.Tensor | None = None) -> torch.Tensor:
+    """``conv(x, edges, one_hot(etype))`` for a :class:`GATConv` built with ``edge_dim =
+    len(EDGE_TYPES)``, ``add_self_loops=True, fill_value="mean"``, on edges without self loops.
+
+    The same function with the same parameters, computed faster: an edge's attributes are a
+    one-hot type, so its attention term ``att_edge · lin_edge(one_hot)`` is a per-type table
+    (types × heads) instead of a (edges × 64) product per layer, and a self loop's term (whose
+    attributes are the mean of the node's incoming ones) is the mean of its incoming edges'
+    terms, as ``lin_edge`` is linear. With ``nodes`` (a boolean mask) only those nodes' rows are
+    computed (the others are zero): a node's output depends only on the edges into it.
+    ``tests/learning/test_model.py`` checks both against ``conv``.
+    """
+    n = x.shape[0]
+    heads, ch = conv.heads, conv.out_channels
+    if nodes is None:
+        loops = torch.arange(n)
+    else:
+        keep = nodes[dst]
+        src, dst, etype = src[keep], dst[keep], etype[keep]
+        loops = nodes.nonzero().squeeze(1)
+    xs = conv.lin(x).view(n, heads, ch)
+    a_src = (xs * conv.att_src).sum(-1)
+    a_dst = (xs * conv.att_dst).sum(-1)
+    table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
+    a_edge = table[etype]
+    a_loop = scatter(a_edge, dst, dim=0, dim_size=n, reduce="mean")[loops]
+    s, d = torch.cat([src, loops]), torch.cat([dst, loops])
+    alpha = nn.functional.leaky_relu(a_src[s] + a_dst[d] + torch.cat([a_edge, a_loop]), conv.negative_slope)
+    alpha = softmax(alpha, d, num_nodes=n)
+    alpha = nn.functional.dropout(alpha, p=conv.dropout, training=conv.training)
+    out = scatter(xs[s] * alpha.unsqueeze(-1), d, dim=0, dim_size=n, reduce="sum")
+    out = out.view(n, heads * ch)
+    return out if conv.bias is None else out + conv.bias
+
+
+def match_edges(off: dict, matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+    """(2, 2m) joint-graph edges (both directions) and their types for ``matches``."""
+    edges, types = [torch.zeros((2, 0), dtype=torch.int64)], [torch.zeros(0, dtype=torch.int64)]
+    for kind in KINDS:
+        m = matches.get(kind)
+        if m is not None and m.shape[0]:
+            s = m[:, 0] + off[("a", kind)]
+            d = m[:, 1] + off[("b", kind)]
+            edges.append(torch.stack([torch.cat([s, d]), torch.cat([d, s])]))
+            types.append(torch.full((2 * m.shape[0],), EDGE_TYPES.index(f"match:{kind}"), dtype=torch.int64))
+    return torch.cat(edges, dim=1), torch.cat(types)
+
+
 class Conditioner(nn.Module):
     def __init__(self, hidden: int = 64, layers: int = 4, heads: int = 8) -> None:
         super().__init__()
@@ -143,33 +192,86 @@ class Conditioner(nn.Module):
         self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
         self.act = nn.SiLU()
 
-    def forward(self, ha: dict, hb: dict, base_edges: torch.Tensor, base_types: torch.Tensor, off: dict,
-                matches: dict[str, torch.Tensor]) -> tuple[dict, dict]:
+    def initial(self, ha: dict, hb: dict) -> torch.Tensor:
+        """Joint-graph node inputs: a's types then b's, each with its type and part embedding."""
         xs = []
         for side, h in (("a", ha), ("b", hb)):
             for ti, t in enumerate(TYPES):
                 xs.append(h[t] + self.type_emb.weight[ti] + self.side_emb.weight[0 if side == "a" else 1])
-        x = torch.cat(xs)
-        edges, types = [base_edges], [base_types]
-        for kind in KINDS:
-            m = matches.get(kind)
-            if m is not None and m.shape[0]:
-                s = m[:, 0] + off[("a", kind)]
-                d = m[:, 1] + off[("b", kind)]
-                t = torch.full((2 * m.shape[0],), EDGE_TYPES.index(f"match:{kind}"), dtype=torch.int64)
-                edges.append(torch.stack([torch.cat([s, d]), torch.cat([d, s])]))
-                types.append(t)
-        ei = torch.cat(edges, dim=1)
-        ea = nn.functional.one_hot(torch.cat(types), len(EDGE_TYPES)).float()
-        for conv, norm in zip(self.convs, self.norms):
-            x = norm(x + self.act(conv(x, ei, ea)))
+        return torch.cat(xs)
+
+    def layer(self, k: int, x: torch.Tensor, src, dst, et, nodes: torch.Tensor | None = None) -> torch.Tensor:
+        """Layer ``k`` (residual GAT, SiLU, LayerNorm); with ``nodes``, only those rows are valid."""
+        return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et, nodes)))
+
+    @staticmethod
+    def split(x: torch.Tensor, ha: dict, hb: dict, off: dict) -> tuple[dict, dict]:
         out_a, out_b = {}, {}
         for side, out in (("a", out_a), ("b", out_b)):
             for t in TYPES:
                 start = off[(side, t)]
-                n = (ha if side == "a" else hb)[t].shape[0]
-                out[t] = x[start:start + n]
+                out[t] = x[start:start + (ha if side == "a" else hb)[t].shape[0]]
         return out_a, out_b
+
+    def forward(self, ha: dict, hb: dict, base_edges: torch.Tensor, base_types: torch.Tensor, off: dict,
+                matches: dict[str, torch.Tensor]) -> tuple[dict, dict]:
+        x = self.initial(ha, hb)
+        me, mt = match_edges(off, matches)
+        ei = torch.cat([base_edges, me], dim=1)
+        et = torch.cat([base_types, mt])
+        keep = ei[0] != ei[1]  # as GATConv does (a seam edge makes a face its own neighbour)
+        src, dst, et = ei[0, keep], ei[1, keep], et[keep]
+        for k in range(len(self.convs)):
+            x = self.layer(k, x, src, dst, et)
+        return self.split(x, ha, hb, off)
+
+
+class ConditionState:
+    """The conditioner's layer outputs for a growing set of matches, for iterative inference.
+
+    :meth:`add` takes the matches added since the last call and recomputes only what they can
+    change: adding the edge u–v changes layer 1 at u and v, and layer k at the nodes within
+    k − 1 hops of them (a node's output depends only on its inputs and the edges into it), so
+    the outputs equal :meth:`Conditioner.forward` on all the matches so far (to float rounding;
+    ``tests/learning/test_model.py`` checks it). A round that adds a few matches then costs a
+    few hundred nodes instead of the whole joint graph.
+    """
+
+    def __init__(self, cond: Conditioner, enc, matches: dict[str, torch.Tensor]) -> None:
+        ha, hb, off, edges, types = enc
+        self.cond, self.ha, self.hb, self.off = cond, ha, hb, off
+        me, mt = match_edges(off, matches)
+        edges, types = torch.cat([edges, me], dim=1), torch.cat([types, mt])
+        keep = edges[0] != edges[1]
+        self.src, self.dst, self.et = edges[0, keep], edges[1, keep], types[keep]
+        self.xs = [cond.initial(ha, hb)]
+        for k in range(len(cond.convs)):
+            self.xs.append(cond.layer(k, self.xs[-1], self.src, self.dst, self.et))
+
+    def add(self, matches: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Condition also on ``matches`` (new (original, updated) pairs per kind); returns the
+        boolean mask of joint-graph nodes whose output changed."""
+        n = self.xs[0].shape[0]
+        me, mt = match_edges(self.off, matches)
+        dirty = torch.zeros(n, dtype=torch.bool)
+        if me.shape[1] == 0:
+            return dirty
+        self.src, self.dst, self.et = torch.cat([self.src, me[0]]), torch.cat([self.dst, me[1]]), torch.cat([self.et, mt])
+        dirty[me.reshape(-1)] = True
+        for k in range(len(self.cond.convs)):
+            if k:  # the nodes fed by a node whose input to this layer changed
+                grown = dirty.clone()
+                grown[self.dst[dirty[self.src]]] = True
+                dirty = grown
+            out = self.cond.layer(k, self.xs[k], self.src, self.dst, self.et, dirty)
+            x = self.xs[k + 1].clone()
+            x[dirty] = out[dirty]
+            self.xs[k + 1] = x
+        return dirty
+
+    def outputs(self) -> tuple[dict, dict]:
+        """(za, zb): the conditioned embeddings per type of each part."""
+        return Conditioner.split(self.xs[-1], self.ha, self.hb, self.off)
 
 
 PAIR_FEATURES = {"faces": 5, "edges": 5, "vertices": 1}
@@ -261,15 +363,34 @@ def pair_features(kind: str, a: PartTensors, b: PartTensors, i: torch.Tensor, j:
 
 
 class Scorer(nn.Module):
+    """Per kind, an MLP on [x, y, |x − y|, x·y, pair features, shift features] of a candidate pair.
+
+    Evaluated in parts that add up to the MLP's first layer: the x and y columns once per entity
+    (not once per pair), the pair-feature columns and the bias once per candidate set
+    (:meth:`static`; they do not depend on the matches), the rest per call."""
+
     def __init__(self, hidden: int = 64, extra: int = 0) -> None:
         super().__init__()
+        self.hidden = hidden
         self.mlps = nn.ModuleDict({k: nn.Sequential(nn.Linear(4 * hidden + PAIR_FEATURES[k] + extra, 2 * hidden), nn.SiLU(),
                                                     nn.Linear(2 * hidden, hidden), nn.SiLU(), nn.Linear(hidden, 1))
                                    for k in KINDS})
 
-    def forward(self, kind: str, za, zb, i, j, feats) -> torch.Tensor:
+    def static(self, kind: str, feats: torch.Tensor) -> torch.Tensor:
+        """(k, 2·hidden): the first layer's pair-feature columns and bias for ``feats``."""
+        first, h = self.mlps[kind][0], self.hidden
+        return nn.functional.linear(feats, first.weight[:, 4 * h:4 * h + PAIR_FEATURES[kind]], first.bias)
+
+    def forward(self, kind: str, za, zb, i, j, static: torch.Tensor, dynamic: torch.Tensor | None = None) -> torch.Tensor:
+        """Logits of pairs (za[i], zb[j]); ``static`` from :meth:`static`, ``dynamic`` the shift features."""
+        net, h = self.mlps[kind], self.hidden
+        w = net[0].weight
         x, y = za[i], zb[j]
-        return self.mlps[kind](torch.cat([x, y, (x - y).abs(), x * y, feats], dim=1)).squeeze(1)
+        rest = [(x - y).abs(), x * y] + ([] if dynamic is None else [dynamic])
+        cols = w[:, 2 * h:4 * h] if dynamic is None else torch.cat([w[:, 2 * h:4 * h], w[:, 4 * h + PAIR_FEATURES[kind]:]], 1)
+        pre = (za @ w[:, :h].T)[i] + (zb @ w[:, h:2 * h].T)[j] + static
+        pre = pre + torch.cat(rest, dim=1) @ cols.T
+        return net[1:](pre).squeeze(1)
 
 
 class MatchModel(nn.Module):
@@ -296,14 +417,29 @@ class MatchModel(nn.Module):
             return ha, hb
         return self.conditioner(ha, hb, edges, types, off, matches)
 
+    def condition_state(self, enc, matches: dict[str, torch.Tensor]) -> ConditionState | None:
+        """A :class:`ConditionState` on ``matches`` (None when the model does not condition)."""
+        if not self.config.get("condition", True):
+            return None
+        return ConditionState(self.conditioner, enc, matches)
+
     def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict | None:
         """Neighbour-shift inputs for :meth:`score` (None when the model does not use them)."""
         if not self.config.get("shift"):
             return None
         return neighbour_shifts(pair, matches if self.config.get("condition", True) else {})
 
-    def score(self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None) -> torch.Tensor:
-        feats = pair_features(kind, pair.a, pair.b, i, j)
+    def static(self, kind: str, pair: PairTensors, i, j) -> torch.Tensor:
+        """The part of the scores of candidates (i, j) that does not depend on the matches; pass
+        it to :meth:`score` to score the same candidates over many rounds."""
+        return self.scorer.static(kind, pair_features(kind, pair.a, pair.b, i, j))
+
+    def score(self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None,
+              static: torch.Tensor | None = None) -> torch.Tensor:
+        """Logits of candidates (i, j) of ``kind`` given conditioned embeddings and shift inputs."""
+        if static is None:
+            static = self.static(kind, pair, i, j)
+        dyn = None
         if self.config.get("shift"):
-            feats = torch.cat([feats, shift_features(kind, pair, shifts or neighbour_shifts(pair, {}), i, j)], dim=1)
-        return self.scorer(kind, za[kind], zb[kind], i, j, feats)
+            dyn = shift_features(kind, pair, shifts or neighbour_shifts(pair, {}), i, j)
+        return self.scorer(kind, za[kind], zb[kind], i, j, static, dyn)
