@@ -1,8 +1,10 @@
 """Checks of a trained model: recall of true pairs in the candidate sets; batched rounds
-against one pair per round (quality and time, on small val pairs); and matching time against
-read time for test pairs of about 50, 200 and 700 faces (the nearest sizes the split has).
+against one pair per round (quality and time, on small val pairs); lazy rescoring of
+near-zero candidates against rescoring every changed one (matches that differ, time); and
+matching time against read time for test pairs of about 50, 200 and 700 faces (the nearest
+sizes the split has).
 
-    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12]
+    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12] [--lazy 60]
 """
 
 from __future__ import annotations
@@ -33,9 +35,11 @@ def main() -> None:
     ap.add_argument("--greedy", type=int, default=12, help="val pairs (<= 150 faces) for the batching check")
     ap.add_argument("--extra", nargs="*", default=[], metavar="OLD:NEW",
                     help="more pairs for the speed table (e.g. large revision pairs)")
+    ap.add_argument("--lazy", type=int, default=60, help="val pairs for the lazy-rescoring check")
+    ap.add_argument("--threads", type=int, default=1, help="torch threads (the CLI uses torch's default)")
     ap.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = ap.parse_args()
-    torch.set_num_threads(1)
+    torch.set_num_threads(args.threads)
     root = Path(args.dataset)
     model, _ = load_model(args.model)
     ids = [] if args.speed_only else json.loads((root / "splits.json").read_text())["val"][: args.pairs]
@@ -61,6 +65,7 @@ def main() -> None:
         print(f"candidate recall of true pairs ({len(sizes)} val pairs): " +
               ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
         _batching(root, model, args.greedy)
+        _lazy(root, model, args.lazy)
     targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
     print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'match/read':>10}")
@@ -83,6 +88,29 @@ def main() -> None:
         model_match(model, a, b, ex)
         dt = time.perf_counter() - t1
         print(f"{i[:44]:<44} {n:>6} {read:>7.3f} {prep:>10.3f} {t1 - t0:>8.3f} {dt:>8.3f} {(t1 - t0 + dt) / read:>10.2f}")
+
+
+def _lazy(root: Path, model, n: int) -> None:
+    """Default (lazy) rescoring against rescoring every candidate whose inputs changed."""
+    ids = json.loads((root / "splits.json").read_text())["val"][:n]
+    differ, pairs_differ, total = 0, 0, 0
+    secs = {"lazy": 0.0, "exact": 0.0}
+    for i in ids:
+        d = root / "pairs" / i
+        a, b = load(d / "original.step"), load(d / "updated.step")
+        ex = exact_match(a, b)
+        got = {}
+        for mode, lazy in (("lazy", None), ("exact", 0.0)):
+            t0 = time.perf_counter()
+            r = model_match(model, a, b, ex) if lazy is None else model_match(model, a, b, ex, lazy=lazy)
+            secs[mode] += time.perf_counter() - t0
+            got[mode] = {(k, m.original, m.updated) for k in KINDS for m in r.of(k)}
+        diff = len(got["lazy"] ^ got["exact"])
+        differ += diff
+        pairs_differ += diff > 0
+        total += len(got["exact"])
+    print(f"lazy vs exact rescoring, {len(ids)} val pairs: {differ} of {total} matches differ "
+          f"(in {pairs_differ} pairs); {secs['lazy']:.1f} s vs {secs['exact']:.1f} s")
 
 
 def _batching(root: Path, model, n: int) -> None:

@@ -292,9 +292,9 @@ def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair,
     src, up, _, _ = pair
     m = small_model()
     base = exact_match(src, up)
-    fast = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0)
+    fast = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
     monkeypatch.setattr(MatchModel, "condition_state", lambda self, enc, mt: FullState(self.conditioner, enc, mt))
-    full = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0)
+    full = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
     assert len(fast.faces) + len(fast.edges) > len(base.faces) + len(base.edges) + 4  # several rounds ran
     for k in KINDS:
         assert [(x.original, x.updated) for x in fast.of(k)] == [(x.original, x.updated) for x in full.of(k)]

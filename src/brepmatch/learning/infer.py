@@ -9,7 +9,10 @@ Each round re-runs only what the new matches can change: the conditioner's layer
 nodes within reach of the new cross-part edges (:class:`~brepmatch.learning.model.ConditionState`)
 and the scores of the candidates whose conditioned embeddings or neighbour shifts changed; the
 other candidates keep their scores, which a full pass would reproduce exactly (to float
-rounding). The candidates' match-independent score terms are computed once.
+rounding). The candidates' match-independent score terms are computed once. By default a
+candidate scoring below ``DEFAULT_LAZY`` is rescored only when a new match lands within
+``LAZY_HOPS`` hops of it (a near-zero score rises when the matches next to it change, not
+when a far one nudges its embedding); on 60 val pairs this changed no match.
 
 Accepting one pair per round costs one GAT pass per accepted pair (thousands on a large part).
 A round therefore accepts up to ``max(MIN_BATCH, ROUND_FRACTION × free entities)`` pairs, in
@@ -39,6 +42,10 @@ DEFAULT_MARGIN = 0.2
 ROUND_FRACTION = 0.1
 MIN_BATCH = 4
 MAX_ROUNDS = 10_000
+#: candidates scoring below this are rescored only when a new match is within LAZY_HOPS of them
+#: (0: rescore every candidate whose inputs changed); measured to change no match on val
+DEFAULT_LAZY = 1e-3
+LAZY_HOPS = 2
 
 
 def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
@@ -70,7 +77,7 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
                 iterate: bool = True, condition: bool = True, batch: int | None = None,
-                margin: float = DEFAULT_MARGIN) -> Matches:
+                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
@@ -78,7 +85,8 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     ``batch`` caps the pairs accepted per round (None: the adaptive cap described above);
     ``margin`` > 0 only accepts a pair scoring at least that much above every rival candidate
     of either entity (ambiguous pairs are left unmatched; a later round may accept them once
-    the matches around them have settled the ambiguity).
+    the matches around them have settled the ambiguity); ``lazy`` > 0 keeps the last score of a
+    candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
     Scores are the model's probabilities, in [threshold, 1].
     """
     model.eval()
@@ -162,7 +170,13 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             if fresh is not None:
                 chg_a = chg_a | _changed(shifts[k][:2], fresh[k][:2])
                 chg_b = chg_b | _changed(shifts[k][2:], fresh[k][2:])
-            redo = (chg_a[c[:, 0]] | chg_b[c[:, 1]]) & ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
+            redo = chg_a[c[:, 0]] | chg_b[c[:, 1]]
+            if lazy > 0:
+                near = state.reach[LAZY_HOPS]
+                near_a = near[off[("a", k)]:off[("a", k)] + counts[k][0]]
+                near_b = near[off[("b", k)]:off[("b", k)] + counts[k][1]]
+                redo &= (prob[k] >= lazy) | near_a[c[:, 0]] | near_b[c[:, 1]]
+            redo &= ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
             if redo.any():
                 prob[k][redo] = torch.sigmoid(model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh,
                                                           static[k][redo]))

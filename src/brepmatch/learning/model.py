@@ -250,10 +250,12 @@ class ConditionState:
 
     def add(self, matches: dict[str, torch.Tensor]) -> torch.Tensor:
         """Condition also on ``matches`` (new (original, updated) pairs per kind); returns the
-        boolean mask of joint-graph nodes whose output changed."""
+        boolean mask of joint-graph nodes whose output changed. ``self.reach[h]`` is then the
+        mask of the nodes within ``h`` hops of the new matches (``h`` < the number of layers)."""
         n = self.xs[0].shape[0]
         me, mt = match_edges(self.off, matches)
         dirty = torch.zeros(n, dtype=torch.bool)
+        self.reach = [dirty] * len(self.cond.convs)
         if me.shape[1] == 0:
             return dirty
         self.src, self.dst, self.et = torch.cat([self.src, me[0]]), torch.cat([self.dst, me[1]]), torch.cat([self.et, mt])
@@ -263,6 +265,7 @@ class ConditionState:
                 grown = dirty.clone()
                 grown[self.dst[dirty[self.src]]] = True
                 dirty = grown
+            self.reach[k] = dirty
             out = self.cond.layer(k, self.xs[k], self.src, self.dst, self.et, dirty)
             x = self.xs[k + 1].clone()
             x[dirty] = out[dirty]
@@ -385,11 +388,11 @@ class Scorer(nn.Module):
         """Logits of pairs (za[i], zb[j]); ``static`` from :meth:`static`, ``dynamic`` the shift features."""
         net, h = self.mlps[kind], self.hidden
         w = net[0].weight
-        x, y = za[i], zb[j]
+        x, y = za.index_select(0, i), zb.index_select(0, j)
         rest = [(x - y).abs(), x * y] + ([] if dynamic is None else [dynamic])
         cols = w[:, 2 * h:4 * h] if dynamic is None else torch.cat([w[:, 2 * h:4 * h], w[:, 4 * h + PAIR_FEATURES[kind]:]], 1)
-        pre = (za @ w[:, :h].T)[i] + (zb @ w[:, h:2 * h].T)[j] + static
-        pre = pre + torch.cat(rest, dim=1) @ cols.T
+        pre = torch.addmm(static, torch.cat(rest, dim=1), cols.T)
+        pre = pre + (za @ w[:, :h].T).index_select(0, i) + (zb @ w[:, h:2 * h].T).index_select(0, j)
         return net[1:](pre).squeeze(1)
 
 
