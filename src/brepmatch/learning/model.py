@@ -158,13 +158,13 @@ def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tens
     a_src = (xs * conv.att_src).sum(-1)
     a_dst = (xs * conv.att_dst).sum(-1)
     table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
-    a_edge = table[etype]
-    a_loop = scatter(a_edge, dst, dim=0, dim_size=n, reduce="mean")[loops]
+    a_edge = table.index_select(0, etype)
+    a_loop = scatter(a_edge, dst, dim=0, dim_size=n, reduce="mean").index_select(0, loops)
     s, d = torch.cat([src, loops]), torch.cat([dst, loops])
-    alpha = nn.functional.leaky_relu(a_src[s] + a_dst[d] + torch.cat([a_edge, a_loop]), conv.negative_slope)
-    alpha = softmax(alpha, d, num_nodes=n)
+    alpha = a_src.index_select(0, s) + a_dst.index_select(0, d) + torch.cat([a_edge, a_loop])
+    alpha = softmax(nn.functional.leaky_relu(alpha, conv.negative_slope), d, num_nodes=n)
     alpha = nn.functional.dropout(alpha, p=conv.dropout, training=conv.training)
-    out = scatter(xs[s] * alpha.unsqueeze(-1), d, dim=0, dim_size=n, reduce="sum")
+    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, dim=0, dim_size=n, reduce="sum")
     out = out.view(n, heads * ch)
     return out if conv.bias is None else out + conv.bias
 
