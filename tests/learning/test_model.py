@@ -299,3 +299,16 @@ def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair,
     for k in KINDS:
         assert [(x.original, x.updated) for x in fast.of(k)] == [(x.original, x.updated) for x in full.of(k)]
         assert np.allclose([x.score for x in fast.of(k)], [x.score for x in full.of(k)], atol=1e-5)
+
+
+def test_hiding_the_matches_scores_with_the_unconditioned_gat(pair, monkeypatch):
+    """``condition=False`` still runs the conditioner, on no matches, and never again."""
+    src, up, _, _ = pair
+    m = small_model()
+    calls = []
+    real = MatchModel.condition_state
+    monkeypatch.setattr(MatchModel, "condition_state", lambda self, enc, mt: calls.append(mt) or real(self, enc, mt))
+    base = exact_match(src, up)
+    r = model_match(m, src, up, base, threshold=0.2, condition=False)
+    r.check_one_to_one()
+    assert calls == [{}]

@@ -105,7 +105,7 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             used_a[k][m.original] = True
             used_b[k][m.updated] = True
     prior = {k: _pairs(out.of(k)) for k in KINDS} if condition else {}
-    state = model.condition_state(enc, prior) if condition else None
+    state = model.condition_state(enc, prior)  # None when the model does not condition
     za, zb = state.outputs() if state is not None else (ha, hb)
     shifts = model.shifts(pair, prior)
     # scores of every candidate, kept across rounds; a round rescores only the candidates
@@ -154,7 +154,7 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             accepted += 1
         if not iterate or accepted == 0:
             break
-        if state is None:
+        if state is None or not condition:
             continue  # nothing the model reads depends on the matches
         dirty = state.add({k: _pairs(v) for k, v in new.items()})
         za, zb = state.outputs()
