@@ -30,7 +30,7 @@ import math
 import torch
 from torch_geometric.utils import scatter
 
-from brepmatch.learning.candidates import candidates
+from brepmatch.learning.candidates import candidates, shifted_candidates
 from brepmatch.learning.inputs import pair_tensors
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.matching.result import Match, Matches
@@ -77,7 +77,7 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
                 iterate: bool = True, condition: bool = True, batch: int | None = None,
-                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY) -> Matches:
+                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY, shifted: bool = True) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
@@ -112,6 +112,25 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     # whose inputs (conditioned embeddings or neighbour shifts) changed
     prob = {k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k])) if c.shape[0]
             else torch.zeros(0) for k, c in cand.items()}
+
+    def grow(k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
+        """Add (and score) the shift-predicted candidates of the asking entities."""
+        sa, _, sb, _ = shifts[k]
+        new = shifted_candidates(pair.a.pos[k], pair.b.pos[k], sa, sb, ask_a & ~used_a[k], ask_b & ~used_b[k],
+                                 ~used_a[k], ~used_b[k])
+        if new.shape[0] == 0:
+            return
+        nb = counts[k][1]
+        new = new[~torch.isin(new[:, 0] * nb + new[:, 1], cand[k][:, 0] * nb + cand[k][:, 1])]
+        if new.shape[0] == 0:
+            return
+        st = model.static(k, pair, new[:, 0], new[:, 1])
+        p = torch.sigmoid(model.score(k, za, zb, pair, new[:, 0], new[:, 1], shifts, st))
+        cand[k], static[k], prob[k] = torch.cat([cand[k], new]), torch.cat([static[k], st]), torch.cat([prob[k], p])
+
+    if shifts is not None and condition and shifted:
+        for k in KINDS:
+            grow(k, shifts[k][1] > 0, shifts[k][3] > 0)
     for _ in range(MAX_ROUNDS):
         scored = []  # (p, kind, i, j) tensors per kind
         free_total = 0
@@ -180,5 +199,10 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             if redo.any():
                 prob[k][redo] = torch.sigmoid(model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh,
                                                           static[k][redo]))
+        moved = {k: (_changed(shifts[k][:2], fresh[k][:2]) & (fresh[k][1] > 0),
+                     _changed(shifts[k][2:], fresh[k][2:]) & (fresh[k][3] > 0)) for k in KINDS} if fresh else {}
         shifts = fresh
+        if shifted:
+            for k, (ask_a, ask_b) in moved.items():
+                grow(k, ask_a, ask_b)
     return out

@@ -83,7 +83,7 @@ def _seed_subset(base: Matches, fraction: float) -> Matches:
 
 
 def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
-                   margin: float | None = None):
+                   margin: float | None = None, shifted: bool = True):
     """The learned matcher; with other than the defaults, its ablations (same model, inference changed)."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
@@ -92,7 +92,7 @@ def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: 
         base = _seed_subset(exact_match(original, updated, delta=delta), seed_fraction)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
         return model_match(_loaded("model"), original, updated, merge_seeds(seeds, base), threshold=t,
-                           iterate=iterate, condition=condition,
+                           iterate=iterate, condition=condition, shifted=shifted,
                            margin=DEFAULT_MARGIN if margin is None else margin)
 
     return run
@@ -111,10 +111,11 @@ def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matche
 
 METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
                                               "model": _model, "clr": _clr}
-#: ablations of the learned matcher, for ``evaluate``: without the ambiguity margin, and from
-#: there single-shot scoring, matches hidden from the model, only 30 % / none of the exact
-#: matches as seeds
+#: ablations of the learned matcher, for ``evaluate``: without the shift-predicted candidates
+#: (static candidates only); without the ambiguity margin, and from there single-shot scoring,
+#: matches hidden from the model, only 30 % / none of the exact matches as seeds
 ABLATIONS: dict[str, Callable[..., Matches]] = {
+    "model-static": _model_variant(shifted=False),
     "model-nomargin": _model_variant(margin=0.0), "model-single": _model_variant(iterate=False, margin=0.0),
     "model-nocond": _model_variant(condition=False, margin=0.0),
     "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0),
