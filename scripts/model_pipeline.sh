@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The learned matcher end to end, each stage resumable (rerun to continue after an interruption):
 #   1. generate data/complete (default 4-18 variations per part; ~1 h on 2 cores)
-#   2. train the model (6 epochs, ~1 h, then 3 more resumed, ~40 min) and the CLR baseline, then the short ablation models
+#   2. train the model (6 epochs, ~1 h, then resumed to 9 and to 13 epochs, ~40 min each) and the CLR baseline, then the short ablation models
 #   3. evaluate every method on the test split of data/complete into runs/eval-complete
 #   4. ship: copy the trained model and CLR files into the package (src/brepmatch/learning/weights)
 # Usage: bash scripts/model_pipeline.sh [generate|train|clr|ablations|evaluate|ship|all]   (default all)
@@ -16,8 +16,10 @@ if [[ $stage == generate || $stage == all ]]; then
 fi
 if [[ $stage == train || $stage == all ]]; then
   brepmatch train "$DATA" --out "$RUNS/model/model.safetensors" --epochs 6 --workers 2 --time-limit 3300
-  # the shipped model: three more epochs, resumed from the sixth (its cosine restarts over 9)
+  # the shipped model: resumed twice, to 9 and then to 13 epochs (each time the cosine restarts
+  # over the new total; each step ~40 min on 2 cores)
   brepmatch train "$DATA" --out "$RUNS/model/model.safetensors" --epochs 9 --workers 2 --time-limit 3300
+  brepmatch train "$DATA" --out "$RUNS/model/model.safetensors" --epochs 13 --workers 2 --time-limit 3300
 fi
 if [[ $stage == clr || $stage == all ]]; then
   brepmatch train "$DATA" --out "$RUNS/clr/clr.safetensors" --clr --epochs 2 --max-pairs 800 --workers 2
@@ -34,7 +36,7 @@ if [[ $stage == evaluate || $stage == all ]]; then
   brepmatch evaluate "$DATA" --split test --methods exact,overlap,adjacency,clr,model-nomargin \
     --thresholds 0.3,0.5,0.7,0.8,0.9 --out "$RUNS/eval-complete"
   brepmatch evaluate "$DATA" --split test --methods model --thresholds 0.5,0.7,0.8,0.9 --out "$RUNS/eval-margin"
-  brepmatch evaluate "$DATA" --split test --methods model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
+  brepmatch evaluate "$DATA" --split test --methods model-static,model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
     --thresholds 0.7 --out "$RUNS/eval-ablations" --renders 0
   for m in base unweighted nocond; do
     BREPMATCH_MODEL=$RUNS/short/$m.safetensors brepmatch evaluate "$DATA" --split test --methods model \
