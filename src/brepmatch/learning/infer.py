@@ -58,6 +58,26 @@ def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
     return torch.where(is_best, second[idx], best[idx])
 
 
+class _Rows:
+    """A tensor grown by appending rows (capacity doubles, so appends do not copy it all)."""
+
+    def __init__(self, t: torch.Tensor) -> None:
+        self.buf, self.n = t, t.shape[0]
+
+    def append(self, x: torch.Tensor) -> None:
+        if self.n + x.shape[0] > self.buf.shape[0]:
+            grown = self.buf.new_empty((max(2 * self.buf.shape[0], self.n + x.shape[0], 16),) + self.buf.shape[1:])
+            grown[: self.n] = self.buf[: self.n]
+            self.buf = grown
+        self.buf[self.n: self.n + x.shape[0]] = x
+        self.n += x.shape[0]
+
+    @property
+    def t(self) -> torch.Tensor:
+        """The rows so far (a view: writing into it writes the buffer)."""
+        return self.buf[: self.n]
+
+
 def _pairs(ms: list[Match]) -> torch.Tensor:
     return torch.tensor([(m.original, m.updated) for m in ms], dtype=torch.int64).reshape(-1, 2)
 
@@ -113,6 +133,8 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     prob = {k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k])) if c.shape[0]
             else torch.zeros(0) for k, c in cand.items()}
 
+    grown: dict[str, tuple[_Rows, ...]] = {}
+
     def grow(k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
         """Add (and score) the shift-predicted candidates of the asking entities."""
         sa, _, sb, _ = shifts[k]
@@ -121,12 +143,19 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
         if new.shape[0] == 0:
             return
         nb = counts[k][1]
-        new = new[~torch.isin(new[:, 0] * nb + new[:, 1], cand[k][:, 0] * nb + cand[k][:, 1])]
+        if k not in grown:
+            grown[k] = (_Rows(cand[k]), _Rows(static[k]), _Rows(prob[k]), _Rows(cand[k][:, 0] * nb + cand[k][:, 1]))
+        rows_c, rows_s, rows_p, rows_key = grown[k]
+        key = new[:, 0] * nb + new[:, 1]
+        fresh_pairs = ~torch.isin(key, rows_key.t)
+        new, key = new[fresh_pairs], key[fresh_pairs]
         if new.shape[0] == 0:
             return
         st = model.static(k, pair, new[:, 0], new[:, 1])
         p = torch.sigmoid(model.score(k, za, zb, pair, new[:, 0], new[:, 1], shifts, st))
-        cand[k], static[k], prob[k] = torch.cat([cand[k], new]), torch.cat([static[k], st]), torch.cat([prob[k], p])
+        for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p), (rows_key, key)):
+            rows.append(x)
+        cand[k], static[k], prob[k] = rows_c.t, rows_s.t, rows_p.t
 
     if shifts is not None and condition and shifted:
         for k in KINDS:

@@ -150,11 +150,16 @@ def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tens
     heads, ch = conv.heads, conv.out_channels
     if nodes is None:
         loops = torch.arange(n)
+        xs = conv.lin(x).view(n, heads, ch)
     else:
         keep = nodes[dst]
         src, dst, etype = src[keep], dst[keep], etype[keep]
         loops = nodes.nonzero().squeeze(1)
-    xs = conv.lin(x).view(n, heads, ch)
+        need = nodes.clone()
+        need[src] = True  # the rows the kept edges read
+        rows = need.nonzero().squeeze(1)
+        xs = x.new_zeros((n, heads, ch))
+        xs[rows] = conv.lin(x.index_select(0, rows)).view(-1, heads, ch)
     a_src = (xs * conv.att_src).sum(-1)
     a_dst = (xs * conv.att_dst).sum(-1)
     table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
@@ -201,8 +206,12 @@ class Conditioner(nn.Module):
         return torch.cat(xs)
 
     def layer(self, k: int, x: torch.Tensor, src, dst, et, nodes: torch.Tensor | None = None) -> torch.Tensor:
-        """Layer ``k`` (residual GAT, SiLU, LayerNorm); with ``nodes``, only those rows are valid."""
-        return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et, nodes)))
+        """Layer ``k`` (residual GAT, SiLU, LayerNorm); with ``nodes``, only those rows, in order."""
+        out = typed_gat(self.convs[k], x, src, dst, et, nodes)
+        if nodes is not None:
+            rows = nodes.nonzero().squeeze(1)
+            x, out = x.index_select(0, rows), out.index_select(0, rows)
+        return self.norms[k](x + self.act(out))
 
     @staticmethod
     def split(x: torch.Tensor, ha: dict, hb: dict, off: dict) -> tuple[dict, dict]:
@@ -266,9 +275,8 @@ class ConditionState:
                 grown[self.dst[dirty[self.src]]] = True
                 dirty = grown
             self.reach[k] = dirty
-            out = self.cond.layer(k, self.xs[k], self.src, self.dst, self.et, dirty)
             x = self.xs[k + 1].clone()
-            x[dirty] = out[dirty]
+            x[dirty] = self.cond.layer(k, self.xs[k], self.src, self.dst, self.et, dirty)
             self.xs[k + 1] = x
         return dirty
 
