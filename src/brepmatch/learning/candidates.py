@@ -58,4 +58,7 @@ def shifted_candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, shift_a: torch.
         src = who.repeat_interleave(near.shape[1])
         pairs = torch.stack([near.reshape(-1), src], dim=1) if flip else torch.stack([src, near.reshape(-1)], dim=1)
         out.append(pairs)
-    return torch.unique(torch.cat(out), dim=0)
+    pairs = torch.cat(out)
+    nb = max(pos_b.shape[0], 1)
+    key = torch.unique(pairs[:, 0] * nb + pairs[:, 1])  # sorted, as torch.unique(dim=0) gives
+    return torch.stack([key // nb, key % nb], dim=1)
