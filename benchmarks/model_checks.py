@@ -4,7 +4,8 @@ near-zero candidates against rescoring every changed one (matches that differ, t
 matching time against read time for test pairs of about 50, 200 and 700 faces (the nearest
 sizes the split has).
 
-    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12] [--lazy 60]
+    python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12]
+        [--lazy 60 [--lazy-split val]] [--threads 1] [--repeat 3] [--speed-only]
 """
 
 from __future__ import annotations
@@ -35,8 +36,10 @@ def main() -> None:
     ap.add_argument("--greedy", type=int, default=12, help="val pairs (<= 150 faces) for the batching check")
     ap.add_argument("--extra", nargs="*", default=[], metavar="OLD:NEW",
                     help="more pairs for the speed table (e.g. large revision pairs)")
-    ap.add_argument("--lazy", type=int, default=60, help="val pairs for the lazy-rescoring check")
+    ap.add_argument("--lazy", type=int, default=60, help="pairs for the lazy-rescoring check")
+    ap.add_argument("--lazy-split", default="val", help="split for the lazy-rescoring check")
     ap.add_argument("--threads", type=int, default=1, help="torch threads (the CLI uses torch's default)")
+    ap.add_argument("--repeat", type=int, default=3, help="speed table: median of this many runs per pair")
     ap.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
@@ -65,7 +68,7 @@ def main() -> None:
         print(f"candidate recall of true pairs ({len(sizes)} val pairs): " +
               ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
         _batching(root, model, args.greedy)
-        _lazy(root, model, args.lazy)
+        _lazy(root, model, args.lazy, args.lazy_split)
     targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
     print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'match/read':>10}")
@@ -78,21 +81,25 @@ def main() -> None:
         old, new = e.split(":", 1)
         jobs.append((Path(new).parent.name or new, Path(old), Path(new)))
     for i, fa, fb in jobs:
-        a, b = load(fa), load(fb)
-        n = b.counts()["faces"]
-        read = a.timings["read"] + b.timings["read"]
-        prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
-        t0 = time.perf_counter()
-        ex = exact_match(a, b)
-        t1 = time.perf_counter()
-        model_match(model, a, b, ex)
-        dt = time.perf_counter() - t1
-        print(f"{i[:44]:<44} {n:>6} {read:>7.3f} {prep:>10.3f} {t1 - t0:>8.3f} {dt:>8.3f} {(t1 - t0 + dt) / read:>10.2f}")
+        runs = []
+        for _ in range(args.repeat):
+            a, b = load(fa), load(fb)
+            n = b.counts()["faces"]
+            read = a.timings["read"] + b.timings["read"]
+            prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
+            t0 = time.perf_counter()
+            ex = exact_match(a, b)
+            t1 = time.perf_counter()
+            model_match(model, a, b, ex)
+            dt = time.perf_counter() - t1
+            runs.append((read, prep, t1 - t0, dt, (t1 - t0 + dt) / read))
+        read, prep, ex_s, dt, ratio = np.median(np.array(runs), axis=0)  # each column's median
+        print(f"{i[:44]:<44} {n:>6} {read:>7.3f} {prep:>10.3f} {ex_s:>8.3f} {dt:>8.3f} {ratio:>10.2f}")
 
 
-def _lazy(root: Path, model, n: int) -> None:
+def _lazy(root: Path, model, n: int, split: str = "val") -> None:
     """Default (lazy) rescoring against rescoring every candidate whose inputs changed."""
-    ids = json.loads((root / "splits.json").read_text())["val"][:n]
+    ids = json.loads((root / "splits.json").read_text())[split][:n]
     differ, pairs_differ, total = 0, 0, 0
     secs = {"lazy": 0.0, "exact": 0.0}
     for i in ids:
@@ -109,7 +116,7 @@ def _lazy(root: Path, model, n: int) -> None:
         differ += diff
         pairs_differ += diff > 0
         total += len(got["exact"])
-    print(f"lazy vs exact rescoring, {len(ids)} val pairs: {differ} of {total} matches differ "
+    print(f"lazy vs exact rescoring, {len(ids)} {split} pairs: {differ} of {total} matches differ "
           f"(in {pairs_differ} pairs); {secs['lazy']:.1f} s vs {secs['exact']:.1f} s")
 
 
