@@ -143,7 +143,7 @@ def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tens
     (types × heads) instead of a (edges × 64) product per layer, and a self loop's term (whose
     attributes are the mean of the node's incoming ones) is the mean of its incoming edges'
     terms, as ``lin_edge`` is linear. With ``nodes`` (a boolean mask) only those nodes' rows are
-    computed (the others are zero): a node's output depends only on the edges into it.
+    computed (the other rows are not meaningful): a node's output depends only on the edges into it.
     ``tests/learning/test_model.py`` checks both against ``conv``.
     """
     n = x.shape[0]
@@ -242,8 +242,9 @@ class ConditionState:
     change: adding the edge u–v changes layer 1 at u and v, and layer k at the nodes within
     k − 1 hops of them (a node's output depends only on its inputs and the edges into it), so
     the outputs equal :meth:`Conditioner.forward` on all the matches so far (to float rounding;
-    ``tests/learning/test_model.py`` checks it). A round that adds a few matches then costs a
-    few hundred nodes instead of the whole joint graph.
+    ``tests/learning/test_model.py`` checks it). A round that adds a few matches then costs
+    only the nodes they reach (on a 500-face pair about half the joint graph, since a large face
+    neighbours many others).
     """
 
     def __init__(self, cond: Conditioner, enc, matches: dict[str, torch.Tensor]) -> None:
