@@ -32,7 +32,7 @@ from torch_geometric.utils import scatter
 
 from brepmatch.learning.candidates import candidates, shifted_candidates
 from brepmatch.learning.inputs import pair_tensors
-from brepmatch.learning.model import KINDS, MatchModel
+from brepmatch.learning.model import KINDS, Conditioner, MatchModel
 from brepmatch.matching.result import Match, Matches
 
 DEFAULT_THRESHOLD = 0.7
@@ -204,34 +204,30 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             break
         if state is None or not condition:
             continue  # nothing the model reads depends on the matches
-        dirty = state.add({k: _pairs(v) for k, v in new.items()})
+        added = {k: _pairs(v) for k, v in new.items()}
+        prior = {k: torch.cat([prior[k], added[k]]) for k in KINDS}
+        dirty_a, dirty_b = Conditioner.split(state.add(added), ha, hb, enc[2])  # per-type node masks
+        near_a, near_b = Conditioner.split(state.reach[LAZY_HOPS], ha, hb, enc[2])
         za, zb = state.outputs()
-        prior = {k: _pairs(out.of(k)) for k in KINDS}
         fresh = model.shifts(pair, prior)
-        off = enc[2]
+        moved = {k: (_changed(shifts[k][:2], fresh[k][:2]), _changed(shifts[k][2:], fresh[k][2:]))
+                 for k in KINDS} if fresh is not None else {}
         for k in KINDS:
             c = cand[k]
             if c.shape[0] == 0:
                 continue
-            chg_a = dirty[off[("a", k)]:off[("a", k)] + counts[k][0]]
-            chg_b = dirty[off[("b", k)]:off[("b", k)] + counts[k][1]]
-            if fresh is not None:
-                chg_a = chg_a | _changed(shifts[k][:2], fresh[k][:2])
-                chg_b = chg_b | _changed(shifts[k][2:], fresh[k][2:])
+            chg_a, chg_b = dirty_a[k], dirty_b[k]
+            if k in moved:
+                chg_a, chg_b = chg_a | moved[k][0], chg_b | moved[k][1]
             redo = chg_a[c[:, 0]] | chg_b[c[:, 1]]
             if lazy > 0:
-                near = state.reach[LAZY_HOPS]
-                near_a = near[off[("a", k)]:off[("a", k)] + counts[k][0]]
-                near_b = near[off[("b", k)]:off[("b", k)] + counts[k][1]]
-                redo &= (prob[k] >= lazy) | near_a[c[:, 0]] | near_b[c[:, 1]]
+                redo &= (prob[k] >= lazy) | near_a[k][c[:, 0]] | near_b[k][c[:, 1]]
             redo &= ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
             if redo.any():
                 prob[k][redo] = torch.sigmoid(model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh,
                                                           static[k][redo]))
-        moved = {k: (_changed(shifts[k][:2], fresh[k][:2]) & (fresh[k][1] > 0),
-                     _changed(shifts[k][2:], fresh[k][2:]) & (fresh[k][3] > 0)) for k in KINDS} if fresh else {}
         shifts = fresh
         if shifted:
             for k, (ask_a, ask_b) in moved.items():
-                grow(k, ask_a, ask_b)
+                grow(k, ask_a & (fresh[k][1] > 0), ask_b & (fresh[k][3] > 0))
     return out

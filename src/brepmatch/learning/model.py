@@ -224,15 +224,7 @@ class Conditioner(nn.Module):
 
     def forward(self, ha: dict, hb: dict, base_edges: torch.Tensor, base_types: torch.Tensor, off: dict,
                 matches: dict[str, torch.Tensor]) -> tuple[dict, dict]:
-        x = self.initial(ha, hb)
-        me, mt = match_edges(off, matches)
-        ei = torch.cat([base_edges, me], dim=1)
-        et = torch.cat([base_types, mt])
-        keep = ei[0] != ei[1]  # as GATConv does (a seam edge makes a face its own neighbour)
-        src, dst, et = ei[0, keep], ei[1, keep], et[keep]
-        for k in range(len(self.convs)):
-            x = self.layer(k, x, src, dst, et)
-        return self.split(x, ha, hb, off)
+        return ConditionState(self, (ha, hb, off, base_edges, base_types), matches).outputs()
 
 
 class ConditionState:
@@ -252,7 +244,7 @@ class ConditionState:
         self.cond, self.ha, self.hb, self.off = cond, ha, hb, off
         me, mt = match_edges(off, matches)
         edges, types = torch.cat([edges, me], dim=1), torch.cat([types, mt])
-        keep = edges[0] != edges[1]
+        keep = edges[0] != edges[1]  # as GATConv does (a seam edge makes a face its own neighbour)
         self.src, self.dst, self.et = edges[0, keep], edges[1, keep], types[keep]
         self.xs = [cond.initial(ha, hb)]
         for k in range(len(cond.convs)):
