@@ -30,6 +30,9 @@ def add_parser(sub):
     p.add_argument("--limit", type=int, default=None, help="use only the first N source parts")
     p.add_argument("--every", type=int, default=1, help="use every K-th source part (a spread-out subset)")
     p.add_argument("--procedural", type=int, default=0, help="add N procedural parts to the sources")
+    p.add_argument("--splits", default=None,
+                   help="generate only the parts of these splits, e.g. val,test (the same pairs as in the full "
+                   "dataset; rerun without it to add the rest)")
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
 
@@ -39,7 +42,8 @@ def run(args) -> int:
         raise BadInputError("give --corpus DIR and/or --procedural N")
     card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
                     workers=args.workers, limit=args.limit, procedural_count=args.procedural,
-                    part_timeout=args.part_timeout, progress=not args.quiet, every=args.every)
+                    part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
+                    splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None)
     if not args.quiet:
         print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
               f"{card['rejected_total']} variations rejected) -> {args.out}")

@@ -229,8 +229,14 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
 
 def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
              seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
-             part_timeout: float = 600.0, progress: bool = True, every: int = 1) -> dict:
-    """Generate (or resume) a dataset; returns the dataset card written to dataset.json."""
+             part_timeout: float = 600.0, progress: bool = True, every: int = 1,
+             splits: tuple[str, ...] | None = None) -> dict:
+    """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
+
+    ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
+    The split of a part is decided over all listed sources either way, so such a partial
+    dataset holds exactly the pairs of those splits of the full one, and a later run without
+    ``splits`` fills in the rest."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
@@ -241,6 +247,12 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
         sources = sources[:limit]
     if not sources:
         raise BadInputError("no source parts (empty corpus and no --procedural parts)")
+    side = split_keys([s.key for s in sources], seed)
+    if splits is not None:
+        bad = sorted(set(splits) - {"train", "val", "test"})
+        if bad or not splits:
+            raise BadInputError(f"--splits takes train, val and/or test, got {','.join(splits) or 'nothing'}")
+    wanted = [s for s in sources if splits is None or side[s.key] in splits]
     root = Path(out)
     (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
     (root / "pairs").mkdir(exist_ok=True)
@@ -257,7 +269,7 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
 
     results: dict[str, dict] = {}
     todo, priors = [], {}
-    for s in sources:
+    for s in wanted:
         f = root / ".work" / "results" / f"{s.id}.json"
         if f.exists():
             rec = json.loads(f.read_text())
@@ -271,7 +283,7 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     from tqdm import tqdm
 
-    bar = tqdm(total=len(sources), initial=len(results), unit="part", disable=not progress, desc=f"generate {kind}")
+    bar = tqdm(total=len(wanted), initial=len(results), unit="part", disable=not progress, desc=f"generate {kind}")
     running: dict[str, tuple] = {}
     queue = list(todo)
     try:
@@ -324,9 +336,10 @@ def split_keys(keys: list[str], seed: int) -> dict[str, str]:
 
 
 def write_card(root: Path, sources: list[Source], results: dict, config: dict, corpus: str | None) -> dict:
-    """Write splits.json and dataset.json from the per-part results."""
+    """Write splits.json and dataset.json from the per-part results (splits decided over all
+    ``sources``, whether or not each has a result yet)."""
     order = [s.id for s in sources if s.id in results]
-    side = split_keys([results[i]["key"] for i in order], config["seed"])
+    side = split_keys([s.key for s in sources], config["seed"])
     splits = {"train": [], "val": [], "test": []}
     rejected: dict[str, int] = {}
     edits: dict[str, int] = {}
@@ -354,7 +367,7 @@ def write_card(root: Path, sources: list[Source], results: dict, config: dict, c
     n_pairs = sum(len(v) for v in splits.values())
     card = {
         "generator": f"brepmatch {__version__}", **config, "corpus": str(corpus) if corpus else None,
-        "parts": {"listed": len(sources), "used": sum(1 for s in order if results[s]["pairs"]),
+        "parts": {"listed": len(sources), "generated": len(order), "used": sum(1 for s in order if results[s]["pairs"]),
                   "skipped": sum(skipped.values()), "skipped_by_reason": skipped},
         "pairs": n_pairs, "split_pairs": {k: len(v) for k, v in splits.items()},
         "split_parts": {k: sum(1 for s in order if side[results[s]["key"]] == k and results[s]["pairs"])
