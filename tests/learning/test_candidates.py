@@ -37,3 +37,17 @@ def test_shifted_candidates_only_pair_with_free_entities():
     assert sorted(got.tolist()) == [[0, 1], [2, 1]]  # updated 1 asks; original 1 is taken
     got = shifted_candidates(pos, pos, torch.zeros(3, 3), torch.zeros(3, 3), one, none, one, free, k=3)
     assert sorted(got.tolist()) == [[1, 0], [1, 2]]
+
+
+@settings(max_examples=30, deadline=None)
+@given(na=st.integers(1, 30), nb=st.integers(1, 30), seed=st.integers(0, 1000))
+def test_candidates_are_the_sorted_union_of_nearest_and_most_similar(na, nb, seed):
+    g = torch.Generator().manual_seed(seed)
+    pos_a, pos_b = torch.rand(na, 3, generator=g), torch.rand(nb, 3, generator=g)
+    emb_a, emb_b = torch.randn(na, 8, generator=g), torch.randn(nb, 8, generator=g)
+    got = candidates(pos_a, pos_b, emb_a, emb_b, k_space=3, k_embed=2)
+    near = torch.cdist(pos_b, pos_a).topk(min(3, na), dim=1, largest=False).indices
+    sim = torch.nn.functional.normalize(emb_b, dim=1) @ torch.nn.functional.normalize(emb_a, dim=1).T
+    top = sim.topk(min(2, na), dim=1).indices
+    want = {(int(a), j) for j in range(nb) for a in near[j]} | {(int(a), j) for j in range(nb) for a in top[j]}
+    assert got.tolist() == sorted(map(list, want))

@@ -235,7 +235,7 @@ def test_typed_gat_equals_gatconv():
         nodes[::3] = True
         nodes[n - 1] = True
         part = typed_gat(conv, x, src[keep], dst[keep], et[keep], nodes)
-        assert torch.allclose(part[nodes], ref[nodes], atol=1e-5)
+        assert torch.allclose(part, ref[nodes], atol=1e-5)
 
 
 def test_incremental_conditioning_equals_a_full_pass(pair):

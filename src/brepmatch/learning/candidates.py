@@ -30,7 +30,9 @@ def candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, emb_a: torch.Tensor, em
         sim = eb @ ea.T
         top = sim.topk(ke, dim=1).indices
         out.append(torch.stack([top.reshape(-1), torch.arange(nb).repeat_interleave(ke)], dim=1))
-    return torch.unique(torch.cat(out), dim=0)
+    pairs = torch.cat(out)
+    key = torch.unique(pairs[:, 0] * nb + pairs[:, 1])  # sorted: the order of torch.unique(dim=0), faster
+    return torch.stack([key // nb, key % nb], dim=1)
 
 
 def shifted_candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, shift_a: torch.Tensor, shift_b: torch.Tensor,

@@ -94,10 +94,25 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
     return (p >= best_a[i]) & (p >= best_b[j])
 
 
+def _eligible(p: torch.Tensor, c: torch.Tensor, na: int, nb: int, threshold: float, margin: float,
+              mutual: bool) -> torch.Tensor:
+    """Mask of the candidates ``c`` (free pairs, scores ``p``) a round may accept: at least
+    ``threshold``, ahead of every rival candidate of either entity by ``margin``, and (with
+    ``mutual``) the best candidate of both entities. Dropping candidates below ``threshold -
+    margin`` beforehand does not change the answer for the others."""
+    keep = p >= threshold
+    if margin > 0:
+        keep &= p - torch.maximum(_runner_up(p, c[:, 0], na), _runner_up(p, c[:, 1], nb)) >= margin
+    if mutual:
+        keep &= _mutual_best(p, c[:, 0], c[:, 1], na, nb)
+    return keep
+
+
 @torch.no_grad()
 def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
                 iterate: bool = True, condition: bool = True, batch: int | None = None,
-                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY, shifted: bool = True) -> Matches:
+                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY, shifted: bool = True,
+                trace: dict | None = None) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
@@ -107,7 +122,8 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     of either entity (ambiguous pairs are left unmatched; a later round may accept them once
     the matches around them have settled the ambiguity); ``lazy`` > 0 keeps the last score of a
     candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
-    Scores are the model's probabilities, in [threshold, 1].
+    Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
+    entity type, the final candidate pairs and their last scores (for diagnostics).
     """
     model.eval()
     pair = pair_tensors(original, updated)
@@ -133,7 +149,7 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     prob = {k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k])) if c.shape[0]
             else torch.zeros(0) for k, c in cand.items()}
 
-    grown: dict[str, tuple[_Rows, ...]] = {}
+    grown: dict[str, tuple] = {}  # kind -> (candidate, static and score rows, set of pair keys)
 
     def grow(k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
         """Add (and score) the shift-predicted candidates of the asking entities."""
@@ -144,16 +160,17 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             return
         nb = counts[k][1]
         if k not in grown:
-            grown[k] = (_Rows(cand[k]), _Rows(static[k]), _Rows(prob[k]), _Rows(cand[k][:, 0] * nb + cand[k][:, 1]))
-        rows_c, rows_s, rows_p, rows_key = grown[k]
-        key = new[:, 0] * nb + new[:, 1]
-        fresh_pairs = ~torch.isin(key, rows_key.t)
-        new, key = new[fresh_pairs], key[fresh_pairs]
-        if new.shape[0] == 0:
+            grown[k] = (_Rows(cand[k]), _Rows(static[k]), _Rows(prob[k]), set((cand[k][:, 0] * nb + cand[k][:, 1]).tolist()))
+        rows_c, rows_s, rows_p, known = grown[k]
+        key = (new[:, 0] * nb + new[:, 1]).tolist()
+        fresh_pairs = torch.tensor([x not in known for x in key], dtype=torch.bool)
+        if not fresh_pairs.any():
             return
+        new = new[fresh_pairs]
+        known.update(key)
         st = model.static(k, pair, new[:, 0], new[:, 1])
         p = torch.sigmoid(model.score(k, za, zb, pair, new[:, 0], new[:, 1], shifts, st))
-        for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p), (rows_key, key)):
+        for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p)):
             rows.append(x)
         cand[k], static[k], prob[k] = rows_c.t, rows_s.t, rows_p.t
 
@@ -167,18 +184,15 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
             c = cand[k]
             if c.shape[0] == 0:
                 continue
-            free = ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
-            c = c[free]
             free_total += int((~used_b[k]).sum())
+            # a candidate below threshold - margin can neither be accepted nor stop one that is
+            # (it is beaten by at least the margin), so the selection looks only at the rest
+            live = (prob[k] >= threshold - max(margin, 0.0)) & ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
+            c = c[live]
             if c.shape[0] == 0:
                 continue
-            p = prob[k][free]
-            keep = p >= threshold
-            if margin > 0:
-                rival = torch.maximum(_runner_up(p, c[:, 0], counts[k][0]), _runner_up(p, c[:, 1], counts[k][1]))
-                keep &= p - rival >= margin
-            if iterate:
-                keep &= _mutual_best(p, c[:, 0], c[:, 1], *counts[k])
+            p = prob[k][live]
+            keep = _eligible(p, c, *counts[k], threshold, margin, iterate)
             if keep.any():
                 scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
         if not scored:
@@ -230,4 +244,6 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
         if shifted:
             for k, (ask_a, ask_b) in moved.items():
                 grow(k, ask_a & (fresh[k][1] > 0), ask_b & (fresh[k][3] > 0))
+    if trace is not None:
+        trace.update({k: (cand[k], prob[k]) for k in KINDS})
     return out

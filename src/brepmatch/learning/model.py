@@ -143,23 +143,27 @@ def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tens
     (types × heads) instead of a (edges × 64) product per layer, and a self loop's term (whose
     attributes are the mean of the node's incoming ones) is the mean of its incoming edges'
     terms, as ``lin_edge`` is linear. With ``nodes`` (a boolean mask) only those nodes' rows are
-    computed (the other rows are not meaningful): a node's output depends only on the edges into it.
+    computed and returned, in index order: a node's output depends only on the edges into it.
     ``tests/learning/test_model.py`` checks both against ``conv``.
     """
-    n = x.shape[0]
     heads, ch = conv.heads, conv.out_channels
     if nodes is None:
+        n = x.shape[0]
         loops = torch.arange(n)
         xs = conv.lin(x).view(n, heads, ch)
-    else:
+    else:  # renumber the rows involved (the nodes and their sources) 0..n-1, nodes first
         keep = nodes[dst]
         src, dst, etype = src[keep], dst[keep], etype[keep]
-        loops = nodes.nonzero().squeeze(1)
-        need = nodes.clone()
-        need[src] = True  # the rows the kept edges read
-        rows = need.nonzero().squeeze(1)
-        xs = x.new_zeros((n, heads, ch))
-        xs[rows] = conv.lin(x.index_select(0, rows)).view(-1, heads, ch)
+        extra = torch.zeros_like(nodes)
+        extra[src] = True
+        extra &= ~nodes
+        rows = torch.cat([nodes.nonzero().squeeze(1), extra.nonzero().squeeze(1)])
+        n = rows.shape[0]
+        local = torch.empty(nodes.shape[0], dtype=torch.int64)
+        local[rows] = torch.arange(n)
+        src, dst = local.index_select(0, src), local.index_select(0, dst)
+        loops = torch.arange(int(nodes.sum()))
+        xs = conv.lin(x.index_select(0, rows)).view(n, heads, ch)
     a_src = (xs * conv.att_src).sum(-1)
     a_dst = (xs * conv.att_dst).sum(-1)
     table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
@@ -169,8 +173,8 @@ def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tens
     alpha = a_src.index_select(0, s) + a_dst.index_select(0, d) + torch.cat([a_edge, a_loop])
     alpha = softmax(nn.functional.leaky_relu(alpha, conv.negative_slope), d, num_nodes=n)
     alpha = nn.functional.dropout(alpha, p=conv.dropout, training=conv.training)
-    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, dim=0, dim_size=n, reduce="sum")
-    out = out.view(n, heads * ch)
+    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, dim=0, dim_size=loops.shape[0], reduce="sum")
+    out = out.view(-1, heads * ch)
     return out if conv.bias is None else out + conv.bias
 
 
@@ -209,8 +213,7 @@ class Conditioner(nn.Module):
         """Layer ``k`` (residual GAT, SiLU, LayerNorm); with ``nodes``, only those rows, in order."""
         out = typed_gat(self.convs[k], x, src, dst, et, nodes)
         if nodes is not None:
-            rows = nodes.nonzero().squeeze(1)
-            x, out = x.index_select(0, rows), out.index_select(0, rows)
+            x = x.index_select(0, nodes.nonzero().squeeze(1))
         return self.norms[k](x + self.act(out))
 
     @staticmethod
