@@ -1,0 +1,120 @@
+"""Why the learned matcher misses true pairs: for every updated entity whose true partner it
+did not match, the reason at the end of inference, counted per entity type, and the pairs with
+the most misses, and the share of faces missed in the pairs each edit took part in.
+
+Reasons: ``taken`` (the true original went to another updated entity), ``no candidate`` (the
+true pair never entered the candidate set), ``below threshold`` (its last score is under the
+threshold), ``outscored`` (a rival candidate of either entity scores higher), ``margin`` (it is
+the best of both entities' candidates but a rival is within the margin).
+
+    python benchmarks/model_misses.py data/complete [--split test] [--limit N] [--threshold 0.7] [--top 10]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import Counter
+
+import torch
+
+from brepmatch.evaluation.harness import dataset_pairs
+from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
+from brepmatch.learning.weights import SHIPPED, load_model
+from brepmatch.loading.part import load
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import KINDS, read_json
+
+REASONS = ("taken", "no candidate", "below threshold", "outscored", "margin")
+
+
+def reasons(pred, truth, trace: dict, threshold: float, margin: float) -> dict[str, Counter]:
+    """Per entity type, a Counter of the reasons true pairs were not matched."""
+    out = {}
+    for k in KINDS:
+        got = {m.updated: m.original for m in pred.of(k)}
+        taken = {m.original for m in pred.of(k)}
+        cand, prob = trace.get(k, (torch.zeros((0, 2), dtype=torch.int64), torch.zeros(0)))
+        score = {(int(a), int(b)): float(p) for (a, b), p in zip(cand.tolist(), prob.tolist())}
+        best_a, best_b = {}, {}
+        for (a, b), p in score.items():
+            if a not in taken and b not in got:
+                best_a.setdefault(a, []).append(p)
+                best_b.setdefault(b, []).append(p)
+        c = Counter()
+        for m in truth.of(k):
+            o, u = m.original, m.updated
+            if got.get(u) == o:
+                continue
+            if u in got:
+                continue  # matched elsewhere: an incorrect label, not a miss
+            if o in taken:
+                c["taken"] += 1
+                continue
+            p = score.get((o, u))
+            if p is None:
+                c["no candidate"] += 1
+                continue
+            if p < threshold:
+                c["below threshold"] += 1
+                continue
+            rivals = sorted(best_a.get(o, []) + best_b.get(u, []), reverse=True)
+            rivals.remove(p)  # itself, once from each side
+            rivals.remove(p)
+            top = rivals[0] if rivals else 0.0
+            c["outscored" if top > p else "margin"] += 1
+        out[k] = c
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dataset")
+    ap.add_argument("--split", default="test")
+    ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--threshold", type=float, default=0.7)
+    ap.add_argument("--margin", type=float, default=DEFAULT_MARGIN)
+    ap.add_argument("--model", default=str(SHIPPED))
+    ap.add_argument("--top", type=int, default=10, help="list the pairs with the most missed faces")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    model, _ = load_model(args.model)
+    from tqdm import tqdm
+
+    total = {k: Counter() for k in KINDS}
+    n_upd = Counter()
+    per_pair = []
+    by_edit: dict[str, list[int]] = {}  # edit -> [missed faces, updated faces, pairs]
+    for d in tqdm(dataset_pairs(args.dataset, args.split)[: args.limit], unit="pair"):
+        orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
+        truth, _ = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
+        trace: dict = {}
+        pred = model_match(model, orig, upd, exact_match(orig, upd), threshold=args.threshold,
+                           margin=args.margin, trace=trace)
+        r = reasons(pred, truth, trace, args.threshold, args.margin)
+        for k in KINDS:
+            total[k] += r[k]
+            n_upd[k] += upd.counts()[k]
+        per_pair.append((sum(r["faces"].values()), d.name, upd.counts()["faces"], r["faces"]))
+        edits = {e["edit"] for e in json.loads((d / "edits.json").read_text())["edits"]} if (d / "edits.json").exists() else set()
+        for e in edits:
+            row = by_edit.setdefault(e, [0, 0, 0])
+            row[0] += sum(r["faces"].values())
+            row[1] += upd.counts()["faces"]
+            row[2] += 1
+    print(f"missed true pairs by reason, % of updated entities ({args.split}, threshold {args.threshold}, "
+          f"margin {args.margin})")
+    print(f"{'':>10}" + "".join(f"{x:>17}" for x in REASONS))
+    for k in KINDS:
+        print(f"{k:>10}" + "".join(f"{100 * total[k][x] / max(n_upd[k], 1):>16.2f}%" for x in REASONS))
+    if by_edit:
+        print("\nfaces missed in the pairs with each edit (a pair has one to four edits):")
+        for e, (miss, nf, npairs) in sorted(by_edit.items(), key=lambda x: -x[1][0] / max(x[1][1], 1)):
+            print(f"  {e:<14} {100 * miss / max(nf, 1):>5.2f}% of {nf:>6} faces in {npairs:>3} pairs")
+    print("\npairs with the most missed faces:")
+    for n, name, nf, r in sorted(per_pair, reverse=True)[: args.top]:
+        print(f"  {name:<40} {n:>4} of {nf:>4} faces  " + ", ".join(f"{x} {r[x]}" for x in REASONS if r[x]))
+
+
+if __name__ == "__main__":
+    main()
