@@ -49,6 +49,10 @@ def main() -> None:
     hit = {k: 0 for k in KINDS}
     total = {k: 0 for k in KINDS}
     sizes = []
+    if ids:
+        from brepmatch.learning.train import build_cache
+
+        build_cache(root, ids, workers=2, progress=True)  # the tensors training caches (made here if missing)
     with torch.no_grad():
         for i in ids:
             f = root / ".cache" / f"{i}.safetensors"
