@@ -2,22 +2,15 @@
 it accepts by score and print, per bin and entity type, the share that the truth confirms (a
 calibrated score of 0.75 is right three times in four), with the expected calibration error.
 
-    python benchmarks/model_calibration.py data/complete [--split val] [--limit N] [--threshold 0.3]
+    python benchmarks/model_calibration.py data/complete [--split val] [--limit N] [--threshold 0.3] [--margin 0.2] [--model M]
 """
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
-import torch
 
-from brepmatch.evaluation.harness import dataset_pairs
-from brepmatch.learning.infer import model_match
-from brepmatch.learning.weights import SHIPPED, load_model
-from brepmatch.loading.part import load
-from brepmatch.matching.exact import exact_match
-from brepmatch.matching.result import KINDS, read_json
+from _model_runs import arguments, model_runs
+from brepmatch.matching.result import KINDS
 
 EDGES = np.array([0.0, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0001])
 
@@ -43,23 +36,10 @@ def judged(pred, truth, raw: dict) -> dict[str, list[tuple[float, bool]]]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("dataset")
-    ap.add_argument("--split", default="val")
-    ap.add_argument("--limit", type=int, default=None)
-    ap.add_argument("--threshold", type=float, default=0.3)
-    ap.add_argument("--model", default=str(SHIPPED))
-    args = ap.parse_args()
-    torch.set_num_threads(1)
-    model, _ = load_model(args.model)
-    from tqdm import tqdm
-
+    args = arguments(__doc__, split="val", threshold=0.3).parse_args()
     rows = {k: [] for k in KINDS}
-    for d in tqdm(dataset_pairs(args.dataset, args.split)[: args.limit], unit="pair"):
-        orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
-        truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
-        pred = model_match(model, orig, upd, exact_match(orig, upd), threshold=args.threshold)
-        for k, r in judged(pred, truth, raw).items():
+    for run in model_runs(args):
+        for k, r in judged(run.pred, run.truth, run.raw).items():
             rows[k] += r
     print(f"accepted model pairs by score: share right (count), {args.split}, run down to {args.threshold}")
     lo = [b for b in EDGES[:-1] if b >= args.threshold - 1e-9]

@@ -7,23 +7,18 @@ true pair never entered the candidate set), ``below threshold`` (its last score 
 threshold), ``outscored`` (a rival candidate of either entity scores higher), ``margin`` (it is
 the best of both entities' candidates but a rival is within the margin).
 
-    python benchmarks/model_misses.py data/complete [--split test] [--limit N] [--threshold 0.7] [--top 10]
+    python benchmarks/model_misses.py data/complete [--split test] [--limit N] [--threshold 0.7] [--margin 0.2] [--model M] [--top 10]
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 from collections import Counter
 
 import torch
 
-from brepmatch.evaluation.harness import dataset_pairs
-from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
-from brepmatch.learning.weights import SHIPPED, load_model
-from brepmatch.loading.part import load
-from brepmatch.matching.exact import exact_match
-from brepmatch.matching.result import KINDS, read_json
+from _model_runs import arguments, model_runs
+from brepmatch.matching.result import KINDS
 
 REASONS = ("taken", "no candidate", "below threshold", "outscored", "margin")
 
@@ -68,30 +63,16 @@ def reasons(pred, truth, trace: dict, threshold: float, margin: float) -> dict[s
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("dataset")
-    ap.add_argument("--split", default="test")
-    ap.add_argument("--limit", type=int, default=None)
-    ap.add_argument("--threshold", type=float, default=0.7)
-    ap.add_argument("--margin", type=float, default=DEFAULT_MARGIN)
-    ap.add_argument("--model", default=str(SHIPPED))
+    ap = arguments(__doc__, split="test", threshold=0.7)
     ap.add_argument("--top", type=int, default=10, help="list the pairs with the most missed faces")
     args = ap.parse_args()
-    torch.set_num_threads(1)
-    model, _ = load_model(args.model)
-    from tqdm import tqdm
-
     total = {k: Counter() for k in KINDS}
     n_upd = Counter()
     per_pair = []
     by_edit: dict[str, list[int]] = {}  # edit -> [missed faces, updated faces, pairs]
-    for d in tqdm(dataset_pairs(args.dataset, args.split)[: args.limit], unit="pair"):
-        orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
-        truth, _ = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
-        trace: dict = {}
-        pred = model_match(model, orig, upd, exact_match(orig, upd), threshold=args.threshold,
-                           margin=args.margin, trace=trace)
-        r = reasons(pred, truth, trace, args.threshold, args.margin)
+    for run in model_runs(args):
+        d, upd = run.pair, run.updated
+        r = reasons(run.pred, run.truth, run.trace, args.threshold, args.margin)
         for k in KINDS:
             total[k] += r[k]
             n_upd[k] += upd.counts()[k]

@@ -1,0 +1,56 @@
+"""Shared by the model benchmarks: the command-line options and a loop that runs the shipped (or
+a given) model on each pair of a dataset split."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterator
+
+import torch
+
+from brepmatch.evaluation.harness import dataset_pairs
+from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
+from brepmatch.learning.weights import SHIPPED, load_model
+from brepmatch.loading.part import load
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import Matches, read_json
+
+
+def arguments(doc: str, split: str, threshold: float) -> argparse.ArgumentParser:
+    """dataset, --split, --limit, --threshold, --margin, --model."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("dataset")
+    ap.add_argument("--split", default=split)
+    ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--threshold", type=float, default=threshold)
+    ap.add_argument("--margin", type=float, default=DEFAULT_MARGIN)
+    ap.add_argument("--model", default=str(SHIPPED))
+    return ap
+
+
+@dataclass
+class Run:
+    pair: Path
+    original: object
+    updated: object
+    truth: Matches
+    raw: dict  # the truth file as read
+    pred: Matches
+    trace: dict = field(default_factory=dict)  # model_match's final candidates and scores
+
+
+def model_runs(args: argparse.Namespace) -> Iterator[Run]:
+    """The model (one thread) on each pair of ``args.split``, seeded with exact matches."""
+    from tqdm import tqdm
+
+    torch.set_num_threads(1)
+    model, _ = load_model(args.model)
+    for d in tqdm(dataset_pairs(args.dataset, args.split)[: args.limit], unit="pair"):
+        orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
+        truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
+        trace: dict = {}
+        pred = model_match(model, orig, upd, exact_match(orig, upd), threshold=args.threshold,
+                           margin=args.margin, trace=trace)
+        yield Run(d, orig, upd, truth, raw, pred, trace)
