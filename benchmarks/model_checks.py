@@ -24,6 +24,7 @@ from brepmatch.learning.inputs import load_pair
 from brepmatch.learning.weights import load_model
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.methods import with_translated
 
 KINDS = ("faces", "edges", "vertices")
 
@@ -75,7 +76,7 @@ def main() -> None:
         _lazy(root, model, args.lazy, args.lazy_split)
     targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
-    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'exact s':>8} {'model s':>8} {'match/read':>10}")
+    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'seeds s':>8} {'model s':>8} {'match/read':>10}")
     sizes_test = {i: json.loads((root / "pairs" / i / "truth.json").read_text())["updated"]["faces"] for i in all_ids}
     jobs = []
     for target in targets:
@@ -92,7 +93,7 @@ def main() -> None:
             read = a.timings["read"] + b.timings["read"]
             prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
             t0 = time.perf_counter()
-            ex = exact_match(a, b)
+            ex = with_translated(a, b, exact_match(a, b))  # the default method's seeds
             t1 = time.perf_counter()
             model_match(model, a, b, ex)
             dt = time.perf_counter() - t1

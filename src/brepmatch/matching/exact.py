@@ -133,8 +133,10 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     return _accept(cand, ok, ca, cb)
 
 
-def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
-    """Row-wise: do faces i (original) and j (updated) lie on the same surface?"""
+def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances,
+                  shift: np.ndarray | None = None) -> np.ndarray:
+    """Row-wise: do faces i (original) and j (updated) lie on the same surface? (``shift``: the
+    original's features are moved by it, its kernel faces are not.)"""
     sa, sb = original.features.surfaces, updated.features.surfaces
     fa, fb = original.features.face, updated.features.face
     code = sa.code[i]
@@ -160,7 +162,7 @@ def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Toleranc
     m = code == surfaces.TORUS
     same[m] = ax_ok[m] & point_ok[m] & radii_ok[m]
     for k in np.flatnonzero(ok & (code > surfaces.TORUS)):
-        same[k] = _on_each_other(original, updated, int(i[k]), int(j[k]), tol.delta)
+        same[k] = _on_each_other(original, updated, int(i[k]), int(j[k]), tol.delta, shift)
     return ok & same
 
 
@@ -172,13 +174,14 @@ def _inside_samples(part, f: int, count: int = 9) -> np.ndarray:
     return pts
 
 
-def _on_each_other(original, updated, i: int, j: int, delta: float) -> bool:
+def _on_each_other(original, updated, i: int, j: int, delta: float, shift: np.ndarray | None = None) -> bool:
     """Free-form faces: do the inside samples of each lie on the other's surface? (A face's
     parametrisation can shift through a STEP round trip, so samples are not compared as such.)"""
     from brepmatch.kernel.geometry import distance_to_surface
 
-    for a, b, fa, fb in ((original, updated, i, j), (updated, original, j, i)):
-        pts = _inside_samples(a, fa)
+    back = np.zeros(3) if shift is None else -np.asarray(shift, dtype=float)
+    for a, b, fa, fb, off in ((original, updated, i, j, 0.0), (updated, original, j, i, back)):
+        pts = _inside_samples(a, fa) + off
         if len(pts) == 0 or distance_to_surface(b.index.faces[fb], pts).max() > delta:
             return False
     return True
@@ -201,7 +204,7 @@ def boundary_centroids(part) -> np.ndarray:
     return out / np.where(total > 0, total, 1.0)[:, None]
 
 
-def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> np.ndarray:
+def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray, shift: np.ndarray | None = None) -> np.ndarray:
     fa, fb = original.features.face, updated.features.face
     ca, cb = fa[:, F["centroid"]], fb[:, F["centroid"]]
     cand = np.unique(np.concatenate([grid_pairs(ca, cb, tol.delta),
@@ -210,7 +213,7 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray) -> n
     if len(cand) == 0:
         return cand
     i, j = cand[:, 0], cand[:, 1]
-    ok = _same_surface(original, updated, i, j, tol)
+    ok = _same_surface(original, updated, i, j, tol, shift)
     pa, pb = fa[i, F["perimeter"]][:, 0], fb[j, F["perimeter"]][:, 0]
     ncoedges = fa[i, F["coedges"]][:, 0]
     ok &= np.abs(pa - pb) <= 2 * tol.delta * ncoedges + 1e-9 * pa

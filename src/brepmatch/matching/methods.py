@@ -82,16 +82,30 @@ def _seed_subset(base: Matches, fraction: float) -> Matches:
     return out
 
 
+def with_translated(original, updated, base: Matches, delta: float | None = None) -> Matches:
+    """``base`` plus the matches of rigidly moved regions (:mod:`brepmatch.matching.translated`)
+    among the entities it leaves free: the learned matcher's seeds."""
+    from brepmatch.matching.translated import translated_match
+
+    more = translated_match(original, updated, base, delta=delta)
+    out = Matches(method=base.method, threshold=base.threshold)
+    for kind in KINDS:
+        setattr(out, kind, list(base.of(kind)) + list(more.of(kind)))
+    return out
+
+
 def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
-                   margin: float | None = None, shifted: bool = True):
+                   margin: float | None = None, shifted: bool = True, translated: bool = True):
     """The learned matcher; with other than the defaults, its ablations (same model, inference changed)."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
 
-        base = _seed_subset(exact_match(original, updated, delta=delta), seed_fraction)
+        base = merge_seeds(seeds, _seed_subset(exact_match(original, updated, delta=delta), seed_fraction))
+        if translated:
+            base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
-        return model_match(_loaded("model"), original, updated, merge_seeds(seeds, base), threshold=t,
+        return model_match(_loaded("model"), original, updated, base, threshold=t,
                            iterate=iterate, condition=condition, shifted=shifted,
                            margin=DEFAULT_MARGIN if margin is None else margin)
 
@@ -111,15 +125,17 @@ def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matche
 
 METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
                                               "model": _model, "clr": _clr}
-#: ablations of the learned matcher, for ``evaluate``: without the shift-predicted candidates
-#: (static candidates only); without the ambiguity margin, and from there single-shot scoring,
-#: matches hidden from the model, only 30 % / none of the exact matches as seeds
+#: ablations of the learned matcher, for ``evaluate``: seeded with exact matches only (no
+#: translated ones), and from there: without the shift-predicted candidates (static candidates
+#: only); without the ambiguity margin, and from there single-shot scoring, matches hidden from
+#: the model, only 30 % / none of the exact matches as seeds
 ABLATIONS: dict[str, Callable[..., Matches]] = {
-    "model-static": _model_variant(shifted=False),
-    "model-nomargin": _model_variant(margin=0.0), "model-single": _model_variant(iterate=False, margin=0.0),
-    "model-nocond": _model_variant(condition=False, margin=0.0),
-    "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0),
-    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0)}
+    "model-untranslated": _model_variant(translated=False),
+    "model-static": _model_variant(shifted=False, translated=False),
+    "model-nomargin": _model_variant(margin=0.0, translated=False), "model-single": _model_variant(iterate=False, margin=0.0, translated=False),
+    "model-nocond": _model_variant(condition=False, margin=0.0, translated=False),
+    "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0, translated=False),
+    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False)}
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}

@@ -1,0 +1,133 @@
+"""Exact matching under a common translation: regions of a part that moved rigidly.
+
+A stretch or a moved feature shifts a whole region by one vector t; its entities are then
+unchanged up to t, but exact matching (which compares positions) cannot see them. This
+module finds such a t and runs the exact matcher's geometric confirmation against the
+original moved by t, on the entities exact matching left unsettled.
+
+t is voted for by the unsettled face pairs that could be translated copies (same surface
+type, area and perimeter within a relative 1e-4, same loop and coedge counts): each such pair
+votes for the difference of its centroids, votes are pooled in cells of ``VOTE_CELL`` δ, and
+t is the mean vote of the best cell. It is used only if at least ``MIN_SUPPORT`` distinct
+updated faces vote for it and no cell away from it collects more than ``RIVAL_SHARE`` of its
+votes — a row of identical features moved by some distance also votes, one feature less, for
+that distance plus or minus their spacing, and then nothing is matched. Confirmed entities
+must be unsettled on both sides; the result is one-to-one and disjoint from ``base``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.features.frame import Frame
+from brepmatch.matching.exact import Tolerances, match_edges, match_faces, match_vertices
+from brepmatch.matching.grid import grid_pairs
+from brepmatch.matching.result import KINDS, Match, Matches
+
+F = layout.FACE
+MIN_SUPPORT = 3
+RIVAL_SHARE = 0.5
+VOTE_CELL = 100.0  # in δ
+SIZE_RTOL = 1e-4
+
+
+@dataclass
+class _Moved:
+    """A part seen moved by ``shift`` (features only; kernel handles are the part's own)."""
+
+    graph: object
+    features: object
+    index: object
+    shift: np.ndarray
+
+
+def moved(part, t: np.ndarray) -> _Moved:
+    """``part`` with every position feature moved by ``t`` (mm); sizes and directions kept."""
+    fr = Frame(centre=-np.asarray(t, dtype=float), scale=1.0)
+    f = part.features
+    samples = f.edge_samples.copy()
+    samples[..., :3] += t
+    feats = replace(f, face=fr.matrix(f.face, layout.FACE), edge=fr.matrix(f.edge, layout.EDGE),
+                    loop=fr.matrix(f.loop, layout.LOOP), vertex=fr.matrix(f.vertex, layout.VERTEX),
+                    face_grid=fr.grid(f.face_grid), edge_samples=samples, ref=f.ref + t)
+    return _Moved(part.graph, feats, part.index, np.asarray(t, dtype=float))
+
+
+def _free(n: int, used: set[int]) -> np.ndarray:
+    mask = np.ones(n, dtype=bool)
+    mask[list(used)] = False
+    return mask
+
+
+def vote_translation(original, updated, free_a: np.ndarray, free_b: np.ndarray,
+                     tol: Tolerances) -> tuple[np.ndarray | None, int, int]:
+    """(t, support, rival support): the translation the unsettled look-alike faces agree on
+    (None when fewer than ``MIN_SUPPORT`` vote for one), the number of distinct updated faces
+    voting for it and the most for any cell not next to it."""
+    fa, fb = original.features.face, updated.features.face
+    ia, ib = np.flatnonzero(free_a), np.flatnonzero(free_b)
+    if len(ia) == 0 or len(ib) == 0:
+        return None, 0, 0
+
+    def size(fm, idx):
+        return np.log(np.maximum(np.c_[fm[idx, F["area"]][:, 0], fm[idx, F["perimeter"]][:, 0]], 1e-30))
+
+    cand = grid_pairs(size(fa, ia), size(fb, ib), SIZE_RTOL)
+    if len(cand) == 0:
+        return None, 0, 0
+    i, j = ia[cand[:, 0]], ib[cand[:, 1]]
+    sa, sb = original.features.surfaces.code, updated.features.surfaces.code
+    ok = (sa[i] == sb[j]) & (fa[i, F["loops"]] == fb[j, F["loops"]])[:, 0]
+    ok &= (fa[i, F["coedges"]] == fb[j, F["coedges"]])[:, 0]
+    i, j = i[ok], j[ok]
+    d = fb[j, F["centroid"]] - fa[i, F["centroid"]]
+    moving = np.linalg.norm(d, axis=1) > tol.delta
+    i, j, d = i[moving], j[moving], d[moving]
+    if len(d) == 0:
+        return None, 0, 0
+    side = VOTE_CELL * tol.delta
+    cell = np.floor(d / side).astype(np.int64)
+    keys, inv = np.unique(cell, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    support = np.array([len(np.unique(j[inv == k])) for k in range(len(keys))])
+    best = int(np.argmax(support))
+    near = np.abs(keys - keys[best]).max(axis=1) <= 1  # the cell and its neighbours (a vote on a wall)
+    pooled = near[inv]
+    n_best = len(np.unique(j[pooled]))
+    rival = int(support[~near].max()) if (~near).any() else 0
+    if n_best < MIN_SUPPORT:
+        return None, n_best, rival
+    return d[pooled].mean(axis=0), n_best, rival
+
+
+def translated_match(original, updated, base: Matches, delta: float | None = None) -> Matches:
+    """Matches (source ``translated``, score 1.0) of unsettled entities that coincide after
+    moving the original by the one translation the unsettled faces agree on; empty when there
+    is none or it is ambiguous. Disjoint from ``base`` on both sides."""
+    tol = Tolerances.for_pair(original, updated, delta)
+    counts_a, counts_b = original.counts(), updated.counts()
+    used_a = {k: {m.original for m in base.of(k)} for k in KINDS}
+    used_b = {k: {m.updated for m in base.of(k)} for k in KINDS}
+    out = Matches(method="translated", threshold=None)
+    t, n, rival = vote_translation(original, updated, _free(counts_a["faces"], used_a["faces"]),
+                                   _free(counts_b["faces"], used_b["faces"]), tol)
+    if t is None or rival > RIVAL_SHARE * n:
+        return out
+    a = moved(original, t)
+    pairs = {"vertices": match_vertices(a, updated, tol), "edges": match_edges(a, updated, tol)}
+    free_e = pairs["edges"]
+    keep = np.array([int(x) not in used_a["edges"] and int(y) not in used_b["edges"] for x, y in free_e],
+                    dtype=bool).reshape(-1)
+    # a face's boundary must match under t or already be settled exactly (a moved face whose
+    # edges stay put cannot be rigidly moved)
+    pairs["faces"] = match_faces(a, updated, tol, free_e[keep] if len(free_e) else free_e, shift=t)
+    for k in KINDS:
+        got = []
+        for x, y in pairs[k].tolist():
+            if x not in used_a[k] and y not in used_b[k]:
+                got.append(Match(int(x), int(y), 1.0, "translated"))
+        setattr(out, k, got)
+    return out
