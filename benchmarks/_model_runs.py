@@ -15,6 +15,7 @@ from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
 from brepmatch.learning.weights import SHIPPED, load_model
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.methods import with_translated
 from brepmatch.matching.result import Matches, read_json
 
 
@@ -42,7 +43,8 @@ class Run:
 
 
 def model_runs(args: argparse.Namespace) -> Iterator[Run]:
-    """The model (one thread) on each pair of ``args.split``, seeded with exact matches."""
+    """The model (one thread) on each pair of ``args.split``, seeded as ``--method model`` seeds it
+    (exact and translated matches)."""
     from tqdm import tqdm
 
     torch.set_num_threads(1)
@@ -51,6 +53,6 @@ def model_runs(args: argparse.Namespace) -> Iterator[Run]:
         orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
         truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
         trace: dict = {}
-        pred = model_match(model, orig, upd, exact_match(orig, upd), threshold=args.threshold,
-                           margin=args.margin, trace=trace)
+        seeds = with_translated(orig, upd, exact_match(orig, upd))
+        pred = model_match(model, orig, upd, seeds, threshold=args.threshold, margin=args.margin, trace=trace)
         yield Run(d, orig, upd, truth, raw, pred, trace)

@@ -32,6 +32,8 @@ MIN_SUPPORT = 3
 RIVAL_SHARE = 0.5
 VOTE_CELL = 100.0  # in δ
 SIZE_RTOL = 1e-4
+#: more look-alike face pairs than this (thousands of identical faces) and no translation is voted
+MAX_LOOKALIKES = 1_000_000
 
 
 @dataclass
@@ -76,7 +78,7 @@ def vote_translation(original, updated, free_a: np.ndarray, free_b: np.ndarray,
         return np.log(np.maximum(np.c_[fm[idx, F["area"]][:, 0], fm[idx, F["perimeter"]][:, 0]], 1e-30))
 
     cand = grid_pairs(size(fa, ia), size(fb, ib), SIZE_RTOL)
-    if len(cand) == 0:
+    if len(cand) == 0 or len(cand) > MAX_LOOKALIKES:
         return None, 0, 0
     i, j = ia[cand[:, 0]], ib[cand[:, 1]]
     sa, sb = original.features.surfaces.code, updated.features.surfaces.code
@@ -92,7 +94,8 @@ def vote_translation(original, updated, free_a: np.ndarray, free_b: np.ndarray,
     cell = np.floor(d / side).astype(np.int64)
     keys, inv = np.unique(cell, axis=0, return_inverse=True)
     inv = inv.reshape(-1)
-    support = np.array([len(np.unique(j[inv == k])) for k in range(len(keys))])
+    voters = np.unique(np.c_[inv, j], axis=0)  # each updated face votes once per cell
+    support = np.bincount(voters[:, 0], minlength=len(keys))
     best = int(np.argmax(support))
     near = np.abs(keys - keys[best]).max(axis=1) <= 1  # the cell and its neighbours (a vote on a wall)
     pooled = near[inv]
