@@ -36,7 +36,7 @@ if [[ $stage == evaluate || $stage == all ]]; then
   brepmatch evaluate "$DATA" --split test --methods exact,overlap,adjacency,clr,model-nomargin \
     --thresholds 0.3,0.5,0.7,0.8,0.9 --out "$RUNS/eval-complete"
   brepmatch evaluate "$DATA" --split test --methods model --thresholds 0.5,0.7,0.8,0.9 --out "$RUNS/eval-margin"
-  brepmatch evaluate "$DATA" --split test --methods model-static,model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
+  brepmatch evaluate "$DATA" --split test --methods model-untranslated,model-static,model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
     --thresholds 0.7 --out "$RUNS/eval-ablations" --renders 0
   for m in base unweighted nocond; do
     BREPMATCH_MODEL=$RUNS/short/$m.safetensors brepmatch evaluate "$DATA" --split test --methods model \
