@@ -39,7 +39,7 @@ if [[ $stage == evaluate || $stage == all ]]; then
   brepmatch evaluate "$DATA" --split test --methods model-untranslated,model-static,model-nomargin,model-single,model-nocond,model-seed30,model-seed0,model \
     --thresholds 0.7 --out "$RUNS/eval-ablations" --renders 0
   for m in base unweighted nocond; do
-    BREPMATCH_MODEL=$RUNS/short/$m.safetensors brepmatch evaluate "$DATA" --split test --methods model \
+    BREPMATCH_MODEL=$RUNS/short/$m.safetensors brepmatch evaluate "$DATA" --split test --methods model-untranslated \
       --thresholds 0.7 --out "$RUNS/eval-short-$m" --renders 0
   done
   for kind in geometric constructive; do
