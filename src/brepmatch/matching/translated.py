@@ -124,8 +124,8 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
     free_e = pairs["edges"]
     keep = np.array([int(x) not in used_a["edges"] and int(y) not in used_b["edges"] for x, y in free_e],
                     dtype=bool).reshape(-1)
-    # a face's boundary must match under t or already be settled exactly (a moved face whose
-    # edges stay put cannot be rigidly moved)
+    # every boundary edge of a face must itself be a free edge matched under t (a face with an
+    # edge that stayed put did not move rigidly)
     pairs["faces"] = match_faces(a, updated, tol, free_e[keep] if len(free_e) else free_e, shift=t)
     for k in KINDS:
         got = []
