@@ -132,7 +132,8 @@ METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overl
 ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-untranslated": _model_variant(translated=False),
     "model-static": _model_variant(shifted=False, translated=False),
-    "model-nomargin": _model_variant(margin=0.0, translated=False), "model-single": _model_variant(iterate=False, margin=0.0, translated=False),
+    "model-nomargin": _model_variant(margin=0.0, translated=False),
+    "model-single": _model_variant(iterate=False, margin=0.0, translated=False),
     "model-nocond": _model_variant(condition=False, margin=0.0, translated=False),
     "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0, translated=False),
     "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False)}

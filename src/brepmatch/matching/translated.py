@@ -38,12 +38,11 @@ MAX_LOOKALIKES = 1_000_000
 
 @dataclass
 class _Moved:
-    """A part seen moved by ``shift`` (features only; kernel handles are the part's own)."""
+    """A part seen moved (features only; kernel handles are the part's own, unmoved)."""
 
     graph: object
     features: object
     index: object
-    shift: np.ndarray
 
 
 def moved(part, t: np.ndarray) -> _Moved:
@@ -55,7 +54,13 @@ def moved(part, t: np.ndarray) -> _Moved:
     feats = replace(f, face=fr.matrix(f.face, layout.FACE), edge=fr.matrix(f.edge, layout.EDGE),
                     loop=fr.matrix(f.loop, layout.LOOP), vertex=fr.matrix(f.vertex, layout.VERTEX),
                     face_grid=fr.grid(f.face_grid), edge_samples=samples, ref=f.ref + t)
-    return _Moved(part.graph, feats, part.index, np.asarray(t, dtype=float))
+    return _Moved(part.graph, feats, part.index)
+
+
+def _unused(pairs: np.ndarray, used_a: set[int], used_b: set[int]) -> np.ndarray:
+    """The rows of ``pairs`` (k, 2) that touch no used index on either side."""
+    keep = [int(x) not in used_a and int(y) not in used_b for x, y in pairs]
+    return pairs[np.asarray(keep, dtype=bool)].reshape(-1, 2)
 
 
 def _free(n: int, used: set[int]) -> np.ndarray:
@@ -121,16 +126,11 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
         return out
     a = moved(original, t)
     pairs = {"vertices": match_vertices(a, updated, tol), "edges": match_edges(a, updated, tol)}
-    free_e = pairs["edges"]
-    keep = np.array([int(x) not in used_a["edges"] and int(y) not in used_b["edges"] for x, y in free_e],
-                    dtype=bool).reshape(-1)
+    pairs = {k: _unused(p, used_a[k], used_b[k]) for k, p in pairs.items()}
     # every boundary edge of a face must itself be a free edge matched under t (a face with an
     # edge that stayed put did not move rigidly)
-    pairs["faces"] = match_faces(a, updated, tol, free_e[keep] if len(free_e) else free_e, shift=t)
+    faces = match_faces(a, updated, tol, pairs["edges"], shift=t)
+    pairs["faces"] = _unused(faces, used_a["faces"], used_b["faces"])
     for k in KINDS:
-        got = []
-        for x, y in pairs[k].tolist():
-            if x not in used_a[k] and y not in used_b[k]:
-                got.append(Match(int(x), int(y), 1.0, "translated"))
-        setattr(out, k, got)
+        setattr(out, k, [Match(int(x), int(y), 1.0, "translated") for x, y in pairs[k].tolist()])
     return out
