@@ -131,7 +131,7 @@ def test_every_takes_a_spread_out_subset(tmp_path):
     assert {p.name.rsplit("-", 1)[0] for p in (out / "pairs").iterdir()} <= {"proc0000", "proc0002"}
 
 
-def test_splits_generate_those_parts_only_and_a_full_rerun_fills_in_the_rest(tmp_path):
+def test_splits_generate_those_parts_only_and_later_runs_fill_in_the_rest(tmp_path):
     args = ["generate", "--procedural", "10", "--variations", "1-1", "--seed", "7", "--workers", "2", "--quiet"]
     part, full = tmp_path / "part", tmp_path / "full"
     assert main([*args, "--out", str(part), "--splits", "val,test"]) == 0
@@ -143,6 +143,9 @@ def test_splits_generate_those_parts_only_and_a_full_rerun_fills_in_the_rest(tmp
     for pid in s_part["val"] + s_part["test"]:
         for f in ("original.step", "updated.step", "truth.json"):
             assert (part / "pairs" / pid / f).read_bytes() == (full / "pairs" / pid / f).read_bytes()
-    assert main([*args, "--out", str(part)]) == 0  # the rest of the parts
+    # a run for the train split that its time limit stops at once: the card keeps val and test
+    assert main([*args, "--out", str(part), "--splits", "train", "--time-limit", "0"]) == 0
+    assert json.loads((part / "splits.json").read_text()) == s_part
+    assert main([*args, "--out", str(part), "--splits", "train"]) == 0  # the rest of the parts
     assert _files(part) == _files(full)
     assert main([*args, "--out", str(part), "--splits", "val,bogus"]) == 2

@@ -33,6 +33,8 @@ def add_parser(sub):
     p.add_argument("--splits", default=None,
                    help="generate only the parts of these splits, e.g. val,test (the same pairs as in the full "
                    "dataset; rerun without it to add the rest)")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="start no new part after N seconds (the card covers what is done; rerun to continue)")
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
 
@@ -43,7 +45,8 @@ def run(args) -> int:
     card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
                     workers=args.workers, limit=args.limit, procedural_count=args.procedural,
                     part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
-                    splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None)
+                    splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
+                    time_limit=args.time_limit)
     if not args.quiet:
         print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
               f"{card['rejected_total']} variations rejected) -> {args.out}")

@@ -20,6 +20,8 @@ def add_parser(sub):
     p.add_argument("--time-limit", type=float, default=None, help="stop after the epoch that passes N seconds")
     p.add_argument("--config", default=None, help='JSON overrides, e.g. \'{"neg_weight": 1.0}\'')
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--init", default=None, metavar="MODEL",
+                   help="start from this model file's weights (fine-tuning; same network required)")
     return p
 
 
@@ -35,7 +37,8 @@ def run(args) -> int:
     if unknown:
         raise BadInputError(f"unknown config keys: {', '.join(sorted(unknown))}")
     card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
-                 config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed)
+                 config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed,
+                 init=args.init)
     if not args.quiet:
         print(f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
               f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}")

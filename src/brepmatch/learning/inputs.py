@@ -8,7 +8,7 @@ can be cached with safetensors and an epoch never re-reads a STEP file.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -91,26 +91,50 @@ class PairTensors:
     a: PartTensors  # original
     b: PartTensors  # updated
     truth: dict[str, torch.Tensor]  # faces/edges/vertices: (k, 2) true (original, updated) pairs
+    # faces/edges/vertices: (k, 2) the matches inference starts from (exact + translated seeds);
+    # empty when not computed
+    seeds: dict[str, torch.Tensor] = field(default_factory=dict)
 
 
-def pair_tensors(original, updated, truth=None) -> PairTensors:
-    """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given."""
+def _pairs_of(matches, kind: str) -> torch.Tensor:
+    p = matches.pairs(kind) if matches is not None else np.zeros((0, 2), dtype=np.int64)
+    return torch.as_tensor(p, dtype=torch.int64).reshape(-1, 2)
+
+
+def pair_tensors(original, updated, truth=None, seeds=None) -> PairTensors:
+    """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
+    and inference's starting matches when ``seeds`` (Matches) is."""
     frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
-    tr = {}
-    for kind in ("faces", "edges", "vertices"):
-        p = truth.pairs(kind) if truth is not None else np.zeros((0, 2), dtype=np.int64)
-        tr[kind] = torch.as_tensor(p, dtype=torch.int64).reshape(-1, 2)
-    return PairTensors(part_tensors(original, frame), part_tensors(updated, frame), tr)
+    kinds = ("faces", "edges", "vertices")
+    return PairTensors(part_tensors(original, frame), part_tensors(updated, frame),
+                       {k: _pairs_of(truth, k) for k in kinds},
+                       {k: _pairs_of(seeds, k) for k in kinds} if seeds is not None else {})
+
+
+#: bumped when the cached content changes (2: the seeds of inference are cached too)
+CACHE_VERSION = "2"
 
 
 def save_pair(p: PairTensors, path: Path) -> None:
     """Cache a pair as one safetensors file (written atomically)."""
     from safetensors.torch import save_file
 
-    d = {**p.a.to_dict("a."), **p.b.to_dict("b."), **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()}}
+    d = {**p.a.to_dict("a."), **p.b.to_dict("b."), **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()},
+         **{f"seed.{k}": v.contiguous() for k, v in p.seeds.items()}}
     tmp = path.with_suffix(".tmp")
-    save_file(d, str(tmp), metadata={"format": "brepmatch.pair", "version": "1"})
+    save_file(d, str(tmp), metadata={"format": "brepmatch.pair", "version": CACHE_VERSION})
     tmp.replace(path)
+
+
+def cache_is_current(path: Path) -> bool:
+    """True when ``path`` is a pair cache file of this version."""
+    from safetensors import safe_open
+
+    try:
+        with safe_open(str(path), framework="pt") as fh:
+            return (fh.metadata() or {}).get("version") == CACHE_VERSION
+    except Exception:  # noqa: BLE001 - unreadable: rebuild it
+        return False
 
 
 def load_pair(path: Path) -> PairTensors:
@@ -118,7 +142,8 @@ def load_pair(path: Path) -> PairTensors:
 
     d = load_file(str(path))
     return PairTensors(PartTensors.from_dict(d, "a."), PartTensors.from_dict(d, "b."),
-                       {k[6:]: v for k, v in d.items() if k.startswith("truth.")})
+                       {k[6:]: v for k, v in d.items() if k.startswith("truth.")},
+                       {k[5:]: v for k, v in d.items() if k.startswith("seed.")})
 
 
 def input_dims() -> dict[str, int]:

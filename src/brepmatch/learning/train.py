@@ -5,7 +5,10 @@ time 50 %, otherwise a fraction drawn from [0, 0.9], plus a few wrong priors a t
 time, so the model copes with its own mistakes); the remaining entities' candidate pairs are
 scored with binary cross-entropy, negatives weighted 2. Validation uses fixed 50 % priors on
 the val split; the best checkpoint by validation loss is kept. The learning rate decays along
-a cosine to 5 % over the planned epochs. Pairs are cached as
+a cosine to 5 % over the planned epochs. With ``seed_priors`` a share of the steps starts
+from the matches inference starts from (exact + translated seeds, cached with the pair) plus
+some of the true matches they leave free, as inference sees a pair a few rounds in.
+``init`` fine-tunes an existing model (its validation loss is the one to beat). Pairs are cached as
 safetensors tensors (``DATASET/.cache``) so epochs never re-read STEP files; training resumes
 from its last epoch.
 """
@@ -23,40 +26,44 @@ import torch
 
 from brepmatch.errors import BadInputError
 from brepmatch.learning.candidates import candidates
-from brepmatch.learning.inputs import PairTensors, input_dims, load_pair, pair_tensors, save_pair
+from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
 
 DEFAULT_CONFIG = {"kind": "model", "hidden": 64, "face_layers": 2, "gat_layers": 4, "heads": 8,
                   "neg_weight": 2.0, "lr": 1e-3, "condition": True, "contrastive": False,
-                  "prior_frac": None, "wrong_priors": None, "shift": True}
+                  "prior_frac": None, "wrong_priors": None, "shift": True, "seed_priors": 0.0}
+#: the config keys that fix the network's shape (a model to fine-tune must agree on them)
+NETWORK_KEYS = ("kind", "hidden", "face_layers", "gat_layers", "heads", "condition", "contrastive", "shift", "dims")
 CLR_CONFIG = {**DEFAULT_CONFIG, "kind": "clr", "contrastive": True, "condition": False}
 
 
 def _cache_one(args) -> str | None:
     pair_dir, cache = args
     from brepmatch.loading.part import load
+    from brepmatch.matching.exact import exact_match
+    from brepmatch.matching.methods import with_translated
     from brepmatch.matching.result import read_json
 
     out = cache / f"{pair_dir.name}.safetensors"
-    if out.exists():
+    if out.exists() and cache_is_current(out):
         return None
     try:
         a = load(pair_dir / "original.step", isolate=False)
         b = load(pair_dir / "updated.step", isolate=False)
         truth, _ = read_json(pair_dir / "truth.json", counts=(a.counts(), b.counts()))
-        save_pair(pair_tensors(a, b, truth), out)
+        save_pair(pair_tensors(a, b, truth, seeds=with_translated(a, b, exact_match(a, b))), out)
     except BadInputError as exc:
         return f"{pair_dir.name}: {exc}"
     return None
 
 
 def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> list[Path]:
-    """Cache every listed pair (skipping cached ones); returns the cache files."""
+    """Cache every listed pair (skipping those cached by this version); returns the cache files."""
     from tqdm import tqdm
 
     cache = dataset / ".cache"
     cache.mkdir(exist_ok=True)
-    jobs = [(dataset / "pairs" / i, cache) for i in ids if not (cache / f"{i}.safetensors").exists()]
+    jobs = [(dataset / "pairs" / i, cache) for i in ids if not cache_is_current(cache / f"{i}.safetensors")]
     if jobs:
         ctx = mp.get_context("fork")
         with ctx.Pool(max(1, workers)) as pool:
@@ -64,12 +71,16 @@ def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> 
                             desc="cache", unit="pair"):
                 if msg:
                     tqdm.write(f"skipped {msg}")
-    return [cache / f"{i}.safetensors" for i in ids if (cache / f"{i}.safetensors").exists()]
+    return [cache / f"{i}.safetensors" for i in ids if cache_is_current(cache / f"{i}.safetensors")]
 
 
 def sample_prior(truth: dict[str, torch.Tensor], counts_a: dict, counts_b: dict, rng: np.random.Generator,
-                 frac: float | None = None, wrong: bool | None = None) -> dict[str, torch.Tensor]:
-    """A random subset of the true matches (fraction ``frac``), optionally with wrong pairs."""
+                 frac: float | None = None, wrong: bool | None = None,
+                 seeds: dict[str, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
+    """A random subset of the true matches (fraction ``frac``), optionally with wrong pairs.
+
+    With ``seeds`` (the matches inference starts from), the prior is those seeds plus the
+    fraction ``frac`` of the true matches they leave free, as inference sees it a few rounds in."""
     if frac is None:
         frac = 0.5 if rng.random() < 0.5 else float(rng.uniform(0.0, 0.9))
     if wrong is None:
@@ -77,11 +88,15 @@ def sample_prior(truth: dict[str, torch.Tensor], counts_a: dict, counts_b: dict,
     out = {}
     for k in KINDS:
         t = truth[k]
+        base = seeds[k] if seeds is not None else t[:0]
+        if base.shape[0] and t.shape[0]:
+            used_a, used_b = set(base[:, 0].tolist()), set(base[:, 1].tolist())
+            t = t[torch.tensor([int(i) not in used_a and int(j) not in used_b for i, j in t.tolist()])]
         n = int(round(frac * t.shape[0]))
         pick = torch.as_tensor(rng.permutation(t.shape[0])[:n], dtype=torch.int64)
-        p = t[pick]
-        if wrong and t.shape[0] > 4:
-            nw = max(1, int(0.05 * t.shape[0]))
+        p = torch.cat([base, t[pick]])
+        if wrong and truth[k].shape[0] > 4:
+            nw = max(1, int(0.05 * truth[k].shape[0]))
             used_a, used_b = set(p[:, 0].tolist()), set(p[:, 1].tolist())
             extra = []
             for _ in range(nw):
@@ -134,8 +149,11 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
 
 def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: bool = True,
           config: dict | None = None, max_pairs: int | None = None, time_limit: float | None = None,
-          seed: int = 0) -> dict:
-    """Train (or resume) and write the best model to ``out``; returns the training card."""
+          seed: int = 0, init: str | None = None) -> dict:
+    """Train (or resume) and write the best model to ``out``; returns the training card.
+
+    ``init``: a model file to start from (fine-tuning) instead of random weights; its network
+    (widths, layers, heads, inputs) must equal this run's. Ignored when resuming."""
     from tqdm import tqdm
 
     from brepmatch.learning.weights import save_model
@@ -170,9 +188,24 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
         if st.get("config") == cfg:
             model.load_state_dict(load_file(str(resume)))
             start_epoch, best = st["epoch"], st["best"]
+    if init and start_epoch == 0:
+        from brepmatch.learning.weights import load_model
+
+        start, _ = load_model(init, kind=cfg["kind"])
+        differ = [k for k in NETWORK_KEYS if start.config.get(k) != cfg.get(k)]
+        if differ:
+            raise BadInputError(f"--init model has another network ({', '.join(differ)} differ)", init)
+        model.load_state_dict(start.state_dict())
     pairs_tr = [load_pair(f) for f in tr]
     pairs_va = [load_pair(f) for f in va]
     t_start = time.perf_counter()
+    if init and start_epoch == 0:  # the start is the model to beat: fine-tuning never returns worse on val
+        best = validate(model, pairs_va, cfg)
+        save_model(model, outp, {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va),
+                                 "epochs": 0, "val_loss": best, "best_val_loss": best, "seconds": 0.0,
+                                 "init": str(init), "dataset_card": _card(root)})
+        if progress:
+            tqdm.write(f"start ({init}): val {best:.4f}")
     rng = np.random.default_rng(seed + start_epoch)
     card = {}
     total_steps = max(1, epochs * len(pairs_tr))
@@ -204,7 +237,8 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
                 w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
             w.writerow([epoch + 1, f"{total / max(n, 1):.5f}", f"{val:.5f}", f"{elapsed:.1f}"])
         card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va), "epochs": epoch + 1,
-                "val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1)}
+                "val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1),
+                **({"init": str(init)} if init else {})}
         if val < best:
             best = val
             save_model(model, outp, {**card, "dataset_card": _card(root)})
@@ -219,24 +253,38 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
     return card
 
 
-def step_loss(model: MatchModel, p: PairTensors, rng: np.random.Generator, cfg: dict, fixed: bool = False):
-    """The training loss of one pair: contrastive for a CLR model, else prior-conditioned BCE
-    (``fixed``: the validation prior, 50 % of the true matches and no wrong ones)."""
+def step_loss(model: MatchModel, p: PairTensors, rng: np.random.Generator, cfg: dict, fixed: bool = False,
+              seeded: bool | None = None):
+    """The training loss of one pair: contrastive for a CLR model, else prior-conditioned BCE.
+
+    With ``seed_priors`` = q in the config, a share q of the steps (``seeded``) starts the prior
+    from the cached seeds of inference (exact + translated) plus 0–70 % of the true matches they
+    leave free; the others take a random subset of the true matches. ``fixed``: the validation
+    prior (50 % of the true matches, or the seeds and 30 % of the rest, and no wrong ones)."""
     if cfg.get("contrastive"):
         from brepmatch.learning.clr import contrastive_loss
 
         return contrastive_loss(model, p)
-    prior = sample_prior(p.truth, p.a.counts(), p.b.counts(), rng, frac=cfg.get("prior_frac") or (0.5 if fixed else None),
-                         wrong=False if fixed else cfg.get("wrong_priors"))
+    if seeded is None:
+        seeded = not fixed and bool(p.seeds) and bool(cfg.get("seed_priors")) and rng.random() < cfg["seed_priors"]
+    if fixed:
+        frac = cfg.get("prior_frac") or (0.3 if seeded else 0.5)
+    else:
+        frac = cfg.get("prior_frac") or (float(rng.uniform(0.0, 0.7)) if seeded else None)
+    prior = sample_prior(p.truth, p.a.counts(), p.b.counts(), rng, frac=frac,
+                         wrong=False if fixed else cfg.get("wrong_priors"), seeds=p.seeds if seeded else None)
     return pair_loss(model, p, prior, cfg["neg_weight"])[0]
 
 
 @torch.no_grad()
 def validate(model: MatchModel, pairs: list[PairTensors], cfg: dict) -> float:
+    """Mean loss over the val pairs with fixed priors (with ``seed_priors`` in the config, every
+    second pair takes the seeded prior)."""
     model.eval()
     vals = []
     for k, p in enumerate(pairs):
-        loss = step_loss(model, p, np.random.default_rng(1000 + k), cfg, fixed=True)
+        seeded = bool(cfg.get("seed_priors")) and k % 2 == 1 and bool(p.seeds)
+        loss = step_loss(model, p, np.random.default_rng(1000 + k), cfg, fixed=True, seeded=seeded)
         if loss is not None:
             vals.append(float(loss))
     return float(np.mean(vals)) if vals else float("nan")

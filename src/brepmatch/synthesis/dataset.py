@@ -230,13 +230,15 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
 def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
              seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
              part_timeout: float = 600.0, progress: bool = True, every: int = 1,
-             splits: tuple[str, ...] | None = None) -> dict:
+             splits: tuple[str, ...] | None = None, time_limit: float | None = None) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
     The split of a part is decided over all listed sources either way, so such a partial
     dataset holds exactly the pairs of those splits of the full one, and a later run without
-    ``splits`` fills in the rest."""
+    ``splits`` fills in the rest. The card always covers every part generated so far, whichever
+    run made it. ``time_limit`` (seconds): start no new part after it; the parts running
+    finish, the card is written, and a rerun continues."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
@@ -269,25 +271,29 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
 
     results: dict[str, dict] = {}
     todo, priors = [], {}
-    for s in wanted:
+    chosen = {s.id for s in wanted}
+    for s in sources:
         f = root / ".work" / "results" / f"{s.id}.json"
-        if f.exists():
-            rec = json.loads(f.read_text())
-            if extend and not rec.get("skipped") and rec.get("range") != [lo, hi]:
-                priors[s.id] = rec
-                todo.append(s)
-            else:
-                results[s.id] = rec
-        else:
+        rec = json.loads(f.read_text()) if f.exists() else None
+        if rec is not None and s.id in chosen and extend and not rec.get("skipped") and rec.get("range") != [lo, hi]:
+            priors[s.id] = rec
+            todo.append(s)
+        elif rec is not None:
+            results[s.id] = rec  # done here or by an earlier run with other --splits
+        elif s.id in chosen:
             todo.append(s)
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     from tqdm import tqdm
 
-    bar = tqdm(total=len(wanted), initial=len(results), unit="part", disable=not progress, desc=f"generate {kind}")
+    bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="part", disable=not progress,
+               desc=f"generate {kind}")
     running: dict[str, tuple] = {}
     queue = list(todo)
+    t0 = time.monotonic()
     try:
         while queue or running:
+            if time_limit is not None and time.monotonic() - t0 > time_limit:
+                queue.clear()
             while queue and len(running) < max(1, workers):
                 s = queue.pop(0)
                 p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi, priors.get(s.id)))

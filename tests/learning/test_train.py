@@ -1,0 +1,111 @@
+"""``brepmatch train`` end to end on a tiny procedural dataset: cache, seeded priors, resume, fine-tune."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from safetensors.torch import load_file
+
+from brepmatch.cli.main import main
+from brepmatch.learning.inputs import cache_is_current, load_pair
+from brepmatch.learning.train import sample_prior
+
+KINDS = ("faces", "edges", "vertices")
+SMALL = '{"hidden": 16, "gat_layers": 1, "heads": 2, "face_layers": 1}'
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train") / "ds"
+    assert main(["generate", "--procedural", "10", "--out", str(out), "--variations", "1-1", "--seed", "3",
+                 "--workers", "2", "--quiet"]) == 0
+    return out
+
+
+def _train(dataset, out, *extra):
+    return main(["train", str(dataset), "--out", str(out), "--max-pairs", "3", "--workers", "1", "--quiet",
+                 *extra])
+
+
+def test_cache_holds_the_seeds_of_inference_and_old_caches_are_rebuilt(dataset, tmp_path):
+    from brepmatch.learning.inputs import save_pair
+    from brepmatch.learning.train import build_cache
+    from brepmatch.loading.part import load
+    from brepmatch.matching.exact import exact_match
+    from brepmatch.matching.methods import with_translated
+
+    ids = json.loads((dataset / "splits.json").read_text())["train"][:2]
+    files = build_cache(dataset, ids, workers=1, progress=False)
+    assert [f.stem for f in files] == ids and all(cache_is_current(f) for f in files)
+    p = load_pair(files[0])
+    d = dataset / "pairs" / ids[0]
+    a, b = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
+    seeds = with_translated(a, b, exact_match(a, b))
+    for k in KINDS:
+        assert np.array_equal(p.seeds[k].numpy().reshape(-1, 2), seeds.pairs(k).reshape(-1, 2))
+    # a cache file of the previous version (no seeds) is rebuilt, not trusted
+    p.seeds = {}
+    from safetensors.torch import save_file
+
+    save_pair(p, files[0])
+    raw = load_file(str(files[0]))
+    save_file(raw, str(files[0]), metadata={"format": "brepmatch.pair", "version": "1"})
+    assert not cache_is_current(files[0])
+    build_cache(dataset, ids, workers=1, progress=False)
+    assert cache_is_current(files[0]) and load_pair(files[0]).seeds.keys() == set(KINDS)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10**6), st.floats(0.0, 1.0))
+def test_seeded_priors_keep_every_seed_and_add_only_free_true_pairs(seed, frac):
+    rng = np.random.default_rng(seed)
+    n = 30
+    truth, seeds = {}, {}
+    for k in KINDS:
+        perm = rng.permutation(n)
+        t = torch.tensor(np.stack([np.arange(n), perm], 1)[: rng.integers(0, n + 1)], dtype=torch.int64)
+        s = t[rng.permutation(t.shape[0])[: rng.integers(0, t.shape[0] + 1)]]
+        if s.shape[0] and rng.random() < 0.5:  # a wrong seed, as inference may have
+            s = torch.cat([s, torch.tensor([[n, n]])])
+        truth[k], seeds[k] = t, s
+    counts = {k: n + 1 for k in KINDS}
+    prior = sample_prior(truth, counts, counts, rng, frac=frac, wrong=False, seeds=seeds)
+    for k in KINDS:
+        p, s, t = prior[k], seeds[k], truth[k]
+        assert torch.equal(p[: s.shape[0]], s)
+        assert len(set(p[:, 0].tolist())) == p.shape[0] == len(set(p[:, 1].tolist()))  # one-to-one
+        added = p[s.shape[0]:]
+        true = set(map(tuple, t.tolist()))
+        assert all(tuple(r) in true for r in added.tolist())
+        free = [r for r in t.tolist() if r[0] not in set(s[:, 0].tolist()) and r[1] not in set(s[:, 1].tolist())]
+        assert added.shape[0] == int(round(frac * len(free)))
+
+
+def test_train_resumes_and_fine_tunes_from_a_model(dataset, tmp_path):
+    out = tmp_path / "m.safetensors"
+    cfg = json.loads(SMALL) | {"seed_priors": 0.5}
+    assert _train(dataset, out, "--epochs", "1", "--config", json.dumps(cfg)) == 0
+    log = tmp_path / "m.training" / "log.csv"
+    assert len(list(csv.DictReader(log.open()))) == 1
+    assert _train(dataset, out, "--epochs", "2", "--config", json.dumps(cfg)) == 0  # resumes at epoch 2
+    rows = list(csv.DictReader(log.open()))
+    assert [r["epoch"] for r in rows] == ["1", "2"]
+    # fine-tuning at learning rate 0 leaves the starting weights as they are
+    tuned = tmp_path / "t.safetensors"
+    assert _train(dataset, tuned, "--epochs", "1", "--init", str(out), "--config",
+                  json.dumps(cfg | {"lr": 0.0})) == 0
+    a, b = load_file(str(out)), load_file(str(tuned))
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    assert json.loads(tuned.with_suffix(".json").read_text())["card"]["init"] == str(out)
+    # with a learning rate, they move
+    moved = tmp_path / "v.safetensors"
+    assert _train(dataset, moved, "--epochs", "1", "--init", str(out), "--config", json.dumps(cfg)) == 0
+    assert any(not torch.equal(a[k], load_file(str(moved))[k]) for k in a)
+    # another network is refused with a one-line error
+    other = json.loads(SMALL) | {"hidden": 8}
+    assert _train(dataset, tmp_path / "x.safetensors", "--epochs", "1", "--init", str(out), "--config",
+                  json.dumps(other)) == 2
