@@ -101,6 +101,7 @@ def test_train_resumes_and_fine_tunes_from_a_model(dataset, tmp_path):
     a, b = load_file(str(out)), load_file(str(tuned))
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
     assert json.loads(tuned.with_suffix(".json").read_text())["card"]["init"] == str(out)
+    assert [r["epoch"] for r in csv.DictReader((tmp_path / "t.training" / "log.csv").open())] == ["0", "1"]
     # with a learning rate, they move
     moved = tmp_path / "v.safetensors"
     assert _train(dataset, moved, "--epochs", "1", "--init", str(out), "--config", json.dumps(cfg)) == 0

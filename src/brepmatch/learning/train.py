@@ -204,6 +204,8 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
         save_model(model, outp, {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va),
                                  "epochs": 0, "val_loss": best, "best_val_loss": best, "seconds": 0.0,
                                  "init": str(init), "dataset_card": _card(root)})
+        with open(log_path, "w", newline="") as fh:  # a fresh log: epoch 0 is the start
+            csv.writer(fh).writerows([["epoch", "train_loss", "val_loss", "seconds"], [0, "", f"{best:.5f}", "0.0"]])
         if progress:
             tqdm.write(f"start ({init}): val {best:.4f}")
     rng = np.random.default_rng(seed + start_epoch)
