@@ -2,7 +2,10 @@
 ``pairs.csv`` files merged), e.g. the baselines' threshold sweep and the default model's, run
 separately, in one correct-vs-wrong trade-off plot.
 
-    python benchmarks/plot_runs.py OUT RUN [RUN ...] [--subset all|unsettled] [--methods a,b,...]
+    python benchmarks/plot_runs.py OUT RUN[:a,b] [RUN ...] [--subset all|unsettled] [--methods a,b,...]
+
+``RUN:a,b`` takes only methods a and b from that run (e.g. the baselines of an older run
+beside a newer run of the model).
 """
 
 from __future__ import annotations
@@ -35,7 +38,11 @@ def main() -> None:
     ap.add_argument("--subset", default="all", choices=("all", "unsettled"))
     ap.add_argument("--methods", default=None, help="only these methods (comma-separated)")
     args = ap.parse_args()
-    recs = [r for run in args.runs for r in records(Path(run))]
+    recs = []
+    for run in args.runs:
+        path, _, only = run.partition(":")
+        keep = set(only.split(",")) if only else None
+        recs += [r for r in records(Path(path)) if keep is None or r.method in keep]
     if args.methods:
         keep = set(args.methods.split(","))
         recs = [r for r in recs if r.method in keep]
