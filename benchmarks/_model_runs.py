@@ -14,8 +14,7 @@ from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
 from brepmatch.learning.weights import SHIPPED, load_model
 from brepmatch.loading.part import load
-from brepmatch.matching.exact import exact_match
-from brepmatch.matching.methods import with_translated
+from brepmatch.matching.methods import model_seeds
 from brepmatch.matching.result import Matches, read_json
 
 
@@ -53,6 +52,6 @@ def model_runs(args: argparse.Namespace) -> Iterator[Run]:
         orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
         truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
         trace: dict = {}
-        seeds = with_translated(orig, upd, exact_match(orig, upd))
+        seeds = model_seeds(orig, upd)
         pred = model_match(model, orig, upd, seeds, threshold=args.threshold, margin=args.margin, trace=trace)
         yield Run(d, orig, upd, truth, raw, pred, trace)

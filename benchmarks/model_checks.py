@@ -24,7 +24,7 @@ from brepmatch.learning.inputs import load_pair
 from brepmatch.learning.weights import load_model
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.methods import with_translated
+from brepmatch.matching.methods import model_seeds
 
 KINDS = ("faces", "edges", "vertices")
 
@@ -93,7 +93,7 @@ def main() -> None:
             read = a.timings["read"] + b.timings["read"]
             prep = sum(p.timings[k] for p in (a, b) for k in p.timings if k != "read")
             t0 = time.perf_counter()
-            ex = with_translated(a, b, exact_match(a, b))  # the default method's seeds
+            ex = model_seeds(a, b)
             t1 = time.perf_counter()
             model_match(model, a, b, ex)
             dt = time.perf_counter() - t1

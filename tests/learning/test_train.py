@@ -35,8 +35,7 @@ def test_cache_holds_the_seeds_of_inference_and_old_caches_are_rebuilt(dataset, 
     from brepmatch.learning.inputs import save_pair
     from brepmatch.learning.train import build_cache
     from brepmatch.loading.part import load
-    from brepmatch.matching.exact import exact_match
-    from brepmatch.matching.methods import with_translated
+    from brepmatch.matching.methods import model_seeds
 
     ids = json.loads((dataset / "splits.json").read_text())["train"][:2]
     files = build_cache(dataset, ids, workers=1, progress=False)
@@ -44,7 +43,7 @@ def test_cache_holds_the_seeds_of_inference_and_old_caches_are_rebuilt(dataset, 
     p = load_pair(files[0])
     d = dataset / "pairs" / ids[0]
     a, b = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
-    seeds = with_translated(a, b, exact_match(a, b))
+    seeds = model_seeds(a, b)
     for k in KINDS:
         assert np.array_equal(p.seeds[k].numpy().reshape(-1, 2), seeds.pairs(k).reshape(-1, 2))
     # a cache file of the previous version (no seeds) is rebuilt, not trusted

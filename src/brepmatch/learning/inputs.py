@@ -16,6 +16,7 @@ import torch
 
 from brepmatch.features import layout
 from brepmatch.features.frame import Frame
+from brepmatch.matching.result import KINDS
 
 TYPES = ("faces", "loops", "edges", "vertices")
 
@@ -105,10 +106,9 @@ def pair_tensors(original, updated, truth=None, seeds=None) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     and inference's starting matches when ``seeds`` (Matches) is."""
     frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
-    kinds = ("faces", "edges", "vertices")
     return PairTensors(part_tensors(original, frame), part_tensors(updated, frame),
-                       {k: _pairs_of(truth, k) for k in kinds},
-                       {k: _pairs_of(seeds, k) for k in kinds} if seeds is not None else {})
+                       {k: _pairs_of(truth, k) for k in KINDS},
+                       {k: _pairs_of(seeds, k) for k in KINDS} if seeds is not None else {})
 
 
 #: bumped when the cached content changes (2: the seeds of inference are cached too)

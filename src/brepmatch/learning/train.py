@@ -37,24 +37,21 @@ NETWORK_KEYS = ("kind", "hidden", "face_layers", "gat_layers", "heads", "conditi
 CLR_CONFIG = {**DEFAULT_CONFIG, "kind": "clr", "contrastive": True, "condition": False}
 
 
-def _cache_one(args) -> str | None:
+def _cache_one(args) -> tuple[str, str | None]:
+    """Cache one pair; returns its name and an error message (None when cached)."""
     pair_dir, cache = args
     from brepmatch.loading.part import load
-    from brepmatch.matching.exact import exact_match
-    from brepmatch.matching.methods import with_translated
+    from brepmatch.matching.methods import model_seeds
     from brepmatch.matching.result import read_json
 
-    out = cache / f"{pair_dir.name}.safetensors"
-    if out.exists() and cache_is_current(out):
-        return None
     try:
         a = load(pair_dir / "original.step", isolate=False)
         b = load(pair_dir / "updated.step", isolate=False)
         truth, _ = read_json(pair_dir / "truth.json", counts=(a.counts(), b.counts()))
-        save_pair(pair_tensors(a, b, truth, seeds=with_translated(a, b, exact_match(a, b))), out)
+        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b)), cache / f"{pair_dir.name}.safetensors")
     except BadInputError as exc:
-        return f"{pair_dir.name}: {exc}"
-    return None
+        return pair_dir.name, f"{pair_dir.name}: {exc}"
+    return pair_dir.name, None
 
 
 def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> list[Path]:
@@ -63,15 +60,18 @@ def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> 
 
     cache = dataset / ".cache"
     cache.mkdir(exist_ok=True)
-    jobs = [(dataset / "pairs" / i, cache) for i in ids if not cache_is_current(cache / f"{i}.safetensors")]
+    ready = {i for i in ids if cache_is_current(cache / f"{i}.safetensors")}
+    jobs = [(dataset / "pairs" / i, cache) for i in ids if i not in ready]
     if jobs:
         ctx = mp.get_context("fork")
         with ctx.Pool(max(1, workers)) as pool:
-            for msg in tqdm(pool.imap_unordered(_cache_one, jobs), total=len(jobs), disable=not progress,
-                            desc="cache", unit="pair"):
+            for name, msg in tqdm(pool.imap_unordered(_cache_one, jobs), total=len(jobs), disable=not progress,
+                                  desc="cache", unit="pair"):
                 if msg:
                     tqdm.write(f"skipped {msg}")
-    return [cache / f"{i}.safetensors" for i in ids if cache_is_current(cache / f"{i}.safetensors")]
+                else:
+                    ready.add(name)
+    return [cache / f"{i}.safetensors" for i in ids if i in ready]
 
 
 def sample_prior(truth: dict[str, torch.Tensor], counts_a: dict, counts_b: dict, rng: np.random.Generator,
@@ -89,9 +89,12 @@ def sample_prior(truth: dict[str, torch.Tensor], counts_a: dict, counts_b: dict,
     for k in KINDS:
         t = truth[k]
         base = seeds[k] if seeds is not None else t[:0]
-        if base.shape[0] and t.shape[0]:
-            used_a, used_b = set(base[:, 0].tolist()), set(base[:, 1].tolist())
-            t = t[torch.tensor([int(i) not in used_a and int(j) not in used_b for i, j in t.tolist()])]
+        if base.shape[0] and t.shape[0]:  # only the true pairs that touch no seed
+            taken_a = torch.zeros(counts_a[k], dtype=torch.bool)
+            taken_b = torch.zeros(counts_b[k], dtype=torch.bool)
+            taken_a[base[:, 0]] = True
+            taken_b[base[:, 1]] = True
+            t = t[~taken_a[t[:, 0]] & ~taken_b[t[:, 1]]]
         n = int(round(frac * t.shape[0]))
         pick = torch.as_tensor(rng.permutation(t.shape[0])[:n], dtype=torch.int64)
         p = torch.cat([base, t[pick]])
@@ -188,6 +191,9 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
         if st.get("config") == cfg:
             model.load_state_dict(load_file(str(resume)))
             start_epoch, best = st["epoch"], st["best"]
+    pairs_tr = [load_pair(f) for f in tr]
+    pairs_va = [load_pair(f) for f in va]
+    t_start = time.perf_counter()
     if init and start_epoch == 0:
         from brepmatch.learning.weights import load_model
 
@@ -196,10 +202,7 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
         if differ:
             raise BadInputError(f"--init model has another network ({', '.join(differ)} differ)", init)
         model.load_state_dict(start.state_dict())
-    pairs_tr = [load_pair(f) for f in tr]
-    pairs_va = [load_pair(f) for f in va]
-    t_start = time.perf_counter()
-    if init and start_epoch == 0:  # the start is the model to beat: fine-tuning never returns worse on val
+        # the start is the model to beat: fine-tuning never returns worse on val
         best = validate(model, pairs_va, cfg)
         save_model(model, outp, {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va),
                                  "epochs": 0, "val_loss": best, "best_val_loss": best, "seconds": 0.0,

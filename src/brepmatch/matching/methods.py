@@ -94,6 +94,12 @@ def with_translated(original, updated, base: Matches, delta: float | None = None
     return out
 
 
+def model_seeds(original, updated, delta: float | None = None) -> Matches:
+    """What ``--method model`` starts from without user seeds: the exact matches plus the
+    translated matches of rigidly moved regions."""
+    return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
+
+
 def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
                    margin: float | None = None, shifted: bool = True, translated: bool = True):
     """The learned matcher; with other than the defaults, its ablations (same model, inference changed)."""
