@@ -77,7 +77,7 @@ def main() -> None:
             total[k] += r[k]
             n_upd[k] += upd.counts()[k]
         per_pair.append((sum(r["faces"].values()), d.name, upd.counts()["faces"], r["faces"]))
-        edits = {e["edit"] for e in json.loads((d / "edits.json").read_text())["edits"]} if (d / "edits.json").exists() else set()
+        edits = {e["edit"] for e in json.loads((d / "edits.json").read_text()).get("edits", [])} if (d / "edits.json").exists() else set()
         for e in edits:
             row = by_edit.setdefault(e, [0, 0, 0])
             row[0] += sum(r["faces"].values())

@@ -89,3 +89,10 @@ def multi_solid():
 
 def single_face_sheet():
     return faces_of(box(10.0, 10.0, 10.0))[0]
+
+
+def slotted_block():
+    """A 60 × 20 × 20 block with a 20 mm wide, 15 mm deep slot across its top: two coplanar
+    top faces, one on either side of the slot."""
+    slot = BRepPrimAPI_MakeBox(gp_Pnt(20.0, -1.0, 5.0), 20.0, 22.0, 30.0).Shape()
+    return BRepAlgoAPI_Cut(box(60.0, 20.0, 20.0), slot).Shape()

@@ -1,9 +1,11 @@
 """Ground truth whose answer is known by construction."""
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import parts
-from brepmatch.features.layout import FACE
+from brepmatch.features.layout import EDGE, FACE
 from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape
 from brepmatch.synthesis import edits as ed
@@ -91,3 +93,69 @@ def test_history_never_alters_the_source():
     assert ops.is_valid(src.shape)
     again = from_shape(src.shape)
     assert np.allclose(again.features.face, before)
+
+
+def _top_faces(part, z):
+    c = part.features.face[:, FACE["centroid"]]
+    return [int(i) for i in np.flatnonzero(np.isclose(c[:, 2], z) & (part.features.surfaces.code == 0))]
+
+
+@settings(max_examples=8, deadline=None)
+@given(d=st.floats(-4.0, 12.0).filter(lambda x: abs(x) > 0.05))
+def test_a_moved_face_group_keeps_every_partner_and_its_neighbours_stretch(d):
+    """One side of a part across a slot (both coplanar top faces) moved by d: every face,
+    edge and vertex keeps its partner; the group moves by d along its normal; the walls
+    that meet it stretch by d; faces away from it stay unchanged."""
+    src = from_shape(parts.slotted_block())
+    group = ed.face_group(src, _top_faces(src, 20.0)[0], "coplanar", np.random.default_rng(0))
+    assert sorted(group) == sorted(_top_faces(src, 20.0)) and len(group) == 2
+    up, t = _truth(src, *_offset_shape(src, group, d))
+    for k in KINDS:
+        assert len(t[k]) == src.counts()[k] == up.counts()[k]
+    cs, cu = src.features.face[:, FACE["centroid"]], up.features.face[:, FACE["centroid"]]
+    area_s, area_u = src.features.face[:, FACE["area"]][:, 0], up.features.face[:, FACE["area"]][:, 0]
+    for f in range(src.counts()["faces"]):
+        g = t["faces"][f]["updated"]
+        if f in group:
+            assert np.allclose(cu[g] - cs[f], [0.0, 0.0, d], atol=1e-6)
+        elif np.isclose(cs[f, 2], 0.0) or np.isclose(cs[f, 2], 5.0):  # bottom and slot floor
+            assert np.isclose(area_u[g], area_s[f]) and t["faces"][f]["source"] == "kept"
+        else:  # a vertical wall that meets the moved faces grows by d times the edges it shares
+            adj = src.graph.face_adjacency
+            shared = adj[(adj[:, 0] == f) & np.isin(adj[:, 1], group), 2]
+            length = src.features.edge[shared, EDGE["length"]][:, 0].sum()
+            assert length > 0 and np.isclose(area_u[g] - area_s[f], d * length, rtol=1e-6)
+
+
+def _offset_shape(src, group, d):
+    hist = History(src.index)
+    shape, modified = ops.offset_faces(src.shape, [src.index.faces[i] for i in group], [d] * len(group))
+    hist.apply(shape, modified)
+    return hist, shape
+
+
+def test_tangent_group_is_the_fillet_chain():
+    src = from_shape(parts.filleted_chamfered_block())
+    fillet = int(np.flatnonzero(src.features.surfaces.code == 1)[0])
+    group = ed.face_group(src, fillet, "tangent", np.random.default_rng(0))
+    # the fillet and the two faces it blends into, nothing across a sharp edge
+    assert fillet in group and len(group) == 3
+    up, t = _truth(src, *_offset_shape(src, group, 1.0))
+    assert len(t["faces"]) == src.counts()["faces"]
+
+
+def test_offset_group_edit_keeps_the_part_one_valid_solid():
+    src = from_shape(parts.box_with_holes())
+    made = 0
+    for seed in range(12):
+        hist = History(src.index)
+        try:
+            shape, params = ed.offset_group(src.shape, src, np.random.default_rng(seed), hist)
+        except (ed.EditFailed, ops.OpFailed):
+            continue
+        assert ops.solid_count(shape) == 1 and ops.is_valid(shape) and not ops.self_intersects(shape)
+        assert params["mode"] in ed.GROUP_MODES and params["faces"]
+        up, t = _truth(src, hist, shape)
+        assert all(f in t["faces"] for f in params["faces"])  # every moved face keeps its partner
+        made += 1
+    assert made >= 6

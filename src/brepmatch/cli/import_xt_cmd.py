@@ -12,11 +12,14 @@ def add_parser(sub):
                        "truth.json from the id correspondences. Every pair goes to the test split.")
     p.add_argument("dir", help="folder with BrepsWithReference/ and Matches/")
     p.add_argument("--out", required=True, help="dataset folder to write")
+    p.add_argument("--all-pairs", action="store_true",
+                   help="also pair every two variations Vi, Vj of a model (truth composed through V0): "
+                   "6 pairs per model instead of 3")
     return p
 
 
 def run(args) -> int:
-    card = import_pairs(args.dir, args.out, progress=not args.quiet)
+    card = import_pairs(args.dir, args.out, progress=not args.quiet, all_pairs=args.all_pairs)
     if not args.quiet:
         print(f"{card['pairs']} of {card['pairs_listed']} pairs imported -> {args.out}")
         for f in card["failed"]:

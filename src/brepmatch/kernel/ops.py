@@ -25,7 +25,7 @@ from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
 from OCP.TopAbs import TopAbs_SOLID
-from OCP.TopExp import TopExp_Explorer
+from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
 
 FUZZY = 1e-5  # mm: booleans treat gaps this small as contact
@@ -224,6 +224,87 @@ def defeature(shape, faces: list):
     return algo.Shape(), _listed(algo.Modified)
 
 
+def offset_faces(shape, faces: list, distances: list[float]):
+    """Move ``faces`` (sub-shapes of ``shape``) along their material normals by ``distances``
+    (mm; positive adds material), every other face staying on its surface: the neighbours
+    stretch or shrink to meet them, as a direct-editing "offset face" does. Returns (shape,
+    modified); every sub-shape is rebuilt, so ``modified`` maps faces and edges through the
+    offset's images and a vertex to the one vertex its edges' images share."""
+    from OCP.BRepOffset import BRepOffset_MakeOffset, BRepOffset_Skin
+    from OCP.GeomAbs import GeomAbs_Intersection
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
+    from OCP.TopoDS import TopoDS
+    from OCP.collections import IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as Ancestors
+
+    mk = BRepOffset_MakeOffset()
+    mk.Initialize(shape, 0.0, 1e-6, BRepOffset_Skin, False, False, GeomAbs_Intersection, False, False)
+    for f, d in zip(faces, distances):
+        mk.SetOffsetOnFace(TopoDS.Face(f), float(d))
+    mk.MakeOffsetShape()
+    if not mk.IsDone() or mk.Shape().IsNull():
+        raise OpFailed(f"offset failed ({mk.Error().name.removeprefix('BRepOffset_')})")
+    images = (mk.OffsetFacesFromShapes(), mk.OffsetEdgesFromShapes())
+    ancestors = Ancestors()
+    TopExp.MapShapesAndAncestors_s(shape, TopAbs_VERTEX, TopAbs_EDGE, ancestors)
+
+    def image(s) -> list:
+        for im in images:
+            if im.HasImage(s):
+                out = List_TopoDS_Shape()
+                im.LastImage(s, out)
+                return list(out)
+        return []
+
+    def modified(s) -> list:
+        if s.ShapeType() != TopAbs_VERTEX:
+            return image(s)
+        if not ancestors.Contains(s):
+            return []
+        shared: list | None = None
+        for e in ancestors.FindFromKey(s):
+            ends = [v for img in image(e) for v in _vertices(img)]
+            shared = ends if shared is None else [v for v in shared if any(v.IsSame(w) for w in ends)]
+        return shared[:1] if shared and _distinct(shared) == 1 else []
+
+    return _as_solid(mk.Shape()), modified
+
+
+def _as_solid(shape):
+    """The solid of a closed shell (what an offset of a solid's skin returns); a solid as is."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
+    from OCP.TopAbs import TopAbs_SHELL
+    from OCP.TopoDS import TopoDS
+
+    if solid_count(shape):
+        return shape
+    ex = TopExp_Explorer(shape, TopAbs_SHELL)
+    if not ex.More():
+        raise OpFailed("offset gave no shell")
+    mk = BRepBuilderAPI_MakeSolid(TopoDS.Shell(ex.Current()))
+    if not mk.IsDone() or volume(mk.Solid()) <= 0:
+        raise OpFailed("offset result is not a closed solid")
+    return mk.Solid()
+
+
+def _vertices(shape) -> list:
+    from OCP.TopAbs import TopAbs_VERTEX
+
+    out, ex = [], TopExp_Explorer(shape, TopAbs_VERTEX)
+    while ex.More():
+        out.append(ex.Current())
+        ex.Next()
+    return out
+
+
+def _distinct(shapes: list) -> int:
+    """How many different sub-shapes (``IsSame``) the list holds."""
+    seen: list = []
+    for s in shapes:
+        if not any(s.IsSame(t) for t in seen):
+            seen.append(s)
+    return len(seen)
+
+
 def translate(shape, vector):
     t = gp_Trsf()
     t.SetTranslation(_vec(vector))
@@ -252,6 +333,20 @@ def solid_count(shape) -> int:
         n += 1
         ex.Next()
     return n
+
+
+def self_intersects(shape) -> bool:
+    """True when faces of ``shape`` cut through each other (the boolean argument check; BRepCheck
+    does not look for this)."""
+    from OCP.BOPAlgo import BOPAlgo_CheckerSI
+
+    check = BOPAlgo_CheckerSI()
+    args = List_TopoDS_Shape()
+    args.Append(shape)
+    check.SetArguments(args)
+    check.SetRunParallel(False)
+    check.Perform()
+    return bool(check.HasErrors())
 
 
 def is_valid(shape) -> bool:

@@ -95,6 +95,11 @@ class PairTensors:
     # faces/edges/vertices: (k, 2) the matches inference starts from (exact + translated seeds);
     # empty when not computed
     seeds: dict[str, torch.Tensor] = field(default_factory=dict)
+    # faces/edges/vertices: indices the truth cannot judge (:class:`Unjudged`): unlabelled
+    # originals, extra pieces of split originals, unjudged updated entities; empty for none
+    unlabelled_a: dict[str, torch.Tensor] = field(default_factory=dict)
+    pieces_a: dict[str, torch.Tensor] = field(default_factory=dict)
+    unjudged_b: dict[str, torch.Tensor] = field(default_factory=dict)
 
 
 def _pairs_of(matches, kind: str) -> torch.Tensor:
@@ -102,17 +107,46 @@ def _pairs_of(matches, kind: str) -> torch.Tensor:
     return torch.as_tensor(p, dtype=torch.int64).reshape(-1, 2)
 
 
-def pair_tensors(original, updated, truth=None, seeds=None) -> PairTensors:
+@dataclass(frozen=True)
+class Unjudged:
+    """Per kind, the indices a truth file cannot judge. Candidate pairs touching ``pieces_a``
+    (extra pieces of a split original entity: its truth row names the first piece) or
+    ``updated`` (unlabelled updated entities, extra pieces of a split updated one) are never
+    judged; a pair with an ``original`` (unlabelled original) only when the updated entity
+    has a true partner elsewhere."""
+
+    original: dict[str, list[int]]
+    pieces_a: dict[str, list[int]]
+    updated: dict[str, list[int]]
+
+
+def unjudged(truth, raw: dict) -> Unjudged:
+    """What ``truth`` (Matches) and ``raw`` (its file as read) leave unjudged, as ``evaluate``
+    scores (``unlabelled``, ``split_original``, ``also``)."""
+    unl = raw.get("unlabelled", {})
+    return Unjudged(
+        original={k: sorted(unl.get("original", {}).get(k, ())) for k in KINDS},
+        pieces_a={k: sorted({int(i) for i, _ in raw.get("split_original", {}).get(k, ())}) for k in KINDS},
+        updated={k: sorted(set(unl.get("updated", {}).get(k, ())) | {j for m in truth.of(k) for j in m.also})
+                 for k in KINDS})
+
+
+def pair_tensors(original, updated, truth=None, seeds=None, raw: dict | None = None) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
-    and inference's starting matches when ``seeds`` (Matches) is."""
+    (``raw``, the truth file as read, names the entities it cannot judge) and inference's
+    starting matches when ``seeds`` (Matches) is."""
     frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
+    u = unjudged(truth, raw) if truth is not None and raw is not None else Unjudged({}, {}, {})
+    idx = lambda d: {k: torch.as_tensor(v, dtype=torch.int64).reshape(-1) for k, v in d.items()}  # noqa: E731
     return PairTensors(part_tensors(original, frame), part_tensors(updated, frame),
                        {k: _pairs_of(truth, k) for k in KINDS},
-                       {k: _pairs_of(seeds, k) for k in KINDS} if seeds is not None else {})
+                       {k: _pairs_of(seeds, k) for k in KINDS} if seeds is not None else {},
+                       idx(u.original), idx(u.pieces_a), idx(u.updated))
 
 
-#: bumped when the cached content changes (2: the seeds of inference are cached too)
-CACHE_VERSION = "2"
+#: bumped when the cached content changes (2: the seeds of inference are cached too; 3: the
+#: entities the truth cannot judge)
+CACHE_VERSION = "3"
 
 
 def save_pair(p: PairTensors, path: Path) -> None:
@@ -120,7 +154,9 @@ def save_pair(p: PairTensors, path: Path) -> None:
     from safetensors.torch import save_file
 
     d = {**p.a.to_dict("a."), **p.b.to_dict("b."), **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()},
-         **{f"seed.{k}": v.contiguous() for k, v in p.seeds.items()}}
+         **{f"seed.{k}": v.contiguous() for k, v in p.seeds.items()},
+         **{f"{name}.{k}": v.contiguous() for name in ("unlabelled_a", "pieces_a", "unjudged_b")
+            for k, v in getattr(p, name).items()}}
     tmp = path.with_suffix(".tmp")
     save_file(d, str(tmp), metadata={"format": "brepmatch.pair", "version": CACHE_VERSION})
     tmp.replace(path)
@@ -141,9 +177,9 @@ def load_pair(path: Path) -> PairTensors:
     from safetensors.torch import load_file
 
     d = load_file(str(path))
-    return PairTensors(PartTensors.from_dict(d, "a."), PartTensors.from_dict(d, "b."),
-                       {k[6:]: v for k, v in d.items() if k.startswith("truth.")},
-                       {k[5:]: v for k, v in d.items() if k.startswith("seed.")})
+    group = lambda pre: {k[len(pre):]: v for k, v in d.items() if k.startswith(pre)}  # noqa: E731
+    return PairTensors(PartTensors.from_dict(d, "a."), PartTensors.from_dict(d, "b."), group("truth."),
+                       group("seed."), group("unlabelled_a."), group("pieces_a."), group("unjudged_b."))
 
 
 def input_dims() -> dict[str, int]:

@@ -47,8 +47,8 @@ def _cache_one(args) -> tuple[str, str | None]:
     try:
         a = load(pair_dir / "original.step", isolate=False)
         b = load(pair_dir / "updated.step", isolate=False)
-        truth, _ = read_json(pair_dir / "truth.json", counts=(a.counts(), b.counts()))
-        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b)), cache / f"{pair_dir.name}.safetensors")
+        truth, raw = read_json(pair_dir / "truth.json", counts=(a.counts(), b.counts()))
+        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw), cache / f"{pair_dir.name}.safetensors")
     except BadInputError as exc:
         return pair_dir.name, f"{pair_dir.name}: {exc}"
     return pair_dir.name, None
@@ -136,6 +136,7 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
         tfree = t[~taken_a[t[:, 0]] & ~taken_b[t[:, 1]]] if t.shape[0] else t
         c = torch.unique(torch.cat([c, tfree]), dim=0)
         c = c[~taken_a[c[:, 0]] & ~taken_b[c[:, 1]]]
+        c = c[judged(c, pair, k)]
         if c.shape[0] == 0:
             continue
         key = c[:, 0] * nb + c[:, 1]
@@ -148,6 +149,23 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
     if not losses:
         return None, stats
     return torch.stack(losses).mean(), stats
+
+
+def judged(c: torch.Tensor, pair: PairTensors, kind: str) -> torch.Tensor:
+    """Mask of the candidate pairs (k, 2) of ``kind`` that the truth can judge, as ``evaluate``
+    scores them (see :class:`~brepmatch.learning.inputs.Unjudged`)."""
+    na, nb = pair.a.counts()[kind], pair.b.counts()[kind]
+
+    def flags(idx: torch.Tensor | None, n: int) -> torch.Tensor:
+        out = torch.zeros(n, dtype=torch.bool)
+        if idx is not None and idx.numel():
+            out[idx] = True
+        return out
+
+    has_partner = flags(pair.truth[kind][:, 1], nb)
+    never = flags(pair.pieces_a.get(kind), na)[c[:, 0]] | flags(pair.unjudged_b.get(kind), nb)[c[:, 1]]
+    unknown = flags(pair.unlabelled_a.get(kind), na)[c[:, 0]] & ~has_partner[c[:, 1]]
+    return ~(never | unknown)
 
 
 def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: bool = True,

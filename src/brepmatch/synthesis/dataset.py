@@ -32,7 +32,7 @@ from brepmatch.synthesis import procedural
 from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 
-DATASET_KINDS = ("complete", "geometric", "constructive")
+DATASET_KINDS = ("complete", "geometric", "constructive", "direct")
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0
 CAD_SUFFIXES = (".step", ".stp")

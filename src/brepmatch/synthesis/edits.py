@@ -8,7 +8,8 @@ to the local geometry so that edits stay plausible. An edit that cannot be done 
 
 Geometric deformations keep topology mostly: ``push_pull`` (one face or all coplanar faces,
 along the normal), ``hole_resize``, ``hole_move``, ``stretch`` (the part cut by a section plane
-and one side moved away, the gap filled). Constructive operations add or remove material:
+and one side moved away, the gap filled). The ``direct`` family adds ``offset_group``: a group
+of faces moved along their normals by up to the part's extent, its neighbours following. Constructive operations add or remove material:
 ``boss``, ``pocket``, ``through_hole`` (sketch a circle or polygon on a planar face and extrude
 it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
 """
@@ -413,9 +414,81 @@ def defeature(shape, part, rng, hist):
     return shape, {"face": f}
 
 
+#: how a face group for :func:`offset_group` is drawn, and how often
+GROUP_MODES: dict[str, float] = {"face": 0.3, "coplanar": 0.2, "tangent": 0.25, "feature": 0.25}
+#: at most this share of the part's faces moves in one group
+MAX_GROUP_SHARE = 0.4
+
+
+def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
+    """Faces that a designer would move together with face ``f``: ``face`` (it alone),
+    ``coplanar`` (every plane face on its plane, e.g. one side of a part across a slot),
+    ``tangent`` (its chain of tangent-connected faces: a fillet chain, a slot's rounded ends)
+    or ``feature`` (the faces reached from it across edges of one convexity, convex for a
+    boss, concave for a pocket, with the tangent ones; at most 8)."""
+    g = part.graph
+    if mode == "coplanar":
+        if part.features.surfaces.code[f] != surfaces.PLANE:
+            return [f]
+        normals = _outward_plane_normals(part)
+        n = normals[f] / np.linalg.norm(normals[f])
+        offs = part.features.face[:, F["centroid"]] @ n
+        plane = part.features.surfaces.code == surfaces.PLANE
+        same = plane & (normals @ n > 1 - 1e-9) & (np.abs(offs - offs[f]) < 1e-6 * _size(part))
+        return [int(i) for i in np.flatnonzero(same)]
+    if mode == "face":
+        return [f]
+    adj = g.face_adjacency
+    conv = g.edge_convexity[adj[:, 2]]
+    allowed = {2} if mode == "tangent" else {2, int(rng.integers(2))}
+    group, frontier = [f], [f]
+    while frontier and len(group) < 8:
+        nxt = [int(b) for a, b, c in zip(adj[:, 0], adj[:, 1], conv) if a in frontier and int(c) in allowed]
+        frontier = [b for b in dict.fromkeys(nxt) if b not in group]
+        group += frontier[: 8 - len(group)]
+    return group
+
+
+def offset_group(shape, part, rng, hist):
+    """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
+    distance, up to about the part's extent that way, the neighbouring faces stretching or
+    shrinking to meet them. The group and the distance are drawn; an offset into the
+    material is bounded by the part's extent along the face normal."""
+    area = part.features.face[:, F["area"]][:, 0]
+    cands = np.flatnonzero(area > 1e-3 * area.sum())
+    if len(cands) == 0:
+        raise EditFailed("no face")
+    f = int(rng.choice(cands))
+    modes = sorted(GROUP_MODES)
+    w = np.array([GROUP_MODES[m] for m in modes])
+    mode = str(rng.choice(modes, p=w / w.sum()))
+    group = face_group(part, f, mode, rng)
+    if len(group) > MAX_GROUP_SHARE * part.graph.n_faces + 1:
+        raise EditFailed("group too large")
+    if part.features.surfaces.code[f] == surfaces.PLANE:
+        normals = _outward_plane_normals(part)
+        ext = _extent_along(part, normals[f] / np.linalg.norm(normals[f]))
+    else:
+        ext = 0.5 * _size(part)
+    out = bool(rng.random() < 0.5)
+    d = float(np.exp(rng.uniform(np.log(0.03), np.log(0.8 if out else 0.4))) * max(ext, 1e-6))
+    d = d if out else -d
+    faces = [part.index.faces[i] for i in group]
+    new, modified = ops.offset_faces(shape, faces, [d] * len(group))
+    if ops.self_intersects(new):
+        raise EditFailed("self-intersecting result")
+    shape = _finish(shape, hist, (new, modified))
+    return _unified(shape, hist), {"faces": group, "mode": mode, "distance": d}
+
+
 GEOMETRIC: dict[str, Callable] = {"push_pull": push_pull, "hole_resize": hole_resize, "hole_move": hole_move,
                                   "stretch": stretch}
 CONSTRUCTIVE: dict[str, Callable] = {"boss": boss, "pocket": pocket, "through_hole": through_hole,
                                      "fillet": fillet, "chamfer": chamfer, "defeature": defeature}
+#: direct editing as in the released variations: groups of faces moved by large amounts
+DIRECT: dict[str, Callable] = {"offset_group": offset_group, "push_pull": push_pull, "stretch": stretch,
+                               "hole_move": hole_move, "hole_resize": hole_resize}
+FAMILIES: dict[str, dict[str, Callable]] = {"geometric": GEOMETRIC, "constructive": CONSTRUCTIVE, "direct": DIRECT}
 #: how often each edit is drawn within its family (relative weights; default 1)
-WEIGHTS: dict[str, float] = {"stretch": 2.0, "push_pull": 1.5}
+WEIGHTS: dict[str, dict[str, float]] = {"geometric": {"stretch": 2.0, "push_pull": 1.5},
+                                        "direct": {"offset_group": 5.0}}

@@ -17,8 +17,9 @@ from brepmatch.synthesis.history import KINDS, History
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3
 
-#: volume may change by at most this fraction of the original's
-MAX_VOLUME_CHANGE = 0.6
+#: volume may change by at most this fraction of the original's (per dataset kind: direct
+#: edits move faces by up to the part's extent)
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 2.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -44,6 +45,8 @@ def plan(kind: str, rng: np.random.Generator) -> list[str]:
         return ["constructive"] * int(rng.integers(1, 4))
     if kind == "complete":
         return ["geometric"] * int(rng.integers(1, 4)) + ["constructive"] * int(rng.integers(1, 4))
+    if kind == "direct":
+        return ["direct"] * int(rng.integers(1, 5)) + ["constructive"] * int(rng.integers(0, 3))
     raise ValueError(f"unknown kind {kind!r}")
 
 
@@ -64,9 +67,9 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator, throwaway:
     done: list[dict] = []
     v0 = ops.volume(shape)
     for family in plan(kind, rng):
-        table = ed.GEOMETRIC if family == "geometric" else ed.CONSTRUCTIVE
+        table = ed.FAMILIES[family]
         names = sorted(table)
-        weights = np.array([ed.WEIGHTS.get(n, 1.0) for n in names])
+        weights = np.array([ed.WEIGHTS.get(family, {}).get(n, 1.0) for n in names])
         last = "no edit applies"
         for _ in range(TRIES_PER_EDIT):
             name = str(rng.choice(names, p=weights / weights.sum()))
@@ -99,7 +102,7 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator, throwaway:
         raise Rejected("no edit applies")
     v1 = ops.volume(shape)
     change = abs(v1 - v0) / max(abs(v0), 1e-12)
-    if change > MAX_VOLUME_CHANGE:
+    if change > MAX_VOLUME_CHANGE.get(kind, MAX_VOLUME_CHANGE["complete"]):
         raise Rejected("volume changed too much")
     if change < MIN_VOLUME_CHANGE:
         raise Rejected("volume unchanged")

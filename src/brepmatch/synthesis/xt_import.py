@@ -6,7 +6,8 @@ ids found on entities of the same type becomes a true match; every other entity 
 match. Both parts are written as STEP and the truth is carried through that round trip
 (confirmed geometrically), so indices are those ``brepmatch inspect`` gives for the STEP
 files. Every pair goes to the ``test`` split; pairs that cannot be converted are listed in
-``dataset.json`` with the reason.
+``dataset.json`` with the reason. With ``all_pairs`` every two variations Vi, Vj of a model
+are paired too, their truth composed through the V0 ids both descend from.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from __future__ import annotations
 import json
 import shutil
 import time
+from dataclasses import dataclass
+from itertools import combinations
 from pathlib import Path
 
 from brepmatch import __version__
@@ -96,18 +99,64 @@ def _mapped(rows: dict, map_o: dict, map_u: dict) -> dict:
     return {k: sorted((one(k, r) for r in rows[k]), key=lambda r: r["updated"]) for k in KINDS}
 
 
-def _pairs(folder: Path) -> list[tuple[str, Path, Path, Path]]:
+@dataclass(frozen=True)
+class PairSource:
+    """One pair to import: its id, the model it comes from, both files and its id pairs."""
+
+    pair: str
+    model: str
+    original: Path
+    updated: Path
+    matches: str  # the Matches file(s) the id pairs come from
+    entries: list[dict]
+    via: Path | None = None  # V0, for a pair of two variations (its truth composed through V0)
+
+
+def _released(matches: Path) -> dict[str, dict[int, list[dict]]]:
+    """Per model (the file stem before ``V0k``), per variation k, the released id pairs."""
+    out: dict[str, dict[int, list[dict]]] = {}
+    for m in sorted(matches.glob("*.json")):
+        stem = m.stem
+        if len(stem) < 4 or stem[-3:-1] != "V0" or not stem[-1].isdigit() or stem[-1] == "0":
+            continue
+        out.setdefault(stem[:-3], {})[int(stem[-1])] = list(json.loads(m.read_text()).values())
+    return out
+
+
+def composed(to_i: list[dict], to_j: list[dict]) -> list[dict]:
+    """Id pairs of Vi -> Vj from the released V0 -> Vi and V0 -> Vj pairs: an entity of Vi and
+    one of Vj are the same when both descend from the same V0 entity. Entities that are new
+    in Vi or in Vj (no V0 ancestor) get no partner here (see :func:`new_in_both`)."""
+    via_i = {str(e.get("val1")): str(e.get("val2")) for e in to_i}
+    return [{"val1": via_i[a], "val2": str(e.get("val2"))} for e in to_j
+            if (a := str(e.get("val1"))) in via_i]
+
+
+def new_in_both(vi: Part, vj: Part, v0: Part) -> list[dict]:
+    """Id pairs for entities that two variations both added: the exporter keeps an entity's id
+    across versions, so an id on Vi and Vj that V0 does not have is one new entity in both
+    (e.g. a face made by the same feature in both edits)."""
+    ids = [{x for table in _ids(p).values() for x in table} for p in (vi, vj, v0)]
+    return [{"val1": x, "val2": x} for x in sorted((ids[0] & ids[1]) - ids[2])]
+
+
+def _pairs(folder: Path, all_pairs: bool = False) -> list[PairSource]:
+    """The pairs under ``folder``: V0 -> Vk for every released ``Matches/NAMEV0k.json``, and
+    with ``all_pairs`` also Vi -> Vj (i < j) composed through V0 (pair id ``NAMEVij``)."""
     breps, matches = folder / "BrepsWithReference", folder / "Matches"
     if not breps.is_dir() or not matches.is_dir():
         raise BadInputError("expected BrepsWithReference/ and Matches/ folders", str(folder))
     out = []
-    for m in sorted(matches.glob("*.json")):
-        stem = m.stem
-        if len(stem) < 4 or stem[-3] != "V" or not stem[-2:].isdigit():
-            continue
-        base, k = stem[:-3], int(stem[-1])
-        out.append((stem, breps / f"{base}V0.x_t", breps / f"{base}V{k}.x_t", m))
-    return out
+    for base, maps in _released(matches).items():
+        for k, entries in maps.items():
+            out.append(PairSource(f"{base}V0{k}", base, breps / f"{base}V0.x_t", breps / f"{base}V{k}.x_t",
+                                  f"{base}V0{k}.json", entries))
+        if all_pairs:
+            for i, j in combinations(sorted(maps), 2):
+                out.append(PairSource(f"{base}V{i}{j}", base, breps / f"{base}V{i}.x_t", breps / f"{base}V{j}.x_t",
+                                      f"{base}V0{i}.json+{base}V0{j}.json", composed(maps[i], maps[j]),
+                                      via=breps / f"{base}V0.x_t"))
+    return sorted(out, key=lambda p: p.pair)
 
 
 def _step_copy(part: Part, path: Path) -> tuple[Part, dict]:
@@ -116,10 +165,14 @@ def _step_copy(part: Part, path: Path) -> tuple[Part, dict]:
     return disk, round_trip_map(part, disk)
 
 
-def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
-    """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card."""
+def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool = False) -> dict:
+    """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card.
+
+    ``all_pairs``: also every Vi -> Vj between two variations of a model (truth composed
+    through V0). The card's ``models`` maps each imported pair to its source model, so
+    folds can be drawn by model."""
     src, root = Path(folder), Path(out)
-    pairs = _pairs(src)
+    pairs = _pairs(src, all_pairs)
     if not pairs:
         raise BadInputError("no Matches/*V0k.json files", folder)
     (root / "pairs").mkdir(parents=True, exist_ok=True)
@@ -141,9 +194,13 @@ def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
 
         items = tqdm(pairs, desc="import", unit="pair")
     totals = {k: [0, 0] for k in KINDS}
-    for pid, orig_path, upd_path, match_path in items:
+    models: dict[str, str] = {}
+    for ps in items:
+        pid, orig_path, upd_path = ps.pair, ps.original, ps.updated
         o, u = part_of(orig_path), part_of(upd_path)
-        bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in ((orig_path, o), (upd_path, u)) if isinstance(x, str)]
+        v0 = part_of(ps.via) if ps.via else None
+        bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in ((orig_path, o), (upd_path, u), (ps.via, v0))
+               if isinstance(x, str)]
         if bad:
             failed.append({"pair": pid, "reason": "; ".join(bad)})
             continue
@@ -152,7 +209,7 @@ def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         try:
-            entries = list(json.loads(match_path.read_text()).values())
+            entries = ps.entries + (new_in_both(o, u, v0) if v0 is not None else [])
             rows, stats = truth_rows(o, u, entries)
             od, mo = _step_copy(o, tmp / "original.step")
             ud, mu = _step_copy(u, tmp / "updated.step")
@@ -177,17 +234,18 @@ def import_pairs(folder: str, out: str, progress: bool = True) -> dict:
                                     for k, rows_ in split_pieces(o).items()}}
         write_json_atomic(truth, tmp / "truth.json")
         write_json_atomic({"source": "xt", "original": orig_path.name, "updated": upd_path.name,
-                           "matches": match_path.name, "ids": stats}, tmp / "edits.json")
+                           "matches": ps.matches, "model": ps.model, "ids": stats}, tmp / "edits.json")
         shutil.rmtree(pdir, ignore_errors=True)
         tmp.rename(pdir)
         for k in KINDS:
             totals[k][0] += ud.counts()[k]
             totals[k][1] += len(truth[k])
         done.append(pid)
+        models[pid] = ps.model
     write_json_atomic({"train": [], "val": [], "test": done}, root / "splits.json")
     card = {"generator": f"brepmatch {__version__} import-xt-pairs", "kind": "xt-import", "source": str(src),
-            "pairs": len(done), "pairs_listed": len(pairs), "failed": failed,
+            "pairs": len(done), "pairs_listed": len(pairs), "all_pairs": all_pairs, "failed": failed,
             "share_with_true_match": {k: round(totals[k][1] / max(totals[k][0], 1), 4) for k in KINDS},
-            "seconds": round(time.perf_counter() - t0, 1)}
+            "models": models, "seconds": round(time.perf_counter() - t0, 1)}
     write_json_atomic(card, root / "dataset.json")
     return card
