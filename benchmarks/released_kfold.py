@@ -1,14 +1,15 @@
 """The learned matcher fine-tuned on released pairs, measured k-fold **by model**: the source
 models of an ``import-xt-pairs`` dataset are dealt into k folds; for fold f the pairs of its
 models are the test pairs, those of fold f+1 the validation pairs (the best epoch and any
-setting are chosen on them), the rest train, together with the train split of an optional
-synthetic ``--replay`` dataset (so the model keeps what it knew). A model's versions are
-never on two sides. Prints the validation figures and the test figures pooled over folds.
+setting are chosen on them), the rest train, together with any ``--mix`` dataset splits (as
+``brepmatch train --mix``: synthetic pairs, so the model keeps what it knew). A model's
+versions are never on two sides. Prints the validation figures and the test figures pooled
+over folds.
 
 Resumable: each fold's model and evaluation are kept under ``--out`` and reused.
 
     python benchmarks/released_kfold.py data/xt-all --out runs/kfold [--folds 4] [--epochs 6]
-        [--config '{"lr": 0.0003}'] [--replay data/complete --replay-pairs 400] [--thresholds 0.7]
+        [--config '{"lr": 0.0003}'] [--mix data/direct:train:400] [--init MODEL] [--thresholds 0.7]
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from brepmatch.learning.train import build_cache, train
+from brepmatch.learning.train import Mix, build_cache, train
 from brepmatch.learning.weights import SHIPPED
 
 CLASSES = ("true_positive", "true_negative", "missed", "incorrect", "false_positive")
@@ -37,18 +38,18 @@ def folds_by_model(models: dict[str, str], k: int) -> list[list[str]]:
     return [names[f::k] for f in range(k)]
 
 
-def _link_view(view: Path, sources: dict[str, Path], splits: dict[str, list[str]]) -> None:
-    """A dataset folder of symlinks: ``pairs/NAME`` and ``.cache/NAME.safetensors`` point into the
-    datasets the pairs come from; ``splits.json`` as given."""
+def _link_view(view: Path, root: Path, splits: dict[str, list[str]]) -> None:
+    """A dataset folder of symlinks into ``root`` (its pairs and their tensor caches) with its
+    own ``splits.json``."""
     for sub in ("pairs", ".cache"):
         (view / sub).mkdir(parents=True, exist_ok=True)
-    for name, root in sources.items():
+    for name in (p for ids in splits.values() for p in ids):
         for src, dst in ((root / "pairs" / name, view / "pairs" / name),
                          (root / ".cache" / f"{name}.safetensors", view / ".cache" / f"{name}.safetensors")):
             if src.exists() and not dst.exists():
                 dst.symlink_to(src.resolve())
     (view / "splits.json").write_text(json.dumps(splits))
-    (view / "dataset.json").write_text(json.dumps({"kind": "kfold-view", "sources": sorted({str(r) for r in sources.values()})}))
+    (view / "dataset.json").write_text(json.dumps({"kind": "kfold-view", "source": str(root)}))
 
 
 def _evaluate(view: Path, split: str, model: Path, out: Path, methods: str, thresholds: str, workers: int) -> Path:
@@ -96,8 +97,8 @@ def main() -> None:
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--config", default="{}", help="training config (JSON) over the shipped model's")
     ap.add_argument("--init", default=str(SHIPPED), help="model to fine-tune")
-    ap.add_argument("--replay", default=None, help="synthetic dataset whose train split is mixed in")
-    ap.add_argument("--replay-pairs", type=int, default=400, help="at most this many replay pairs")
+    ap.add_argument("--mix", action="append", default=[], metavar="DATASET[:SPLIT[:N]]",
+                    help="more training pairs in every fold (repeatable)")
     ap.add_argument("--methods", default="model")
     ap.add_argument("--baselines", default="exact,overlap,adjacency", help="evaluated once per fold, untrained")
     ap.add_argument("--thresholds", default="0.7")
@@ -109,11 +110,7 @@ def main() -> None:
     models = json.loads((root / "dataset.json").read_text())["models"]
     pairs = json.loads((root / "splits.json").read_text())["test"]
     folds = folds_by_model(models, args.folds)
-    replay: list[str] = []
-    if args.replay:
-        rroot = Path(args.replay)
-        replay = json.loads((rroot / "splits.json").read_text())["train"][: args.replay_pairs]
-        build_cache(rroot, replay, args.workers, True)
+    mix = [Mix.parse(m) for m in args.mix]
     build_cache(root, pairs, args.workers, True)
     init_cfg = json.loads(Path(args.init).with_suffix(".json").read_text())["config"]
     cfg = {**init_cfg, **json.loads(args.config)}
@@ -123,16 +120,16 @@ def main() -> None:
     for f in run:
         test_m, val_m = set(folds[f]), set(folds[(f + 1) % args.folds])
         split = {"test": [p for p in pairs if models[p] in test_m], "val": [p for p in pairs if models[p] in val_m]}
-        split["train"] = [p for p in pairs if models[p] not in test_m | val_m] + replay
+        split["train"] = [p for p in pairs if models[p] not in test_m | val_m]
         fdir = out / f"fold{f}"
         view = fdir / "data"
-        sources = {p: root for p in pairs} | ({p: Path(args.replay) for p in replay} if args.replay else {})
-        _link_view(view, sources, split)
+        _link_view(view, root, split)
         model = fdir / "model.safetensors"
         if not (fdir / "done").exists():
-            card = train(str(view), str(model), epochs=args.epochs, workers=args.workers, config=cfg, init=args.init)
+            card = train(str(view), str(model), epochs=args.epochs, workers=args.workers, config=cfg, init=args.init,
+                         mix=mix)
             (fdir / "done").write_text(json.dumps(card))
-        print(f"fold {f}: {len(split['train'])} train ({len(replay)} replay), {len(split['val'])} val, "
+        print(f"fold {f}: {len(split['train'])} released train pairs (+ {', '.join(args.mix) or 'no mix'}), {len(split['val'])} val, "
               f"{len(split['test'])} test pairs; best val loss {json.loads((fdir / 'done').read_text()).get('best_val_loss')}")
         val_csv.append(_evaluate(view, "val", model, fdir / "eval-val", args.methods, args.thresholds, args.workers))
         test_csv.append(_evaluate(view, "test", model, fdir / "eval-test", args.methods, args.thresholds, args.workers))

@@ -109,3 +109,28 @@ def test_train_resumes_and_fine_tunes_from_a_model(dataset, tmp_path):
     other = json.loads(SMALL) | {"hidden": 8}
     assert _train(dataset, tmp_path / "x.safetensors", "--epochs", "1", "--init", str(out), "--config",
                   json.dumps(other)) == 2
+
+
+def test_mixed_in_datasets_add_training_pairs(dataset, tmp_path):
+    out = tmp_path / "m.safetensors"
+    assert _train(dataset, out, "--epochs", "1", "--config", SMALL, "--mix", f"{dataset}:val:2") == 0
+    card = json.loads(out.with_suffix(".json").read_text())["card"]
+    n_val = min(2, len(json.loads((dataset / "splits.json").read_text())["val"]))
+    assert n_val >= 1 and card["train_pairs"] == 3 + n_val and card["mix"] == [f"{dataset}:val:2"]
+    assert _train(dataset, tmp_path / "x.safetensors", "--mix", f"{dataset}:nosuch") == 2
+    assert _train(dataset, tmp_path / "y.safetensors", "--mix", f"{dataset}:val:two") == 2
+
+
+def test_pairs_the_truth_cannot_judge_are_left_out_of_the_loss():
+    """An unlabelled updated entity is never judged; an unlabelled original only where the
+    updated entity has no true partner; extra pieces of a split original never."""
+    from brepmatch.learning.inputs import PairTensors
+    from brepmatch.learning.train import judged
+
+    t = torch.tensor([[0, 0], [1, 1]])
+    pair = PairTensors(a=None, b=None, truth={"faces": t}, unlabelled_a={"faces": torch.tensor([2])},
+                       pieces_a={"faces": torch.tensor([3])}, unjudged_b={"faces": torch.tensor([4])})
+    pair.a = type("P", (), {"counts": lambda self: {"faces": 5}})()
+    pair.b = pair.a
+    c = torch.tensor([[0, 0], [2, 1], [2, 3], [3, 0], [1, 4], [0, 3]])
+    assert judged(c, pair, "faces").tolist() == [True, True, False, False, False, True]

@@ -35,6 +35,7 @@ def add_parser(sub):
                    "dataset; rerun without it to add the rest)")
     p.add_argument("--time-limit", type=float, default=None,
                    help="start no new part after N seconds (the card covers what is done; rerun to continue)")
+    p.add_argument("--max-faces", type=int, default=None, help="skip source parts with more faces than this")
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
 
@@ -46,7 +47,7 @@ def run(args) -> int:
                     workers=args.workers, limit=args.limit, procedural_count=args.procedural,
                     part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
                     splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
-                    time_limit=args.time_limit)
+                    time_limit=args.time_limit, max_faces=args.max_faces)
     if not args.quiet:
         print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
               f"{card['rejected_total']} variations rejected) -> {args.out}")

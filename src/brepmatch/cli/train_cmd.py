@@ -22,11 +22,13 @@ def add_parser(sub):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--init", default=None, metavar="MODEL",
                    help="start from this model file's weights (fine-tuning; same network required)")
+    p.add_argument("--mix", action="append", default=[], metavar="DATASET[:SPLIT[:N]]",
+                   help="also train on this dataset's split (default train), at most N pairs; repeatable")
     return p
 
 
 def run(args) -> int:
-    from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, train
+    from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, Mix, train
 
     try:
         extra = json.loads(args.config) if args.config else {}
@@ -38,7 +40,7 @@ def run(args) -> int:
         raise BadInputError(f"unknown config keys: {', '.join(sorted(unknown))}")
     card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
                  config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed,
-                 init=args.init)
+                 init=args.init, mix=[Mix.parse(m) for m in args.mix])
     if not args.quiet:
         print(f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
               f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}")

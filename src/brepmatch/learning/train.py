@@ -19,6 +19,7 @@ import csv
 import json
 import multiprocessing as mp
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -168,13 +169,48 @@ def judged(c: torch.Tensor, pair: PairTensors, kind: str) -> torch.Tensor:
     return ~(never | unknown)
 
 
+@dataclass(frozen=True)
+class Mix:
+    """More training pairs from another dataset: its ``split``, at most ``limit`` of them."""
+
+    dataset: str
+    split: str = "train"
+    limit: int | None = None
+
+    @classmethod
+    def parse(cls, spec: str) -> "Mix":
+        """``DATASET[:SPLIT[:N]]``."""
+        path, _, rest = spec.partition(":")
+        split, _, n = rest.partition(":")
+        try:
+            return cls(path, split or "train", int(n) if n else None)
+        except ValueError:
+            raise BadInputError(f"--mix takes DATASET[:SPLIT[:N]], got {spec!r}") from None
+
+
+def _mixed_files(mix: list[Mix], workers: int, progress: bool) -> list[Path]:
+    """The cached pairs of every mixed-in dataset split (each cached in its own dataset)."""
+    files: list[Path] = []
+    for m in mix:
+        root = Path(m.dataset)
+        splits_file = root / "splits.json"
+        if not splits_file.exists():
+            raise BadInputError("not a dataset (no splits.json)", m.dataset)
+        splits = json.loads(splits_file.read_text())
+        if m.split not in splits:
+            raise BadInputError(f"no split {m.split!r}", m.dataset)
+        files += build_cache(root, splits[m.split][: m.limit], workers, progress)
+    return files
+
+
 def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: bool = True,
           config: dict | None = None, max_pairs: int | None = None, time_limit: float | None = None,
-          seed: int = 0, init: str | None = None) -> dict:
+          seed: int = 0, init: str | None = None, mix: list[Mix] | None = None) -> dict:
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
-    (widths, layers, heads, inputs) must equal this run's. Ignored when resuming."""
+    (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
+    training pairs from other datasets (validation stays on ``dataset``'s val split)."""
     from tqdm import tqdm
 
     from brepmatch.learning.weights import save_model
@@ -191,7 +227,7 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
     torch.set_num_threads(max(1, workers))
     files = build_cache(root, train_ids + val_ids, workers, progress)
     fset = {f.stem: f for f in files}
-    tr = [fset[i] for i in train_ids if i in fset]
+    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix or [], workers, progress)
     va = [fset[i] for i in val_ids if i in fset]
     cfg = {**DEFAULT_CONFIG, **(config or {}), "dims": input_dims()}
     model = MatchModel(cfg)
@@ -260,6 +296,7 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
                 w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
             w.writerow([epoch + 1, f"{total / max(n, 1):.5f}", f"{val:.5f}", f"{elapsed:.1f}"])
         card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va), "epochs": epoch + 1,
+                **({"mix": [f"{m.dataset}:{m.split}" + (f":{m.limit}" if m.limit else "") for m in mix]} if mix else {}),
                 "val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1),
                 **({"init": str(init)} if init else {})}
         if val < best:

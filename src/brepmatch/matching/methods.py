@@ -101,13 +101,17 @@ def model_seeds(original, updated, delta: float | None = None) -> Matches:
 
 
 def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
-                   margin: float | None = None, shifted: bool = True, translated: bool = True):
-    """The learned matcher; with other than the defaults, its ablations (same model, inference changed)."""
+                   margin: float | None = None, shifted: bool = True, translated: bool = True,
+                   adjacency: bool = False):
+    """The learned matcher; with other than the defaults, its ablations (same model, inference
+    changed). ``adjacency``: seeded with adjacency propagation's matches instead of the exact ones."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
 
-        base = merge_seeds(seeds, _seed_subset(exact_match(original, updated, delta=delta), seed_fraction))
+        start = (_adjacency(original, updated, delta=delta) if adjacency
+                 else exact_match(original, updated, delta=delta))
+        base = merge_seeds(seeds, _seed_subset(start, seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
@@ -142,7 +146,8 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-single": _model_variant(iterate=False, margin=0.0, translated=False),
     "model-nocond": _model_variant(condition=False, margin=0.0, translated=False),
     "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0, translated=False),
-    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False)}
+    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False),
+    "model-adjacency": _model_variant(adjacency=True)}
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}

@@ -98,8 +98,11 @@ def _truth_json(rows: dict, orig, upd) -> dict:
             "updated": head(upd, "updated.step"), "method": "truth", "threshold": None, **rows}
 
 
-def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, prior: dict | None = None) -> dict:
+def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, prior: dict | None = None,
+             max_faces: int | None = None) -> dict:
     """Make every variation of one source part; returns its result record.
+
+    A source part with more than ``max_faces`` faces is skipped.
 
     ``prior`` is the part's record from a run with a narrower --variations range (same seed
     and kind): its variations are settled (kept pairs are reused, its rejections are carried
@@ -120,6 +123,9 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, pri
         return res
     if source.solids != 1 or ops.solid_count(source.shape) != 1:
         res["skipped"] = "not a single solid"
+        return res
+    if max_faces is not None and source.counts()["faces"] > max_faces:
+        res["skipped"] = "over the face limit"
         return res
     if not ops.is_valid(source.shape):
         res["skipped"] = "invalid source solid"
@@ -212,14 +218,15 @@ def _guarded(fn, args) -> tuple:
         return ("rejected", f"internal: {type(exc).__name__}")
 
 
-def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None) -> None:
+def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None,
+            max_faces: int | None = None) -> None:
     import faulthandler
 
     from brepmatch.kernel.io import quiet_kernel
 
     faulthandler.disable()
     quiet_kernel()
-    res = run_part(src, Path(out), kind, seed, lo, hi, prior)
+    res = run_part(src, Path(out), kind, seed, lo, hi, prior, max_faces)
     write_json_atomic(res, Path(out) / ".work" / "results" / f"{src.id}.json")
 
 
@@ -230,7 +237,8 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
 def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
              seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
              part_timeout: float = 600.0, progress: bool = True, every: int = 1,
-             splits: tuple[str, ...] | None = None, time_limit: float | None = None) -> dict:
+             splits: tuple[str, ...] | None = None, time_limit: float | None = None,
+             max_faces: int | None = None) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
@@ -238,7 +246,8 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     dataset holds exactly the pairs of those splits of the full one, and a later run without
     ``splits`` fills in the rest. The card always covers every part generated so far, whichever
     run made it. ``time_limit`` (seconds): start no new part after it; the parts running
-    finish, the card is written, and a rerun continues."""
+    finish, the card is written, and a rerun continues. ``max_faces``: skip source parts
+    with more faces (the released variations are of small parts)."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
@@ -258,7 +267,8 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     root = Path(out)
     (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
     (root / "pairs").mkdir(exist_ok=True)
-    config = {"kind": kind, "seed": seed, "variations": [lo, hi], "every": max(1, every)}
+    config = {"kind": kind, "seed": seed, "variations": [lo, hi], "every": max(1, every),
+              **({"max_faces": max_faces} if max_faces is not None else {})}
     cfg_file = root / ".work" / "config.json"
     extend = False
     if cfg_file.exists():
@@ -296,7 +306,7 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
                 queue.clear()
             while queue and len(running) < max(1, workers):
                 s = queue.pop(0)
-                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi, priors.get(s.id)))
+                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi, priors.get(s.id), max_faces))
                 p.start()
                 running[s.id] = (p, s, time.monotonic())
             time.sleep(0.05)

@@ -16,6 +16,7 @@ it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Callable
 
 import numpy as np
@@ -97,8 +98,10 @@ def _unified(shape, hist: History):
         return shape
 
 
-def push_pull(shape, part, rng: np.random.Generator, hist: History) -> tuple[object, dict]:
-    """Move one planar face, or all faces coplanar with it, along its normal."""
+def push_pull(shape, part, rng: np.random.Generator, hist: History,
+              reach: tuple[float, float] = (0.05, 0.3)) -> tuple[object, dict]:
+    """Move one planar face, or all faces coplanar with it, along its normal by a share drawn
+    from ``reach`` of the part's extent that way (at most twice the face's own size)."""
     cands = _planar_faces(part)
     if len(cands) == 0:
         raise EditFailed("no planar face")
@@ -113,7 +116,7 @@ def push_pull(shape, part, rng: np.random.Generator, hist: History) -> tuple[obj
     ext = _extent_along(part, n)
     local = np.sqrt(part.features.face[f, F["area"]][0])
     out = bool(rng.random() < 0.5)
-    d = float(rng.uniform(0.05, 0.3) * min(ext if ext > 0 else local, 2 * local))
+    d = float(rng.uniform(*reach) * min(ext if ext > 0 else local, 2 * local))
     if d <= 0:
         raise EditFailed("no room")
     vec = n * (d if out else -d)
@@ -241,10 +244,11 @@ def hole_move(shape, part, rng, hist):
     return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
 
 
-def stretch(shape, part, rng, hist):
+def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25)):
     """Cut the part by a plane across one box axis and move the far side along the axis:
-    away from the plane (the gap filled by sweeping the section), or towards it (the band
-    in between removed). Everything beyond the plane moves; faces across it stretch."""
+    away from the plane (the gap filled by sweeping the section) by a share drawn from
+    ``reach`` of the part's extent, or towards it (the band in between removed, at most half
+    as far). Everything beyond the plane moves; faces across it stretch."""
     box = part.features.bbox()
     axis = int(rng.integers(3))
     lo, hi = float(box[axis]), float(box[axis + 3])
@@ -252,7 +256,7 @@ def stretch(shape, part, rng, hist):
         raise EditFailed("flat part")
     at = float(lo + rng.uniform(0.3, 0.7) * (hi - lo))
     grow = bool(rng.random() < 0.7)
-    d = float(rng.uniform(0.05, 0.25) * (hi - lo)) if grow else float(rng.uniform(0.03, 0.12) * (hi - lo))
+    d = float(rng.uniform(*reach) * (hi - lo)) if grow else float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
     n = np.zeros(3)
     n[axis] = 1.0
     big = 4.0 * _size(part) + 1.0
@@ -418,6 +422,10 @@ def defeature(shape, part, rng, hist):
 GROUP_MODES: dict[str, float] = {"face": 0.3, "coplanar": 0.2, "tangent": 0.25, "feature": 0.25}
 #: at most this share of the part's faces moves in one group
 MAX_GROUP_SHARE = 0.4
+#: offset distances as shares of the part's extent along the face normal, drawn log-uniformly:
+#: the least, the most outwards, the most into the material (set so the generated pairs' face
+#: area changes approach the released variations': ``benchmarks/dataset_profile.py``)
+OFFSET_REACH = (0.05, 2.0, 0.6)
 
 
 def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
@@ -451,9 +459,9 @@ def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
 
 def offset_group(shape, part, rng, hist):
     """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
-    distance, up to about the part's extent that way, the neighbouring faces stretching or
-    shrinking to meet them. The group and the distance are drawn; an offset into the
-    material is bounded by the part's extent along the face normal."""
+    distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
+    stretching or shrinking to meet them. A result whose faces cut through each other is
+    refused."""
     area = part.features.face[:, F["area"]][:, 0]
     cands = np.flatnonzero(area > 1e-3 * area.sum())
     if len(cands) == 0:
@@ -471,7 +479,7 @@ def offset_group(shape, part, rng, hist):
     else:
         ext = 0.5 * _size(part)
     out = bool(rng.random() < 0.5)
-    d = float(np.exp(rng.uniform(np.log(0.03), np.log(0.8 if out else 0.4))) * max(ext, 1e-6))
+    d = float(np.exp(rng.uniform(np.log(OFFSET_REACH[0]), np.log(OFFSET_REACH[1 if out else 2]))) * max(ext, 1e-6))
     d = d if out else -d
     faces = [part.index.faces[i] for i in group]
     new, modified = ops.offset_faces(shape, faces, [d] * len(group))
@@ -486,8 +494,9 @@ GEOMETRIC: dict[str, Callable] = {"push_pull": push_pull, "hole_resize": hole_re
 CONSTRUCTIVE: dict[str, Callable] = {"boss": boss, "pocket": pocket, "through_hole": through_hole,
                                      "fillet": fillet, "chamfer": chamfer, "defeature": defeature}
 #: direct editing as in the released variations: groups of faces moved by large amounts
-DIRECT: dict[str, Callable] = {"offset_group": offset_group, "push_pull": push_pull, "stretch": stretch,
-                               "hole_move": hole_move, "hole_resize": hole_resize}
+DIRECT: dict[str, Callable] = {"offset_group": offset_group, "push_pull": partial(push_pull, reach=(0.2, 1.5)),
+                               "stretch": partial(stretch, reach=(0.2, 1.5)), "hole_move": hole_move,
+                               "hole_resize": hole_resize}
 FAMILIES: dict[str, dict[str, Callable]] = {"geometric": GEOMETRIC, "constructive": CONSTRUCTIVE, "direct": DIRECT}
 #: how often each edit is drawn within its family (relative weights; default 1)
 WEIGHTS: dict[str, dict[str, float]] = {"geometric": {"stretch": 2.0, "push_pull": 1.5},

@@ -13,6 +13,8 @@ KINDS = ("plate", "bracket", "housing")
 def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
     for _ in range(count):
         r = float(rng.uniform(0.3, 1.0) * rmax)
+        if x1 - x0 <= 4 * r or y1 - y0 <= 4 * r:
+            continue  # no room for this hole (a narrow housing floor)
         x = float(rng.uniform(x0 + 2 * r, x1 - 2 * r))
         y = float(rng.uniform(y0 + 2 * r, y1 - 2 * r))
         try:

@@ -19,7 +19,7 @@ ROUND_TRIP_DELTA_FLOOR = 1e-3
 
 #: volume may change by at most this fraction of the original's (per dataset kind: direct
 #: edits move faces by up to the part's extent)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 2.0}
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 4.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -46,7 +46,7 @@ def plan(kind: str, rng: np.random.Generator) -> list[str]:
     if kind == "complete":
         return ["geometric"] * int(rng.integers(1, 4)) + ["constructive"] * int(rng.integers(1, 4))
     if kind == "direct":
-        return ["direct"] * int(rng.integers(1, 5)) + ["constructive"] * int(rng.integers(0, 3))
+        return ["direct"] * int(rng.integers(2, 6)) + ["constructive"] * int(rng.integers(0, 3))
     raise ValueError(f"unknown kind {kind!r}")
 
 
