@@ -73,9 +73,10 @@ def main() -> None:
     for run in model_runs(args):
         d, upd = run.pair, run.updated
         r = reasons(run.pred, run.truth, run.trace, args.threshold, args.margin)
+        skip = run.raw.get("unlabelled", {}).get("updated", {})  # released pairs: entities without an id
         for k in KINDS:
             total[k] += r[k]
-            n_upd[k] += upd.counts()[k]
+            n_upd[k] += upd.counts()[k] - len(skip.get(k, ()))
         per_pair.append((sum(r["faces"].values()), d.name, upd.counts()["faces"], r["faces"]))
         edits = {e["edit"] for e in json.loads((d / "edits.json").read_text()).get("edits", [])} if (d / "edits.json").exists() else set()
         for e in edits:
@@ -83,7 +84,7 @@ def main() -> None:
             row[0] += sum(r["faces"].values())
             row[1] += upd.counts()["faces"]
             row[2] += 1
-    print(f"missed true pairs by reason, % of updated entities ({args.split}, threshold {args.threshold}, "
+    print(f"missed true pairs by reason, % of the updated entities the truth judges ({args.split}, threshold {args.threshold}, "
           f"margin {args.margin})")
     print(f"{'':>10}" + "".join(f"{x:>17}" for x in REASONS))
     for k in KINDS:
