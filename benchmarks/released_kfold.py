@@ -25,10 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from brepmatch.evaluation.metrics import CLASSES
 from brepmatch.learning.train import Mix, build_cache, train
 from brepmatch.learning.weights import SHIPPED
-
-CLASSES = ("true_positive", "true_negative", "missed", "incorrect", "false_positive")
 
 
 def folds_by_model(models: dict[str, str], k: int) -> list[list[str]]:
@@ -67,7 +66,9 @@ def pooled(csv_files: list[Path], subset: str = "all") -> dict[tuple[str, str], 
     """Class counts summed over the rows of several pairs.csv files, per (method@threshold, entity)."""
     out: dict[tuple[str, str], np.ndarray] = {}
     for f in csv_files:
-        for r in csv.DictReader(open(f)):
+        with open(f, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        for r in rows:
             if r["subset"] != subset:
                 continue
             m = r["method"] + (f"@{float(r['threshold']):g}" if r["threshold"] else "")

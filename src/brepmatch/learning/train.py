@@ -177,6 +177,9 @@ class Mix:
     split: str = "train"
     limit: int | None = None
 
+    def __str__(self) -> str:
+        return f"{self.dataset}:{self.split}" + (f":{self.limit}" if self.limit else "")
+
     @classmethod
     def parse(cls, spec: str) -> "Mix":
         """``DATASET[:SPLIT[:N]]``."""
@@ -296,7 +299,7 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
                 w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
             w.writerow([epoch + 1, f"{total / max(n, 1):.5f}", f"{val:.5f}", f"{elapsed:.1f}"])
         card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va), "epochs": epoch + 1,
-                **({"mix": [f"{m.dataset}:{m.split}" + (f":{m.limit}" if m.limit else "") for m in mix]} if mix else {}),
+                **({"mix": [str(m) for m in mix]} if mix else {}),
                 "val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1),
                 **({"init": str(init)} if init else {})}
         if val < best:

@@ -9,7 +9,8 @@ to the local geometry so that edits stay plausible. An edit that cannot be done 
 Geometric deformations keep topology mostly: ``push_pull`` (one face or all coplanar faces,
 along the normal), ``hole_resize``, ``hole_move``, ``stretch`` (the part cut by a section plane
 and one side moved away, the gap filled). The ``direct`` family adds ``offset_group``: a group
-of faces moved along their normals by up to the part's extent, its neighbours following. Constructive operations add or remove material:
+of faces moved along their normals by up to the part's extent, its neighbours following.
+Constructive operations add or remove material:
 ``boss``, ``pocket``, ``through_hole`` (sketch a circle or polygon on a planar face and extrude
 it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
 """
@@ -449,10 +450,11 @@ def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
     adj = g.face_adjacency
     conv = g.edge_convexity[adj[:, 2]]
     allowed = {2} if mode == "tangent" else {2, int(rng.integers(2))}
+    across = np.isin(conv, sorted(allowed))
     group, frontier = [f], [f]
     while frontier and len(group) < 8:
-        nxt = [int(b) for a, b, c in zip(adj[:, 0], adj[:, 1], conv) if a in frontier and int(c) in allowed]
-        frontier = [b for b in dict.fromkeys(nxt) if b not in group]
+        nxt = adj[across & np.isin(adj[:, 0], frontier), 1].tolist()  # in adjacency row order
+        frontier = [int(b) for b in dict.fromkeys(nxt) if b not in group]
         group += frontier[: 8 - len(group)]
     return group
 
