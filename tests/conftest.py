@@ -18,3 +18,11 @@ def step_file(tmp_path):
         return p
 
     return make
+
+
+@pytest.fixture(scope="session")
+def example_parts():
+    """The bundled example pair, loaded once (original, updated)."""
+    from brepmatch.loading.part import example_pair, load
+
+    return tuple(load(p) for p in example_pair())

@@ -2,6 +2,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import parts
@@ -120,3 +121,31 @@ def test_model_method_without_a_model_is_a_clear_error(tmp_path, capsys, monkeyp
     methods._MODELS.clear()
     code, _, err = run(capsys, "match", str(old), str(new), "--method", "model")
     assert code == 2 and "model file not found" in err and len(err.strip().splitlines()) == 1
+
+
+def test_match_aligns_a_turned_part_and_takes_a_given_transform(tmp_path, capsys):
+    from brepmatch.kernel.io import write_brep
+    from brepmatch.kernel.placement import moved
+    from brepmatch.loading.part import load
+    from brepmatch.matching.alignment import rotation_about
+
+    old, new = example_pair()
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = rotation_about([0.0, 0.0, 1.0], 90.0), (10.0, 20.0, -5.0)
+    turned = tmp_path / "turned.brep"
+    write_brep(moved(load(new).shape, m), turned)
+    out = tmp_path / "m.json"
+    code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "-o", str(out))
+    assert code == 0 and "alignment found" in stdout and "90.000°" in stdout
+    data = json.loads(out.read_text())
+    assert data["transform"]["how"] == "found"
+    assert np.allclose(data["transform"]["matrix"], m, atol=1e-9)
+    given = tmp_path / "g.json"
+    code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--transform", str(out),
+                          "-o", str(given))
+    assert code == 0 and "alignment given" in stdout
+    assert json.loads(given.read_text())["faces"] == data["faces"]
+    code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--no-align")
+    assert code == 0 and "alignment off" in stdout and "0/12" in stdout
+    code, _, err = run(capsys, "match", str(old), str(turned), "--transform", str(out), "--no-align")
+    assert code == 2 and "exclude each other" in err

@@ -24,7 +24,22 @@ def add_parser(sub):
     p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
     p.add_argument("--delta", type=float, default=None, help="exact-match distance δ in mm "
                    "(default: 1e-5 of the pair's bounding-box diagonal)")
+    p.add_argument("--no-align", action="store_true", help="match the parts as the files place them "
+                   "(default: first find the rigid motion that puts OLD where NEW lies)")
+    p.add_argument("--transform", metavar="T.json", help="move OLD by this rigid motion before matching "
+                   "instead of finding one: {\"matrix\": 4x4 row-major, mm}, or a matches file's transform")
     return p
+
+
+def _align(args):
+    """What ``match`` is told about alignment: a given motion, off, or find one."""
+    if args.transform and args.no_align:
+        raise BadInputError("--transform and --no-align exclude each other")
+    if args.transform:
+        from brepmatch.matching.alignment import read_transform
+
+        return read_transform(args.transform)
+    return not args.no_align
 
 
 def run(args) -> int:
@@ -34,13 +49,14 @@ def run(args) -> int:
         raise BadInputError(f"--delta must be positive, got {args.delta}")
     if args.method not in METHODS:
         raise BadInputError(f"unknown method {args.method!r} (available: {', '.join(sorted(METHODS))})")
+    align = _align(args)
     t0 = time.perf_counter()
     old, new = load(args.old), load(args.new)
     seeds = None
     if args.seeds:
         seeds, _ = read_json(args.seeds, counts=(old.counts(), new.counts()))
     t1 = time.perf_counter()
-    result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta)
+    result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta, align=align)
     t2 = time.perf_counter()
     if args.output:
         write_json_atomic(to_json(result, old, new), args.output)
@@ -48,7 +64,11 @@ def run(args) -> int:
         for part in (old, new):
             for w in part.warnings:
                 sys.stderr.write(f"brepmatch: warning: {part.path}: {w}\n")
+        if result.alignment is not None and result.alignment.how == "ambiguous":
+            sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
         print(f"{args.method} matching of {new.path} against {old.path}")
+        if result.alignment is not None and result.alignment.how != "ambiguous":
+            print("  " + result.alignment.describe())
         for line in result.summary(old.counts(), new.counts()):
             print("  " + line)
         print(f"  read {t1 - t0:.2f} s, match {t2 - t1:.2f} s" + (f"; wrote {args.output}" if args.output else ""))

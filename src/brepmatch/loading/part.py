@@ -130,6 +130,17 @@ def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
     return part
 
 
+def placed(part: Part, matrix: np.ndarray) -> Part:
+    """``part`` moved rigidly by ``matrix`` (4×4 row-major, mm): the same entities in the same
+    order, features recomputed where they now lie; path, hash, format and attributes kept."""
+    from brepmatch.kernel.placement import moved
+
+    out = from_shape(moved(part.shape, matrix), path=part.path, sha256=part.sha256, fmt=part.fmt,
+                     warnings=part.warnings)
+    out.attributes = part.attributes
+    return out
+
+
 def example_pair() -> tuple[Path, Path]:
     """Paths of the bundled example pair (a bracket before and after an edit)."""
     here = Path(__file__).resolve().parent.parent / "examples"

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Callable, Protocol
 
 from brepmatch.errors import BadInputError
+from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import KINDS, Match, Matches
 
@@ -159,14 +160,30 @@ def register(name: str, fn: Callable[..., Matches]) -> None:
     METHODS[name] = fn
 
 
+def aligned(original, updated, align: bool | Alignment = True):
+    """(original as matched, alignment): registered onto ``updated`` when ``align`` is True
+    (:mod:`brepmatch.matching.registration`), moved by a given :class:`Alignment`, or as is."""
+    from brepmatch.loading.part import placed
+    from brepmatch.matching.registration import register
+
+    if isinstance(align, Alignment):
+        alignment = align
+    else:
+        alignment = register(original, updated) if align else Alignment.identity("off")
+    return (placed(original, alignment.matrix) if alignment.applied else original), alignment
+
+
 def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
-          threshold: float | None = None, delta: float | None = None) -> Matches:
-    """Match two loaded parts with the named method."""
+          threshold: float | None = None, delta: float | None = None, align: bool | Alignment = True) -> Matches:
+    """Match two loaded parts with the named method, after putting the original where the
+    updated part lies (``align``: see :func:`aligned`). Indices refer to the parts as loaded."""
     try:
         fn = METHODS[method]
     except KeyError:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
+    original, alignment = aligned(original, updated, align)
     result = fn(original, updated, seeds=seeds, threshold=threshold, delta=delta)
     result.method = method
+    result.alignment = alignment
     result.check_one_to_one()
     return result

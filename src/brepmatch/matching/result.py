@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from brepmatch.errors import BadInputError
+from brepmatch.matching.alignment import Alignment
 
 KINDS = ("faces", "edges", "vertices")
 FORMAT = "brepmatch.matches"
@@ -35,6 +36,8 @@ class Matches:
     vertices: list[Match] = field(default_factory=list)
     method: str = "exact"
     threshold: float | None = None
+    #: the motion put on the original before matching (None: not registered)
+    alignment: Alignment | None = None
 
     def of(self, kind: str) -> list[Match]:
         return getattr(self, kind)
@@ -57,7 +60,7 @@ class Matches:
 
     def sorted(self) -> "Matches":
         """A copy with each list sorted by updated index (the order files are written in)."""
-        out = Matches(method=self.method, threshold=self.threshold)
+        out = Matches(method=self.method, threshold=self.threshold, alignment=self.alignment)
         for kind in KINDS:
             setattr(out, kind, sorted(self.of(kind), key=lambda m: (m.updated, m.original)))
         return out
@@ -97,6 +100,8 @@ def to_json(matches: Matches, original, updated) -> dict:
     m = matches.sorted()
     out = {"format": FORMAT, "version": VERSION, "original": part_header(original),
            "updated": part_header(updated), "method": m.method, "threshold": m.threshold}
+    if m.alignment is not None:
+        out["transform"] = m.alignment.to_json()
     for kind in KINDS:
         out[kind] = [_entry(x) for x in m.of(kind)]
     return out
@@ -133,6 +138,10 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
     if not isinstance(data, dict):
         raise BadInputError("not a matches file (expected a JSON object)", name)
     out = Matches(method=str(data.get("method", "seed")), threshold=data.get("threshold"))
+    if "transform" in data:
+        from brepmatch.matching.alignment import from_json as alignment_from_json
+
+        out.alignment = alignment_from_json(data["transform"], name)
     for kind in KINDS:
         rows = data.get(kind, [])
         if not isinstance(rows, list):

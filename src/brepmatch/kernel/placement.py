@@ -1,0 +1,73 @@
+"""Placing and re-encoding shapes: rigid motions, B-spline conversion, IGES round trips.
+
+Rigid motions are applied as a location on the same topology (``TopoDS_Shape.Moved``), so a
+moved shape lists its faces, edges and vertices in exactly the original order. The re-encodings
+(:func:`nurbs_converted`, :func:`iges_round_trip`) are what another system's exporter does to a
+part; they are used to test and measure that matching does not depend on the encoding.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+from OCP.gp import gp_Trsf
+from OCP.TopLoc import TopLoc_Location
+
+
+def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
+    """The kernel transformation of a 4×4 rigid motion (row-major, mm): x' = R x + t.
+
+    Raises ValueError when the 3×3 block is not a rotation (orthonormal, determinant +1)."""
+    m = np.asarray(matrix, dtype=float)
+    if m.shape != (4, 4) or not np.isfinite(m).all():
+        raise ValueError("a transform must be a finite 4x4 matrix")
+    r = m[:3, :3]
+    if np.abs(r @ r.T - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
+        raise ValueError("the transform's 3x3 block is not a rotation")
+    if np.abs(m[3] - (0, 0, 0, 1)).max() > 1e-12:
+        raise ValueError("the transform's last row must be 0 0 0 1")
+    t = gp_Trsf()
+    t.SetValues(*m[0], *m[1], *m[2])
+    return t
+
+
+def moved(shape, matrix: np.ndarray):
+    """``shape`` moved rigidly by ``matrix`` (4×4, mm); same sub-shapes in the same order."""
+    return shape.Moved(TopLoc_Location(rigid_trsf(matrix)))
+
+
+def nurbs_converted(shape):
+    """``shape`` with every curve and surface rewritten as a B-spline (``BRepBuilderAPI_NurbsConvert``),
+    and a function mapping an original sub-shape to its converted image (or None)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+
+    mk = BRepBuilderAPI_NurbsConvert(shape, True)
+
+    def image(s):
+        got = mk.ModifiedShape(s)
+        return None if got.IsNull() else got
+
+    return mk.Shape(), image
+
+
+def iges_round_trip(shape):
+    """``shape`` written to IGES (5.3, B-rep mode) and read back: what an IGES exchange returns."""
+    from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
+
+    from brepmatch.kernel.io import quiet_kernel, read_shape
+
+    quiet_kernel()
+    IGESControl_Controller.Init_s()
+    fd, path = tempfile.mkstemp(suffix=".igs")
+    os.close(fd)
+    try:
+        writer = IGESControl_Writer("MM", 1)
+        writer.AddShape(shape)
+        writer.ComputeModel()
+        if not writer.Write(path):
+            raise OSError("could not write the IGES file")
+        return read_shape(path, "iges")
+    finally:
+        os.unlink(path)

@@ -1,0 +1,250 @@
+"""Registration: the rigid motion that carries the original part onto the updated one.
+
+Another system may hand a part back turned and moved. Every matcher compares positions, so the
+original is first moved into the updated part's frame, when a motion explains the pair clearly
+better than none:
+
+1. look-alike face pairs, by descriptors that do not depend on the frame: surface type, loop
+   and coedge counts, area, perimeter and radii within a relative ``SIZE_RTOL``, principal
+   second moments within ``MOMENT_RTOL``;
+2. RANSAC over triples of look-alike pairs whose centroid triangles are congruent: the Kabsch
+   fit of each triple is a motion, scored by the look-alike pairs it lands within ``FIT_TOL``
+   of the parts' size (directions agreeing);
+3. the best motions are refined by Kabsch fits on their inlier face centroids and the vertices
+   they bring within the same tolerance, and merged when they are the same motion.
+
+A face is *explained* by a motion when its look-alike lands on it. The best motion is used only
+when it explains at least ``MIN_EXPLAINED`` faces and ``CLEAR_GAIN`` times what the identity
+explains; when another motion explains ``AMBIGUOUS_SHARE`` of its faces or more (a symmetric
+part), none is used and the candidates are reported; so too when the look-alikes' centroids
+all lie on one line (a part turned about its axis). Deterministic (fixed random seed).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.matching.alignment import Alignment, Candidate, rotation_angle_deg
+from brepmatch.matching.grid import grid_pairs
+
+F = layout.FACE
+SIZE_RTOL = 1e-3
+MOMENT_RTOL = 1e-2
+FIT_TOL = 1e-3  # of the box diagonal of the larger part
+MIN_EXPLAINED = 3
+CLEAR_GAIN = 5.0
+AMBIGUOUS_SHARE = 0.8
+#: motions closer than this (degrees, and FIT_TOL at the part's centre) are one motion
+SAME_ANGLE_DEG = 0.5
+SAMPLES = 2000
+#: hypotheses are first scored on at most this many look-alike pairs
+SCORED = 2000
+#: at most this many distinct motions are refined, each scoring at least RAW_SHARE of the best
+REFINED = 8
+RAW_SHARE = 0.5
+#: the identity explaining this share of the updated faces' look-alikes ends the search early
+IN_PLACE_SHARE = 0.5
+AXIS_COS = float(np.cos(np.radians(1.0)))
+
+
+@dataclass(frozen=True)
+class Looks:
+    """Look-alike face pairs (k, 2) and what registration needs of the two parts (mm)."""
+
+    pairs: np.ndarray
+    ca: np.ndarray  # (Fa, 3) face centroids of the original
+    cb: np.ndarray
+    axa: np.ndarray  # (Fa, 3) unit axes (zero where a face has none)
+    axb: np.ndarray
+    va: np.ndarray  # (Va, 3) vertex positions
+    vb: np.ndarray
+    tol: float  # mm
+
+
+def _descriptors(part) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Frame-free face descriptors: log sizes (F, 2), counts (F, 3), principal moments (F, 3), radii (F, 2)."""
+    fm = part.features.face
+    sizes = np.log(np.maximum(np.c_[fm[:, F["area"]][:, 0], fm[:, F["perimeter"]][:, 0]], 1e-30))
+    counts = np.c_[part.features.surfaces.code, fm[:, F["loops"]][:, 0], fm[:, F["coedges"]][:, 0]]
+    moments = np.linalg.eigvalsh(part.features.surfaces.inertia)
+    return sizes, counts, moments, fm[:, F["radius"]]
+
+
+def look_alikes(original, updated) -> Looks:
+    """Every pair of faces (original, updated) that could be the same face moved rigidly."""
+    sa, na, ma, ra = _descriptors(original)
+    sb, nb, mb, rb = _descriptors(updated)
+    cand = grid_pairs(sa, sb, SIZE_RTOL)
+    i, j = cand[:, 0], cand[:, 1]
+    ok = (na[i] == nb[j]).all(axis=1)
+    scale = np.maximum(np.abs(ma[i]).max(axis=1), np.abs(mb[j]).max(axis=1))
+    ok &= (np.abs(ma[i] - mb[j]) <= MOMENT_RTOL * scale[:, None] + 1e-12).all(axis=1)
+    ok &= (np.abs(ra[i] - rb[j]) <= SIZE_RTOL * np.maximum(np.abs(ra[i]), 1e-9)).all(axis=1)
+    size = max(original.size(), updated.size(), 1e-9)
+    fa, fb = original.features, updated.features
+    return Looks(cand[ok], fa.face[:, F["centroid"]], fb.face[:, F["centroid"]], _axes(original), _axes(updated),
+                 fa.vertex[:, layout.VERTEX["point"]], fb.vertex[:, layout.VERTEX["point"]], FIT_TOL * size)
+
+
+def _axes(part) -> np.ndarray:
+    """Unit plane normals / axes of revolution; zero for free-form faces and spheres."""
+    code = part.features.surfaces.code
+    ax = part.features.face[:, F["axis"]].copy()
+    ax[(code > 4) | (code == 3)] = 0.0
+    return ax
+
+
+def kabsch(p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares rotations R (…, 3, 3) and translations t (…, 3) with R p + t ≈ q, for
+    point sets p, q (…, n, 3) in corresponding order (n ≥ 3, not all on one line)."""
+    cp, cq = p.mean(axis=-2, keepdims=True), q.mean(axis=-2, keepdims=True)
+    h = np.swapaxes(p - cp, -1, -2) @ (q - cq)
+    u, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(np.swapaxes(vt, -1, -2) @ np.swapaxes(u, -1, -2)))
+    fix = np.ones(u.shape[:-1])
+    fix[..., -1] = np.where(d == 0, 1.0, d)
+    r = np.swapaxes(vt, -1, -2) @ (fix[..., :, None] * np.swapaxes(u, -1, -2))
+    t = cq[..., 0, :] - np.einsum("...ij,...j->...i", r, cp[..., 0, :])
+    return r, t
+
+
+def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples."""
+    k = len(lk.pairs)
+    i, j = lk.pairs[:, 0], lk.pairs[:, 1]
+    w = 1.0 / (np.bincount(i)[i] * np.bincount(j)[j])
+    half = SAMPLES // 2
+    pick = np.concatenate([rng.choice(k, size=(half, 3), p=w / w.sum()), rng.integers(0, k, size=(half, 3))])
+    pi, pj = i[pick], j[pick]
+    distinct = (pi[:, 0] != pi[:, 1]) & (pi[:, 1] != pi[:, 2]) & (pi[:, 0] != pi[:, 2])
+    distinct &= (pj[:, 0] != pj[:, 1]) & (pj[:, 1] != pj[:, 2]) & (pj[:, 0] != pj[:, 2])
+    p, q = lk.ca[pi], lk.cb[pj]  # (s, 3, 3)
+    sides = lambda x: np.linalg.norm(x - np.roll(x, 1, axis=1), axis=2)  # noqa: E731
+    ok = distinct & (np.abs(sides(p) - sides(q)).max(axis=1) <= 2 * lk.tol)
+    spread = np.linalg.svd(p - p.mean(axis=1, keepdims=True), compute_uv=False)[:, 1]
+    ok &= spread > 10 * lk.tol
+    if not ok.any():
+        return np.zeros((0, 3, 3)), np.zeros((0, 3))
+    return kabsch(p[ok], q[ok])
+
+
+def _lands(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Which look-alike pairs ``rows`` motion (r, t) lands within tolerance, directions agreeing."""
+    i, j = lk.pairs[rows, 0], lk.pairs[rows, 1]
+    d = np.linalg.norm(lk.ca[i] @ r.T + t - lk.cb[j], axis=1)
+    ax = np.abs(np.einsum("ki,ki->k", lk.axa[i] @ r.T, lk.axb[j]))
+    has_axis = np.linalg.norm(lk.axa[i], axis=1) > 0.5
+    return (d <= lk.tol) & (~has_axis | (ax >= AXIS_COS))
+
+
+def _scores(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray, chunk: int = 128) -> np.ndarray:
+    """Per motion, how many of the look-alike pairs ``rows`` it lands (vectorised :func:`_lands`)."""
+    i, j = lk.pairs[rows, 0], lk.pairs[rows, 1]
+    pa, pb, aa, ab = lk.ca[i], lk.cb[j], lk.axa[i], lk.axb[j]
+    has_axis = np.linalg.norm(aa, axis=1) > 0.5
+    out = np.zeros(len(r), dtype=np.int64)
+    for s in range(0, len(r), chunk):
+        rc, tc = r[s:s + chunk], t[s:s + chunk]
+        rt = np.swapaxes(rc, 1, 2)
+        d = np.linalg.norm(pa[None] @ rt + tc[:, None, :] - pb[None], axis=2)
+        ax = np.abs(((aa[None] @ rt) * ab[None]).sum(axis=2))
+        out[s:s + chunk] = ((d <= lk.tol) & (~has_axis[None] | (ax >= AXIS_COS))).sum(axis=1)
+    return out
+
+
+def explained(lk: Looks, r: np.ndarray, t: np.ndarray) -> int:
+    """Updated faces whose look-alike the motion lands on them (one-to-one count)."""
+    hit = lk.pairs[_lands(lk, r, t, np.arange(len(lk.pairs)))]
+    return int(min(len(np.unique(hit[:, 0])), len(np.unique(hit[:, 1])))) if len(hit) else 0
+
+
+def _one_to_one(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest-first one-to-one pairs of points a (n, 3), b (m, 3) within ``tol``."""
+    pairs = grid_pairs(a, b, tol)
+    if len(pairs) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    order = np.argsort(np.linalg.norm(a[pairs[:, 0]] - b[pairs[:, 1]], axis=1), kind="stable")
+    _, first_a = np.unique(pairs[order, 0], return_index=True)
+    kept = order[first_a]
+    _, first_b = np.unique(pairs[kept, 1], return_index=True)
+    kept = kept[first_b]
+    return a[pairs[kept, 0]], b[pairs[kept, 1]]
+
+
+def refine(lk: Looks, r: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kabsch fits on the face centroids and vertices the motion brings together, with the
+    pairing distance shrinking from the tolerance to a hundredth of it (so a look-alike that
+    moved a little does not pull the fit)."""
+    for tol in (lk.tol, lk.tol, lk.tol / 10, lk.tol / 100):
+        rows = np.flatnonzero(_lands(lk, r, t, np.arange(len(lk.pairs))))
+        fa, fb = _one_to_one(lk.ca[lk.pairs[rows, 0]] @ r.T + t, lk.cb[lk.pairs[rows, 1]], tol)
+        va, vb = _one_to_one(lk.va @ r.T + t, lk.vb, tol)
+        p, q = np.concatenate([fa, va]), np.concatenate([fb, vb])
+        if len(p) < 3 or np.linalg.svd(p - p.mean(axis=0), compute_uv=False)[1] <= 10 * lk.tol:
+            break
+        dr, dt = kabsch(p, q)
+        r, t = dr @ r, dr @ t + dt
+    return r, t
+
+
+def _same_motion(a: Candidate, b: Candidate, centre: np.ndarray, tol: float) -> bool:
+    ra, rb = a.matrix[:3, :3], b.matrix[:3, :3]
+    if rotation_angle_deg(ra.T @ rb) > SAME_ANGLE_DEG:
+        return False
+    return bool(np.linalg.norm(ra @ centre + a.matrix[:3, 3] - rb @ centre - b.matrix[:3, 3]) <= tol)
+
+
+def _matrix(r: np.ndarray, t: np.ndarray) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = r, t
+    return m
+
+
+def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
+    """Distinct refined motions, most faces explained first."""
+    r, t = _hypotheses(lk, np.random.default_rng(seed))
+    if len(r) == 0:
+        return []
+    rows = np.arange(len(lk.pairs))
+    if len(rows) > SCORED:
+        rows = np.random.default_rng(seed).choice(rows, SCORED, replace=False)
+    score = _scores(lk, r, t, rows)
+    centre = lk.ca.mean(axis=0)
+    found: list[Candidate] = []
+    for h in np.argsort(-score, kind="stable"):
+        if score[h] < RAW_SHARE * score.max():
+            break
+        cand = Candidate(_matrix(r[h], t[h]), 0)
+        if any(_same_motion(cand, c, centre, lk.tol) for c in found):
+            continue
+        rr, tt = refine(lk, r[h], t[h])
+        cand = Candidate(_matrix(rr, tt), explained(lk, rr, tt))
+        if not any(_same_motion(cand, c, centre, lk.tol) for c in found):
+            found.append(cand)
+        if len(found) >= REFINED:
+            break
+    return sorted(found, key=lambda c: -c.explained)
+
+
+def register(original, updated) -> Alignment:
+    """The motion to put on ``original`` before matching it to ``updated`` (see the module)."""
+    lk = look_alikes(original, updated)
+    n = updated.counts()["faces"]
+    in_place = explained(lk, np.eye(3), np.zeros(3))
+    counts = {"identity_explained": in_place, "faces": n}
+    reachable = len(np.unique(lk.pairs[:, 1])) if len(lk.pairs) else 0
+    if len(lk.pairs) < MIN_EXPLAINED or in_place >= IN_PLACE_SHARE * reachable:
+        return Alignment.identity(explained=in_place, **counts)
+    motions = best_motions(lk)
+    if not motions and in_place == 0:  # look-alikes, but their centroids all lie on one line
+        return Alignment.identity("ambiguous", explained=0, **counts)
+    if not motions or motions[0].explained < max(MIN_EXPLAINED, CLEAR_GAIN * in_place):
+        return Alignment.identity(explained=in_place, **counts)
+    best = motions[0]
+    rivals = [c for c in motions[1:] if c.explained >= AMBIGUOUS_SHARE * best.explained]
+    if rivals:
+        return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
+    return Alignment(best.matrix, "found", explained=best.explained, **counts)
