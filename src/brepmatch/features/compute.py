@@ -60,11 +60,25 @@ class Features:
                        face_grid=frame.grid(self.face_grid), edge_samples=samples, ref=frame.centre)
 
 
+#: free-form faces and edges within this share of the part's size (vertex box diagonal) of a
+#: plane, cylinder, cone, sphere, line, circle or ellipse are described as that analytic
+#: geometry: the default exact-match distance, so "the same surface" means the same to both
+RECOGNITION_FRACTION = 1e-5
+
+
+def recognition_tolerance(vertex_xyz: np.ndarray) -> float:
+    """The recognition tolerance in mm for a part with these vertices (at least 1e-7 mm)."""
+    diag = float(np.linalg.norm(np.ptp(vertex_xyz, axis=0))) if len(vertex_xyz) else 0.0
+    return max(RECOGNITION_FRACTION * diag, 1e-7)
+
+
 def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]:
     """Build the entity graph (with convexity) and all feature matrices."""
     vxyz = kg.vertex_points(index.vertices)
-    geo = edge_geometry(index.edges, raw.edge_degenerate, vxyz, raw.edge_vertices)
-    surf = kg.surface_data(index.faces)
+    tol = recognition_tolerance(vxyz)
+    geo = edge_geometry(index.edges, raw.edge_degenerate, vxyz, raw.edge_vertices, tol)
+    surf = kg.surface_data(index.faces, tol)
+    ff.orient_recognised(surf)
     coedge_face = raw.loop_face[raw.coedge_loop] if len(raw.coedge_loop) else np.zeros(0, np.int64)
     convexity = edge_convexity(index.faces, index.coedges, surf, raw.face_reversed, coedge_face,
                                raw.coedge_edge, raw.coedge_reversed, geo.mid, geo.tangents[:, geo.points.shape[1] // 2],

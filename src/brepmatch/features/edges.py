@@ -37,22 +37,24 @@ class EdgeGeometry:
 
 
 def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
-                  edge_vertices: np.ndarray) -> EdgeGeometry:
+                  edge_vertices: np.ndarray, tol: float | None = None) -> EdgeGeometry:
     """Sample every edge and compute its box: exact for lines and circles, the box of the
-    arc-length samples for other curves (the kernel's optimal box costs more than the read)."""
-    curves = kg.curve_data(edges, degenerate)
+    arc-length samples for other curves (the kernel's optimal box costs more than the read).
+    ``tol`` (mm): free-form curves within it of a line, circle or ellipse are described as one
+    (they are still sampled as written)."""
+    curves = kg.curve_data(edges, degenerate, tol)
     n, s = len(edges), EDGE_SAMPLES
     pts = np.zeros((n, s, 3))
     tan = np.zeros((n, s, 3))
     prm = np.zeros((n, s))
     frac = np.linspace(0.0, 1.0, s)
     for code in (surfaces.LINE, surfaces.CIRCLE):
-        m = np.flatnonzero((curves.code == code) & ~degenerate)
+        m = np.flatnonzero((curves.native == code) & ~degenerate)
         if len(m):
             t = curves.trange[m, :1] + frac[None, :] * (curves.trange[m, 1:] - curves.trange[m, :1])
             pts[m], tan[m] = surfaces.curve_points(code, curves.frame[m], curves.radii[m], t)
             prm[m] = t
-    other = np.flatnonzero((curves.code > surfaces.CIRCLE) & ~degenerate)
+    other = np.flatnonzero((curves.native > surfaces.CIRCLE) & ~degenerate)
     if len(other):
         pts[other], tan[other], prm[other] = kg.sample_curves(edges, other, curves.trange, s)
     deg = np.flatnonzero(degenerate)
@@ -61,7 +63,7 @@ def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
         pts[deg] = vertex_xyz[v][:, None, :] if len(vertex_xyz) else 0.0
 
     bbox = np.concatenate([pts.min(axis=1), pts.max(axis=1)], axis=1)
-    circ = np.flatnonzero((curves.code == surfaces.CIRCLE) & ~degenerate)
+    circ = np.flatnonzero((curves.native == surfaces.CIRCLE) & ~degenerate)
     if len(circ):
         bbox[circ] = surfaces.circle_arc_bbox(curves.frame[circ], curves.radii[circ, 0], curves.trange[circ])
     return EdgeGeometry(curves, pts, tan, prm, bbox)

@@ -34,7 +34,7 @@ def _boundary_segments(faces: list, coedge_uses: list, surf: kg.SurfaceData, coe
     out = []
     for f in range(n):
         cos = order[bounds[f]:bounds[f + 1]]
-        if surf.code[f] == surfaces.PLANE:
+        if surf.native[f] == surfaces.PLANE:
             loc, x, y = surf.frame[f, 0], surf.frame[f, 1], surf.frame[f, 2]
             straight = edge_straight[coedge_edge[cos]]
             pts = edge_points[coedge_edge[cos]]  # (c, S, 3)
@@ -67,11 +67,11 @@ def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed:
     pts = np.zeros((n, GRID * GRID, 3))
     nrm = np.zeros((n, GRID * GRID, 3))
     for code in range(surfaces.TORUS + 1):
-        m = np.flatnonzero(surf.code == code)
+        m = np.flatnonzero(surf.native == code)
         if len(m):
             pts[m], nrm[m] = surfaces.surface_points(code, surf.frame[m], surf.radii[m], surf.angle[m],
                                                      flat_u[m], flat_v[m])
-    free = np.flatnonzero(surf.code > surfaces.CONE)
+    free = np.flatnonzero(surf.native > surfaces.CONE)
     if len(free):
         pts[free], nrm[free] = kg.evaluate_faces(faces, free, np.stack([flat_u[free], flat_v[free]], -1))
     nrm = np.where(face_reversed[:, None, None], -nrm, nrm)
@@ -83,6 +83,21 @@ def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed:
         inside[f] = surfaces.points_in_polygon(uv[f], segments[f])
     out = np.concatenate([pts, nrm, inside[..., None]], axis=-1).reshape(n, GRID, GRID, GRID_CHANNELS)
     return out.astype(np.float32)
+
+
+def orient_recognised(surf: kg.SurfaceData) -> None:
+    """Turn the frames of recognised faces (free-form as written, analytic in ``surf.code``) so
+    their natural normal agrees with the written surface's at its probe point: plane frames get
+    y and z reversed, the others y (an indirect frame), so face orientation keeps its meaning."""
+    rec = np.flatnonzero(surf.code != surf.native)
+    if len(rec) == 0:
+        return
+    n = surfaces.surface_normals_at(surf.code[rec], surf.frame[rec], surf.radii[rec], surf.angle[rec],
+                                    surf.probe[rec, 0])
+    flip = rec[np.einsum("ki,ki->k", n, surf.probe[rec, 1]) < 0]
+    surf.frame[flip, 2] *= -1.0
+    planes = flip[surf.code[flip] == surfaces.PLANE]
+    surf.frame[planes, 3] *= -1.0
 
 
 def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray,

@@ -20,7 +20,9 @@ from OCP.BRepTools import BRepTools
 from OCP.GCPnts import GCPnts_UniformAbscissa
 from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GProp import GProp_GProps
-from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
+from OCP.gp import (gp_Circ, gp_Cone, gp_Cylinder, gp_Elips, gp_Lin, gp_Pln, gp_Pnt, gp_Pnt2d, gp_Sphere, gp_Vec,
+                   gp_Vec2d)
+from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 from OCP.TopExp import TopExp
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
@@ -65,6 +67,12 @@ class SurfaceData:
     centroid: np.ndarray  # (F, 3) area-weighted
     inertia: np.ndarray  # (F, 3, 3) second moments of area about the centroid, mm^4
     uv_bounds: np.ndarray  # (F, 4) umin, umax, vmin, vmax
+    #: (F,) the surface type as written in the file; differs from ``code`` where a free-form
+    #: surface was recognised as analytic (``frame`` etc. then describe the analytic surface,
+    #: while ``uv_bounds`` and evaluation stay those of the written one)
+    native: np.ndarray
+    #: (F, 2, 3) a point of the written surface (centre of the UV box) and its natural unit normal
+    probe: np.ndarray
 
 
 @dataclass
@@ -77,10 +85,41 @@ class CurveData:
     trange: np.ndarray  # (E, 2) first, last parameter
     length: np.ndarray  # (E,) mm (0 for degenerate edges)
     centroid: np.ndarray  # (E, 3) length-weighted
+    #: (E,) the curve type as written; differs from ``code`` where a free-form curve was
+    #: recognised as a line, circle or ellipse (``trange`` stays the written curve's)
+    native: np.ndarray
 
 
-def surface_data(faces: list) -> SurfaceData:
-    """Read surface descriptors, area, centroid and inertia of every face."""
+def _analytic_surface(a, c: int) -> tuple[list, tuple[float, float], float]:
+    """(frame rows, radii, cone angle) of an analytic adaptor or gp surface of code ``c``."""
+    s = {0: a.Plane, 1: a.Cylinder, 2: a.Cone, 3: a.Sphere, 4: a.Torus}[c]() if hasattr(a, "GetType") else a
+    if c == 0:
+        return _frame(s.Position()), (0.0, 0.0), 0.0
+    if c == 2:
+        return _frame(s.Position()), (s.RefRadius(), 0.0), s.SemiAngle()
+    if c == 4:
+        return _frame(s.Position()), (s.MajorRadius(), s.MinorRadius()), 0.0
+    return _frame(s.Position()), (s.Radius(), 0.0), 0.0
+
+
+def recognise_surface(face, tol: float) -> tuple[int, object] | None:
+    """(code, gp surface) of the plane, cylinder, cone or sphere a free-form face lies on within
+    ``tol`` mm, or None (tori are not recognised)."""
+    cr = ShapeAnalysis_CanonicalRecognition(face)
+    for code, make, test in ((0, gp_Pln, cr.IsPlane), (1, gp_Cylinder, cr.IsCylinder),
+                             (2, gp_Cone, cr.IsCone), (3, gp_Sphere, cr.IsSphere)):
+        s = make()
+        try:
+            if test(tol, s):
+                return code, s
+        except Exception:  # noqa: BLE001 - the kernel gives up on odd surfaces: not recognised
+            return None
+    return None
+
+
+def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
+    """Read surface descriptors, area, centroid and inertia of every face; with ``tol`` (mm),
+    free-form faces that lie within it of an analytic surface are described as that surface."""
     n = len(faces)
     code = np.full(n, 10, dtype=np.int64)
     frame = np.zeros((n, 4, 3))
@@ -90,42 +129,62 @@ def surface_data(faces: list) -> SurfaceData:
     centroid = np.zeros((n, 3))
     inertia = np.zeros((n, 3, 3))
     uvb = np.zeros((n, 4))
-    props = GProp_GProps()
+    probe = np.zeros((n, 2, 3))
+    p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
     for i, face in enumerate(faces):
         a = BRepAdaptor_Surface(face, False)
         c = _SURFACE_CODE.get(a.GetType(), 10)
         code[i] = c
-        if c == 0:
-            frame[i] = _frame(a.Plane().Position())
-        elif c == 1:
-            s = a.Cylinder()
-            frame[i] = _frame(s.Position())
-            radii[i, 0] = s.Radius()
-        elif c == 2:
-            s = a.Cone()
-            frame[i] = _frame(s.Position())
-            radii[i, 0] = s.RefRadius()
-            angle[i] = s.SemiAngle()
-        elif c == 3:
-            s = a.Sphere()
-            frame[i] = _frame(s.Position())
-            radii[i, 0] = s.Radius()
-        elif c == 4:
-            s = a.Torus()
-            frame[i] = _frame(s.Position())
-            radii[i] = (s.MajorRadius(), s.MinorRadius())
+        uvb[i] = BRepTools.UVBounds_s(face)
+        if c <= 4:
+            frame[i], radii[i], angle[i] = _analytic_surface(a, c)
+        a.D1((uvb[i, 0] + uvb[i, 1]) / 2, (uvb[i, 2] + uvb[i, 3]) / 2, p, du, dv)
+        probe[i] = (_xyz(p), _xyz(du.Crossed(dv)))
         props = GProp_GProps()
         BRepGProp.SurfaceProperties_s(face, props)
         area[i] = props.Mass()
         centroid[i] = _xyz(props.CentreOfMass())
         m = props.MatrixOfInertia()
         inertia[i] = [[m.Value(r, k) for k in (1, 2, 3)] for r in (1, 2, 3)]
-        uvb[i] = BRepTools.UVBounds_s(face)
-    return SurfaceData(code, frame, radii, angle, area, centroid, inertia, uvb)
+    native = code.copy()
+    for i in np.flatnonzero(code > 4) if tol else ():
+        got = recognise_surface(faces[i], tol)
+        if got is not None:
+            code[i] = got[0]
+            frame[i], radii[i], angle[i] = _analytic_surface(got[1], got[0])
+    norm = np.linalg.norm(probe[:, 1], axis=1, keepdims=True)
+    probe[:, 1] = np.divide(probe[:, 1], norm, out=np.zeros_like(probe[:, 1]), where=norm > 1e-300)
+    return SurfaceData(code, frame, radii, angle, area, centroid, inertia, uvb, native, probe)
 
 
-def curve_data(edges: list, degenerate: np.ndarray) -> CurveData:
-    """Read curve descriptors, parameter range, length and centroid of every edge."""
+def recognise_curve(edge, tol: float) -> tuple[int, object] | None:
+    """(code, gp curve) of the line, circle or ellipse a free-form edge lies on within ``tol``
+    mm, or None."""
+    cr = ShapeAnalysis_CanonicalRecognition(edge)
+    for code, make, test in ((0, gp_Lin, cr.IsLine), (1, gp_Circ, cr.IsCircle), (2, gp_Elips, cr.IsEllipse)):
+        c = make()
+        try:
+            if test(tol, c):
+                return code, c
+        except Exception:  # noqa: BLE001 - the kernel gives up on odd curves: not recognised
+            return None
+    return None
+
+
+def _analytic_curve(c, code: int) -> tuple[np.ndarray, tuple[float, float]]:
+    """(frame rows, radii) of an analytic adaptor or gp curve of ``code``."""
+    s = {0: c.Line, 1: c.Circle, 2: c.Ellipse}[code]() if hasattr(c, "GetType") else c
+    frame = np.zeros((4, 3))
+    if code == 0:
+        frame[0], frame[3] = _xyz(s.Location()), _xyz(s.Direction())
+        return frame, (0.0, 0.0)
+    frame[:] = _frame(s.Position())
+    return frame, ((s.Radius(), 0.0) if code == 1 else (s.MajorRadius(), s.MinorRadius()))
+
+
+def curve_data(edges: list, degenerate: np.ndarray, tol: float | None = None) -> CurveData:
+    """Read curve descriptors, parameter range, length and centroid of every edge; with ``tol``
+    (mm), free-form curves within it of a line, circle or ellipse are described as that curve."""
     n = len(edges)
     code = np.full(n, 8, dtype=np.int64)
     frame = np.zeros((n, 4, 3))
@@ -141,23 +200,19 @@ def curve_data(edges: list, degenerate: np.ndarray) -> CurveData:
         c = _CURVE_CODE.get(a.GetType(), 8)
         code[i] = c
         trange[i] = (a.FirstParameter(), a.LastParameter())
-        if c == 0:
-            ln = a.Line()
-            frame[i, 0] = _xyz(ln.Location())
-            frame[i, 3] = _xyz(ln.Direction())
-        elif c == 1:
-            s = a.Circle()
-            frame[i] = _frame(s.Position())
-            radii[i, 0] = s.Radius()
-        elif c == 2:
-            s = a.Ellipse()
-            frame[i] = _frame(s.Position())
-            radii[i] = (s.MajorRadius(), s.MinorRadius())
+        if c <= 2:
+            frame[i], radii[i] = _analytic_curve(a, c)
         props = GProp_GProps()
         BRepGProp.LinearProperties_s(edge, props)
         length[i] = props.Mass()
         centroid[i] = _xyz(props.CentreOfMass())
-    return CurveData(code, frame, radii, trange, length, centroid)
+    native = code.copy()
+    for i in np.flatnonzero((code >= 5) & (code <= 7) & ~degenerate) if tol else ():
+        got = recognise_curve(edges[i], tol)
+        if got is not None:
+            code[i] = got[0]
+            frame[i], radii[i] = _analytic_curve(got[1], got[0])
+    return CurveData(code, frame, radii, trange, length, centroid, native)
 
 
 def _first_vertex(edge):

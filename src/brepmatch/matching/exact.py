@@ -27,6 +27,8 @@ from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import Match, Matches
 
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
+#: curve codes from here on are free-form (B-spline, Bezier, offset, other)
+FREE_CURVE = 5
 
 #: default δ as a fraction of the diagonal of the two parts' common bounding box
 DEFAULT_DELTA_FRACTION = 1e-5
@@ -34,6 +36,10 @@ DEFAULT_DELTA_FRACTION = 1e-5
 #: re-read from STEP can differ by a few per cent on small curved faces, while surface and
 #: boundary decide; the area only has to tell a face from the rest of its closed surface
 AREA_RTOL = 0.05
+#: the same where either face is written as a free-form surface: its area is integrated over
+#: its parameter-space boundary, which a B-spline conversion only approximates (measured: 13 %
+#: off on thin cylinder slivers of a 379-face part whose 3-d edges did not move)
+FREE_AREA_RTOL = 0.3
 
 
 @dataclass(frozen=True)
@@ -120,14 +126,17 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     i, j = cand[:, 0], cand[:, 1]
     code_a, code_b = original.features.edges.curves.code, updated.features.edges.curves.code
     deg_a, deg_b = original.graph.edge_degenerate, updated.graph.edge_degenerate
-    ok = (code_a[i] == code_b[j]) & (deg_a[i] == deg_b[j])
+    # a free-form curve (one the loader did not recognise as analytic) may be any curve, and a
+    # flat arc recognised from a B-spline within δ may come back as a line: the samples decide
+    ok = ((code_a[i] == code_b[j]) | (code_a[i] >= FREE_CURVE) | (code_b[j] >= FREE_CURVE)
+          | ((code_a[i] <= surfaces.ELLIPSE) & (code_b[j] <= surfaces.ELLIPSE))) & (deg_a[i] == deg_b[j])
     la, lb = ea[i, E["length"]][:, 0], eb[j, E["length"]][:, 0]
     ok &= np.abs(la - lb) <= 2 * tol.delta + 1e-9 * np.maximum(la, lb)
     sa, sb = original.features.edge_samples[i, :, :3], updated.features.edge_samples[j, :, :3]
     fwd = np.linalg.norm(sa - sb, axis=-1).max(axis=1) <= tol.delta
     rev = np.linalg.norm(sa - sb[:, ::-1], axis=-1).max(axis=1) <= tol.delta
     ok &= fwd | rev
-    circ = (code_a[i] == surfaces.CIRCLE) | (code_a[i] == surfaces.ELLIPSE)
+    circ = ((code_a[i] == surfaces.CIRCLE) | (code_a[i] == surfaces.ELLIPSE)) & (code_a[i] == code_b[j])
     ok &= ~circ | (np.abs(ea[i, E["radius"]] - eb[j, E["radius"]]).max(axis=1) <= tol.delta)
     ok &= ~circ | _parallel(ea[i, E["axis"]], eb[j, E["axis"]], tol.angle)
     return _accept(cand, ok, ca, cb)
@@ -140,7 +149,10 @@ def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Toleranc
     sa, sb = original.features.surfaces, updated.features.surfaces
     fa, fb = original.features.face, updated.features.face
     code = sa.code[i]
-    ok = code == sb.code[j]
+    # a free-form face (one the loader did not recognise as analytic) may lie on any surface:
+    # samples decide, as between two free-form faces
+    free = (code > surfaces.TORUS) | (sb.code[j] > surfaces.TORUS)
+    ok = (code == sb.code[j]) | free
     ax_ok = _parallel(fa[i, F["axis"]], fb[j, F["axis"]], tol.angle)
     oa, ob = fa[i, F["origin"]], fb[j, F["origin"]]
     axis = fa[i, F["axis"]]
@@ -161,7 +173,7 @@ def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Toleranc
     same[m] = point_ok[m] & radii_ok[m]
     m = code == surfaces.TORUS
     same[m] = ax_ok[m] & point_ok[m] & radii_ok[m]
-    for k in np.flatnonzero(ok & (code > surfaces.TORUS)):
+    for k in np.flatnonzero(ok & free):
         same[k] = _on_each_other(original, updated, int(i[k]), int(j[k]), tol.delta, shift)
     return ok & same
 
@@ -220,10 +232,12 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray, shif
     # the surface and the boundary decide; area and moments only guard against the other side
     # of a closed surface, with room for the kernel's integration over a recomputed boundary
     aa, ab = fa[i, F["area"]][:, 0], fb[j, F["area"]][:, 0]
-    ok &= np.abs(aa - ab) <= tol.delta * pa + AREA_RTOL * aa
+    written_free = (original.features.surfaces.native[i] > surfaces.TORUS) | (updated.features.surfaces.native[j] > surfaces.TORUS)
+    rtol = np.where(written_free, FREE_AREA_RTOL, AREA_RTOL)
+    ok &= np.abs(aa - ab) <= tol.delta * pa + rtol * aa
     size = np.linalg.norm(fa[i, F["bbox"]][:, 3:] - fa[i, F["bbox"]][:, :3], axis=1)
     ia, ib = fa[i, F["inertia"]], fb[j, F["inertia"]]
-    ok &= np.abs(ia - ib).max(axis=1) <= 4 * tol.delta * pa * size**2 + AREA_RTOL * np.abs(ia).max(axis=1)
+    ok &= np.abs(ia - ib).max(axis=1) <= 4 * tol.delta * pa * size**2 + rtol * np.abs(ia).max(axis=1)
     ok &= (fa[i, F["loops"]] == fb[j, F["loops"]])[:, 0] & (fa[i, F["coedges"]] == fb[j, F["coedges"]])[:, 0]
 
     # boundary: every edge of the original face exactly matched onto an edge of the updated face

@@ -54,7 +54,7 @@ def _holes(part) -> np.ndarray:
     """Full-circle cylindrical faces whose material lies outside (holes)."""
     s = part.features.surfaces
     full = (s.uv_bounds[:, 1] - s.uv_bounds[:, 0]) > 2 * np.pi - 1e-6
-    cyl = np.flatnonzero((s.code == surfaces.CYLINDER) & full)
+    cyl = np.flatnonzero((s.native == surfaces.CYLINDER) & full)  # as written: u is the angle
     out = []
     for f in cyl:
         g = part.features.face_grid[f]
