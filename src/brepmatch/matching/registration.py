@@ -15,9 +15,11 @@ better than none:
 
 A face is *explained* by a motion when its look-alike lands on it. The best motion is used only
 when it explains at least ``MIN_EXPLAINED`` faces and ``CLEAR_GAIN`` times what the identity
-explains; when another motion explains ``AMBIGUOUS_SHARE`` of its faces or more (a symmetric
-part), none is used and the candidates are reported; so too when the look-alikes' centroids
-all lie on one line (a part turned about its axis). Deterministic (fixed random seed).
+explains. When another motion with another rotation explains ``AMBIGUOUS_SHARE`` of its faces
+or more (a symmetric part), none is used and the candidates are reported; so too when the
+look-alikes' centroids all lie on one line (a part turned about its axis). The same rotation
+with another translation is not a rival: it is a region moved by a stretch or a moved feature,
+which translated matching takes up whichever side is put in place. Deterministic (fixed seed).
 """
 
 from __future__ import annotations
@@ -244,7 +246,10 @@ def register(original, updated) -> Alignment:
     if not motions or motions[0].explained < max(MIN_EXPLAINED, CLEAR_GAIN * in_place):
         return Alignment.identity(explained=in_place, **counts)
     best = motions[0]
-    rivals = [c for c in motions[1:] if c.explained >= AMBIGUOUS_SHARE * best.explained]
+    # a rival with the same rotation is a region moved by a translation (a stretch, a moved
+    # feature): the translated matches take it up, whichever side is put in place
+    rivals = [c for c in motions[1:] if c.explained >= AMBIGUOUS_SHARE * best.explained
+              and rotation_angle_deg(best.matrix[:3, :3].T @ c.matrix[:3, :3]) > SAME_ANGLE_DEG]
     if rivals:
         return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
     return Alignment(best.matrix, "found", explained=best.explained, **counts)

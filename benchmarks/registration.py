@@ -1,0 +1,246 @@
+"""Parts in another frame or another encoding: registration time, and the default ``match`` on
+test pairs whose updated part was turned and moved, written as B-splines, or sent through IGES.
+
+Part 1 (``--revisions``): for each real revision pair, the read time of both files, the time
+registration adds when the parts lie as written, and, for the updated part turned and moved
+at random, the time to find the motion and to re-feature the moved original.
+
+Part 2 (``--dataset``): for test pairs (``--per-part`` pairs of every test part), the default
+method on each variant of the updated part, scored against the pair's truth:
+
+* ``as is``: the pair as generated;
+* ``turned``: the updated part turned by a uniformly random rotation and moved up to twice its
+  size (in memory: entity order kept, so the truth holds); ``turned, no align``: the same with
+  registration off (what ``match`` did before);
+* ``B-spline``: every curve and surface of the updated part rewritten by
+  ``BRepBuilderAPI_NurbsConvert`` (order kept);
+* ``IGES``: the updated part written to IGES and read back; the reader orders entities its
+  own way, so the truth is carried over by position (boundary centroid, edge centroid, vertex,
+  one-to-one nearest first within 1e-4 of the size); pairs where that leaves an entity
+  unpaired are left out.
+
+Results are cached per pair in ``--out`` (rerun to resume).
+
+    python benchmarks/registration.py [--dataset data/complete] [--split test] [--per-part 2] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import time
+from pathlib import Path
+
+import numpy as np
+
+from brepmatch.evaluation.harness import dataset_pairs
+from brepmatch.evaluation.metrics import Counts, classify
+from brepmatch.kernel.placement import iges_round_trip, moved, nurbs_converted
+from brepmatch.loading.part import from_shape, load, placed
+from brepmatch.matching.alignment import random_motion
+from brepmatch.matching.exact import _greedy_one_to_one, boundary_centroids
+from brepmatch.matching.grid import grid_pairs
+from brepmatch.matching.methods import DEFAULT_METHOD, match
+from brepmatch.matching.registration import register
+from brepmatch.matching.result import KINDS, Match, Matches, read_json
+from brepmatch.features import layout
+
+ROOT = Path(__file__).resolve().parent.parent
+VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "IGES")
+
+
+def _points(part, kind: str) -> np.ndarray:
+    if kind == "faces":
+        return boundary_centroids(part)
+    if kind == "edges":
+        return part.features.edge[:, layout.EDGE["centroid"]]
+    return part.features.vertex[:, layout.VERTEX["point"]]
+
+
+def correspondence(a, b) -> dict[str, np.ndarray] | None:
+    """Per entity type, index in ``b`` of each entity of ``a`` at the same place (a part and its
+    re-encoding), nearest first; None unless that pairs every entity."""
+    if a.counts() != b.counts():
+        return None
+    tol = 1e-4 * a.size()
+    out = {}
+    for kind in KINDS:
+        pa, pb = _points(a, kind), _points(b, kind)
+        pairs = grid_pairs(pa, pb, tol)
+        pairs = _greedy_one_to_one(pairs, np.linalg.norm(pa[pairs[:, 0]] - pb[pairs[:, 1]], axis=1))
+        n = a.counts()[kind]
+        if len(pairs) != n or len(np.unique(pairs[:, 0])) != n or len(np.unique(pairs[:, 1])) != n:
+            return None
+        perm = np.empty(n, dtype=np.int64)
+        perm[pairs[:, 0]] = pairs[:, 1]
+        out[kind] = perm
+    return out
+
+
+def carried(truth: Matches, raw: dict, perm: dict[str, np.ndarray]) -> tuple[Matches, dict | None]:
+    """The truth (and its unlabelled updated entities) with updated indices renumbered by ``perm``."""
+    out = Matches(method=truth.method)
+    for kind in KINDS:
+        p = perm[kind]
+        setattr(out, kind, [Match(m.original, int(p[m.updated]), m.score, m.source,
+                                  tuple(int(p[x]) for x in m.also)) for m in truth.of(kind)])
+    skip = raw.get("unlabelled")
+    if skip:
+        skip = dict(skip, updated={k: [int(perm[k][u]) for u in v] for k, v in skip.get("updated", {}).items()})
+    return out, skip
+
+
+def _score(pred: Matches, truth: Matches, n: dict, skip, split) -> dict[str, list[int]]:
+    return {k: c.values.tolist() for k, c in classify(pred, truth, n, None, skip, split).items()}
+
+
+def run_pair(job: tuple[str, int]) -> dict:
+    """Every variant of one pair: per variant, class counts per entity type and the alignment."""
+    path, seed = Path(job[0]), job[1]
+    orig = load(path / "original.step", isolate=False)
+    upd = load(path / "updated.step", isolate=False)
+    truth, raw = read_json(path / "truth.json", counts=(orig.counts(), upd.counts()))
+    skip, split = raw.get("unlabelled"), raw.get("split_original")
+    motion = random_motion(np.random.default_rng(seed), 2 * upd.size())
+    turned = placed(upd, motion)
+    out: dict = {"pair": path.name}
+    variants = {"as is": (upd, True), "turned": (turned, True), "turned, no align": (turned, False)}
+    nurbs = from_shape(nurbs_converted(upd.shape)[0])
+    iges = None
+    try:
+        iges = from_shape(iges_round_trip(upd.shape))
+    except Exception as exc:  # noqa: BLE001 - an IGES trip the kernel cannot make is reported
+        out["IGES"] = {"skipped": f"round trip failed: {exc}"}
+    for name, part in (("B-spline", nurbs), ("IGES", iges)):
+        if part is None:
+            continue
+        perm = correspondence(upd, part)
+        if perm is None:
+            out[name] = {"skipped": "entities not one-to-one by position"}
+            continue
+        t, s = carried(truth, raw, perm)
+        variants[name] = (part, True, t, s)
+    for name, spec in variants.items():
+        part, align = spec[0], spec[1]
+        t, s = (spec[2], spec[3]) if len(spec) > 2 else (truth, skip)
+        t0 = time.perf_counter()
+        pred = match(orig, part, DEFAULT_METHOD, align=align)
+        out[name] = {"counts": _score(pred, t, part.counts(), s, split), "seconds": time.perf_counter() - t0,
+                     "alignment": pred.alignment.how if pred.alignment else None}
+    return out
+
+
+def _one_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def pair_jobs(dataset: str, split: str, per_part: int) -> list[tuple[str, int]]:
+    """The first ``per_part`` pairs of every part of the split, with a seed each."""
+    seen: dict[str, int] = {}
+    jobs = []
+    for i, p in enumerate(dataset_pairs(dataset, split)):
+        part = p.name.rsplit("-", 1)[0]
+        if seen.get(part, 0) < per_part:
+            seen[part] = seen.get(part, 0) + 1
+            jobs.append((str(p), i))
+    return jobs
+
+
+def run_pairs(jobs: list, cache: Path, workers: int) -> list[dict]:
+    done = {}
+    if cache.exists():
+        for line in cache.read_text().splitlines():
+            r = json.loads(line)
+            done[r["pair"]] = r
+    todo = [j for j in jobs if Path(j[0]).name not in done]
+    from tqdm import tqdm
+
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    with open(cache, "a") as fh, tqdm(total=len(todo), unit="pair", desc="variants") as bar:
+        ctx = mp.get_context("fork")
+        with ctx.Pool(workers, initializer=_one_thread, maxtasksperchild=20) as pool:
+            for r in pool.imap_unordered(run_pair, todo):
+                fh.write(json.dumps(r) + "\n")
+                fh.flush()
+                done[r["pair"]] = r
+                bar.update(1)
+    return [done[Path(j[0]).name] for j in jobs]
+
+
+def _share(c: Counts) -> tuple[float, float]:
+    return 100 * c.correct(), 100 * c.wrong()
+
+
+def table(records: list[dict], title: str) -> None:
+    """Correct / wrong shares per variant and entity type, pooled over the records."""
+    print(f"\n{title} ({len(records)} pairs)")
+    print(f"{'variant':<18}" + "".join(f"{k + ' ok/wrong':>20}" for k in (*KINDS, "all")) + f"{'s/pair':>8}")
+    for v in VARIANTS:
+        rows = [r[v] for r in records if "counts" in r.get(v, {})]
+        if not rows:
+            continue
+        per = {k: sum((Counts(np.asarray(r["counts"][k])) for r in rows), Counts()) for k in KINDS}
+        per["all"] = sum(per.values(), Counts())
+        cells = "".join(f"{'%.1f / %.1f' % _share(per[k]):>20}" for k in (*KINDS, "all"))
+        secs = np.mean([r["seconds"] for r in rows])
+        print(f"{v + (f' ({len(rows)})' if len(rows) != len(records) else ''):<18}{cells}{secs:>8.2f}")
+
+
+def timing(revisions: Path) -> None:
+    print("registration time on the revision pairs (2 cores; read = both files)")
+    print(f"{'pair':<44}{'faces':>7}{'read s':>8}{'in place s':>11}{'%':>6}{'turned s':>10}{'+re-feature s':>14}{'%':>6}  found")
+    tot = np.zeros(4)
+    for d in sorted(x for x in revisions.iterdir() if (x / "old.step").exists()):
+        old, new = load(d / "old.step"), load(d / "new.step")
+        read = old.timings["read"] + new.timings["read"]
+        t0 = time.perf_counter()
+        register(old, new)
+        t1 = time.perf_counter()
+        turned = from_shape(moved(new.shape, random_motion(np.random.default_rng(0), 2 * new.size())))
+        t2 = time.perf_counter()
+        a = register(old, turned)
+        t3 = time.perf_counter()
+        if a.applied:
+            placed(old, a.matrix)
+        t4 = time.perf_counter()
+        row = np.array([read, t1 - t0, t3 - t2, t4 - t3])
+        tot += row
+        print(f"{d.name[:44]:<44}{new.counts()['faces']:>7}{read:>8.2f}{row[1]:>11.3f}{100 * row[1] / read:>6.1f}"
+              f"{row[2]:>10.3f}{row[3]:>14.3f}{100 * (row[2] + row[3]) / read:>6.0f}  {a.how}")
+    print(f"{'all':<44}{'':>7}{tot[0]:>8.2f}{tot[1]:>11.3f}{100 * tot[1] / tot[0]:>6.1f}{tot[2]:>10.3f}"
+          f"{tot[3]:>14.3f}{100 * (tot[2] + tot[3]) / tot[0]:>6.0f}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--revisions", default=str(ROOT.parent / "shared" / "revisions"))
+    ap.add_argument("--dataset", default=str(ROOT / "data" / "complete"))
+    ap.add_argument("--split", default="test")
+    ap.add_argument("--per-part", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=str(ROOT / "runs" / "registration"))
+    ap.add_argument("--limit", type=int, default=None, help="first N pairs only")
+    ap.add_argument("--skip-timing", action="store_true")
+    args = ap.parse_args()
+    if not args.skip_timing:
+        timing(Path(args.revisions))
+    jobs = pair_jobs(args.dataset, args.split, args.per_part)[:args.limit]
+    parts = len({Path(j[0]).name.rsplit("-", 1)[0] for j in jobs})
+    records = run_pairs(jobs, Path(args.out) / f"{Path(args.dataset).name}-{args.split}.jsonl", args.workers)
+    table(records, f"{DEFAULT_METHOD} on {parts} {args.split} parts of {args.dataset}, % of updated entities")
+    amb = [r for r in records if r["turned"].get("alignment") == "ambiguous"]
+    print(f"\nturned: alignment found {sum(r['turned'].get('alignment') == 'found' for r in records)}, "
+          f"ambiguous {len(amb)}, identity {sum(r['turned'].get('alignment') == 'identity' for r in records)}")
+    if amb:
+        table([r for r in records if r not in amb], "the same without the pairs reported ambiguous")
+    for v in ("B-spline", "IGES"):
+        skipped = [r[v]["skipped"] for r in records if "skipped" in r.get(v, {})]
+        if skipped:
+            print(f"{v}: {len(skipped)} pairs left out ({'; '.join(sorted(set(skipped)))})")
+
+
+if __name__ == "__main__":
+    main()
