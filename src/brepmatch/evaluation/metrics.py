@@ -9,7 +9,9 @@
 One-to-many truth (``also``): an updated entity listed in ``also`` of original o counts as a
 true positive when matched to o, as a true negative when left unmatched (o can be matched
 once only), and as incorrect when matched elsewhere. The main partner of o left unmatched
-while o was matched to one of its ``also`` entities is a true negative too.
+while o was matched to one of its ``also`` entities is a true negative too. A predicted ``also``
+entity counts as matched to its original (a piece of it): right where the truth says so, a
+false positive or incorrect where it does not.
 """
 
 from __future__ import annotations
@@ -68,7 +70,8 @@ def classify(pred: Matches, truth: Matches, n_updated: dict[str, int],
         main = {m.updated: m.original for m in truth.of(kind)}
         also = {u: m.original for m in truth.of(kind) for u in m.also}
         also_of = {m.original: set(m.also) for m in truth.of(kind)}
-        got = {m.updated: same[kind].get(m.original, m.original) for m in pred.of(kind)}
+        got = {u: same[kind].get(m.original, m.original) for m in pred.of(kind) for u in m.also}
+        got.update({m.updated: same[kind].get(m.original, m.original) for m in pred.of(kind)})
         got_inv = {same[kind].get(m.original, m.original): m.updated for m in pred.of(kind)}
         c = np.zeros(5, dtype=np.int64)
         ids = range(n_updated[kind]) if subset is None else sorted(subset[kind])

@@ -71,3 +71,14 @@ def iges_round_trip(shape):
         return read_shape(path, "iges")
     finally:
         os.unlink(path)
+
+
+def closed_faces_split(shape, pieces: int = 2):
+    """``shape`` with every closed face (a full cylinder, a sphere) split into ``pieces`` faces
+    along its closed direction, as some exporters write them (``ShapeUpgrade_ShapeDivideClosed``)."""
+    from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
+
+    op = ShapeUpgrade_ShapeDivideClosed(shape)
+    op.SetNbSplitPoints(pieces - 1)
+    op.Perform()
+    return op.Result()

@@ -142,7 +142,7 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     return _accept(cand, ok, ca, cb)
 
 
-def _same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances,
+def same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances,
                   shift: np.ndarray | None = None) -> np.ndarray:
     """Row-wise: do faces i (original) and j (updated) lie on the same surface? (``shift``: the
     original's features are moved by it, its kernel faces are not.)"""
@@ -225,7 +225,7 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray, shif
     if len(cand) == 0:
         return cand
     i, j = cand[:, 0], cand[:, 1]
-    ok = _same_surface(original, updated, i, j, tol, shift)
+    ok = same_surface(original, updated, i, j, tol, shift)
     pa, pb = fa[i, F["perimeter"]][:, 0], fb[j, F["perimeter"]][:, 0]
     ncoedges = fa[i, F["coedges"]][:, 0]
     ok &= np.abs(pa - pb) <= 2 * tol.delta * ncoedges + 1e-9 * pa

@@ -11,6 +11,7 @@ from typing import Callable, Protocol
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.result import KINDS, Match, Matches
 
 
@@ -176,13 +177,15 @@ def aligned(original, updated, align: bool | Alignment = True):
 def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
           threshold: float | None = None, delta: float | None = None, align: bool | Alignment = True) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
-    updated part lies (``align``: see :func:`aligned`). Indices refer to the parts as loaded."""
+    updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces are
+    then added as ``also`` (:mod:`brepmatch.matching.pieces`). Indices refer to the parts as loaded."""
     try:
         fn = METHODS[method]
     except KeyError:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
     original, alignment = aligned(original, updated, align)
-    result = fn(original, updated, seeds=seeds, threshold=threshold, delta=delta)
+    result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta),
+                         delta)
     result.method = method
     result.alignment = alignment
     result.check_one_to_one()

@@ -1,0 +1,71 @@
+"""Closed faces and edges written in pieces: one-to-many matches with ``also``."""
+
+from __future__ import annotations
+
+import pytest
+
+import parts
+from brepmatch.evaluation.metrics import classify
+from brepmatch.kernel.placement import closed_faces_split
+from brepmatch.loading.part import from_shape
+from brepmatch.matching.methods import match
+from brepmatch.matching.result import Match, Matches
+
+
+def _groups(matches: Matches, kind: str) -> dict[int, set[int]]:
+    return {m.original: {m.updated, *m.also} for m in matches.of(kind)}
+
+
+def _same_place(p, q, o: int, pieces: set[int]) -> bool:
+    """The pieces' boxes together make the whole face's box."""
+    import numpy as np
+
+    from brepmatch.features import layout
+
+    b = layout.FACE["bbox"]
+    whole = p.features.face[o, b]
+    got = q.features.face[sorted(pieces), b]
+    union = np.r_[got[:, :3].min(axis=0), got[:, 3:].max(axis=0)]
+    return bool(np.allclose(whole, union, atol=0.05 * p.size()))
+
+
+@pytest.mark.parametrize("method", ["exact", "adjacency", "model"])
+def test_cylinder_split_in_halves_is_reported_with_also(method):
+    shape = parts.cylinder(5.0, 12.0)
+    p, q = from_shape(shape), from_shape(closed_faces_split(shape))
+    assert (p.counts()["faces"], q.counts()["faces"]) == (3, 4)
+    got = match(p, q, method)
+    side = next(m for m in got.faces if m.also)
+    assert len(side.also) == 1 and _same_place(p, q, side.original, {side.updated, *side.also})
+    # the closed rims became two arcs each; the seam line is still one edge
+    rims = [m for m in got.edges if m.also]
+    assert len(rims) == 2 and all(len(m.also) == 1 for m in rims)
+    got.check_one_to_one()
+    claimed = [u for m in got.faces for u in (m.updated, *m.also)]
+    assert len(claimed) == len(set(claimed))
+
+
+def test_holes_split_in_halves_and_sphere():
+    for shape, n in ((parts.box_with_holes(), 3), (parts.sphere(), 1)):
+        p, q = from_shape(shape), from_shape(closed_faces_split(shape))
+        got = match(p, q, "exact")
+        split = [m for m in got.faces if m.also]
+        assert len(split) == n
+        assert all(_same_place(p, q, m.original, {m.updated, *m.also}) for m in split)
+
+
+def test_unsplit_part_gets_no_pieces():
+    shape = parts.box_with_holes()
+    got = match(from_shape(shape), from_shape(shape), "exact")
+    assert not any(m.also for k in ("faces", "edges") for m in got.of(k))
+
+
+def test_predicted_pieces_are_scored_against_the_truth():
+    n = {"faces": 4, "edges": 0, "vertices": 0}
+    truth = Matches(faces=[Match(0, 0, also=(1,)), Match(2, 2)])
+    right = Matches(faces=[Match(0, 0, also=(1,)), Match(2, 2)])
+    wrong = Matches(faces=[Match(0, 0, also=(3,)), Match(2, 2)])
+    c = classify(right, truth, n)["faces"].values.tolist()
+    assert c == [3, 1, 0, 0, 0]  # 0, 1 (piece), 2 right; 3 new and unmatched
+    c = classify(wrong, truth, n)["faces"].values.tolist()
+    assert c == [2, 1, 0, 0, 1]  # 1 left unmatched (a true negative for a piece); 3 claimed wrongly
