@@ -75,7 +75,7 @@ def test_cube_reports_ambiguity():
     p, q = from_shape(shape), from_shape(moved(shape, m))
     a = register(p, q)
     assert a.how == "ambiguous" and not a.applied and len(a.candidates) >= 2
-    assert all(c.explained == 6 for c in a.candidates)
+    assert all(c.explained == 6 + 12 for c in a.candidates)  # every face and edge
     got = match(p, q, "exact")
     assert got.alignment.how == "ambiguous" and not any(got.of(k) for k in KINDS)
     assert "ambiguous" in a.describe()
@@ -91,7 +91,8 @@ def test_part_about_an_axis_is_ambiguous():
 def test_parts_in_place_are_left_alone(shape):
     p = from_shape(shape)
     a = register(p, from_shape(shape))
-    assert a.how == "identity" and not a.applied and a.identity_explained == p.counts()["faces"]
+    assert a.how == "identity" and not a.applied
+    assert a.identity_explained == p.counts()["faces"] + p.counts()["edges"]
 
 
 def test_edited_pair_matches_the_same_when_turned(example_parts):

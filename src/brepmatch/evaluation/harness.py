@@ -58,7 +58,7 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     orig = load(pair / "original.step", isolate=False)
     upd = load(pair / "updated.step", isolate=False)
     truth, raw = read_json(pair / "truth.json", counts=(orig.counts(), upd.counts()))
-    orig, _ = aligned(orig, upd)  # registered once; every method matches the aligned original
+    orig, upd, _ = aligned(orig, upd)  # registered once; every method matches the aligned pair
     skip, split = raw.get("unlabelled"), raw.get("split_original")
     n = upd.counts()
     settled = exact_match(orig, upd)

@@ -26,7 +26,7 @@ HOWS: tuple[How, ...] = ("identity", "found", "given", "ambiguous", "off")
 
 @dataclass(frozen=True)
 class Candidate:
-    """One motion and the number of updated faces it explains."""
+    """One motion and the number of updated faces and edges it explains."""
 
     matrix: np.ndarray  # (4, 4)
     explained: int
@@ -38,9 +38,9 @@ class Alignment:
 
     matrix: np.ndarray  # (4, 4) row-major, mm
     how: How
-    explained: int = 0  # updated faces the motion explains (their look-alike lands on them)
-    identity_explained: int = 0  # updated faces the parts explain as they lie
-    faces: int = 0  # updated faces
+    explained: int = 0  # updated faces and edges the motion explains (a look-alike lands on them)
+    identity_explained: int = 0  # updated faces and edges the parts explain as they lie
+    entities: int = 0  # updated faces and edges
     candidates: tuple[Candidate, ...] = field(default=())  # equally good motions when ambiguous
 
     @classmethod
@@ -65,19 +65,19 @@ class Alignment:
                     "cannot be told; matched as the files lie")
         if self.how == "ambiguous":
             return (f"alignment ambiguous: {len(self.candidates)} motions explain {self.explained} of "
-                    f"{self.faces} faces equally (a symmetric part); matched as the files lie")
+                    f"{self.entities} faces and edges equally (a symmetric part); matched as the files lie")
         if not self.applied:
-            return f"alignment: none needed ({self.identity_explained}/{self.faces} faces in place)"
+            return f"alignment: none needed ({self.identity_explained}/{self.entities} faces and edges in place)"
         t = self.matrix[:3, 3]
         axis = rotation_axis(self.matrix[:3, :3])
         rot = (f"rotated {self.rotation_deg():.3f}° about ({axis[0]:.3f}, {axis[1]:.3f}, {axis[2]:.3f}), "
                if self.rotation_deg() > 0 else "")
-        what = "given" if self.how == "given" else f"found; explains {self.explained}/{self.faces} faces"
+        what = "given" if self.how == "given" else f"found; explains {self.explained}/{self.entities} faces and edges"
         return f"alignment {what}: original {rot}moved by ({t[0]:.4g}, {t[1]:.4g}, {t[2]:.4g}) mm"
 
     def to_json(self) -> dict:
         out = {"matrix": _rows(self.matrix), "how": self.how, "explained": self.explained,
-               "identity_explained": self.identity_explained, "faces": self.faces}
+               "identity_explained": self.identity_explained, "entities": self.entities}
         if self.candidates:
             out["candidates"] = [{"matrix": _rows(c.matrix), "explained": c.explained} for c in self.candidates]
         return out
@@ -125,7 +125,7 @@ def from_json(data: object, name: str) -> Alignment:
     how = data.get("how", "given")
     if how not in HOWS:
         raise BadInputError(f"unknown transform 'how' {how!r} (one of {', '.join(HOWS)})", name)
-    counts = {k: int(data.get(k, 0)) for k in ("explained", "identity_explained", "faces")}
+    counts = {k: int(data.get(k, 0)) for k in ("explained", "identity_explained", "entities")}
     cands = tuple(Candidate(matrix_from_json(c.get("matrix"), name), int(c.get("explained", 0)))
                   for c in data.get("candidates", []) if isinstance(c, dict))
     return Alignment(matrix_from_json(data["matrix"], name), how, candidates=cands, **counts)
@@ -141,7 +141,7 @@ def read_transform(path: str) -> Alignment:
         raise BadInputError(f"not a JSON transform file ({exc})", path) from None
     block = data.get("transform", data) if isinstance(data, dict) else data
     got = from_json(block, path)
-    return Alignment(got.matrix, "given", faces=got.faces)
+    return Alignment(got.matrix, "given", entities=got.entities)
 
 
 def rotation_about(axis: np.ndarray, degrees: float) -> np.ndarray:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from typing import Callable, Protocol
 
+import numpy as np
+
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.exact import exact_match
@@ -74,7 +76,6 @@ def _loaded(kind: str):
 
 def _seed_subset(base: Matches, fraction: float) -> Matches:
     """A fixed pseudo-random ``fraction`` of the exact matches of each type (for ablations)."""
-    import numpy as np
 
     out = Matches(method=base.method, threshold=base.threshold)
     for kind in KINDS:
@@ -162,8 +163,11 @@ def register(name: str, fn: Callable[..., Matches]) -> None:
 
 
 def aligned(original, updated, align: bool | Alignment = True):
-    """(original as matched, alignment): registered onto ``updated`` when ``align`` is True
-    (:mod:`brepmatch.matching.registration`), moved by a given :class:`Alignment`, or as is."""
+    """(original, updated as matched, alignment). The alignment's motion carries the original
+    onto the updated part (registered when ``align`` is True, :mod:`brepmatch.matching.registration`;
+    given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,
+    so the pair is matched in the original's frame: every method compares positions alike
+    either way, and the learned matcher sees parts as they were designed, as in training."""
     from brepmatch.loading.part import placed
     from brepmatch.matching.registration import register
 
@@ -171,7 +175,9 @@ def aligned(original, updated, align: bool | Alignment = True):
         alignment = align
     else:
         alignment = register(original, updated) if align else Alignment.identity("off")
-    return (placed(original, alignment.matrix) if alignment.applied else original), alignment
+    if alignment.applied:
+        updated = placed(updated, np.linalg.inv(alignment.matrix))
+    return original, updated, alignment
 
 
 def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
@@ -183,7 +189,7 @@ def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | N
         fn = METHODS[method]
     except KeyError:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
-    original, alignment = aligned(original, updated, align)
+    original, updated, alignment = aligned(original, updated, align)
     result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta),
                          delta)
     result.method = method

@@ -4,27 +4,31 @@ Another system may hand a part back turned and moved. Every matcher compares pos
 original is first moved into the updated part's frame, when a motion explains the pair clearly
 better than none:
 
-1. look-alike face pairs, by descriptors that do not depend on the frame: surface type, loop
-   and coedge counts, area, perimeter and radii within a relative ``SIZE_RTOL``, principal
-   second moments within ``MOMENT_RTOL``;
+1. look-alike pairs of faces, and of edges, by descriptors that do not depend on the frame:
+   surface or curve type, loop and coedge counts, area, perimeter, length and radii within a
+   relative ``SIZE_RTOL``, principal second moments of area within ``MOMENT_RTOL``;
 2. RANSAC over triples of look-alike pairs whose centroid triangles are congruent: the Kabsch
    fit of each triple is a motion, scored by the look-alike pairs it lands within ``FIT_TOL``
-   of the parts' size (directions agreeing);
-3. the best motions are refined by Kabsch fits on their inlier face centroids and the vertices
+   of the parts' size (axes and normals agreeing);
+3. the best motions are refined by Kabsch fits on their inlier centroids and the vertices
    they bring within the same tolerance, and merged when they are the same motion.
 
-A face is *explained* by a motion when its look-alike lands on it. The best motion is used only
-when it explains at least ``MIN_EXPLAINED`` faces and ``CLEAR_GAIN`` times what the identity
-explains. When another motion with another rotation explains ``AMBIGUOUS_SHARE`` of its faces
-or more (a symmetric part), none is used and the candidates are reported; so too when the
-look-alikes' centroids all lie on one line (a part turned about its axis). The same rotation
-with another translation is not a rival: it is a region moved by a stretch or a moved feature,
-which translated matching takes up whichever side is put in place. Deterministic (fixed seed).
+A face or edge is *explained* by a motion when its look-alike lands on it. The best motion is used only
+when it explains at least ``MIN_EXPLAINED`` entities and ``CLEAR_GAIN`` times what the identity
+explains. When another motion with another rotation explains ``AMBIGUOUS_SHARE`` of its
+entities or more (a symmetric part), none is used and the candidates are reported, unless the best
+explains ``MIN_SURPLUS`` entities or more that the other cannot and next to none the other alone
+explains (a symmetric part edited on one side: what is unchanged there decides). So too when
+the look-alikes' centroids all lie on one line (a part turned about its axis). The same
+rotation with another translation is not a rival: it is a region moved by a stretch or a moved
+feature, which translated matching takes up whichever side is put in place. Deterministic
+(fixed seed).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,9 +40,15 @@ F = layout.FACE
 SIZE_RTOL = 1e-3
 MOMENT_RTOL = 1e-2
 FIT_TOL = 1e-3  # of the box diagonal of the larger part
-MIN_EXPLAINED = 3
+#: fewer entities explained may be a chance coincidence of a few look-alikes (three equal
+#: edges in a congruent triangle): a wrong motion is worse than none
+MIN_EXPLAINED = 8
 CLEAR_GAIN = 5.0
 AMBIGUOUS_SHARE = 0.8
+#: ... unless the best explains at least this many entities the other cannot, and at least
+#: SURPLUS_RATIO times as many as the other explains that it cannot
+MIN_SURPLUS = 3
+SURPLUS_RATIO = 4
 #: motions closer than this (degrees, and FIT_TOL at the part's centre) are one motion
 SAME_ANGLE_DEG = 0.5
 SAMPLES = 2000
@@ -47,48 +57,71 @@ SCORED = 2000
 #: at most this many distinct motions are refined, each scoring at least RAW_SHARE of the best
 REFINED = 8
 RAW_SHARE = 0.5
-#: the identity explaining this share of the updated faces' look-alikes ends the search early
+#: the identity explaining this share of the updated entities' look-alikes ends the search early
 IN_PLACE_SHARE = 0.5
 AXIS_COS = float(np.cos(np.radians(1.0)))
 
 
 @dataclass(frozen=True)
 class Looks:
-    """Look-alike face pairs (k, 2) and what registration needs of the two parts (mm)."""
+    """Look-alike pairs (k, 2) of entities (faces, then edges offset by the face count) and what
+    registration needs of the two parts (mm)."""
 
     pairs: np.ndarray
-    ca: np.ndarray  # (Fa, 3) face centroids of the original
+    ca: np.ndarray  # (Fa + Ea, 3) face and edge centroids of the original
     cb: np.ndarray
-    axa: np.ndarray  # (Fa, 3) unit axes (zero where a face has none)
+    axa: np.ndarray  # (Fa + Ea, 3) unit axes (zero where an entity has none)
     axb: np.ndarray
     va: np.ndarray  # (Va, 3) vertex positions
     vb: np.ndarray
     tol: float  # mm
 
 
-def _descriptors(part) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Frame-free face descriptors: log sizes (F, 2), counts (F, 3), principal moments (F, 3), radii (F, 2)."""
-    fm = part.features.face
-    sizes = np.log(np.maximum(np.c_[fm[:, F["area"]][:, 0], fm[:, F["perimeter"]][:, 0]], 1e-30))
-    counts = np.c_[part.features.surfaces.code, fm[:, F["loops"]][:, 0], fm[:, F["coedges"]][:, 0]]
-    moments = np.linalg.eigvalsh(part.features.surfaces.inertia)
-    return sizes, counts, moments, fm[:, F["radius"]]
+class Described(NamedTuple):
+    """Frame-free descriptors of a part's faces then edges, and where each lies."""
+
+    sizes: np.ndarray  # (N, 2) log area and perimeter; edges: log length twice
+    counts: np.ndarray  # (N, 3) surface code, loops, coedges; edges: 100 + curve code, closed, 0
+    moments: np.ndarray  # (N, 3) principal second moments of area (0 for edges)
+    radii: np.ndarray  # (N, 2)
+    points: np.ndarray  # (N, 3) centroids, mm
+    axes: np.ndarray  # (N, 3)
+
+
+def describe(part, side: int) -> Described:
+    """The part's faces and edges described for look-alike search; degenerate edges get counts
+    that never equal the other ``side``'s (0 original, 1 updated)."""
+    fm, em = part.features.face, part.features.edge
+    E = layout.EDGE
+    f_sizes = np.log(np.maximum(np.c_[fm[:, F["area"]][:, 0], fm[:, F["perimeter"]][:, 0]], 1e-30))
+    length = np.log(np.maximum(em[:, E["length"]][:, 0], 1e-30))
+    code = part.features.edges.curves.code
+    e_counts = np.c_[100 + code, em[:, E["closed"]][:, 0], np.zeros(len(em))]
+    e_counts[part.graph.edge_degenerate] = -1 - side
+    e_axes = np.where((code <= 2)[:, None], em[:, E["axis"]], 0.0)
+    return Described(
+        np.r_[f_sizes, np.c_[length, length]],
+        np.r_[np.c_[part.features.surfaces.code, fm[:, F["loops"]][:, 0], fm[:, F["coedges"]][:, 0]], e_counts],
+        np.r_[np.linalg.eigvalsh(part.features.surfaces.inertia), np.zeros((len(em), 3))],
+        np.r_[fm[:, F["radius"]], em[:, E["radius"]]],
+        np.r_[fm[:, F["centroid"]], em[:, E["centroid"]]],
+        np.r_[_axes(part), e_axes])
 
 
 def look_alikes(original, updated) -> Looks:
-    """Every pair of faces (original, updated) that could be the same face moved rigidly."""
-    sa, na, ma, ra = _descriptors(original)
-    sb, nb, mb, rb = _descriptors(updated)
-    cand = grid_pairs(sa, sb, SIZE_RTOL)
+    """Every pair of faces, and of edges, (original, updated) that could be the same entity
+    moved rigidly."""
+    a, b = describe(original, 0), describe(updated, 1)
+    cand = grid_pairs(a.sizes, b.sizes, SIZE_RTOL)
     i, j = cand[:, 0], cand[:, 1]
-    ok = (na[i] == nb[j]).all(axis=1)
-    scale = np.maximum(np.abs(ma[i]).max(axis=1), np.abs(mb[j]).max(axis=1))
-    ok &= (np.abs(ma[i] - mb[j]) <= MOMENT_RTOL * scale[:, None] + 1e-12).all(axis=1)
-    ok &= (np.abs(ra[i] - rb[j]) <= SIZE_RTOL * np.maximum(np.abs(ra[i]), 1e-9)).all(axis=1)
+    ok = (a.counts[i] == b.counts[j]).all(axis=1)
+    scale = np.maximum(np.abs(a.moments[i]).max(axis=1), np.abs(b.moments[j]).max(axis=1))
+    ok &= (np.abs(a.moments[i] - b.moments[j]) <= MOMENT_RTOL * scale[:, None] + 1e-12).all(axis=1)
+    ok &= (np.abs(a.radii[i] - b.radii[j]) <= SIZE_RTOL * np.maximum(np.abs(a.radii[i]), 1e-9)).all(axis=1)
     size = max(original.size(), updated.size(), 1e-9)
-    fa, fb = original.features, updated.features
-    return Looks(cand[ok], fa.face[:, F["centroid"]], fb.face[:, F["centroid"]], _axes(original), _axes(updated),
-                 fa.vertex[:, layout.VERTEX["point"]], fb.vertex[:, layout.VERTEX["point"]], FIT_TOL * size)
+    vp = layout.VERTEX["point"]
+    return Looks(cand[ok], a.points, b.points, a.axes, b.axes, original.features.vertex[:, vp],
+                 updated.features.vertex[:, vp], FIT_TOL * size)
 
 
 def _axes(part) -> np.ndarray:
@@ -116,6 +149,8 @@ def kabsch(p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples."""
     k = len(lk.pairs)
+    if k < 3:
+        return np.zeros((0, 3, 3)), np.zeros((0, 3))
     i, j = lk.pairs[:, 0], lk.pairs[:, 1]
     w = 1.0 / (np.bincount(i)[i] * np.bincount(j)[j])
     half = SAMPLES // 2
@@ -161,6 +196,26 @@ def explained(lk: Looks, r: np.ndarray, t: np.ndarray) -> int:
     """Updated faces whose look-alike the motion lands on them (one-to-one count)."""
     hit = lk.pairs[_lands(lk, r, t, np.arange(len(lk.pairs)))]
     return int(min(len(np.unique(hit[:, 0])), len(np.unique(hit[:, 1])))) if len(hit) else 0
+
+
+def explained_faces(lk: Looks, m: np.ndarray) -> set[int]:
+    """The updated faces motion ``m`` (4×4) lands a look-alike on."""
+    hit = lk.pairs[_lands(lk, m[:3, :3], m[:3, 3], np.arange(len(lk.pairs)))]
+    return set(hit[:, 1].tolist())
+
+
+def is_rival(lk: Looks, best: Candidate, other: Candidate) -> bool:
+    """Does ``other`` (another rotation) explain the pair about as well as ``best``? Not when it
+    explains clearly fewer faces, nor when ``best`` explains at least ``MIN_SURPLUS`` faces it
+    cannot while it explains next to none that ``best`` cannot: a symmetric part edited on one
+    side, where the unchanged faces of the edited side tell the motions apart."""
+    if other.explained < AMBIGUOUS_SHARE * best.explained:
+        return False
+    if rotation_angle_deg(best.matrix[:3, :3].T @ other.matrix[:3, :3]) <= SAME_ANGLE_DEG:
+        return False  # the same rotation, another translation: a stretched or moved region
+    eb, eo = explained_faces(lk, best.matrix), explained_faces(lk, other.matrix)
+    surplus, deficit = len(eb - eo), len(eo - eb)
+    return not (surplus >= MIN_SURPLUS and deficit * SURPLUS_RATIO <= surplus)
 
 
 def _one_to_one(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
@@ -234,11 +289,11 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
 def register(original, updated) -> Alignment:
     """The motion to put on ``original`` before matching it to ``updated`` (see the module)."""
     lk = look_alikes(original, updated)
-    n = updated.counts()["faces"]
+    n = updated.counts()["faces"] + updated.counts()["edges"]
     in_place = explained(lk, np.eye(3), np.zeros(3))
-    counts = {"identity_explained": in_place, "faces": n}
+    counts = {"identity_explained": in_place, "entities": n}
     reachable = len(np.unique(lk.pairs[:, 1])) if len(lk.pairs) else 0
-    if len(lk.pairs) < MIN_EXPLAINED or in_place >= IN_PLACE_SHARE * reachable:
+    if len(lk.pairs) < 3 or in_place >= IN_PLACE_SHARE * reachable:
         return Alignment.identity(explained=in_place, **counts)
     motions = best_motions(lk)
     if not motions and in_place == 0:  # look-alikes, but their centroids all lie on one line
@@ -246,10 +301,7 @@ def register(original, updated) -> Alignment:
     if not motions or motions[0].explained < max(MIN_EXPLAINED, CLEAR_GAIN * in_place):
         return Alignment.identity(explained=in_place, **counts)
     best = motions[0]
-    # a rival with the same rotation is a region moved by a translation (a stretch, a moved
-    # feature): the translated matches take it up, whichever side is put in place
-    rivals = [c for c in motions[1:] if c.explained >= AMBIGUOUS_SHARE * best.explained
-              and rotation_angle_deg(best.matrix[:3, :3].T @ c.matrix[:3, :3]) > SAME_ANGLE_DEG]
+    rivals = [c for c in motions[1:] if is_rival(lk, best, c)]
     if rivals:
         return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
     return Alignment(best.matrix, "found", explained=best.explained, **counts)
