@@ -14,7 +14,7 @@ better than none:
    they bring within the same tolerance, and merged when they are the same motion.
 
 A face or edge is *explained* by a motion when its look-alike lands on it. The best motion is used only
-when it explains at least ``MIN_EXPLAINED`` entities and ``CLEAR_GAIN`` times what the identity
+when it explains at least ``MIN_EXPLAINED`` entities (or all that have a look-alike) and ``CLEAR_GAIN`` times what the identity
 explains. When another motion with another rotation explains ``AMBIGUOUS_SHARE`` of its
 entities or more (a symmetric part), none is used and the candidates are reported, unless the best
 explains ``MIN_SURPLUS`` entities or more that the other cannot and next to none the other alone
@@ -298,7 +298,7 @@ def register(original, updated) -> Alignment:
     motions = best_motions(lk)
     if not motions and in_place == 0:  # look-alikes, but their centroids all lie on one line
         return Alignment.identity("ambiguous", explained=0, **counts)
-    if not motions or motions[0].explained < max(MIN_EXPLAINED, CLEAR_GAIN * in_place):
+    if not motions or motions[0].explained < max(min(MIN_EXPLAINED, reachable), CLEAR_GAIN * in_place):
         return Alignment.identity(explained=in_place, **counts)
     best = motions[0]
     rivals = [c for c in motions[1:] if is_rival(lk, best, c)]
