@@ -42,6 +42,9 @@ class Alignment:
     identity_explained: int = 0  # updated faces and edges the parts explain as they lie
     entities: int = 0  # updated faces and edges
     candidates: tuple[Candidate, ...] = field(default=())  # equally good motions when ambiguous
+    #: other motions with the same rotation that each carry a large region of the original
+    #: onto the updated part (the far side of a stretch, a moved feature): matched as such
+    regions: tuple[Candidate, ...] = field(default=())
 
     @classmethod
     def identity(cls, how: How = "identity", **counts: int) -> "Alignment":
@@ -78,8 +81,9 @@ class Alignment:
     def to_json(self) -> dict:
         out = {"matrix": _rows(self.matrix), "how": self.how, "explained": self.explained,
                "identity_explained": self.identity_explained, "entities": self.entities}
-        if self.candidates:
-            out["candidates"] = [{"matrix": _rows(c.matrix), "explained": c.explained} for c in self.candidates]
+        for key, cands in (("candidates", self.candidates), ("regions", self.regions)):
+            if cands:
+                out[key] = [{"matrix": _rows(c.matrix), "explained": c.explained} for c in cands]
         return out
 
 
@@ -126,9 +130,12 @@ def from_json(data: object, name: str) -> Alignment:
     if how not in HOWS:
         raise BadInputError(f"unknown transform 'how' {how!r} (one of {', '.join(HOWS)})", name)
     counts = {k: int(data.get(k, 0)) for k in ("explained", "identity_explained", "entities")}
-    cands = tuple(Candidate(matrix_from_json(c.get("matrix"), name), int(c.get("explained", 0)))
-                  for c in data.get("candidates", []) if isinstance(c, dict))
-    return Alignment(matrix_from_json(data["matrix"], name), how, candidates=cands, **counts)
+    def listed(key: str) -> tuple[Candidate, ...]:
+        return tuple(Candidate(matrix_from_json(c.get("matrix"), name), int(c.get("explained", 0)))
+                     for c in data.get(key, []) if isinstance(c, dict))
+
+    return Alignment(matrix_from_json(data["matrix"], name), how, candidates=listed("candidates"),
+                     regions=listed("regions"), **counts)
 
 
 def read_transform(path: str) -> Alignment:

@@ -90,10 +90,15 @@ def with_translated(original, updated, base: Matches, delta: float | None = None
     among the entities it leaves free: the learned matcher's seeds."""
     from brepmatch.matching.translated import translated_match
 
-    more = translated_match(original, updated, base, delta=delta)
-    out = Matches(method=base.method, threshold=base.threshold)
+    return joined(base, translated_match(original, updated, base, delta=delta))
+
+
+def joined(first: Matches, more: Matches) -> Matches:
+    """``first``'s matches then ``more``'s (which must be disjoint from them), with ``first``'s
+    method and threshold."""
+    out = Matches(method=first.method, threshold=first.threshold)
     for kind in KINDS:
-        setattr(out, kind, list(base.of(kind)) + list(more.of(kind)))
+        setattr(out, kind, list(first.of(kind)) + list(more.of(kind)))
     return out
 
 
@@ -180,6 +185,26 @@ def aligned(original, updated, align: bool | Alignment = True):
     return original, updated, alignment
 
 
+def with_regions(original, updated, alignment: Alignment, seeds: Matches | None,
+                 delta: float | None = None) -> Matches | None:
+    """``seeds`` plus the matches of the regions the registration found moved rigidly apart
+    from its motion (``alignment.regions``), each under its translation relative to the motion
+    (in the original's frame), among what exact matching and the earlier regions leave free."""
+    if not alignment.regions:
+        return seeds
+    from brepmatch.matching.exact import Tolerances
+    from brepmatch.matching.translated import confirmed_under
+
+    tol = Tolerances.for_pair(original, updated, delta)
+    r, t = alignment.matrix[:3, :3], alignment.matrix[:3, 3]
+    settled = merge_seeds(seeds, exact_match(original, updated, delta=delta))
+    found = Matches(method="translated")
+    for region in alignment.regions:
+        more = confirmed_under(original, updated, joined(settled, found), r.T @ (region.matrix[:3, 3] - t), tol)
+        found = joined(found, more)
+    return joined(seeds, found) if seeds is not None else found
+
+
 def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
           threshold: float | None = None, delta: float | None = None, align: bool | Alignment = True) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
@@ -190,6 +215,7 @@ def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | N
     except KeyError:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
     original, updated, alignment = aligned(original, updated, align)
+    seeds = with_regions(original, updated, alignment, seeds, delta)
     result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta),
                          delta)
     result.method = method

@@ -21,13 +21,13 @@ explains ``MIN_SURPLUS`` entities or more that the other cannot and next to none
 explains (a symmetric part edited on one side: what is unchanged there decides). So too when
 the look-alikes' centroids all lie on one line (a part turned about its axis). The same
 rotation with another translation is not a rival: it is a region moved by a stretch or a moved
-feature, which translated matching takes up whichever side is put in place. Deterministic
-(fixed seed).
+feature; when it explains ``REGION_SHARE`` of the best or more it is reported as a region, and
+matching takes it up under its own translation. Deterministic (fixed seed).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -54,9 +54,15 @@ SAME_ANGLE_DEG = 0.5
 SAMPLES = 2000
 #: hypotheses are first scored on at most this many look-alike pairs
 SCORED = 2000
+#: a motion with the best one's rotation and another translation that explains this share of
+#: what the best explains is a region moved rigidly (the far side of a stretch): reported in
+#: ``Alignment.regions`` and matched under its translation too
+REGION_SHARE = 0.25
 #: at most this many distinct motions are refined, each scoring at least RAW_SHARE of the best
 REFINED = 8
 RAW_SHARE = 0.5
+#: RANSAC rounds, each on the look-alikes the motions found so far do not explain
+ROUNDS = 3
 #: the identity explaining this share of the updated entities' look-alikes ends the search early
 IN_PLACE_SHARE = 0.5
 AXIS_COS = float(np.cos(np.radians(1.0)))
@@ -260,19 +266,19 @@ def _matrix(r: np.ndarray, t: np.ndarray) -> np.ndarray:
     return m
 
 
-def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
-    """Distinct refined motions, most faces explained first."""
-    r, t = _hypotheses(lk, np.random.default_rng(seed))
+def _round(lk: Looks, rows: np.ndarray, found: list[Candidate], rng: np.random.Generator) -> None:
+    """One RANSAC round on the look-alike pairs ``rows``: add its distinct refined motions
+    (refined and counted on all pairs) to ``found``."""
+    sub = replace(lk, pairs=lk.pairs[rows])
+    r, t = _hypotheses(sub, rng)
     if len(r) == 0:
-        return []
-    rows = np.arange(len(lk.pairs))
-    if len(rows) > SCORED:
-        rows = np.random.default_rng(seed).choice(rows, SCORED, replace=False)
-    score = _scores(lk, r, t, rows)
+        return
+    scored = np.arange(len(rows)) if len(rows) <= SCORED else rng.choice(len(rows), SCORED, replace=False)
+    score = _scores(sub, r, t, scored)
     centre = lk.ca.mean(axis=0)
-    found: list[Candidate] = []
+    added = 0
     for h in np.argsort(-score, kind="stable"):
-        if score[h] < RAW_SHARE * score.max():
+        if score[h] < max(RAW_SHARE * score.max(), 3):
             break
         cand = Candidate(_matrix(r[h], t[h]), 0)
         if any(_same_motion(cand, c, centre, lk.tol) for c in found):
@@ -281,7 +287,24 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
         cand = Candidate(_matrix(rr, tt), explained(lk, rr, tt))
         if not any(_same_motion(cand, c, centre, lk.tol) for c in found):
             found.append(cand)
-        if len(found) >= REFINED:
+            added += 1
+        if added >= REFINED:
+            break
+
+
+def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
+    """Distinct refined motions, most entities explained first: RANSAC rounds, each on the
+    look-alike pairs no motion found so far lands (several rigidly moved regions, each found)."""
+    rng = np.random.default_rng(seed)
+    found: list[Candidate] = []
+    rows = np.arange(len(lk.pairs))
+    for _ in range(ROUNDS):
+        _round(lk, rows, found, rng)
+        landed = np.zeros(len(lk.pairs), dtype=bool)
+        for c in found:
+            landed |= _lands(lk, c.matrix[:3, :3], c.matrix[:3, 3], np.arange(len(lk.pairs)))
+        rows = np.flatnonzero(~landed)
+        if len(rows) < 3 or not found:
             break
     return sorted(found, key=lambda c: -c.explained)
 
@@ -304,4 +327,6 @@ def register(original, updated) -> Alignment:
     rivals = [c for c in motions[1:] if is_rival(lk, best, c)]
     if rivals:
         return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
-    return Alignment(best.matrix, "found", explained=best.explained, **counts)
+    regions = tuple(c for c in motions[1:] if c.explained >= REGION_SHARE * best.explained
+                    and rotation_angle_deg(best.matrix[:3, :3].T @ c.matrix[:3, :3]) <= SAME_ANGLE_DEG)
+    return Alignment(best.matrix, "found", explained=best.explained, regions=regions, **counts)

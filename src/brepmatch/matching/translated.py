@@ -116,14 +116,20 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
     moving the original by the one translation the unsettled faces agree on; empty when there
     is none or it is ambiguous. Disjoint from ``base`` on both sides."""
     tol = Tolerances.for_pair(original, updated, delta)
-    counts_a, counts_b = original.counts(), updated.counts()
     used_a = {k: {m.original for m in base.of(k)} for k in KINDS}
     used_b = {k: {m.updated for m in base.of(k)} for k in KINDS}
-    out = Matches(method="translated", threshold=None)
-    t, n, rival = vote_translation(original, updated, _free(counts_a["faces"], used_a["faces"]),
-                                   _free(counts_b["faces"], used_b["faces"]), tol)
+    t, n, rival = vote_translation(original, updated, _free(original.counts()["faces"], used_a["faces"]),
+                                   _free(updated.counts()["faces"], used_b["faces"]), tol)
     if t is None or rival > RIVAL_SHARE * n:
-        return out
+        return Matches(method="translated", threshold=None)
+    return confirmed_under(original, updated, base, t, tol)
+
+
+def confirmed_under(original, updated, base: Matches, t: np.ndarray, tol: Tolerances) -> Matches:
+    """Matches (source ``translated``) of the entities ``base`` leaves free on both sides that
+    coincide exactly once the original is moved by ``t`` (mm)."""
+    used_a = {k: {m.original for m in base.of(k)} for k in KINDS}
+    used_b = {k: {m.updated for m in base.of(k)} for k in KINDS}
     a = moved(original, t)
     pairs = {"vertices": match_vertices(a, updated, tol), "edges": match_edges(a, updated, tol)}
     pairs = {k: _unused(p, used_a[k], used_b[k]) for k, p in pairs.items()}
@@ -131,6 +137,7 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
     # edge that stayed put did not move rigidly)
     faces = match_faces(a, updated, tol, pairs["edges"], shift=t)
     pairs["faces"] = _unused(faces, used_a["faces"], used_b["faces"])
+    out = Matches(method="translated", threshold=None)
     for k in KINDS:
         setattr(out, k, [Match(int(x), int(y), 1.0, "translated") for x, y in pairs[k].tolist()])
     return out
