@@ -13,11 +13,11 @@ method on each variant of the updated part, scored against the pair's truth:
   size (in memory: entity order kept, so the truth holds); ``turned, no align``: the same with
   registration off (what ``match`` did before);
 * ``B-spline``: every curve and surface of the updated part rewritten by
-  ``BRepBuilderAPI_NurbsConvert`` (order kept);
+  ``BRepBuilderAPI_NurbsConvert`` (order kept, checked through the conversion's history);
 * ``IGES``: the updated part written to IGES and read back; the reader orders entities its
-  own way, so the truth is carried over by position (boundary centroid, edge centroid, vertex,
-  one-to-one nearest first within 1e-4 of the size); pairs where that leaves an entity
-  unpaired are left out.
+  own way, so the truth is carried over by position (faces: boundary centroid and box; edges:
+  centroid and midpoint; vertices: point; one-to-one nearest first within 1e-4 of the size);
+  pairs where that leaves an entity unpaired are left out.
 
 Results are cached per pair in ``--out`` (rerun to resume).
 
@@ -51,10 +51,13 @@ VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "IGES")
 
 
 def _points(part, kind: str) -> np.ndarray:
+    """Where each entity lies, by what a re-encoding keeps: faces by their boundary's centroid
+    and box, edges by their centroid and midpoint, vertices by their point (mm)."""
     if kind == "faces":
-        return boundary_centroids(part)
+        return np.c_[boundary_centroids(part), part.features.face[:, layout.FACE["bbox"]]]
     if kind == "edges":
-        return part.features.edge[:, layout.EDGE["centroid"]]
+        e = part.features.edge
+        return np.c_[e[:, layout.EDGE["centroid"]], e[:, layout.EDGE["mid"]]]
     return part.features.vertex[:, layout.VERTEX["point"]]
 
 
@@ -76,6 +79,17 @@ def correspondence(a, b) -> dict[str, np.ndarray] | None:
         perm[pairs[:, 0]] = pairs[:, 1]
         out[kind] = perm
     return out
+
+
+def same_order(a, b, image) -> dict[str, np.ndarray] | None:
+    """The identity per entity type when ``b`` lists the images of ``a``'s entities in order."""
+    lists = (("faces", "faces"), ("edges", "edges"), ("vertices", "vertices"))
+    if a.counts() != b.counts():
+        return None
+    for kind, attr in lists:
+        if not all(image(x).IsSame(y) for x, y in zip(getattr(a.index, attr), getattr(b.index, attr))):
+            return None
+    return {kind: np.arange(a.counts()[kind]) for kind, _ in lists}
 
 
 def carried(truth: Matches, raw: dict, perm: dict[str, np.ndarray]) -> tuple[Matches, dict | None]:
@@ -106,7 +120,8 @@ def run_pair(job: tuple[str, int]) -> dict:
     turned = placed(upd, motion)
     out: dict = {"pair": path.name}
     variants = {"as is": (upd, True), "turned": (turned, True), "turned, no align": (turned, False)}
-    nurbs = from_shape(nurbs_converted(upd.shape)[0])
+    converted, image = nurbs_converted(upd.shape)
+    nurbs = from_shape(converted)
     iges = None
     try:
         iges = from_shape(iges_round_trip(upd.shape))
@@ -115,7 +130,7 @@ def run_pair(job: tuple[str, int]) -> dict:
     for name, part in (("B-spline", nurbs), ("IGES", iges)):
         if part is None:
             continue
-        perm = correspondence(upd, part)
+        perm = (same_order(upd, part, image) if name == "B-spline" else None) or correspondence(upd, part)
         if perm is None:
             out[name] = {"skipped": "entities not one-to-one by position"}
             continue

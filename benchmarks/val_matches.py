@@ -2,10 +2,12 @@
 a digest of them all: the check that a change keeps (or how far it moves) every match.
 
 Uses only ``load``, ``match`` and ``to_json``, so it also runs against an older checkout of the
-package (``PYTHONPATH=OLD/src python benchmarks/val_matches.py ...``); compare two runs with
-``diff -r A B`` or by their digests.
+package (``PYTHONPATH=OLD/src python benchmarks/val_matches.py ...``). ``--compare OTHER`` (a
+folder an earlier run wrote) counts the pairs whose matches differ and scores both runs on
+them against the truth.
 
-    python benchmarks/val_matches.py data/complete --split val --methods adjacency,model --out runs/val-matches
+    PYTHONPATH=/tmp/old/src python benchmarks/val_matches.py data/complete --out runs/val-old
+    python benchmarks/val_matches.py data/complete --out runs/val-new --compare runs/val-old
 """
 
 from __future__ import annotations
@@ -16,10 +18,13 @@ import json
 import multiprocessing as mp
 from pathlib import Path
 
+import numpy as np
+
 from brepmatch.evaluation.harness import dataset_pairs
+from brepmatch.evaluation.metrics import classify
 from brepmatch.loading.part import load
 from brepmatch.matching.methods import match
-from brepmatch.matching.result import KINDS, to_json
+from brepmatch.matching.result import KINDS, from_json, read_json, to_json
 
 
 def _pair(job: tuple[str, list[str], str]) -> list[tuple[str, str]]:
@@ -51,6 +56,7 @@ def main() -> None:
     ap.add_argument("--out", required=True)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--compare", help="an earlier run's --out folder: count and score the pairs that differ")
     args = ap.parse_args()
     methods = args.methods.split(",")
     jobs = [(str(p), methods, args.out) for p in dataset_pairs(args.dataset, args.split)[:args.limit]]
@@ -61,6 +67,37 @@ def main() -> None:
                 digest[m].update(h.encode())
     for m in methods:
         print(f"{m:<12} {len(jobs)} pairs  sha256 {digest[m].hexdigest()}")
+    if args.compare:
+        for m in methods:
+            compare(m, [Path(j[0]) for j in jobs], Path(args.out) / m, Path(args.compare) / m)
+
+
+def _scored(pair: Path, path: Path) -> np.ndarray:
+    """(TP, TN, missed, incorrect, FP) over all entity types of one written matches file."""
+    truth, raw = read_json(pair / "truth.json")
+    pred = from_json(json.loads(path.read_text()))
+    c = classify(pred, truth, _counts(pair), None, raw.get("unlabelled"), raw.get("split_original"))
+    return sum(v.values for v in c.values())
+
+
+def _counts(pair: Path) -> dict[str, int]:
+    from brepmatch.kernel.io import read_shape
+    from brepmatch.kernel.topology import extract
+
+    index, raw = extract(read_shape(pair / "updated.step", "step"))
+    return {"faces": len(index.faces), "edges": len(index.edges), "vertices": len(index.vertices)}
+
+
+def compare(method: str, pairs: list[Path], new: Path, old: Path) -> None:
+    """Print how many pairs' matches differ between two runs, and both runs' scores on them."""
+    differ = [p for p in pairs if (new / f"{p.name}.json").read_text() != (old / f"{p.name}.json").read_text()]
+    line = f"{method:<12} {len(differ)} of {len(pairs)} pairs differ"
+    if differ:
+        a = sum(_scored(p, new / f"{p.name}.json") for p in differ)
+        b = sum(_scored(p, old / f"{p.name}.json") for p in differ)
+        share = lambda c: f"{100 * (c[0] + c[1]) / c.sum():.2f} % correct, {100 * (c[3] + c[4]) / c.sum():.2f} % wrong"  # noqa: E731
+        line += f"; on them, this run {share(a)} ({a.tolist()}), the other {share(b)} ({b.tolist()})"
+    print(line)
 
 
 if __name__ == "__main__":

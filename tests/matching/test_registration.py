@@ -143,3 +143,19 @@ def test_bad_transform_files_are_refused(tmp_path, text, why):
 def test_alignment_off_is_identity():
     a = Alignment.identity("off")
     assert not a.applied and a.describe() == "alignment off"
+
+
+@pytest.mark.parametrize("name", ["holes", "fillets", "sphere", "nurbs"])
+def test_moved_features_equal_features_of_the_moved_shape(name):
+    """The numpy fast path of placed() equals reading the moved shape again."""
+    from brepmatch.kernel.placement import nurbs_converted
+
+    shape = {"holes": parts.box_with_holes, "fillets": parts.filleted_chamfered_block, "sphere": parts.sphere,
+             "nurbs": lambda: nurbs_converted(parts.filleted_chamfered_block())[0]}[name]()
+    m = _motion(11, 60.0)
+    fast, slow = placed(from_shape(shape), m).features, from_shape(moved(shape, m)).features
+    size = from_shape(shape).size()
+    for field in ("face", "edge", "loop", "vertex", "edge_samples"):
+        assert np.allclose(getattr(fast, field), getattr(slow, field), atol=1e-6 * size), field
+    assert np.allclose(fast.face_grid, slow.face_grid, atol=1e-5 * size)  # float32 grids
+    assert (fast.surfaces.code == slow.surfaces.code).all()

@@ -9,7 +9,7 @@ import numpy as np
 from brepmatch.features import faces as ff
 from brepmatch.features import layout, surfaces
 from brepmatch.features.convexity import edge_convexity
-from brepmatch.features.edges import EdgeGeometry, edge_geometry, edge_matrix
+from brepmatch.features.edges import EdgeGeometry, edge_boxes, edge_geometry, edge_matrix
 from brepmatch.features.frame import Frame
 from brepmatch.features.loops import loop_matrix, vertex_matrix
 from brepmatch.kernel import geometry as kg
@@ -86,10 +86,16 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
     graph = build_graph(raw.loop_face, raw.loop_outer, raw.coedge_loop, raw.coedge_edge, raw.coedge_reversed,
                         raw.edge_vertices, raw.edge_degenerate, raw.face_reversed, raw.face_solid,
                         len(index.vertices), convexity)
-    fe = graph.face_edges()
     grid = ff.uv_grid(index.faces, index.coedges, surf, raw.face_reversed, graph.coedge_face,
                       graph.coedge_edge, geo.points, (geo.curves.code == surfaces.LINE) | raw.edge_degenerate)
-    bbox = ff.face_bbox(index.faces, surf, fe, geo.bbox, grid)
+    return graph, assemble(index.faces, graph, surf, geo, grid, vxyz)
+
+
+def assemble(faces: list, graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeometry, grid: np.ndarray,
+             vxyz: np.ndarray) -> Features:
+    """The feature matrices from what was read of the geometry (``faces``: the kernel faces,
+    asked only for a box the samples cannot give)."""
+    bbox = ff.face_bbox(faces, surf, graph.face_edges(), geo.bbox, grid)
     part_box = np.r_[bbox[:, :3].min(axis=0), bbox[:, 3:].max(axis=0)] if len(bbox) else np.zeros(6)
     if len(bbox) == 0 and len(vxyz):
         part_box = np.r_[vxyz.min(axis=0), vxyz.max(axis=0)]
@@ -98,12 +104,36 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
     perimeter = np.bincount(graph.coedge_face, weights=length[graph.coedge_edge], minlength=graph.n_faces)
     n_loops = np.bincount(graph.loop_face, minlength=graph.n_faces)
     n_co = np.bincount(graph.coedge_face, minlength=graph.n_faces)
-    feats = Features(
-        face=ff.face_matrix(surf, raw.face_reversed, bbox, perimeter, n_loops, n_co, ref),
-        edge=edge_matrix(geo, convexity, raw.edge_degenerate, graph.edge_seam, raw.edge_vertices, ref),
-        loop=loop_matrix(raw.loop_outer, graph.coedge_loop, graph.coedge_edge, length, geo.curves.centroid, geo.bbox),
+    return Features(
+        face=ff.face_matrix(surf, graph.face_reversed, bbox, perimeter, n_loops, n_co, ref),
+        edge=edge_matrix(geo, graph.edge_convexity, graph.edge_degenerate, graph.edge_seam, graph.edge_vertices, ref),
+        loop=loop_matrix(graph.loop_outer, graph.coedge_loop, graph.coedge_edge, length, geo.curves.centroid, geo.bbox),
         vertex=vertex_matrix(vxyz, graph.vertex_degree()),
         face_grid=grid,
         edge_samples=np.concatenate([geo.points, geo.tangents], axis=-1),
         surfaces=surf, edges=geo, ref=ref)
-    return graph, feats
+
+
+def moved_features(f: Features, graph: EntityGraph, faces: list, matrix: np.ndarray) -> Features:
+    """The features of the part moved rigidly by ``matrix`` (4×4 row-major, mm), in numpy: what
+    :func:`compute` gives for the moved shape (``faces``: its kernel faces), without reading the
+    kernel again. Sizes, parameters and types are kept; points, directions, frames and second
+    moments turn; boxes are taken again from the turned samples."""
+    r, t = matrix[:3, :3], matrix[:3, 3]
+    pt = lambda p: np.asarray(p) @ r.T + t  # noqa: E731
+    dr = lambda d: np.asarray(d) @ r.T  # noqa: E731
+
+    def frames(fr: np.ndarray) -> np.ndarray:
+        return np.concatenate([pt(fr[:, :1]), dr(fr[:, 1:])], axis=1)
+
+    s, c, g = f.surfaces, f.edges.curves, f.edges
+    surf = replace(s, frame=frames(s.frame), centroid=pt(s.centroid), inertia=r @ s.inertia @ r.T,
+                   probe=np.stack([pt(s.probe[:, 0]), dr(s.probe[:, 1])], axis=1))
+    curves = replace(c, frame=frames(c.frame), centroid=pt(c.centroid))
+    points = pt(g.points)
+    geo = replace(g, curves=curves, points=points, tangents=dr(g.tangents),
+                  bbox=edge_boxes(curves, points, graph.edge_degenerate))
+    grid = f.face_grid.copy()
+    grid[..., :3] = pt(grid[..., :3].astype(float))
+    grid[..., 3:6] = dr(grid[..., 3:6].astype(float))
+    return assemble(faces, graph, surf, geo, grid, pt(f.vertex[:, layout.VERTEX["point"]]))

@@ -62,11 +62,17 @@ def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
         v = np.maximum(edge_vertices[deg, 0], 0)
         pts[deg] = vertex_xyz[v][:, None, :] if len(vertex_xyz) else 0.0
 
-    bbox = np.concatenate([pts.min(axis=1), pts.max(axis=1)], axis=1)
+    return EdgeGeometry(curves, pts, tan, prm, edge_boxes(curves, pts, degenerate))
+
+
+def edge_boxes(curves: kg.CurveData, points: np.ndarray, degenerate: np.ndarray) -> np.ndarray:
+    """(E, 6) edge boxes: exact for circles written as circles, the box of the samples
+    ``points`` (E, S, 3) for every other edge (exact for lines)."""
+    bbox = np.concatenate([points.min(axis=1), points.max(axis=1)], axis=1)
     circ = np.flatnonzero((curves.native == surfaces.CIRCLE) & ~degenerate)
     if len(circ):
         bbox[circ] = surfaces.circle_arc_bbox(curves.frame[circ], curves.radii[circ, 0], curves.trange[circ])
-    return EdgeGeometry(curves, pts, tan, prm, bbox)
+    return bbox
 
 
 def edge_matrix(geo: EdgeGeometry, convexity: np.ndarray, degenerate: np.ndarray,

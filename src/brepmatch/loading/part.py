@@ -12,7 +12,7 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.features import layout
-from brepmatch.features.compute import Features, compute
+from brepmatch.features.compute import Features, compute, moved_features
 from brepmatch.kernel import geometry as kg
 from brepmatch.kernel.topology import ShapeIndex, extract
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
@@ -132,13 +132,16 @@ def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
 
 def placed(part: Part, matrix: np.ndarray) -> Part:
     """``part`` moved rigidly by ``matrix`` (4×4 row-major, mm): the same entities in the same
-    order, features recomputed where they now lie; path, hash, format and attributes kept."""
+    order, its kernel shape moved and its features turned in numpy
+    (:func:`~brepmatch.features.compute.moved_features`); path, hash, format and attributes kept."""
     from brepmatch.kernel.placement import moved
 
-    out = from_shape(moved(part.shape, matrix), path=part.path, sha256=part.sha256, fmt=part.fmt,
-                     warnings=part.warnings)
-    out.attributes = part.attributes
-    return out
+    t0 = time.perf_counter()
+    index, _ = extract(moved(part.shape, matrix))
+    feats = moved_features(part.features, part.graph, index.faces, np.asarray(matrix, dtype=float))
+    return Part(path=part.path, sha256=part.sha256, fmt=part.fmt, index=index, graph=part.graph, features=feats,
+                warnings=list(part.warnings), timings={"placed": time.perf_counter() - t0},
+                attributes=part.attributes)
 
 
 def example_pair() -> tuple[Path, Path]:

@@ -5,12 +5,18 @@ then confirmed geometrically, and a face or edge only counts as unchanged when i
 did not change either:
 
 * vertex: same position and the same fan of incident edge directions;
-* edge: same curve type and samples along it coinciding within δ (in either direction), same
-  length; degenerate edges: same pole point;
+* edge: samples along it coinciding within δ (in either direction) and the same length; the
+  same curve type, except that a free-form curve may match any curve and lines, circles and
+  ellipses one another (the samples decide; a flat arc read back from a B-spline can come out
+  a line); circles and ellipses of one type: same radii and axis; degenerate edges: same pole;
 * face: same surface type, same surface (plane, axis, apex or centre and radii within δ and
-  the angular tolerance; free-form faces: inside samples of each lie on the other's surface),
-  the same perimeter, area and second moments within 5 %, and every boundary edge exactly
-  matched onto the other face's boundary edges.
+  the angular tolerance; where either face is free-form: inside samples of each lie on the
+  other's surface), the same perimeter, area and second moments within 5 % (30 % where either
+  face is written free-form, whose area integrates over a converted parameter-space boundary),
+  and every boundary edge exactly matched onto the other face's boundary edges.
+
+Surface and curve types are those the loader recognised (:mod:`brepmatch.features.compute`):
+a B-spline face that lies on a plane within the recognition tolerance is a plane here.
 
 Ties are broken deterministically: by centroid distance, then original index, then updated
 index. The result is one-to-one per entity type.

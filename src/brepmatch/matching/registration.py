@@ -39,6 +39,8 @@ from brepmatch.matching.grid import grid_pairs
 F = layout.FACE
 SIZE_RTOL = 1e-3
 MOMENT_RTOL = 1e-2
+#: entities with more look-alikes than this in their own part are left out
+MAX_GROUP = 24
 FIT_TOL = 1e-3  # of the box diagonal of the larger part
 #: fewer entities explained may be a chance coincidence of a few look-alikes (three equal
 #: edges in a congruent triangle): a wrong motion is worse than none
@@ -114,11 +116,22 @@ def describe(part, side: int) -> Described:
         np.r_[_axes(part), e_axes])
 
 
+def _distinctive(d: Described) -> np.ndarray:
+    """Indices of the entities with fewer than ``MAX_GROUP`` look-alikes in their own part (by
+    descriptors rounded to ``SIZE_RTOL``): hundreds of equal edges carry no information about
+    the motion, and their look-alike pairs would cost quadratic time."""
+    key = np.c_[np.floor(d.sizes / SIZE_RTOL), d.counts].astype(np.int64)
+    _, inv, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    return np.flatnonzero(count[inv.reshape(-1)] <= MAX_GROUP)
+
+
 def look_alikes(original, updated) -> Looks:
     """Every pair of faces, and of edges, (original, updated) that could be the same entity
     moved rigidly."""
     a, b = describe(original, 0), describe(updated, 1)
-    cand = grid_pairs(a.sizes, b.sizes, SIZE_RTOL)
+    keep_a, keep_b = _distinctive(a), _distinctive(b)
+    cand = grid_pairs(a.sizes[keep_a], b.sizes[keep_b], SIZE_RTOL)
+    cand = np.c_[keep_a[cand[:, 0]], keep_b[cand[:, 1]]].astype(np.int64).reshape(-1, 2)
     i, j = cand[:, 0], cand[:, 1]
     ok = (a.counts[i] == b.counts[j]).all(axis=1)
     scale = np.maximum(np.abs(a.moments[i]).max(axis=1), np.abs(b.moments[j]).max(axis=1))
@@ -224,32 +237,31 @@ def is_rival(lk: Looks, best: Candidate, other: Candidate) -> bool:
     return not (surplus >= MIN_SURPLUS and deficit * SURPLUS_RATIO <= surplus)
 
 
-def _one_to_one(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Nearest-first one-to-one pairs of points a (n, 3), b (m, 3) within ``tol``."""
-    pairs = grid_pairs(a, b, tol)
-    if len(pairs) == 0:
-        return np.zeros((0, 3)), np.zeros((0, 3))
-    order = np.argsort(np.linalg.norm(a[pairs[:, 0]] - b[pairs[:, 1]], axis=1), kind="stable")
-    _, first_a = np.unique(pairs[order, 0], return_index=True)
-    kept = order[first_a]
-    _, first_b = np.unique(pairs[kept, 1], return_index=True)
-    kept = kept[first_b]
-    return a[pairs[kept, 0]], b[pairs[kept, 1]]
+def _nearest_first(pairs: np.ndarray, dist: np.ndarray, tol: float) -> np.ndarray:
+    """The rows of ``pairs`` (k, 2) within ``tol``, made one-to-one nearest first."""
+    order = np.flatnonzero(dist <= tol)
+    order = order[np.argsort(dist[order], kind="stable")]
+    _, first = np.unique(pairs[order, 0], return_index=True)
+    kept = order[first]
+    _, first = np.unique(pairs[kept, 1], return_index=True)
+    return pairs[kept[first]]
 
 
 def refine(lk: Looks, r: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Kabsch fits on the face centroids and vertices the motion brings together, with the
-    pairing distance shrinking from the tolerance to a hundredth of it (so a look-alike that
-    moved a little does not pull the fit)."""
+    """Kabsch fits on the centroids and vertices the motion brings together, with the pairing
+    distance shrinking from the tolerance to a hundredth of it (so a look-alike that moved a
+    little does not pull the fit). Vertex pairs are looked up once, within twice the tolerance."""
+    vpairs = grid_pairs(lk.va @ r.T + t, lk.vb, 2 * lk.tol)
     for tol in (lk.tol, lk.tol, lk.tol / 10, lk.tol / 100):
         rows = np.flatnonzero(_lands(lk, r, t, np.arange(len(lk.pairs))))
-        fa, fb = _one_to_one(lk.ca[lk.pairs[rows, 0]] @ r.T + t, lk.cb[lk.pairs[rows, 1]], tol)
-        va, vb = _one_to_one(lk.va @ r.T + t, lk.vb, tol)
-        p, q = np.concatenate([fa, va]), np.concatenate([fb, vb])
+        ents = lk.pairs[rows]
+        ents = _nearest_first(ents, np.linalg.norm(lk.ca[ents[:, 0]] @ r.T + t - lk.cb[ents[:, 1]], axis=1), tol)
+        verts = _nearest_first(vpairs, np.linalg.norm(lk.va[vpairs[:, 0]] @ r.T + t - lk.vb[vpairs[:, 1]], axis=1), tol)
+        p = np.concatenate([lk.ca[ents[:, 0]], lk.va[verts[:, 0]]])
+        q = np.concatenate([lk.cb[ents[:, 1]], lk.vb[verts[:, 1]]])
         if len(p) < 3 or np.linalg.svd(p - p.mean(axis=0), compute_uv=False)[1] <= 10 * lk.tol:
             break
-        dr, dt = kabsch(p, q)
-        r, t = dr @ r, dr @ t + dt
+        r, t = kabsch(p, q)
     return r, t
 
 
@@ -304,7 +316,8 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
         for c in found:
             landed |= _lands(lk, c.matrix[:3, :3], c.matrix[:3, 3], np.arange(len(lk.pairs)))
         rows = np.flatnonzero(~landed)
-        if len(rows) < 3 or not found:
+        # another round only where enough is left for a region (REGION_SHARE of the best)
+        if not found or len(np.unique(lk.pairs[rows, 1])) < max(3, REGION_SHARE * max(c.explained for c in found)):
             break
     return sorted(found, key=lambda c: -c.explained)
 
