@@ -1,7 +1,8 @@
 """One entity written as several: closed faces and edges another exporter split in pieces.
 
-Some systems write a closed face (a full cylinder, a sphere) as two or more faces, and its
-closed boundary circles as arcs. Such pieces are one original entity: the match is one-to-many,
+Some systems write a closed face (a full cylinder, a sphere: a face with a seam edge) as two or
+more faces, and its closed boundary circles as arcs. Only closed faces and edges of the
+original are considered: a planar face beside a new coplanar face is an edit, not a split. Such pieces are one original entity: the match is one-to-many,
 reported as the largest piece with the others in ``also``. A group of unmatched updated
 entities is taken as the pieces of one original entity when
 
@@ -54,6 +55,19 @@ def _same_curve(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances
     return ok
 
 
+def _closed(part, kind: str) -> np.ndarray:
+    """Which faces (with a seam edge) or edges (start vertex = end vertex) are closed: only
+    those are written in pieces by other exporters (a planar face next to a new coplanar one is
+    an edit, not a split)."""
+    g = part.graph
+    if kind == "edges":
+        return (g.edge_vertices[:, 0] == g.edge_vertices[:, 1]) & ~g.edge_degenerate
+    out = np.zeros(g.n_faces, dtype=bool)
+    seam = g.edge_seam[g.coedge_edge]
+    out[g.coedge_face[seam]] = True
+    return out
+
+
 def _groups(kind: str, original, updated, found: Matches, tol: Tolerances) -> dict[int, list[int]]:
     """original index -> its pieces (updated indices, the matched one first if any)."""
     lay, box = (F, F["bbox"]) if kind == "faces" else (E, E["bbox"])
@@ -65,6 +79,8 @@ def _groups(kind: str, original, updated, found: Matches, tol: Tolerances) -> di
         return {}
     by_original = {m.original: m.updated for m in found.of(kind)}
     i, jj = np.nonzero(_inside(fa[:, box], fb[free_b][:, box], tol.delta))
+    keep = _closed(original, kind)[i]
+    i, jj = i[keep], jj[keep]
     j = free_b[jj]
     on = same_surface(original, updated, i, j, tol) if kind == "faces" else _same_curve(original, updated, i, j, tol)
     i, j = i[on], j[on]
