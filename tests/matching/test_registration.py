@@ -159,3 +159,20 @@ def test_moved_features_equal_features_of_the_moved_shape(name):
         assert np.allclose(getattr(fast, field), getattr(slow, field), atol=1e-6 * size), field
     assert np.allclose(fast.face_grid, slow.face_grid, atol=1e-5 * size)  # float32 grids
     assert (fast.surfaces.code == slow.surfaces.code).all()
+
+
+def test_inch_against_mm_is_reported_not_applied():
+    """The same block written in inches without units: 25.4 times smaller. The scale is
+    reported; nothing is matched across it."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Pnt, gp_Trsf
+
+    shape = parts.box_with_holes()
+    trsf = gp_Trsf()
+    trsf.SetScale(gp_Pnt(0, 0, 0), 1 / 25.4)
+    small = BRepBuilderAPI_Transform(shape, trsf, True).Shape()
+    small = moved(small, _motion(4, 3.0))
+    a = register(from_shape(shape), from_shape(small))
+    assert a.how == "scaled" and a.scale == pytest.approx(1 / 25.4) and not a.applied
+    assert "rescale" in a.describe() and a.to_json()["scale"] == pytest.approx(1 / 25.4)
+    assert register(from_shape(shape), from_shape(moved(shape, _motion(4)))).how == "found"

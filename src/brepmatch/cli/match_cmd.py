@@ -64,10 +64,11 @@ def run(args) -> int:
         for part in (old, new):
             for w in part.warnings:
                 sys.stderr.write(f"brepmatch: warning: {part.path}: {w}\n")
-        if result.alignment is not None and result.alignment.how == "ambiguous":
+        warn = result.alignment is not None and result.alignment.how in ("ambiguous", "scaled")
+        if warn:
             sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
         print(f"{args.method} matching of {new.path} against {old.path}")
-        if result.alignment is not None and result.alignment.how != "ambiguous":
+        if result.alignment is not None and not warn:
             print("  " + result.alignment.describe())
         for line in result.summary(old.counts(), new.counts()):
             print("  " + line)

@@ -19,9 +19,10 @@ from brepmatch.errors import BadInputError
 
 #: identity: no motion explains the parts clearly better than none; found: estimated and
 #: applied; given: supplied by the user and applied; ambiguous: several motions explain the
-#: parts equally (a symmetric part), none applied; off: registration was not run
-How = Literal["identity", "found", "given", "ambiguous", "off"]
-HOWS: tuple[How, ...] = ("identity", "found", "given", "ambiguous", "off")
+#: parts equally (a symmetric part), none applied; scaled: the parts differ by a unit factor
+#: (``scale``), reported and not applied; off: registration was not run
+How = Literal["identity", "found", "given", "ambiguous", "scaled", "off"]
+HOWS: tuple[How, ...] = ("identity", "found", "given", "ambiguous", "scaled", "off")
 
 
 @dataclass(frozen=True)
@@ -45,6 +46,8 @@ class Alignment:
     #: other motions with the same rotation that each carry a large region of the original
     #: onto the updated part (the far side of a stretch, a moved feature): matched as such
     regions: tuple[Candidate, ...] = field(default=())
+    #: with ``scaled``: the unit factor updated / original that explains the pair (not applied)
+    scale: float = 1.0
 
     @classmethod
     def identity(cls, how: How = "identity", **counts: int) -> "Alignment":
@@ -63,6 +66,9 @@ class Alignment:
         """One line for the terminal."""
         if self.how == "off":
             return "alignment off"
+        if self.how == "scaled":
+            return (f"alignment: the updated part is {self.scale:g} times the original (a unit mix-up, "
+                    "inch and mm?); matched as the files lie: rescale one of them")
         if self.how == "ambiguous" and not self.candidates:
             return ("alignment ambiguous: the look-alike faces all lie on one axis, so a turn about it "
                     "cannot be told; matched as the files lie")
@@ -81,6 +87,8 @@ class Alignment:
     def to_json(self) -> dict:
         out = {"matrix": _rows(self.matrix), "how": self.how, "explained": self.explained,
                "identity_explained": self.identity_explained, "entities": self.entities}
+        if self.scale != 1.0:
+            out["scale"] = self.scale
         for key, cands in (("candidates", self.candidates), ("regions", self.regions)):
             if cands:
                 out[key] = [{"matrix": _rows(c.matrix), "explained": c.explained} for c in cands]
@@ -135,7 +143,7 @@ def from_json(data: object, name: str) -> Alignment:
                      for c in data.get(key, []) if isinstance(c, dict))
 
     return Alignment(matrix_from_json(data["matrix"], name), how, candidates=listed("candidates"),
-                     regions=listed("regions"), **counts)
+                     regions=listed("regions"), scale=float(data.get("scale", 1.0)), **counts)
 
 
 def read_transform(path: str) -> Alignment:

@@ -21,8 +21,8 @@ explains ``MIN_SURPLUS`` entities or more that the other cannot and next to none
 explains (a symmetric part edited on one side: what is unchanged there decides). So too when
 the look-alikes' centroids all lie on one line (a part turned about its axis). The same
 rotation with another translation is not a rival: it is a region moved by a stretch or a moved
-feature; when it explains ``REGION_SHARE`` of the best or more it is reported as a region, and
-matching takes it up under its own translation. Deterministic (fixed seed).
+feature; when it explains ``REGION_SHARE`` of the best or more among entities the best does not
+explain, it is reported as a region, and matching takes it up under its own translation. Deterministic (fixed seed).
 """
 
 from __future__ import annotations
@@ -56,6 +56,10 @@ SAME_ANGLE_DEG = 0.5
 SAMPLES = 2000
 #: hypotheses are first scored on at most this many look-alike pairs
 SCORED = 2000
+#: unit factors looked for when nothing else explains a pair (updated / original: inch, foot,
+#: cm, m and their inverses against mm), allowed UNIT_SLACK apart in overall size (edits)
+UNIT_FACTORS = (25.4, 1 / 25.4, 304.8, 1 / 304.8, 10.0, 0.1, 1000.0, 0.001)
+UNIT_SLACK = 1.25
 #: a motion with the best one's rotation and another translation that explains this share of
 #: what the best explains is a region moved rigidly (the far side of a stretch): reported in
 #: ``Alignment.regions`` and matched under its translation too
@@ -125,21 +129,30 @@ def _distinctive(d: Described) -> np.ndarray:
     return np.flatnonzero(count[inv.reshape(-1)] <= MAX_GROUP)
 
 
-def look_alikes(original, updated) -> Looks:
+def scaled(d: Described, s: float, faces: int) -> Described:
+    """Descriptors of the part scaled by ``s`` about the origin (``faces``: how many rows are faces)."""
+    sizes = d.sizes + np.log(s)
+    sizes[:faces, 0] += np.log(s)  # areas go with s²
+    return d._replace(sizes=sizes, moments=d.moments * s**4, radii=d.radii * s, points=d.points * s)
+
+
+def look_alikes(original, updated, scale: float = 1.0) -> Looks:
     """Every pair of faces, and of edges, (original, updated) that could be the same entity
-    moved rigidly."""
+    moved rigidly (the original first scaled by ``scale`` about the origin)."""
     a, b = describe(original, 0), describe(updated, 1)
+    if scale != 1.0:
+        a = scaled(a, scale, original.counts()["faces"])
     keep_a, keep_b = _distinctive(a), _distinctive(b)
     cand = grid_pairs(a.sizes[keep_a], b.sizes[keep_b], SIZE_RTOL)
     cand = np.c_[keep_a[cand[:, 0]], keep_b[cand[:, 1]]].astype(np.int64).reshape(-1, 2)
     i, j = cand[:, 0], cand[:, 1]
     ok = (a.counts[i] == b.counts[j]).all(axis=1)
-    scale = np.maximum(np.abs(a.moments[i]).max(axis=1), np.abs(b.moments[j]).max(axis=1))
-    ok &= (np.abs(a.moments[i] - b.moments[j]) <= MOMENT_RTOL * scale[:, None] + 1e-12).all(axis=1)
+    big = np.maximum(np.abs(a.moments[i]).max(axis=1), np.abs(b.moments[j]).max(axis=1))
+    ok &= (np.abs(a.moments[i] - b.moments[j]) <= MOMENT_RTOL * big[:, None] + 1e-12).all(axis=1)
     ok &= (np.abs(a.radii[i] - b.radii[j]) <= SIZE_RTOL * np.maximum(np.abs(a.radii[i]), 1e-9)).all(axis=1)
-    size = max(original.size(), updated.size(), 1e-9)
+    size = max(original.size() * scale, updated.size(), 1e-9)
     vp = layout.VERTEX["point"]
-    return Looks(cand[ok], a.points, b.points, a.axes, b.axes, original.features.vertex[:, vp],
+    return Looks(cand[ok], a.points, b.points, a.axes, b.axes, original.features.vertex[:, vp] * scale,
                  updated.features.vertex[:, vp], FIT_TOL * size)
 
 
@@ -322,9 +335,8 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
     return sorted(found, key=lambda c: -c.explained)
 
 
-def register(original, updated) -> Alignment:
-    """The motion to put on ``original`` before matching it to ``updated`` (see the module)."""
-    lk = look_alikes(original, updated)
+def _decide(lk: Looks, updated) -> Alignment:
+    """The alignment the look-alikes support (see the module)."""
     n = updated.counts()["faces"] + updated.counts()["edges"]
     in_place = explained(lk, np.eye(3), np.zeros(3))
     counts = {"identity_explained": in_place, "entities": n}
@@ -340,6 +352,46 @@ def register(original, updated) -> Alignment:
     rivals = [c for c in motions[1:] if is_rival(lk, best, c)]
     if rivals:
         return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
-    regions = tuple(c for c in motions[1:] if c.explained >= REGION_SHARE * best.explained
-                    and rotation_angle_deg(best.matrix[:3, :3].T @ c.matrix[:3, :3]) <= SAME_ANGLE_DEG)
-    return Alignment(best.matrix, "found", explained=best.explained, regions=regions, **counts)
+    return Alignment(best.matrix, "found", explained=best.explained, regions=_regions(lk, motions), **counts)
+
+
+def _regions(lk: Looks, motions: list[Candidate]) -> tuple[Candidate, ...]:
+    """The motions after the best with its rotation that each explain ``REGION_SHARE`` of what
+    the best explains among entities no earlier motion explains (a pattern shifted by its
+    pitch explains mostly what the best already does: not a region)."""
+    best = motions[0]
+    taken = explained_faces(lk, best.matrix)
+    out = []
+    for c in motions[1:]:
+        if rotation_angle_deg(best.matrix[:3, :3].T @ c.matrix[:3, :3]) > SAME_ANGLE_DEG:
+            continue
+        own = explained_faces(lk, c.matrix) - taken
+        if len(own) >= REGION_SHARE * best.explained:
+            out.append(c)
+            taken |= own
+    return tuple(out)
+
+
+def unit_scale(original, updated) -> float | None:
+    """The unit factor (updated / original: inch, foot, cm, m against mm) the parts' sizes
+    (square roots of their total face areas) differ by, within ``UNIT_SLACK``; None when they
+    are of one size or no factor fits."""
+    area = lambda p: float(p.features.face[:, F["area"]].sum())  # noqa: E731
+    ratio = np.sqrt(max(area(updated), 1e-24) / max(area(original), 1e-24))
+    best = min(UNIT_FACTORS, key=lambda f: abs(np.log(ratio / f)))
+    return best if abs(np.log(ratio / best)) <= np.log(UNIT_SLACK) else None
+
+
+def register(original, updated) -> Alignment:
+    """The motion to put on ``original`` before matching it to ``updated`` (see the module).
+    When nothing lies in place and no motion is found, but the parts differ in size by a unit
+    factor and a motion explains them once the original is scaled by it, the scale is
+    reported (``how`` = ``scaled``) and nothing is moved."""
+    got = _decide(look_alikes(original, updated), updated)
+    if got.how == "identity" and got.identity_explained == 0:
+        s = unit_scale(original, updated)
+        if s is not None:
+            scaled = _decide(look_alikes(original, updated, s), updated)
+            if scaled.how in ("found", "ambiguous"):
+                return replace(got, how="scaled", scale=s, explained=scaled.explained)
+    return got
