@@ -35,6 +35,9 @@ def test_nurbs_conversion_keeps_the_features(name):
     assert (q.features.surfaces.native == SURFACE_TYPES.index("bspline")).all()
     assert (q.features.surfaces.code == p.features.surfaces.code).all()
     assert (q.features.edges.curves.code == p.features.edges.curves.code).all()
+    described = q.describe()
+    assert all(f["written_as"] == "bspline" for f in described["faces"])
+    assert not any("written_as" in f for f in p.describe()["faces"])
     size = p.size()
     for col in FACE_COLUMNS:
         s = layout.FACE[col]

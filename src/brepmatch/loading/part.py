@@ -86,6 +86,13 @@ class Part:
                   "convexity": CONVEXITY_NAMES[int(self.graph.edge_convexity[i])],
                   "degenerate": bool(self.graph.edge_degenerate[i]), "seam": bool(self.graph.edge_seam[i])}
                  for i in range(self.graph.n_edges)]
+        # geometry recognised as analytic says what it was written as
+        for items, native, names in ((faces, self.features.surfaces.native, kg.SURFACE_TYPES),
+                                     (edges, self.features.edges.curves.native, kg.CURVE_TYPES)):
+            for item, written in zip(items, native.tolist()):
+                name = names[written]
+                if name != item.get("surface", item.get("curve")):
+                    item["written_as"] = name
         vertices = [{"index": i, "point": r(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
         if self.attributes:
             for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):

@@ -35,7 +35,8 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Alignment:
-    """The motion applied to the original (identity unless ``how`` is found or given)."""
+    """The motion that carries the original onto the updated part (identity unless ``how`` is
+    found or given); matching puts its inverse on the updated part."""
 
     matrix: np.ndarray  # (4, 4) row-major, mm
     how: How
@@ -50,12 +51,14 @@ class Alignment:
     scale: float = 1.0
 
     @classmethod
-    def identity(cls, how: How = "identity", **counts: int) -> "Alignment":
-        return cls(np.eye(4), how, **counts)
+    def identity(cls, how: How = "identity", explained: int = 0, identity_explained: int = 0, entities: int = 0,
+                 candidates: tuple[Candidate, ...] = ()) -> "Alignment":
+        """No motion applied, with the counts that led there."""
+        return cls(np.eye(4), how, explained, identity_explained, entities, candidates)
 
     @property
     def applied(self) -> bool:
-        """Whether the original is moved before matching."""
+        """Whether the pair is matched under the motion (not as the files lie)."""
         return self.how in ("found", "given") and not np.allclose(self.matrix, np.eye(4), rtol=0, atol=1e-12)
 
     def rotation_deg(self) -> float:
