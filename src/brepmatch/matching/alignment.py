@@ -78,6 +78,9 @@ class Alignment:
         if self.how == "ambiguous":
             return (f"alignment ambiguous: {len(self.candidates)} motions explain {self.explained} of "
                     f"{self.entities} faces and edges equally (a symmetric part); matched as the files lie")
+        if not self.applied and self.identity_explained == 0 and self.how == "identity":
+            return (f"alignment: no motion found and nothing in place (0/{self.entities} faces and edges); "
+                    "matched as the files lie")
         if not self.applied:
             return f"alignment: none needed ({self.identity_explained}/{self.entities} faces and edges in place)"
         t = self.matrix[:3, 3]

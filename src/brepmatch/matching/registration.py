@@ -344,7 +344,7 @@ def _decide(lk: Looks, updated) -> Alignment:
     if len(lk.pairs) < 3 or in_place >= IN_PLACE_SHARE * reachable:
         return Alignment.identity(explained=in_place, **counts)
     motions = best_motions(lk)
-    if not motions and in_place == 0:  # look-alikes, but their centroids all lie on one line
+    if not motions and in_place == 0 and _on_one_line(lk):  # a part turned about its axis
         return Alignment.identity("ambiguous", explained=0, **counts)
     if not motions or motions[0].explained < max(min(MIN_EXPLAINED, reachable), CLEAR_GAIN * in_place):
         return Alignment.identity(explained=in_place, **counts)
@@ -370,6 +370,12 @@ def _regions(lk: Looks, motions: list[Candidate]) -> tuple[Candidate, ...]:
             out.append(c)
             taken |= own
     return tuple(out)
+
+
+def _on_one_line(lk: Looks) -> bool:
+    """Do the updated look-alikes' centroids all lie on one line (within 10 tolerances)?"""
+    p = lk.cb[np.unique(lk.pairs[:, 1])]
+    return len(p) < 3 or bool(np.linalg.svd(p - p.mean(axis=0), compute_uv=False)[1] <= 10 * lk.tol)
 
 
 def unit_scale(original, updated) -> float | None:
