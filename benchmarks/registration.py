@@ -246,11 +246,13 @@ def main() -> None:
     parts = len({Path(j[0]).name.rsplit("-", 1)[0] for j in jobs})
     records = run_pairs(jobs, Path(args.out) / f"{Path(args.dataset).name}-{args.split}.jsonl", args.workers)
     table(records, f"{DEFAULT_METHOD} on {parts} {args.split} parts of {args.dataset}, % of updated entities")
-    amb = [r for r in records if r["turned"].get("alignment") == "ambiguous"]
-    print(f"\nturned: alignment found {sum(r['turned'].get('alignment') == 'found' for r in records)}, "
-          f"ambiguous {len(amb)}, identity {sum(r['turned'].get('alignment') == 'identity' for r in records)}")
-    if amb:
-        table([r for r in records if r not in amb], "the same without the pairs reported ambiguous")
+    how = {r["pair"]: r["turned"].get("alignment") for r in records}
+    print("\nturned: alignment " + ", ".join(f"{h} {list(how.values()).count(h)}" for h in sorted(set(how.values()))))
+    for h in sorted(set(how.values()) - {"found"}):
+        print(f"  {h}: {', '.join(sorted(p for p, x in how.items() if x == h))}")
+    found = [r for r in records if how[r["pair"]] == "found"]
+    if len(found) < len(records):
+        table(found, "the same on the pairs whose turned motion was found")
     for v in ("B-spline", "IGES"):
         skipped = [r[v]["skipped"] for r in records if "skipped" in r.get(v, {})]
         if skipped:

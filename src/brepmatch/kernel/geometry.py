@@ -102,19 +102,25 @@ def _analytic_surface(a, c: int) -> tuple[list, tuple[float, float], float]:
     return _frame(s.Position()), (s.Radius(), 0.0), 0.0
 
 
+def _recognise(shape, tol: float, tests) -> tuple[int, object] | None:
+    """The first (code, gp object) of ``tests`` ((code, gp class, recogniser method name)) that
+    OCCT's canonical recognition finds ``shape`` lies on within ``tol`` mm, or None."""
+    cr = ShapeAnalysis_CanonicalRecognition(shape)
+    for code, make, name in tests:
+        g = make()
+        try:
+            if getattr(cr, name)(tol, g):
+                return code, g
+        except Exception:  # noqa: BLE001 - the kernel gives up on odd geometry: not recognised
+            return None
+    return None
+
+
 def recognise_surface(face, tol: float) -> tuple[int, object] | None:
     """(code, gp surface) of the plane, cylinder, cone or sphere a free-form face lies on within
     ``tol`` mm, or None (tori are not recognised)."""
-    cr = ShapeAnalysis_CanonicalRecognition(face)
-    for code, make, test in ((0, gp_Pln, cr.IsPlane), (1, gp_Cylinder, cr.IsCylinder),
-                             (2, gp_Cone, cr.IsCone), (3, gp_Sphere, cr.IsSphere)):
-        s = make()
-        try:
-            if test(tol, s):
-                return code, s
-        except Exception:  # noqa: BLE001 - the kernel gives up on odd surfaces: not recognised
-            return None
-    return None
+    return _recognise(face, tol, ((0, gp_Pln, "IsPlane"), (1, gp_Cylinder, "IsCylinder"),
+                                  (2, gp_Cone, "IsCone"), (3, gp_Sphere, "IsSphere")))
 
 
 def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
@@ -160,15 +166,7 @@ def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
 def recognise_curve(edge, tol: float) -> tuple[int, object] | None:
     """(code, gp curve) of the line, circle or ellipse a free-form edge lies on within ``tol``
     mm, or None."""
-    cr = ShapeAnalysis_CanonicalRecognition(edge)
-    for code, make, test in ((0, gp_Lin, cr.IsLine), (1, gp_Circ, cr.IsCircle), (2, gp_Elips, cr.IsEllipse)):
-        c = make()
-        try:
-            if test(tol, c):
-                return code, c
-        except Exception:  # noqa: BLE001 - the kernel gives up on odd curves: not recognised
-            return None
-    return None
+    return _recognise(edge, tol, ((0, gp_Lin, "IsLine"), (1, gp_Circ, "IsCircle"), (2, gp_Elips, "IsEllipse")))
 
 
 def _analytic_curve(c, code: int) -> tuple[np.ndarray, tuple[float, float]]:

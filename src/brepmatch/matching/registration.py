@@ -53,9 +53,9 @@ MIN_SURPLUS = 3
 SURPLUS_RATIO = 4
 #: motions closer than this (degrees, and FIT_TOL at the part's centre) are one motion
 SAME_ANGLE_DEG = 0.5
-SAMPLES = 2000
+SAMPLES = 1000
 #: hypotheses are first scored on at most this many look-alike pairs
-SCORED = 2000
+SCORED = 1000
 #: unit factors looked for when nothing else explains a pair (updated / original: inch, foot,
 #: cm, m and their inverses against mm), allowed UNIT_SLACK apart in overall size (edits)
 UNIT_FACTORS = (25.4, 1 / 25.4, 304.8, 1 / 304.8, 10.0, 0.1, 1000.0, 0.001)
@@ -200,13 +200,14 @@ def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.nda
     return kabsch(p[ok], q[ok])
 
 
-def _lands(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """Which look-alike pairs ``rows`` motion (r, t) lands within tolerance, directions agreeing."""
+def _lands(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray, slack: float = 1.0) -> np.ndarray:
+    """Which look-alike pairs ``rows`` motion (r, t) lands within ``slack`` tolerances,
+    directions agreeing."""
     i, j = lk.pairs[rows, 0], lk.pairs[rows, 1]
     d = np.linalg.norm(lk.ca[i] @ r.T + t - lk.cb[j], axis=1)
     ax = np.abs(np.einsum("ki,ki->k", lk.axa[i] @ r.T, lk.axb[j]))
     has_axis = np.linalg.norm(lk.axa[i], axis=1) > 0.5
-    return (d <= lk.tol) & (~has_axis | (ax >= AXIS_COS))
+    return (d <= slack * lk.tol) & (~has_axis | (ax >= AXIS_COS))
 
 
 def _scores(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray, chunk: int = 128) -> np.ndarray:
@@ -263,11 +264,12 @@ def _nearest_first(pairs: np.ndarray, dist: np.ndarray, tol: float) -> np.ndarra
 def refine(lk: Looks, r: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Kabsch fits on the centroids and vertices the motion brings together, with the pairing
     distance shrinking from the tolerance to a hundredth of it (so a look-alike that moved a
-    little does not pull the fit). Vertex pairs are looked up once, within twice the tolerance."""
+    little does not pull the fit). Look-alike and vertex pairs are looked up once, within twice
+    the tolerance (each fit moves the parts by less than that)."""
     vpairs = grid_pairs(lk.va @ r.T + t, lk.vb, 2 * lk.tol)
+    near = np.flatnonzero(_lands(lk, r, t, np.arange(len(lk.pairs)), slack=2.0))
     for tol in (lk.tol, lk.tol, lk.tol / 10, lk.tol / 100):
-        rows = np.flatnonzero(_lands(lk, r, t, np.arange(len(lk.pairs))))
-        ents = lk.pairs[rows]
+        ents = lk.pairs[near[_lands(lk, r, t, near)]]
         ents = _nearest_first(ents, np.linalg.norm(lk.ca[ents[:, 0]] @ r.T + t - lk.cb[ents[:, 1]], axis=1), tol)
         verts = _nearest_first(vpairs, np.linalg.norm(lk.va[vpairs[:, 0]] @ r.T + t - lk.vb[vpairs[:, 1]], axis=1), tol)
         p = np.concatenate([lk.ca[ents[:, 0]], lk.va[verts[:, 0]]])
