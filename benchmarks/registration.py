@@ -3,7 +3,7 @@ test pairs whose updated part was turned and moved, written as B-splines, or sen
 
 Part 1 (``--revisions``): for each real revision pair, the read time of both files, the time
 registration adds when the parts lie as written, and, for the updated part turned and moved
-at random, the time to find the motion and to re-feature the moved original.
+at random, the time to find the motion and to put the part in place (``placed``).
 
 Part 2 (``--dataset``): for test pairs (``--per-part`` pairs of every test part), the default
 method on each variant of the updated part, scored against the pair's truth:
@@ -206,7 +206,7 @@ def table(records: list[dict], title: str) -> None:
 
 def timing(revisions: Path) -> None:
     print("registration time on the revision pairs (2 cores; read = both files)")
-    print(f"{'pair':<44}{'faces':>7}{'read s':>8}{'in place s':>11}{'%':>6}{'turned s':>10}{'+re-feature s':>14}{'%':>6}  found")
+    print(f"{'pair':<44}{'faces':>7}{'read s':>8}{'in place s':>11}{'%':>6}{'turned s':>10}{'+place s':>14}{'%':>6}  found")
     tot = np.zeros(4)
     for d in sorted(x for x in revisions.iterdir() if (x / "old.step").exists()):
         old, new = load(d / "old.step"), load(d / "new.step")
