@@ -14,7 +14,7 @@ __version__ = "0.1.0"
 from brepmatch.errors import BadInputError, BrepmatchError
 from brepmatch.loading.part import Part, example_pair, from_shape, load
 from brepmatch.matching.methods import METHODS, match
-from brepmatch.matching.result import Match, Matches, read_json, to_json, write_json_atomic
+from brepmatch.matching.result import Match, Matches, read_for_parts, read_json, to_json, write_json_atomic
 
 
 def save_matches(matches: Matches, original: Part, updated: Part, path) -> None:
@@ -22,5 +22,17 @@ def save_matches(matches: Matches, original: Part, updated: Part, path) -> None:
     write_json_atomic(to_json(matches, original, updated), path)
 
 
+def read_matches(path, original: Part, updated: Part) -> Matches:
+    """Read a matches or seeds file made for these two parts. Raises :class:`BadInputError` when
+    its sha256 headers or entity counts name other parts, or its indices do not fit; warns
+    (``UserWarning``) when it has no hashes to check."""
+    import warnings
+
+    matches, _, notes = read_for_parts(path, original, updated)
+    for note in notes:
+        warnings.warn(f"{path}: {note}", stacklevel=2)
+    return matches
+
+
 __all__ = ["BadInputError", "BrepmatchError", "METHODS", "Match", "Matches", "Part", "example_pair",
-           "from_shape", "load", "match", "read_json", "save_matches", "to_json"]
+           "from_shape", "load", "match", "read_json", "read_matches", "save_matches", "to_json"]

@@ -149,3 +149,18 @@ def test_match_aligns_a_turned_part_and_takes_a_given_transform(tmp_path, capsys
     assert code == 0 and "alignment off" in stdout and "0/12" in stdout
     code, _, err = run(capsys, "match", str(old), str(turned), "--transform", str(out), "--no-align")
     assert code == 2 and "exclude each other" in err
+
+
+def test_seeds_and_matches_for_other_parts_are_refused(tmp_path, capsys, step_file):
+    old, new = example_pair()
+    m = tmp_path / "m.json"
+    assert run(capsys, "match", str(old), str(new), "--method", "exact", "-o", str(m))[0] == 0
+    a, b = step_file(parts.box_with_holes(), "a.step"), step_file(parts.box_with_holes(), "b.step")
+    code, _, err = run(capsys, "match", str(a), str(b), "--method", "exact", "--seeds", str(m))
+    assert code == 2 and "made for another original part" in err
+    code, _, err = run(capsys, "render", str(a), str(b), "--matches", str(m), "-o", str(tmp_path / "p.png"))
+    assert code == 2 and "made for another original part" in err and not (tmp_path / "p.png").exists()
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps({"faces": [{"original": 0, "updated": 0}]}))
+    code, _, err = run(capsys, "match", str(a), str(b), "--method", "exact", "--seeds", str(bare))
+    assert code == 0 and "no sha256 to check" in err

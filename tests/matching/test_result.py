@@ -39,3 +39,35 @@ def test_atomic_write_leaves_old_content_on_failure(tmp_path):
         write_json_atomic({"x": object()}, p)
     assert json.loads(p.read_text()) == {"old": True}
     assert [f.name for f in tmp_path.iterdir()] == ["m.json"]
+
+
+def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path):
+    """A matches file made for the example pair, given for other parts: refused by its sha256
+    even where its indices would fit; without hashes it is checked by index ranges, and a note
+    says so."""
+    import json as _json
+
+    import parts as _parts
+    from brepmatch import read_matches
+    from brepmatch.errors import BadInputError as _Bad
+    from brepmatch.loading.part import from_shape
+    from brepmatch.matching.methods import match
+    from brepmatch.matching.result import read_for_parts, to_json
+
+    original, updated = example_parts
+    data = to_json(match(original, updated, "exact"), original, updated)
+    path = tmp_path / "m.json"
+    path.write_text(_json.dumps(data))
+    assert len(read_for_parts(path, original, updated)[0].faces) == len(data["faces"])
+    assert read_for_parts(path, original, updated)[2] == []
+    other = from_shape(_parts.box_with_holes(), sha256="0" * 64)
+    with pytest.raises(_Bad, match="made for another original part"):
+        read_for_parts(path, other, updated)
+    with pytest.raises(_Bad, match="made for another updated part"):
+        read_for_parts(path, original, from_shape(_parts.box(), sha256="1" * 64))
+    del data["original"], data["updated"]
+    path.write_text(_json.dumps(data))
+    with pytest.raises(_Bad, match="index out of range"):
+        read_for_parts(path, from_shape(_parts.box()), from_shape(_parts.box()))
+    with pytest.warns(UserWarning, match="no sha256"):
+        assert len(read_matches(path, original, updated).faces) == len(data["faces"])

@@ -62,6 +62,15 @@ def run(args) -> int:
         raise BadInputError(f"bad --thresholds {args.thresholds!r}") from None
     if any(not 0 <= t <= 1 for t in thresholds):
         raise BadInputError("thresholds must be in [0, 1]")
+    from contextlib import nullcontext
+
+    from brepmatch.locking import output_lock
+
+    with output_lock(args.out, "evaluate") if args.out else nullcontext():
+        return _evaluate_and_report(args, methods, thresholds)
+
+
+def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> int:
     records, failed = evaluate(args.dataset, args.split, methods, thresholds, workers=args.workers,
                                progress=not args.quiet, limit=args.limit)
     pool = pooled(records)

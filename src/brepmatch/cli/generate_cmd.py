@@ -43,11 +43,14 @@ def add_parser(sub):
 def run(args) -> int:
     if args.corpus is None and args.procedural == 0:
         raise BadInputError("give --corpus DIR and/or --procedural N")
-    card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
-                    workers=args.workers, limit=args.limit, procedural_count=args.procedural,
-                    part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
-                    splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
-                    time_limit=args.time_limit, max_faces=args.max_faces)
+    from brepmatch.locking import output_lock
+
+    with output_lock(args.out, "generate"):
+        card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
+                        workers=args.workers, limit=args.limit, procedural_count=args.procedural,
+                        part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
+                        splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
+                        time_limit=args.time_limit, max_faces=args.max_faces)
     if not args.quiet:
         print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
               f"{card['rejected_total']} variations rejected) -> {args.out}")

@@ -8,7 +8,7 @@ import time
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import load
 from brepmatch.matching.methods import DEFAULT_METHOD, METHODS, match
-from brepmatch.matching.result import read_json, to_json, write_json_atomic
+from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
 
 
 def add_parser(sub):
@@ -54,7 +54,10 @@ def run(args) -> int:
     old, new = load(args.old), load(args.new)
     seeds = None
     if args.seeds:
-        seeds, _ = read_json(args.seeds, counts=(old.counts(), new.counts()))
+        seeds, _, notes = read_for_parts(args.seeds, old, new)
+        if not args.quiet:
+            for note in notes:
+                sys.stderr.write(f"brepmatch: warning: {args.seeds}: {note}\n")
     t1 = time.perf_counter()
     result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta, align=align)
     t2 = time.perf_counter()

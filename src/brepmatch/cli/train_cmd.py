@@ -38,9 +38,14 @@ def run(args) -> int:
     unknown = set(extra) - set(base)
     if unknown:
         raise BadInputError(f"unknown config keys: {', '.join(sorted(unknown))}")
-    card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
-                 config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed,
-                 init=args.init, mix=[Mix.parse(m) for m in args.mix])
+    from pathlib import Path
+
+    from brepmatch.locking import output_lock
+
+    with output_lock(Path(args.out).with_suffix(".training"), "train"):  # the run folder beside the model
+        card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
+                     config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed,
+                     init=args.init, mix=[Mix.parse(m) for m in args.mix])
     if not args.quiet:
         print(f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
               f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}")

@@ -21,7 +21,7 @@ from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.methods import METHODS, THRESHOLDED, aligned, match
-from brepmatch.matching.result import KINDS, read_json
+from brepmatch.matching.result import KINDS, read_for_parts
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     """Score every method on one pair."""
     orig = load(pair / "original.step", isolate=False)
     upd = load(pair / "updated.step", isolate=False)
-    truth, raw = read_json(pair / "truth.json", counts=(orig.counts(), upd.counts()))
+    truth, raw, _ = read_for_parts(pair / "truth.json", orig, upd)
     orig, upd, _ = aligned(orig, upd)  # registered once; every method matches the aligned pair
     skip, split = raw.get("unlabelled"), raw.get("split_original")
     n = upd.counts()

@@ -43,12 +43,12 @@ def _cache_one(args) -> tuple[str, str | None]:
     pair_dir, cache = args
     from brepmatch.loading.part import load
     from brepmatch.matching.methods import model_seeds
-    from brepmatch.matching.result import read_json
+    from brepmatch.matching.result import read_for_parts
 
     try:
         a = load(pair_dir / "original.step", isolate=False)
         b = load(pair_dir / "updated.step", isolate=False)
-        truth, raw = read_json(pair_dir / "truth.json", counts=(a.counts(), b.counts()))
+        truth, raw, _ = read_for_parts(pair_dir / "truth.json", a, b)
         save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw), cache / f"{pair_dir.name}.safetensors")
     except BadInputError as exc:
         return pair_dir.name, f"{pair_dir.name}: {exc}"

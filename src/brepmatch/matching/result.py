@@ -167,13 +167,44 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
     return out
 
 
-def read_json(path: str | os.PathLike[str], counts: tuple[dict, dict] | None = None) -> tuple[Matches, dict]:
-    """Read a matches file; returns the matches and the raw dict (for its headers)."""
+def read_for_parts(path: str | os.PathLike[str], original, updated) -> tuple[Matches, dict, list[str]]:
+    """Read a matches or seeds file made for these two loaded parts: (matches, raw dict, notes).
+
+    The file's ``sha256`` headers are checked first, then the entity counts they carry, then
+    the indices: a file for other parts is refused with one line, whatever its indices. A file
+    without hashes is only checked by its index ranges per entity type, and a note says so.
+    """
+    data = _load_json(path)
+    name = str(path)
+    notes = []
+    for side, part in (("original", original), ("updated", updated)):
+        head = data.get(side) if isinstance(data, dict) else None
+        head = head if isinstance(head, dict) else {}
+        sha = head.get("sha256")
+        if sha and part.sha256 and sha != part.sha256:
+            raise BadInputError(f"made for another {side} part (its sha256 differs from {part.path}'s)", name)
+        for kind in KINDS:
+            n = head.get(kind)
+            if isinstance(n, int) and n != part.counts()[kind]:
+                raise BadInputError(f"made for another {side} part ({n} {kind}, {part.path} has "
+                                    f"{part.counts()[kind]})", name)
+        if not sha or not part.sha256:
+            notes.append(f"no sha256 to check against {side} {part.path}: checked only that its indices fit")
+    return from_json(data, name, (original.counts(), updated.counts())), data, notes
+
+
+def _load_json(path: str | os.PathLike[str]) -> dict:
     try:
         with open(path) as fh:
-            data = json.load(fh)
+            return json.load(fh)
     except FileNotFoundError:
         raise BadInputError("no such file", str(path)) from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise BadInputError(f"not a JSON matches file ({exc})", str(path)) from None
+
+
+def read_json(path: str | os.PathLike[str], counts: tuple[dict, dict] | None = None) -> tuple[Matches, dict]:
+    """Read a matches file; returns the matches and the raw dict (for its headers). For a file
+    meant for two loaded parts use :func:`read_for_parts`, which checks the hashes first."""
+    data = _load_json(path)
     return from_json(data, str(path), counts), data
