@@ -46,8 +46,10 @@ def main() -> None:
         totals.update(p.counts())
         ratio.append((p.timings["graph"] + p.timings["features"]) / p.timings["read"])
     dt = time.perf_counter() - t0
-    print(f"parts {len(files)}, loaded {len(files) - sum(fails.values())}, failed {sum(fails.values())}, "
-          f"with warnings {warn}, {dt:.1f} s")
+    print(
+        f"parts {len(files)}, loaded {len(files) - sum(fails.values())}, failed {sum(fails.values())}, "
+        f"with warnings {warn}, {dt:.1f} s"
+    )
     for why, n in fails.most_common():
         print(f"  {n} x {why}")
     print("entities: " + ", ".join(f"{k} {v}" for k, v in totals.items()))

@@ -37,8 +37,12 @@ def main() -> None:
                 data[rng.randrange(len(data))] = rng.choice(b"#=(),;0123456789.E-'")
             p = Path(tmp) / f"mut{i}.step"
             p.write_bytes(bytes(data))
-            r = subprocess.run([sys.executable, "-m", "brepmatch.cli.main", "inspect", str(p), "--json", "--quiet"],
-                               capture_output=True, text=True, timeout=600)
+            r = subprocess.run(
+                [sys.executable, "-m", "brepmatch.cli.main", "inspect", str(p), "--json", "--quiet"],
+                capture_output=True,
+                text=True,
+                timeout=600,
+            )
             lines = r.stderr.strip().splitlines()
             outcomes[r.returncode] += 1
             if r.returncode == 2:

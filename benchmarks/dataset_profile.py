@@ -34,12 +34,12 @@ class Profile:
     diag: list[float] = field(default_factory=list)
     surface: np.ndarray = field(default_factory=lambda: np.zeros(len(SURFACE_TYPES)))
     exact: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in KINDS})
-    no_partner: list[float] = field(default_factory=list)   # share of updated faces new in the pair
-    lost: list[float] = field(default_factory=list)         # share of original faces without partner
-    changed: list[float] = field(default_factory=list)      # share of true face pairs exact misses
-    move: list[float] = field(default_factory=list)         # per changed true face pair: centroid shift / diag
-    area: list[float] = field(default_factory=list)         # per changed true face pair: |log area ratio|
-    same_area: list[float] = field(default_factory=list)    # per pair: share of changed true pairs with area within 1e-4
+    no_partner: list[float] = field(default_factory=list)  # share of updated faces new in the pair
+    lost: list[float] = field(default_factory=list)  # share of original faces without partner
+    changed: list[float] = field(default_factory=list)  # share of true face pairs exact misses
+    move: list[float] = field(default_factory=list)  # per changed true face pair: centroid shift / diag
+    area: list[float] = field(default_factory=list)  # per changed true face pair: |log area ratio|
+    same_area: list[float] = field(default_factory=list)  # per pair: share of changed true pairs with area within 1e-4
 
 
 def observe(prof: Profile, pair_dir) -> None:
@@ -84,19 +84,26 @@ def _q(xs, qs=(0.5, 0.9)) -> str:
 
 def table(names: list[str], profs: list[Profile]) -> str:
     """Rows of figures, one column per dataset."""
-    rows = [("pairs", lambda p: f"{len(p.faces)}"),
-            ("updated faces, median / 90 %", lambda p: _q(p.faces)),
-            ("part diagonal mm, median / 90 %", lambda p: _q(p.diag)),
-            *((f"exact settles {k}, mean", (lambda k: lambda p: f"{np.mean(p.exact[k]):.1%}")(k)) for k in KINDS),
-            ("updated faces with no partner, mean", lambda p: f"{np.mean(p.no_partner):.1%}"),
-            ("original faces lost, mean", lambda p: f"{np.mean(p.lost):.1%}"),
-            ("true face pairs exact misses, mean", lambda p: f"{np.mean(p.changed):.1%}"),
-            ("  of them area unchanged (1e-4), mean", lambda p: f"{np.mean(p.same_area):.1%}" if p.same_area else "-"),
-            ("  centroid shift / diagonal, median / 90 %", lambda p: _q(p.move)),
-            ("  |log area ratio|, median / 90 %", lambda p: _q(p.area))]
+    rows = [
+        ("pairs", lambda p: f"{len(p.faces)}"),
+        ("updated faces, median / 90 %", lambda p: _q(p.faces)),
+        ("part diagonal mm, median / 90 %", lambda p: _q(p.diag)),
+        *((f"exact settles {k}, mean", (lambda kind: lambda p: f"{np.mean(p.exact[kind]):.1%}")(k)) for k in KINDS),
+        ("updated faces with no partner, mean", lambda p: f"{np.mean(p.no_partner):.1%}"),
+        ("original faces lost, mean", lambda p: f"{np.mean(p.lost):.1%}"),
+        ("true face pairs exact misses, mean", lambda p: f"{np.mean(p.changed):.1%}"),
+        ("  of them area unchanged (1e-4), mean", lambda p: f"{np.mean(p.same_area):.1%}" if p.same_area else "-"),
+        ("  centroid shift / diagonal, median / 90 %", lambda p: _q(p.move)),
+        ("  |log area ratio|, median / 90 %", lambda p: _q(p.area)),
+    ]
     top = np.argsort(-sum(p.surface / max(p.surface.sum(), 1) for p in profs))[:6]
     for t in top:
-        rows.append((f"faces {SURFACE_TYPES[t]}", (lambda t: lambda p: f"{p.surface[t] / max(p.surface.sum(), 1):.1%}")(t)))
+        rows.append(
+            (
+                f"faces {SURFACE_TYPES[t]}",
+                (lambda code: lambda p: f"{p.surface[code] / max(p.surface.sum(), 1):.1%}")(t),
+            )
+        )
     w = max(len(r[0]) for r in rows) + 2
     out = [" " * w + "".join(f"{n:>24}" for n in names)]
     out += [f"{label:<{w}}" + "".join(f"{fn(p):>24}" for p in profs) for label, fn in rows]

@@ -24,8 +24,10 @@ def main() -> None:
     print(f"parts: {p['listed']} listed, {p['used']} used, {p['skipped']} skipped {p['skipped_by_reason']}")
     print(f"pairs: {card['pairs']}  splits {card['split_pairs']}  (parts per split {card['split_parts']})")
     secs = card["seconds"]
-    print(f"worker time: {secs:.0f} s summed over parts = {60 * card['pairs'] / max(secs, 1e-9):.1f} pairs per "
-          "worker-minute")
+    print(
+        f"worker time: {secs:.0f} s summed over parts = {60 * card['pairs'] / max(secs, 1e-9):.1f} pairs per "
+        "worker-minute"
+    )
     print(f"rejected variations: {card['rejected_total']}")
     for why, n in card["rejected"].items():
         print(f"  {n:>5}  {why}")

@@ -44,9 +44,11 @@ def main() -> None:
         r = med["read"]
         ratios.append((med["graph"] + med["features"]) / r)
         name = Path(m["file"]).name[:48]
-        print(f"{name:<48} {p.counts()['faces']:>5} {r:>7.3f} "
-              f"{med['graph']:>6.3f} {med['graph'] / r:>4.2f}x {med['features']:>6.3f} {med['features'] / r:>4.2f}x "
-              f"{med['exact']:>6.3f} {med['exact'] / r:>4.2f}x")
+        print(
+            f"{name:<48} {p.counts()['faces']:>5} {r:>7.3f} "
+            f"{med['graph']:>6.3f} {med['graph'] / r:>4.2f}x {med['features']:>6.3f} {med['features'] / r:>4.2f}x "
+            f"{med['exact']:>6.3f} {med['exact'] / r:>4.2f}x"
+        )
     print(f"graph+features / read: median {statistics.median(ratios):.2f}, max {max(ratios):.2f}")
 
     print("\n== revision pairs: exact matching ==")
@@ -69,8 +71,10 @@ def main() -> None:
         read = old.timings["read"] + new.timings["read"]
         faces = f"{old.counts()['faces']}/{new.counts()['faces']}"
         print(f"{d.name[:52]:<52} {faces:>9} {read:>7.3f} {dt:>8.4f} " + " ".join(f"{s:>7.1f}" for s in shares))
-    print("pooled share of updated entities exact-matched: " +
-          ", ".join(f"{k} {100.0 * a / max(b, 1):.1f}%" for k, (a, b) in totals.items()))
+    print(
+        "pooled share of updated entities exact-matched: "
+        + ", ".join(f"{k} {100.0 * a / max(b, 1):.1f}%" for k, (a, b) in totals.items())
+    )
 
 
 if __name__ == "__main__":

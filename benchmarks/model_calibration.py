@@ -2,7 +2,8 @@
 it accepts by score and print, per bin and entity type, the share that the truth confirms (a
 calibrated score of 0.75 is right three times in four), with the expected calibration error.
 
-    python benchmarks/model_calibration.py data/complete [--split val] [--limit N] [--threshold 0.3] [--margin 0.2] [--model M]
+    python benchmarks/model_calibration.py data/complete [--split val] [--limit N] [--threshold 0.3] \
+        [--margin 0.2] [--model M]
 """
 
 from __future__ import annotations
@@ -57,9 +58,13 @@ def main() -> None:
         s = np.array([r[0] for r in rows[k]])
         ok = np.array([r[1] for r in rows[k]], dtype=float)
         idx = np.digitize(s, EDGES) - 1
-        ece = sum(abs(s[idx == i].mean() - ok[idx == i].mean()) * (idx == i).sum() for i in np.unique(idx)) / max(len(s), 1)
-        print(f"{k}: {len(s)} pairs, mean score {s.mean():.3f}, share right {ok.mean():.3f}, "
-              f"expected calibration error {ece:.3f}")
+        ece = sum(abs(s[idx == i].mean() - ok[idx == i].mean()) * (idx == i).sum() for i in np.unique(idx)) / max(
+            len(s), 1
+        )
+        print(
+            f"{k}: {len(s)} pairs, mean score {s.mean():.3f}, share right {ok.mean():.3f}, "
+            f"expected calibration error {ece:.3f}"
+        )
 
 
 if __name__ == "__main__":

@@ -35,8 +35,13 @@ def main() -> None:
     ap.add_argument("--model", required=True)
     ap.add_argument("--pairs", type=int, default=40)
     ap.add_argument("--greedy", type=int, default=12, help="val pairs (<= 150 faces) for the batching check")
-    ap.add_argument("--extra", nargs="*", default=[], metavar="OLD:NEW",
-                    help="more pairs for the speed table (e.g. large revision pairs)")
+    ap.add_argument(
+        "--extra",
+        nargs="*",
+        default=[],
+        metavar="OLD:NEW",
+        help="more pairs for the speed table (e.g. large revision pairs)",
+    )
     ap.add_argument("--lazy", type=int, default=60, help="pairs for the lazy-rescoring check")
     ap.add_argument("--lazy-split", default="val", help="split for the lazy-rescoring check")
     ap.add_argument("--threads", type=int, default=1, help="torch threads (the CLI uses torch's default)")
@@ -70,13 +75,17 @@ def main() -> None:
                 total[k] += t.shape[0]
             sizes.append((p.b.counts()["faces"], i))
     if not args.speed_only:
-        print(f"candidate recall of true pairs ({len(sizes)} val pairs): " +
-              ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS))
+        print(
+            f"candidate recall of true pairs ({len(sizes)} val pairs): "
+            + ", ".join(f"{k} {100 * hit[k] / max(total[k], 1):.2f}%" for k in KINDS)
+        )
         _batching(root, model, args.greedy)
         _lazy(root, model, args.lazy, args.lazy_split)
     targets = (50, 200, 700)
     all_ids = json.loads((root / "splits.json").read_text())["test"]
-    print(f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'seeds s':>8} {'model s':>8} {'match/read':>10}")
+    print(
+        f"{'pair':<44} {'faces':>6} {'read s':>7} {'graph+feat':>10} {'seeds s':>8} {'model s':>8} {'match/read':>10}"
+    )
     sizes_test = {i: json.loads((root / "pairs" / i / "truth.json").read_text())["updated"]["faces"] for i in all_ids}
     jobs = []
     for target in targets:
@@ -121,8 +130,10 @@ def _lazy(root: Path, model, n: int, split: str = "val") -> None:
         differ += diff
         pairs_differ += diff > 0
         total += len(got["exact"])
-    print(f"lazy vs exact rescoring, {len(ids)} {split} pairs: {differ} of {total} matches differ "
-          f"(in {pairs_differ} pairs); {secs['lazy']:.1f} s vs {secs['exact']:.1f} s")
+    print(
+        f"lazy vs exact rescoring, {len(ids)} {split} pairs: {differ} of {total} matches differ "
+        f"(in {pairs_differ} pairs); {secs['lazy']:.1f} s vs {secs['exact']:.1f} s"
+    )
 
 
 def _batching(root: Path, model, n: int) -> None:
@@ -156,7 +167,9 @@ def _batching(root: Path, model, n: int) -> None:
         cells = []
         for k in KINDS:
             v = per[k]
-            cells.append(f"{k} {100 * (v[0] + v[1]) / max(v.sum(), 1):.2f} / {100 * (v[3] + v[4]) / max(v.sum(), 1):.2f}")
+            cells.append(
+                f"{k} {100 * (v[0] + v[1]) / max(v.sum(), 1):.2f} / {100 * (v[3] + v[4]) / max(v.sum(), 1):.2f}"
+            )
         print(f"  {mode:<14} " + ", ".join(cells) + f"; {secs[mode] / max(used, 1):.2f} s per pair")
 
 

@@ -7,7 +7,8 @@ true pair never entered the candidate set), ``below threshold`` (its last score 
 threshold), ``outscored`` (a rival candidate of either entity scores higher), ``margin`` (it is
 the best of both entities' candidates but a rival is within the margin).
 
-    python benchmarks/model_misses.py data/complete [--split test] [--limit N] [--threshold 0.7] [--margin 0.2] [--model M] [--top 10]
+    python benchmarks/model_misses.py data/complete [--split test] [--limit N] [--threshold 0.7] \
+        [--margin 0.2] [--model M] [--top 10]
 """
 
 from __future__ import annotations
@@ -78,14 +79,21 @@ def main() -> None:
             total[k] += r[k]
             n_upd[k] += upd.counts()[k] - len(skip.get(k, ()))
         per_pair.append((sum(r["faces"].values()), d.name, upd.counts()["faces"], r["faces"]))
-        edits = {e["edit"] for e in json.loads((d / "edits.json").read_text()).get("edits", [])} if (d / "edits.json").exists() else set()
+        edits = (
+            {e["edit"] for e in json.loads((d / "edits.json").read_text()).get("edits", [])}
+            if (d / "edits.json").exists()
+            else set()
+        )
         for e in edits:
             row = by_edit.setdefault(e, [0, 0, 0])
             row[0] += sum(r["faces"].values())
             row[1] += upd.counts()["faces"]
             row[2] += 1
-    print(f"missed true pairs by reason, % of the updated entities the truth judges ({args.split}, threshold {args.threshold}, "
-          f"margin {args.margin})")
+    print(
+        "missed true pairs by reason, % of the updated entities the truth judges "
+        f"({args.split}, threshold {args.threshold}, "
+        f"margin {args.margin})"
+    )
     print(f"{'':>10}" + "".join(f"{x:>17}" for x in REASONS))
     for k in KINDS:
         print(f"{k:>10}" + "".join(f"{100 * total[k][x] / max(n_upd[k], 1):>16.2f}%" for x in REASONS))

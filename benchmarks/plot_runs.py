@@ -26,8 +26,17 @@ def records(run: Path) -> list[Record]:
     with open(run / "pairs.csv", newline="") as f:
         for r in csv.DictReader(f):
             t = float(r["threshold"]) if r["threshold"] not in ("", "None") else None
-            out.append(Record(r["pair"], r["method"], t, r["subset"], r["entity"],
-                              tuple(int(r[c]) for c in COLUMNS), float(r["seconds"])))
+            out.append(
+                Record(
+                    r["pair"],
+                    r["method"],
+                    t,
+                    r["subset"],
+                    r["entity"],
+                    tuple(int(r[c]) for c in COLUMNS),
+                    float(r["seconds"]),
+                )
+            )
     return out
 
 

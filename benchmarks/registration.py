@@ -86,7 +86,7 @@ def same_order(a, b, image) -> dict[str, np.ndarray] | None:
     lists = (("faces", "faces"), ("edges", "edges"), ("vertices", "vertices"))
     if a.counts() != b.counts():
         return None
-    for kind, attr in lists:
+    for _, attr in lists:
         if not all(image(x).IsSame(y) for x, y in zip(getattr(a.index, attr), getattr(b.index, attr))):
             return None
     return {kind: np.arange(a.counts()[kind]) for kind, _ in lists}
@@ -97,8 +97,14 @@ def carried(truth: Matches, raw: dict, perm: dict[str, np.ndarray]) -> tuple[Mat
     out = Matches(method=truth.method)
     for kind in KINDS:
         p = perm[kind]
-        setattr(out, kind, [Match(m.original, int(p[m.updated]), m.score, m.source,
-                                  tuple(int(p[x]) for x in m.also)) for m in truth.of(kind)])
+        setattr(
+            out,
+            kind,
+            [
+                Match(m.original, int(p[m.updated]), m.score, m.source, tuple(int(p[x]) for x in m.also))
+                for m in truth.of(kind)
+            ],
+        )
     skip = raw.get("unlabelled")
     if skip:
         skip = dict(skip, updated={k: [int(perm[k][u]) for u in v] for k, v in skip.get("updated", {}).items()})
@@ -141,8 +147,11 @@ def run_pair(job: tuple[str, int]) -> dict:
         t, s = (spec[2], spec[3]) if len(spec) > 2 else (truth, skip)
         t0 = time.perf_counter()
         pred = match(orig, part, DEFAULT_METHOD, align=align)
-        out[name] = {"counts": _score(pred, t, part.counts(), s, split), "seconds": time.perf_counter() - t0,
-                     "alignment": pred.alignment.how if pred.alignment else None}
+        out[name] = {
+            "counts": _score(pred, t, part.counts(), s, split),
+            "seconds": time.perf_counter() - t0,
+            "alignment": pred.alignment.how if pred.alignment else None,
+        }
     return out
 
 
@@ -206,7 +215,10 @@ def table(records: list[dict], title: str) -> None:
 
 def timing(revisions: Path) -> None:
     print("registration time on the revision pairs (2 cores; read = both files)")
-    print(f"{'pair':<44}{'faces':>7}{'read s':>8}{'in place s':>11}{'%':>6}{'turned s':>10}{'+place s':>14}{'%':>6}  found")
+    print(
+        f"{'pair':<44}{'faces':>7}{'read s':>8}{'in place s':>11}{'%':>6}"
+        f"{'turned s':>10}{'+place s':>14}{'%':>6}  found"
+    )
     tot = np.zeros(4)
     for d in sorted(x for x in revisions.iterdir() if (x / "old.step").exists()):
         old, new = load(d / "old.step"), load(d / "new.step")
@@ -223,10 +235,14 @@ def timing(revisions: Path) -> None:
         t4 = time.perf_counter()
         row = np.array([read, t1 - t0, t3 - t2, t4 - t3])
         tot += row
-        print(f"{d.name[:44]:<44}{new.counts()['faces']:>7}{read:>8.2f}{row[1]:>11.3f}{100 * row[1] / read:>6.1f}"
-              f"{row[2]:>10.3f}{row[3]:>14.3f}{100 * (row[2] + row[3]) / read:>6.0f}  {a.how}")
-    print(f"{'all':<44}{'':>7}{tot[0]:>8.2f}{tot[1]:>11.3f}{100 * tot[1] / tot[0]:>6.1f}{tot[2]:>10.3f}"
-          f"{tot[3]:>14.3f}{100 * (tot[2] + tot[3]) / tot[0]:>6.0f}")
+        print(
+            f"{d.name[:44]:<44}{new.counts()['faces']:>7}{read:>8.2f}{row[1]:>11.3f}{100 * row[1] / read:>6.1f}"
+            f"{row[2]:>10.3f}{row[3]:>14.3f}{100 * (row[2] + row[3]) / read:>6.0f}  {a.how}"
+        )
+    print(
+        f"{'all':<44}{'':>7}{tot[0]:>8.2f}{tot[1]:>11.3f}{100 * tot[1] / tot[0]:>6.1f}{tot[2]:>10.3f}"
+        f"{tot[3]:>14.3f}{100 * (tot[2] + tot[3]) / tot[0]:>6.0f}"
+    )
 
 
 def main() -> None:
@@ -242,7 +258,7 @@ def main() -> None:
     args = ap.parse_args()
     if not args.skip_timing:
         timing(Path(args.revisions))
-    jobs = pair_jobs(args.dataset, args.split, args.per_part)[:args.limit]
+    jobs = pair_jobs(args.dataset, args.split, args.per_part)[: args.limit]
     parts = len({Path(j[0]).name.rsplit("-", 1)[0] for j in jobs})
     records = run_pairs(jobs, Path(args.out) / f"{Path(args.dataset).name}-{args.split}.jsonl", args.workers)
     table(records, f"{DEFAULT_METHOD} on {parts} {args.split} parts of {args.dataset}, % of updated entities")

@@ -43,8 +43,10 @@ def _link_view(view: Path, root: Path, splits: dict[str, list[str]]) -> None:
     for sub in ("pairs", ".cache"):
         (view / sub).mkdir(parents=True, exist_ok=True)
     for name in (p for ids in splits.values() for p in ids):
-        for src, dst in ((root / "pairs" / name, view / "pairs" / name),
-                         (root / ".cache" / f"{name}.safetensors", view / ".cache" / f"{name}.safetensors")):
+        for src, dst in (
+            (root / "pairs" / name, view / "pairs" / name),
+            (root / ".cache" / f"{name}.safetensors", view / ".cache" / f"{name}.safetensors"),
+        ):
             if src.exists() and not dst.exists():
                 dst.symlink_to(src.resolve())
     (view / "splits.json").write_text(json.dumps(splits))
@@ -56,8 +58,24 @@ def _evaluate(view: Path, split: str, model: Path, out: Path, methods: str, thre
     csv_path = out / "pairs.csv"
     if not csv_path.exists():
         env = {**os.environ, "BREPMATCH_MODEL": str(model)}
-        cmd = [sys.executable, "-m", "brepmatch.cli.main", "evaluate", str(view), "--split", split, "--methods", methods,
-               "--thresholds", thresholds, "--workers", str(workers), "--out", str(out), "--quiet"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "brepmatch.cli.main",
+            "evaluate",
+            str(view),
+            "--split",
+            split,
+            "--methods",
+            methods,
+            "--thresholds",
+            thresholds,
+            "--workers",
+            str(workers),
+            "--out",
+            str(out),
+            "--quiet",
+        ]
         subprocess.run(cmd, env=env, check=True)
     return csv_path
 
@@ -98,8 +116,13 @@ def main() -> None:
     ap.add_argument("--epochs", type=int, default=6)
     ap.add_argument("--config", default="{}", help="training config (JSON) over the shipped model's")
     ap.add_argument("--init", default=str(SHIPPED), help="model to fine-tune")
-    ap.add_argument("--mix", action="append", default=[], metavar="DATASET[:SPLIT[:N]]",
-                    help="more training pairs in every fold (repeatable)")
+    ap.add_argument(
+        "--mix",
+        action="append",
+        default=[],
+        metavar="DATASET[:SPLIT[:N]]",
+        help="more training pairs in every fold (repeatable)",
+    )
     ap.add_argument("--methods", default="model")
     ap.add_argument("--baselines", default="exact,overlap,adjacency", help="evaluated once per fold, untrained")
     ap.add_argument("--thresholds", default="0.7")
@@ -127,16 +150,29 @@ def main() -> None:
         _link_view(view, root, split)
         model = fdir / "model.safetensors"
         if not (fdir / "done").exists():
-            card = train(str(view), str(model), epochs=args.epochs, workers=args.workers, config=cfg, init=args.init,
-                         mix=mix)
+            card = train(
+                str(view), str(model), epochs=args.epochs, workers=args.workers, config=cfg, init=args.init, mix=mix
+            )
             (fdir / "done").write_text(json.dumps(card))
-        print(f"fold {f}: {len(split['train'])} released train pairs (+ {', '.join(args.mix) or 'no mix'}), {len(split['val'])} val, "
-              f"{len(split['test'])} test pairs; best val loss {json.loads((fdir / 'done').read_text()).get('best_val_loss')}")
+        print(
+            f"fold {f}: {len(split['train'])} released train pairs (+ {', '.join(args.mix) or 'no mix'}), "
+            f"{len(split['val'])} val, {len(split['test'])} test pairs; "
+            f"best val loss {json.loads((fdir / 'done').read_text()).get('best_val_loss')}"
+        )
         val_csv.append(_evaluate(view, "val", model, fdir / "eval-val", args.methods, args.thresholds, args.workers))
         test_csv.append(_evaluate(view, "test", model, fdir / "eval-test", args.methods, args.thresholds, args.workers))
         if args.baselines:
-            base_csv.append(_evaluate(view, "test", Path(args.init), fdir / "eval-base", f"{args.baselines},model",
-                                      args.thresholds, args.workers))
+            base_csv.append(
+                _evaluate(
+                    view,
+                    "test",
+                    Path(args.init),
+                    fdir / "eval-base",
+                    f"{args.baselines},model",
+                    args.thresholds,
+                    args.workers,
+                )
+            )
     print(table(pooled(val_csv), "\nvalidation folds (choose here), fine-tuned, correct / wrong:"))
     print(table(pooled(test_csv), "\ntest folds pooled (report), fine-tuned, correct / wrong:"))
     if base_csv:

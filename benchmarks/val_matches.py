@@ -59,7 +59,7 @@ def main() -> None:
     ap.add_argument("--compare", help="an earlier run's --out folder: count and score the pairs that differ")
     args = ap.parse_args()
     methods = args.methods.split(",")
-    jobs = [(str(p), methods, args.out) for p in dataset_pairs(args.dataset, args.split)[:args.limit]]
+    jobs = [(str(p), methods, args.out) for p in dataset_pairs(args.dataset, args.split)[: args.limit]]
     digest = {m: hashlib.sha256() for m in methods}
     with mp.get_context("fork").Pool(args.workers, initializer=_one_thread) as pool:
         for res in pool.imap(_pair, jobs):  # in pair order, so the digest is reproducible

@@ -53,8 +53,10 @@ def main() -> None:
             srv.shutdown()
             srv.server_close()
             render(a, b, m, out / f"render_{name}.png", title=f"{name} ({args.method})")
-            print(f"{name[:40]:<40} {b.counts()['faces']:>6} {t1 - t0:>7.2f} {t2 - t1:>8.2f} {t3 - t2:>8.2f} "
-                  f"{t4 - t3:>7.2f} {t4 - t0:>8.2f}")
+            print(
+                f"{name[:40]:<40} {b.counts()['faces']:>6} {t1 - t0:>7.2f} {t2 - t1:>8.2f} {t3 - t2:>8.2f} "
+                f"{t4 - t3:>7.2f} {t4 - t0:>8.2f}"
+            )
         browser.close()
     print(f"screenshots and renders in {out}")
 

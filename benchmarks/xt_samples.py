@@ -52,14 +52,18 @@ def main() -> int:
         added[0] += sum(x is None for x in r.nodes["edges"])
         added[1] += sum(x is None for x in r.nodes["vertices"])
         if a.list:
-            print(f"ok   {f.name}: XT {r.xt_counts} kernel "
-                  f"{ {k: len(v) for k, v in r.nodes.items()} } traced {traced} {times[-1]:.3f} s")
+            print(
+                f"ok   {f.name}: XT {r.xt_counts} kernel "
+                f"{ {k: len(v) for k, v in r.nodes.items()} } traced {traced} {times[-1]:.3f} s"
+            )
     n = len(files)
     print(f"files: {n}; valid solids: {ok} ({100 * ok / max(n, 1):.0f} %)")
     print(f"face counts equal to the XT body's: {faces_equal} of {ok}")
     print(f"every XT face, edge and vertex traced to a kernel entity: {traced_all} of {ok}")
-    print("XT entities traced to the kernel: "
-          + ", ".join(f"{xt_traced[k]} of {xt_total[k]} {k}" for k in ("faces", "edges", "vertices")))
+    print(
+        "XT entities traced to the kernel: "
+        + ", ".join(f"{xt_traced[k]} of {xt_total[k]} {k}" for k in ("faces", "edges", "vertices"))
+    )
     print(f"entities the kernel added (seam/ring-vertex): {added[0]} edges, {added[1]} vertices")
     print(f"extra pieces of XT edges a repair split (traced to their edge): {split_total}")
     if times:

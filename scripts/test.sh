@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Set up (with test extras) and run the whole test suite.
+# Set up (with test extras), lint (ruff check + ruff format --check, configured in
+# pyproject.toml) and run the whole test suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --test
 . .venv/bin/activate
+ruff check src tests benchmarks
+ruff format --check --quiet src tests benchmarks
 python -m pytest "$@"

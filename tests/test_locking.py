@@ -18,11 +18,14 @@ def test_second_writer_is_refused_and_the_lock_is_dropped_after(tmp_path):
         pass
 
 
-@pytest.mark.parametrize("argv", [
-    ["generate", "--procedural", "1", "--out", "{out}"],
-    ["evaluate", "{out}", "--methods", "exact", "--out", "{out}"],
-    ["train", "{out}", "--out", "{out}.safetensors"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["generate", "--procedural", "1", "--out", "{out}"],
+        ["evaluate", "{out}", "--methods", "exact", "--out", "{out}"],
+        ["train", "{out}", "--out", "{out}.safetensors"],
+    ],
+)
 def test_commands_refuse_a_folder_in_use(tmp_path, capsys, argv):
     out = tmp_path / "data"
     held = out.with_suffix(".training") if argv[0] == "train" else out

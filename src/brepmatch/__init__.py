@@ -34,5 +34,19 @@ def read_matches(path, original: Part, updated: Part) -> Matches:
     return matches
 
 
-__all__ = ["BadInputError", "BrepmatchError", "METHODS", "Match", "Matches", "Part", "example_pair",
-           "from_shape", "load", "match", "read_json", "read_matches", "save_matches", "to_json"]
+__all__ = [
+    "BadInputError",
+    "BrepmatchError",
+    "METHODS",
+    "Match",
+    "Matches",
+    "Part",
+    "example_pair",
+    "from_shape",
+    "load",
+    "match",
+    "read_json",
+    "read_matches",
+    "save_matches",
+    "to_json",
+]

@@ -32,8 +32,9 @@ def output_lock(folder: str | os.PathLike[str], what: str) -> Iterator[Path]:
         except BlockingIOError:
             fh.seek(0)
             holder = fh.read().strip() or "another run"
-            raise BadInputError(f"{holder} is writing here; wait for it to end or choose another folder",
-                                str(path)) from None
+            raise BadInputError(
+                f"{holder} is writing here; wait for it to end or choose another folder", str(path)
+            ) from None
         fh.seek(0)
         fh.truncate()
         fh.write(f"brepmatch {what} (pid {os.getpid()})\n")

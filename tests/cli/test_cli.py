@@ -141,8 +141,9 @@ def test_match_aligns_a_turned_part_and_takes_a_given_transform(tmp_path, capsys
     assert data["transform"]["how"] == "found"
     assert np.allclose(data["transform"]["matrix"], m, atol=1e-9)
     given = tmp_path / "g.json"
-    code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--transform", str(out),
-                          "-o", str(given))
+    code, stdout, _ = run(
+        capsys, "match", str(old), str(turned), "--method", "exact", "--transform", str(out), "-o", str(given)
+    )
     assert code == 0 and "alignment given" in stdout
     assert json.loads(given.read_text())["faces"] == data["faces"]
     code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--no-align")

@@ -6,17 +6,42 @@ from brepmatch.cli.main import main
 
 def test_evaluate_end_to_end(tmp_path, capsys):
     ds = tmp_path / "ds"
-    assert main(["generate", "--procedural", "3", "--out", str(ds), "--variations", "2-2", "--workers", "1",
-                 "--quiet"]) == 0
+    assert (
+        main(["generate", "--procedural", "3", "--out", str(ds), "--variations", "2-2", "--workers", "1", "--quiet"])
+        == 0
+    )
     out = tmp_path / "ev"
-    code = main(["evaluate", str(ds), "--split", "all", "--methods", "exact,adjacency", "--workers", "2",
-                 "--out", str(out), "--quiet"])
+    code = main(
+        [
+            "evaluate",
+            str(ds),
+            "--split",
+            "all",
+            "--methods",
+            "exact,adjacency",
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert code == 0
     text = capsys.readouterr().out
     assert "== exact" in text and "== adjacency" in text and "unsettled" in text
     rows = list(csv.DictReader(open(out / "metrics.csv")))
-    assert rows and set(rows[0]) == {"method", "threshold", "entity", "true_positive", "true_negative", "missed",
-                                     "incorrect", "false_positive", "pairs", "entities"}
+    assert rows and set(rows[0]) == {
+        "method",
+        "threshold",
+        "entity",
+        "true_positive",
+        "true_negative",
+        "missed",
+        "incorrect",
+        "false_positive",
+        "pairs",
+        "entities",
+    }
     for r in rows:
         total = sum(float(r[c]) for c in ("true_positive", "true_negative", "missed", "incorrect", "false_positive"))
         assert abs(total - 1.0) < 1e-5
@@ -39,11 +64,13 @@ def test_worst_pairs_ranks_by_wrong_face_labels():
     from brepmatch.evaluation.gallery import worst_pairs
     from brepmatch.evaluation.harness import Record
 
-    recs = [Record("p1", "m", 0.7, "all", "faces", (5, 0, 0, 2, 1), 0.1),
-            Record("p2", "m", 0.7, "all", "faces", (5, 0, 0, 4, 0), 0.1),
-            Record("p3", "m", 0.7, "all", "faces", (5, 0, 0, 0, 0), 0.1),
-            Record("p2", "m", 0.5, "all", "faces", (5, 0, 0, 9, 0), 0.1),
-            Record("p1", "m", 0.7, "unsettled", "faces", (5, 0, 0, 9, 0), 0.1)]
+    recs = [
+        Record("p1", "m", 0.7, "all", "faces", (5, 0, 0, 2, 1), 0.1),
+        Record("p2", "m", 0.7, "all", "faces", (5, 0, 0, 4, 0), 0.1),
+        Record("p3", "m", 0.7, "all", "faces", (5, 0, 0, 0, 0), 0.1),
+        Record("p2", "m", 0.5, "all", "faces", (5, 0, 0, 9, 0), 0.1),
+        Record("p1", "m", 0.7, "unsettled", "faces", (5, 0, 0, 9, 0), 0.1),
+    ]
     assert worst_pairs(recs, "m", 0.7, 5) == [("p2", 4), ("p1", 3)]
     assert worst_pairs(recs, "m", 0.7, 1) == [("p2", 4)]
 

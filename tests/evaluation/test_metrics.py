@@ -36,7 +36,9 @@ def test_empty_parts_and_subset():
     assert all(x.entities == 0 for x in c.values()) and c["faces"].correct() == 0.0
     truth = M(vertices=[(0, 0), (1, 1)])
     pred = M(vertices=[(0, 0)])
-    sub = classify(pred, truth, {"faces": 0, "edges": 0, "vertices": 2}, {"faces": set(), "edges": set(), "vertices": {1}})
+    sub = classify(
+        pred, truth, {"faces": 0, "edges": 0, "vertices": 2}, {"faces": set(), "edges": set(), "vertices": {1}}
+    )
     assert sub["vertices"].values.tolist() == [0, 0, 1, 0, 0]
 
 

@@ -16,9 +16,13 @@ from brepmatch.matching.exact import exact_match
 KINDS = ("faces", "edges", "vertices")
 
 
-
-SHAPES = {"fillets": parts.filleted_chamfered_block, "holes": parts.box_with_holes,
-          "slots": parts.slotted_block, "sphere": parts.sphere, "cone": lambda: BRepPrimAPI_MakeCone(5.0, 2.0, 8.0).Shape()}
+SHAPES = {
+    "fillets": parts.filleted_chamfered_block,
+    "holes": parts.box_with_holes,
+    "slots": parts.slotted_block,
+    "sphere": parts.sphere,
+    "cone": lambda: BRepPrimAPI_MakeCone(5.0, 2.0, 8.0).Shape(),
+}
 #: columns a B-spline conversion leaves alone (areas and moments are integrated over the
 #: parameter-space boundary, which the conversion approximates; see matching.exact)
 FACE_COLUMNS = ("surface", "axis", "origin", "radius", "angle", "reversed", "perimeter", "loops", "coedges")

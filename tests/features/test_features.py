@@ -116,7 +116,12 @@ def test_sign_normalise_picks_one_of_v_and_minus_v(v):
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.floats(0.1, 50), st.floats(-7, 7), st.floats(0.01, 2 * np.pi), st.tuples(unit, unit, unit).filter(lambda v: np.linalg.norm(v) > 1e-2))
+@given(
+    st.floats(0.1, 50),
+    st.floats(-7, 7),
+    st.floats(0.01, 2 * np.pi),
+    st.tuples(unit, unit, unit).filter(lambda v: np.linalg.norm(v) > 1e-2),
+)
 def test_circle_arc_box_matches_dense_sampling(r, t0, span, axis):
     z = np.array(axis) / np.linalg.norm(axis)
     x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])

@@ -45,8 +45,15 @@ def test_cylinder_parameters_follow_the_xt_definition(seed, u, v):
 @given(seeds, angles, lengths, st.floats(0.1, 1.4))
 def test_cone_parameters_run_along_the_axis_as_in_xt(seed, u, v, half_angle):
     o, a, x = _frame(seed)
-    rec = {"kind": "cone", "point": o, "axis": a, "x_axis": x, "radius": 5.0,
-           "sin": math.sin(half_angle), "cos": math.cos(half_angle)}
+    rec = {
+        "kind": "cone",
+        "point": o,
+        "axis": a,
+        "x_axis": x,
+        "radius": 5.0,
+        "sin": math.sin(half_angle),
+        "cos": math.cos(half_angle),
+    }
     y = np.cross(a, x)
     r = 5.0 + v * 1000.0 * math.tan(half_angle)
     want = o + r * (math.cos(u) * x + math.sin(u) * y) + v * 1000.0 * a
@@ -75,10 +82,20 @@ def test_the_canonical_seam_depends_only_on_the_axis_line(seed):
 
 def test_intersection_points_are_refined_onto_both_surfaces():
     # two crossing cylinders of radius 10 (axes z and x): a chart of three coarse points
-    cyl_z = {"kind": "cylinder", "point": np.zeros(3), "axis": np.array([0.0, 0, 1]),
-             "x_axis": np.array([1.0, 0, 0]), "radius": 10.0}
-    cyl_x = {"kind": "cylinder", "point": np.zeros(3), "axis": np.array([1.0, 0, 0]),
-             "x_axis": np.array([0.0, 1, 0]), "radius": 12.0}
+    cyl_z = {
+        "kind": "cylinder",
+        "point": np.zeros(3),
+        "axis": np.array([0.0, 0, 1]),
+        "x_axis": np.array([1.0, 0, 0]),
+        "radius": 10.0,
+    }
+    cyl_x = {
+        "kind": "cylinder",
+        "point": np.zeros(3),
+        "axis": np.array([1.0, 0, 0]),
+        "x_axis": np.array([0.0, 1, 0]),
+        "radius": 12.0,
+    }
     t = np.linspace(0.2, 1.2, 3)
     chart = np.stack([10 * np.cos(t), 10 * np.sin(t), np.sqrt(144 - 100 * np.sin(t) ** 2)], axis=1)
     chart[1] += 0.3  # a chart point a little off the curve

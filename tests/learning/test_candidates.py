@@ -6,15 +6,21 @@ from brepmatch.learning.candidates import candidates, shifted_candidates
 
 
 @settings(max_examples=40, deadline=None)
-@given(pitch=st.floats(0.2, 2.0), steps=st.integers(3, 12), cols=st.integers(1, 4),
-       lateral=st.floats(-0.3, 0.3), seed=st.integers(0, 1000))
+@given(
+    pitch=st.floats(0.2, 2.0),
+    steps=st.integers(3, 12),
+    cols=st.integers(1, 4),
+    lateral=st.floats(-0.3, 0.3),
+    seed=st.integers(0, 1000),
+)
 def test_shifted_candidates_find_a_stack_that_moved_past_its_spacing(pitch, steps, cols, lateral, seed):
     """A stack of identical features moved by several spacings: the static nearest candidates
     miss the true partners; the shift-predicted ones put each first."""
     n = 24
     idx = torch.arange(n * cols)
-    pos_a = torch.stack([(idx // n).double() * 5.0, torch.zeros_like(idx, dtype=torch.float64),
-                         (idx % n).double() * pitch], dim=1).float()
+    pos_a = torch.stack(
+        [(idx // n).double() * 5.0, torch.zeros_like(idx, dtype=torch.float64), (idx % n).double() * pitch], dim=1
+    ).float()
     shift = torch.tensor([lateral, 0.0, steps * pitch + 0.3 * pitch])
     perm = torch.randperm(n * cols, generator=torch.Generator().manual_seed(seed))  # updated numbering
     pos_b = (pos_a + shift)[perm]
@@ -23,8 +29,9 @@ def test_shifted_candidates_find_a_stack_that_moved_past_its_spacing(pitch, step
     static = {tuple(p) for p in candidates(pos_a, pos_b, same, same, k_space=2, k_embed=0).tolist()}
     assert len(truth - static) > 0
     all_b = torch.ones(n * cols, dtype=torch.bool)
-    got = shifted_candidates(pos_a, pos_b, torch.zeros(n * cols, 3), shift.expand(n * cols, 3), ~all_b, all_b,
-                             all_b, all_b, k=1)
+    got = shifted_candidates(
+        pos_a, pos_b, torch.zeros(n * cols, 3), shift.expand(n * cols, 3), ~all_b, all_b, all_b, all_b, k=1
+    )
     assert {tuple(p) for p in got.tolist()} == truth
 
 

@@ -59,9 +59,18 @@ def _permute_faces(p: PartTensors, perm: torch.Tensor) -> PartTensors:
     pos["faces"] = p.pos["faces"][perm]
     code = dict(p.code)
     code["faces"] = p.code["faces"][perm]
-    return PartTensors(x=x, grid=p.grid[perm], samples=p.samples, pos=pos, code=code, loop_face=inv[p.loop_face],
-                       coedge_loop=p.coedge_loop, coedge_edge=p.coedge_edge, edge_vertices=p.edge_vertices,
-                       face_adjacency=inv[p.face_adjacency])
+    return PartTensors(
+        x=x,
+        grid=p.grid[perm],
+        samples=p.samples,
+        pos=pos,
+        code=code,
+        loop_face=inv[p.loop_face],
+        coedge_loop=p.coedge_loop,
+        coedge_edge=p.coedge_edge,
+        edge_vertices=p.edge_vertices,
+        face_adjacency=inv[p.face_adjacency],
+    )
 
 
 def test_renumbering_faces_renumbers_the_output(pair):
@@ -249,7 +258,7 @@ def test_incremental_conditioning_equals_a_full_pass(pair):
         first = {k: v[: len(v) // 3] for k, v in truth.items()}
         state = ConditionState(m.conditioner, enc, first)
         for lo, hi in ((1, 2), (2, 3)):
-            add = {k: v[len(v) * lo // 3: len(v) * hi // 3] for k, v in truth.items()}
+            add = {k: v[len(v) * lo // 3 : len(v) * hi // 3] for k, v in truth.items()}
             dirty = state.add(add)
             assert 0 < int(dirty.sum()) <= dirty.shape[0]
         za, zb = state.outputs()
@@ -285,7 +294,9 @@ def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair,
 
         def add(self, matches):
             super().add(matches)
-            fresh = ConditionState(self.cond, (self.ha, self.hb, self.off, torch.stack([self.src, self.dst]), self.et), {})
+            fresh = ConditionState(
+                self.cond, (self.ha, self.hb, self.off, torch.stack([self.src, self.dst]), self.et), {}
+            )
             self.xs = fresh.xs
             return torch.ones(self.xs[0].shape[0], dtype=torch.bool)
 

@@ -21,14 +21,30 @@ SMALL = '{"hidden": 16, "gat_layers": 1, "heads": 2, "face_layers": 1}'
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory):
     out = tmp_path_factory.mktemp("train") / "ds"
-    assert main(["generate", "--procedural", "10", "--out", str(out), "--variations", "1-1", "--seed", "3",
-                 "--workers", "2", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "--procedural",
+                "10",
+                "--out",
+                str(out),
+                "--variations",
+                "1-1",
+                "--seed",
+                "3",
+                "--workers",
+                "2",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     return out
 
 
 def _train(dataset, out, *extra):
-    return main(["train", str(dataset), "--out", str(out), "--max-pairs", "3", "--workers", "1", "--quiet",
-                 *extra])
+    return main(["train", str(dataset), "--out", str(out), "--max-pairs", "3", "--workers", "1", "--quiet", *extra])
 
 
 def test_cache_holds_the_seeds_of_inference_and_old_caches_are_rebuilt(dataset, tmp_path):
@@ -77,7 +93,7 @@ def test_seeded_priors_keep_every_seed_and_add_only_free_true_pairs(seed, frac):
         p, s, t = prior[k], seeds[k], truth[k]
         assert torch.equal(p[: s.shape[0]], s)
         assert len(set(p[:, 0].tolist())) == p.shape[0] == len(set(p[:, 1].tolist()))  # one-to-one
-        added = p[s.shape[0]:]
+        added = p[s.shape[0] :]
         true = set(map(tuple, t.tolist()))
         assert all(tuple(r) in true for r in added.tolist())
         free = [r for r in t.tolist() if r[0] not in set(s[:, 0].tolist()) and r[1] not in set(s[:, 1].tolist())]
@@ -95,8 +111,7 @@ def test_train_resumes_and_fine_tunes_from_a_model(dataset, tmp_path):
     assert [r["epoch"] for r in rows] == ["1", "2"]
     # fine-tuning at learning rate 0 leaves the starting weights as they are
     tuned = tmp_path / "t.safetensors"
-    assert _train(dataset, tuned, "--epochs", "1", "--init", str(out), "--config",
-                  json.dumps(cfg | {"lr": 0.0})) == 0
+    assert _train(dataset, tuned, "--epochs", "1", "--init", str(out), "--config", json.dumps(cfg | {"lr": 0.0})) == 0
     a, b = load_file(str(out)), load_file(str(tuned))
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
     assert json.loads(tuned.with_suffix(".json").read_text())["card"]["init"] == str(out)
@@ -107,8 +122,10 @@ def test_train_resumes_and_fine_tunes_from_a_model(dataset, tmp_path):
     assert any(not torch.equal(a[k], load_file(str(moved))[k]) for k in a)
     # another network is refused with a one-line error
     other = json.loads(SMALL) | {"hidden": 8}
-    assert _train(dataset, tmp_path / "x.safetensors", "--epochs", "1", "--init", str(out), "--config",
-                  json.dumps(other)) == 2
+    assert (
+        _train(dataset, tmp_path / "x.safetensors", "--epochs", "1", "--init", str(out), "--config", json.dumps(other))
+        == 2
+    )
 
 
 def test_mixed_in_datasets_add_training_pairs(dataset, tmp_path):
@@ -128,8 +145,14 @@ def test_pairs_the_truth_cannot_judge_are_left_out_of_the_loss():
     from brepmatch.learning.train import judged
 
     t = torch.tensor([[0, 0], [1, 1]])
-    pair = PairTensors(a=None, b=None, truth={"faces": t}, unlabelled_a={"faces": torch.tensor([2])},
-                       pieces_a={"faces": torch.tensor([3])}, unjudged_b={"faces": torch.tensor([4])})
+    pair = PairTensors(
+        a=None,
+        b=None,
+        truth={"faces": t},
+        unlabelled_a={"faces": torch.tensor([2])},
+        pieces_a={"faces": torch.tensor([3])},
+        unjudged_b={"faces": torch.tensor([4])},
+    )
     pair.a = type("P", (), {"counts": lambda self: {"faces": 5}})()
     pair.b = pair.a
     c = torch.tensor([[0, 0], [2, 1], [2, 3], [3, 0], [1, 4], [0, 3]])

@@ -8,8 +8,14 @@ import parts
 from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH
 from brepmatch.loading.part import from_shape, load
 
-SHAPES = {"box": parts.box, "holes": parts.box_with_holes, "fillet_chamfer": parts.filleted_chamfered_block,
-          "cylinder": parts.cylinder, "sphere": parts.sphere, "multi": parts.multi_solid}
+SHAPES = {
+    "box": parts.box,
+    "holes": parts.box_with_holes,
+    "fillet_chamfer": parts.filleted_chamfered_block,
+    "cylinder": parts.cylinder,
+    "sphere": parts.sphere,
+    "multi": parts.multi_solid,
+}
 
 
 @pytest.mark.parametrize("name", SHAPES)
@@ -80,10 +86,14 @@ def test_step_round_trip_keeps_entity_multiset(step_file):
     assert mem.counts() == disk.counts()
     from brepmatch.features.layout import EDGE, FACE
 
-    for m, width in ((lambda p: p.features.face[:, FACE["surface"]], 11),):
+    for m, _width in ((lambda p: p.features.face[:, FACE["surface"]], 11),):
         assert (m(mem).sum(axis=0) == m(disk).sum(axis=0)).all()
-    np.testing.assert_allclose(np.sort(mem.features.face[:, FACE["area"]][:, 0]),
-                               np.sort(disk.features.face[:, FACE["area"]][:, 0]), rtol=1e-9)
-    np.testing.assert_allclose(np.sort(mem.features.edge[:, EDGE["length"]][:, 0]),
-                               np.sort(disk.features.edge[:, EDGE["length"]][:, 0]), rtol=1e-9)
+    np.testing.assert_allclose(
+        np.sort(mem.features.face[:, FACE["area"]][:, 0]), np.sort(disk.features.face[:, FACE["area"]][:, 0]), rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        np.sort(mem.features.edge[:, EDGE["length"]][:, 0]),
+        np.sort(disk.features.edge[:, EDGE["length"]][:, 0]),
+        rtol=1e-9,
+    )
     assert sorted(mem.graph.edge_convexity.tolist()) == sorted(disk.graph.edge_convexity.tolist())

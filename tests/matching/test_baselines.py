@@ -19,8 +19,8 @@ def test_overlap_matches_the_shrunk_faces_of_a_filleted_box():
     assert len(ex.faces) == 2 and len(m.faces) == 6  # the 4 faces next to the fillet by overlap
     for x in m.faces:
         fa, fb = a.features.face[x.original], b.features.face[x.updated]
-        assert np.allclose(fa[FACE['surface']], fb[FACE['surface']])
-        assert np.allclose(np.abs(fa[FACE['axis']]), np.abs(fb[FACE['axis']]))
+        assert np.allclose(fa[FACE["surface"]], fb[FACE["surface"]])
+        assert np.allclose(np.abs(fa[FACE["axis"]]), np.abs(fb[FACE["axis"]]))
     assert {x.source for x in m.faces} == {"exact", "overlap"}
     assert all(0.8 <= x.score <= 1.0 for x in m.faces)
     m.check_one_to_one()
@@ -31,15 +31,15 @@ def test_adjacency_matches_a_moved_end_face_and_its_edges():
     b = from_shape(ops.box((0, 0, 0), (36, 20, 10)))
     m = adjacency_match(a, b)
     assert {k: len(m.of(k)) for k in ("faces", "edges", "vertices")} == {"faces": 6, "edges": 12, "vertices": 8}
-    end_a = int(np.argmax(a.features.face[:, FACE['centroid']][:, 0]))  # the x=30 face
+    end_a = int(np.argmax(a.features.face[:, FACE["centroid"]][:, 0]))  # the x=30 face
     adj = [x for x in m.faces if x.source == "adjacency"]
     assert len(adj) == 1 and adj[0].original == end_a
-    assert np.isclose(b.features.face[adj[0].updated, FACE['centroid']][0], 36.0)
+    assert np.isclose(b.features.face[adj[0].updated, FACE["centroid"]][0], 36.0)
     # its four edges follow it; the far end stays exact
     moved_edges = [x for x in m.edges if x.source == "adjacency"]
     assert len(moved_edges) == 4
     for x in moved_edges:
-        assert np.isclose(b.features.edge[x.updated, EDGE['centroid']][0], 36.0)
+        assert np.isclose(b.features.edge[x.updated, EDGE["centroid"]][0], 36.0)
 
 
 def test_methods_are_pluggable_and_respect_seeds():
@@ -63,4 +63,12 @@ def test_seed_subsets_for_the_ablations_are_fixed_fractions():
     assert len(half.faces) == 6 and len(half.edges) == 2 and half.vertices == []
     assert set(half.faces) <= set(base.faces) and _seed_subset(base, 0.3).faces == half.faces
     assert _seed_subset(base, 0.0).faces == [] and _seed_subset(base, 1.0).faces == base.faces
-    assert {"model", "clr", "model-single", "model-nocond", "model-seed30", "model-seed0", "model-nomargin"} <= THRESHOLDED
+    assert {
+        "model",
+        "clr",
+        "model-single",
+        "model-nocond",
+        "model-seed30",
+        "model-seed0",
+        "model-nomargin",
+    } <= THRESHOLDED

@@ -9,8 +9,10 @@ coords = st.floats(min_value=-100.0, max_value=100.0, allow_nan=False, allow_inf
 
 
 def point_sets(dim):
-    return st.tuples(arrays(float, st.tuples(st.integers(0, 40), st.just(dim)), elements=coords),
-                     arrays(float, st.tuples(st.integers(0, 40), st.just(dim)), elements=coords))
+    return st.tuples(
+        arrays(float, st.tuples(st.integers(0, 40), st.just(dim)), elements=coords),
+        arrays(float, st.tuples(st.integers(0, 40), st.just(dim)), elements=coords),
+    )
 
 
 @settings(max_examples=200, deadline=None)
@@ -23,8 +25,11 @@ def test_grid_pairs_equal_brute_force(sets, delta):
 
 
 @settings(max_examples=100, deadline=None)
-@given(arrays(float, st.tuples(st.integers(1, 30), st.just(3)), elements=coords),
-       st.floats(min_value=1e-3, max_value=5.0), st.data())
+@given(
+    arrays(float, st.tuples(st.integers(1, 30), st.just(3)), elements=coords),
+    st.floats(min_value=1e-3, max_value=5.0),
+    st.data(),
+)
 def test_grid_finds_perturbed_copies(a, delta, data):
     # every point moved by less than delta must be found, whatever the grid alignment
     direction = data.draw(arrays(float, a.shape, elements=st.floats(-1, 1)))

@@ -14,8 +14,7 @@ from brepmatch.errors import BadInputError
 from brepmatch.features import layout
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape, placed
-from brepmatch.matching.alignment import (Alignment, random_motion, read_transform, rotation_about,
-                                          rotation_angle_deg)
+from brepmatch.matching.alignment import Alignment, random_motion, read_transform, rotation_about, rotation_angle_deg
 from brepmatch.matching.methods import match
 from brepmatch.matching.registration import kabsch, register
 from brepmatch.matching.result import from_json, to_json
@@ -126,13 +125,16 @@ def test_transform_round_trips_through_the_matches_file(example_parts, tmp_path)
     assert again.mapping("faces") == got.mapping("faces")
 
 
-@pytest.mark.parametrize("text, why", [
-    ('{"matrix": [1, 2, 3]}', "4x4"),
-    ('{"matrix": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}', "not a rotation"),
-    ('{"matrix": [[-1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}', "not a rotation"),
-    ('{"rotation": 5}', "needs a 'matrix'"),
-    ("not json", "not a JSON"),
-])
+@pytest.mark.parametrize(
+    "text, why",
+    [
+        ('{"matrix": [1, 2, 3]}', "4x4"),
+        ('{"matrix": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}', "not a rotation"),
+        ('{"matrix": [[-1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}', "not a rotation"),
+        ('{"rotation": 5}', "needs a 'matrix'"),
+        ("not json", "not a JSON"),
+    ],
+)
 def test_bad_transform_files_are_refused(tmp_path, text, why):
     path = tmp_path / "t.json"
     path.write_text(text)
@@ -150,8 +152,12 @@ def test_moved_features_equal_features_of_the_moved_shape(name):
     """The numpy fast path of placed() equals reading the moved shape again."""
     from brepmatch.kernel.placement import nurbs_converted
 
-    shape = {"holes": parts.box_with_holes, "fillets": parts.filleted_chamfered_block, "sphere": parts.sphere,
-             "nurbs": lambda: nurbs_converted(parts.filleted_chamfered_block())[0]}[name]()
+    shape = {
+        "holes": parts.box_with_holes,
+        "fillets": parts.filleted_chamfered_block,
+        "sphere": parts.sphere,
+        "nurbs": lambda: nurbs_converted(parts.filleted_chamfered_block())[0],
+    }[name]()
     m = _motion(11, 60.0)
     fast, slow = placed(from_shape(shape), m).features, from_shape(moved(shape, m)).features
     size = from_shape(shape).size()

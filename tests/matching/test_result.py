@@ -8,9 +8,24 @@ from brepmatch.matching.result import Match, Matches, from_json, read_json, writ
 
 def test_round_trip_and_one_to_one(tmp_path):
     m = Matches(faces=[Match(0, 1, 1.0, "exact"), Match(2, 0, 0.8, "model", (3,))], method="model", threshold=0.7)
-    data = {"format": "brepmatch.matches", "version": 1, "method": "model", "threshold": 0.7,
-            "faces": [{"original": x.original, "updated": x.updated, "score": x.score, "source": x.source,
-                       **({"also": list(x.also)} if x.also else {})} for x in m.faces], "edges": [], "vertices": []}
+    data = {
+        "format": "brepmatch.matches",
+        "version": 1,
+        "method": "model",
+        "threshold": 0.7,
+        "faces": [
+            {
+                "original": x.original,
+                "updated": x.updated,
+                "score": x.score,
+                "source": x.source,
+                **({"also": list(x.also)} if x.also else {}),
+            }
+            for x in m.faces
+        ],
+        "edges": [],
+        "vertices": [],
+    }
     p = tmp_path / "m.json"
     write_json_atomic(data, p)
     back, _ = read_json(p)

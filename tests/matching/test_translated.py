@@ -23,7 +23,9 @@ def _moved(shape, t):
 
 
 @settings(max_examples=8, deadline=None)
-@given(t=st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-20, 20)).filter(lambda v: np.linalg.norm(v) > 0.1))
+@given(
+    t=st.tuples(st.floats(-20, 20), st.floats(-20, 20), st.floats(-20, 20)).filter(lambda v: np.linalg.norm(v) > 0.1)
+)
 def test_a_moved_part_is_matched_entity_for_entity(t):
     s = parts.box_with_holes()
     a, b = from_shape(s), from_shape(_moved(s, t))
@@ -36,7 +38,9 @@ def test_a_moved_part_is_matched_entity_for_entity(t):
 
 
 def _with_boss(x):
-    return BRepAlgoAPI_Fuse(parts.box(60.0, 30.0, 8.0), BRepPrimAPI_MakeBox(gp_Pnt(x, 10.0, 8.0), 8.0, 6.0, 5.0).Shape()).Shape()
+    return BRepAlgoAPI_Fuse(
+        parts.box(60.0, 30.0, 8.0), BRepPrimAPI_MakeBox(gp_Pnt(x, 10.0, 8.0), 8.0, 6.0, 5.0).Shape()
+    ).Shape()
 
 
 def test_a_moved_boss_is_matched_and_nothing_else():

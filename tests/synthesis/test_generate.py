@@ -16,8 +16,24 @@ KINDS = ("faces", "edges", "vertices")
 
 
 def _gen(out, kind="complete", workers=2, procedural=5, variations="2-3"):
-    code = main(["generate", "--procedural", str(procedural), "--out", str(out), "--kind", kind,
-                 "--variations", variations, "--seed", "7", "--workers", str(workers), "--quiet"])
+    code = main(
+        [
+            "generate",
+            "--procedural",
+            str(procedural),
+            "--out",
+            str(out),
+            "--kind",
+            kind,
+            "--variations",
+            variations,
+            "--seed",
+            "7",
+            "--workers",
+            str(workers),
+            "--quiet",
+        ]
+    )
     assert code == 0
     return json.loads((out / "dataset.json").read_text())
 
@@ -59,7 +75,9 @@ def test_truth_invariants(dataset):
         from brepmatch.features.layout import FACE
 
         for m in kept:  # unchanged faces coincide
-            assert np.allclose(F[m.original, FACE["centroid"]], upd.features.face[m.updated, FACE["centroid"]], atol=1e-6)
+            assert np.allclose(
+                F[m.original, FACE["centroid"]], upd.features.face[m.updated, FACE["centroid"]], atol=1e-6
+            )
             assert np.isclose(F[m.original, FACE["area"]][0], upd.features.face[m.updated, FACE["area"]][0], rtol=1e-6)
 
 
@@ -100,8 +118,9 @@ def test_raising_the_variation_range_extends_like_a_fresh_run(tmp_path):
     assert card["variations"] == [1, 60] and card["pairs"] > len(kept)
     _gen(wide, procedural=3, variations="1-60")
     assert _files(small) == _files(wide)
-    code = main(["generate", "--procedural", "3", "--out", str(small), "--variations", "2-60", "--seed", "7",
-                 "--quiet"])
+    code = main(
+        ["generate", "--procedural", "3", "--out", str(small), "--variations", "2-60", "--seed", "7", "--quiet"]
+    )
     assert code == 2
 
 
@@ -123,8 +142,22 @@ def test_kinds_use_their_families(tmp_path, kind):
 
 def test_every_takes_a_spread_out_subset(tmp_path):
     out = tmp_path / "every"
-    code = main(["generate", "--procedural", "4", "--every", "2", "--out", str(out), "--variations", "1-1",
-                 "--workers", "1", "--quiet"])
+    code = main(
+        [
+            "generate",
+            "--procedural",
+            "4",
+            "--every",
+            "2",
+            "--out",
+            str(out),
+            "--variations",
+            "1-1",
+            "--workers",
+            "1",
+            "--quiet",
+        ]
+    )
     assert code == 0
     card = json.loads((out / "dataset.json").read_text())
     assert card["parts"]["listed"] == 2 and card["every"] == 2

@@ -15,8 +15,13 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 playwright = pytest.importorskip("playwright.sync_api", reason="playwright not installed (scripts/setup.sh --test)")
 pytestmark = pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian chromium not installed")
 
-ARGS = ["--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-        "--ignore-gpu-blocklist"]
+ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+]
 
 
 @pytest.fixture
@@ -27,7 +32,9 @@ def page_for(bracket, tmp_path):
     def open_page(review_path=None):
         a, b, m = bracket
         review = rv.new_review(a, b, None, "adjacency") if review_path else None
-        srv = serve(make_server(scene(a, b, m), port=0, review=review, review_path=str(review_path) if review_path else None))
+        srv = serve(
+            make_server(scene(a, b, m), port=0, review=review, review_path=str(review_path) if review_path else None)
+        )
         servers.append(srv)
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         browsers.append(browser)

@@ -37,8 +37,9 @@ def _get(url):
 
 
 def _post(url, body):
-    req = urllib.request.Request(url, data=json.dumps(body).encode(), method="POST",
-                                 headers={"Content-Type": "application/json"})
+    req = urllib.request.Request(
+        url, data=json.dumps(body).encode(), method="POST", headers={"Content-Type": "application/json"}
+    )
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
             return r.status, json.loads(r.read())
@@ -99,8 +100,19 @@ def test_port_in_use_is_a_clear_error(bracket, capsys, matches_file):
     s.listen(1)
     port = s.getsockname()[1]
     try:
-        code = main(["view", str(a.path), str(b.path), "--matches", str(matches_file), "--port", str(port),
-                     "--no-browser", "--quiet"])
+        code = main(
+            [
+                "view",
+                str(a.path),
+                str(b.path),
+                "--matches",
+                str(matches_file),
+                "--port",
+                str(port),
+                "--no-browser",
+                "--quiet",
+            ]
+        )
     finally:
         s.close()
     assert code == 2 and f"port {port}" in capsys.readouterr().err
@@ -122,8 +134,25 @@ def test_matches_for_other_parts_is_refused(bracket, tmp_path, capsys):
 def test_render_writes_a_png_of_the_pair(bracket, matches_file, tmp_path):
     a, b, m = bracket
     out = tmp_path / "pair.png"
-    assert main(["render", str(a.path), str(b.path), "--matches", str(matches_file), "-o", str(out), "--view", "iso",
-                 "--size", "600x300", "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "render",
+                str(a.path),
+                str(b.path),
+                "--matches",
+                str(matches_file),
+                "-o",
+                str(out),
+                "--view",
+                "iso",
+                "--size",
+                "600x300",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     import matplotlib.image as mpimg
 
     img = mpimg.imread(out)

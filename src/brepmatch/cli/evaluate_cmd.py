@@ -13,9 +13,12 @@ DEFAULT_THRESHOLDS = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9"
 
 
 def add_parser(sub):
-    p = sub.add_parser("evaluate", help="score matching methods on a dataset's pairs",
-                       description="Run each method on each pair of a dataset split and print the "
-                       "paper-style table (all updated entities, then those exact matching leaves unsettled).")
+    p = sub.add_parser(
+        "evaluate",
+        help="score matching methods on a dataset's pairs",
+        description="Run each method on each pair of a dataset split and print the "
+        "paper-style table (all updated entities, then those exact matching leaves unsettled).",
+    )
     p.add_argument("dataset", nargs="?", help="dataset folder (SPEC layout); optional with --review")
     p.add_argument("--split", default="test", help="train, val, test or all (default test)")
     p.add_argument("--methods", default="exact,overlap,adjacency,model", help="comma-separated method names")
@@ -23,10 +26,20 @@ def add_parser(sub):
     p.add_argument("--out", default=None, help="write metrics.csv, metrics_unsettled.csv, pairs.csv and plots here")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--limit", type=int, default=None, help="evaluate only the first N pairs of the split")
-    p.add_argument("--renders", type=int, default=3, help="with --out: render this many worst pairs of the last "
-                   "method (at 0.7 if it takes a threshold) into OUT/worst (default 3; 0 for none)")
-    p.add_argument("--review", action="append", default=[], metavar="REVIEW.json",
-                   help="count the judgements of review files (from 'view --review') per entity type; repeatable")
+    p.add_argument(
+        "--renders",
+        type=int,
+        default=3,
+        help="with --out: render this many worst pairs of the last "
+        "method (at 0.7 if it takes a threshold) into OUT/worst (default 3; 0 for none)",
+    )
+    p.add_argument(
+        "--review",
+        action="append",
+        default=[],
+        metavar="REVIEW.json",
+        help="count the judgements of review files (from 'view --review') per entity type; repeatable",
+    )
     return p
 
 
@@ -39,12 +52,16 @@ def review_table(paths: list[str]) -> str:
         for k, row in summary(load_review(p)).items():
             for c, n in row.items():
                 tot[k][c] += n
-    lines = [f"== review judgements ({len(paths)} file{'s' if len(paths) != 1 else ''}) ==",
-             f"{'':<12}" + "".join(f"{k:>10}" for k in tot)]
+    lines = [
+        f"== review judgements ({len(paths)} file{'s' if len(paths) != 1 else ''}) ==",
+        f"{'':<12}" + "".join(f"{k:>10}" for k in tot),
+    ]
     for c in ("judged", *VERDICTS):
         lines.append(f"{c:<12}" + "".join(f"{tot[k][c]:>10}" for k in tot))
-    lines.append(f"{'wrong %':<12}" + "".join(
-        f"{100 * (tot[k]['wrong'] + tot[k]['extraneous']) / max(tot[k]['judged'], 1):>9.1f}%" for k in tot))
+    lines.append(
+        f"{'wrong %':<12}"
+        + "".join(f"{100 * (tot[k]['wrong'] + tot[k]['extraneous']) / max(tot[k]['judged'], 1):>9.1f}%" for k in tot)
+    )
     return "\n".join(lines)
 
 
@@ -71,8 +88,9 @@ def run(args) -> int:
 
 
 def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> int:
-    records, failed = evaluate(args.dataset, args.split, methods, thresholds, workers=args.workers,
-                               progress=not args.quiet, limit=args.limit)
+    records, failed = evaluate(
+        args.dataset, args.split, methods, thresholds, workers=args.workers, progress=not args.quiet, limit=args.limit
+    )
     pool = pooled(records)
     print(report.table(pool, "all", methods))
     print(report.table(pool, "unsettled", methods))

@@ -17,10 +17,13 @@ def _range(text: str) -> tuple[int, int]:
 
 
 def add_parser(sub):
-    p = sub.add_parser("generate", help="make a dataset of part variations with ground-truth matches",
-                       description="Edit every source part in the kernel (geometric deformations and/or "
-                       "constructive operations) and write (original, updated, truth) pairs in the SPEC "
-                       "dataset layout. Resumable: rerun the same command to continue.")
+    p = sub.add_parser(
+        "generate",
+        help="make a dataset of part variations with ground-truth matches",
+        description="Edit every source part in the kernel (geometric deformations and/or "
+        "constructive operations) and write (original, updated, truth) pairs in the SPEC "
+        "dataset layout. Resumable: rerun the same command to continue.",
+    )
     p.add_argument("--corpus", default=None, help="folder of source STEP files (e.g. ../shared/corpus)")
     p.add_argument("--out", required=True, help="dataset folder to write (or resume)")
     p.add_argument("--kind", default="complete", choices=DATASET_KINDS)
@@ -30,11 +33,18 @@ def add_parser(sub):
     p.add_argument("--limit", type=int, default=None, help="use only the first N source parts")
     p.add_argument("--every", type=int, default=1, help="use every K-th source part (a spread-out subset)")
     p.add_argument("--procedural", type=int, default=0, help="add N procedural parts to the sources")
-    p.add_argument("--splits", default=None,
-                   help="generate only the parts of these splits, e.g. val,test (the same pairs as in the full "
-                   "dataset; rerun without it to add the rest)")
-    p.add_argument("--time-limit", type=float, default=None,
-                   help="start no new part after N seconds (the card covers what is done; rerun to continue)")
+    p.add_argument(
+        "--splits",
+        default=None,
+        help="generate only the parts of these splits, e.g. val,test (the same pairs as in the full "
+        "dataset; rerun without it to add the rest)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        help="start no new part after N seconds (the card covers what is done; rerun to continue)",
+    )
     p.add_argument("--max-faces", type=int, default=None, help="skip source parts with more faces than this")
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
@@ -46,17 +56,34 @@ def run(args) -> int:
     from brepmatch.locking import output_lock
 
     with output_lock(args.out, "generate"):
-        card = generate(args.corpus, args.out, kind=args.kind, variations=_range(args.variations), seed=args.seed,
-                        workers=args.workers, limit=args.limit, procedural_count=args.procedural,
-                        part_timeout=args.part_timeout, progress=not args.quiet, every=args.every,
-                        splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
-                        time_limit=args.time_limit, max_faces=args.max_faces)
+        card = generate(
+            args.corpus,
+            args.out,
+            kind=args.kind,
+            variations=_range(args.variations),
+            seed=args.seed,
+            workers=args.workers,
+            limit=args.limit,
+            procedural_count=args.procedural,
+            part_timeout=args.part_timeout,
+            progress=not args.quiet,
+            every=args.every,
+            splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
+            time_limit=args.time_limit,
+            max_faces=args.max_faces,
+        )
     if not args.quiet:
-        print(f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
-              f"{card['rejected_total']} variations rejected) -> {args.out}")
+        print(
+            f"{card['pairs']} pairs from {card['parts']['used']} parts ({card['parts']['skipped']} skipped, "
+            f"{card['rejected_total']} variations rejected) -> {args.out}"
+        )
         print("  splits: " + ", ".join(f"{k} {v}" for k, v in card["split_pairs"].items()))
-        print("  share of updated entities with a true match: " +
-              ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_with_true_match"].items()))
-        print("  share of true matches exact matching finds: " +
-              ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_of_truth_found_by_exact"].items()))
+        print(
+            "  share of updated entities with a true match: "
+            + ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_with_true_match"].items())
+        )
+        print(
+            "  share of true matches exact matching finds: "
+            + ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_of_truth_found_by_exact"].items())
+        )
     return 0

@@ -6,15 +6,21 @@ from brepmatch.synthesis.xt_import import import_pairs
 
 
 def add_parser(sub):
-    p = sub.add_parser("import-xt-pairs", help="import XT variation pairs with BTI/ExportId truth as a dataset",
-                       description="Turn a folder in the released layout (BrepsWithReference/*.x_t, "
-                       "Matches/*.json) into the SPEC dataset layout: STEP copies of both parts and "
-                       "truth.json from the id correspondences. Every pair goes to the test split.")
+    p = sub.add_parser(
+        "import-xt-pairs",
+        help="import XT variation pairs with BTI/ExportId truth as a dataset",
+        description="Turn a folder in the released layout (BrepsWithReference/*.x_t, "
+        "Matches/*.json) into the SPEC dataset layout: STEP copies of both parts and "
+        "truth.json from the id correspondences. Every pair goes to the test split.",
+    )
     p.add_argument("dir", help="folder with BrepsWithReference/ and Matches/")
     p.add_argument("--out", required=True, help="dataset folder to write")
-    p.add_argument("--all-pairs", action="store_true",
-                   help="also pair every two variations Vi, Vj of a model (truth composed through V0): "
-                   "6 pairs per model instead of 3")
+    p.add_argument(
+        "--all-pairs",
+        action="store_true",
+        help="also pair every two variations Vi, Vj of a model (truth composed through V0): "
+        "6 pairs per model instead of 3",
+    )
     return p
 
 

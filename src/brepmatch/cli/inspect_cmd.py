@@ -10,9 +10,12 @@ from brepmatch.loading.part import load
 
 
 def add_parser(sub):
-    p = sub.add_parser("inspect", help="list a part's entities with their indices and geometry",
-                       description="List every face, edge and vertex of a part with its index and "
-                       "geometry (SPEC form with --json; a readable table otherwise).")
+    p = sub.add_parser(
+        "inspect",
+        help="list a part's entities with their indices and geometry",
+        description="List every face, edge and vertex of a part with its index and "
+        "geometry (SPEC form with --json; a readable table otherwise).",
+    )
     p.add_argument("file", help="STEP, IGES, BREP or Parasolid text (.x_t) file")
     p.add_argument("--json", action="store_true", help="print the SPEC JSON form")
     p.add_argument("--all", action="store_true", help="list every entity in the table (default: 20 per type)")
@@ -25,8 +28,10 @@ def _fmt(xs) -> str:
 
 def table(d: dict, limit: int | None) -> str:
     c = d["counts"]
-    lines = [f"{d['path']}  [{d['format']}, {d['units']}, {d['solids']} solid(s)]",
-             "  " + "  ".join(f"{k} {v}" for k, v in c.items())]
+    lines = [
+        f"{d['path']}  [{d['format']}, {d['units']}, {d['solids']} solid(s)]",
+        "  " + "  ".join(f"{k} {v}" for k, v in c.items()),
+    ]
     for w in d["warnings"]:
         lines.append(f"  warning: {w}")
     surf = Counter(f["surface"] for f in d["faces"])
@@ -36,9 +41,19 @@ def table(d: dict, limit: int | None) -> str:
     lines.append("  curves:   " + ", ".join(f"{k} {v}" for k, v in curv.most_common()))
     lines.append("  edges:    " + ", ".join(f"{k} {v}" for k, v in conv.most_common()))
     sections = [
-        ("faces", f"{'face':>6}  {'surface':<10} {'area':>12}  centroid", lambda f: f"{f['index']:>6}  {f['surface']:<10} {f['area']:>12.4f}  {_fmt(f['centroid'])}"),
-        ("edges", f"{'edge':>6}  {'curve':<10} {'length':>12}  {'convexity':<10} vertices  centroid",
-         lambda e: f"{e['index']:>6}  {e['curve']:<10} {e['length']:>12.4f}  {e['convexity']:<10} {e['vertices'][0]:>4} {e['vertices'][1]:>4}  {_fmt(e['centroid'])}"),
+        (
+            "faces",
+            f"{'face':>6}  {'surface':<10} {'area':>12}  centroid",
+            lambda f: f"{f['index']:>6}  {f['surface']:<10} {f['area']:>12.4f}  {_fmt(f['centroid'])}",
+        ),
+        (
+            "edges",
+            f"{'edge':>6}  {'curve':<10} {'length':>12}  {'convexity':<10} vertices  centroid",
+            lambda e: (
+                f"{e['index']:>6}  {e['curve']:<10} {e['length']:>12.4f}  {e['convexity']:<10} "
+                f"{e['vertices'][0]:>4} {e['vertices'][1]:>4}  {_fmt(e['centroid'])}"
+            ),
+        ),
         ("vertices", f"{'vertex':>6}  point", lambda v: f"{v['index']:>6}  {_fmt(v['point'])}"),
     ]
     for key, head, row in sections:

@@ -7,8 +7,16 @@ import os
 import sys
 
 from brepmatch import __version__
-from brepmatch.cli import (evaluate_cmd, generate_cmd, import_xt_cmd, inspect_cmd, match_cmd, render_cmd,
-                           train_cmd, view_cmd)
+from brepmatch.cli import (
+    evaluate_cmd,
+    generate_cmd,
+    import_xt_cmd,
+    inspect_cmd,
+    match_cmd,
+    render_cmd,
+    train_cmd,
+    view_cmd,
+)
 from brepmatch.errors import BadInputError
 
 COMMANDS = (inspect_cmd, match_cmd, generate_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, import_xt_cmd)
@@ -21,8 +29,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="brepmatch", description="Match the faces, edges and vertices of an updated "
-                     "CAD part to the original's.")
+    parser = _Parser(
+        prog="brepmatch", description="Match the faces, edges and vertices of an updated CAD part to the original's."
+    )
     parser.add_argument("--version", action="version", version=f"brepmatch {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for cmd in COMMANDS:
@@ -51,8 +60,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - the one place internal errors are reported
         if os.environ.get("BREPMATCH_DEBUG"):
             raise
-        sys.stderr.write(f"brepmatch: internal error: {type(exc).__name__}: {exc} "
-                         "(set BREPMATCH_DEBUG=1 for the traceback)\n")
+        sys.stderr.write(
+            f"brepmatch: internal error: {type(exc).__name__}: {exc} (set BREPMATCH_DEBUG=1 for the traceback)\n"
+        )
         return 1
 
 

@@ -12,22 +12,40 @@ from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
 
 
 def add_parser(sub):
-    p = sub.add_parser("match", help="match the entities of an updated part to the original's",
-                       description="Match the faces, edges and vertices of NEW (the updated part) to "
-                       "those of OLD (the original) and print a summary; -o writes the SPEC matches file.")
+    p = sub.add_parser(
+        "match",
+        help="match the entities of an updated part to the original's",
+        description="Match the faces, edges and vertices of NEW (the updated part) to "
+        "those of OLD (the original) and print a summary; -o writes the SPEC matches file.",
+    )
     p.add_argument("old", help="original part (STEP, IGES, BREP or Parasolid .x_t)")
     p.add_argument("new", help="updated part")
     p.add_argument("-o", "--output", help="write the matches file here (JSON)")
-    p.add_argument("--method", default=DEFAULT_METHOD, help=f"matching method: {', '.join(sorted(METHODS))} "
-                   f"(default {DEFAULT_METHOD})")
+    p.add_argument(
+        "--method",
+        default=DEFAULT_METHOD,
+        help=f"matching method: {', '.join(sorted(METHODS))} (default {DEFAULT_METHOD})",
+    )
     p.add_argument("--threshold", type=float, default=None, help="score threshold for scoring methods, in [0, 1]")
     p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
-    p.add_argument("--delta", type=float, default=None, help="exact-match distance δ in mm "
-                   "(default: 1e-5 of the pair's bounding-box diagonal)")
-    p.add_argument("--no-align", action="store_true", help="match the parts as the files place them "
-                   "(default: first find the rigid motion that puts OLD where NEW lies)")
-    p.add_argument("--transform", metavar="T.json", help="move OLD by this rigid motion before matching "
-                   "instead of finding one: {\"matrix\": 4x4 row-major, mm}, or a matches file's transform")
+    p.add_argument(
+        "--delta",
+        type=float,
+        default=None,
+        help="exact-match distance δ in mm (default: 1e-5 of the pair's bounding-box diagonal)",
+    )
+    p.add_argument(
+        "--no-align",
+        action="store_true",
+        help="match the parts as the files place them "
+        "(default: first find the rigid motion that puts OLD where NEW lies)",
+    )
+    p.add_argument(
+        "--transform",
+        metavar="T.json",
+        help="move OLD by this rigid motion before matching "
+        'instead of finding one: {"matrix": 4x4 row-major, mm}, or a matches file\'s transform',
+    )
     return p
 
 

@@ -10,8 +10,11 @@ from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 def add_parser(sub):
     from brepmatch.viewing.render import VIEWS
 
-    p = sub.add_parser("render", help="write a picture of two parts coloured by their matches",
-                       description="Headless PNG of OLD (left) and NEW (right), matched faces in the same colour.")
+    p = sub.add_parser(
+        "render",
+        help="write a picture of two parts coloured by their matches",
+        description="Headless PNG of OLD (left) and NEW (right), matched faces in the same colour.",
+    )
     add_pair_arguments(p)
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
     p.add_argument("--view", default="iso", choices=sorted(VIEWS), help="camera direction (default iso)")
@@ -32,8 +35,15 @@ def run(args) -> int:
     if not args.output.lower().endswith(".png"):
         raise BadInputError(f"-o must name a .png file, got {args.output!r}")
     old, new, matches = load_pair_and_matches(args)
-    out = render(old, new, matches, args.output, args.view, (w, h),
-                 title=f"{Path(new.path).name} vs {Path(old.path).name} ({matches.method or 'matches'})")
+    out = render(
+        old,
+        new,
+        matches,
+        args.output,
+        args.view,
+        (w, h),
+        title=f"{Path(new.path).name} vs {Path(old.path).name} ({matches.method or 'matches'})",
+    )
     if not args.quiet:
         print(f"wrote {out}")
     return 0

@@ -8,9 +8,12 @@ from brepmatch.errors import BadInputError
 
 
 def add_parser(sub):
-    p = sub.add_parser("train", help="train the learned matcher on a generated dataset",
-                       description="Train on the dataset's train split, validate on val, keep the best "
-                       "checkpoint; resumable (rerun the same command to continue).")
+    p = sub.add_parser(
+        "train",
+        help="train the learned matcher on a generated dataset",
+        description="Train on the dataset's train split, validate on val, keep the best "
+        "checkpoint; resumable (rerun the same command to continue).",
+    )
     p.add_argument("dataset")
     p.add_argument("--out", default="model.safetensors")
     p.add_argument("--epochs", type=int, default=12)
@@ -18,12 +21,21 @@ def add_parser(sub):
     p.add_argument("--clr", action="store_true", help="train the contrastive (CLR) baseline instead")
     p.add_argument("--max-pairs", type=int, default=None, help="use at most N training pairs")
     p.add_argument("--time-limit", type=float, default=None, help="stop after the epoch that passes N seconds")
-    p.add_argument("--config", default=None, help='JSON overrides, e.g. \'{"neg_weight": 1.0}\'')
+    p.add_argument("--config", default=None, help="JSON overrides, e.g. '{\"neg_weight\": 1.0}'")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--init", default=None, metavar="MODEL",
-                   help="start from this model file's weights (fine-tuning; same network required)")
-    p.add_argument("--mix", action="append", default=[], metavar="DATASET[:SPLIT[:N]]",
-                   help="also train on this dataset's split (default train), at most N pairs; repeatable")
+    p.add_argument(
+        "--init",
+        default=None,
+        metavar="MODEL",
+        help="start from this model file's weights (fine-tuning; same network required)",
+    )
+    p.add_argument(
+        "--mix",
+        action="append",
+        default=[],
+        metavar="DATASET[:SPLIT[:N]]",
+        help="also train on this dataset's split (default train), at most N pairs; repeatable",
+    )
     return p
 
 
@@ -43,10 +55,22 @@ def run(args) -> int:
     from brepmatch.locking import output_lock
 
     with output_lock(Path(args.out).with_suffix(".training"), "train"):  # the run folder beside the model
-        card = train(args.dataset, args.out, epochs=args.epochs, workers=args.workers, progress=not args.quiet,
-                     config={**base, **extra}, max_pairs=args.max_pairs, time_limit=args.time_limit, seed=args.seed,
-                     init=args.init, mix=[Mix.parse(m) for m in args.mix])
+        card = train(
+            args.dataset,
+            args.out,
+            epochs=args.epochs,
+            workers=args.workers,
+            progress=not args.quiet,
+            config={**base, **extra},
+            max_pairs=args.max_pairs,
+            time_limit=args.time_limit,
+            seed=args.seed,
+            init=args.init,
+            mix=[Mix.parse(m) for m in args.mix],
+        )
     if not args.quiet:
-        print(f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
-              f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}")
+        print(
+            f"best val loss {card.get('best_val_loss', float('nan')):.4f} after {card.get('epochs')} epochs "
+            f"({card.get('seconds')} s, {card.get('train_pairs')} train pairs) -> {args.out}"
+        )
     return 0

@@ -10,15 +10,21 @@ from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 
 
 def add_parser(sub):
-    p = sub.add_parser("view", help="show the matches of two parts in the browser",
-                       description="Serve a page on 127.0.0.1 that shows OLD and NEW side by side (or overlaid) "
-                       "with matched entities in the same colour; --review records a person's judgements.")
+    p = sub.add_parser(
+        "view",
+        help="show the matches of two parts in the browser",
+        description="Serve a page on 127.0.0.1 that shows OLD and NEW side by side (or overlaid) "
+        "with matched entities in the same colour; --review records a person's judgements.",
+    )
     add_pair_arguments(p)
     p.add_argument("--port", type=int, default=8765, help="port on 127.0.0.1 (default 8765; 0 picks a free one)")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser, just print the address")
-    p.add_argument("--review", metavar="OUT.json", help="review mode: judgements are saved here as they are made "
-                   "(an existing file for these parts is continued)")
+    p.add_argument(
+        "--review",
+        metavar="OUT.json",
+        help="review mode: judgements are saved here as they are made (an existing file for these parts is continued)",
+    )
     return p
 
 
@@ -34,8 +40,11 @@ def run(args) -> int:
     old, new, matches = load_pair_and_matches(args)
     review = None
     if args.review:
-        review = (rv.load_review(args.review, old, new) if Path(args.review).exists()
-                  else rv.new_review(old, new, args.matches, matches.method))
+        review = (
+            rv.load_review(args.review, old, new)
+            if Path(args.review).exists()
+            else rv.new_review(old, new, args.matches, matches.method)
+        )
         rv.save_review(review, args.review)
     sc = scene(old, new, matches)
     server = make_server(sc, args.host, args.port, review, args.review)

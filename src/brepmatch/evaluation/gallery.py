@@ -18,8 +18,9 @@ def worst_pairs(records: list[Record], method: str, threshold: float | None, cou
     return [(p, w) for p, w in ranked[:count] if w > 0]
 
 
-def render_worst(dataset: str, records: list[Record], method: str, threshold: float | None, out: Path,
-                 count: int = 3) -> list[Path]:
+def render_worst(
+    dataset: str, records: list[Record], method: str, threshold: float | None, out: Path, count: int = 3
+) -> list[Path]:
     """Render the worst pairs of ``method`` into ``out/worst`` (one PNG per pair)."""
     from brepmatch.loading.part import load
     from brepmatch.matching.methods import match

@@ -65,7 +65,7 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     unsettled = {k: set(range(n[k])) - {m.updated for m in settled.of(k)} for k in KINDS}
     out = []
     for method in methods:
-        for t in (thresholds if method in THRESHOLDED else [None]):
+        for t in thresholds if method in THRESHOLDED else [None]:
             t0 = time.perf_counter()
             pred = match(orig, upd, method, threshold=t, align=False)
             dt = time.perf_counter() - t0
@@ -93,8 +93,15 @@ def _run(args) -> list[Record] | str:
         return f"{pair.name}: {exc}"
 
 
-def evaluate(dataset: str, split: str | None, methods: list[str], thresholds: list[float],
-             workers: int = 1, progress: bool = True, limit: int | None = None) -> tuple[list[Record], list[str]]:
+def evaluate(
+    dataset: str,
+    split: str | None,
+    methods: list[str],
+    thresholds: list[float],
+    workers: int = 1,
+    progress: bool = True,
+    limit: int | None = None,
+) -> tuple[list[Record], list[str]]:
     """Records for every pair × method × threshold × subset × entity type, and skipped pairs."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:

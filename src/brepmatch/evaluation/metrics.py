@@ -51,9 +51,14 @@ class Counts:
         return r["incorrect"] + r["false_positive"]
 
 
-def classify(pred: Matches, truth: Matches, n_updated: dict[str, int],
-             subset: dict[str, set[int]] | None = None,
-             unlabelled: dict | None = None, split_original: dict | None = None) -> dict[str, Counts]:
+def classify(
+    pred: Matches,
+    truth: Matches,
+    n_updated: dict[str, int],
+    subset: dict[str, set[int]] | None = None,
+    unlabelled: dict | None = None,
+    split_original: dict | None = None,
+) -> dict[str, Counts]:
     """Counts per entity type; ``subset`` restricts each type to those updated indices.
 
     ``unlabelled`` (from a truth file: ``{"original": {kind: [i..]}, "updated": {kind: [j..]}}``)

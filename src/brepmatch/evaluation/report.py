@@ -8,10 +8,20 @@ from pathlib import Path
 from brepmatch.evaluation.metrics import CLASSES
 from brepmatch.matching.result import KINDS
 
-LABELS = {"true_positive": "true positive", "true_negative": "true negative", "missed": "missed",
-          "incorrect": "incorrect", "false_positive": "false positive"}
-COLOURS = {"true_positive": "#2e7d32", "true_negative": "#81c784", "missed": "#fbc02d",
-           "incorrect": "#c62828", "false_positive": "#ef9a9a"}
+LABELS = {
+    "true_positive": "true positive",
+    "true_negative": "true negative",
+    "missed": "missed",
+    "incorrect": "incorrect",
+    "false_positive": "false positive",
+}
+COLOURS = {
+    "true_positive": "#2e7d32",
+    "true_negative": "#81c784",
+    "missed": "#fbc02d",
+    "incorrect": "#c62828",
+    "false_positive": "#ef9a9a",
+}
 
 
 def _keys(pool: dict, subset: str) -> list[tuple]:
@@ -62,13 +72,25 @@ def write_pairs_csv(records: list, path: Path) -> None:
     """Per pair, method, threshold, subset and entity type: the class counts and time."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["pair", "method", "threshold", "subset", "entity", *CLASSES, "entities", "correct", "wrong",
-                    "seconds"])
+        w.writerow(
+            ["pair", "method", "threshold", "subset", "entity", *CLASSES, "entities", "correct", "wrong", "seconds"]
+        )
         for r in records:
             n = max(sum(r.counts), 1)
-            w.writerow([r.pair, r.method, "" if r.threshold is None else r.threshold, r.subset, r.kind, *r.counts,
-                        sum(r.counts), f"{(r.counts[0] + r.counts[1]) / n:.4f}", f"{(r.counts[3] + r.counts[4]) / n:.4f}",
-                        f"{r.seconds:.4f}"])
+            w.writerow(
+                [
+                    r.pair,
+                    r.method,
+                    "" if r.threshold is None else r.threshold,
+                    r.subset,
+                    r.kind,
+                    *r.counts,
+                    sum(r.counts),
+                    f"{(r.counts[0] + r.counts[1]) / n:.4f}",
+                    f"{(r.counts[3] + r.counts[4]) / n:.4f}",
+                    f"{r.seconds:.4f}",
+                ]
+            )
 
 
 def plots(pool: dict, out: Path, subset: str = "all") -> list[Path]:

@@ -55,9 +55,16 @@ class Features:
         edge[:, layout.EDGE["origin"]] = canon[:, 3:6]
         samples = self.edge_samples.copy()
         samples[..., :3] = frame.points(samples[..., :3])
-        return replace(self, face=frame.matrix(face, layout.FACE), edge=frame.matrix(edge, layout.EDGE),
-                       loop=frame.matrix(self.loop, layout.LOOP), vertex=frame.matrix(self.vertex, layout.VERTEX),
-                       face_grid=frame.grid(self.face_grid), edge_samples=samples, ref=frame.centre)
+        return replace(
+            self,
+            face=frame.matrix(face, layout.FACE),
+            edge=frame.matrix(edge, layout.EDGE),
+            loop=frame.matrix(self.loop, layout.LOOP),
+            vertex=frame.matrix(self.vertex, layout.VERTEX),
+            face_grid=frame.grid(self.face_grid),
+            edge_samples=samples,
+            ref=frame.centre,
+        )
 
 
 #: free-form faces and edges within this share of the part's size (vertex box diagonal) of a
@@ -80,19 +87,48 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
     surf = kg.surface_data(index.faces, tol)
     ff.orient_recognised(surf)
     coedge_face = raw.loop_face[raw.coedge_loop] if len(raw.coedge_loop) else np.zeros(0, np.int64)
-    convexity = edge_convexity(index.faces, index.coedges, surf, raw.face_reversed, coedge_face,
-                               raw.coedge_edge, raw.coedge_reversed, geo.mid, geo.tangents[:, geo.points.shape[1] // 2],
-                               geo.mid_param, raw.edge_degenerate)
-    graph = build_graph(raw.loop_face, raw.loop_outer, raw.coedge_loop, raw.coedge_edge, raw.coedge_reversed,
-                        raw.edge_vertices, raw.edge_degenerate, raw.face_reversed, raw.face_solid,
-                        len(index.vertices), convexity)
-    grid = ff.uv_grid(index.faces, index.coedges, surf, raw.face_reversed, graph.coedge_face,
-                      graph.coedge_edge, geo.points, (geo.curves.code == surfaces.LINE) | raw.edge_degenerate)
+    convexity = edge_convexity(
+        index.faces,
+        index.coedges,
+        surf,
+        raw.face_reversed,
+        coedge_face,
+        raw.coedge_edge,
+        raw.coedge_reversed,
+        geo.mid,
+        geo.tangents[:, geo.points.shape[1] // 2],
+        geo.mid_param,
+        raw.edge_degenerate,
+    )
+    graph = build_graph(
+        raw.loop_face,
+        raw.loop_outer,
+        raw.coedge_loop,
+        raw.coedge_edge,
+        raw.coedge_reversed,
+        raw.edge_vertices,
+        raw.edge_degenerate,
+        raw.face_reversed,
+        raw.face_solid,
+        len(index.vertices),
+        convexity,
+    )
+    grid = ff.uv_grid(
+        index.faces,
+        index.coedges,
+        surf,
+        raw.face_reversed,
+        graph.coedge_face,
+        graph.coedge_edge,
+        geo.points,
+        (geo.curves.code == surfaces.LINE) | raw.edge_degenerate,
+    )
     return graph, assemble(index.faces, graph, surf, geo, grid, vxyz)
 
 
-def assemble(faces: list, graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeometry, grid: np.ndarray,
-             vxyz: np.ndarray) -> Features:
+def assemble(
+    faces: list, graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeometry, grid: np.ndarray, vxyz: np.ndarray
+) -> Features:
     """The feature matrices from what was read of the geometry (``faces``: the kernel faces,
     asked only for a box the samples cannot give)."""
     bbox = ff.face_bbox(faces, surf, graph.face_edges(), geo.bbox, grid)
@@ -111,7 +147,10 @@ def assemble(faces: list, graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeo
         vertex=vertex_matrix(vxyz, graph.vertex_degree()),
         face_grid=grid,
         edge_samples=np.concatenate([geo.points, geo.tangents], axis=-1),
-        surfaces=surf, edges=geo, ref=ref)
+        surfaces=surf,
+        edges=geo,
+        ref=ref,
+    )
 
 
 def moved_features(f: Features, graph: EntityGraph, faces: list, matrix: np.ndarray) -> Features:
@@ -127,12 +166,18 @@ def moved_features(f: Features, graph: EntityGraph, faces: list, matrix: np.ndar
         return np.concatenate([pt(fr[:, :1]), dr(fr[:, 1:])], axis=1)
 
     s, c, g = f.surfaces, f.edges.curves, f.edges
-    surf = replace(s, frame=frames(s.frame), centroid=pt(s.centroid), inertia=r @ s.inertia @ r.T,
-                   probe=np.stack([pt(s.probe[:, 0]), dr(s.probe[:, 1])], axis=1))
+    surf = replace(
+        s,
+        frame=frames(s.frame),
+        centroid=pt(s.centroid),
+        inertia=r @ s.inertia @ r.T,
+        probe=np.stack([pt(s.probe[:, 0]), dr(s.probe[:, 1])], axis=1),
+    )
     curves = replace(c, frame=frames(c.frame), centroid=pt(c.centroid))
     points = pt(g.points)
-    geo = replace(g, curves=curves, points=points, tangents=dr(g.tangents),
-                  bbox=edge_boxes(curves, points, graph.edge_degenerate))
+    geo = replace(
+        g, curves=curves, points=points, tangents=dr(g.tangents), bbox=edge_boxes(curves, points, graph.edge_degenerate)
+    )
     grid = f.face_grid.copy()
     grid[..., :3] = pt(grid[..., :3].astype(float))
     grid[..., 3:6] = dr(grid[..., 3:6].astype(float))

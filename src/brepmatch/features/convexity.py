@@ -18,16 +18,24 @@ from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH, UNDEFINED, first_tw
 SMOOTH_ANGLE = np.deg2rad(1.0)
 
 
-def material_normals(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed: np.ndarray,
-                     face_idx: np.ndarray, coedge_idx: np.ndarray, points: np.ndarray,
-                     params: np.ndarray) -> np.ndarray:
+def material_normals(
+    faces: list,
+    coedge_uses: list,
+    surf: kg.SurfaceData,
+    face_reversed: np.ndarray,
+    face_idx: np.ndarray,
+    coedge_idx: np.ndarray,
+    points: np.ndarray,
+    params: np.ndarray,
+) -> np.ndarray:
     """Outward (material) unit normals of faces ``face_idx`` at ``points`` on their boundary.
 
     Analytic faces are done in numpy from the point; free-form faces through the coedge's
     parameter-space curve at edge parameter ``params``.
     """
-    n = surfaces.surface_normals_at(surf.code[face_idx], surf.frame[face_idx], surf.radii[face_idx],
-                                    surf.angle[face_idx], points)
+    n = surfaces.surface_normals_at(
+        surf.code[face_idx], surf.frame[face_idx], surf.radii[face_idx], surf.angle[face_idx], points
+    )
     for row in np.flatnonzero(surf.code[face_idx] > surfaces.TORUS):
         f, c = face_idx[row], coedge_idx[row]
         try:
@@ -37,10 +45,19 @@ def material_normals(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_
     return np.where(face_reversed[face_idx, None], -n, n)
 
 
-def edge_convexity(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed: np.ndarray,
-                   coedge_face: np.ndarray, coedge_edge: np.ndarray, coedge_reversed: np.ndarray,
-                   mid: np.ndarray, mid_tangent: np.ndarray, mid_param: np.ndarray,
-                   degenerate: np.ndarray) -> np.ndarray:
+def edge_convexity(
+    faces: list,
+    coedge_uses: list,
+    surf: kg.SurfaceData,
+    face_reversed: np.ndarray,
+    coedge_face: np.ndarray,
+    coedge_edge: np.ndarray,
+    coedge_reversed: np.ndarray,
+    mid: np.ndarray,
+    mid_tangent: np.ndarray,
+    mid_param: np.ndarray,
+    degenerate: np.ndarray,
+) -> np.ndarray:
     """(E,) convexity codes (see :mod:`brepmatch.loading.graph`)."""
     n_e = len(mid)
     out = np.full(n_e, UNDEFINED, dtype=np.int64)

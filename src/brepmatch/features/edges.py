@@ -36,8 +36,9 @@ class EdgeGeometry:
         return self.params[:, EDGE_SAMPLES // 2]
 
 
-def edge_geometry(edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray,
-                  edge_vertices: np.ndarray, tol: float | None = None) -> EdgeGeometry:
+def edge_geometry(
+    edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray, edge_vertices: np.ndarray, tol: float | None = None
+) -> EdgeGeometry:
     """Sample every edge and compute its box: exact for lines and circles, the box of the
     arc-length samples for other curves (the kernel's optimal box costs more than the read).
     ``tol`` (mm): free-form curves within it of a line, circle or ellipse are described as one
@@ -75,8 +76,14 @@ def edge_boxes(curves: kg.CurveData, points: np.ndarray, degenerate: np.ndarray)
     return bbox
 
 
-def edge_matrix(geo: EdgeGeometry, convexity: np.ndarray, degenerate: np.ndarray,
-                seam: np.ndarray, edge_vertices: np.ndarray, ref: np.ndarray) -> np.ndarray:
+def edge_matrix(
+    geo: EdgeGeometry,
+    convexity: np.ndarray,
+    degenerate: np.ndarray,
+    seam: np.ndarray,
+    edge_vertices: np.ndarray,
+    ref: np.ndarray,
+) -> np.ndarray:
     """The (E, EDGE.width) feature matrix, canonical points taken relative to ``ref`` (3,)."""
     lay = layout.EDGE
     c = geo.curves

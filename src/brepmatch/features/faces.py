@@ -21,8 +21,15 @@ PCURVE_SAMPLES = 12
 GRID_CHANNELS = 7
 
 
-def _boundary_segments(faces: list, coedge_uses: list, surf: kg.SurfaceData, coedge_face: np.ndarray,
-                       coedge_edge: np.ndarray, edge_points: np.ndarray, edge_straight: np.ndarray) -> list:
+def _boundary_segments(
+    faces: list,
+    coedge_uses: list,
+    surf: kg.SurfaceData,
+    coedge_face: np.ndarray,
+    coedge_edge: np.ndarray,
+    edge_points: np.ndarray,
+    edge_straight: np.ndarray,
+) -> list:
     """Per face, its boundary in parameter space as segments (s, 2, 2).
 
     Planar faces project their edges' 3-d samples into the plane's frame (no kernel call);
@@ -33,7 +40,7 @@ def _boundary_segments(faces: list, coedge_uses: list, surf: kg.SurfaceData, coe
     bounds = np.searchsorted(coedge_face[order], np.arange(n + 1))
     out = []
     for f in range(n):
-        cos = order[bounds[f]:bounds[f + 1]]
+        cos = order[bounds[f] : bounds[f + 1]]
         if surf.native[f] == surfaces.PLANE:
             loc, x, y = surf.frame[f, 0], surf.frame[f, 1], surf.frame[f, 2]
             straight = edge_straight[coedge_edge[cos]]
@@ -53,9 +60,16 @@ def _boundary_segments(faces: list, coedge_uses: list, surf: kg.SurfaceData, coe
     return out
 
 
-def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed: np.ndarray,
-            coedge_face: np.ndarray, coedge_edge: np.ndarray, edge_points: np.ndarray,
-            edge_straight: np.ndarray) -> np.ndarray:
+def uv_grid(
+    faces: list,
+    coedge_uses: list,
+    surf: kg.SurfaceData,
+    face_reversed: np.ndarray,
+    coedge_face: np.ndarray,
+    coedge_edge: np.ndarray,
+    edge_points: np.ndarray,
+    edge_straight: np.ndarray,
+) -> np.ndarray:
     """(F, G, G, 7) float32 grid of points, material normals and the inside mask."""
     n = len(faces)
     g = (np.arange(GRID) + 0.5) / GRID
@@ -69,8 +83,9 @@ def uv_grid(faces: list, coedge_uses: list, surf: kg.SurfaceData, face_reversed:
     for code in range(surfaces.TORUS + 1):
         m = np.flatnonzero(surf.native == code)
         if len(m):
-            pts[m], nrm[m] = surfaces.surface_points(code, surf.frame[m], surf.radii[m], surf.angle[m],
-                                                     flat_u[m], flat_v[m])
+            pts[m], nrm[m] = surfaces.surface_points(
+                code, surf.frame[m], surf.radii[m], surf.angle[m], flat_u[m], flat_v[m]
+            )
     free = np.flatnonzero(surf.native > surfaces.CONE)
     if len(free):
         pts[free], nrm[free] = kg.evaluate_faces(faces, free, np.stack([flat_u[free], flat_v[free]], -1))
@@ -92,16 +107,18 @@ def orient_recognised(surf: kg.SurfaceData) -> None:
     rec = np.flatnonzero(surf.code != surf.native)
     if len(rec) == 0:
         return
-    n = surfaces.surface_normals_at(surf.code[rec], surf.frame[rec], surf.radii[rec], surf.angle[rec],
-                                    surf.probe[rec, 0])
+    n = surfaces.surface_normals_at(
+        surf.code[rec], surf.frame[rec], surf.radii[rec], surf.angle[rec], surf.probe[rec, 0]
+    )
     flip = rec[np.einsum("ki,ki->k", n, surf.probe[rec, 1]) < 0]
     surf.frame[flip, 2] *= -1.0
     planes = flip[surf.code[flip] == surfaces.PLANE]
     surf.frame[planes, 3] *= -1.0
 
 
-def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray,
-              grid: np.ndarray) -> np.ndarray:
+def face_bbox(
+    faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray, grid: np.ndarray
+) -> np.ndarray:
     """(F, 6) boxes: the union of the face's edge boxes and its inside grid samples.
 
     Planes, cylinders and cones reach their extremes on their boundary, so their box is exact.
@@ -128,8 +145,15 @@ def face_bbox(faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bb
     return out
 
 
-def face_matrix(surf: kg.SurfaceData, face_reversed: np.ndarray, bbox: np.ndarray, perimeter: np.ndarray,
-                n_loops: np.ndarray, n_coedges: np.ndarray, ref: np.ndarray) -> np.ndarray:
+def face_matrix(
+    surf: kg.SurfaceData,
+    face_reversed: np.ndarray,
+    bbox: np.ndarray,
+    perimeter: np.ndarray,
+    n_loops: np.ndarray,
+    n_coedges: np.ndarray,
+    ref: np.ndarray,
+) -> np.ndarray:
     """The (F, FACE.width) feature matrix, canonical points taken relative to ``ref`` (3,)."""
     lay = layout.FACE
     n = len(surf.code)

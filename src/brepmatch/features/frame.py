@@ -56,4 +56,3 @@ class Frame:
         out = np.array(g, dtype=np.float32, copy=True)
         out[..., :3] = (out[..., :3] - self.centre) / self.scale
         return out
-

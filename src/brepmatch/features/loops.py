@@ -7,8 +7,14 @@ import numpy as np
 from brepmatch.features import layout
 
 
-def loop_matrix(loop_outer: np.ndarray, coedge_loop: np.ndarray, coedge_edge: np.ndarray,
-                edge_length: np.ndarray, edge_centroid: np.ndarray, edge_bbox: np.ndarray) -> np.ndarray:
+def loop_matrix(
+    loop_outer: np.ndarray,
+    coedge_loop: np.ndarray,
+    coedge_edge: np.ndarray,
+    edge_length: np.ndarray,
+    edge_centroid: np.ndarray,
+    edge_bbox: np.ndarray,
+) -> np.ndarray:
     """The (L, LOOP.width) matrix: outer flag, length, box, length-weighted centroid, coedges."""
     lay = layout.LOOP
     n = len(loop_outer)

@@ -35,8 +35,9 @@ def sign_normalise(d: np.ndarray, tol: float = 1e-7) -> np.ndarray:
     return d * sign[..., None]
 
 
-def surface_points(code: int, frame: np.ndarray, radii: np.ndarray, angle: np.ndarray,
-                   u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def surface_points(
+    code: int, frame: np.ndarray, radii: np.ndarray, angle: np.ndarray, u: np.ndarray, v: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Points and natural unit normals of k analytic surfaces of one type ``code``.
 
     frame (k, 4, 3), radii (k, 2), angle (k,), u and v (k, m). Returns (k, m, 3) twice.
@@ -66,8 +67,9 @@ def surface_points(code: int, frame: np.ndarray, radii: np.ndarray, angle: np.nd
     raise ValueError(f"surface code {code} is not analytic")
 
 
-def surface_normals_at(code: np.ndarray, frame: np.ndarray, radii: np.ndarray, angle: np.ndarray,
-                       points: np.ndarray) -> np.ndarray:
+def surface_normals_at(
+    code: np.ndarray, frame: np.ndarray, radii: np.ndarray, angle: np.ndarray, points: np.ndarray
+) -> np.ndarray:
     """Natural unit normals of analytic surfaces at points lying on them: one point per row.
 
     code (k,), frame (k, 4, 3), radii (k, 2), angle (k,), points (k, 3). Rows whose surface is
@@ -93,8 +95,7 @@ def surface_normals_at(code: np.ndarray, frame: np.ndarray, radii: np.ndarray, a
     return out
 
 
-def surface_distance(code: int, frame: np.ndarray, radii: np.ndarray, angle: float,
-                     points: np.ndarray) -> np.ndarray:
+def surface_distance(code: int, frame: np.ndarray, radii: np.ndarray, angle: float, points: np.ndarray) -> np.ndarray:
     """Unsigned distance (m,) from points (m, 3) to one analytic surface (its untrimmed extent)."""
     loc, z = frame[0], frame[3]
     d = points - loc
@@ -118,8 +119,9 @@ def surface_distance(code: int, frame: np.ndarray, radii: np.ndarray, angle: flo
     raise ValueError(f"surface code {code} is not analytic")
 
 
-def canonical_surface_params(code: np.ndarray, frame: np.ndarray, radii: np.ndarray,
-                             angle: np.ndarray, ref: np.ndarray) -> np.ndarray:
+def canonical_surface_params(
+    code: np.ndarray, frame: np.ndarray, radii: np.ndarray, angle: np.ndarray, ref: np.ndarray
+) -> np.ndarray:
     """(k, 9) canonical parameters: direction (3), point (3), radius, minor radius, angle.
 
     The direction is the plane normal or the axis, sign-normalised. The point is unique to the
@@ -163,8 +165,7 @@ def curve_points(code: int, frame: np.ndarray, radii: np.ndarray, t: np.ndarray)
     raise ValueError(f"curve code {code} is not analytic")
 
 
-def canonical_curve_params(code: np.ndarray, frame: np.ndarray, radii: np.ndarray,
-                           ref: np.ndarray) -> np.ndarray:
+def canonical_curve_params(code: np.ndarray, frame: np.ndarray, radii: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """(k, 8) canonical parameters: direction (3), point (3), radius, minor radius.
 
     Lines: sign-normalised direction and the line point nearest ``ref``; circles and ellipses:

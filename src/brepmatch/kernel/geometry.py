@@ -20,30 +20,64 @@ from OCP.BRepTools import BRepTools
 from OCP.GCPnts import GCPnts_UniformAbscissa
 from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.GProp import GProp_GProps
-from OCP.gp import (gp_Circ, gp_Cone, gp_Cylinder, gp_Elips, gp_Lin, gp_Pln, gp_Pnt, gp_Pnt2d, gp_Sphere, gp_Vec,
-                   gp_Vec2d)
+from OCP.gp import (
+    gp_Circ,
+    gp_Cone,
+    gp_Cylinder,
+    gp_Elips,
+    gp_Lin,
+    gp_Pln,
+    gp_Pnt,
+    gp_Pnt2d,
+    gp_Sphere,
+    gp_Vec,
+    gp_Vec2d,
+)
 from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 from OCP.TopExp import TopExp
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
-SURFACE_TYPES = ("plane", "cylinder", "cone", "sphere", "torus", "bspline", "bezier",
-                 "revolution", "extrusion", "offset", "other")
+SURFACE_TYPES = (
+    "plane",
+    "cylinder",
+    "cone",
+    "sphere",
+    "torus",
+    "bspline",
+    "bezier",
+    "revolution",
+    "extrusion",
+    "offset",
+    "other",
+)
 #: Curve names (SPEC order); the integer code of a curve type is its position here.
-CURVE_TYPES = ("line", "circle", "ellipse", "hyperbola", "parabola", "bspline", "bezier",
-               "offset", "other")
+CURVE_TYPES = ("line", "circle", "ellipse", "hyperbola", "parabola", "bspline", "bezier", "offset", "other")
 
 _ST = GeomAbs_SurfaceType
 _SURFACE_CODE = {
-    _ST.GeomAbs_Plane: 0, _ST.GeomAbs_Cylinder: 1, _ST.GeomAbs_Cone: 2, _ST.GeomAbs_Sphere: 3,
-    _ST.GeomAbs_Torus: 4, _ST.GeomAbs_BSplineSurface: 5, _ST.GeomAbs_BezierSurface: 6,
-    _ST.GeomAbs_SurfaceOfRevolution: 7, _ST.GeomAbs_SurfaceOfExtrusion: 8,
-    _ST.GeomAbs_OffsetSurface: 9, _ST.GeomAbs_OtherSurface: 10,
+    _ST.GeomAbs_Plane: 0,
+    _ST.GeomAbs_Cylinder: 1,
+    _ST.GeomAbs_Cone: 2,
+    _ST.GeomAbs_Sphere: 3,
+    _ST.GeomAbs_Torus: 4,
+    _ST.GeomAbs_BSplineSurface: 5,
+    _ST.GeomAbs_BezierSurface: 6,
+    _ST.GeomAbs_SurfaceOfRevolution: 7,
+    _ST.GeomAbs_SurfaceOfExtrusion: 8,
+    _ST.GeomAbs_OffsetSurface: 9,
+    _ST.GeomAbs_OtherSurface: 10,
 }
 _CT = GeomAbs_CurveType
 _CURVE_CODE = {
-    _CT.GeomAbs_Line: 0, _CT.GeomAbs_Circle: 1, _CT.GeomAbs_Ellipse: 2, _CT.GeomAbs_Hyperbola: 3,
-    _CT.GeomAbs_Parabola: 4, _CT.GeomAbs_BSplineCurve: 5, _CT.GeomAbs_BezierCurve: 6,
-    _CT.GeomAbs_OffsetCurve: 7, _CT.GeomAbs_OtherCurve: 8,
+    _CT.GeomAbs_Line: 0,
+    _CT.GeomAbs_Circle: 1,
+    _CT.GeomAbs_Ellipse: 2,
+    _CT.GeomAbs_Hyperbola: 3,
+    _CT.GeomAbs_Parabola: 4,
+    _CT.GeomAbs_BSplineCurve: 5,
+    _CT.GeomAbs_BezierCurve: 6,
+    _CT.GeomAbs_OffsetCurve: 7,
+    _CT.GeomAbs_OtherCurve: 8,
 }
 
 
@@ -119,8 +153,11 @@ def _recognise(shape, tol: float, tests) -> tuple[int, object] | None:
 def recognise_surface(face, tol: float) -> tuple[int, object] | None:
     """(code, gp surface) of the plane, cylinder, cone or sphere a free-form face lies on within
     ``tol`` mm, or None (tori are not recognised)."""
-    return _recognise(face, tol, ((0, gp_Pln, "IsPlane"), (1, gp_Cylinder, "IsCylinder"),
-                                  (2, gp_Cone, "IsCone"), (3, gp_Sphere, "IsSphere")))
+    return _recognise(
+        face,
+        tol,
+        ((0, gp_Pln, "IsPlane"), (1, gp_Cylinder, "IsCylinder"), (2, gp_Cone, "IsCone"), (3, gp_Sphere, "IsSphere")),
+    )
 
 
 def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
@@ -234,7 +271,9 @@ def tight_bbox(shape) -> tuple[float, ...]:
     return _xyz(box.CornerMin()) + _xyz(box.CornerMax())
 
 
-def sample_curves(edges: list, which: np.ndarray, trange: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sample_curves(
+    edges: list, which: np.ndarray, trange: np.ndarray, count: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sample the edges listed in ``which`` at ``count`` points equally spaced in arc length.
 
     Returns (points (k, count, 3), unit tangents (k, count, 3), parameters (k, count)).

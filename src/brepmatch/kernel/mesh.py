@@ -77,7 +77,11 @@ def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
         offs.append(offs[-1] + len(epts[-1]))
     verts = np.array([[p.X(), p.Y(), p.Z()] for p in (BRep_Tool.Pnt_s(v) for v in vertices)]).reshape(-1, 3)
     cat = lambda xs, w: np.concatenate(xs) if xs else np.zeros((0, w))  # noqa: E731
-    return Mesh(positions=cat(pos, 3).astype(np.float32), triangles=cat(tris, 3).astype(np.int32),
-                triangle_face=(np.concatenate(owner) if owner else np.zeros(0)).astype(np.int32),
-                edge_points=cat(epts, 3).astype(np.float32), edge_offsets=np.asarray(offs, dtype=np.int32),
-                vertices=verts.astype(np.float32))
+    return Mesh(
+        positions=cat(pos, 3).astype(np.float32),
+        triangles=cat(tris, 3).astype(np.int32),
+        triangle_face=(np.concatenate(owner) if owner else np.zeros(0)).astype(np.int32),
+        edge_points=cat(epts, 3).astype(np.float32),
+        edge_offsets=np.asarray(offs, dtype=np.int32),
+        vertices=verts.astype(np.float32),
+    )

@@ -90,9 +90,11 @@ def entity_lists(shape: TopoDS_Shape) -> tuple[list, list, list]:
 
 
 def _lists(fmap, emap, vmap) -> tuple[list, list, list]:
-    return ([TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],
-            [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)],
-            [TopoDS.Vertex(vmap.FindKey(i)) for i in range(1, vmap.Extent() + 1)])
+    return (
+        [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],
+        [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)],
+        [TopoDS.Vertex(vmap.FindKey(i)) for i in range(1, vmap.Extent() + 1)],
+    )
 
 
 def extract(shape: TopoDS_Shape) -> tuple[ShapeIndex, RawTopology]:
@@ -159,8 +161,11 @@ def entity_positions(shape: TopoDS_Shape, subshapes: dict) -> dict:
     Sub-shapes are found by identity (orientation ignored); one that is not a face, edge or
     vertex of ``shape`` (replaced or split by a repair) is left out.
     """
-    maps = {TopAbs_FACE: _map(shape, TopAbs_FACE), TopAbs_EDGE: _map(shape, TopAbs_EDGE),
-            TopAbs_VERTEX: _map(shape, TopAbs_VERTEX)}
+    maps = {
+        TopAbs_FACE: _map(shape, TopAbs_FACE),
+        TopAbs_EDGE: _map(shape, TopAbs_EDGE),
+        TopAbs_VERTEX: _map(shape, TopAbs_VERTEX),
+    }
     out = {}
     for key, s in subshapes.items():
         m = maps.get(s.ShapeType())

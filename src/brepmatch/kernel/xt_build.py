@@ -19,14 +19,32 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepLib import BRepLib
 from OCP.BRepOffsetAPI import BRepOffsetAPI_MakeFilling
-from OCP.collections import (Array1_double, Array1_gp_Pnt, Array1_gp_Pnt2d, Array1_int,
-                             Array2_double, Array2_gp_Pnt, HArray1_gp_Pnt)
+from OCP.collections import (
+    Array1_double,
+    Array1_gp_Pnt,
+    Array1_gp_Pnt2d,
+    Array1_int,
+    Array2_double,
+    Array2_gp_Pnt,
+    HArray1_gp_Pnt,
+)
 from OCP.GeomAbs import GeomAbs_C0
 from OCP.GeomFill import GeomFill_Pipe
-from OCP.Geom import (Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle, Geom_ConicalSurface,
-                      Geom_CylindricalSurface, Geom_Ellipse, Geom_Line, Geom_OffsetSurface,
-                      Geom_Plane, Geom_SphericalSurface, Geom_SurfaceOfLinearExtrusion,
-                      Geom_SurfaceOfRevolution, Geom_ToroidalSurface)
+from OCP.Geom import (
+    Geom_BSplineCurve,
+    Geom_BSplineSurface,
+    Geom_Circle,
+    Geom_ConicalSurface,
+    Geom_CylindricalSurface,
+    Geom_Ellipse,
+    Geom_Line,
+    Geom_OffsetSurface,
+    Geom_Plane,
+    Geom_SphericalSurface,
+    Geom_SurfaceOfLinearExtrusion,
+    Geom_SurfaceOfRevolution,
+    Geom_ToroidalSurface,
+)
 from OCP.Geom2d import Geom2d_BSplineCurve
 from OCP.GeomAPI import GeomAPI_Interpolate, GeomAPI_ProjectPointOnCurve
 from OCP.GeomLProp import GeomLProp_SLProps
@@ -177,7 +195,7 @@ def _pin_seams(xbody) -> None:
         if fr is None:
             continue
         o, a, _ = fr
-        for go, ga, members, pins in groups:
+        for go, ga, members, pins in groups:  # noqa: B007 - the group found is used after the loop
             d = o - go
             if abs(abs(float(a @ ga)) - 1.0) < 1e-9 and np.linalg.norm(d - (d @ ga) * ga) < 1e-6:
                 break
@@ -315,8 +333,10 @@ def _periodic_where_closed(surf, want: tuple[bool, bool]):
     """Make a B-spline surface periodic in u and/or v (as ``want`` says) where it is closed."""
     if not isinstance(surf, Geom_BSplineSurface):
         return surf
-    for wanted, closed, periodic, make in ((want[0], "IsUClosed", "IsUPeriodic", "SetUPeriodic"),
-                                           (want[1], "IsVClosed", "IsVPeriodic", "SetVPeriodic")):
+    for wanted, closed, periodic, make in (
+        (want[0], "IsUClosed", "IsUPeriodic", "SetUPeriodic"),
+        (want[1], "IsVClosed", "IsVPeriodic", "SetVPeriodic"),
+    ):
         if wanted and getattr(surf, closed)() and not getattr(surf, periodic)():
             try:
                 getattr(surf, make)()
@@ -338,8 +358,7 @@ def make_surface(rec: dict):
     if k == "sphere":
         return Geom_SphericalSurface(_ax3(rec["centre"], rec["axis"], _seam_x(rec)), rec["radius"])
     if k == "torus":
-        return Geom_ToroidalSurface(_ax3(rec["centre"], rec["axis"], _seam_x(rec)),
-                                    rec["major"], rec["minor"])
+        return Geom_ToroidalSurface(_ax3(rec["centre"], rec["axis"], _seam_x(rec)), rec["major"], rec["minor"])
     if k == "bspline":
         poles = rec["poles"]
         nu, nv = poles.shape[:2]
@@ -347,8 +366,16 @@ def make_surface(rec: dict):
         for i in range(nu):
             for j in range(nv):
                 arr.SetValue(i + 1, j + 1, _p(poles[i, j]))
-        args = [_reals(rec["u_knots"]), _reals(rec["v_knots"]), _ints(rec["u_mults"]),
-                _ints(rec["v_mults"]), rec["u_degree"], rec["v_degree"], False, False]
+        args = [
+            _reals(rec["u_knots"]),
+            _reals(rec["v_knots"]),
+            _ints(rec["u_mults"]),
+            _ints(rec["v_mults"]),
+            rec["u_degree"],
+            rec["v_degree"],
+            False,
+            False,
+        ]
         if rec["weights"] is not None:
             w = Array2_double(1, nu, 1, nv)
             for i in range(nu):
@@ -390,8 +417,7 @@ def make_curve(rec: dict):
     if k == "line":
         return Geom_Line(_p(rec["point"]), _d(rec["direction"]))
     if k == "circle":
-        return Geom_Circle(gp_Circ(gp_Ax2(_p(rec["centre"]), _d(rec["normal"]), _d(rec["x_axis"])),
-                                   rec["radius"]))
+        return Geom_Circle(gp_Circ(gp_Ax2(_p(rec["centre"]), _d(rec["normal"]), _d(rec["x_axis"])), rec["radius"]))
     if k == "ellipse":
         n, x = np.asarray(rec["normal"]), np.asarray(rec["x_axis"])
         major, minor = rec["major"], rec["minor"]

@@ -12,8 +12,14 @@ K_EMBED = 8
 K_SHIFT = 4
 
 
-def candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, emb_a: torch.Tensor, emb_b: torch.Tensor,
-               k_space: int = K_SPACE, k_embed: int = K_EMBED) -> torch.Tensor:
+def candidates(
+    pos_a: torch.Tensor,
+    pos_b: torch.Tensor,
+    emb_a: torch.Tensor,
+    emb_b: torch.Tensor,
+    k_space: int = K_SPACE,
+    k_embed: int = K_EMBED,
+) -> torch.Tensor:
     """(k, 2) unique (original, updated) candidate pairs, sorted."""
     na, nb = pos_a.shape[0], pos_b.shape[0]
     if na == 0 or nb == 0:
@@ -35,9 +41,17 @@ def candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, emb_a: torch.Tensor, em
     return torch.stack([key // nb, key % nb], dim=1)
 
 
-def shifted_candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, shift_a: torch.Tensor, shift_b: torch.Tensor,
-                       ask_a: torch.Tensor, ask_b: torch.Tensor, free_a: torch.Tensor, free_b: torch.Tensor,
-                       k: int = K_SHIFT) -> torch.Tensor:
+def shifted_candidates(
+    pos_a: torch.Tensor,
+    pos_b: torch.Tensor,
+    shift_a: torch.Tensor,
+    shift_b: torch.Tensor,
+    ask_a: torch.Tensor,
+    ask_b: torch.Tensor,
+    free_a: torch.Tensor,
+    free_b: torch.Tensor,
+    k: int = K_SHIFT,
+) -> torch.Tensor:
     """(m, 2) (original, updated) pairs near where the matched neighbours say an entity went.
 
     For each updated entity in the mask ``ask_b``, the ``k`` free originals nearest to its
@@ -48,8 +62,10 @@ def shifted_candidates(pos_a: torch.Tensor, pos_b: torch.Tensor, shift_a: torch.
     candidates; once part of the region is matched, these find them.
     """
     out = [torch.zeros((0, 2), dtype=torch.int64)]
-    for ask, pos, shift, sign, other, free, flip in ((ask_b, pos_b, shift_b, -1.0, pos_a, free_a, True),
-                                                     (ask_a, pos_a, shift_a, 1.0, pos_b, free_b, False)):
+    for ask, pos, shift, sign, other, free, flip in (
+        (ask_b, pos_b, shift_b, -1.0, pos_a, free_a, True),
+        (ask_a, pos_a, shift_a, 1.0, pos_b, free_b, False),
+    ):
         who = ask.nonzero().squeeze(1)
         nf = int(free.sum())
         if who.numel() == 0 or nf == 0:

@@ -41,8 +41,9 @@ def clr_match(model: MatchModel, original, updated, base: Matches, threshold: fl
     model.eval()
     pair = pair_tensors(original, updated)
     ha, hb = model.encoder(pair.a), model.encoder(pair.b)
-    out = Matches(faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="clr",
-                  threshold=threshold)
+    out = Matches(
+        faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="clr", threshold=threshold
+    )
     for k in KINDS:
         if ha[k].shape[0] == 0 or hb[k].shape[0] == 0:
             continue

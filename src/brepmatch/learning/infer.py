@@ -69,7 +69,7 @@ class _Rows:
             grown = self.buf.new_empty((max(2 * self.buf.shape[0], self.n + x.shape[0], 16),) + self.buf.shape[1:])
             grown[: self.n] = self.buf[: self.n]
             self.buf = grown
-        self.buf[self.n: self.n + x.shape[0]] = x
+        self.buf[self.n : self.n + x.shape[0]] = x
         self.n += x.shape[0]
 
     @property
@@ -94,8 +94,9 @@ def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb:
     return (p >= best_a[i]) & (p >= best_b[j])
 
 
-def _eligible(p: torch.Tensor, c: torch.Tensor, na: int, nb: int, threshold: float, margin: float,
-              mutual: bool) -> torch.Tensor:
+def _eligible(
+    p: torch.Tensor, c: torch.Tensor, na: int, nb: int, threshold: float, margin: float, mutual: bool
+) -> torch.Tensor:
     """Mask of the candidates ``c`` (free pairs, scores ``p``) a round may accept: at least
     ``threshold``, ahead of every rival candidate of either entity by ``margin``, and (with
     ``mutual``) the best candidate of both entities. Dropping candidates below ``threshold -
@@ -109,10 +110,20 @@ def _eligible(p: torch.Tensor, c: torch.Tensor, na: int, nb: int, threshold: flo
 
 
 @torch.no_grad()
-def model_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD,
-                iterate: bool = True, condition: bool = True, batch: int | None = None,
-                margin: float = DEFAULT_MARGIN, lazy: float = DEFAULT_LAZY, shifted: bool = True,
-                trace: dict | None = None) -> Matches:
+def model_match(
+    model: MatchModel,
+    original,
+    updated,
+    base: Matches,
+    threshold: float = DEFAULT_THRESHOLD,
+    iterate: bool = True,
+    condition: bool = True,
+    batch: int | None = None,
+    margin: float = DEFAULT_MARGIN,
+    lazy: float = DEFAULT_LAZY,
+    shifted: bool = True,
+    trace: dict | None = None,
+) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
     ``iterate=False`` scores once and accepts every non-conflicting pair above the threshold
@@ -132,8 +143,13 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
     cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
     static = {k: model.static(k, pair, c[:, 0], c[:, 1]) for k, c in cand.items()}
-    out = Matches(faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="model",
-                  threshold=threshold)
+    out = Matches(
+        faces=list(base.faces),
+        edges=list(base.edges),
+        vertices=list(base.vertices),
+        method="model",
+        threshold=threshold,
+    )
     used_a = {k: torch.zeros(counts[k][0], dtype=torch.bool) for k in KINDS}
     used_b = {k: torch.zeros(counts[k][1], dtype=torch.bool) for k in KINDS}
     for k in KINDS:
@@ -146,21 +162,31 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
     shifts = model.shifts(pair, prior)
     # scores of every candidate, kept across rounds; a round rescores only the candidates
     # whose inputs (conditioned embeddings or neighbour shifts) changed
-    prob = {k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k])) if c.shape[0]
-            else torch.zeros(0) for k, c in cand.items()}
+    prob = {
+        k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k]))
+        if c.shape[0]
+        else torch.zeros(0)
+        for k, c in cand.items()
+    }
 
     grown: dict[str, tuple] = {}  # kind -> (candidate, static and score rows, set of pair keys)
 
     def grow(k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
         """Add (and score) the shift-predicted candidates of the asking entities."""
         sa, _, sb, _ = shifts[k]
-        new = shifted_candidates(pair.a.pos[k], pair.b.pos[k], sa, sb, ask_a & ~used_a[k], ask_b & ~used_b[k],
-                                 ~used_a[k], ~used_b[k])
+        new = shifted_candidates(
+            pair.a.pos[k], pair.b.pos[k], sa, sb, ask_a & ~used_a[k], ask_b & ~used_b[k], ~used_a[k], ~used_b[k]
+        )
         if new.shape[0] == 0:
             return
         nb = counts[k][1]
         if k not in grown:
-            grown[k] = (_Rows(cand[k]), _Rows(static[k]), _Rows(prob[k]), set((cand[k][:, 0] * nb + cand[k][:, 1]).tolist()))
+            grown[k] = (
+                _Rows(cand[k]),
+                _Rows(static[k]),
+                _Rows(prob[k]),
+                set((cand[k][:, 0] * nb + cand[k][:, 1]).tolist()),
+            )
         rows_c, rows_s, rows_p, known = grown[k]
         key = (new[:, 0] * nb + new[:, 1]).tolist()
         fresh_pairs = torch.tensor([x not in known for x in key], dtype=torch.bool)
@@ -197,8 +223,11 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
                 scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
         if not scored:
             break
-        rows = [(float(s), k, int(i), int(j)) for p, k, ci, cj in scored
-                for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())]
+        rows = [
+            (float(s), k, int(i), int(j))
+            for p, k, ci, cj in scored
+            for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())
+        ]
         rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
         cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
         accepted = 0
@@ -224,8 +253,11 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
         near_a, near_b = Conditioner.split(state.reach[LAZY_HOPS], ha, hb, enc[2])
         za, zb = state.outputs()
         fresh = model.shifts(pair, prior)
-        moved = {k: (_changed(shifts[k][:2], fresh[k][:2]), _changed(shifts[k][2:], fresh[k][2:]))
-                 for k in KINDS} if fresh is not None else {}
+        moved = (
+            {k: (_changed(shifts[k][:2], fresh[k][:2]), _changed(shifts[k][2:], fresh[k][2:])) for k in KINDS}
+            if fresh is not None
+            else {}
+        )
         for k in KINDS:
             c = cand[k]
             if c.shape[0] == 0:
@@ -238,8 +270,9 @@ def model_match(model: MatchModel, original, updated, base: Matches, threshold: 
                 redo &= (prob[k] >= lazy) | near_a[k][c[:, 0]] | near_b[k][c[:, 1]]
             redo &= ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
             if redo.any():
-                prob[k][redo] = torch.sigmoid(model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh,
-                                                          static[k][redo]))
+                prob[k][redo] = torch.sigmoid(
+                    model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh, static[k][redo])
+                )
         shifts = fresh
         if shifted:
             for k, (ask_a, ask_b) in moved.items():

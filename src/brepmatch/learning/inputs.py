@@ -62,12 +62,20 @@ class PartTensors:
     @classmethod
     def from_dict(cls, d: dict[str, torch.Tensor], prefix: str) -> "PartTensors":
         def group(name):
-            return {k[len(prefix) + len(name) + 1:]: v for k, v in d.items() if k.startswith(f"{prefix}{name}.")}
+            return {k[len(prefix) + len(name) + 1 :]: v for k, v in d.items() if k.startswith(f"{prefix}{name}.")}
 
-        return cls(x=group("x"), grid=d[prefix + "grid"], samples=d[prefix + "samples"], pos=group("pos"),
-                   code=group("code"), loop_face=d[prefix + "loop_face"], coedge_loop=d[prefix + "coedge_loop"],
-                   coedge_edge=d[prefix + "coedge_edge"], edge_vertices=d[prefix + "edge_vertices"],
-                   face_adjacency=d[prefix + "face_adjacency"])
+        return cls(
+            x=group("x"),
+            grid=d[prefix + "grid"],
+            samples=d[prefix + "samples"],
+            pos=group("pos"),
+            code=group("code"),
+            loop_face=d[prefix + "loop_face"],
+            coedge_loop=d[prefix + "coedge_loop"],
+            coedge_edge=d[prefix + "coedge_edge"],
+            edge_vertices=d[prefix + "edge_vertices"],
+            face_adjacency=d[prefix + "face_adjacency"],
+        )
 
 
 def part_tensors(part, frame: Frame) -> PartTensors:
@@ -75,16 +83,33 @@ def part_tensors(part, frame: Frame) -> PartTensors:
     f = part.features.in_frame(frame)
     g = part.graph
     t = lambda a, dt=torch.float32: torch.as_tensor(np.ascontiguousarray(a), dtype=dt)  # noqa: E731
-    x = {"faces": t(_soft(f.face, layout.FACE)), "loops": t(_soft(f.loop, layout.LOOP)),
-         "edges": t(_soft(f.edge, layout.EDGE)), "vertices": t(_soft(f.vertex, layout.VERTEX))}
-    pos = {"faces": t(f.face[:, layout.FACE["centroid"]]), "edges": t(f.edge[:, layout.EDGE["centroid"]]),
-           "vertices": t(f.vertex[:, layout.VERTEX["point"]])}
-    code = {"faces": t(part.features.surfaces.code, torch.int64), "edges": t(part.features.edges.curves.code, torch.int64)}
+    x = {
+        "faces": t(_soft(f.face, layout.FACE)),
+        "loops": t(_soft(f.loop, layout.LOOP)),
+        "edges": t(_soft(f.edge, layout.EDGE)),
+        "vertices": t(_soft(f.vertex, layout.VERTEX)),
+    }
+    pos = {
+        "faces": t(f.face[:, layout.FACE["centroid"]]),
+        "edges": t(f.edge[:, layout.EDGE["centroid"]]),
+        "vertices": t(f.vertex[:, layout.VERTEX["point"]]),
+    }
+    code = {
+        "faces": t(part.features.surfaces.code, torch.int64),
+        "edges": t(part.features.edges.curves.code, torch.int64),
+    }
     return PartTensors(
-        x=x, grid=t(np.transpose(f.face_grid, (0, 3, 1, 2))), samples=t(f.edge_samples.reshape(len(f.edge_samples), -1)),
-        pos=pos, code=code, loop_face=t(g.loop_face, torch.int64), coedge_loop=t(g.coedge_loop, torch.int64),
-        coedge_edge=t(g.coedge_edge, torch.int64), edge_vertices=t(g.edge_vertices, torch.int64),
-        face_adjacency=t(g.face_adjacency[:, :2], torch.int64))
+        x=x,
+        grid=t(np.transpose(f.face_grid, (0, 3, 1, 2))),
+        samples=t(f.edge_samples.reshape(len(f.edge_samples), -1)),
+        pos=pos,
+        code=code,
+        loop_face=t(g.loop_face, torch.int64),
+        coedge_loop=t(g.coedge_loop, torch.int64),
+        coedge_edge=t(g.coedge_edge, torch.int64),
+        edge_vertices=t(g.edge_vertices, torch.int64),
+        face_adjacency=t(g.face_adjacency[:, :2], torch.int64),
+    )
 
 
 @dataclass
@@ -127,8 +152,10 @@ def unjudged(truth, raw: dict) -> Unjudged:
     return Unjudged(
         original={k: sorted(unl.get("original", {}).get(k, ())) for k in KINDS},
         pieces_a={k: sorted({int(i) for i, _ in raw.get("split_original", {}).get(k, ())}) for k in KINDS},
-        updated={k: sorted(set(unl.get("updated", {}).get(k, ())) | {j for m in truth.of(k) for j in m.also})
-                 for k in KINDS})
+        updated={
+            k: sorted(set(unl.get("updated", {}).get(k, ())) | {j for m in truth.of(k) for j in m.also}) for k in KINDS
+        },
+    )
 
 
 def pair_tensors(original, updated, truth=None, seeds=None, raw: dict | None = None) -> PairTensors:
@@ -138,10 +165,15 @@ def pair_tensors(original, updated, truth=None, seeds=None, raw: dict | None = N
     frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
     u = unjudged(truth, raw) if truth is not None and raw is not None else Unjudged({}, {}, {})
     idx = lambda d: {k: torch.as_tensor(v, dtype=torch.int64).reshape(-1) for k, v in d.items()}  # noqa: E731
-    return PairTensors(part_tensors(original, frame), part_tensors(updated, frame),
-                       {k: _pairs_of(truth, k) for k in KINDS},
-                       {k: _pairs_of(seeds, k) for k in KINDS} if seeds is not None else {},
-                       idx(u.original), idx(u.pieces_a), idx(u.updated))
+    return PairTensors(
+        part_tensors(original, frame),
+        part_tensors(updated, frame),
+        {k: _pairs_of(truth, k) for k in KINDS},
+        {k: _pairs_of(seeds, k) for k in KINDS} if seeds is not None else {},
+        idx(u.original),
+        idx(u.pieces_a),
+        idx(u.updated),
+    )
 
 
 #: bumped when the cached content changes (2: the seeds of inference are cached too; 3: the
@@ -153,10 +185,17 @@ def save_pair(p: PairTensors, path: Path) -> None:
     """Cache a pair as one safetensors file (written atomically)."""
     from safetensors.torch import save_file
 
-    d = {**p.a.to_dict("a."), **p.b.to_dict("b."), **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()},
-         **{f"seed.{k}": v.contiguous() for k, v in p.seeds.items()},
-         **{f"{name}.{k}": v.contiguous() for name in ("unlabelled_a", "pieces_a", "unjudged_b")
-            for k, v in getattr(p, name).items()}}
+    d = {
+        **p.a.to_dict("a."),
+        **p.b.to_dict("b."),
+        **{f"truth.{k}": v.contiguous() for k, v in p.truth.items()},
+        **{f"seed.{k}": v.contiguous() for k, v in p.seeds.items()},
+        **{
+            f"{name}.{k}": v.contiguous()
+            for name in ("unlabelled_a", "pieces_a", "unjudged_b")
+            for k, v in getattr(p, name).items()
+        },
+    }
     tmp = path.with_suffix(".tmp")
     save_file(d, str(tmp), metadata={"format": "brepmatch.pair", "version": CACHE_VERSION})
     tmp.replace(path)
@@ -177,14 +216,26 @@ def load_pair(path: Path) -> PairTensors:
     from safetensors.torch import load_file
 
     d = load_file(str(path))
-    group = lambda pre: {k[len(pre):]: v for k, v in d.items() if k.startswith(pre)}  # noqa: E731
-    return PairTensors(PartTensors.from_dict(d, "a."), PartTensors.from_dict(d, "b."), group("truth."),
-                       group("seed."), group("unlabelled_a."), group("pieces_a."), group("unjudged_b."))
+    group = lambda pre: {k[len(pre) :]: v for k, v in d.items() if k.startswith(pre)}  # noqa: E731
+    return PairTensors(
+        PartTensors.from_dict(d, "a."),
+        PartTensors.from_dict(d, "b."),
+        group("truth."),
+        group("seed."),
+        group("unlabelled_a."),
+        group("pieces_a."),
+        group("unjudged_b."),
+    )
 
 
 def input_dims() -> dict[str, int]:
     """Widths of the per-type inputs (for building the model)."""
     from brepmatch.features.edges import EDGE_SAMPLES
 
-    return {"faces": layout.FACE.width, "loops": layout.LOOP.width, "edges": layout.EDGE.width,
-            "vertices": layout.VERTEX.width, "samples": EDGE_SAMPLES * 6}
+    return {
+        "faces": layout.FACE.width,
+        "loops": layout.LOOP.width,
+        "edges": layout.EDGE.width,
+        "vertices": layout.VERTEX.width,
+        "samples": EDGE_SAMPLES * 6,
+    }

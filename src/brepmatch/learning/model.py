@@ -26,8 +26,18 @@ from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
 
 KINDS = ("faces", "edges", "vertices")
 # incidence edge types (both directions get their own type) and match types
-EDGE_TYPES = ("loop>face", "face>loop", "edge>loop", "loop>edge", "vertex>edge", "edge>vertex", "face~face",
-              "match:faces", "match:edges", "match:vertices")
+EDGE_TYPES = (
+    "loop>face",
+    "face>loop",
+    "edge>loop",
+    "loop>edge",
+    "vertex>edge",
+    "edge>vertex",
+    "face~face",
+    "match:faces",
+    "match:edges",
+    "match:vertices",
+)
 
 
 def mlp(i: int, h: int, o: int) -> nn.Sequential:
@@ -48,8 +58,15 @@ class GridCNN(nn.Module):
 
     def __init__(self, out: int) -> None:
         super().__init__()
-        self.net = nn.Sequential(nn.Conv2d(7, 16, 3, padding=1), nn.SiLU(), nn.Conv2d(16, 32, 3, padding=1, stride=2),
-                                 nn.SiLU(), nn.AdaptiveAvgPool2d(1), nn.Flatten(), nn.Linear(32, out))
+        self.net = nn.Sequential(
+            nn.Conv2d(7, 16, 3, padding=1),
+            nn.SiLU(),
+            nn.Conv2d(16, 32, 3, padding=1, stride=2),
+            nn.SiLU(),
+            nn.AdaptiveAvgPool2d(1),
+            nn.Flatten(),
+            nn.Linear(32, out),
+        )
 
     def forward(self, g: torch.Tensor) -> torch.Tensor:
         if g.shape[0] == 0:
@@ -73,9 +90,14 @@ class Step(nn.Module):
 class Encoder(nn.Module):
     def __init__(self, dims: dict[str, int], hidden: int = 64, face_layers: int = 2) -> None:
         super().__init__()
-        self.inp = nn.ModuleDict({"faces": mlp(dims["faces"], hidden, hidden), "loops": mlp(dims["loops"], hidden, hidden),
-                                  "edges": mlp(dims["edges"] + dims["samples"], hidden, hidden),
-                                  "vertices": mlp(dims["vertices"], hidden, hidden)})
+        self.inp = nn.ModuleDict(
+            {
+                "faces": mlp(dims["faces"], hidden, hidden),
+                "loops": mlp(dims["loops"], hidden, hidden),
+                "edges": mlp(dims["edges"] + dims["samples"], hidden, hidden),
+                "vertices": mlp(dims["vertices"], hidden, hidden),
+            }
+        )
         self.grid = GridCNN(hidden)
         names = ["v2e", "e2l", "l2f"] + [f"ff{k}" for k in range(face_layers)] + ["f2l", "l2e", "e2v"]
         self.steps = nn.ModuleDict({n: Step(hidden) for n in names})
@@ -83,10 +105,12 @@ class Encoder(nn.Module):
         self.hidden = hidden
 
     def forward(self, p: PartTensors) -> dict[str, torch.Tensor]:
-        h = {"faces": self.inp["faces"](p.x["faces"]) + self.grid(p.grid),
-             "loops": self.inp["loops"](p.x["loops"]),
-             "edges": self.inp["edges"](torch.cat([p.x["edges"], p.samples], dim=1)),
-             "vertices": self.inp["vertices"](p.x["vertices"])}
+        h = {
+            "faces": self.inp["faces"](p.x["faces"]) + self.grid(p.grid),
+            "loops": self.inp["loops"](p.x["loops"]),
+            "edges": self.inp["edges"](torch.cat([p.x["edges"], p.samples], dim=1)),
+            "vertices": self.inp["vertices"](p.x["vertices"]),
+        }
         e_of, v_of = edge_vertex_incidences(p)
         s = self.steps
         h["edges"] = s["v2e"](h["vertices"], h["edges"], v_of, e_of)
@@ -133,8 +157,14 @@ def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor,
     return torch.stack([src, dst]), typ
 
 
-def typed_gat(conv: GATConv, x: torch.Tensor, src: torch.Tensor, dst: torch.Tensor, etype: torch.Tensor,
-              nodes: torch.Tensor | None = None) -> torch.Tensor:
+def typed_gat(
+    conv: GATConv,
+    x: torch.Tensor,
+    src: torch.Tensor,
+    dst: torch.Tensor,
+    etype: torch.Tensor,
+    nodes: torch.Tensor | None = None,
+) -> torch.Tensor:
     """``conv(x, edges, one_hot(etype))`` for a :class:`GATConv` built with ``edge_dim =
     len(EDGE_TYPES)``, ``add_self_loops=True, fill_value="mean"``, on edges without self loops.
 
@@ -196,8 +226,12 @@ class Conditioner(nn.Module):
         super().__init__()
         self.type_emb = nn.Embedding(len(TYPES), hidden)
         self.side_emb = nn.Embedding(2, hidden)
-        self.convs = nn.ModuleList(GATConv(hidden, hidden // heads, heads=heads, edge_dim=len(EDGE_TYPES),
-                                           add_self_loops=True, fill_value="mean") for _ in range(layers))
+        self.convs = nn.ModuleList(
+            GATConv(
+                hidden, hidden // heads, heads=heads, edge_dim=len(EDGE_TYPES), add_self_loops=True, fill_value="mean"
+            )
+            for _ in range(layers)
+        )
         self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
         self.act = nn.SiLU()
 
@@ -222,11 +256,18 @@ class Conditioner(nn.Module):
         for side, out in (("a", out_a), ("b", out_b)):
             for t in TYPES:
                 start = off[(side, t)]
-                out[t] = x[start:start + (ha if side == "a" else hb)[t].shape[0]]
+                out[t] = x[start : start + (ha if side == "a" else hb)[t].shape[0]]
         return out_a, out_b
 
-    def forward(self, ha: dict, hb: dict, base_edges: torch.Tensor, base_types: torch.Tensor, off: dict,
-                matches: dict[str, torch.Tensor]) -> tuple[dict, dict]:
+    def forward(
+        self,
+        ha: dict,
+        hb: dict,
+        base_edges: torch.Tensor,
+        base_types: torch.Tensor,
+        off: dict,
+        matches: dict[str, torch.Tensor],
+    ) -> tuple[dict, dict]:
         return ConditionState(self, (ha, hb, off, base_edges, base_types), matches).outputs()
 
 
@@ -263,7 +304,11 @@ class ConditionState:
         self.reach = [dirty] * len(self.cond.convs)
         if me.shape[1] == 0:
             return dirty
-        self.src, self.dst, self.et = torch.cat([self.src, me[0]]), torch.cat([self.dst, me[1]]), torch.cat([self.et, mt])
+        self.src, self.dst, self.et = (
+            torch.cat([self.src, me[0]]),
+            torch.cat([self.dst, me[1]]),
+            torch.cat([self.et, mt]),
+        )
         dirty[me.reshape(-1)] = True
         for k in range(len(self.cond.convs)):
             if k:  # the nodes fed by a node whose input to this layer changed
@@ -305,8 +350,9 @@ def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
         ends = torch.searchsorted(v, v, right=True)
         reps = ends - starts
         src = e.repeat_interleave(reps)
-        idx = torch.repeat_interleave(starts, reps) + (torch.arange(int(reps.sum())) -
-                                                      torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps))
+        idx = torch.repeat_interleave(starts, reps) + (
+            torch.arange(int(reps.sum())) - torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps)
+        )
         pairs = torch.stack([src, e[idx]])
     pairs = torch.cat([pairs, pairs.flip(0)], dim=1) if pairs.numel() else pairs.reshape(2, 0)
     pairs = pairs[:, pairs[0] != pairs[1]]
@@ -379,24 +425,39 @@ class Scorer(nn.Module):
     def __init__(self, hidden: int = 64, extra: int = 0) -> None:
         super().__init__()
         self.hidden = hidden
-        self.mlps = nn.ModuleDict({k: nn.Sequential(nn.Linear(4 * hidden + PAIR_FEATURES[k] + extra, 2 * hidden), nn.SiLU(),
-                                                    nn.Linear(2 * hidden, hidden), nn.SiLU(), nn.Linear(hidden, 1))
-                                   for k in KINDS})
+        self.mlps = nn.ModuleDict(
+            {
+                k: nn.Sequential(
+                    nn.Linear(4 * hidden + PAIR_FEATURES[k] + extra, 2 * hidden),
+                    nn.SiLU(),
+                    nn.Linear(2 * hidden, hidden),
+                    nn.SiLU(),
+                    nn.Linear(hidden, 1),
+                )
+                for k in KINDS
+            }
+        )
 
     def static(self, kind: str, feats: torch.Tensor) -> torch.Tensor:
         """(k, 2·hidden): the first layer's pair-feature columns and bias for ``feats``."""
         first, h = self.mlps[kind][0], self.hidden
-        return nn.functional.linear(feats, first.weight[:, 4 * h:4 * h + PAIR_FEATURES[kind]], first.bias)
+        return nn.functional.linear(feats, first.weight[:, 4 * h : 4 * h + PAIR_FEATURES[kind]], first.bias)
 
-    def forward(self, kind: str, za, zb, i, j, static: torch.Tensor, dynamic: torch.Tensor | None = None) -> torch.Tensor:
+    def forward(
+        self, kind: str, za, zb, i, j, static: torch.Tensor, dynamic: torch.Tensor | None = None
+    ) -> torch.Tensor:
         """Logits of pairs (za[i], zb[j]); ``static`` from :meth:`static`, ``dynamic`` the shift features."""
         net, h = self.mlps[kind], self.hidden
         w = net[0].weight
         x, y = za.index_select(0, i), zb.index_select(0, j)
         rest = [(x - y).abs(), x * y] + ([] if dynamic is None else [dynamic])
-        cols = w[:, 2 * h:4 * h] if dynamic is None else torch.cat([w[:, 2 * h:4 * h], w[:, 4 * h + PAIR_FEATURES[kind]:]], 1)
+        cols = (
+            w[:, 2 * h : 4 * h]
+            if dynamic is None
+            else torch.cat([w[:, 2 * h : 4 * h], w[:, 4 * h + PAIR_FEATURES[kind] :]], 1)
+        )
         pre = torch.addmm(static, torch.cat(rest, dim=1), cols.T)
-        pre = pre + (za @ w[:, :h].T).index_select(0, i) + (zb @ w[:, h:2 * h].T).index_select(0, j)
+        pre = pre + (za @ w[:, :h].T).index_select(0, i) + (zb @ w[:, h : 2 * h].T).index_select(0, j)
         return net[1:](pre).squeeze(1)
 
 
@@ -441,8 +502,9 @@ class MatchModel(nn.Module):
         it to :meth:`score` to score the same candidates over many rounds."""
         return self.scorer.static(kind, pair_features(kind, pair.a, pair.b, i, j))
 
-    def score(self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None,
-              static: torch.Tensor | None = None) -> torch.Tensor:
+    def score(
+        self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None, static: torch.Tensor | None = None
+    ) -> torch.Tensor:
         """Logits of candidates (i, j) of ``kind`` given conditioned embeddings and shift inputs."""
         if static is None:
             static = self.static(kind, pair, i, j)

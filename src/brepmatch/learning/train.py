@@ -30,9 +30,21 @@ from brepmatch.learning.candidates import candidates
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
 
-DEFAULT_CONFIG = {"kind": "model", "hidden": 64, "face_layers": 2, "gat_layers": 4, "heads": 8,
-                  "neg_weight": 2.0, "lr": 1e-3, "condition": True, "contrastive": False,
-                  "prior_frac": None, "wrong_priors": None, "shift": True, "seed_priors": 0.0}
+DEFAULT_CONFIG = {
+    "kind": "model",
+    "hidden": 64,
+    "face_layers": 2,
+    "gat_layers": 4,
+    "heads": 8,
+    "neg_weight": 2.0,
+    "lr": 1e-3,
+    "condition": True,
+    "contrastive": False,
+    "prior_frac": None,
+    "wrong_priors": None,
+    "shift": True,
+    "seed_priors": 0.0,
+}
 #: the config keys that fix the network's shape (a model to fine-tune must agree on them)
 NETWORK_KEYS = ("kind", "hidden", "face_layers", "gat_layers", "heads", "condition", "contrastive", "shift", "dims")
 CLR_CONFIG = {**DEFAULT_CONFIG, "kind": "clr", "contrastive": True, "condition": False}
@@ -66,8 +78,9 @@ def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> 
     if jobs:
         ctx = mp.get_context("fork")
         with ctx.Pool(max(1, workers)) as pool:
-            for name, msg in tqdm(pool.imap_unordered(_cache_one, jobs), total=len(jobs), disable=not progress,
-                                  desc="cache", unit="pair"):
+            for name, msg in tqdm(
+                pool.imap_unordered(_cache_one, jobs), total=len(jobs), disable=not progress, desc="cache", unit="pair"
+            ):
                 if msg:
                     tqdm.write(f"skipped {msg}")
                 else:
@@ -75,9 +88,15 @@ def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> 
     return [cache / f"{i}.safetensors" for i in ids if i in ready]
 
 
-def sample_prior(truth: dict[str, torch.Tensor], counts_a: dict, counts_b: dict, rng: np.random.Generator,
-                 frac: float | None = None, wrong: bool | None = None,
-                 seeds: dict[str, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
+def sample_prior(
+    truth: dict[str, torch.Tensor],
+    counts_a: dict,
+    counts_b: dict,
+    rng: np.random.Generator,
+    frac: float | None = None,
+    wrong: bool | None = None,
+    seeds: dict[str, torch.Tensor] | None = None,
+) -> dict[str, torch.Tensor]:
     """A random subset of the true matches (fraction ``frac``), optionally with wrong pairs.
 
     With ``seeds`` (the matches inference starts from), the prior is those seeds plus the
@@ -206,9 +225,19 @@ def _mixed_files(mix: list[Mix], workers: int, progress: bool) -> list[Path]:
     return files
 
 
-def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: bool = True,
-          config: dict | None = None, max_pairs: int | None = None, time_limit: float | None = None,
-          seed: int = 0, init: str | None = None, mix: list[Mix] | None = None) -> dict:
+def train(
+    dataset: str,
+    out: str,
+    epochs: int = 12,
+    workers: int = 2,
+    progress: bool = True,
+    config: dict | None = None,
+    max_pairs: int | None = None,
+    time_limit: float | None = None,
+    seed: int = 0,
+    init: str | None = None,
+    mix: list[Mix] | None = None,
+) -> dict:
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
@@ -261,9 +290,21 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
         model.load_state_dict(start.state_dict())
         # the start is the model to beat: fine-tuning never returns worse on val
         best = validate(model, pairs_va, cfg)
-        save_model(model, outp, {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va),
-                                 "epochs": 0, "val_loss": best, "best_val_loss": best, "seconds": 0.0,
-                                 "init": str(init), "dataset_card": _card(root)})
+        save_model(
+            model,
+            outp,
+            {
+                "dataset": str(root),
+                "train_pairs": len(pairs_tr),
+                "val_pairs": len(pairs_va),
+                "epochs": 0,
+                "val_loss": best,
+                "best_val_loss": best,
+                "seconds": 0.0,
+                "init": str(init),
+                "dataset_card": _card(root),
+            },
+        )
         with open(log_path, "w", newline="") as fh:  # a fresh log: epoch 0 is the start
             csv.writer(fh).writerows([["epoch", "train_loss", "val_loss", "seconds"], [0, "", f"{best:.5f}", "0.0"]])
         if progress:
@@ -298,10 +339,17 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
             if new_log:
                 w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
             w.writerow([epoch + 1, f"{total / max(n, 1):.5f}", f"{val:.5f}", f"{elapsed:.1f}"])
-        card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va), "epochs": epoch + 1,
-                **({"mix": [str(m) for m in mix]} if mix else {}),
-                "val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1),
-                **({"init": str(init)} if init else {})}
+        card = {
+            "dataset": str(root),
+            "train_pairs": len(pairs_tr),
+            "val_pairs": len(pairs_va),
+            "epochs": epoch + 1,
+            **({"mix": [str(m) for m in mix]} if mix else {}),
+            "val_loss": val,
+            "best_val_loss": min(best, val),
+            "seconds": round(elapsed, 1),
+            **({"init": str(init)} if init else {}),
+        }
         if val < best:
             best = val
             save_model(model, outp, {**card, "dataset_card": _card(root)})
@@ -316,8 +364,14 @@ def train(dataset: str, out: str, epochs: int = 12, workers: int = 2, progress: 
     return card
 
 
-def step_loss(model: MatchModel, p: PairTensors, rng: np.random.Generator, cfg: dict, fixed: bool = False,
-              seeded: bool | None = None):
+def step_loss(
+    model: MatchModel,
+    p: PairTensors,
+    rng: np.random.Generator,
+    cfg: dict,
+    fixed: bool = False,
+    seeded: bool | None = None,
+):
     """The training loss of one pair: contrastive for a CLR model, else prior-conditioned BCE.
 
     With ``seed_priors`` = q in the config, a share q of the steps (``seeded``) starts the prior
@@ -334,8 +388,15 @@ def step_loss(model: MatchModel, p: PairTensors, rng: np.random.Generator, cfg: 
         frac = cfg.get("prior_frac") or (0.3 if seeded else 0.5)
     else:
         frac = cfg.get("prior_frac") or (float(rng.uniform(0.0, 0.7)) if seeded else None)
-    prior = sample_prior(p.truth, p.a.counts(), p.b.counts(), rng, frac=frac,
-                         wrong=False if fixed else cfg.get("wrong_priors"), seeds=p.seeds if seeded else None)
+    prior = sample_prior(
+        p.truth,
+        p.a.counts(),
+        p.b.counts(),
+        rng,
+        frac=frac,
+        wrong=False if fixed else cfg.get("wrong_priors"),
+        seeds=p.seeds if seeded else None,
+    )
     return pair_loss(model, p, prior, cfg["neg_weight"])[0]
 
 

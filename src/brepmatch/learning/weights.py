@@ -52,7 +52,8 @@ def load_model(path: str | Path | None = None, kind: str | None = None):
     try:
         model.load_state_dict(state, strict=True)
     except RuntimeError as exc:
-        raise BadInputError(f"model file does not fit this version's network ({str(exc).splitlines()[0]})",
-                            str(p)) from None
+        raise BadInputError(
+            f"model file does not fit this version's network ({str(exc).splitlines()[0]})", str(p)
+        ) from None
     model.eval()
     return model, json.loads(meta.get("card", "{}"))

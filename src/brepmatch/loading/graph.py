@@ -64,8 +64,13 @@ class EntityGraph:
 
     def counts(self) -> dict[str, int]:
         """Entity counts by type."""
-        return {"faces": self.n_faces, "loops": self.n_loops, "coedges": self.n_coedges,
-                "edges": self.n_edges, "vertices": self.n_vertices}
+        return {
+            "faces": self.n_faces,
+            "loops": self.n_loops,
+            "coedges": self.n_coedges,
+            "edges": self.n_edges,
+            "vertices": self.n_vertices,
+        }
 
     def face_edges(self) -> np.ndarray:
         """(k, 2) unique (face, edge) incidence pairs, sorted."""
@@ -105,10 +110,19 @@ def first_two_uses(coedge_edge: np.ndarray, n_edges: int) -> np.ndarray:
     return out
 
 
-def build_graph(loop_face: np.ndarray, loop_outer: np.ndarray, coedge_loop: np.ndarray,
-                coedge_edge: np.ndarray, coedge_reversed: np.ndarray, edge_vertices: np.ndarray,
-                edge_degenerate: np.ndarray, face_reversed: np.ndarray, face_solid: np.ndarray,
-                n_vertices: int, edge_convexity: np.ndarray | None = None) -> EntityGraph:
+def build_graph(
+    loop_face: np.ndarray,
+    loop_outer: np.ndarray,
+    coedge_loop: np.ndarray,
+    coedge_edge: np.ndarray,
+    coedge_reversed: np.ndarray,
+    edge_vertices: np.ndarray,
+    edge_degenerate: np.ndarray,
+    face_reversed: np.ndarray,
+    face_solid: np.ndarray,
+    n_vertices: int,
+    edge_convexity: np.ndarray | None = None,
+) -> EntityGraph:
     """Derive next/prev/mate, seams and face adjacency from the raw incidences.
 
     ``coedge_loop`` must be non-decreasing (each loop's coedges consecutive, in loop order).
@@ -147,22 +161,36 @@ def build_graph(loop_face: np.ndarray, loop_outer: np.ndarray, coedge_loop: np.n
     adjacency.append(np.stack([fa[two], fb[two], ge[two]], axis=1))
     adjacency.append(np.stack([fb[two], fa[two], ge[two]], axis=1))
     for g in np.flatnonzero(g_size > 2):  # non-manifold edges
-        uses = order[g_start[g]:g_start[g] + g_size[g]]
+        uses = order[g_start[g] : g_start[g] + g_size[g]]
         edge = e_sorted[g_start[g]]
         faces = coedge_face[uses]
         distinct = np.unique(faces)
         if len(distinct) < len(faces):
             seam[edge] = True
-        adjacency.append(np.array([(f, h, edge) for f in distinct for h in distinct if f != h],
-                                  dtype=np.int64).reshape(-1, 3))
+        adjacency.append(
+            np.array([(f, h, edge) for f in distinct for h in distinct if f != h], dtype=np.int64).reshape(-1, 3)
+        )
     adj = np.concatenate(adjacency).astype(np.int64).reshape(-1, 3)
     adj = adj[np.lexsort((adj[:, 2], adj[:, 1], adj[:, 0]))] if len(adj) else adj
     if edge_convexity is None:
         edge_convexity = np.full(n_e, UNDEFINED, dtype=np.int64)
     return EntityGraph(
-        face_reversed=face_reversed, face_solid=face_solid, loop_face=loop_face,
-        loop_outer=loop_outer, loop_coedge_start=start, coedge_loop=coedge_loop,
-        coedge_face=coedge_face, coedge_edge=coedge_edge, coedge_reversed=coedge_reversed,
-        coedge_next=nxt, coedge_prev=prv, coedge_mate=mate, edge_vertices=edge_vertices,
-        edge_degenerate=edge_degenerate, edge_seam=seam, edge_convexity=edge_convexity,
-        face_adjacency=adj, n_vertices=n_vertices)
+        face_reversed=face_reversed,
+        face_solid=face_solid,
+        loop_face=loop_face,
+        loop_outer=loop_outer,
+        loop_coedge_start=start,
+        coedge_loop=coedge_loop,
+        coedge_face=coedge_face,
+        coedge_edge=coedge_edge,
+        coedge_reversed=coedge_reversed,
+        coedge_next=nxt,
+        coedge_prev=prv,
+        coedge_mate=mate,
+        edge_vertices=edge_vertices,
+        edge_degenerate=edge_degenerate,
+        edge_seam=seam,
+        edge_convexity=edge_convexity,
+        face_adjacency=adj,
+        n_vertices=n_vertices,
+    )

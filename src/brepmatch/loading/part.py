@@ -75,20 +75,39 @@ class Part:
         for fi, ei in fe:
             face_edges[fi].append(int(ei))
         r = lambda a: [round(float(x), 9) for x in a]  # noqa: E731
-        faces = [{"index": i, "surface": kg.SURFACE_TYPES[code[i]], "area": round(float(f[i, F["area"]][0]), 9),
-                  "centroid": r(f[i, F["centroid"]]), "bbox": r(f[i, F["bbox"]]),
-                  "reversed": bool(self.graph.face_reversed[i]), "solid": int(self.graph.face_solid[i]),
-                  "loops": int(f[i, F["loops"]][0]), "edges": face_edges[i]}
-                 for i in range(self.graph.n_faces)]
-        edges = [{"index": i, "curve": kg.CURVE_TYPES[ccode[i]], "length": round(float(e[i, E["length"]][0]), 9),
-                  "centroid": r(e[i, E["centroid"]]), "bbox": r(e[i, E["bbox"]]),
-                  "vertices": [int(x) for x in self.graph.edge_vertices[i]],
-                  "convexity": CONVEXITY_NAMES[int(self.graph.edge_convexity[i])],
-                  "degenerate": bool(self.graph.edge_degenerate[i]), "seam": bool(self.graph.edge_seam[i])}
-                 for i in range(self.graph.n_edges)]
+        faces = [
+            {
+                "index": i,
+                "surface": kg.SURFACE_TYPES[code[i]],
+                "area": round(float(f[i, F["area"]][0]), 9),
+                "centroid": r(f[i, F["centroid"]]),
+                "bbox": r(f[i, F["bbox"]]),
+                "reversed": bool(self.graph.face_reversed[i]),
+                "solid": int(self.graph.face_solid[i]),
+                "loops": int(f[i, F["loops"]][0]),
+                "edges": face_edges[i],
+            }
+            for i in range(self.graph.n_faces)
+        ]
+        edges = [
+            {
+                "index": i,
+                "curve": kg.CURVE_TYPES[ccode[i]],
+                "length": round(float(e[i, E["length"]][0]), 9),
+                "centroid": r(e[i, E["centroid"]]),
+                "bbox": r(e[i, E["bbox"]]),
+                "vertices": [int(x) for x in self.graph.edge_vertices[i]],
+                "convexity": CONVEXITY_NAMES[int(self.graph.edge_convexity[i])],
+                "degenerate": bool(self.graph.edge_degenerate[i]),
+                "seam": bool(self.graph.edge_seam[i]),
+            }
+            for i in range(self.graph.n_edges)
+        ]
         # geometry recognised as analytic says what it was written as
-        for items, native, names in ((faces, self.features.surfaces.native, kg.SURFACE_TYPES),
-                                     (edges, self.features.edges.curves.native, kg.CURVE_TYPES)):
+        for items, native, names in (
+            (faces, self.features.surfaces.native, kg.SURFACE_TYPES),
+            (edges, self.features.edges.curves.native, kg.CURVE_TYPES),
+        ):
             for item, written in zip(items, native.tolist()):
                 name = names[written]
                 if name != item.get("surface", item.get("curve")):
@@ -99,13 +118,23 @@ class Part:
                 for item, attrs in zip(items, self.attributes.get(key, [])):
                     if attrs:
                         item["attributes"] = attrs
-        return {"path": self.path, "units": "mm", "solids": self.solids, "sha256": self.sha256,
-                "format": self.fmt, "warnings": self.warnings, "counts": self.counts(),
-                "faces": faces, "edges": edges, "vertices": vertices}
+        return {
+            "path": self.path,
+            "units": "mm",
+            "solids": self.solids,
+            "sha256": self.sha256,
+            "format": self.fmt,
+            "warnings": self.warnings,
+            "counts": self.counts(),
+            "faces": faces,
+            "edges": edges,
+            "vertices": vertices,
+        }
 
 
-def from_shape(shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape",
-               warnings: list[str] | None = None) -> Part:
+def from_shape(
+    shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape", warnings: list[str] | None = None
+) -> Part:
     """Build a :class:`Part` from a kernel shape already in memory (tests, the generator)."""
     t0 = time.perf_counter()
     index, raw = extract(shape)
@@ -115,8 +144,16 @@ def from_shape(shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape
     t1 = time.perf_counter()
     graph, feats = compute(index, raw)
     t2 = time.perf_counter()
-    part = Part(path=path, sha256=sha256, fmt=fmt, index=index, graph=graph, features=feats,
-                warnings=list(warnings or []), timings={"graph": t1 - t0, "features": t2 - t1})
+    part = Part(
+        path=path,
+        sha256=sha256,
+        fmt=fmt,
+        index=index,
+        graph=graph,
+        features=feats,
+        warnings=list(warnings or []),
+        timings={"graph": t1 - t0, "features": t2 - t1},
+    )
     if index.solids == 0:
         part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
     return part
@@ -146,9 +183,17 @@ def placed(part: Part, matrix: np.ndarray) -> Part:
     t0 = time.perf_counter()
     index, _ = extract(moved(part.shape, matrix))
     feats = moved_features(part.features, part.graph, index.faces, np.asarray(matrix, dtype=float))
-    return Part(path=part.path, sha256=part.sha256, fmt=part.fmt, index=index, graph=part.graph, features=feats,
-                warnings=list(part.warnings), timings={"placed": time.perf_counter() - t0},
-                attributes=part.attributes)
+    return Part(
+        path=part.path,
+        sha256=part.sha256,
+        fmt=part.fmt,
+        index=index,
+        graph=part.graph,
+        features=feats,
+        warnings=list(part.warnings),
+        timings={"placed": time.perf_counter() - t0},
+        attributes=part.attributes,
+    )
 
 
 def example_pair() -> tuple[Path, Path]:

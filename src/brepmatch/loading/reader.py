@@ -23,8 +23,17 @@ DEFAULT_MAX_MB = 512.0
 #: give up reading after this many seconds; override with BREPMATCH_READ_TIMEOUT
 DEFAULT_TIMEOUT_S = 300.0
 
-EXTENSIONS = {".step": "step", ".stp": "step", ".p21": "step", ".iges": "iges", ".igs": "iges",
-              ".brep": "brep", ".brp": "brep", ".x_t": "xt", ".xmt_txt": "xt"}
+EXTENSIONS = {
+    ".step": "step",
+    ".stp": "step",
+    ".p21": "step",
+    ".iges": "iges",
+    ".igs": "iges",
+    ".brep": "brep",
+    ".brp": "brep",
+    ".x_t": "xt",
+    ".xmt_txt": "xt",
+}
 
 
 @dataclass
@@ -63,8 +72,10 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
         raise BadInputError("empty file", name)
     limit = max_mb if max_mb is not None else _env_float("BREPMATCH_MAX_FILE_MB", DEFAULT_MAX_MB)
     if size > limit * 2**20:
-        raise BadInputError(f"file is {size / 2**20:.0f} MiB, over the {limit:.0f} MiB limit "
-                            "(set BREPMATCH_MAX_FILE_MB to raise it)", name)
+        raise BadInputError(
+            f"file is {size / 2**20:.0f} MiB, over the {limit:.0f} MiB limit (set BREPMATCH_MAX_FILE_MB to raise it)",
+            name,
+        )
     try:
         fmt = sniff_format(p)
     except OSError as exc:
@@ -105,8 +116,9 @@ def _child(path: str, fmt: str, out: str) -> tuple:
         return ("bad", f"the kernel failed to read it ({type(exc).__name__}: {exc})")
 
 
-def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None,
-         max_mb: float | None = None) -> ReadResult:
+def read(
+    path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None, max_mb: float | None = None
+) -> ReadResult:
     """Read a CAD file into one shape (mm), checking it first.
 
     ``isolate`` runs the kernel in a child process (default; set False only for files you
@@ -132,13 +144,13 @@ def read(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float |
     try:
         res = call_in_child(_child, str(p), fmt, out, timeout=limit)
         if res.timed_out:
-            raise BadInputError(f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT "
-                                "to allow more)", name)
+            raise BadInputError(
+                f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
+            )
         if not res.done:
             code = res.exitcode or 0
             why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
-            raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably "
-                                "corrupt", name)
+            raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably corrupt", name)
         status, text, *extra = res.value
         if status != "ok":
             raise BadInputError(text, name)

@@ -72,9 +72,11 @@ def _tie_break(a, b, u: int, cands: list[int], tol: Tolerances) -> int | None:
         par = [o for o in c if abs(float(a.features.face[o, F["axis"]] @ axis_u)) >= np.cos(tol.angle)]
         if code_b[u] == surfaces.CYLINDER and par:
             ou, ax = b.features.face[u, F["origin"]], axis_u
+
             def off(o):
                 d = a.features.face[o, F["origin"]] - ou
                 return float(np.linalg.norm(d - (d @ ax) * ax))
+
             coax = [o for o in par if off(o) <= tol.delta]
             par = coax or par
         c = par or c
@@ -214,8 +216,11 @@ def adjacency_match(original, updated, delta: float | None = None, base: Matches
             break
     out = Matches(faces=list(base.faces), edges=list(base.edges), vertices=list(base.vertices), method="adjacency")
     known = {kind: {m.updated for m in base.of(kind)} for kind in ("faces", "edges", "vertices")}
-    out.faces += [Match(o, u, round(fscore.get(u, 1.0), 6), "adjacency") for u, o in sorted(fmap.items())
-                  if u not in known["faces"]]
+    out.faces += [
+        Match(o, u, round(fscore.get(u, 1.0), 6), "adjacency")
+        for u, o in sorted(fmap.items())
+        if u not in known["faces"]
+    ]
     out.edges += [Match(o, u, 1.0, "adjacency") for u, o in sorted(emap.items()) if u not in known["edges"]]
     out.vertices += [Match(o, u, 1.0, "adjacency") for u, o in sorted(vmap.items()) if u not in known["vertices"]]
     return out

@@ -51,8 +51,14 @@ class Alignment:
     scale: float = 1.0
 
     @classmethod
-    def identity(cls, how: How = "identity", explained: int = 0, identity_explained: int = 0, entities: int = 0,
-                 candidates: tuple[Candidate, ...] = ()) -> "Alignment":
+    def identity(
+        cls,
+        how: How = "identity",
+        explained: int = 0,
+        identity_explained: int = 0,
+        entities: int = 0,
+        candidates: tuple[Candidate, ...] = (),
+    ) -> "Alignment":
         """No motion applied, with the counts that led there."""
         return cls(np.eye(4), how, explained, identity_explained, entities, candidates)
 
@@ -70,29 +76,45 @@ class Alignment:
         if self.how == "off":
             return "alignment off"
         if self.how == "scaled":
-            return (f"alignment: the updated part is {self.scale:g} times the original (a unit mix-up, "
-                    "inch and mm?); matched as the files lie: rescale one of them")
+            return (
+                f"alignment: the updated part is {self.scale:g} times the original (a unit mix-up, "
+                "inch and mm?); matched as the files lie: rescale one of them"
+            )
         if self.how == "ambiguous" and not self.candidates:
-            return ("alignment ambiguous: the look-alike faces all lie on one axis, so a turn about it "
-                    "cannot be told; matched as the files lie")
+            return (
+                "alignment ambiguous: the look-alike faces all lie on one axis, so a turn about it "
+                "cannot be told; matched as the files lie"
+            )
         if self.how == "ambiguous":
-            return (f"alignment ambiguous: {len(self.candidates)} motions explain {self.explained} of "
-                    f"{self.entities} faces and edges equally (a symmetric part); matched as the files lie")
+            return (
+                f"alignment ambiguous: {len(self.candidates)} motions explain {self.explained} of "
+                f"{self.entities} faces and edges equally (a symmetric part); matched as the files lie"
+            )
         if not self.applied and self.identity_explained == 0 and self.how == "identity":
-            return (f"alignment: no motion found and nothing in place (0/{self.entities} faces and edges); "
-                    "matched as the files lie")
+            return (
+                f"alignment: no motion found and nothing in place (0/{self.entities} faces and edges); "
+                "matched as the files lie"
+            )
         if not self.applied:
             return f"alignment: none needed ({self.identity_explained}/{self.entities} faces and edges in place)"
         t = self.matrix[:3, 3]
         axis = rotation_axis(self.matrix[:3, :3])
-        rot = (f"rotated {self.rotation_deg():.3f}° about ({axis[0]:.3f}, {axis[1]:.3f}, {axis[2]:.3f}), "
-               if self.rotation_deg() > 0 else "")
+        rot = (
+            f"rotated {self.rotation_deg():.3f}° about ({axis[0]:.3f}, {axis[1]:.3f}, {axis[2]:.3f}), "
+            if self.rotation_deg() > 0
+            else ""
+        )
         what = "given" if self.how == "given" else f"found; explains {self.explained}/{self.entities} faces and edges"
         return f"alignment {what}: original {rot}moved by ({t[0]:.4g}, {t[1]:.4g}, {t[2]:.4g}) mm"
 
     def to_json(self) -> dict:
-        out = {"matrix": _rows(self.matrix), "how": self.how, "explained": self.explained,
-               "identity_explained": self.identity_explained, "entities": self.entities}
+        out = {
+            "matrix": _rows(self.matrix),
+            "how": self.how,
+            "explained": self.explained,
+            "identity_explained": self.identity_explained,
+            "entities": self.entities,
+        }
         if self.scale != 1.0:
             out["scale"] = self.scale
         for key, cands in (("candidates", self.candidates), ("regions", self.regions)):
@@ -144,12 +166,22 @@ def from_json(data: object, name: str) -> Alignment:
     if how not in HOWS:
         raise BadInputError(f"unknown transform 'how' {how!r} (one of {', '.join(HOWS)})", name)
     counts = {k: int(data.get(k, 0)) for k in ("explained", "identity_explained", "entities")}
-    def listed(key: str) -> tuple[Candidate, ...]:
-        return tuple(Candidate(matrix_from_json(c.get("matrix"), name), int(c.get("explained", 0)))
-                     for c in data.get(key, []) if isinstance(c, dict))
 
-    return Alignment(matrix_from_json(data["matrix"], name), how, candidates=listed("candidates"),
-                     regions=listed("regions"), scale=float(data.get("scale", 1.0)), **counts)
+    def listed(key: str) -> tuple[Candidate, ...]:
+        return tuple(
+            Candidate(matrix_from_json(c.get("matrix"), name), int(c.get("explained", 0)))
+            for c in data.get(key, [])
+            if isinstance(c, dict)
+        )
+
+    return Alignment(
+        matrix_from_json(data["matrix"], name),
+        how,
+        candidates=listed("candidates"),
+        regions=listed("regions"),
+        scale=float(data.get("scale", 1.0)),
+        **counts,
+    )
 
 
 def read_transform(path: str) -> Alignment:
@@ -180,8 +212,10 @@ def random_motion(rng: np.random.Generator, reach: float) -> np.ndarray:
     n = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
     m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    m[:3, :3] = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ]
     m[:3, 3] = rng.uniform(-reach, reach, 3)
     return m

@@ -134,8 +134,12 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     deg_a, deg_b = original.graph.edge_degenerate, updated.graph.edge_degenerate
     # a free-form curve (one the loader did not recognise as analytic) may be any curve, and a
     # flat arc recognised from a B-spline within δ may come back as a line: the samples decide
-    ok = ((code_a[i] == code_b[j]) | (code_a[i] >= FREE_CURVE) | (code_b[j] >= FREE_CURVE)
-          | ((code_a[i] <= surfaces.ELLIPSE) & (code_b[j] <= surfaces.ELLIPSE))) & (deg_a[i] == deg_b[j])
+    ok = (
+        (code_a[i] == code_b[j])
+        | (code_a[i] >= FREE_CURVE)
+        | (code_b[j] >= FREE_CURVE)
+        | ((code_a[i] <= surfaces.ELLIPSE) & (code_b[j] <= surfaces.ELLIPSE))
+    ) & (deg_a[i] == deg_b[j])
     la, lb = ea[i, E["length"]][:, 0], eb[j, E["length"]][:, 0]
     ok &= np.abs(la - lb) <= 2 * tol.delta + 1e-9 * np.maximum(la, lb)
     sa, sb = original.features.edge_samples[i, :, :3], updated.features.edge_samples[j, :, :3]
@@ -148,8 +152,9 @@ def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
     return _accept(cand, ok, ca, cb)
 
 
-def same_surface(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances,
-                  shift: np.ndarray | None = None) -> np.ndarray:
+def same_surface(
+    original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances, shift: np.ndarray | None = None
+) -> np.ndarray:
     """Row-wise: do faces i (original) and j (updated) lie on the same surface? (``shift``: the
     original's features are moved by it, its kernel faces are not.)"""
     sa, sb = original.features.surfaces, updated.features.surfaces
@@ -217,17 +222,27 @@ def boundary_centroids(part) -> np.ndarray:
     w = loops[:, L["length"]][:, 0]
     n = part.graph.n_faces
     total = np.bincount(part.graph.loop_face, weights=w, minlength=n)
-    out = np.stack([np.bincount(part.graph.loop_face, weights=w * loops[:, L["centroid"]][:, k], minlength=n)
-                    for k in range(3)], axis=1)
+    out = np.stack(
+        [np.bincount(part.graph.loop_face, weights=w * loops[:, L["centroid"]][:, k], minlength=n) for k in range(3)],
+        axis=1,
+    )
     return out / np.where(total > 0, total, 1.0)[:, None]
 
 
-def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray, shift: np.ndarray | None = None) -> np.ndarray:
+def match_faces(
+    original, updated, tol: Tolerances, edge_pairs: np.ndarray, shift: np.ndarray | None = None
+) -> np.ndarray:
     fa, fb = original.features.face, updated.features.face
     ca, cb = fa[:, F["centroid"]], fb[:, F["centroid"]]
-    cand = np.unique(np.concatenate([grid_pairs(ca, cb, tol.delta),
-                                     grid_pairs(boundary_centroids(original), boundary_centroids(updated), tol.delta)]),
-                     axis=0)
+    cand = np.unique(
+        np.concatenate(
+            [
+                grid_pairs(ca, cb, tol.delta),
+                grid_pairs(boundary_centroids(original), boundary_centroids(updated), tol.delta),
+            ]
+        ),
+        axis=0,
+    )
     if len(cand) == 0:
         return cand
     i, j = cand[:, 0], cand[:, 1]
@@ -238,7 +253,9 @@ def match_faces(original, updated, tol: Tolerances, edge_pairs: np.ndarray, shif
     # the surface and the boundary decide; area and moments only guard against the other side
     # of a closed surface, with room for the kernel's integration over a recomputed boundary
     aa, ab = fa[i, F["area"]][:, 0], fb[j, F["area"]][:, 0]
-    written_free = (original.features.surfaces.native[i] > surfaces.TORUS) | (updated.features.surfaces.native[j] > surfaces.TORUS)
+    written_free = (original.features.surfaces.native[i] > surfaces.TORUS) | (
+        updated.features.surfaces.native[j] > surfaces.TORUS
+    )
     rtol = np.where(written_free, FREE_AREA_RTOL, AREA_RTOL)
     ok &= np.abs(aa - ab) <= tol.delta * pa + rtol * aa
     size = np.linalg.norm(fa[i, F["bbox"]][:, 3:] - fa[i, F["bbox"]][:, :3], axis=1)

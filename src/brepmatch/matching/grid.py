@@ -42,7 +42,7 @@ def grid_pairs(a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
         ka, kb = _cell_keys(a, origin, g, k), _cell_keys(b, origin, g, k)
         keys, inv = np.unique(np.concatenate([ka, kb]), axis=0, return_inverse=True)
         inv = inv.reshape(-1)
-        ia, ib = inv[: len(a)], inv[len(a):]
+        ia, ib = inv[: len(a)], inv[len(a) :]
         # join a and b on their cell id: sort b by cell, then look each a's cell range up
         order = np.argsort(ib, kind="stable")
         sb = ib[order]

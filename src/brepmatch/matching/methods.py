@@ -18,8 +18,15 @@ from brepmatch.matching.result import KINDS, Match, Matches
 
 
 class Matcher(Protocol):
-    def __call__(self, original, updated, *, seeds: Matches | None = None,
-                 threshold: float | None = None, delta: float | None = None) -> Matches: ...
+    def __call__(
+        self,
+        original,
+        updated,
+        *,
+        seeds: Matches | None = None,
+        threshold: float | None = None,
+        delta: float | None = None,
+    ) -> Matches: ...
 
 
 def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
@@ -108,24 +115,37 @@ def model_seeds(original, updated, delta: float | None = None) -> Matches:
     return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
 
 
-def _model_variant(iterate: bool = True, condition: bool = True, seed_fraction: float = 1.0,
-                   margin: float | None = None, shifted: bool = True, translated: bool = True,
-                   adjacency: bool = False):
+def _model_variant(
+    iterate: bool = True,
+    condition: bool = True,
+    seed_fraction: float = 1.0,
+    margin: float | None = None,
+    shifted: bool = True,
+    translated: bool = True,
+    adjacency: bool = False,
+):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed). ``adjacency``: seeded with adjacency propagation's matches instead of the exact ones."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
 
-        start = (_adjacency(original, updated, delta=delta) if adjacency
-                 else exact_match(original, updated, delta=delta))
+        start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
         base = merge_seeds(seeds, _seed_subset(start, seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
-        return model_match(_loaded("model"), original, updated, base, threshold=t,
-                           iterate=iterate, condition=condition, shifted=shifted,
-                           margin=DEFAULT_MARGIN if margin is None else margin)
+        return model_match(
+            _loaded("model"),
+            original,
+            updated,
+            base,
+            threshold=t,
+            iterate=iterate,
+            condition=condition,
+            shifted=shifted,
+            margin=DEFAULT_MARGIN if margin is None else margin,
+        )
 
     return run
 
@@ -141,8 +161,13 @@ def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matche
     return clr_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
 
 
-METHODS: dict[str, Callable[..., Matches]] = {"exact": _exact, "overlap": _overlap, "adjacency": _adjacency,
-                                              "model": _model, "clr": _clr}
+METHODS: dict[str, Callable[..., Matches]] = {
+    "exact": _exact,
+    "overlap": _overlap,
+    "adjacency": _adjacency,
+    "model": _model,
+    "clr": _clr,
+}
 #: ablations of the learned matcher, for ``evaluate``: seeded with exact matches only (no
 #: translated ones), and from there: without the shift-predicted candidates (static candidates
 #: only); without the ambiguity margin, and from there single-shot scoring, matches hidden from
@@ -155,7 +180,8 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-nocond": _model_variant(condition=False, margin=0.0, translated=False),
     "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0, translated=False),
     "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False),
-    "model-adjacency": _model_variant(adjacency=True)}
+    "model-adjacency": _model_variant(adjacency=True),
+}
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
@@ -185,8 +211,9 @@ def aligned(original, updated, align: bool | Alignment = True):
     return original, updated, alignment
 
 
-def with_regions(original, updated, alignment: Alignment, seeds: Matches | None,
-                 delta: float | None = None) -> Matches | None:
+def with_regions(
+    original, updated, alignment: Alignment, seeds: Matches | None, delta: float | None = None
+) -> Matches | None:
     """``seeds`` plus the matches of the regions the registration found moved rigidly apart
     from its motion (``alignment.regions``), each under its translation relative to the motion
     (in the original's frame), among what exact matching and the earlier regions leave free."""
@@ -205,8 +232,16 @@ def with_regions(original, updated, alignment: Alignment, seeds: Matches | None,
     return joined(seeds, found) if seeds is not None else found
 
 
-def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | None = None,
-          threshold: float | None = None, delta: float | None = None, align: bool | Alignment = True) -> Matches:
+def match(
+    original,
+    updated,
+    method: str = DEFAULT_METHOD,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+    align: bool | Alignment = True,
+) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces are
     then added as ``also`` (:mod:`brepmatch.matching.pieces`). Indices refer to the parts as loaded."""
@@ -216,8 +251,7 @@ def match(original, updated, method: str = DEFAULT_METHOD, *, seeds: Matches | N
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
-    result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta),
-                         delta)
+    result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta), delta)
     result.method = method
     result.alignment = alignment
     result.check_one_to_one()

@@ -123,11 +123,13 @@ def match_edges(a, b, tol: Tolerances, done_a: set, done_b: set) -> list[tuple[i
         if not len(ia) or not len(ib):
             continue
         if code in (surfaces.LINE, surfaces.CIRCLE, surfaces.ELLIPSE):
-            def key(e, idx):
+
+            def key(e, idx, code=code):
                 ax, og = e[idx][:, E["axis"]], e[idx][:, E["origin"]]
                 if code == surfaces.LINE:
                     og = og - np.einsum("ki,ki->k", og, ax)[:, None] * ax  # foot from the origin
                 return np.concatenate([ax * s, og, e[idx][:, E["radius"]]], axis=1)
+
             p = grid_pairs(key(ea, ia), key(eb, ib), 2 * tol.delta)
         else:  # free-form: candidates by box overlap of nearby centroids
             size = max(a.size(), 1e-9)

@@ -1,13 +1,15 @@
 """One entity written as several: closed faces and edges another exporter split in pieces.
 
 Some systems write a closed face (a full cylinder, a sphere: a face with a seam edge) as two or
-more faces, and its closed boundary circles as arcs. Only closed faces and edges of the
-original are considered: a planar face beside a new coplanar face is an edit, not a split. Such pieces are one original entity: the match is one-to-many,
-reported as the largest piece with the others in ``also``. A group of unmatched updated
-entities is taken as the pieces of one original entity when
+more faces, and its closed boundary circles as arcs. Only closed faces and edges of the original
+are considered: a planar face beside a new coplanar face is an edit, not a split. Such pieces
+are one original entity: the match is one-to-many, reported as the largest piece with the others
+in ``also``. A group of unmatched updated entities is taken as the pieces of one original entity
+when
 
-* faces: every piece lies on the original's surface (:func:`~brepmatch.matching.exact.same_surface`)
-  inside its box (grown by ``BOX_SLACK``), and the pieces' areas add up to the original's (within ``AREA_RTOL``);
+* faces: every piece lies on the original's surface
+  (:func:`~brepmatch.matching.exact.same_surface`) inside its box (grown by ``BOX_SLACK``),
+  and the pieces' areas add up to the original's (within ``AREA_RTOL``);
 * edges: every piece lies on the original's line or circle inside its box, and their lengths
   add up to the original's (within 2δ per piece).
 
@@ -71,8 +73,11 @@ def _closed(part, kind: str) -> np.ndarray:
 def _groups(kind: str, original, updated, found: Matches, tol: Tolerances) -> dict[int, list[int]]:
     """original index -> its pieces (updated indices, the matched one first if any)."""
     lay, box = (F, F["bbox"]) if kind == "faces" else (E, E["bbox"])
-    fa, fb = (original.features.face, updated.features.face) if kind == "faces" else \
-        (original.features.edge, updated.features.edge)
+    fa, fb = (
+        (original.features.face, updated.features.face)
+        if kind == "faces"
+        else (original.features.edge, updated.features.edge)
+    )
     matched_b = {m.updated for m in found.of(kind)} | {u for m in found.of(kind) for u in m.also}
     free_b = np.array([u for u in range(len(fb)) if u not in matched_b], dtype=np.int64)
     if len(free_b) == 0:
@@ -120,8 +125,9 @@ def with_pieces(original, updated, found: Matches, delta: float | None = None) -
             for o, pieces in groups.items():
                 if o in index:
                     m = rows[index[o]]
-                    rows[index[o]] = Match(m.original, m.updated, m.score, m.source,
-                                           tuple(sorted(set(m.also) | set(pieces[1:]))))
+                    rows[index[o]] = Match(
+                        m.original, m.updated, m.score, m.source, tuple(sorted(set(m.also) | set(pieces[1:])))
+                    )
                 else:
                     rows.append(Match(o, pieces[0], 1.0, "pieces", tuple(sorted(pieces[1:]))))
         setattr(out, kind, rows)

@@ -13,16 +13,17 @@ better than none:
 3. the best motions are refined by Kabsch fits on their inlier centroids and the vertices
    they bring within the same tolerance, and merged when they are the same motion.
 
-A face or edge is *explained* by a motion when its look-alike lands on it. The best motion is used only
-when it explains at least ``MIN_EXPLAINED`` entities (or all that have a look-alike) and ``CLEAR_GAIN`` times what the identity
-explains. When another motion with another rotation explains ``AMBIGUOUS_SHARE`` of its
-entities or more (a symmetric part), none is used and the candidates are reported, unless the best
-explains ``MIN_SURPLUS`` entities or more that the other cannot and next to none the other alone
-explains (a symmetric part edited on one side: what is unchanged there decides). So too when
-the look-alikes' centroids all lie on one line (a part turned about its axis). The same
-rotation with another translation is not a rival: it is a region moved by a stretch or a moved
-feature; when it explains ``REGION_SHARE`` of the best or more among entities the best does not
-explain, it is reported as a region, and matching takes it up under its own translation. Deterministic (fixed seed).
+A face or edge is *explained* by a motion when its look-alike lands on it. The best motion is
+used only when it explains at least ``MIN_EXPLAINED`` entities (or all that have a look-alike)
+and ``CLEAR_GAIN`` times what the identity explains. When another motion with another rotation
+explains ``AMBIGUOUS_SHARE`` of its entities or more (a symmetric part), none is used and the
+candidates are reported, unless the best explains ``MIN_SURPLUS`` entities or more that the
+other cannot and next to none the other alone explains (a symmetric part edited on one side:
+what is unchanged there decides). So too when the look-alikes' centroids all lie on one line (a
+part turned about its axis). The same rotation with another translation is not a rival: it is a
+region moved by a stretch or a moved feature; when it explains ``REGION_SHARE`` of the best or
+more among entities the best does not explain, it is reported as a region, and matching takes it
+up under its own translation. Deterministic (fixed seed).
 """
 
 from __future__ import annotations
@@ -117,7 +118,8 @@ def describe(part, side: int) -> Described:
         np.r_[np.linalg.eigvalsh(part.features.surfaces.inertia), np.zeros((len(em), 3))],
         np.r_[fm[:, F["radius"]], em[:, E["radius"]]],
         np.r_[fm[:, F["centroid"]], em[:, E["centroid"]]],
-        np.r_[_axes(part), e_axes])
+        np.r_[_axes(part), e_axes],
+    )
 
 
 def _distinctive(d: Described) -> np.ndarray:
@@ -152,8 +154,16 @@ def look_alikes(original, updated, scale: float = 1.0) -> Looks:
     ok &= (np.abs(a.radii[i] - b.radii[j]) <= SIZE_RTOL * np.maximum(np.abs(a.radii[i]), 1e-9)).all(axis=1)
     size = max(original.size() * scale, updated.size(), 1e-9)
     vp = layout.VERTEX["point"]
-    return Looks(cand[ok], a.points, b.points, a.axes, b.axes, original.features.vertex[:, vp] * scale,
-                 updated.features.vertex[:, vp], FIT_TOL * size)
+    return Looks(
+        cand[ok],
+        a.points,
+        b.points,
+        a.axes,
+        b.axes,
+        original.features.vertex[:, vp] * scale,
+        updated.features.vertex[:, vp],
+        FIT_TOL * size,
+    )
 
 
 def _axes(part) -> np.ndarray:
@@ -217,11 +227,11 @@ def _scores(lk: Looks, r: np.ndarray, t: np.ndarray, rows: np.ndarray, chunk: in
     has_axis = np.linalg.norm(aa, axis=1) > 0.5
     out = np.zeros(len(r), dtype=np.int64)
     for s in range(0, len(r), chunk):
-        rc, tc = r[s:s + chunk], t[s:s + chunk]
+        rc, tc = r[s : s + chunk], t[s : s + chunk]
         rt = np.swapaxes(rc, 1, 2)
         d = np.linalg.norm(pa[None] @ rt + tc[:, None, :] - pb[None], axis=2)
         ax = np.abs(((aa[None] @ rt) * ab[None]).sum(axis=2))
-        out[s:s + chunk] = ((d <= lk.tol) & (~has_axis[None] | (ax >= AXIS_COS))).sum(axis=1)
+        out[s : s + chunk] = ((d <= lk.tol) & (~has_axis[None] | (ax >= AXIS_COS))).sum(axis=1)
     return out
 
 

@@ -75,14 +75,15 @@ class Matches:
                 by[m.source] = by.get(m.source, 0) + 1
             src = ", ".join(f"{k} {v}" for k, v in sorted(by.items()))
             nu, no = counts_updated[kind], counts_original[kind]
-            lines.append(f"{kind:<9}{len(ms):>6}/{nu:<6} matched ({src or 'none'}); "
-                         f"{nu - len(ms)} unmatched in updated, {no - len(ms)} in original")
+            lines.append(
+                f"{kind:<9}{len(ms):>6}/{nu:<6} matched ({src or 'none'}); "
+                f"{nu - len(ms)} unmatched in updated, {no - len(ms)} in original"
+            )
         return lines
 
 
 def _entry(m: Match) -> dict:
-    d = {"original": int(m.original), "updated": int(m.updated), "score": round(float(m.score), 6),
-         "source": m.source}
+    d = {"original": int(m.original), "updated": int(m.updated), "score": round(float(m.score), 6), "source": m.source}
     if m.also:
         d["also"] = [int(x) for x in m.also]
     return d
@@ -91,15 +92,26 @@ def _entry(m: Match) -> dict:
 def part_header(part) -> dict:
     """The ``original``/``updated`` block of a matches file for a loaded part."""
     c = part.counts()
-    return {"path": str(part.path), "sha256": part.sha256, "faces": c["faces"], "edges": c["edges"],
-            "vertices": c["vertices"]}
+    return {
+        "path": str(part.path),
+        "sha256": part.sha256,
+        "faces": c["faces"],
+        "edges": c["edges"],
+        "vertices": c["vertices"],
+    }
 
 
 def to_json(matches: Matches, original, updated) -> dict:
     """The SPEC matches form for two loaded parts."""
     m = matches.sorted()
-    out = {"format": FORMAT, "version": VERSION, "original": part_header(original),
-           "updated": part_header(updated), "method": m.method, "threshold": m.threshold}
+    out = {
+        "format": FORMAT,
+        "version": VERSION,
+        "original": part_header(original),
+        "updated": part_header(updated),
+        "method": m.method,
+        "threshold": m.threshold,
+    }
     if m.alignment is not None:
         out["transform"] = m.alignment.to_json()
     for kind in KINDS:
@@ -186,8 +198,9 @@ def read_for_parts(path: str | os.PathLike[str], original, updated) -> tuple[Mat
         for kind in KINDS:
             n = head.get(kind)
             if isinstance(n, int) and n != part.counts()[kind]:
-                raise BadInputError(f"made for another {side} part ({n} {kind}, {part.path} has "
-                                    f"{part.counts()[kind]})", name)
+                raise BadInputError(
+                    f"made for another {side} part ({n} {kind}, {part.path} has {part.counts()[kind]})", name
+                )
         if not sha or not part.sha256:
             notes.append(f"no sha256 to check against {side} {part.path}: checked only that its indices fit")
     return from_json(data, name, (original.counts(), updated.counts())), data, notes

@@ -51,9 +51,16 @@ def moved(part, t: np.ndarray) -> _Moved:
     f = part.features
     samples = f.edge_samples.copy()
     samples[..., :3] += t
-    feats = replace(f, face=fr.matrix(f.face, layout.FACE), edge=fr.matrix(f.edge, layout.EDGE),
-                    loop=fr.matrix(f.loop, layout.LOOP), vertex=fr.matrix(f.vertex, layout.VERTEX),
-                    face_grid=fr.grid(f.face_grid), edge_samples=samples, ref=f.ref + t)
+    feats = replace(
+        f,
+        face=fr.matrix(f.face, layout.FACE),
+        edge=fr.matrix(f.edge, layout.EDGE),
+        loop=fr.matrix(f.loop, layout.LOOP),
+        vertex=fr.matrix(f.vertex, layout.VERTEX),
+        face_grid=fr.grid(f.face_grid),
+        edge_samples=samples,
+        ref=f.ref + t,
+    )
     return _Moved(part.graph, feats, part.index)
 
 
@@ -69,8 +76,9 @@ def _free(n: int, used: set[int]) -> np.ndarray:
     return mask
 
 
-def vote_translation(original, updated, free_a: np.ndarray, free_b: np.ndarray,
-                     tol: Tolerances) -> tuple[np.ndarray | None, int, int]:
+def vote_translation(
+    original, updated, free_a: np.ndarray, free_b: np.ndarray, tol: Tolerances
+) -> tuple[np.ndarray | None, int, int]:
     """(t, support, rival support): the translation the unsettled look-alike faces agree on
     (None when fewer than ``MIN_SUPPORT`` vote for one), the number of distinct updated faces
     voting for it and the most for any cell not next to it."""
@@ -118,8 +126,13 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
     tol = Tolerances.for_pair(original, updated, delta)
     used_a = {k: {m.original for m in base.of(k)} for k in KINDS}
     used_b = {k: {m.updated for m in base.of(k)} for k in KINDS}
-    t, n, rival = vote_translation(original, updated, _free(original.counts()["faces"], used_a["faces"]),
-                                   _free(updated.counts()["faces"], used_b["faces"]), tol)
+    t, n, rival = vote_translation(
+        original,
+        updated,
+        _free(original.counts()["faces"], used_a["faces"]),
+        _free(updated.counts()["faces"], used_b["faces"]),
+        tol,
+    )
     if t is None or rival > RIVAL_SHARE * n:
         return Matches(method="translated", threshold=None)
     return confirmed_under(original, updated, base, t, tol)

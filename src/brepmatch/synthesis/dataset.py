@@ -71,8 +71,9 @@ def list_sources(corpus: str | None, procedural_count: int = 0) -> list[Source]:
 
 
 def _stream(*parts) -> np.random.Generator:
-    return np.random.default_rng([int(p) if isinstance(p, (int, np.integer)) else zlib.crc32(str(p).encode())
-                                  for p in parts])
+    return np.random.default_rng(
+        [int(p) if isinstance(p, (int, np.integer)) else zlib.crc32(str(p).encode()) for p in parts]
+    )
 
 
 def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> int:
@@ -94,12 +95,27 @@ def _pair_stats(orig_disk, upd_disk, rows: dict) -> dict:
 
 def _truth_json(rows: dict, orig, upd) -> dict:
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
-    return {"format": FORMAT, "version": VERSION, "original": head(orig, "original.step"),
-            "updated": head(upd, "updated.step"), "method": "truth", "threshold": None, **rows}
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "original": head(orig, "original.step"),
+        "updated": head(upd, "updated.step"),
+        "method": "truth",
+        "threshold": None,
+        **rows,
+    }
 
 
-def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, prior: dict | None = None,
-             max_faces: int | None = None) -> dict:
+def run_part(
+    src: Source,
+    out: Path,
+    kind: str,
+    seed: int,
+    lo: int,
+    hi: int,
+    prior: dict | None = None,
+    max_faces: int | None = None,
+) -> dict:
     """Make every variation of one source part; returns its result record.
 
     A source part with more than ``max_faces`` faces is skipped.
@@ -109,8 +125,17 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, pri
     over and not retried), only the new variation numbers are run.
     """
     t0 = time.perf_counter()
-    res = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": [],
-           "rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]}
+    res = {
+        "part": src.id,
+        "key": src.key,
+        "source": src.path or f"procedural:{src.seed}",
+        "pairs": [],
+        "rejected": {},
+        "edits": {},
+        "stats": {},
+        "skipped": None,
+        "range": [lo, hi],
+    }
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
     try:
@@ -156,8 +181,20 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, pri
             continue
         if k < settled:  # rejected in the earlier run
             continue
-        outcome = _in_child(_make_pair, source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k,
-                            timeout=VARIATION_TIMEOUT_S)
+        outcome = _in_child(
+            _make_pair,
+            source,
+            orig_disk,
+            map_orig,
+            orig_file,
+            out,
+            pid,
+            kind,
+            seed,
+            src,
+            k,
+            timeout=VARIATION_TIMEOUT_S,
+        )
         if outcome[0] != "ok":
             res["rejected"][outcome[1]] = res["rejected"].get(outcome[1], 0) + 1
             continue
@@ -169,8 +206,9 @@ def run_part(src: Source, out: Path, kind: str, seed: int, lo: int, hi: int, pri
     return res
 
 
-def _make_pair(source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str, kind: str, seed: int,
-               src: Source, k: int) -> tuple:
+def _make_pair(
+    source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str, kind: str, seed: int, src: Source, k: int
+) -> tuple:
     """Make, check and write one pair; returns ("ok", stats, edit names) or ("rejected", why)."""
     final = out / "pairs" / pid
     rng = _stream(seed, src.id, kind, k)
@@ -190,8 +228,18 @@ def _make_pair(source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str
     rows = truth(source, upd_mem, var.history, map_orig, map_upd)
     stats = _pair_stats(orig_disk, upd_disk, rows)
     write_json_atomic(_truth_json(rows, orig_disk, upd_disk), tmp / "truth.json")
-    write_json_atomic({"pair": pid, "source": src.path or f"procedural:{src.seed}", "kind": kind, "seed": seed,
-                       "variation": k, "edits": var.edits, "stats": stats}, tmp / "edits.json")
+    write_json_atomic(
+        {
+            "pair": pid,
+            "source": src.path or f"procedural:{src.seed}",
+            "kind": kind,
+            "seed": seed,
+            "variation": k,
+            "edits": var.edits,
+            "stats": stats,
+        },
+        tmp / "edits.json",
+    )
     shutil.rmtree(final, ignore_errors=True)
     os.replace(tmp, final)
     return ("ok", stats, [e["edit"] for e in var.edits])
@@ -218,8 +266,9 @@ def _guarded(fn, args) -> tuple:
         return ("rejected", f"internal: {type(exc).__name__}")
 
 
-def _worker(src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None,
-            max_faces: int | None = None) -> None:
+def _worker(
+    src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None, max_faces: int | None = None
+) -> None:
     import faulthandler
 
     from brepmatch.kernel.io import quiet_kernel
@@ -234,11 +283,22 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
     return sorted(p.name for p in (out / "pairs").glob(f"{sid}-*") if (p / "truth.json").exists())
 
 
-def generate(corpus: str | None, out: str, kind: str = "complete", variations: tuple[int, int] = (4, 18),
-             seed: int = 0, workers: int = 1, limit: int | None = None, procedural_count: int = 0,
-             part_timeout: float = 600.0, progress: bool = True, every: int = 1,
-             splits: tuple[str, ...] | None = None, time_limit: float | None = None,
-             max_faces: int | None = None) -> dict:
+def generate(
+    corpus: str | None,
+    out: str,
+    kind: str = "complete",
+    variations: tuple[int, int] = (4, 18),
+    seed: int = 0,
+    workers: int = 1,
+    limit: int | None = None,
+    procedural_count: int = 0,
+    part_timeout: float = 600.0,
+    progress: bool = True,
+    every: int = 1,
+    splits: tuple[str, ...] | None = None,
+    time_limit: float | None = None,
+    max_faces: int | None = None,
+) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
@@ -267,16 +327,23 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     root = Path(out)
     (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
     (root / "pairs").mkdir(exist_ok=True)
-    config = {"kind": kind, "seed": seed, "variations": [lo, hi], "every": max(1, every),
-              **({"max_faces": max_faces} if max_faces is not None else {})}
+    config = {
+        "kind": kind,
+        "seed": seed,
+        "variations": [lo, hi],
+        "every": max(1, every),
+        **({"max_faces": max_faces} if max_faces is not None else {}),
+    }
     cfg_file = root / ".work" / "config.json"
     extend = False
     if cfg_file.exists():
         old = {"every": 1, **json.loads(cfg_file.read_text())}
         extend = _widens(old, config)
         if old != config and not extend:
-            raise BadInputError(f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
-                                "use a new --out folder (only the top of --variations may be raised)")
+            raise BadInputError(
+                f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
+                "use a new --out folder (only the top of --variations may be raised)"
+            )
     write_json_atomic(config, cfg_file)
 
     results: dict[str, dict] = {}
@@ -295,8 +362,9 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     from tqdm import tqdm
 
-    bar = tqdm(total=len(wanted), initial=len(wanted) - len(todo), unit="part", disable=not progress,
-               desc=f"generate {kind}")
+    bar = tqdm(
+        total=len(wanted), initial=len(wanted) - len(todo), unit="part", disable=not progress, desc=f"generate {kind}"
+    )
     running: dict[str, tuple] = {}
     queue = list(todo)
     t0 = time.monotonic()
@@ -322,9 +390,17 @@ def generate(corpus: str | None, out: str, kind: str = "complete", variations: t
                     results[sid] = json.loads(f.read_text())
                 else:
                     why = "time limit" if late else f"worker died (exit {p.exitcode})"
-                    results[sid] = {"part": sid, "key": s.key, "source": s.path or f"procedural:{s.seed}",
-                                    "pairs": _existing_pairs(root, sid), "rejected": {}, "edits": {}, "stats": {},
-                                    "skipped": why if not _existing_pairs(root, sid) else None, "stopped": why}
+                    results[sid] = {
+                        "part": sid,
+                        "key": s.key,
+                        "source": s.path or f"procedural:{s.seed}",
+                        "pairs": _existing_pairs(root, sid),
+                        "rejected": {},
+                        "edits": {},
+                        "stats": {},
+                        "skipped": why if not _existing_pairs(root, sid) else None,
+                        "stopped": why,
+                    }
                     write_json_atomic(results[sid], f)
                 del running[sid]
                 bar.update(1)
@@ -382,13 +458,23 @@ def write_card(root: Path, sources: list[Source], results: dict, config: dict, c
     write_json_atomic(splits, root / "splits.json")
     n_pairs = sum(len(v) for v in splits.values())
     card = {
-        "generator": f"brepmatch {__version__}", **config, "corpus": str(corpus) if corpus else None,
-        "parts": {"listed": len(sources), "generated": len(order), "used": sum(1 for s in order if results[s]["pairs"]),
-                  "skipped": sum(skipped.values()), "skipped_by_reason": skipped},
-        "pairs": n_pairs, "split_pairs": {k: len(v) for k, v in splits.items()},
-        "split_parts": {k: sum(1 for s in order if side[results[s]["key"]] == k and results[s]["pairs"])
-                        for k in splits},
-        "edits": dict(sorted(edits.items())), "rejected": dict(sorted(rejected.items(), key=lambda x: -x[1])),
+        "generator": f"brepmatch {__version__}",
+        **config,
+        "corpus": str(corpus) if corpus else None,
+        "parts": {
+            "listed": len(sources),
+            "generated": len(order),
+            "used": sum(1 for s in order if results[s]["pairs"]),
+            "skipped": sum(skipped.values()),
+            "skipped_by_reason": skipped,
+        },
+        "pairs": n_pairs,
+        "split_pairs": {k: len(v) for k, v in splits.items()},
+        "split_parts": {
+            k: sum(1 for s in order if side[results[s]["key"]] == k and results[s]["pairs"]) for k in splits
+        },
+        "edits": dict(sorted(edits.items())),
+        "rejected": dict(sorted(rejected.items(), key=lambda x: -x[1])),
         "rejected_total": sum(rejected.values()),
         "mean_entities_updated": {k: round(float(totals[k][0]) / max(n_pairs, 1), 1) for k in KINDS},
         "share_with_true_match": {k: round(float(totals[k][1]) / max(int(totals[k][0]), 1), 4) for k in KINDS},

@@ -99,8 +99,9 @@ def _unified(shape, hist: History):
         return shape
 
 
-def push_pull(shape, part, rng: np.random.Generator, hist: History,
-              reach: tuple[float, float] = (0.05, 0.3)) -> tuple[object, dict]:
+def push_pull(
+    shape, part, rng: np.random.Generator, hist: History, reach: tuple[float, float] = (0.05, 0.3)
+) -> tuple[object, dict]:
     """Move one planar face, or all faces coplanar with it, along its normal by a share drawn
     from ``reach`` of the part's extent that way (at most twice the face's own size)."""
     cands = _planar_faces(part)
@@ -112,7 +113,9 @@ def push_pull(shape, part, rng: np.random.Generator, hist: History,
     group = [f]
     if rng.random() < 0.4:
         offs = part.features.face[cands, F["centroid"]] @ n
-        same = (np.einsum("ki,i->k", normals[cands], n) > 1 - 1e-9) & (np.abs(offs - offs[list(cands).index(f)]) < 1e-6 * _size(part))
+        same = (np.einsum("ki,i->k", normals[cands], n) > 1 - 1e-9) & (
+            np.abs(offs - offs[list(cands).index(f)]) < 1e-6 * _size(part)
+        )
         group = [int(c) for c in cands[same]]
     ext = _extent_along(part, n)
     local = np.sqrt(part.features.face[f, F["area"]][0])
@@ -155,7 +158,8 @@ def _replace_hole(shape, part, hist: History, f: int, new_base, radius: float):
         if v >= 0:
             axial = float((part.features.vertex[v, :3] - base) @ axis)
             corners.setdefault("bottom" if axial < 0.5 * h else "top", []).extend(
-                hist.owners("vertices", part.index.vertices[v]))
+                hist.owners("vertices", part.index.vertices[v])
+            )
     plug = ops.cylinder(base, axis, r, h)
     shape = _finish(shape, hist, ops.fuse(shape, plug))
     tool = ops.cylinder(new_base, axis, radius, h)
@@ -257,7 +261,11 @@ def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25)):
         raise EditFailed("flat part")
     at = float(lo + rng.uniform(0.3, 0.7) * (hi - lo))
     grow = bool(rng.random() < 0.7)
-    d = float(rng.uniform(*reach) * (hi - lo)) if grow else float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
+    d = (
+        float(rng.uniform(*reach) * (hi - lo))
+        if grow
+        else float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
+    )
     n = np.zeros(3)
     n[axis] = 1.0
     big = 4.0 * _size(part) + 1.0
@@ -333,8 +341,14 @@ def boss(shape, part, rng, hist):
     h = float(rng.uniform(0.3, 1.5) * size)
     tool, _ = ops.prism(face, n * h)
     shape = _finish(shape, hist, ops.fuse(shape, tool))
-    return _unified(shape, hist), {"face": f, "sketch": kind, "size": size, "aspect": aspect, "height": h,
-                                   "centre": centre.round(6).tolist()}
+    return _unified(shape, hist), {
+        "face": f,
+        "sketch": kind,
+        "size": size,
+        "aspect": aspect,
+        "height": h,
+        "centre": centre.round(6).tolist(),
+    }
 
 
 def pocket(shape, part, rng, hist):
@@ -343,8 +357,14 @@ def pocket(shape, part, rng, hist):
     depth = float(rng.uniform(0.15, 0.6) * min(_extent_along(part, n), 2 * size))
     tool, _ = ops.prism(face, -n * depth)
     shape = _finish(shape, hist, ops.cut(shape, tool))
-    return _unified(shape, hist), {"face": f, "sketch": kind, "size": size, "aspect": aspect, "depth": depth,
-                                   "centre": centre.round(6).tolist()}
+    return _unified(shape, hist), {
+        "face": f,
+        "sketch": kind,
+        "size": size,
+        "aspect": aspect,
+        "depth": depth,
+        "centre": centre.round(6).tolist(),
+    }
 
 
 def through_hole(shape, part, rng, hist):
@@ -384,7 +404,9 @@ def _pick_edges(part, rng, convexity) -> list[int]:
         l0 = part.features.edge[first, E["length"]][0]
         similar = cands[(np.abs(ln - l0) <= 0.05 * l0) & (cands != first)]
         if len(similar):
-            chosen += [int(x) for x in rng.choice(similar, size=min(len(similar), int(rng.integers(1, 4))), replace=False)]
+            chosen += [
+                int(x) for x in rng.choice(similar, size=min(len(similar), int(rng.integers(1, 4))), replace=False)
+            ]
     return chosen
 
 
@@ -491,15 +513,31 @@ def offset_group(shape, part, rng, hist):
     return _unified(shape, hist), {"faces": group, "mode": mode, "distance": d}
 
 
-GEOMETRIC: dict[str, Callable] = {"push_pull": push_pull, "hole_resize": hole_resize, "hole_move": hole_move,
-                                  "stretch": stretch}
-CONSTRUCTIVE: dict[str, Callable] = {"boss": boss, "pocket": pocket, "through_hole": through_hole,
-                                     "fillet": fillet, "chamfer": chamfer, "defeature": defeature}
+GEOMETRIC: dict[str, Callable] = {
+    "push_pull": push_pull,
+    "hole_resize": hole_resize,
+    "hole_move": hole_move,
+    "stretch": stretch,
+}
+CONSTRUCTIVE: dict[str, Callable] = {
+    "boss": boss,
+    "pocket": pocket,
+    "through_hole": through_hole,
+    "fillet": fillet,
+    "chamfer": chamfer,
+    "defeature": defeature,
+}
 #: direct editing as in the released variations: groups of faces moved by large amounts
-DIRECT: dict[str, Callable] = {"offset_group": offset_group, "push_pull": partial(push_pull, reach=(0.2, 1.5)),
-                               "stretch": partial(stretch, reach=(0.2, 1.5)), "hole_move": hole_move,
-                               "hole_resize": hole_resize}
+DIRECT: dict[str, Callable] = {
+    "offset_group": offset_group,
+    "push_pull": partial(push_pull, reach=(0.2, 1.5)),
+    "stretch": partial(stretch, reach=(0.2, 1.5)),
+    "hole_move": hole_move,
+    "hole_resize": hole_resize,
+}
 FAMILIES: dict[str, dict[str, Callable]] = {"geometric": GEOMETRIC, "constructive": CONSTRUCTIVE, "direct": DIRECT}
 #: how often each edit is drawn within its family (relative weights; default 1)
-WEIGHTS: dict[str, dict[str, float]] = {"geometric": {"stretch": 2.0, "push_pull": 1.5},
-                                        "direct": {"offset_group": 5.0}}
+WEIGHTS: dict[str, dict[str, float]] = {
+    "geometric": {"stretch": 2.0, "push_pull": 1.5},
+    "direct": {"offset_group": 5.0},
+}

@@ -189,8 +189,12 @@ def truth(source: Part, updated: Part, hist: History, map_orig: dict, map_upd: d
         rows = []
         for j, i in winners.items():
             also = sorted(map_upd[kind][k] for k in images[kind][i] if k != j and k not in mains)
-            row = {"original": int(map_orig[kind][i]), "updated": int(map_upd[kind][j]), "score": 1.0,
-                   "source": "kept" if kept[kind][i] else "modified"}
+            row = {
+                "original": int(map_orig[kind][i]),
+                "updated": int(map_upd[kind][j]),
+                "score": 1.0,
+                "source": "kept" if kept[kind][i] else "modified",
+            }
             if also:
                 row["also"] = [int(x) for x in also]
             rows.append(row)

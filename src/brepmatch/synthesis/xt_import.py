@@ -45,15 +45,16 @@ def _ids(part: Part) -> dict[str, dict[str, list[int]]]:
 
 def unlabelled(part: Part) -> dict[str, list[int]]:
     """Per kind, the entities without an id: the released truth says nothing about them."""
-    return {k: [i for i, a in enumerate((part.attributes or {}).get(k, []))
-                if not isinstance(a.get(ID_ATTRIBUTE), str)] for k in KINDS}
+    return {
+        k: [i for i, a in enumerate((part.attributes or {}).get(k, [])) if not isinstance(a.get(ID_ATTRIBUTE), str)]
+        for k in KINDS
+    }
 
 
 def split_pieces(part: Part) -> dict[str, list[list[int]]]:
     """Per kind, ``[piece, first piece]`` for every piece but the first of an XT entity that a
     repair split (only edges are ever split): a match to any piece is a match to the entity."""
-    return {k: [[i, pieces[0]] for pieces in table.values() for i in pieces[1:]]
-            for k, table in _ids(part).items()}
+    return {k: [[i, pieces[0]] for pieces in table.values() for i in pieces[1:]] for k, table in _ids(part).items()}
 
 
 def truth_rows(original: Part, updated: Part, entries: list[dict]) -> tuple[dict[str, list[dict]], dict]:
@@ -128,8 +129,7 @@ def composed(to_i: list[dict], to_j: list[dict]) -> list[dict]:
     one of Vj are the same when both descend from the same V0 entity. Entities that are new
     in Vi or in Vj (no V0 ancestor) get no partner here (see :func:`new_in_both`)."""
     via_i = {str(e.get("val1")): str(e.get("val2")) for e in to_i}
-    return [{"val1": via_i[a], "val2": str(e.get("val2"))} for e in to_j
-            if (a := str(e.get("val1"))) in via_i]
+    return [{"val1": via_i[a], "val2": str(e.get("val2"))} for e in to_j if (a := str(e.get("val1"))) in via_i]
 
 
 def new_in_both(vi: Part, vj: Part, v0: Part) -> list[dict]:
@@ -149,13 +149,29 @@ def _pairs(folder: Path, all_pairs: bool = False) -> list[PairSource]:
     out = []
     for base, maps in _released(matches).items():
         for k, entries in maps.items():
-            out.append(PairSource(f"{base}V0{k}", base, breps / f"{base}V0.x_t", breps / f"{base}V{k}.x_t",
-                                  f"{base}V0{k}.json", entries))
+            out.append(
+                PairSource(
+                    f"{base}V0{k}",
+                    base,
+                    breps / f"{base}V0.x_t",
+                    breps / f"{base}V{k}.x_t",
+                    f"{base}V0{k}.json",
+                    entries,
+                )
+            )
         if all_pairs:
             for i, j in combinations(sorted(maps), 2):
-                out.append(PairSource(f"{base}V{i}{j}", base, breps / f"{base}V{i}.x_t", breps / f"{base}V{j}.x_t",
-                                      f"{base}V0{i}.json+{base}V0{j}.json", composed(maps[i], maps[j]),
-                                      via=breps / f"{base}V0.x_t"))
+                out.append(
+                    PairSource(
+                        f"{base}V{i}{j}",
+                        base,
+                        breps / f"{base}V{i}.x_t",
+                        breps / f"{base}V{j}.x_t",
+                        f"{base}V0{i}.json+{base}V0{j}.json",
+                        composed(maps[i], maps[j]),
+                        via=breps / f"{base}V0.x_t",
+                    )
+                )
     return sorted(out, key=lambda p: p.pair)
 
 
@@ -199,8 +215,11 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
         pid, orig_path, upd_path = ps.pair, ps.original, ps.updated
         o, u = part_of(orig_path), part_of(upd_path)
         v0 = part_of(ps.via) if ps.via else None
-        bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in ((orig_path, o), (upd_path, u), (ps.via, v0))
-               if isinstance(x, str)]
+        bad = [
+            f"{p.name[-8:]}: {x.split(': ', 1)[-1]}"
+            for p, x in ((orig_path, o), (upd_path, u), (ps.via, v0))
+            if isinstance(x, str)
+        ]
         if bad:
             failed.append({"pair": pid, "reason": "; ".join(bad)})
             continue
@@ -222,19 +241,37 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
             failed.append({"pair": pid, "reason": str(exc)})
             continue
         head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
-        truth = {"format": FORMAT, "version": VERSION, "original": head(od, "original.step"),
-                 "updated": head(ud, "updated.step"), "method": "truth", "threshold": None,
-                 **_mapped(rows, mo, mu),
-                 # additive to the SPEC's matches form: entities without an id, left out of scoring
-                 "unlabelled": {side: {k: sorted(int(m[k][i]) for i in ids) for k, ids in unlabelled(p).items()}
-                                for side, p, m in (("original", o, mo), ("updated", u, mu))},
-                 # likewise: pieces of one original XT edge that a repair split (the updated
-                 # side's pieces are in their truth row's "also")
-                 "split_original": {k: [[int(mo[k][i]), int(mo[k][j])] for i, j in rows_]
-                                    for k, rows_ in split_pieces(o).items()}}
+        truth = {
+            "format": FORMAT,
+            "version": VERSION,
+            "original": head(od, "original.step"),
+            "updated": head(ud, "updated.step"),
+            "method": "truth",
+            "threshold": None,
+            **_mapped(rows, mo, mu),
+            # additive to the SPEC's matches form: entities without an id, left out of scoring
+            "unlabelled": {
+                side: {k: sorted(int(m[k][i]) for i in ids) for k, ids in unlabelled(p).items()}
+                for side, p, m in (("original", o, mo), ("updated", u, mu))
+            },
+            # likewise: pieces of one original XT edge that a repair split (the updated
+            # side's pieces are in their truth row's "also")
+            "split_original": {
+                k: [[int(mo[k][i]), int(mo[k][j])] for i, j in rows_] for k, rows_ in split_pieces(o).items()
+            },
+        }
         write_json_atomic(truth, tmp / "truth.json")
-        write_json_atomic({"source": "xt", "original": orig_path.name, "updated": upd_path.name,
-                           "matches": ps.matches, "model": ps.model, "ids": stats}, tmp / "edits.json")
+        write_json_atomic(
+            {
+                "source": "xt",
+                "original": orig_path.name,
+                "updated": upd_path.name,
+                "matches": ps.matches,
+                "model": ps.model,
+                "ids": stats,
+            },
+            tmp / "edits.json",
+        )
         shutil.rmtree(pdir, ignore_errors=True)
         tmp.rename(pdir)
         for k in KINDS:
@@ -243,9 +280,17 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
         done.append(pid)
         models[pid] = ps.model
     write_json_atomic({"train": [], "val": [], "test": done}, root / "splits.json")
-    card = {"generator": f"brepmatch {__version__} import-xt-pairs", "kind": "xt-import", "source": str(src),
-            "pairs": len(done), "pairs_listed": len(pairs), "all_pairs": all_pairs, "failed": failed,
-            "share_with_true_match": {k: round(totals[k][1] / max(totals[k][0], 1), 4) for k in KINDS},
-            "models": models, "seconds": round(time.perf_counter() - t0, 1)}
+    card = {
+        "generator": f"brepmatch {__version__} import-xt-pairs",
+        "kind": "xt-import",
+        "source": str(src),
+        "pairs": len(done),
+        "pairs_listed": len(pairs),
+        "all_pairs": all_pairs,
+        "failed": failed,
+        "share_with_true_match": {k: round(totals[k][1] / max(totals[k][0], 1), 4) for k in KINDS},
+        "models": models,
+        "seconds": round(time.perf_counter() - t0, 1),
+    }
     write_json_atomic(card, root / "dataset.json")
     return card

@@ -13,8 +13,11 @@ import numpy as np
 
 UNMATCHED_UPDATED = "#e5322d"
 UNMATCHED_ORIGINAL = "#f2a900"
-CLASS_NAMES = {"matched": "matched (same colour on both parts)", "unmatched_updated": "unmatched updated (new)",
-               "unmatched_original": "unmatched original (gone)"}
+CLASS_NAMES = {
+    "matched": "matched (same colour on both parts)",
+    "unmatched_updated": "unmatched updated (new)",
+    "unmatched_original": "unmatched original (gone)",
+}
 
 
 def pair_colours(n: int) -> np.ndarray:
@@ -22,9 +25,9 @@ def pair_colours(n: int) -> np.ndarray:
     k = np.arange(n)
     hue = (100.0 + (k * 137.508) % 190.0) / 360.0  # 100°–290°: greens, cyans, blues, purples
     light = 0.45 + 0.15 * ((k * 7) % 3) / 2.0
-    return np.array([colorsys.hls_to_rgb(h, l, 0.65) for h, l in zip(hue, light)]).reshape(-1, 3)
+    return np.array([colorsys.hls_to_rgb(h, lit, 0.65) for h, lit in zip(hue, light)]).reshape(-1, 3)
 
 
 def hex_to_rgb(h: str) -> tuple[float, float, float]:
     h = h.lstrip("#")
-    return tuple(int(h[i:i + 2], 16) / 255.0 for i in (0, 2, 4))  # type: ignore[return-value]
+    return tuple(int(h[i : i + 2], 16) / 255.0 for i in (0, 2, 4))  # type: ignore[return-value]

@@ -13,8 +13,15 @@ from brepmatch.matching.result import Matches, write_bytes_atomic
 from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
 
 #: camera (elevation, azimuth) in degrees, Z up
-VIEWS = {"iso": (28, -58), "front": (0, -90), "back": (0, 90), "left": (0, 180), "right": (0, 0),
-         "top": (90, -90), "bottom": (-90, -90)}
+VIEWS = {
+    "iso": (28, -58),
+    "front": (0, -90),
+    "back": (0, 90),
+    "left": (0, 180),
+    "right": (0, 0),
+    "top": (90, -90),
+    "bottom": (-90, -90),
+}
 
 
 def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
@@ -45,7 +52,7 @@ def _draw(ax, mesh, colours: np.ndarray, elev: float, azim: float, lo, hi, title
     segs = []
     off = mesh.edge_offsets
     for k in range(len(off) - 1):
-        pts = mesh.edge_points[off[k]:off[k + 1]]
+        pts = mesh.edge_points[off[k] : off[k + 1]]
         if len(pts) > 1:
             segs.append(pts)
     if segs:
@@ -60,8 +67,15 @@ def _draw(ax, mesh, colours: np.ndarray, elev: float, azim: float, lo, hi, title
     ax.set_title(title, fontsize=fontsize, y=0.98)
 
 
-def render(original, updated, matches: Matches, out: str | Path, view: str = "iso", size: tuple[int, int] = (1400, 700),
-           title: str | None = None) -> Path:
+def render(
+    original,
+    updated,
+    matches: Matches,
+    out: str | Path,
+    view: str = "iso",
+    size: tuple[int, int] = (1400, 700),
+    title: str | None = None,
+) -> Path:
     """Write a PNG of both parts (original left, updated right) coloured by ``matches``."""
     if view not in VIEWS:
         raise BadInputError(f"unknown view {view!r} (one of {', '.join(VIEWS)})")
@@ -83,14 +97,22 @@ def render(original, updated, matches: Matches, out: str | Path, view: str = "is
     fs = float(np.clip(size[0] / 130.0, 6.0, 11.0))  # font size that fits the picture
     fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
     nf = len(matches.faces)
-    for k, (mesh, col, name, total) in enumerate(((mo, co, "original", original.counts()["faces"]),
-                                                  (mu, cu, "updated", updated.counts()["faces"]))):
+    for k, (mesh, col, name, total) in enumerate(
+        ((mo, co, "original", original.counts()["faces"]), (mu, cu, "updated", updated.counts()["faces"]))
+    ):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         _draw(ax, mesh, col, elev, azim, lo, hi, f"{name}: {nf} of {total} faces matched", fs)
-    fig.legend(handles=[Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
-                        Patch(color=hex_to_rgb(UNMATCHED_UPDATED), label="unmatched updated"),
-                        Patch(color=hex_to_rgb(UNMATCHED_ORIGINAL), label="unmatched original")],
-               loc="lower center", ncol=3, frameon=False, fontsize=fs)
+    fig.legend(
+        handles=[
+            Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
+            Patch(color=hex_to_rgb(UNMATCHED_UPDATED), label="unmatched updated"),
+            Patch(color=hex_to_rgb(UNMATCHED_ORIGINAL), label="unmatched original"),
+        ],
+        loc="lower center",
+        ncol=3,
+        frameon=False,
+        fontsize=fs,
+    )
     if title and size[1] >= 400:
         fig.suptitle(title, fontsize=fs)
     fig.subplots_adjust(left=0, right=1, top=0.9, bottom=0.08, wspace=0)

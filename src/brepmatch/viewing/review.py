@@ -25,10 +25,15 @@ VERDICTS = ("correct", "wrong", "extraneous", "missed")
 
 
 def new_review(original, updated, matches_path: str | None, method: str | None) -> dict:
-    return {"format": FORMAT, "version": VERSION,
-            "original": {"path": str(original.path), "sha256": original.sha256},
-            "updated": {"path": str(updated.path), "sha256": updated.sha256},
-            "matches": matches_path, "method": method, "judgements": {k: {} for k in KINDS}}
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "original": {"path": str(original.path), "sha256": original.sha256},
+        "updated": {"path": str(updated.path), "sha256": updated.sha256},
+        "matches": matches_path,
+        "method": method,
+        "judgements": {k: {} for k in KINDS},
+    }
 
 
 def load_review(path: str | Path, original=None, updated=None) -> dict:

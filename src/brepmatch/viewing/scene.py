@@ -17,9 +17,14 @@ def _b64(a: np.ndarray) -> str:
 
 def mesh_json(mesh: Mesh) -> dict:
     """Little-endian float32 / int32 buffers, base64."""
-    return {"positions": _b64(mesh.positions.astype("<f4")), "triangles": _b64(mesh.triangles.astype("<i4")),
-            "triangle_face": _b64(mesh.triangle_face.astype("<i4")), "edge_points": _b64(mesh.edge_points.astype("<f4")),
-            "edge_offsets": _b64(mesh.edge_offsets.astype("<i4")), "vertices": _b64(mesh.vertices.astype("<f4"))}
+    return {
+        "positions": _b64(mesh.positions.astype("<f4")),
+        "triangles": _b64(mesh.triangles.astype("<i4")),
+        "triangle_face": _b64(mesh.triangle_face.astype("<i4")),
+        "edge_points": _b64(mesh.edge_points.astype("<f4")),
+        "edge_offsets": _b64(mesh.edge_offsets.astype("<i4")),
+        "vertices": _b64(mesh.vertices.astype("<f4")),
+    }
 
 
 def part_json(part, name: str) -> dict:
@@ -27,10 +32,16 @@ def part_json(part, name: str) -> dict:
     from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 
     mesh = tessellate(part.shape, part.size())
-    return {"name": name, "path": str(part.path), "sha256": part.sha256, "counts": part.counts(),
-            "bbox": [float(x) for x in part.features.bbox()],
-            "surface": [SURFACE_TYPES[c] for c in part.features.surfaces.code.tolist()],
-            "curve": [CURVE_TYPES[c] for c in part.features.edges.curves.code.tolist()], "mesh": mesh_json(mesh)}
+    return {
+        "name": name,
+        "path": str(part.path),
+        "sha256": part.sha256,
+        "counts": part.counts(),
+        "bbox": [float(x) for x in part.features.bbox()],
+        "surface": [SURFACE_TYPES[c] for c in part.features.surfaces.code.tolist()],
+        "curve": [CURVE_TYPES[c] for c in part.features.edges.curves.code.tolist()],
+        "mesh": mesh_json(mesh),
+    }
 
 
 def matches_json(matches: Matches) -> dict:
@@ -39,6 +50,10 @@ def matches_json(matches: Matches) -> dict:
 
 
 def scene(original, updated, matches: Matches, method: str | None = None) -> dict:
-    return {"original": part_json(original, "original"), "updated": part_json(updated, "updated"),
-            "matches": matches_json(matches), "method": method or matches.method,
-            "threshold": matches.threshold}
+    return {
+        "original": part_json(original, "original"),
+        "updated": part_json(updated, "updated"),
+        "matches": matches_json(matches),
+        "method": method or matches.method,
+        "threshold": matches.threshold,
+    }

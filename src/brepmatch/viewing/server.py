@@ -18,8 +18,12 @@ from brepmatch.errors import BadInputError
 from brepmatch.viewing import review as rv
 
 STATIC = Path(__file__).resolve().parent / "static"
-TYPES = {".html": "text/html; charset=utf-8", ".js": "text/javascript; charset=utf-8",
-         ".css": "text/css; charset=utf-8", ".json": "application/json"}
+TYPES = {
+    ".html": "text/html; charset=utf-8",
+    ".js": "text/javascript; charset=utf-8",
+    ".css": "text/css; charset=utf-8",
+    ".json": "application/json",
+}
 MAX_BODY = 1 << 16
 
 
@@ -69,7 +73,7 @@ class Handler(BaseHTTPRequestHandler):
             with self.server.lock:
                 return self._json({"review": self.server.review, "summary": rv.summary(self.server.review)})
         if path.startswith("/static/"):
-            target = (STATIC / path[len("/static/"):]).resolve()
+            target = (STATIC / path[len("/static/") :]).resolve()
             if STATIC in target.parents and target.is_file():
                 return self._file(target)
         self._json({"error": "not found"}, HTTPStatus.NOT_FOUND)
@@ -83,8 +87,14 @@ class Handler(BaseHTTPRequestHandler):
                 raise ValueError("empty or oversized body")
             body = json.loads(self.rfile.read(n))
             with self.server.lock:
-                rv.judge(self.server.review, body["kind"], int(body["updated"]), body.get("verdict"),
-                         None if body.get("original") is None else int(body["original"]), self.server.counts)
+                rv.judge(
+                    self.server.review,
+                    body["kind"],
+                    int(body["updated"]),
+                    body.get("verdict"),
+                    None if body.get("original") is None else int(body["original"]),
+                    self.server.counts,
+                )
                 rv.save_review(self.server.review, self.server.review_path)
                 summary = rv.summary(self.server.review)
         except (ValueError, KeyError, TypeError) as exc:
@@ -95,8 +105,9 @@ class Handler(BaseHTTPRequestHandler):
         self._send(path.read_bytes(), TYPES.get(path.suffix, "application/octet-stream"))
 
 
-def make_server(scene: dict, host: str = "127.0.0.1", port: int = 0, review: dict | None = None,
-                review_path: str | None = None) -> ViewerServer:
+def make_server(
+    scene: dict, host: str = "127.0.0.1", port: int = 0, review: dict | None = None, review_path: str | None = None
+) -> ViewerServer:
     """A server for ``scene`` (port 0: any free port). A port in use is a BadInputError."""
     try:
         return ViewerServer((host, port), scene, review, review_path)

@@ -87,8 +87,12 @@ def test_units_are_millimetres():
 
 @need
 def test_inspect_json_lists_attributes():
-    out = subprocess.run([sys.executable, "-m", "brepmatch.cli.main", "inspect", str(CUBE), "--json"],
-                         capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "brepmatch.cli.main", "inspect", str(CUBE), "--json"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     d = json.loads(out.stdout)
     assert d["format"] == "xt"
     assert d["faces"][0]["attributes"]["BTI/ExportId"]
@@ -152,7 +156,9 @@ def test_exact_matching_agrees_with_the_released_truth_on_unchanged_entities(tmp
                         checked += 1
         # edges: the released naming may call an unchanged edge new, so instead check the truth
         # end to end against ids read from the XT vertices alone (not through the kernel)
-        listed = {(v["val1"], v["val2"]) for v in json.loads((ONSHAPE / "Matches" / src["matches"]).read_text()).values()}
+        listed = {
+            (v["val1"], v["val2"]) for v in json.loads((ONSHAPE / "Matches" / src["matches"]).read_text()).values()
+        }
         for r in truth["edges"]:
             a, b = ids[0].get(r["original"]), ids[1].get(r["updated"])
             if a and b:
@@ -162,15 +168,17 @@ def test_exact_matching_agrees_with_the_released_truth_on_unchanged_entities(tmp
 
 
 def test_malformed_xt_is_a_clear_error(tmp_path):
-    good = ("**ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz**************************\n"
-            "**PARASOLID !\"#$%&'()*+,-./:;<=>?@[\\]^_`{|}~0123456789**************************\n"
-            "**PART1;\nFORMAT=text;\n**END_OF_HEADER*****************************************\n")
+    good = (
+        "**ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz**************************\n"
+        "**PARASOLID !\"#$%&'()*+,-./:;<=>?@[\\]^_`{|}~0123456789**************************\n"
+        "**PART1;\nFORMAT=text;\n**END_OF_HEADER*****************************************\n"
+    )
     cases = {
         "no_header.x_t": "hello world",
         "truncated.x_t": good + "T51 : TRANSMIT FILE created by modeller version 340119823 "
-                                "SCH_3401198_34101_13006231 0 29 255 8 215 0 11",
+        "SCH_3401198_34101_13006231 0 29 255 8 215 0 11",
         "dangling.x_t": good + "T51 : TRANSMIT FILE created by modeller version 340119823 "
-                               "SCH_3401198_34101_13006231 0 29 255 1 215 0 11 0 0 0 0 0 1 0",
+        "SCH_3401198_34101_13006231 0 29 255 1 215 0 11 0 0 0 0 0 1 0",
     }
     for name, text in cases.items():
         p = tmp_path / name
@@ -194,8 +202,10 @@ def body_of(text: str):
 
 def test_bad_xt_exits_2_with_one_line(tmp_path):
     p = tmp_path / "cut.x_t"
-    p.write_text("**ABCDEFGHIJKLMNOPQRSTUVWXYZ\n**END_OF_HEADER\nT51 : TRANSMIT FILE created by modeller "
-                 "version 340119823 SCH_3401198_34101_13006231 0 12 255")
+    p.write_text(
+        "**ABCDEFGHIJKLMNOPQRSTUVWXYZ\n**END_OF_HEADER\nT51 : TRANSMIT FILE created by modeller "
+        "version 340119823 SCH_3401198_34101_13006231 0 12 255"
+    )
     r = subprocess.run([sys.executable, "-m", "brepmatch.cli.main", "inspect", str(p)], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr

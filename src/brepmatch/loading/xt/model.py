@@ -72,8 +72,15 @@ def _nurbs_curve(x: XtFile, n: Node, dim_space: int) -> dict:
     nk = int(n["n_knots"])  # the arrays may hold unused slots past n_knots
     mults = [int(m) for m in x.node(n["knot_mult"], expect="KNOT_MULT")["mult"][:nk]]
     knots = [float(k) for k in x.node(n["knots"], expect="KNOT_SET")["knots"][:nk]]
-    return {"kind": "bspline", "degree": int(n["degree"]), "poles": verts, "weights": weights,
-            "knots": knots, "mults": mults, "periodic": bool(n["periodic"])}
+    return {
+        "kind": "bspline",
+        "degree": int(n["degree"]),
+        "poles": verts,
+        "weights": weights,
+        "knots": knots,
+        "mults": mults,
+        "periodic": bool(n["periodic"]),
+    }
 
 
 def _nurbs_surface(x: XtFile, n: Node) -> dict:
@@ -88,13 +95,19 @@ def _nurbs_surface(x: XtFile, n: Node) -> dict:
         weights = verts[:, :, -1].copy()
         verts = verts[:, :, :-1] / weights[:, :, None]
     nku, nkv = int(n["n_u_knots"]), int(n["n_v_knots"])
-    return {"kind": "bspline", "u_degree": int(n["u_degree"]), "v_degree": int(n["v_degree"]),
-            "poles": verts * MM, "weights": weights,
-            "u_knots": [float(k) for k in x.node(n["u_knots"])["knots"][:nku]],
-            "v_knots": [float(k) for k in x.node(n["v_knots"])["knots"][:nkv]],
-            "u_mults": [int(m) for m in x.node(n["u_knot_mult"])["mult"][:nku]],
-            "v_mults": [int(m) for m in x.node(n["v_knot_mult"])["mult"][:nkv]],
-            "u_periodic": bool(n["u_periodic"]), "v_periodic": bool(n["v_periodic"])}
+    return {
+        "kind": "bspline",
+        "u_degree": int(n["u_degree"]),
+        "v_degree": int(n["v_degree"]),
+        "poles": verts * MM,
+        "weights": weights,
+        "u_knots": [float(k) for k in x.node(n["u_knots"])["knots"][:nku]],
+        "v_knots": [float(k) for k in x.node(n["v_knots"])["knots"][:nkv]],
+        "u_mults": [int(m) for m in x.node(n["u_knot_mult"])["mult"][:nku]],
+        "v_mults": [int(m) for m in x.node(n["v_knot_mult"])["mult"][:nkv]],
+        "u_periodic": bool(n["u_periodic"]),
+        "v_periodic": bool(n["v_periodic"]),
+    }
 
 
 def curve_record(x: XtFile, index: int) -> dict:
@@ -104,22 +117,34 @@ def curve_record(x: XtFile, index: int) -> dict:
     if n.name == "LINE":
         rec = {"kind": "line", "point": _v(n["pvec"]) * MM, "direction": _v(n["direction"])}
     elif n.name == "CIRCLE":
-        rec = {"kind": "circle", "centre": _v(n["centre"]) * MM, "normal": _v(n["normal"]),
-               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+        rec = {
+            "kind": "circle",
+            "centre": _v(n["centre"]) * MM,
+            "normal": _v(n["normal"]),
+            "x_axis": _v(n["x_axis"]),
+            "radius": n["radius"] * MM,
+        }
     elif n.name == "ELLIPSE":
-        rec = {"kind": "ellipse", "centre": _v(n["centre"]) * MM, "normal": _v(n["normal"]),
-               "x_axis": _v(n["x_axis"]), "major": n["major_radius"] * MM,
-               "minor": n["minor_radius"] * MM}
+        rec = {
+            "kind": "ellipse",
+            "centre": _v(n["centre"]) * MM,
+            "normal": _v(n["normal"]),
+            "x_axis": _v(n["x_axis"]),
+            "major": n["major_radius"] * MM,
+            "minor": n["minor_radius"] * MM,
+        }
     elif n.name == "B_CURVE":
         rec = _nurbs_curve(x, x.node(n["nurbs"], expect="NURBS_CURVE"), 3)
     elif n.name == "TRIMMED_CURVE":
-        rec = {"kind": "trimmed", "basis": curve_record(x, n["basis_curve"]),
-               "parms": (n["parm_1"], n["parm_2"])}
+        rec = {"kind": "trimmed", "basis": curve_record(x, n["basis_curve"]), "parms": (n["parm_1"], n["parm_2"])}
     elif n.name == "SP_CURVE":
         bc = x.node(n["b_curve"], expect="B_CURVE")
-        rec = {"kind": "sp", "surface": surface_record(x, n["surface"]),
-               "curve2d": _nurbs_curve(x, x.node(bc["nurbs"], expect="NURBS_CURVE"), 2),
-               "curve2d_reversed": bc["sense"] == "-"}
+        rec = {
+            "kind": "sp",
+            "surface": surface_record(x, n["surface"]),
+            "curve2d": _nurbs_curve(x, x.node(bc["nurbs"], expect="NURBS_CURVE"), 2),
+            "curve2d_reversed": bc["sense"] == "-",
+        }
     elif n.name == "INTERSECTION":
         chart = x.node(n["chart"], expect="CHART")
         pts = np.array([p for p in chart["hvec"]], dtype=float) * MM
@@ -129,8 +154,13 @@ def curve_record(x: XtFile, index: int) -> dict:
                 surfaces.append(surface_record(x, sp))
             except XtFormatError:
                 surfaces.append({"kind": "unsupported"})
-        rec = {"kind": "points", "points": pts, "surfaces": surfaces,
-               "start": _limit_point(x, n["start"]), "end": _limit_point(x, n["end"])}
+        rec = {
+            "kind": "points",
+            "points": pts,
+            "surfaces": surfaces,
+            "start": _limit_point(x, n["start"]),
+            "end": _limit_point(x, n["end"]),
+        }
     else:
         raise XtFormatError(f"curve type {n.name} is not supported")
     rec["reversed"] = n.get("sense") == "-"
@@ -155,35 +185,62 @@ def surface_record(x: XtFile, index: int) -> dict:
     n = x.node(index)
     rec: dict
     if n.name == "PLANE":
-        rec = {"kind": "plane", "point": _v(n["pvec"]) * MM, "normal": _v(n["normal"]),
-               "x_axis": _v(n["x_axis"])}
+        rec = {"kind": "plane", "point": _v(n["pvec"]) * MM, "normal": _v(n["normal"]), "x_axis": _v(n["x_axis"])}
     elif n.name == "CYLINDER":
-        rec = {"kind": "cylinder", "point": _v(n["pvec"]) * MM, "axis": _v(n["axis"]),
-               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+        rec = {
+            "kind": "cylinder",
+            "point": _v(n["pvec"]) * MM,
+            "axis": _v(n["axis"]),
+            "x_axis": _v(n["x_axis"]),
+            "radius": n["radius"] * MM,
+        }
     elif n.name == "CONE":
-        rec = {"kind": "cone", "point": _v(n["pvec"]) * MM, "axis": _v(n["axis"]),
-               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM,
-               "sin": n["sin_half_angle"], "cos": n["cos_half_angle"]}
+        rec = {
+            "kind": "cone",
+            "point": _v(n["pvec"]) * MM,
+            "axis": _v(n["axis"]),
+            "x_axis": _v(n["x_axis"]),
+            "radius": n["radius"] * MM,
+            "sin": n["sin_half_angle"],
+            "cos": n["cos_half_angle"],
+        }
     elif n.name == "SPHERE":
-        rec = {"kind": "sphere", "centre": _v(n["centre"]) * MM, "axis": _v(n["axis"]),
-               "x_axis": _v(n["x_axis"]), "radius": n["radius"] * MM}
+        rec = {
+            "kind": "sphere",
+            "centre": _v(n["centre"]) * MM,
+            "axis": _v(n["axis"]),
+            "x_axis": _v(n["x_axis"]),
+            "radius": n["radius"] * MM,
+        }
     elif n.name == "TORUS":
-        rec = {"kind": "torus", "centre": _v(n["centre"]) * MM, "axis": _v(n["axis"]),
-               "x_axis": _v(n["x_axis"]), "major": n["major_radius"] * MM,
-               "minor": n["minor_radius"] * MM}
+        rec = {
+            "kind": "torus",
+            "centre": _v(n["centre"]) * MM,
+            "axis": _v(n["axis"]),
+            "x_axis": _v(n["x_axis"]),
+            "major": n["major_radius"] * MM,
+            "minor": n["minor_radius"] * MM,
+        }
     elif n.name == "B_SURFACE":
         rec = _nurbs_surface(x, x.node(n["nurbs"], expect="NURBS_SURF"))
     elif n.name == "OFFSET_SURF":
-        rec = {"kind": "offset", "basis": surface_record(x, n["surface"]),
-               "offset": n["offset"] * MM}
+        rec = {"kind": "offset", "basis": surface_record(x, n["surface"]), "offset": n["offset"] * MM}
     elif n.name == "SWEPT_SURF":
-        rec = {"kind": "swept", "section": curve_record(x, n["section"]),
-               "direction": _v(n["sweep"])}
+        rec = {"kind": "swept", "section": curve_record(x, n["section"]), "direction": _v(n["sweep"])}
     elif n.name == "SPUN_SURF":
-        rec = {"kind": "spun", "profile": curve_record(x, n["profile"]),
-               "point": _v(n["base"]) * MM, "axis": _v(n["axis"])}
-    elif (n.name == "BLENDED_EDGE" and n["blend_type"] == "R" and n["spine"]
-          and n["range"][0] is not None and abs(abs(n["range"][0]) - abs(n["range"][1])) < 1e-12):
+        rec = {
+            "kind": "spun",
+            "profile": curve_record(x, n["profile"]),
+            "point": _v(n["base"]) * MM,
+            "axis": _v(n["axis"]),
+        }
+    elif (
+        n.name == "BLENDED_EDGE"
+        and n["blend_type"] == "R"
+        and n["spine"]
+        and n["range"][0] is not None
+        and abs(abs(n["range"][0]) - abs(n["range"][1])) < 1e-12
+    ):
         # a rolling-ball blend of constant radius: the envelope of a ball whose centre runs
         # along the spine, i.e. a pipe of that radius round the spine
         rec = {"kind": "pipe", "spine": curve_record(x, n["spine"]), "radius": abs(n["range"][0]) * MM}

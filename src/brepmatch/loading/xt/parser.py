@@ -136,7 +136,7 @@ class _Cursor:
             self.i += 1
         if self.i + k > self.n:
             self.fail("unexpected end of data (the file is truncated)")
-        out = self.s[self.i:self.i + k]
+        out = self.s[self.i : self.i + k]
         self.i += k
         return out
 
@@ -220,8 +220,10 @@ def _read_layout(cur: _Cursor, ntype: int, embedded: bool) -> Layout:
                 cur.fail(f"schema edit {op!r} past the end of node type {ntype}'s base layout")
             if op == "C":
                 if base_fields[k].type == "?":
-                    cur.fail(f"node type {ntype} keeps base field {base_fields[k].name!r}, "
-                             "whose type this reader does not know")
+                    cur.fail(
+                        f"node type {ntype} keeps base field {base_fields[k].name!r}, "
+                        "whose type this reader does not know"
+                    )
                 fields.append(base_fields[k])
             k += 1
         elif op in "IA":
@@ -270,7 +272,7 @@ def parse(text: str) -> XtFile:
         pos += 1 + len(BASE_SCHEMA)
         schema += "_" + BASE_SCHEMA
     elif data.startswith("_", pos):
-        raise XtFormatError(f"embedded schema on base {data[pos + 1:pos + 6]!r} is not supported")
+        raise XtFormatError(f"embedded schema on base {data[pos + 1 : pos + 6]!r} is not supported")
     cur = _Cursor(data, pos)
     if embedded:
         cur.int()  # the writer's schema size (not needed to read)

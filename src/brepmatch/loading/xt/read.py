@@ -162,8 +162,9 @@ def read_xt_text(text: str) -> XtRead:
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         raise XtReadError(f"inconsistent XT data ({type(exc).__name__}: {exc})") from None
     if not built.valid:
-        raise XtReadError("the rebuilt solid is not valid (BRepCheck); "
-                          + ("; ".join(built.notes[:3]) or "no repair helped"))
+        raise XtReadError(
+            "the rebuilt solid is not valid (BRepCheck); " + ("; ".join(built.notes[:3]) or "no repair helped")
+        )
     faces, edges, vertices = entity_lists(built.shape)
     n = {"faces": len(faces), "edges": len(edges), "vertices": len(vertices)}
     nodes: dict[str, list[int | None]] = {}
@@ -182,14 +183,19 @@ def read_xt_text(text: str) -> XtRead:
         nodes[kind] = col
     counts = xb.counts()
     if n["faces"] != counts["faces"] or sum(c is not None for c in nodes["faces"]) != counts["faces"]:
-        raise XtReadError(f"the rebuilt solid has {n['faces']} faces ({sum(c is not None for c in nodes['faces'])} "
-                          f"traced to the file), the XT body {counts['faces']}")
-    attrs = {kind: [dict(xb.attributes.get(node, {})) if node is not None else {} for node in col]
-             for kind, col in nodes.items()}
+        raise XtReadError(
+            f"the rebuilt solid has {n['faces']} faces ({sum(c is not None for c in nodes['faces'])} "
+            f"traced to the file), the XT body {counts['faces']}"
+        )
+    attrs = {
+        kind: [dict(xb.attributes.get(node, {})) if node is not None else {} for node in col]
+        for kind, col in nodes.items()
+    }
     notes = list(built.notes)
     extra_e = n["edges"] - sum(c is not None for c in nodes["edges"])
     extra_v = n["vertices"] - sum(c is not None for c in nodes["vertices"])
     if extra_e or extra_v:
-        notes.append(f"the kernel added {extra_e} seam/degenerate edge(s) and {extra_v} vertex(es) "
-                     "that XT does not need")
+        notes.append(
+            f"the kernel added {extra_e} seam/degenerate edge(s) and {extra_v} vertex(es) that XT does not need"
+        )
     return XtRead(built.shape, attrs, counts, notes, nodes)

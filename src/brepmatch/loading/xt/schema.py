@@ -27,18 +27,26 @@ _GEOM = "node_id:d attributes:p owner:p next:p previous:p geometric_owner:p sens
 
 _SPEC: dict[int, tuple[str, str]] = {
     # topology
-    12: ("BODY", "highest_node_id:d attributes:p attribute_chains:p surface:p curve:p point:p "
-                 "b7:p res_size:f res_linear:f b10:p b11:p b12:p b13:p b14:? b15:p b16:p shell:p "
-                 "b18:p b19:p b20:p region:p edge:p vertex:p"),
+    12: (
+        "BODY",
+        "highest_node_id:d attributes:p attribute_chains:p surface:p curve:p point:p "
+        "b7:p res_size:f res_linear:f b10:p b11:p b12:p b13:p b14:? b15:p b16:p shell:p "
+        "b18:p b19:p b20:p region:p edge:p vertex:p",
+    ),
     13: ("SHELL", "node_id:d attributes:p body:p next:p face:p edge:p vertex:p region:p front_face:p"),
-    14: ("FACE", "node_id:d attributes:p tolerance:f next:p previous:p loop:p shell:p surface:p "
-                 "sense:c next_on_surface:p previous_on_surface:p next_front:p previous_front:p "
-                 "front_shell:p"),
+    14: (
+        "FACE",
+        "node_id:d attributes:p tolerance:f next:p previous:p loop:p shell:p surface:p "
+        "sense:c next_on_surface:p previous_on_surface:p next_front:p previous_front:p "
+        "front_shell:p",
+    ),
     15: ("LOOP", "node_id:d attributes:p fin:p face:p next:p"),
-    16: ("EDGE", "node_id:d attributes:p tolerance:f fin:p previous:p next:p curve:p "
-                 "next_on_curve:p previous_on_curve:p owner:p"),
-    17: ("FIN", "attributes:p loop:p forward:p backward:p vertex:p other:p edge:p curve:p "
-                "next_at_vx:p sense:c"),
+    16: (
+        "EDGE",
+        "node_id:d attributes:p tolerance:f fin:p previous:p next:p curve:p "
+        "next_on_curve:p previous_on_curve:p owner:p",
+    ),
+    17: ("FIN", "attributes:p loop:p forward:p backward:p vertex:p other:p edge:p curve:p next_at_vx:p sense:c"),
     18: ("VERTEX", "node_id:d attributes:p fin:p previous:p next:p point:p tolerance:f owner:p"),
     19: ("REGION", "node_id:d attributes:p body:p next:p previous:p shell:p type:c"),
     # geometry
@@ -47,8 +55,10 @@ _SPEC: dict[int, tuple[str, str]] = {
     31: ("CIRCLE", f"{_GEOM} centre:v normal:v x_axis:v radius:f"),
     32: ("ELLIPSE", f"{_GEOM} centre:v normal:v x_axis:v major_radius:f minor_radius:f"),
     38: ("INTERSECTION", f"{_GEOM} surface:p[2] chart:p start:p end:p"),
-    40: ("CHART", "base_parameter:f base_scale:f chart_count:d chordal_error:f angular_error:f "
-                  "parameter_error:f[2] hvec:h[]"),
+    40: (
+        "CHART",
+        "base_parameter:f base_scale:f chart_count:d chordal_error:f angular_error:f parameter_error:f[2] hvec:h[]",
+    ),
     41: ("LIMIT", "type:c hvec:h[]"),
     45: ("BSPLINE_VERTICES", "vertices:f[]"),
     50: ("PLANE", f"{_GEOM} pvec:v normal:v x_axis:v"),
@@ -56,27 +66,38 @@ _SPEC: dict[int, tuple[str, str]] = {
     52: ("CONE", f"{_GEOM} pvec:v axis:v radius:f sin_half_angle:f cos_half_angle:f x_axis:v"),
     53: ("SPHERE", f"{_GEOM} centre:v radius:f axis:v x_axis:v"),
     54: ("TORUS", f"{_GEOM} centre:v axis:v major_radius:f minor_radius:f x_axis:v"),
-    56: ("BLENDED_EDGE", f"{_GEOM} blend_type:c surface:p[2] spine:p range:f[2] thumb_weight:f[2] "
-                         "boundary:p[2] start:p end:p"),
+    56: (
+        "BLENDED_EDGE",
+        f"{_GEOM} blend_type:c surface:p[2] spine:p range:f[2] thumb_weight:f[2] boundary:p[2] start:p end:p",
+    ),
     59: ("BLEND_BOUND", f"{_GEOM} boundary:n blend:p"),
     60: ("OFFSET_SURF", f"{_GEOM} check:c true_offset:l surface:p offset:f scale:f"),
     67: ("SWEPT_SURF", f"{_GEOM} section:p sweep:v scale:f"),
     68: ("SPUN_SURF", f"{_GEOM} profile:p base:v axis:v degeneracies:f[4] x_axis:v scale:f"),
     124: ("B_SURFACE", f"{_GEOM} nurbs:p data:p"),
-    125: ("SURFACE_DATA", "original_uint:i original_vint:i extended_uint:i extended_vint:i "
-                          "self_int:u bounds:c[8] form:c form_data:f[3] analytic_form:p swept_form:p "
-                          "spun_form:p blend_form:p"),
-    126: ("NURBS_SURF", "u_periodic:l v_periodic:l u_degree:n v_degree:n n_u_vertices:d "
-                        "n_v_vertices:d u_knot_type:u v_knot_type:u n_u_knots:d n_v_knots:d "
-                        "rational:l u_closed:l v_closed:l surface_form:u vertex_dim:n "
-                        "bspline_vertices:p u_knot_mult:p v_knot_mult:p u_knots:p v_knots:p"),
+    125: (
+        "SURFACE_DATA",
+        "original_uint:i original_vint:i extended_uint:i extended_vint:i "
+        "self_int:u bounds:c[8] form:c form_data:f[3] analytic_form:p swept_form:p "
+        "spun_form:p blend_form:p",
+    ),
+    126: (
+        "NURBS_SURF",
+        "u_periodic:l v_periodic:l u_degree:n v_degree:n n_u_vertices:d "
+        "n_v_vertices:d u_knot_type:u v_knot_type:u n_u_knots:d n_v_knots:d "
+        "rational:l u_closed:l v_closed:l surface_form:u vertex_dim:n "
+        "bspline_vertices:p u_knot_mult:p v_knot_mult:p u_knots:p v_knots:p",
+    ),
     127: ("KNOT_MULT", "mult:n[]"),
     128: ("KNOT_SET", "knots:f[]"),
     133: ("TRIMMED_CURVE", f"{_GEOM} basis_curve:p point_1:v point_2:v parm_1:f parm_2:f"),
     134: ("B_CURVE", f"{_GEOM} nurbs:p data:p"),
     135: ("CURVE_DATA", "self_int:u analytic_form:p"),
-    136: ("NURBS_CURVE", "degree:n n_vertices:d vertex_dim:n n_knots:d knot_type:u periodic:l "
-                         "closed:l rational:l curve_form:u bspline_vertices:p knot_mult:p knots:p"),
+    136: (
+        "NURBS_CURVE",
+        "degree:n n_vertices:d vertex_dim:n n_knots:d knot_type:u periodic:l "
+        "closed:l rational:l curve_form:u bspline_vertices:p knot_mult:p knots:p",
+    ),
     137: ("SP_CURVE", f"{_GEOM} surface:p b_curve:p original:p tolerance_to_original:f"),
     141: ("GEOMETRIC_OWNER", "owner:p next:p previous:p shared_geometry:p"),
     163: ("HELIX_SU_FORM", "axis_pt:v axis_dir:v hand:c turns:i pitch:f gap:f tol:f"),
@@ -85,10 +106,8 @@ _SPEC: dict[int, tuple[str, str]] = {
     70: ("LIST", "l1:d l2:d l3:d l4:d l5:? l6:d l7:d l8:? l9:p"),
     74: ("POINTER_LIS_BLOCK", "n_entries:d next_block:p entries:p[]"),
     79: ("ATT_DEF_ID", "string:c[]"),
-    80: ("ATTRIB_DEF", "next:p identifier:p type_id:d actions:u[8] a5:d legal_owners:l[14] "
-                       "fields:u[]"),
-    81: ("ATTRIBUTE", "node_id:d definition:p owner:p next:p previous:p next_of_type:p "
-                      "previous_of_type:p fields:p[]"),
+    80: ("ATTRIB_DEF", "next:p identifier:p type_id:d actions:u[8] a5:d legal_owners:l[14] fields:u[]"),
+    81: ("ATTRIBUTE", "node_id:d definition:p owner:p next:p previous:p next_of_type:p previous_of_type:p fields:p[]"),
     82: ("INT_VALUES", "values:d[]"),
     83: ("REAL_VALUES", "values:f[]"),
     84: ("CHAR_VALUES", "values:c[]"),
@@ -98,8 +117,11 @@ _SPEC: dict[int, tuple[str, str]] = {
     88: ("TAG_VALUES", "values:t[]"),
     89: ("DIRECTION_VALUES", "values:v[]"),
     98: ("UNICODE_VALUES", "values:w[]"),
-    100: ("TRANSFORM", "node_id:d owner:p next:p previous:p rotation_matrix:f[9] "
-                       "translation_vector:v scale:f flag:d perspective_vector:v"),
+    100: (
+        "TRANSFORM",
+        "node_id:d owner:p next:p previous:p rotation_matrix:f[9] "
+        "translation_vector:v scale:f flag:d perspective_vector:v",
+    ),
 }
 
 
