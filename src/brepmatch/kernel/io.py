@@ -69,11 +69,27 @@ def _check_step_complete(path: Path) -> None:
         raise KernelReadError("truncated STEP file (no END-ISO-10303-21 trailer)")
 
 
+def _fails(checks) -> int:
+    """Failures in an ``Interface_CheckIterator``."""
+    n = 0
+    checks.Start()
+    while checks.More():
+        n += checks.Value().NbFails()
+        checks.Next()
+    return n
+
+
 def read_shape(path: str | os.PathLike[str], fmt: str) -> TopoDS_Shape:
     """Read ``path`` in format ``fmt`` (one of :data:`FORMATS` or ``"bin"``) into one shape.
 
     Raises :class:`KernelReadError` when the kernel reports failure or transfers nothing.
     """
+    return read_shape_noting(path, fmt)[0]
+
+
+def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Shape, list[str]]:
+    """:func:`read_shape`, and what the reader says it lost: for STEP and IGES, one note with
+    the failures its checks counted while parsing and while transferring (none when clean)."""
     p = Path(path)
     if fmt == "step":
         _check_step_complete(p)
@@ -83,16 +99,20 @@ def read_shape(path: str | os.PathLike[str], fmt: str) -> TopoDS_Shape:
             raise KernelReadError(f"not a readable STEP file ({status.name.removeprefix('IFSelect_')})")
         if reader.NbRootsForTransfer() == 0:
             raise KernelReadError("STEP file has no shape to transfer")
+        parsed = _fails(reader.WS().ModelCheckList(True))
         reader.TransferRoots()
-        shape = reader.OneShape()
-    elif fmt == "iges":
+        transferred = _fails(reader.WS().TransferReader().LastCheckList())
+        return _one_shape(reader), _loss_notes(parsed, transferred)
+    if fmt == "iges":
         reader = IGESControl_Reader()
         status = reader.ReadFile(str(p))
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelReadError(f"not a readable IGES file ({status.name.removeprefix('IFSelect_')})")
+        parsed = _fails(reader.WS().ModelCheckList(True))
         reader.TransferRoots()
-        shape = reader.OneShape()
-    elif fmt == "brep":
+        transferred = _fails(reader.WS().TransferReader().LastCheckList())
+        return _one_shape(reader), _loss_notes(parsed, transferred)
+    if fmt == "brep":
         shape = TopoDS_Shape()
         if not BRepTools.Read_s(shape, str(p), BRep_Builder()):
             raise KernelReadError("not a readable BREP file")
@@ -104,7 +124,23 @@ def read_shape(path: str | os.PathLike[str], fmt: str) -> TopoDS_Shape:
         raise KernelReadError(f"unknown format {fmt!r}")
     if shape is None or shape.IsNull():
         raise KernelReadError("the file holds no geometry")
+    return shape, []
+
+
+def _one_shape(reader) -> TopoDS_Shape:
+    shape = reader.OneShape()
+    if shape is None or shape.IsNull():
+        raise KernelReadError("the file holds no geometry")
     return shape
+
+
+def _loss_notes(parsed: int, transferred: int) -> list[str]:
+    if not parsed and not transferred:
+        return []
+    return [
+        f"the reader counted {parsed} failures parsing the file and {transferred} turning it into a "
+        "shape: entities may be missing or wrong (the file is probably damaged)"
+    ]
 
 
 def write_bin(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:

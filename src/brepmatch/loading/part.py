@@ -132,6 +132,41 @@ class Part:
         }
 
 
+#: parts larger than this (mm, largest box side) are refused as damaged; override with
+#: BREPMATCH_MAX_EXTENT_MM
+DEFAULT_MAX_EXTENT_MM = 1e6
+
+
+def check_in_range(feats: Features, path: str) -> None:
+    """Refuse (:class:`BadInputError`) geometry that is not finite or reaches further than
+    ``DEFAULT_MAX_EXTENT_MM``: a garbled coordinate (``9e99``) would otherwise load as a
+    quietly different part. Names the first entity out of range."""
+    try:
+        limit = float(os.environ.get("BREPMATCH_MAX_EXTENT_MM", DEFAULT_MAX_EXTENT_MM))
+    except ValueError:
+        limit = DEFAULT_MAX_EXTENT_MM
+    for name, m in (
+        ("face", feats.face),
+        ("edge", feats.edge),
+        ("loop", feats.loop),
+        ("vertex", feats.vertex),
+        ("face", feats.face_grid.reshape(len(feats.face_grid), -1)),
+        ("edge", feats.edge_samples.reshape(len(feats.edge_samples), -1)),
+    ):
+        bad = np.flatnonzero(~np.isfinite(m).all(axis=1)) if m.size else []
+        if len(bad):
+            raise BadInputError(f"{name} {bad[0]} has geometry that is not finite (the file is probably damaged)", path)
+    box = feats.bbox()
+    extent = float(np.max(box[3:] - box[:3])) if len(box) else 0.0
+    far = float(np.max(np.abs(box))) if len(box) else 0.0
+    if max(extent, far) > limit:
+        raise BadInputError(
+            f"geometry reaches {max(extent, far):.3g} mm from the origin or across, over the "
+            f"{limit:.3g} mm limit (a damaged coordinate?; set BREPMATCH_MAX_EXTENT_MM to allow it)",
+            path,
+        )
+
+
 def from_shape(
     shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape", warnings: list[str] | None = None
 ) -> Part:
@@ -142,7 +177,9 @@ def from_shape(
         what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     t1 = time.perf_counter()
-    graph, feats = compute(index, raw)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
+        graph, feats = compute(index, raw)
+    check_in_range(feats, path)
     t2 = time.perf_counter()
     part = Part(
         path=path,

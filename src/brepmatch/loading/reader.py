@@ -100,7 +100,7 @@ def _read_xt(path: str) -> tuple[object, dict, list[str]]:
 
 
 def _child(path: str, fmt: str, out: str) -> tuple:
-    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, write_bin
+    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape_noting, write_bin
 
     try:
         quiet_kernel()
@@ -108,8 +108,9 @@ def _child(path: str, fmt: str, out: str) -> tuple:
             shape, attrs, notes = _read_xt(path)
             write_bin(shape, out)
             return ("ok", "", attrs, notes)
-        write_bin(read_shape(path, fmt), out)
-        return ("ok", "", None, [])
+        shape, notes = read_shape_noting(path, fmt)
+        write_bin(shape, out)
+        return ("ok", "", None, notes)
     except KernelReadError as exc:
         return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
@@ -124,7 +125,7 @@ def read(
     ``isolate`` runs the kernel in a child process (default; set False only for files you
     wrote yourself). ``timeout`` is in seconds. Raises :class:`BadInputError` on bad input.
     """
-    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape
+    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, read_shape_noting
 
     p, fmt = check_path(path, max_mb)
     name = str(path)
@@ -134,7 +135,8 @@ def read(
             if fmt == "xt":
                 shape, attrs, notes = _read_xt(str(p))
                 return ReadResult(shape, fmt, notes, attrs)
-            return ReadResult(read_shape(p, fmt), fmt)
+            shape, notes = read_shape_noting(p, fmt)
+            return ReadResult(shape, fmt, notes)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 

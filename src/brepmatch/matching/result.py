@@ -92,13 +92,16 @@ def _entry(m: Match) -> dict:
 def part_header(part) -> dict:
     """The ``original``/``updated`` block of a matches file for a loaded part."""
     c = part.counts()
-    return {
+    head = {
         "path": str(part.path),
         "sha256": part.sha256,
         "faces": c["faces"],
         "edges": c["edges"],
         "vertices": c["vertices"],
     }
+    if part.warnings:  # what the reader lost, a sheet read without a solid, ...
+        head["warnings"] = list(part.warnings)
+    return head
 
 
 def to_json(matches: Matches, original, updated) -> dict:

@@ -1,0 +1,55 @@
+"""Damaged files are refused or loaded with a warning that says what the reader lost, never
+loaded quietly as another part."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+import parts
+from brepmatch.cli.main import main
+from brepmatch.errors import BadInputError
+from brepmatch.loading.part import load
+
+
+def _damaged(step_file, how: str):
+    path = step_file(parts.box_with_holes())
+    lines = path.read_text().splitlines()
+    points = [i for i, line in enumerate(lines) if "CARTESIAN_POINT" in line]
+    if how == "cut":  # lines cut in half: the parser fails on them and drops what refers to them
+        for i in points[::7]:
+            lines[i] = lines[i][: len(lines[i]) // 2]
+    else:  # a coordinate of every 3-d point garbled into a huge number
+        for i in points:
+            if lines[i].count(",") == 3:
+                lines[i] = re.sub(r"\(([-0-9.E+]+),", "(1.E+99,", lines[i], count=1)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_clean_file_loads_without_warnings(step_file):
+    assert load(step_file(parts.box_with_holes())).warnings == []
+
+
+def test_parse_failures_are_counted_in_a_warning(step_file, tmp_path, capsys):
+    path = _damaged(step_file, "cut")
+    try:
+        part = load(path)
+    except BadInputError:
+        return  # refused outright is fine too
+    assert any("failures parsing the file" in w for w in part.warnings)
+    out = tmp_path / "m.json"
+    assert main(["match", str(path), str(path), "--method", "exact", "-o", str(out)]) == 0
+    assert "failures parsing" in capsys.readouterr().err
+    assert any("failures parsing" in w for w in json.loads(out.read_text())["original"]["warnings"])
+
+
+def test_huge_coordinate_is_refused(step_file, capsys):
+    path = _damaged(step_file, "huge")
+    with pytest.raises(BadInputError, match="not finite|over the .* limit"):
+        load(path)
+    assert main(["inspect", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
