@@ -14,7 +14,7 @@ def step_file(tmp_path):
 
     def make(shape, name="part.step"):
         p = tmp_path / name
-        write_step(shape, p)
+        write_step(shape, p, fixed_time=True)  # the same bytes every run: mutation tests repeat exactly
         return p
 
     return make

@@ -44,6 +44,9 @@ def test_parse_failures_are_counted_in_a_warning(step_file, tmp_path, capsys):
     assert main(["match", str(path), str(path), "--method", "exact", "-o", str(out)]) == 0
     assert "failures parsing" in capsys.readouterr().err
     assert any("failures parsing" in w for w in json.loads(out.read_text())["original"]["warnings"])
+    strict = tmp_path / "s.json"
+    assert main(["match", str(path), str(path), "--method", "exact", "-o", str(strict), "--strict"]) == 2
+    assert "refused under --strict" in capsys.readouterr().err and not strict.exists()
 
 
 def test_huge_coordinate_is_refused(step_file, capsys):

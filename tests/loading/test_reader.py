@@ -157,7 +157,7 @@ def test_corrupted_step_never_escapes_as_internal_error(tmp_path, step_file, see
     p = tmp_path / "mut.step"
     p.write_bytes(bytes(src))
     try:
-        part = load(p)
+        part = load(p, timeout=30.0)  # a kernel that spins on a mutation is an error, not a stuck suite
     except BadInputError as exc:
         assert str(p) in str(exc)
     else:

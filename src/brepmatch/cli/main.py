@@ -37,6 +37,11 @@ def build_parser() -> argparse.ArgumentParser:
     for cmd in COMMANDS:
         p = cmd.add_parser(sub)
         p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+        p.add_argument(
+            "--strict",
+            action="store_true",
+            help="refuse a file the reader reports losses or repairs for (default: warn)",
+        )
         p.set_defaults(run=cmd.run)
     return parser
 
@@ -47,6 +52,20 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
+    before = os.environ.get("BREPMATCH_STRICT")
+    if getattr(args, "strict", False):
+        os.environ["BREPMATCH_STRICT"] = "1"  # every load() of this run, child processes included
+    try:
+        return _run(args)
+    finally:
+        if before is None:
+            os.environ.pop("BREPMATCH_STRICT", None)
+        else:
+            os.environ["BREPMATCH_STRICT"] = before
+
+
+def _run(args) -> int:
+    """Run the chosen command, turning errors into the exit codes of the contract."""
     try:
         return int(args.run(args) or 0)
     except BadInputError as exc:

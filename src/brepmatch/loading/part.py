@@ -196,14 +196,20 @@ def from_shape(
     return part
 
 
-def load(path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None) -> Part:
+def load(
+    path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None, strict: bool | None = None
+) -> Part:
     """Read a STEP/IGES/BREP/Parasolid text file (mm) and build its entity graph and features.
 
     ``isolate`` reads in a child process so a kernel crash or hang is a clear error; ``timeout``
-    limits that read (seconds). Raises :class:`BadInputError` for bad input.
+    limits that read (seconds). ``strict`` (default: the ``BREPMATCH_STRICT=1`` environment, which
+    ``--strict`` sets) refuses a file the reader reports losses or repairs for, instead of
+    warning. Raises :class:`BadInputError` for bad input.
     """
     t0 = time.perf_counter()
     res = read(path, isolate=isolate, timeout=timeout)
+    if res.warnings and (strict if strict is not None else os.environ.get("BREPMATCH_STRICT") == "1"):
+        raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))
     t1 = time.perf_counter()
     part = from_shape(res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings)
     part.attributes = res.attributes
