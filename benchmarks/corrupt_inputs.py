@@ -1,7 +1,11 @@
 """Robustness: mutate real STEP files at random and check every outcome is a clean load or a
-one-line exit 2, never an internal error, crash or hang.
+one-line exit 2, never an internal error, crash or hang. ``--lines N``: instead, damage the
+bundled example part N times line by line (duplicated, dropped and garbled lines, huge
+coordinates) and say how each load ended: refused, loaded with a warning, loaded the same as the
+clean file, or loaded silently as another part (the case that must not happen).
 
     python benchmarks/corrupt_inputs.py [--corpus ../shared/corpus] [--files 46] [--seed 0]
+    python benchmarks/corrupt_inputs.py --lines 40 [--seed 1]
 """
 
 from __future__ import annotations
@@ -9,6 +13,7 @@ from __future__ import annotations
 import argparse
 import collections
 import random
+import re
 import subprocess
 import sys
 import tempfile
@@ -24,8 +29,11 @@ def main() -> None:
     ap.add_argument("--corpus", default=str(ROOT.parent / "shared" / "corpus"))
     ap.add_argument("--files", type=int, default=46)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--lines", type=int, default=0, help="damage the example part this many times instead")
     args = ap.parse_args()
     rng = random.Random(args.seed)
+    if args.lines:
+        return line_damage(args.lines, rng)
     files = sorted(p for p in Path(args.corpus).rglob("*") if p.suffix.lower() in (".step", ".stp"))
     files = sorted(rng.sample(files, min(args.files, len(files))), key=lambda p: p.stat().st_size)
     outcomes = collections.Counter()
@@ -53,6 +61,57 @@ def main() -> None:
     print(f"mutated files {len(files)}: " + ", ".join(f"exit {k}: {v}" for k, v in sorted(outcomes.items())))
     for m, n in messages.most_common():
         print(f"  {n} x {m}")
+
+
+def _damaged(lines: list[str], mode: int, rng: random.Random) -> list[str]:
+    out = list(lines)
+    body = [i for i, line in enumerate(out) if line.startswith("#")]
+    if mode == 0:  # duplicated lines
+        for i in rng.sample(body, 8):
+            out.insert(i, out[i])
+    elif mode == 1:  # a number garbled into a huge one
+        for i in rng.sample(body, 6):
+            out[i] = out[i].replace("0.", "9e99", 1)
+    elif mode == 2:  # dropped lines
+        for i in sorted(rng.sample(body, 5), reverse=True):
+            del out[i]
+    else:  # huge coordinates
+        pts = [i for i in body if "CARTESIAN_POINT" in out[i]]
+        for i in rng.sample(pts, 4):
+            out[i] = re.sub(r"\(([-0-9.E+]+),", "(1.E+30,", out[i], count=1)
+    return out
+
+
+def line_damage(count: int, rng: random.Random) -> None:
+    """Damage the example part ``count`` times and tally how each load ended."""
+    from brepmatch.errors import BadInputError
+    from brepmatch.loading.part import example_pair, load
+
+    clean_path = example_pair()[0]
+    clean = load(clean_path)
+    area = float(clean.features.surfaces.area.sum())
+    lines = clean_path.read_text().splitlines()
+    tally = collections.Counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(count):
+            p = Path(tmp) / f"damaged{k}.step"
+            p.write_text("\n".join(_damaged(lines, k % 4, rng)) + "\n")
+            try:
+                part = load(p)
+            except BadInputError:
+                tally["refused (exit 2)"] += 1
+                continue
+            same = (
+                part.counts() == clean.counts() and abs(float(part.features.surfaces.area.sum()) - area) < 1e-6 * area
+            )
+            tally[
+                "loaded with a warning"
+                if part.warnings
+                else "loaded, the same part"
+                if same
+                else "loaded silently as another part"
+            ] += 1
+    print(f"{count} damaged copies of {clean_path.name}: " + ", ".join(f"{k} {v}" for k, v in sorted(tally.items())))
 
 
 if __name__ == "__main__":
