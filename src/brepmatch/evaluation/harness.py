@@ -21,6 +21,7 @@ from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.methods import METHODS, THRESHOLDED, aligned, match
+from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
 
 
@@ -58,16 +59,17 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     orig = load(pair / "original.step", isolate=False)
     upd = load(pair / "updated.step", isolate=False)
     truth, raw, _ = read_for_parts(pair / "truth.json", orig, upd)
-    orig, upd, _ = aligned(orig, upd)  # registered once; every method matches the aligned pair
+    alignment = register(orig, upd)  # once per pair; every method is given it (and its regions)
+    _, placed_upd, _ = aligned(orig, upd, alignment)
     skip, split = raw.get("unlabelled"), raw.get("split_original")
     n = upd.counts()
-    settled = exact_match(orig, upd)
+    settled = exact_match(orig, placed_upd)
     unsettled = {k: set(range(n[k])) - {m.updated for m in settled.of(k)} for k in KINDS}
     out = []
     for method in methods:
         for t in thresholds if method in THRESHOLDED else [None]:
             t0 = time.perf_counter()
-            pred = match(orig, upd, method, threshold=t, align=False)
+            pred = match(orig, upd, method, threshold=t, align=alignment)
             dt = time.perf_counter() - t0
             for subset, sel in (("all", None), ("unsettled", unsettled)):
                 for kind, c in classify(pred, truth, n, sel, skip, split).items():
