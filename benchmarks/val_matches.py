@@ -8,6 +8,7 @@ them against the truth.
 
     PYTHONPATH=/tmp/old/src python benchmarks/val_matches.py data/complete --out runs/val-old
     python benchmarks/val_matches.py data/complete --out runs/val-new --compare runs/val-old
+    python benchmarks/val_matches.py compare data/complete runs/val-new runs/val-old
 """
 
 from __future__ import annotations
@@ -88,9 +89,36 @@ def _counts(pair: Path) -> dict[str, int]:
     return {"faces": len(index.faces), "edges": len(index.edges), "vertices": len(index.vertices)}
 
 
+def _matched(path: Path) -> list:
+    """The pairs a matches file holds (with ``also`` and ``merged``), whatever its version."""
+    data = json.loads(path.read_text())
+    return [
+        (k, r["original"], r["updated"], tuple(r.get("also", ())), tuple(r.get("merged", ())))
+        for k in KINDS
+        for r in sorted(data[k], key=lambda r: (r["updated"], r["original"]))
+    ]
+
+
+def main_compare() -> None:
+    """``python benchmarks/val_matches.py compare DATASET NEW OLD [--split S] [--methods ...]``:
+    compare two earlier runs without matching again."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("cmd")
+    ap.add_argument("dataset")
+    ap.add_argument("new")
+    ap.add_argument("old")
+    ap.add_argument("--split", default="val")
+    ap.add_argument("--methods", default="adjacency,model")
+    args = ap.parse_args()
+    pairs = dataset_pairs(args.dataset, args.split)
+    for m in args.methods.split(","):
+        compare(m, [Path(p) for p in pairs], Path(args.new) / m, Path(args.old) / m)
+
+
 def compare(method: str, pairs: list[Path], new: Path, old: Path) -> None:
-    """Print how many pairs' matches differ between two runs, and both runs' scores on them."""
-    differ = [p for p in pairs if (new / f"{p.name}.json").read_text() != (old / f"{p.name}.json").read_text()]
+    """Print how many pairs' matches differ between two runs (the matched pairs, not the files'
+    other keys: a newer format adds some), and both runs' scores on them."""
+    differ = [p for p in pairs if _matched(new / f"{p.name}.json") != _matched(old / f"{p.name}.json")]
     line = f"{method:<12} {len(differ)} of {len(pairs)} pairs differ"
     if differ:
         a = sum(_scored(p, new / f"{p.name}.json") for p in differ)
@@ -101,4 +129,6 @@ def compare(method: str, pairs: list[Path], new: Path, old: Path) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main_compare() if sys.argv[1:2] == ["compare"] else main()

@@ -1,9 +1,13 @@
+import os
 import sys
 from pathlib import Path
 
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+# every matches file written during the tests (in this process and in the CLI subprocesses it
+# starts) is checked against the JSON Schema
+os.environ["BREPMATCH_CHECK_SCHEMA"] = "1"
 
 from brepmatch.kernel.io import write_step  # noqa: E402
 

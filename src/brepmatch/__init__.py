@@ -5,6 +5,9 @@ original's.
     >>> old, new = brepmatch.load("old.step"), brepmatch.load("new.step")
     >>> result = brepmatch.match(old, new)
     >>> brepmatch.save_matches(result, old, new, "matches.json")
+    >>> brepmatch.transfer(old, new, "new_named.step", result)   # names and colours carried over
+    >>> brepmatch.resolve([{"element": "Face3"}], old, new, result)[0].answer
+    'matched'
 """
 
 from __future__ import annotations
@@ -18,8 +21,30 @@ from brepmatch.matching.result import Match, Matches, read_for_parts, read_json,
 
 
 def save_matches(matches: Matches, original: Part, updated: Part, path) -> None:
-    """Write the SPEC matches file for ``matches`` between two loaded parts (atomically)."""
+    """Write the matches file (format version 2, docs/formats.md) for ``matches`` between two
+    loaded parts (atomically)."""
     write_json_atomic(to_json(matches, original, updated), path)
+
+
+def transfer(original: Part, updated: Part, path, matches: Matches | None = None, method: str = "model"):
+    """Write ``updated`` as STEP at ``path`` with the names, colours and layers of the
+    original's faces, edges and vertices on their matched entities (split pieces inherit,
+    a merged face takes the larger original's); ``matches`` default: ``match(original, updated,
+    method)``. Returns :class:`~brepmatch.transfer.write.Transferred` (what was carried)."""
+    from brepmatch.transfer.write import write_transferred
+
+    found = matches if matches is not None else match(original, updated, method)
+    return write_transferred(original, updated, found, path)
+
+
+def resolve(refs: list, original: Part, updated: Part, matches: Matches | None = None, method: str = "model"):
+    """Answer references to the original's entities (``{"element": "Face3"}``, ``{"kind":
+    "edges", "index": 2}``, ``{"name": ...}``, ``{"xt_id": ...}``): a list of
+    :class:`~brepmatch.transfer.refs.Resolved`, each ``matched``, ``split``, ``merged``,
+    ``ambiguous`` or ``lost``. Raises :class:`BadInputError` for a reference naming nothing."""
+    from brepmatch.transfer.refs import resolve as _resolve
+
+    return _resolve(refs, original, updated, matches if matches is not None else match(original, updated, method))
 
 
 def read_matches(path, original: Part, updated: Part) -> Matches:
@@ -47,6 +72,8 @@ __all__ = [
     "match",
     "read_json",
     "read_matches",
+    "resolve",
     "save_matches",
     "to_json",
+    "transfer",
 ]

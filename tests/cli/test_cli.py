@@ -23,7 +23,7 @@ def test_match_example_pair_writes_spec_file(tmp_path, capsys):
     assert code == 0
     assert "faces" in stdout and "matched" in stdout
     data = json.loads(out.read_text())
-    assert data["format"] == "brepmatch.matches" and data["version"] == 1
+    assert data["format"] == "brepmatch.matches" and data["version"] == 2
     assert data["method"] == "model" and data["threshold"] == 0.7  # the shipped model is the default
     for side, path in (("original", old), ("updated", new)):
         assert data[side]["path"] == str(path) and len(data[side]["sha256"]) == 64
@@ -66,7 +66,7 @@ def test_seeds_are_kept(tmp_path, capsys):
     out = tmp_path / "m.json"
     assert run(capsys, "match", str(old), str(new), "--seeds", str(seeds), "-o", str(out))[0] == 0
     faces = json.loads(out.read_text())["faces"]
-    assert {"original": 0, "updated": 1, "score": 1.0, "source": "seed"} in faces
+    assert {"original": 0, "updated": 1, "score": 1.0, "source": "seed", "change": "modified"} in faces
     assert sum(1 for r in faces if r["original"] == 0 or r["updated"] == 1) == 1
 
 

@@ -6,7 +6,7 @@ import pytest
 
 import parts
 from brepmatch.errors import BadInputError
-from brepmatch.kernel import io as kio
+from brepmatch.loading import reader
 from brepmatch.kernel.io import write_brep
 from brepmatch.loading.part import load
 
@@ -66,7 +66,7 @@ def test_kernel_crash_becomes_bad_input(step_file, monkeypatch):
     def crash(path, fmt):
         os.kill(os.getpid(), signal.SIGSEGV)
 
-    monkeypatch.setattr(kio, "read_shape_noting", crash)  # what the reading child calls
+    monkeypatch.setattr(reader, "_read_any", crash)  # what the reading child calls
     with pytest.raises(BadInputError, match="crashed"):
         load(p)
 
@@ -77,7 +77,7 @@ def test_hang_becomes_bad_input(step_file, monkeypatch):
     def hang(path, fmt):
         time.sleep(60)
 
-    monkeypatch.setattr(kio, "read_shape_noting", hang)
+    monkeypatch.setattr(reader, "_read_any", hang)
     t0 = time.perf_counter()
     with pytest.raises(BadInputError, match="longer than"):
         load(p, timeout=1.0)

@@ -69,3 +69,66 @@ def test_predicted_pieces_are_scored_against_the_truth():
     assert c == [3, 1, 0, 0, 0]  # 0, 1 (piece), 2 right; 3 new and unmatched
     c = classify(wrong, truth, n)["faces"].values.tolist()
     assert c == [2, 1, 0, 0, 1]  # 1 left unmatched (a true negative for a piece); 3 claimed wrongly
+
+
+def _slotted_pair():
+    """A block, and the block with a slot across its top: the top face and its two long top
+    edges are each cut in two; the front and back faces are notched."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+
+    block = parts.box(60.0, 40.0, 20.0)
+    slot = BRepPrimAPI_MakeBox(gp_Pnt(25, -1, 15), 10.0, 42.0, 10.0).Shape()
+    return from_shape(block), from_shape(BRepAlgoAPI_Cut(block, slot).Shape())
+
+
+def _top(part) -> list[int]:
+
+    from brepmatch.features import layout
+
+    f = part.features.face
+    return [
+        i for i in range(len(f)) if f[i, layout.FACE["centroid"]][2] > 19.99 and f[i, layout.FACE["axis"]][2] > 0.99
+    ]
+
+
+@pytest.mark.parametrize("method", ["exact", "adjacency", "model"])
+def test_face_cut_in_two_by_a_slot_is_a_split(method):
+    block, slotted = _slotted_pair()
+    (top,), halves = _top(block), set(_top(slotted))
+    assert len(halves) == 2
+    got = match(block, slotted, method)
+    m = next(m for m in got.faces if m.original == top)
+    assert {m.updated, *m.also} == halves and m.change == "modified"
+    # the two top edges that run across the slot became two pieces each
+    split_edges = [m for m in got.edges if m.also]
+    assert len(split_edges) == 2 and all(len(m.also) == 1 and m.change == "modified" for m in split_edges)
+    got.check_one_to_one()
+
+
+def test_slot_filled_is_a_merge():
+    block, slotted = _slotted_pair()
+    halves, (top,) = set(_top(slotted)), _top(block)
+    got = match(slotted, block, "exact")
+    m = next(m for m in got.faces if m.updated == top)
+    assert {m.original, *m.merged} == halves and m.change == "modified" and not m.also
+    assert sum(bool(m.merged) for m in got.edges) == 2
+    got.check_one_to_one()
+
+
+def test_touching_coplanar_faces_are_not_a_split():
+    """A face left as two touching coplanar faces (a stretch's slab) is not taken for a split:
+    the pieces of an edit's cut do not touch."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+
+    whole = parts.box(60.0, 40.0, 20.0)
+    halves = BRepAlgoAPI_Fuse(
+        parts.box(30.0, 40.0, 20.0), BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 30.0, 40.0, 20.0).Shape()
+    )
+    p, q = from_shape(whole), from_shape(halves.Shape())  # a fuse without unifying: four faces in two
+    assert q.counts()["faces"] == 10
+    got = match(p, q, "exact")
+    assert not any(m.also or m.merged for k in ("faces", "edges") for m in got.of(k))

@@ -86,3 +86,80 @@ def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path
         read_for_parts(path, from_shape(_parts.box()), from_shape(_parts.box()))
     with pytest.warns(UserWarning, match="no sha256"):
         assert len(read_matches(path, original, updated).faces) == len(data["faces"])
+
+
+def test_version_2_file_lists_changes_added_removed_and_a_summary(example_parts):
+    """What a program needs without joining two inspect outputs: each match's change, the
+    unmatched entities of both sides, and counts; the whole file follows the JSON Schema."""
+    from brepmatch.matching.methods import match
+    from brepmatch.matching.result import KINDS, to_json, validate
+
+    original, updated = example_parts
+    data = to_json(match(original, updated, "model"), original, updated)
+    validate(data)
+    assert data["version"] == 2
+    for kind in KINDS:
+        rows = data[kind]
+        assert all(r["change"] in ("unchanged", "moved", "modified") for r in rows)
+        named_u = {u for r in rows for u in (r["updated"], *r.get("also", ()))}
+        named_o = {o for r in rows for o in (r["original"], *r.get("merged", ()))}
+        assert set(data["added"][kind]) == set(range(data["updated"][kind])) - named_u
+        assert set(data["removed"][kind]) == set(range(data["original"][kind])) - named_o
+        s = data["summary"][kind]
+        assert s["matched"] == len(rows) == s["unchanged"] + s["moved"] + s["modified"]
+        assert (s["added"], s["removed"]) == (len(data["added"][kind]), len(data["removed"][kind]))
+    assert data["summary"]["faces"]["modified"] > 0  # the example's hole moved
+
+
+def test_schema_rejects_what_the_reader_would_refuse():
+    from brepmatch.matching.result import validate
+
+    base = {"format": "brepmatch.matches", "version": 1, "faces": [], "edges": [], "vertices": []}
+    validate(base)  # a version-1 file: the lists alone
+    for bad in (
+        {**base, "faces": [{"original": -1, "updated": 0}]},
+        {**base, "faces": [{"original": 0, "updated": 0, "score": 1.5}]},
+        {**base, "faces": [{"original": 0, "updated": 0, "change": "renamed"}]},
+        {**base, "version": 2},  # version 2 carries its summary and unmatched lists
+        {**base, "format": "other"},
+    ):
+        with pytest.raises(ValueError, match="schema"):
+            validate(bad)
+
+
+def test_version_1_files_still_read_and_newer_ones_are_refused():
+    v1 = {
+        "format": "brepmatch.matches",
+        "version": 1,
+        "method": "model",
+        "threshold": 0.7,
+        "faces": [{"original": 0, "updated": 1, "score": 0.9, "source": "model", "also": [2]}],
+        "edges": [],
+        "vertices": [],
+    }
+    got = from_json(v1)
+    assert got.faces == [Match(0, 1, 0.9, "model", (2,))] and got.faces[0].change is None
+    with pytest.raises(BadInputError, match="reads versions up to 2"):
+        from_json({**v1, "version": 3})
+    with pytest.raises(BadInputError, match="unknown change"):
+        from_json({**v1, "faces": [{"original": 0, "updated": 1, "change": "renamed"}]})
+    with pytest.raises(BadInputError, match="twice"):  # merged counts on the original side
+        from_json({**v1, "faces": [{"original": 0, "updated": 1, "merged": [2]}, {"original": 2, "updated": 3}]})
+
+
+def test_index_is_the_freecad_element_number_minus_one(example_parts):
+    """Index N is FreeCAD's / OpenCASCADE's ``Face{N+1}``: the same TopExp map order."""
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp
+    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
+
+    from brepmatch.transfer.refs import element_index, element_name
+
+    part = example_parts[0]
+    m = ShapeMap()
+    TopExp.MapShapes_s(part.shape, TopAbs_FACE, m)
+    for i, face in enumerate(part.index.faces):
+        assert m.FindKey(i + 1).IsSame(face)  # TopExp's map is 1-based: Face{i+1}
+        assert element_name("faces", i) == f"Face{i + 1}" and element_index(f"Face{i + 1}") == ("faces", i)
+    with pytest.raises(ValueError):
+        element_index("Face0")

@@ -15,11 +15,22 @@ from brepmatch.cli import (
     match_cmd,
     render_cmd,
     train_cmd,
+    transfer_cmd,
     view_cmd,
 )
 from brepmatch.errors import BadInputError
 
-COMMANDS = (inspect_cmd, match_cmd, generate_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, import_xt_cmd)
+COMMANDS = (
+    inspect_cmd,
+    match_cmd,
+    transfer_cmd,
+    generate_cmd,
+    train_cmd,
+    evaluate_cmd,
+    view_cmd,
+    render_cmd,
+    import_xt_cmd,
+)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 
@@ -20,7 +21,7 @@ def add_parser(sub):
     )
     p.add_argument("old", help="original part (STEP, IGES, BREP or Parasolid .x_t)")
     p.add_argument("new", help="updated part")
-    p.add_argument("-o", "--output", help="write the matches file here (JSON)")
+    p.add_argument("-o", "--output", help="write the matches file here (JSON; '-': to stdout, the summary to stderr)")
     p.add_argument(
         "--method",
         default=DEFAULT_METHOD,
@@ -79,8 +80,18 @@ def run(args) -> int:
     t1 = time.perf_counter()
     result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta, align=align)
     t2 = time.perf_counter()
-    if args.output:
-        write_json_atomic(to_json(result, old, new), args.output)
+    data = to_json(result, old, new)
+    to_stdout = args.output == "-"
+    if to_stdout:
+        sys.stdout.write(json.dumps(data, indent=1) + "\n")
+    elif args.output:
+        write_json_atomic(data, args.output)
+    report(args, old, new, result, t1 - t0, t2 - t1, sys.stderr if to_stdout else sys.stdout)
+    return 0
+
+
+def report(args, old, new, result, read_s: float, match_s: float, out) -> None:
+    """The warnings (stderr) and the summary (``out``) of one match."""
     if not args.quiet:
         for part in (old, new):
             for w in part.warnings:
@@ -88,10 +99,10 @@ def run(args) -> int:
         warn = result.alignment is not None and result.alignment.how in ("ambiguous", "scaled")
         if warn:
             sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
-        print(f"{args.method} matching of {new.path} against {old.path}")
+        lines = [f"{args.method} matching of {new.path} against {old.path}"]
         if result.alignment is not None and not warn:
-            print("  " + result.alignment.describe())
-        for line in result.summary(old.counts(), new.counts()):
-            print("  " + line)
-        print(f"  read {t1 - t0:.2f} s, match {t2 - t1:.2f} s" + (f"; wrote {args.output}" if args.output else ""))
-    return 0
+            lines.append("  " + result.alignment.describe())
+        lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
+        wrote = f"; wrote {args.output}" if args.output and args.output != "-" else ""
+        lines.append(f"  read {read_s:.2f} s, match {match_s:.2f} s{wrote}")
+        out.write("\n".join(lines) + "\n")

@@ -380,3 +380,22 @@ def common_area(face_a, face_b) -> float:
     props = GProp_GProps()
     BRepGProp.SurfaceProperties_s(op.Shape(), props)
     return max(0.0, props.Mass())
+
+
+def inside_face(face, points: np.ndarray, tol: float) -> np.ndarray:
+    """(m,) bool: does each point (m, 3, mm) lie on the *bounded* ``face``, within ``tol`` mm of
+    its surface and inside (or on) its boundary? The point is projected onto the surface and
+    classified in parameter space against the face's trimming loops."""
+    from OCP.BRepClass import BRepClass_FaceClassifier
+    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+    from OCP.TopAbs import TopAbs_IN, TopAbs_ON
+
+    sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
+    out = np.zeros(len(points), dtype=bool)
+    for k, p in enumerate(points):
+        uv = sas.ValueOfUV(gp_Pnt(float(p[0]), float(p[1]), float(p[2])), 1e-9)
+        if sas.Gap() > tol:
+            continue
+        state = BRepClass_FaceClassifier(face, uv, tol).State()
+        out[k] = state in (TopAbs_IN, TopAbs_ON)
+    return out

@@ -60,7 +60,7 @@ def sniff_format(path: str | os.PathLike[str]) -> str | None:
     return None
 
 
-def _check_step_complete(path: Path) -> None:
+def check_step_complete(path: Path) -> None:
     size = path.stat().st_size
     with open(path, "rb") as fh:
         fh.seek(max(0, size - 4096))
@@ -69,7 +69,7 @@ def _check_step_complete(path: Path) -> None:
         raise KernelReadError("truncated STEP file (no END-ISO-10303-21 trailer)")
 
 
-def _fails(checks) -> int:
+def count_fails(checks) -> int:
     """Failures in an ``Interface_CheckIterator``."""
     n = 0
     checks.Start()
@@ -92,26 +92,21 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
     the failures its checks counted while parsing and while transferring (none when clean)."""
     p = Path(path)
     if fmt == "step":
-        _check_step_complete(p)
+        check_step_complete(p)
         reader = STEPControl_Reader()
-        status = reader.ReadFile(str(p))
-        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-            raise KernelReadError(f"not a readable STEP file ({status.name.removeprefix('IFSelect_')})")
-        if reader.NbRootsForTransfer() == 0:
-            raise KernelReadError("STEP file has no shape to transfer")
-        parsed = _fails(reader.WS().ModelCheckList(True))
+        check_step_read(reader.ReadFile(str(p)), reader)
+        parsed = count_fails(reader.WS().ModelCheckList(True))
         reader.TransferRoots()
-        transferred = _fails(reader.WS().TransferReader().LastCheckList())
-        return _one_shape(reader), _loss_notes(parsed, transferred)
+        return one_shape(reader), step_loss_notes(reader, parsed)
     if fmt == "iges":
         reader = IGESControl_Reader()
         status = reader.ReadFile(str(p))
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelReadError(f"not a readable IGES file ({status.name.removeprefix('IFSelect_')})")
-        parsed = _fails(reader.WS().ModelCheckList(True))
+        parsed = count_fails(reader.WS().ModelCheckList(True))
         reader.TransferRoots()
-        transferred = _fails(reader.WS().TransferReader().LastCheckList())
-        return _one_shape(reader), _loss_notes(parsed, transferred)
+        transferred = count_fails(reader.WS().TransferReader().LastCheckList())
+        return one_shape(reader), _loss_notes(parsed, transferred)
     if fmt == "brep":
         shape = TopoDS_Shape()
         if not BRepTools.Read_s(shape, str(p), BRep_Builder()):
@@ -127,7 +122,21 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
     return shape, []
 
 
-def _one_shape(reader) -> TopoDS_Shape:
+def check_step_read(status, reader) -> None:
+    """Raise :class:`KernelReadError` unless a STEP ``ReadFile`` worked and left roots to transfer."""
+    if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise KernelReadError(f"not a readable STEP file ({status.name.removeprefix('IFSelect_')})")
+    if reader.NbRootsForTransfer() == 0:
+        raise KernelReadError("STEP file has no shape to transfer")
+
+
+def step_loss_notes(reader, parsed: int) -> list[str]:
+    """The loss note for a STEP read: ``parsed`` failures (counted before the transfer) and the
+    transfer's own."""
+    return _loss_notes(parsed, count_fails(reader.WS().TransferReader().LastCheckList()))
+
+
+def one_shape(reader) -> TopoDS_Shape:
     shape = reader.OneShape()
     if shape is None or shape.IsNull():
         raise KernelReadError("the file holds no geometry")

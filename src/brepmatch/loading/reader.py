@@ -41,7 +41,8 @@ class ReadResult:
     shape: object  # TopoDS_Shape
     fmt: str
     warnings: list[str] = field(default_factory=list)
-    #: per entity type, one dict per entity in index order (XT attributes; None for other formats)
+    #: per entity type, one dict per entity in index order (STEP names, colours and layers; XT
+    #: attributes; None for other formats)
     attributes: dict[str, list[dict]] | None = None
 
 
@@ -99,18 +100,30 @@ def _read_xt(path: str) -> tuple[object, dict, list[str]]:
     return got.shape, got.attributes, got.notes
 
 
+def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
+    """(shape, attributes or None, notes) in this process: STEP through XDE (names, colours and
+    layers), XT through our reader (its attributes), the rest through the plain readers."""
+    from brepmatch.kernel.io import quiet_kernel, read_shape_noting
+
+    quiet_kernel()
+    if fmt == "xt":
+        return _read_xt(path)
+    if fmt == "step":
+        from brepmatch.kernel.xde import read_step_with_attributes
+
+        shape, notes, attrs = read_step_with_attributes(path)
+        return shape, attrs, notes
+    shape, notes = read_shape_noting(path, fmt)
+    return shape, None, notes
+
+
 def _child(path: str, fmt: str, out: str) -> tuple:
-    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape_noting, write_bin
+    from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
-        quiet_kernel()
-        if fmt == "xt":
-            shape, attrs, notes = _read_xt(path)
-            write_bin(shape, out)
-            return ("ok", "", attrs, notes)
-        shape, notes = read_shape_noting(path, fmt)
+        shape, attrs, notes = _read_any(path, fmt)
         write_bin(shape, out)
-        return ("ok", "", None, notes)
+        return ("ok", "", attrs, notes)
     except KernelReadError as exc:
         return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
@@ -125,18 +138,14 @@ def read(
     ``isolate`` runs the kernel in a child process (default; set False only for files you
     wrote yourself). ``timeout`` is in seconds. Raises :class:`BadInputError` on bad input.
     """
-    from brepmatch.kernel.io import KernelReadError, quiet_kernel, read_shape, read_shape_noting
+    from brepmatch.kernel.io import KernelReadError, read_shape
 
     p, fmt = check_path(path, max_mb)
     name = str(path)
     if not isolate:
         try:
-            quiet_kernel()
-            if fmt == "xt":
-                shape, attrs, notes = _read_xt(str(p))
-                return ReadResult(shape, fmt, notes, attrs)
-            shape, notes = read_shape_noting(p, fmt)
-            return ReadResult(shape, fmt, notes)
+            shape, attrs, notes = _read_any(str(p), fmt)
+            return ReadResult(shape, fmt, notes, attrs)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 

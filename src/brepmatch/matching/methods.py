@@ -12,6 +12,7 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
+from brepmatch.matching.changes import with_changes
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.result import KINDS, Match, Matches
@@ -243,8 +244,10 @@ def match(
     align: bool | Alignment = True,
 ) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
-    updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces are
-    then added as ``also`` (:mod:`brepmatch.matching.pieces`). Indices refer to the parts as loaded."""
+    updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
+    split by an edit are then added as ``also``, merged ones as ``merged``
+    (:mod:`brepmatch.matching.pieces`), and each match says how it changed
+    (:mod:`brepmatch.matching.changes`). Indices refer to the parts as loaded."""
     try:
         fn = METHODS[method]
     except KeyError:
@@ -252,6 +255,7 @@ def match(
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
     result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta), delta)
+    result = with_changes(original, updated, result, alignment, delta)
     result.method = method
     result.alignment = alignment
     result.check_one_to_one()

@@ -1,29 +1,37 @@
-"""One entity written as several: closed faces and edges another exporter split in pieces.
+"""One entity become several, or several become one: splits and merges.
 
-Some systems write a closed face (a full cylinder, a sphere: a face with a seam edge) as two or
-more faces, and its closed boundary circles as arcs. Only closed faces and edges of the original
-are considered: a planar face beside a new coplanar face is an edit, not a split. Such pieces
-are one original entity: the match is one-to-many, reported as the largest piece with the others
-in ``also``. A group of unmatched updated entities is taken as the pieces of one original entity
-when
+Two ways an entity ends up in pieces:
 
-* faces: every piece lies on the original's surface
-  (:func:`~brepmatch.matching.exact.same_surface`) inside its box (grown by ``BOX_SLACK``),
-  and the pieces' areas add up to the original's (within ``AREA_RTOL``);
-* edges: every piece lies on the original's line or circle inside its box, and their lengths
-  add up to the original's (within 2δ per piece).
+* **written in pieces** (``closed`` rule): some systems write a closed face (a full cylinder,
+  a sphere) as two or more faces, and its closed boundary circles as arcs. The pieces lie on
+  the whole's surface or curve inside its box (grown by ``BOX_SLACK``), and their areas or
+  lengths add up to the whole's (within ``AREA_RTOL``, or 2δ per edge piece). Geometry is
+  unchanged.
+* **split by an edit** (``inside`` rule): a new slot cuts a face, or a line edge, in two. Each
+  piece lies on the whole's surface and *inside* it: every interior sample of a face piece lies
+  on the bounded original face (a kernel point-in-face test within δ); a line edge piece lies
+  within the original segment. No two pieces touch (share an edge, or a vertex for edges):
+  what an edit cuts apart, the edit keeps apart. The whole was modified.
 
-An original already matched (by any method) to one piece keeps that match and gains the other
-pieces. An updated entity that could be a piece of two originals is left alone. Vertices are
-not split.
+The same rules read the other way give **merges** (a slot filled: two faces become one): the
+original entities that lie inside one updated entity are its pieces.
+
+A split is reported on the whole's match: the main ``updated`` is the partner a method already
+gave it (when that lies on the whole's surface) or the largest piece, the others in ``also``.
+A merge keeps the main ``original`` and lists the others in ``merged``. A piece that could
+belong to two wholes is left alone; a whole needs two pieces at least (a lone piece inside an
+unmatched whole is a shrunk face, left to the methods). Vertices are neither split nor merged.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
 from brepmatch.features import layout, surfaces
-from brepmatch.matching.exact import AREA_RTOL, Tolerances, same_surface
+from brepmatch.kernel.geometry import inside_face
+from brepmatch.matching.exact import AREA_RTOL, Tolerances, _inside_samples, same_surface
 from brepmatch.matching.result import KINDS, Match, Matches
 
 F, E = layout.FACE, layout.EDGE
@@ -34,18 +42,28 @@ F, E = layout.FACE, layout.EDGE
 BOX_SLACK = 0.02
 
 
-def _inside(box_a: np.ndarray, box_b: np.ndarray, delta: float) -> np.ndarray:
-    """(n, m) whether box_b[j] lies within box_a[i] grown by δ and ``BOX_SLACK`` of its diagonal."""
-    grow = delta + BOX_SLACK * np.linalg.norm(box_a[:, 3:] - box_a[:, :3], axis=1)[:, None, None]
+@dataclass(frozen=True)
+class Group:
+    """A whole entity and its pieces on the other side (the main one first)."""
+
+    whole: int
+    pieces: tuple[int, ...]
+    #: ``closed``: written in pieces, geometry unchanged; ``inside``: split or merged by an edit
+    rule: str
+
+
+def _inside_box(box_a: np.ndarray, box_b: np.ndarray, delta: float, slack: float = BOX_SLACK) -> np.ndarray:
+    """(n, m) whether box_b[j] lies within box_a[i] grown by δ and ``slack`` of its diagonal."""
+    grow = delta + slack * np.linalg.norm(box_a[:, 3:] - box_a[:, :3], axis=1)[:, None, None]
     lo = box_b[None, :, :3] >= box_a[:, None, :3] - grow
     hi = box_b[None, :, 3:] <= box_a[:, None, 3:] + grow
     return (lo & hi).all(axis=2)
 
 
-def _same_curve(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
-    """Row-wise: does updated edge j lie on original edge i's line or circle?"""
-    ea, eb = original.features.edge, updated.features.edge
-    ca, cb = original.features.edges.curves.code, updated.features.edges.curves.code
+def _same_curve(a, b, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+    """Row-wise: does edge j of ``b`` lie on edge i of ``a``'s line or circle?"""
+    ea, eb = a.features.edge, b.features.edge
+    ca, cb = a.features.edges.curves.code, b.features.edges.curves.code
     ok = (ca[i] == cb[j]) & ((ca[i] == surfaces.LINE) | (ca[i] == surfaces.CIRCLE))
     cos = np.abs(np.einsum("ki,ki->k", ea[i, E["axis"]], eb[j, E["axis"]]))
     ok &= cos >= np.cos(tol.angle)
@@ -58,9 +76,7 @@ def _same_curve(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances
 
 
 def _closed(part, kind: str) -> np.ndarray:
-    """Which faces (with a seam edge) or edges (start vertex = end vertex) are closed: only
-    those are written in pieces by other exporters (a planar face next to a new coplanar one is
-    an edit, not a split)."""
+    """Which faces (with a seam edge) or edges (start vertex = end vertex) are closed."""
     g = part.graph
     if kind == "edges":
         return (g.edge_vertices[:, 0] == g.edge_vertices[:, 1]) & ~g.edge_degenerate
@@ -70,65 +86,133 @@ def _closed(part, kind: str) -> np.ndarray:
     return out
 
 
-def _groups(kind: str, original, updated, found: Matches, tol: Tolerances) -> dict[int, list[int]]:
-    """original index -> its pieces (updated indices, the matched one first if any)."""
-    lay, box = (F, F["bbox"]) if kind == "faces" else (E, E["bbox"])
-    fa, fb = (
-        (original.features.face, updated.features.face)
-        if kind == "faces"
-        else (original.features.edge, updated.features.edge)
-    )
-    matched_b = {m.updated for m in found.of(kind)} | {u for m in found.of(kind) for u in m.also}
-    free_b = np.array([u for u in range(len(fb)) if u not in matched_b], dtype=np.int64)
-    if len(free_b) == 0:
-        return {}
-    by_original = {m.original: m.updated for m in found.of(kind)}
-    i, jj = np.nonzero(_inside(fa[:, box], fb[free_b][:, box], tol.delta))
-    keep = _closed(original, kind)[i]
-    i, jj = i[keep], jj[keep]
+def _rows(part, kind: str) -> np.ndarray:
+    return part.features.face if kind == "faces" else part.features.edge
+
+
+def _on(kind: str, a, b, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+    """Row-wise: does entity j of ``b`` lie on entity i of ``a``'s surface or curve?"""
+    return same_surface(a, b, i, j, tol) if kind == "faces" else _same_curve(a, b, i, j, tol)
+
+
+def _within(kind: str, a, b, i: int, j: int, tol: Tolerances) -> bool:
+    """Does piece j of ``b`` lie inside whole i of ``a`` (the ``inside`` rule)?"""
+    if kind == "edges":
+        line = a.features.edges.curves.code[i] == surfaces.LINE
+        box = E["bbox"]
+        return bool(line and _inside_box(a.features.edge[[i], box], b.features.edge[[j], box], tol.delta, 0.0)[0, 0])
+    pts = _inside_samples(b, j)
+    return len(pts) > 0 and bool(inside_face(a.index.faces[i], pts, tol.delta).all())
+
+
+def _candidates(kind: str, a, b, free_b: np.ndarray, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
+    """(wholes, pieces): pairs with the piece free, inside the whole's box, on its geometry, and
+    near no other whole."""
+    box = F["bbox"] if kind == "faces" else E["bbox"]
+    i, jj = np.nonzero(_inside_box(_rows(a, kind)[:, box], _rows(b, kind)[free_b][:, box], tol.delta))
     j = free_b[jj]
-    on = same_surface(original, updated, i, j, tol) if kind == "faces" else _same_curve(original, updated, i, j, tol)
+    on = _on(kind, a, b, i, j, tol)
     i, j = i[on], j[on]
-    owners = np.bincount(j, minlength=len(fb))
-    out: dict[int, list[int]] = {}
+    owners = np.bincount(j, minlength=len(_rows(b, kind)))
+    keep = owners[j] == 1
+    return i[keep], j[keep]
+
+
+def groups(kind: str, a, b, partner: dict[int, int], taken_b: set[int], tol: Tolerances) -> list[Group]:
+    """Wholes of ``a`` with their pieces in ``b`` (see the module). ``partner``: the whole's
+    current match in ``b``; ``taken_b``: entities of ``b`` already matched (not pieces)."""
+    free_b = np.array([u for u in range(len(_rows(b, kind))) if u not in taken_b], dtype=np.int64)
+    if len(free_b) == 0:
+        return []
+    i, j = _candidates(kind, a, b, free_b, tol)
+    by_whole: dict[int, list[int]] = {}
     for o, u in zip(i.tolist(), j.tolist()):
-        if owners[u] == 1:
-            out.setdefault(o, []).append(u)
+        by_whole.setdefault(o, []).append(u)
     size = "area" if kind == "faces" else "length"
-    mains = np.array([(o, by_original[o]) for o in out if o in by_original], dtype=np.int64).reshape(-1, 2)
-    test = same_surface if kind == "faces" else _same_curve
-    on_main = set(mains[test(original, updated, mains[:, 0], mains[:, 1], tol), 0].tolist()) if len(mains) else set()
-    for o in list(out):
-        if o in by_original and o not in on_main:  # matched to something that is not a piece
-            del out[o]
-            continue
-        pieces = ([by_original[o]] if o in by_original else []) + sorted(out[o], key=lambda u: -fb[u, lay[size]][0])
-        total, whole = fb[pieces, lay[size]][:, 0].sum(), fa[o, lay[size]][0]
+    lay = F if kind == "faces" else E
+    rows_a, rows_b = _rows(a, kind), _rows(b, kind)
+    closed = _closed(a, kind)
+    out = []
+    for o, free in sorted(by_whole.items()):
+        main = partner.get(o)
+        if main is not None and not _on(kind, a, b, np.array([o]), np.array([main]), tol)[0]:
+            continue  # matched to something that is not a piece of it
+        free = sorted(free, key=lambda u: (-rows_b[u, lay[size]][0], u))
+        pieces = ([main] if main is not None else []) + free
+        total, whole = rows_b[pieces, lay[size]][:, 0].sum(), rows_a[o, lay[size]][0]
         slack = AREA_RTOL * whole if kind == "faces" else 2 * tol.delta * len(pieces)
-        if len(pieces) < 2 or abs(total - whole) > slack:
-            del out[o]
-        else:
-            out[o] = pieces
+        if closed[o] and len(pieces) >= 2 and abs(total - whole) <= slack:
+            out.append(Group(o, tuple(pieces), "closed"))
+            continue
+        inside = [u for u in free if _within(kind, a, b, o, u, tol)]
+        pieces = ([main] if main is not None else []) + inside
+        if len(pieces) >= 2 and not _touching(kind, b, pieces):
+            out.append(Group(o, tuple(pieces), "inside"))
     return out
 
 
+def _touching(kind: str, part, pieces: list[int]) -> bool:
+    """Whether two of the pieces share an edge (faces) or a vertex (edges). Pieces an edit cut
+    apart are kept apart by what the edit added (a slot between them); two touching coplanar
+    faces are one face a modeller left unmerged (a stretch's inserted slab), not a split."""
+    g = part.graph
+    if kind == "faces":
+        owner = g.coedge_face
+        ends = g.coedge_edge
+    else:
+        owner = np.repeat(np.arange(g.n_edges), 2)
+        ends = g.edge_vertices.reshape(-1)
+    keep = np.isin(owner, pieces) & (ends >= 0)
+    pairs = np.unique(np.c_[ends[keep], owner[keep]], axis=0)
+    return bool(len(pairs) and (np.bincount(pairs[:, 0]) > 1).any())
+
+
+def _claimed(rows: list[Match], side: str) -> set[int]:
+    if side == "updated":
+        return {m.updated for m in rows} | {u for m in rows for u in m.also}
+    return {m.original for m in rows} | {o for m in rows for o in m.merged}
+
+
+def _splits(kind: str, original, updated, rows: list[Match], tol: Tolerances) -> list[Match]:
+    partner = {m.original: m.updated for m in rows}
+    index = {m.original: k for k, m in enumerate(rows)}
+    rows = list(rows)
+    for g in groups(kind, original, updated, partner, _claimed(rows, "updated"), tol):
+        change = "modified" if g.rule == "inside" else None
+        if g.whole in index:
+            m = rows[index[g.whole]]
+            also = tuple(sorted(set(m.also) | set(g.pieces[1:])))
+            rows[index[g.whole]] = replace(m, also=also, change=change or m.change)
+        else:
+            rows.append(Match(g.whole, g.pieces[0], 1.0, "pieces", tuple(sorted(g.pieces[1:])), change=change))
+    return rows
+
+
+def _merges(kind: str, original, updated, rows: list[Match], tol: Tolerances) -> list[Match]:
+    partner = {m.updated: m.original for m in rows}
+    index = {m.updated: k for k, m in enumerate(rows)}
+    rows = list(rows)
+    for g in groups(kind, updated, original, partner, _claimed(rows, "original"), tol):
+        change = "modified" if g.rule == "inside" else None  # closed: the original written in pieces
+        if g.whole in index:
+            m = rows[index[g.whole]]
+            merged = tuple(sorted(set(m.merged) | set(g.pieces[1:])))
+            rows[index[g.whole]] = replace(m, merged=merged, change=change or m.change)
+        else:
+            merged = tuple(sorted(g.pieces[1:]))
+            rows.append(Match(g.pieces[0], g.whole, 1.0, "pieces", merged=merged, change=change))
+    return rows
+
+
 def with_pieces(original, updated, found: Matches, delta: float | None = None) -> Matches:
-    """``found`` with the pieces of split faces and edges added (see the module): existing
-    matches gain ``also``, unmatched originals get their largest piece (source ``pieces``)."""
+    """``found`` with splits and merges of faces and edges added (see the module): existing
+    matches gain ``also`` or ``merged``; unmatched wholes get their largest piece (source
+    ``pieces``)."""
     tol = Tolerances.for_pair(original, updated, delta)
     out = Matches(method=found.method, threshold=found.threshold, alignment=found.alignment)
     for kind in KINDS:
         rows = list(found.of(kind))
         if kind != "vertices":
-            groups = _groups(kind, original, updated, found, tol)
-            index = {m.original: k for k, m in enumerate(rows)}
-            for o, pieces in groups.items():
-                if o in index:
-                    m = rows[index[o]]
-                    rows[index[o]] = Match(
-                        m.original, m.updated, m.score, m.source, tuple(sorted(set(m.also) | set(pieces[1:])))
-                    )
-                else:
-                    rows.append(Match(o, pieces[0], 1.0, "pieces", tuple(sorted(pieces[1:]))))
+            rows = _merges(kind, original, updated, _splits(kind, original, updated, rows, tol), tol)
         setattr(out, kind, rows)
     return out

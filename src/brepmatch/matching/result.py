@@ -1,4 +1,8 @@
-"""Matches between two parts, and the SPEC matches file (read, validate, write atomically)."""
+"""Matches between two parts, and the matches file (read, validate, write atomically).
+
+The file format is versioned (``docs/formats.md``; JSON Schema ``matches.schema.json`` beside this
+module). Version 2 is written; version 1 files (and hand-written seeds) are still read.
+"""
 
 from __future__ import annotations
 
@@ -7,24 +11,45 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal, get_args
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 
-KINDS = ("faces", "edges", "vertices")
+#: the entity types, in file order
+Kind = Literal["faces", "edges", "vertices"]
+KINDS: tuple[Kind, ...] = get_args(Kind)
+#: what happened to a matched entity: ``unchanged`` (coincides within δ where the files place
+#: it), ``moved`` (coincides within δ after the rigid motion registration found, or a region's
+#: translation), ``modified`` (matched, but its geometry differs, or could not be shown equal)
+Change = Literal["unchanged", "moved", "modified"]
+CHANGES: tuple[Change, ...] = get_args(Change)
 FORMAT = "brepmatch.matches"
-VERSION = 1
+#: the version written; every version up to it is read
+VERSION = 2
+#: truth files (datasets) keep the version-1 form: the lists and headers, no summary
+TRUTH_VERSION = 1
+SCHEMA_PATH = Path(__file__).with_name("matches.schema.json")
 
 
 @dataclass(frozen=True)
 class Match:
+    """One original entity matched to one updated entity (indices as the parts are loaded).
+
+    ``also``: further updated entities the original became (a split: one → several);
+    ``merged``: further original entities that became the same updated one (several → one);
+    ``change``: see :data:`Change` (None until classified).
+    """
+
     original: int
     updated: int
     score: float = 1.0
     source: str = "exact"
     also: tuple[int, ...] = ()
+    merged: tuple[int, ...] = ()
+    change: Change | None = None
 
 
 @dataclass
@@ -50,12 +75,27 @@ class Matches:
         """original index -> updated index."""
         return {m.original: m.updated for m in self.of(kind)}
 
-    def check_one_to_one(self) -> None:
-        """Raise ValueError if an index appears twice on one side of one entity type."""
+    def claimed(self, kind: str, side: str) -> list[int]:
+        """Every index of ``side`` (``original``/``updated``) the matches of ``kind`` name,
+        ``merged`` and ``also`` included (each once when the matches are one-to-one)."""
+        if side == "original":
+            return [o for m in self.of(kind) for o in (m.original, *m.merged)]
+        return [u for m in self.of(kind) for u in (m.updated, *m.also)]
+
+    def unmatched(self, kind: str, side: str, count: int) -> list[int]:
+        """Indices in ``range(count)`` of ``side`` no match of ``kind`` names: ``added`` entities
+        of the updated part, ``removed`` ones of the original."""
+        named = set(self.claimed(kind, side))
+        return [i for i in range(count) if i not in named]
+
+    def check_one_to_one(self, pieces: bool = True) -> None:
+        """Raise ValueError if an index appears twice on one side of one entity type, counting
+        ``merged`` on the original side and ``also`` on the updated side unless ``pieces`` is
+        False (a truth file from a modelling history may give one piece to two originals)."""
         for kind in KINDS:
-            p = self.pairs(kind)
-            for side, name in ((0, "original"), (1, "updated")):
-                if len(np.unique(p[:, side])) != len(p):
+            for name in ("original", "updated"):
+                idx = self.claimed(kind, name) if pieces else [getattr(m, name) for m in self.of(kind)]
+                if len(set(idx)) != len(idx):
                     raise ValueError(f"{kind}: an {name} index is matched twice")
 
     def sorted(self) -> "Matches":
@@ -66,27 +106,53 @@ class Matches:
         return out
 
     def summary(self, counts_original: dict[str, int], counts_updated: dict[str, int]) -> list[str]:
-        """Lines like 'faces     12/14 matched (exact 12); 2 new in updated, 0 gone from original'."""
+        """Lines like 'faces  11/12 matched (exact 5, model 6); 1 added, 0 removed; 1 split'."""
         lines = []
         for kind in KINDS:
             ms = self.of(kind)
-            by = {}
+            by: dict[str, int] = {}
             for m in ms:
                 by[m.source] = by.get(m.source, 0) + 1
             src = ", ".join(f"{k} {v}" for k, v in sorted(by.items()))
-            nu, no = counts_updated[kind], counts_original[kind]
+            added = len(self.unmatched(kind, "updated", counts_updated[kind]))
+            removed = len(self.unmatched(kind, "original", counts_original[kind]))
+            more = [
+                f"{n} {w}"
+                for n, w in ((sum(bool(m.also) for m in ms), "split"), (sum(bool(m.merged) for m in ms), "merged"))
+                if n
+            ]
             lines.append(
-                f"{kind:<9}{len(ms):>6}/{nu:<6} matched ({src or 'none'}); "
-                f"{nu - len(ms)} unmatched in updated, {no - len(ms)} in original"
+                f"{kind:<9}{len(ms):>6}/{counts_updated[kind]:<6} matched ({src or 'none'}); "
+                f"{added} added, {removed} removed" + ("; " + ", ".join(more) if more else "")
             )
         return lines
 
 
 def _entry(m: Match) -> dict:
     d = {"original": int(m.original), "updated": int(m.updated), "score": round(float(m.score), 6), "source": m.source}
+    if m.change is not None:
+        d["change"] = m.change
     if m.also:
         d["also"] = [int(x) for x in m.also]
+    if m.merged:
+        d["merged"] = [int(x) for x in m.merged]
     return d
+
+
+def summary_counts(matches: Matches, counts_original: dict[str, int], counts_updated: dict[str, int]) -> dict:
+    """Per entity type: matches, their changes, splits and merges, added and removed entities."""
+    out = {}
+    for kind in KINDS:
+        ms = matches.of(kind)
+        row = {"matched": len(ms)}
+        for c in CHANGES:
+            row[c] = sum(m.change == c for m in ms)
+        row["split"] = sum(bool(m.also) for m in ms)
+        row["merged"] = sum(bool(m.merged) for m in ms)
+        row["added"] = len(matches.unmatched(kind, "updated", counts_updated[kind]))
+        row["removed"] = len(matches.unmatched(kind, "original", counts_original[kind]))
+        out[kind] = row
+    return out
 
 
 def part_header(part) -> dict:
@@ -105,7 +171,7 @@ def part_header(part) -> dict:
 
 
 def to_json(matches: Matches, original, updated) -> dict:
-    """The SPEC matches form for two loaded parts."""
+    """The matches file (version :data:`VERSION`) for two loaded parts."""
     m = matches.sorted()
     out = {
         "format": FORMAT,
@@ -117,9 +183,28 @@ def to_json(matches: Matches, original, updated) -> dict:
     }
     if m.alignment is not None:
         out["transform"] = m.alignment.to_json()
+    co, cu = original.counts(), updated.counts()
+    out["summary"] = summary_counts(m, co, cu)
     for kind in KINDS:
         out[kind] = [_entry(x) for x in m.of(kind)]
+    out["added"] = {k: m.unmatched(k, "updated", cu[k]) for k in KINDS}
+    out["removed"] = {k: m.unmatched(k, "original", co[k]) for k in KINDS}
+    if os.environ.get("BREPMATCH_CHECK_SCHEMA") == "1":  # the test suite checks every file written
+        validate(out)
     return out
+
+
+def validate(data: dict) -> None:
+    """Check a matches dict against the JSON Schema (``SCHEMA_PATH``); ValueError names the
+    first violation. Needs the ``jsonschema`` package (a test dependency)."""
+    import jsonschema
+
+    schema = json.loads(SCHEMA_PATH.read_text())
+    try:
+        jsonschema.validate(data, schema)
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(p) for p in exc.absolute_path) or "(top)"
+        raise ValueError(f"matches file does not follow its schema at {where}: {exc.message}") from None
 
 
 def write_json_atomic(data: dict, path: str | os.PathLike[str]) -> None:
@@ -152,6 +237,9 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
     """
     if not isinstance(data, dict):
         raise BadInputError("not a matches file (expected a JSON object)", name)
+    version = data.get("version", 1)
+    if not isinstance(version, int) or version > VERSION:
+        raise BadInputError(f"matches file version {version!r}: this brepmatch reads versions up to {VERSION}", name)
     out = Matches(method=str(data.get("method", "seed")), threshold=data.get("threshold"))
     if "transform" in data:
         from brepmatch.matching.alignment import from_json as alignment_from_json
@@ -163,23 +251,35 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
             raise BadInputError(f"'{kind}' must be a list", name)
         ms = []
         for r in rows:
-            try:
-                o, u = int(r["original"]), int(r["updated"])
-                score = float(r.get("score", 1.0))
-                also = tuple(int(x) for x in r.get("also", ()))
-            except (KeyError, TypeError, ValueError):
-                raise BadInputError(f"bad entry in '{kind}': {json.dumps(r)[:80]}", name) from None
-            if o < 0 or u < 0 or (counts and (o >= counts[0][kind] or u >= counts[1][kind])):
-                raise BadInputError(f"index out of range in '{kind}': {o} -> {u}", name)
-            if not 0.0 <= score <= 1.0:
-                raise BadInputError(f"score {score} outside [0, 1] in '{kind}'", name)
-            ms.append(Match(o, u, score, str(r.get("source", out.method)), also))
+            m = _parse_entry(r, kind, name, out.method)
+            bad = [i for i in (m.original, *m.merged) if i < 0 or (counts and i >= counts[0][kind])]
+            bad += [j for j in (m.updated, *m.also) if j < 0 or (counts and j >= counts[1][kind])]
+            if bad:
+                raise BadInputError(f"index out of range in '{kind}': {m.original} -> {m.updated}", name)
+            ms.append(m)
         setattr(out, kind, ms)
     try:
-        out.check_one_to_one()
+        out.check_one_to_one(pieces=out.method != "truth")
     except ValueError as exc:
         raise BadInputError(str(exc), name) from None
     return out
+
+
+def _parse_entry(r: object, kind: str, name: str, method: str) -> Match:
+    """One entry of a matches list; :class:`BadInputError` names what is wrong."""
+    try:
+        o, u = int(r["original"]), int(r["updated"])
+        score = float(r.get("score", 1.0))
+        also = tuple(int(x) for x in r.get("also", ()))
+        merged = tuple(int(x) for x in r.get("merged", ()))
+        change = r.get("change")
+    except (KeyError, TypeError, ValueError, AttributeError):
+        raise BadInputError(f"bad entry in '{kind}': {json.dumps(r)[:80]}", name) from None
+    if not 0.0 <= score <= 1.0:
+        raise BadInputError(f"score {score} outside [0, 1] in '{kind}'", name)
+    if change is not None and change not in CHANGES:
+        raise BadInputError(f"unknown change {change!r} in '{kind}' (known: {', '.join(CHANGES)})", name)
+    return Match(o, u, score, str(r.get("source", method)), also, merged, change)
 
 
 def read_for_parts(path: str | os.PathLike[str], original, updated) -> tuple[Matches, dict, list[str]]:

@@ -27,7 +27,7 @@ from brepmatch.kernel import ops
 from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.result import FORMAT, VERSION, write_json_atomic
+from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.synthesis import procedural
 from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
@@ -97,7 +97,7 @@ def _truth_json(rows: dict, orig, upd) -> dict:
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
     return {
         "format": FORMAT,
-        "version": VERSION,
+        "version": TRUTH_VERSION,
         "original": head(orig, "original.step"),
         "updated": head(upd, "updated.step"),
         "method": "truth",

@@ -23,11 +23,10 @@ from brepmatch import __version__
 from brepmatch.errors import BadInputError
 from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import Part, load
-from brepmatch.matching.result import FORMAT, VERSION, write_json_atomic
+from brepmatch.loading.xt import ID_ATTRIBUTE
+from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, round_trip_map
-
-ID_ATTRIBUTE = "BTI/ExportId"
 
 
 def _ids(part: Part) -> dict[str, dict[str, list[int]]]:
@@ -243,7 +242,7 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
         head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
         truth = {
             "format": FORMAT,
-            "version": VERSION,
+            "version": TRUTH_VERSION,
             "original": head(od, "original.step"),
             "updated": head(ud, "updated.step"),
             "method": "truth",

@@ -1,0 +1,85 @@
+"""``brepmatch transfer OLD NEW [-o NEW_OUT.step] [--refs REFS.json [--answers A.json]]``."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from brepmatch.errors import BadInputError
+from brepmatch.matching.result import part_header, write_json_atomic
+
+REFS_FORMAT = "brepmatch.refs"
+REFS_VERSION = 1
+
+
+def add_parser(sub):
+    p = sub.add_parser(
+        "transfer",
+        help="carry the original's names, colours and references over to the updated part",
+        description="Match NEW to OLD (or read --matches), then write NEW as STEP with the names, "
+        "colours and layers of OLD's faces, edges and vertices on their matched entities (-o), "
+        "and/or answer a list of references to OLD's entities (--refs): matched, split, merged, "
+        "ambiguous or lost.",
+    )
+    p.add_argument("old", help="original part (its STEP names, colours and layers are carried)")
+    p.add_argument("new", help="updated part")
+    p.add_argument("-o", "--output", metavar="NEW_OUT.step", help="write the updated part here, attributes carried")
+    p.add_argument("--refs", metavar="REFS.json", help="references to answer (see docs/formats.md)")
+    p.add_argument("--answers", metavar="A.json", help="write the answers here (default: stdout; '-': stdout)")
+    p.add_argument("--matches", help="use this matches file instead of matching")
+    p.add_argument("--method", default=None, help="matching method when no --matches is given")
+    return p
+
+
+def run(args) -> int:
+    from brepmatch.loading.part import load
+    from brepmatch.viewing.inputs import matches_for
+
+    if not args.output and not args.refs:
+        raise BadInputError("nothing to do: give -o NEW_OUT.step, --refs REFS.json, or both")
+    if args.output and not args.output.lower().endswith((".step", ".stp")):
+        raise BadInputError(f"-o must name a .step or .stp file, got {args.output}")
+    refs = None
+    if args.refs:
+        from brepmatch.transfer.refs import read_refs
+
+        refs = read_refs(args.refs)
+    old, new = load(args.old), load(args.new)
+    if refs is not None:
+        from brepmatch.transfer.refs import check_refs
+
+        check_refs(refs, old)  # a bad reference is refused before the matching work
+    matches = matches_for(old, new, args.matches, args.method, args.quiet)
+    if args.output:
+        from brepmatch.transfer.write import write_transferred
+
+        done = write_transferred(old, new, matches, args.output)
+        if not args.quiet:
+            got = ", ".join(f"{n} {k}" for k, n in done.carried.items())
+            sys.stderr.write(f"brepmatch: wrote {done.path}: attributes carried onto {got}\n")
+    if refs is not None:
+        _answer(args, refs, old, new, matches)
+    return 0
+
+
+def _answer(args, refs: list, old, new, matches) -> None:
+    from brepmatch.transfer.refs import resolve
+
+    answers = resolve(refs, old, new, matches)
+    data = {
+        "format": REFS_FORMAT,
+        "version": REFS_VERSION,
+        "original": part_header(old),
+        "updated": part_header(new),
+        "method": matches.method,
+        "answers": [a.to_json() for a in answers],
+    }
+    if args.answers and args.answers != "-":
+        write_json_atomic(data, args.answers)
+    else:
+        sys.stdout.write(json.dumps(data, indent=1) + "\n")
+    if not args.quiet:
+        tally: dict[str, int] = {}
+        for a in answers:
+            tally[a.answer] = tally.get(a.answer, 0) + 1
+        sys.stderr.write("brepmatch: references: " + ", ".join(f"{n} {k}" for k, n in tally.items()) + "\n")

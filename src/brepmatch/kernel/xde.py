@@ -1,0 +1,191 @@
+"""Names, colours and layers on a shape and its faces, edges and vertices, through OpenCASCADE's
+XDE (the STEP reader and writer that keep them).
+
+Attributes are plain data: per entity type (``faces``, ``edges``, ``vertices``, and ``solids``
+for the solids), one dict per entity in index order (the order of
+:func:`~brepmatch.kernel.topology.entity_lists`), empty where the file says nothing. Keys:
+
+* ``name``: the entity's name (a STEP ``name`` on its item, written by XDE's sub-shape names);
+* ``colour``: ``[r, g, b]``, the three numbers of the file's ``COLOUR_RGB`` (0–1);
+* ``layers``: the names of the layers (STEP presentation layers) that hold the entity.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.Interface import Interface_Static
+from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
+from OCP.STEPCAFControl import STEPCAFControl_Controller, STEPCAFControl_Reader, STEPCAFControl_Writer
+from OCP.STEPControl import STEPControl_AsIs
+from OCP.TCollection import TCollection_ExtendedString
+from OCP.TDataStd import TDataStd_Name
+from OCP.TDF import TDF_Label
+from OCP.TDocStd import TDocStd_Document
+from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+from OCP.BRep import BRep_Builder
+from OCP.collections import Sequence_TDF_Label
+from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
+from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
+
+from brepmatch.kernel.io import (
+    KernelReadError,
+    count_fails,
+    check_step_complete,
+    check_step_read,
+    quiet_kernel,
+    step_loss_notes,
+)
+from brepmatch.kernel.topology import _map, entity_lists
+
+Attributes = dict[str, list[dict]]
+ATTRIBUTE_KINDS = ("solids", "faces", "edges", "vertices")
+_RGB = Quantity_TypeOfColor.Quantity_TOC_RGB
+#: the colour types XDE keeps per entity type, most specific first
+_COLOUR_TYPES = {
+    "solids": (XCAFDoc_ColorType.XCAFDoc_ColorGen, XCAFDoc_ColorType.XCAFDoc_ColorSurf),
+    "faces": (XCAFDoc_ColorType.XCAFDoc_ColorSurf, XCAFDoc_ColorType.XCAFDoc_ColorGen),
+    "edges": (XCAFDoc_ColorType.XCAFDoc_ColorCurv, XCAFDoc_ColorType.XCAFDoc_ColorGen),
+    "vertices": (XCAFDoc_ColorType.XCAFDoc_ColorGen,),
+}
+
+
+def _init() -> None:
+    """XDE's switches exist only after its controller is initialised; names on sub-shapes are
+    off by default in both directions."""
+    STEPCAFControl_Controller.Init_s()
+    Interface_Static.SetIVal_s("read.stepcaf.subshapes.name", 1)
+    Interface_Static.SetIVal_s("write.stepcaf.subshapes.name", 1)
+
+
+def _document() -> TDocStd_Document:
+    return TDocStd_Document(TCollection_ExtendedString("BinXCAF"))
+
+
+def solids_of(shape: TopoDS_Shape) -> list:
+    m = _map(shape, TopAbs_SOLID)
+    return [m.FindKey(i) for i in range(1, m.Extent() + 1)]
+
+
+def _entities(shape: TopoDS_Shape) -> dict[str, list]:
+    faces, edges, vertices = entity_lists(shape)
+    return {"solids": solids_of(shape), "faces": faces, "edges": edges, "vertices": vertices}
+
+
+def _label_attributes(doc, label: TDF_Label, kind: str) -> dict:
+    """The name, colour and layers XDE holds on one label."""
+    out: dict = {}
+    name = TDataStd_Name()
+    if label.IsAttribute(TDataStd_Name.GetID_s()) and label.FindAttribute(TDataStd_Name.GetID_s(), name):
+        text = name.Get().ToExtString()
+        if text:
+            out["name"] = text
+    colour = Quantity_Color()
+    for ctype in _COLOUR_TYPES[kind]:
+        if XCAFDoc_ColorTool.GetColor_s(label, ctype, colour):
+            out["colour"] = [round(colour.Red(), 6), round(colour.Green(), 6), round(colour.Blue(), 6)]
+            break
+    layers = XCAFDoc_DocumentTool.LayerTool_s(doc.Main()).GetLayers(label)
+    if layers is not None and layers.Length():
+        out["layers"] = [layers.Value(i).ToExtString() for i in range(1, layers.Length() + 1)]
+    return out
+
+
+def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shape, list[str], Attributes]:
+    """Read a STEP file through XDE: (the shape, exactly as :func:`~brepmatch.kernel.io.read_shape`
+    gives it, what the reader lost as in :func:`~brepmatch.kernel.io.read_shape_noting`, the
+    attributes). Raises :class:`~brepmatch.kernel.io.KernelReadError` when it cannot be read."""
+    check_step_complete(Path(path))
+    _init()
+    doc = _document()
+    reader = STEPCAFControl_Reader()
+    for mode in (reader.SetNameMode, reader.SetColorMode, reader.SetLayerMode):
+        mode(True)
+    plain = reader.Reader()
+    check_step_read(reader.ReadFile(str(path)), plain)
+    parsed = count_fails(plain.WS().ModelCheckList(True))
+    if not reader.Transfer(doc):
+        raise KernelReadError("the STEP file's shapes could not be transferred")
+    shape = _free_shape(doc)
+    return shape, step_loss_notes(plain, parsed), _attributes_of(doc, shape)
+
+
+def _free_shape(doc) -> TopoDS_Shape:
+    """The document's top-level shape; several are put in one compound, in the file's order
+    (as the plain reader's ``OneShape`` does)."""
+    labels = Sequence_TDF_Label()
+    XCAFDoc_DocumentTool.ShapeTool_s(doc.Main()).GetFreeShapes(labels)
+    shapes = [XCAFDoc_ShapeTool.GetShape_s(labels.Value(i)) for i in range(1, labels.Length() + 1)]
+    shapes = [s for s in shapes if not s.IsNull()]
+    if not shapes:
+        raise KernelReadError("the file holds no geometry")
+    if len(shapes) == 1:
+        return shapes[0]
+    compound = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(compound)
+    for s in shapes:
+        builder.Add(compound, s)
+    return compound
+
+
+def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
+    """The attributes XDE holds for ``shape`` and each of its entities."""
+    shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+    attrs: Attributes = {}
+    for kind, items in _entities(shape).items():
+        rows = []
+        for item in items:
+            label = TDF_Label()
+            found = shapes.Search(item, label, True, True, True)
+            rows.append(_label_attributes(doc, label, kind) if found else {})
+        attrs[kind] = rows
+    return attrs
+
+
+def _set(doc, label: TDF_Label, attrs: dict, kind: str) -> None:
+    if "name" in attrs:
+        TDataStd_Name.Set_s(label, TCollection_ExtendedString(str(attrs["name"])))
+    if "colour" in attrs:
+        r, g, b = (float(x) for x in attrs["colour"])
+        colour = Quantity_Color(r, g, b, _RGB)
+        XCAFDoc_DocumentTool.ColorTool_s(doc.Main()).SetColor(label, colour, _COLOUR_TYPES[kind][0])
+    for layer in attrs.get("layers", ()):
+        XCAFDoc_DocumentTool.LayerTool_s(doc.Main()).SetLayer(label, TCollection_ExtendedString(str(layer)))
+
+
+def write_step_with_attributes(shape: TopoDS_Shape, attrs: Attributes, path: str | os.PathLike[str]) -> None:
+    """Write ``shape`` as AP214 STEP (mm) with ``attrs`` on its solids, faces, edges and
+    vertices (indexed as :data:`Attributes`). Raises OSError on failure."""
+    _init()
+    quiet_kernel()
+    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    doc = _document()
+    shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+    entities = _entities(shape)  # the indices ``attrs`` refers to
+    solids = entities["solids"]
+    if len(solids) == 1 and _map(solids[0], TopAbs_FACE).Extent() == _map(shape, TopAbs_FACE).Extent():
+        shape = solids[0]  # one solid in a compound: the solid is the product (and keeps its name)
+    top = shapes.AddShape(shape, False)
+    for kind in ATTRIBUTE_KINDS:
+        for item, a in zip(entities[kind], attrs.get(kind, ())):
+            if not a:
+                continue
+            same = kind == "solids" and item.IsSame(shape)
+            label = top if same else shapes.AddSubShape(top, item)
+            if label.IsNull():
+                raise OSError(f"could not label a sub-shape of {kind} for {path}")
+            _set(doc, label, a, kind)
+    writer = STEPCAFControl_Writer()
+    for mode in (writer.SetNameMode, writer.SetColorMode, writer.SetLayerMode):
+        mode(True)
+    if not writer.Transfer(doc, STEPControl_AsIs):
+        raise OSError(f"could not translate the shape for {path}")
+    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"could not write STEP file {path}")
+
+
+__all__ = ["ATTRIBUTE_KINDS", "Attributes", "read_step_with_attributes", "write_step_with_attributes"]

@@ -1,0 +1,74 @@
+"""The original's entity attributes carried onto the updated part along the matches.
+
+Rules (per entity type):
+
+* a matched updated entity takes its original's attributes, over any of its own;
+* the pieces of a split (``also``) inherit the whole's;
+* an updated entity several originals merged into (``merged``) takes the largest original's
+  (by area for faces, length for edges);
+* an unmatched updated entity keeps only what its own file gave it (a new face carries none
+  of the original's);
+* the solids keep their own name and colour; a solid with none takes the original's solid's
+  when both parts have one solid.
+"""
+
+from __future__ import annotations
+
+from brepmatch.features import layout
+from brepmatch.kernel.xde import ATTRIBUTE_KINDS, Attributes
+from brepmatch.matching.result import KINDS, Match, Matches
+
+
+def _size(part, kind: str, i: int) -> float:
+    if kind == "faces":
+        return float(part.features.face[i, layout.FACE["area"]][0])
+    if kind == "edges":
+        return float(part.features.edge[i, layout.EDGE["length"]][0])
+    return 0.0
+
+
+def _source(original, kind: str, m: Match) -> int:
+    """The original entity whose attributes the match's updated entity takes."""
+    if not m.merged:
+        return m.original
+    return max((m.original, *m.merged), key=lambda o: (_size(original, kind, o), -o))
+
+
+def empty(part) -> Attributes:
+    """No attributes, sized for ``part`` (one empty dict per solid and entity)."""
+    c = part.counts()
+    return {"solids": [{} for _ in range(max(part.solids, 0))], **{k: [{} for _ in range(c[k])] for k in KINDS}}
+
+
+def attributes_of(part) -> Attributes:
+    """The part's own attributes, every type present and sized to the part."""
+    out = empty(part)
+    for kind, rows in (part.attributes or {}).items():
+        if kind in out and len(rows) == len(out[kind]):
+            out[kind] = [dict(a) for a in rows]
+    return out
+
+
+def carried(original, updated, matches: Matches) -> tuple[Attributes, dict[str, int]]:
+    """(the updated part's attributes after carrying, how many entities of each type took the
+    original's). Indices as the parts are loaded; see the module for the rules."""
+    src, out = attributes_of(original), attributes_of(updated)
+    counts = {}
+    for kind in KINDS:
+        n = 0
+        for m in matches.of(kind):
+            given = src[kind][_source(original, kind, m)]
+            if not given:
+                continue
+            for u in (m.updated, *m.also):
+                out[kind][u] = dict(given)
+                n += 1
+        counts[kind] = n
+    if len(out["solids"]) == 1 and len(src["solids"]) == 1:
+        out["solids"][0] = {**src["solids"][0], **out["solids"][0]}
+    return out, counts
+
+
+def any_attributes(attrs: Attributes) -> bool:
+    """Whether any solid or entity has an attribute."""
+    return any(a for kind in ATTRIBUTE_KINDS for a in attrs.get(kind, ()))

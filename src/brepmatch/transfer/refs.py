@@ -1,0 +1,199 @@
+"""Answering references to the original's entities: where did each one go?
+
+A reference names one entity of the original, or several that share a name:
+
+* ``{"kind": "faces", "index": 3}``: by index (0-based, as ``inspect`` lists them);
+* ``{"element": "Face4"}``: by FreeCAD / OpenCASCADE sub-element name (``Face{index+1}``,
+  ``Edge{index+1}``, ``Vertex{index+1}``);
+* ``{"name": "mount face"}``: by the name the original's file gives it (STEP, through XDE);
+  optional ``"kind"`` narrows it; every entity with that name is answered;
+* ``{"xt_id": 4711}``: by Parasolid export id (``.x_t`` files).
+
+Each may carry an ``"id"`` of the caller's, repeated in its answers. Answers fail closed:
+
+* ``matched``: one partner (``updated``, ``score``, ``change``);
+* ``split``: the entity became several (``pieces``, the main one first);
+* ``merged``: it and others (``with``) became one updated entity (``updated``);
+* ``ambiguous``: unmatched, but the updated part holds free entities that look exactly like it
+  (same type, size and moments: :func:`~brepmatch.matching.registration.look_alikes`); the
+  matcher could not tell which: ``candidates``, each with a nearness score
+  (1 − centroid distance / part size, in [0, 1]);
+* ``lost``: unmatched, and nothing in the updated part looks like it.
+
+A reference that names nothing in the original (an index out of range, an unknown name) is
+bad input: :class:`~brepmatch.errors.BadInputError`, never an answer.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from brepmatch.errors import BadInputError
+from brepmatch.loading.xt import ID_ATTRIBUTE
+from brepmatch.matching.registration import look_alikes
+from brepmatch.matching.result import KINDS, Kind, Matches
+
+Answer = Literal["matched", "split", "merged", "ambiguous", "lost"]
+ANSWERS: tuple[Answer, ...] = ("matched", "split", "merged", "ambiguous", "lost")
+#: FreeCAD / OCCT sub-element names: ``Face1`` is face index 0
+ELEMENT_PREFIX: dict[Kind, str] = {"faces": "Face", "edges": "Edge", "vertices": "Vertex"}
+_ELEMENT = re.compile(r"^(Face|Edge|Vertex)([1-9][0-9]*)$")
+
+
+def element_name(kind: Kind, index: int) -> str:
+    """The FreeCAD / OpenCASCADE sub-element name of an entity: ``Face{index+1}``."""
+    return f"{ELEMENT_PREFIX[kind]}{index + 1}"
+
+
+def element_index(name: str) -> tuple[Kind, int]:
+    """(kind, index) of a sub-element name (``Edge3`` -> ("edges", 2)); ValueError otherwise."""
+    m = _ELEMENT.match(name.strip())
+    if not m:
+        raise ValueError(f"not a sub-element name (FaceN, EdgeN, VertexN with N >= 1): {name!r}")
+    kind = next(k for k, p in ELEMENT_PREFIX.items() if p == m.group(1))
+    return kind, int(m.group(2)) - 1
+
+
+@dataclass(frozen=True)
+class Candidate:
+    updated: int
+    score: float
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """The answer for one original entity a reference names."""
+
+    ref: dict
+    kind: Kind
+    original: int
+    answer: Answer
+    updated: int | None = None
+    score: float | None = None
+    change: str | None = None
+    pieces: tuple[int, ...] = ()
+    merged_with: tuple[int, ...] = ()
+    candidates: tuple[Candidate, ...] = field(default=())
+
+    def to_json(self) -> dict:
+        out: dict = {"ref": self.ref, "kind": self.kind, "original": self.original}
+        out["element"] = element_name(self.kind, self.original)
+        out["answer"] = self.answer
+        if self.updated is not None:
+            out["updated"] = self.updated
+            out["updated_element"] = element_name(self.kind, self.updated)
+        if self.score is not None:
+            out["score"] = round(self.score, 6)
+        if self.change is not None:
+            out["change"] = self.change
+        if self.pieces:
+            out["pieces"] = list(self.pieces)
+            out["piece_elements"] = [element_name(self.kind, u) for u in self.pieces]
+        if self.merged_with:
+            out["with"] = list(self.merged_with)
+        if self.candidates:
+            out["candidates"] = [{"updated": c.updated, "score": round(c.score, 6)} for c in self.candidates]
+        return out
+
+
+def _by_attribute(part, key: str, value, kinds: tuple[Kind, ...]) -> list[tuple[Kind, int]]:
+    attrs = part.attributes or {}
+    return [(k, i) for k in kinds for i, a in enumerate(attrs.get(k, ())) if a and a.get(key) == value]
+
+
+def targets(ref: object, original) -> list[tuple[Kind, int]]:
+    """The original entities one reference names; :class:`BadInputError` when it names none."""
+    if not isinstance(ref, dict):
+        raise BadInputError(f"a reference must be an object, got {json.dumps(ref)[:60]}")
+    kind = ref.get("kind")
+    if kind is not None and kind not in KINDS:
+        raise BadInputError(f"unknown kind {kind!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(KINDS)})")
+    kinds = (kind,) if kind else KINDS
+    if "element" in ref:
+        try:
+            got = [element_index(str(ref["element"]))]
+        except ValueError as exc:
+            raise BadInputError(str(exc)) from None
+    elif "index" in ref:
+        if kind is None or not isinstance(ref["index"], int):
+            raise BadInputError(f"an index reference needs 'kind' and an integer 'index': {json.dumps(ref)[:60]}")
+        got = [(kind, ref["index"])]
+    elif "name" in ref:
+        got = _by_attribute(original, "name", ref["name"], kinds)
+    elif "xt_id" in ref:
+        got = _by_attribute(original, ID_ATTRIBUTE, str(ref["xt_id"]), kinds)
+    else:
+        raise BadInputError(f"a reference needs 'index', 'element', 'name' or 'xt_id': {json.dumps(ref)[:60]}")
+    counts = original.counts()
+    bad = [(k, i) for k, i in got if not 0 <= i < counts[k]]
+    if not got or bad:
+        raise BadInputError(f"reference {json.dumps(ref)[:60]} names no entity of {original.path}")
+    return got
+
+
+def _look_alike_candidates(original, updated, matches: Matches, kind: Kind, o: int) -> tuple[Candidate, ...]:
+    """Free updated entities that look exactly like original entity ``o`` (faces and edges)."""
+    if kind == "vertices":
+        return ()
+    nf_a, nf_b = original.counts()["faces"], updated.counts()["faces"]
+    lk = look_alikes(original, updated)
+    row = o if kind == "faces" else nf_a + o
+    taken = set(matches.claimed(kind, "updated"))
+    size = max(original.size(), updated.size(), 1e-9)
+    out = []
+    for j in lk.pairs[lk.pairs[:, 0] == row, 1].tolist():
+        u = j if kind == "faces" else j - nf_b
+        if (kind == "faces") != (j < nf_b) or u in taken:
+            continue
+        near = 1.0 - min(1.0, float(np.linalg.norm(lk.ca[row] - lk.cb[j])) / size)
+        out.append(Candidate(int(u), near))
+    return tuple(sorted(out, key=lambda c: (-c.score, c.updated)))
+
+
+def resolve_one(ref: dict, kind: Kind, o: int, original, updated, matches: Matches) -> Resolved:
+    """The answer for original entity ``o`` of ``kind`` (see the module)."""
+    for m in matches.of(kind):
+        if m.original == o or o in m.merged:
+            if m.merged:
+                others = tuple(sorted(x for x in (m.original, *m.merged) if x != o))
+                return Resolved(ref, kind, o, "merged", m.updated, m.score, m.change, merged_with=others)
+            if m.also:
+                return Resolved(ref, kind, o, "split", m.updated, m.score, m.change, pieces=(m.updated, *m.also))
+            return Resolved(ref, kind, o, "matched", m.updated, m.score, m.change)
+    cands = _look_alike_candidates(original, updated, matches, kind, o)
+    return Resolved(ref, kind, o, "ambiguous", candidates=cands) if cands else Resolved(ref, kind, o, "lost")
+
+
+def check_refs(refs: list, original) -> None:
+    """Raise :class:`BadInputError` for the first reference that names no entity of ``original``."""
+    if not isinstance(refs, list):
+        raise BadInputError('references must be a list (or {"refs": [...]})')
+    for ref in refs:
+        targets(ref, original)
+
+
+def resolve(refs: list, original, updated, matches: Matches) -> list[Resolved]:
+    """Answers for a list of references (see the module), in order; a reference naming several
+    entities gets one answer each."""
+    check_refs(refs, original)
+    return [resolve_one(ref, kind, o, original, updated, matches) for ref in refs for kind, o in targets(ref, original)]
+
+
+def read_refs(path: str) -> list:
+    """The references in a JSON file: a list, or an object with a ``refs`` list."""
+    try:
+        with open(path) as fh:
+            data = json.load(fh)
+    except FileNotFoundError:
+        raise BadInputError("no such file", path) from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise BadInputError(f"not a JSON references file ({exc})", path) from None
+    refs = data.get("refs") if isinstance(data, dict) else data
+    if not isinstance(refs, list):
+        raise BadInputError('expected a list of references, or {"refs": [...]}', path)
+    return refs
