@@ -15,6 +15,12 @@ if [ "${1:-}" = "--test" ]; then
     { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq chromium chromium-driver; } >/dev/null 2>&1 \
       || echo "setup: could not install chromium; the browser tests will be skipped" >&2
   fi
+  # the FreeCAD integration's test drives Debian's FreeCAD headless (freecadcmd)
+  if ! command -v freecadcmd >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then
+    SUDO=""; [ "$(id -u)" = 0 ] || SUDO="sudo -n"
+    { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq freecad; } >/dev/null 2>&1 \
+      || echo "setup: could not install FreeCAD; the FreeCAD integration tests will be skipped" >&2
+  fi
 else
   python -m pip install -q --disable-pip-version-check -e .
 fi

@@ -12,52 +12,30 @@ original's.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 __version__ = "0.1.0"
 
-from brepmatch.errors import BadInputError, BrepmatchError
-from brepmatch.loading.part import Part, example_pair, from_shape, load
-from brepmatch.matching.methods import METHODS, match
-from brepmatch.matching.result import Match, Matches, read_for_parts, read_json, to_json, write_json_atomic
-
-
-def save_matches(matches: Matches, original: Part, updated: Part, path) -> None:
-    """Write the matches file (format version 2, docs/formats.md) for ``matches`` between two
-    loaded parts (atomically)."""
-    write_json_atomic(to_json(matches, original, updated), path)
-
-
-def transfer(original: Part, updated: Part, path, matches: Matches | None = None, method: str = "model"):
-    """Write ``updated`` as STEP at ``path`` with the names, colours and layers of the
-    original's faces, edges and vertices on their matched entities (split pieces inherit,
-    a merged face takes the larger original's); ``matches`` default: ``match(original, updated,
-    method)``. Returns :class:`~brepmatch.transfer.write.Transferred` (what was carried)."""
-    from brepmatch.transfer.write import write_transferred
-
-    found = matches if matches is not None else match(original, updated, method)
-    return write_transferred(original, updated, found, path)
-
-
-def resolve(refs: list, original: Part, updated: Part, matches: Matches | None = None, method: str = "model"):
-    """Answer references to the original's entities (``{"element": "Face3"}``, ``{"kind":
-    "edges", "index": 2}``, ``{"name": ...}``, ``{"xt_id": ...}``): a list of
-    :class:`~brepmatch.transfer.refs.Resolved`, each ``matched``, ``split``, ``merged``,
-    ``ambiguous`` or ``lost``. Raises :class:`BadInputError` for a reference naming nothing."""
-    from brepmatch.transfer.refs import resolve as _resolve
-
-    return _resolve(refs, original, updated, matches if matches is not None else match(original, updated, method))
-
-
-def read_matches(path, original: Part, updated: Part) -> Matches:
-    """Read a matches or seeds file made for these two parts. Raises :class:`BadInputError` when
-    its sha256 headers or entity counts name other parts, or its indices do not fit; warns
-    (``UserWarning``) when it has no hashes to check."""
-    import warnings
-
-    matches, _, notes = read_for_parts(path, original, updated)
-    for note in notes:
-        warnings.warn(f"{path}: {note}", stacklevel=2)
-    return matches
-
+#: public name -> the module that defines it; imported on first use, so ``import brepmatch``
+#: (and ``brepmatch --help``) load neither the CAD kernel nor numpy nor PyTorch
+_LAZY = {
+    "BadInputError": "brepmatch.errors",
+    "BrepmatchError": "brepmatch.errors",
+    "METHODS": "brepmatch.matching.methods",
+    "Match": "brepmatch.matching.result",
+    "Matches": "brepmatch.matching.result",
+    "Part": "brepmatch.loading.part",
+    "example_pair": "brepmatch.loading.part",
+    "from_shape": "brepmatch.loading.part",
+    "load": "brepmatch.loading.part",
+    "match": "brepmatch.matching.methods",
+    "read_json": "brepmatch.matching.result",
+    "read_matches": "brepmatch.api",
+    "resolve": "brepmatch.api",
+    "save_matches": "brepmatch.api",
+    "to_json": "brepmatch.matching.result",
+    "transfer": "brepmatch.api",
+}
 
 __all__ = [
     "BadInputError",
@@ -77,3 +55,24 @@ __all__ = [
     "to_json",
     "transfer",
 ]
+
+if TYPE_CHECKING:  # what a type checker and an IDE see
+    from brepmatch.api import read_matches, resolve, save_matches, transfer
+    from brepmatch.errors import BadInputError, BrepmatchError
+    from brepmatch.loading.part import Part, example_pair, from_shape, load
+    from brepmatch.matching.methods import METHODS, match
+    from brepmatch.matching.result import Match, Matches, read_json, to_json
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'brepmatch' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])

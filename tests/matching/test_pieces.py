@@ -132,3 +132,12 @@ def test_touching_coplanar_faces_are_not_a_split():
     assert q.counts()["faces"] == 10
     got = match(p, q, "exact")
     assert not any(m.also or m.merged for k in ("faces", "edges") for m in got.of(k))
+
+
+def test_predicted_merge_is_right_when_it_names_the_true_partner():
+    n = {"faces": 2, "edges": 0, "vertices": 0}
+    truth = Matches(faces=[Match(3, 0), Match(1, 1)], method="truth")
+    merged = Matches(faces=[Match(2, 0, merged=(3,)), Match(1, 1)])
+    wrong = Matches(faces=[Match(2, 0, merged=(4,)), Match(1, 1)])
+    assert classify(merged, truth, n)["faces"].values.tolist() == [2, 0, 0, 0, 0]
+    assert classify(wrong, truth, n)["faces"].values.tolist() == [1, 0, 0, 1, 0]

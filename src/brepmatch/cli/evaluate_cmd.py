@@ -6,8 +6,6 @@ import os
 from pathlib import Path
 
 from brepmatch.errors import BadInputError
-from brepmatch.evaluation import report
-from brepmatch.evaluation.harness import evaluate, pooled
 
 DEFAULT_THRESHOLDS = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9"
 
@@ -88,6 +86,9 @@ def run(args) -> int:
 
 
 def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> int:
+    from brepmatch.evaluation import report
+    from brepmatch.evaluation.harness import evaluate, pooled
+
     records, failed = evaluate(
         args.dataset, args.split, methods, thresholds, workers=args.workers, progress=not args.quiet, limit=args.limit
     )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 
 from brepmatch.errors import BadInputError
-from brepmatch.synthesis.dataset import DATASET_KINDS, generate
+from brepmatch.vocabulary import DATASET_KINDS
 
 
 def _range(text: str) -> tuple[int, int]:
@@ -56,6 +56,8 @@ def run(args) -> int:
     from brepmatch.locking import output_lock
 
     with output_lock(args.out, "generate"):
+        from brepmatch.synthesis.dataset import generate
+
         card = generate(
             args.corpus,
             args.out,

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from brepmatch.synthesis.xt_import import import_pairs
-
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -25,6 +23,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    from brepmatch.synthesis.xt_import import import_pairs
+
     card = import_pairs(args.dir, args.out, progress=not args.quiet, all_pairs=args.all_pairs)
     if not args.quiet:
         print(f"{card['pairs']} of {card['pairs_listed']} pairs imported -> {args.out}")

@@ -6,8 +6,6 @@ import json
 import sys
 from collections import Counter
 
-from brepmatch.loading.part import load
-
 
 def add_parser(sub):
     p = sub.add_parser(
@@ -67,6 +65,8 @@ def table(d: dict, limit: int | None) -> str:
 
 
 def run(args) -> int:
+    from brepmatch.loading.part import load
+
     part = load(args.file)
     d = part.describe()
     if args.json:

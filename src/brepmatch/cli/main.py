@@ -9,6 +9,7 @@ import sys
 from brepmatch import __version__
 from brepmatch.cli import (
     evaluate_cmd,
+    freecad_update_cmd,
     generate_cmd,
     import_xt_cmd,
     inspect_cmd,
@@ -24,6 +25,7 @@ COMMANDS = (
     inspect_cmd,
     match_cmd,
     transfer_cmd,
+    freecad_update_cmd,
     generate_cmd,
     train_cmd,
     evaluate_cmd,

@@ -7,9 +7,7 @@ import sys
 import time
 
 from brepmatch.errors import BadInputError
-from brepmatch.loading.part import load
-from brepmatch.matching.methods import DEFAULT_METHOD, METHODS, match
-from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
+from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
 
 
 def add_parser(sub):
@@ -25,7 +23,8 @@ def add_parser(sub):
     p.add_argument(
         "--method",
         default=DEFAULT_METHOD,
-        help=f"matching method: {', '.join(sorted(METHODS))} (default {DEFAULT_METHOD})",
+        help=f"matching method: {', '.join(METHOD_NAMES)} (default {DEFAULT_METHOD}; "
+        "evaluate's ablations of the learned matcher are accepted too)",
     )
     p.add_argument("--threshold", type=float, default=None, help="score threshold for scoring methods, in [0, 1]")
     p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
@@ -62,6 +61,10 @@ def _align(args):
 
 
 def run(args) -> int:
+    from brepmatch.loading.part import load
+    from brepmatch.matching.methods import METHODS, match
+    from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
+
     if args.threshold is not None and not 0.0 <= args.threshold <= 1.0:
         raise BadInputError(f"--threshold must be in [0, 1], got {args.threshold}")
     if args.delta is not None and not args.delta > 0:

@@ -8,7 +8,7 @@ from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 
 
 def add_parser(sub):
-    from brepmatch.viewing.render import VIEWS
+    from brepmatch.viewing.views import VIEWS
 
     p = sub.add_parser(
         "render",

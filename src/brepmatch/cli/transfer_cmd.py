@@ -6,7 +6,6 @@ import json
 import sys
 
 from brepmatch.errors import BadInputError
-from brepmatch.matching.result import part_header, write_json_atomic
 
 REFS_FORMAT = "brepmatch.refs"
 REFS_VERSION = 1
@@ -23,7 +22,13 @@ def add_parser(sub):
     )
     p.add_argument("old", help="original part (its STEP names, colours and layers are carried)")
     p.add_argument("new", help="updated part")
-    p.add_argument("-o", "--output", metavar="NEW_OUT.step", help="write the updated part here, attributes carried")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="NEW_OUT.step",
+        help="write the updated part here: .step/.stp with the attributes carried; .brep: the shape "
+        "exactly as matched (OpenCASCADE BREP, the element order the answers refer to)",
+    )
     p.add_argument("--refs", metavar="REFS.json", help="references to answer (see docs/formats.md)")
     p.add_argument("--answers", metavar="A.json", help="write the answers here (default: stdout; '-': stdout)")
     p.add_argument("--matches", help="use this matches file instead of matching")
@@ -37,8 +42,8 @@ def run(args) -> int:
 
     if not args.output and not args.refs:
         raise BadInputError("nothing to do: give -o NEW_OUT.step, --refs REFS.json, or both")
-    if args.output and not args.output.lower().endswith((".step", ".stp")):
-        raise BadInputError(f"-o must name a .step or .stp file, got {args.output}")
+    if args.output and not args.output.lower().endswith((".step", ".stp", ".brep")):
+        raise BadInputError(f"-o must name a .step, .stp or .brep file, got {args.output}")
     refs = None
     if args.refs:
         from brepmatch.transfer.refs import read_refs
@@ -50,7 +55,11 @@ def run(args) -> int:
 
         check_refs(refs, old)  # a bad reference is refused before the matching work
     matches = matches_for(old, new, args.matches, args.method, args.quiet)
-    if args.output:
+    if args.output and args.output.lower().endswith(".brep"):
+        from brepmatch.transfer.write import write_brep_atomic
+
+        write_brep_atomic(new.shape, args.output)
+    elif args.output:
         from brepmatch.transfer.write import write_transferred
 
         done = write_transferred(old, new, matches, args.output)
@@ -63,6 +72,7 @@ def run(args) -> int:
 
 
 def _answer(args, refs: list, old, new, matches) -> None:
+    from brepmatch.matching.result import part_header, write_json_atomic
     from brepmatch.transfer.refs import resolve
 
     answers = resolve(refs, old, new, matches)

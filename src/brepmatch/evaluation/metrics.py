@@ -11,7 +11,8 @@ true positive when matched to o, as a true negative when left unmatched (o can b
 once only), and as incorrect when matched elsewhere. The main partner of o left unmatched
 while o was matched to one of its ``also`` entities is a true negative too. A predicted ``also``
 entity counts as matched to its original (a piece of it): right where the truth says so, a
-false positive or incorrect where it does not.
+false positive or incorrect where it does not. A predicted merge (``merged``: several originals
+became one updated entity) is right when the truth's partner is among those originals.
 """
 
 from __future__ import annotations
@@ -77,6 +78,11 @@ def classify(
         also_of = {m.original: set(m.also) for m in truth.of(kind)}
         got = {u: same[kind].get(m.original, m.original) for m in pred.of(kind) for u in m.also}
         got.update({m.updated: same[kind].get(m.original, m.original) for m in pred.of(kind)})
+        # a merge names several originals for one updated entity: the one the truth names counts
+        for m in pred.of(kind):
+            sources = {same[kind].get(o, o) for o in (m.original, *m.merged)}
+            if m.merged and main.get(m.updated) in sources:
+                got[m.updated] = main[m.updated]
         got_inv = {same[kind].get(m.original, m.original): m.updated for m in pred.of(kind)}
         c = np.zeros(5, dtype=np.int64)
         ids = range(n_updated[kind]) if subset is None else sorted(subset[kind])

@@ -23,8 +23,8 @@ from torch_geometric.utils import scatter, softmax
 
 from brepmatch.features import layout
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
+from brepmatch.vocabulary import KINDS
 
-KINDS = ("faces", "edges", "vertices")
 # incidence edge types (both directions get their own type) and match types
 EDGE_TYPES = (
     "loop>face",

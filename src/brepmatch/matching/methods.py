@@ -16,6 +16,7 @@ from brepmatch.matching.changes import with_changes
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.vocabulary import DEFAULT_METHOD
 
 
 class Matcher(Protocol):
@@ -186,7 +187,6 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
 METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
-DEFAULT_METHOD = "model"
 
 
 def register(name: str, fn: Callable[..., Matches]) -> None:

@@ -11,21 +11,13 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, get_args
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
+from brepmatch.vocabulary import CHANGES, KINDS, Change
 
-#: the entity types, in file order
-Kind = Literal["faces", "edges", "vertices"]
-KINDS: tuple[Kind, ...] = get_args(Kind)
-#: what happened to a matched entity: ``unchanged`` (coincides within δ where the files place
-#: it), ``moved`` (coincides within δ after the rigid motion registration found, or a region's
-#: translation), ``modified`` (matched, but its geometry differs, or could not be shown equal)
-Change = Literal["unchanged", "moved", "modified"]
-CHANGES: tuple[Change, ...] = get_args(Change)
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
 VERSION = 2

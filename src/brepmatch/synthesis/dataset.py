@@ -28,11 +28,11 @@ from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
+from brepmatch.vocabulary import DATASET_KINDS
 from brepmatch.synthesis import procedural
 from brepmatch.synthesis.history import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 
-DATASET_KINDS = ("complete", "geometric", "constructive", "direct")
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0
 CAD_SUFFIXES = (".step", ".stp")

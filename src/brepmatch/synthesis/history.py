@@ -19,7 +19,8 @@ from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as S
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_VERTEX
 from OCP.TopExp import TopExp
 
-KINDS = ("faces", "edges", "vertices")
+from brepmatch.vocabulary import KINDS
+
 TOPABS = {"faces": TopAbs_FACE, "edges": TopAbs_EDGE, "vertices": TopAbs_VERTEX}
 
 

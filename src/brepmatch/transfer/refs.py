@@ -36,7 +36,8 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.registration import look_alikes
-from brepmatch.matching.result import KINDS, Kind, Matches
+from brepmatch.matching.result import Matches
+from brepmatch.vocabulary import KINDS, Kind
 
 Answer = Literal["matched", "split", "merged", "ambiguous", "lost"]
 ANSWERS: tuple[Answer, ...] = ("matched", "split", "merged", "ambiguous", "lost")

@@ -11,17 +11,9 @@ from brepmatch.errors import BadInputError
 from brepmatch.kernel.mesh import tessellate
 from brepmatch.matching.result import Matches, write_bytes_atomic
 from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
+from brepmatch.viewing.views import VIEWS
 
 #: camera (elevation, azimuth) in degrees, Z up
-VIEWS = {
-    "iso": (28, -58),
-    "front": (0, -90),
-    "back": (0, 90),
-    "left": (0, 180),
-    "right": (0, 0),
-    "top": (90, -90),
-    "bottom": (-90, -90),
-}
 
 
 def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,206 @@
+"""brepmatch inside FreeCAD: export an imported part and the references to its sub-elements,
+then put a new shape in its place and re-point every reference to the matched sub-elements.
+
+Runs in FreeCAD's own Python (``freecadcmd`` or the GUI) and imports nothing of brepmatch:
+FreeCAD and brepmatch each link their own OpenCASCADE, which must never share a process.
+brepmatch does the matching in its own process (``brepmatch transfer OLD.brep NEW.step --refs
+REFS.json --answers A.json -o NEW.brep``); this module only reads and writes plain JSON and
+BREP files. Used by ``brepmatch freecad-update`` (through ``freecadcmd``, a job file named by
+``BREPMATCH_FREECAD_JOB``) and by the macro ``BrepmatchUpdate.FCMacro``.
+
+Sub-element names are FreeCAD's: ``Face{i+1}`` is brepmatch's face index ``i`` (both number
+by OpenCASCADE's ``TopExp::MapShapes`` from 1). References re-pointed: every link-with-sub-
+elements property of every object in the document that names the part (sketch ``Support`` and
+``ExternalGeometry``, PartDesign dress-up ``Base``, FEM constraint ``References``, ...), and
+``Part::Fillet`` / ``Part::Chamfer`` edge lists.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+
+import FreeCAD  # noqa: F401 - present inside FreeCAD only
+import Part
+
+#: FreeCAD property types that hold (object, [sub-element names]) links
+LINK_SUB_TYPES = (
+    "App::PropertyLinkSub",
+    "App::PropertyLinkSubChild",
+    "App::PropertyLinkSubGlobal",
+    "App::PropertyLinkSubHidden",
+    "App::PropertyLinkSubList",
+    "App::PropertyLinkSubListChild",
+    "App::PropertyLinkSubListGlobal",
+    "App::PropertyLinkSubListHidden",
+    "App::PropertyXLinkSub",
+    "App::PropertyXLinkSubList",
+)
+#: properties that must name exactly one element (a split keeps only the main piece there)
+SINGLE = ("Support", "AttachmentSupport")
+_ELEMENT = re.compile(r"^(Face|Edge|Vertex)[1-9][0-9]*$")
+
+
+def _links(value) -> list:
+    """A link property's value as a list of (object, [subs])."""
+    if value is None:
+        return []
+    if isinstance(value, tuple) and len(value) == 2 and not isinstance(value[0], tuple):
+        obj, subs = value
+        return [(obj, [subs] if isinstance(subs, str) else list(subs or []))]
+    return [(o, [s] if isinstance(s, str) else list(s or [])) for o, s in value]
+
+
+def references(doc, part) -> list[dict]:
+    """Every reference in ``doc`` to a sub-element of ``part``: object, property, element."""
+    out = []
+    for obj in doc.Objects:
+        if obj is part:
+            continue
+        for prop in obj.PropertiesList:
+            kind = obj.getTypeIdOfProperty(prop)
+            if kind in LINK_SUB_TYPES:
+                for target, subs in _links(obj.getPropertyByName(prop)):
+                    out += [_ref(obj, prop, s) for s in subs if target is part and _ELEMENT.match(s or "")]
+            elif kind == "Part::PropertyFilletEdges" and getattr(obj, "Base", None) is part:
+                out += [_ref(obj, prop, f"Edge{row[0]}") for row in obj.getPropertyByName(prop)]
+    return out
+
+
+def _ref(obj, prop: str, element: str) -> dict:
+    return {"object": obj.Name, "property": prop, "element": element}
+
+
+def export(doc_path: str, part_name: str, brep_out: str) -> dict:
+    """Write the part's shape as BREP and return its references (``{"references": [...]}``)."""
+    doc = FreeCAD.openDocument(doc_path)
+    try:
+        part = _part(doc, part_name)
+        part.Shape.exportBrep(brep_out)
+        return {"references": references(doc, part), "label": part.Label}
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+def _part(doc, name: str):
+    obj = doc.getObject(name) or next(iter(doc.getObjectsByLabel(name)), None)
+    if obj is None:
+        raise LookupError(f"no object named {name!r} in {doc.FileName}")
+    if not hasattr(obj, "Shape") or obj.TypeId != "Part::Feature":
+        raise LookupError(f"{name!r} is a {obj.TypeId}, not an imported part (Part::Feature)")
+    return obj
+
+
+def mapping(answers: list[dict]) -> dict[str, dict]:
+    """Old element name -> ``{"answer", "now": [new element names, main first]}`` from
+    brepmatch's answers (``transfer --refs``)."""
+    out = {}
+    for a in answers:
+        element = a["element"]
+        if a["answer"] == "matched" or a["answer"] == "merged":
+            now = [a["updated_element"]]
+        elif a["answer"] == "split":
+            now = list(a["piece_elements"])
+        else:
+            now = []
+        out[element] = {"answer": a["answer"], "now": now}
+    return out
+
+
+def _renamed(subs: list[str], prop: str, moves: dict, report: list, obj) -> list[str]:
+    new = []
+    for s in subs:
+        if not _ELEMENT.match(s or ""):
+            new.append(s)
+            continue
+        m = moves.get(s, {"answer": "lost", "now": []})
+        now = m["now"][:1] if prop in SINGLE else m["now"]
+        report.append({"object": obj.Name, "property": prop, "element": s, "answer": m["answer"], "now": now})
+        new += [x for x in now if x not in new]
+    return new
+
+
+def repoint(doc, part, moves: dict) -> list[dict]:
+    """Re-point every reference to ``part``'s sub-elements by ``moves`` (see :func:`mapping`);
+    a reference with no partner is dropped (never left naming another element). Returns one
+    row per reference: object, property, element, answer, now."""
+    report: list[dict] = []
+    for obj in doc.Objects:
+        if obj is part:
+            continue
+        for prop in obj.PropertiesList:
+            kind = obj.getTypeIdOfProperty(prop)
+            if kind in LINK_SUB_TYPES:
+                _repoint_links(obj, prop, part, moves, report)
+            elif kind == "Part::PropertyFilletEdges" and getattr(obj, "Base", None) is part:
+                rows = obj.getPropertyByName(prop)
+                new = []
+                for row in rows:
+                    for e in _renamed([f"Edge{row[0]}"], prop, moves, report, obj):
+                        new.append((int(e[4:]), *row[1:]))
+                setattr(obj, prop, new)
+    return report
+
+
+def _repoint_links(obj, prop: str, part, moves: dict, report: list) -> None:
+    value = obj.getPropertyByName(prop)
+    links = _links(value)
+    if not any(target is part for target, _ in links):
+        return
+    new = [(t, _renamed(subs, prop, moves, report, obj) if t is part else subs) for t, subs in links]
+    single = isinstance(value, tuple) and len(value) == 2 and not isinstance(value[0], tuple)
+    if prop in SINGLE and any(t is part and not subs for t, subs in new):
+        setattr(obj, prop, None)  # attached to a face that is gone: keep the last placement
+        if hasattr(obj, "MapMode"):
+            obj.MapMode = "Deactivated"
+        return
+    if single:
+        setattr(obj, prop, (new[0][0], new[0][1]))
+    else:
+        setattr(obj, prop, [(t, subs) for t, subs in new if subs or t is not part])
+
+
+def apply(doc_path: str, part_name: str, new_brep: str, answers: list[dict], out_doc: str) -> dict:
+    """Put the shape in ``new_brep`` in the part's place, re-point references, recompute, save
+    as ``out_doc``. Returns ``{"references": rows, "errors": [objects that failed]}``."""
+    doc = FreeCAD.openDocument(doc_path)
+    try:
+        part = _part(doc, part_name)
+        shape = Part.Shape()
+        shape.importBrep(new_brep)
+        part.Shape = shape
+        rows = repoint(doc, part, mapping(answers))
+        doc.recompute()
+        errors = [
+            {"object": o.Name, "state": list(o.State)}
+            for o in doc.Objects
+            if "Invalid" in o.State or "Error" in o.State
+        ]
+        doc.saveAs(out_doc)
+        return {"references": rows, "errors": errors}
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+def run_job(path: str) -> None:
+    """Run the job a JSON file describes and write its result beside it (``result``)."""
+    with open(path) as fh:
+        job = json.load(fh)
+    try:
+        if job["action"] == "export":
+            result = export(job["document"], job["object"], job["brep"])
+        else:
+            with open(job["answers"]) as fh:
+                answers = json.load(fh)["answers"]
+            result = apply(job["document"], job["object"], job["brep"], answers, job["output"])
+    except Exception as exc:  # noqa: BLE001 - reported to brepmatch, which prints one line
+        result = {"error": f"{type(exc).__name__}: {exc}"}
+    with open(job["result"], "w") as fh:
+        json.dump(result, fh)
+
+
+if os.environ.get("BREPMATCH_FREECAD_JOB"):
+    run_job(os.environ["BREPMATCH_FREECAD_JOB"])
+    sys.stdout.flush()
