@@ -25,6 +25,7 @@ nav:
   - Home: index.md
   - How it works: how-it-works.md
   - File formats: formats.md
+  - FreeCAD: freecad.md
   - Architecture: architecture.md
   - Other frames and encodings: registration.md
   - Datasets: datasets.md

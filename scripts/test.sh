@@ -5,6 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --test
 . .venv/bin/activate
-ruff check src tests benchmarks
-ruff format --check --quiet src tests benchmarks
+ruff check src tests benchmarks scripts
+ruff format --check --quiet src tests benchmarks scripts
 python -m pytest "$@"

@@ -57,7 +57,7 @@ def test_transfer_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     refs.write_text(json.dumps([{"name": "no such face"}]))
     for argv, why in (
         (["transfer", str(old), str(new)], "nothing to do"),
-        (["transfer", str(old), str(new), "-o", str(tmp_path / "x.json")], ".step or .stp"),
+        (["transfer", str(old), str(new), "-o", str(tmp_path / "x.json")], ".step, .stp or .brep"),
         (["transfer", str(old), str(new), "--refs", str(refs)], "names no entity"),
         (["transfer", str(old), str(new), "--refs", str(tmp_path / "none.json")], "no such file"),
     ):
