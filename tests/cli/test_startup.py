@@ -34,3 +34,27 @@ def test_vocabulary_agrees_with_the_registries():
     from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
 
     assert set(METHOD_NAMES) <= set(METHODS) and DEFAULT_METHOD in METHOD_NAMES
+
+
+def test_a_file_matched_against_itself_never_loads_the_model(tmp_path):
+    """Exact matching settles everything: the learned matcher (and PyTorch) stay unloaded,
+    and the answer is the one the model path gives."""
+    from brepmatch.loading.part import example_pair
+
+    old, _ = example_pair()
+    code = (
+        "from brepmatch.cli.main import main\n"
+        f"assert main(['match', {str(old)!r}, {str(old)!r}, '--quiet', '-o', {str(tmp_path / 'm.json')!r}]) == 0"
+    )
+    assert "torch" not in _loaded_after(code)
+    import json
+
+    from brepmatch.loading.part import load
+    from brepmatch.learning.infer import model_match
+    from brepmatch.matching.methods import _loaded, exact_match, match
+
+    p = load(old)
+    got = json.loads((tmp_path / "m.json").read_text())
+    assert got["method"] == "model" and got["summary"]["faces"]["matched"] == p.counts()["faces"]
+    want = model_match(_loaded("model"), p, p, exact_match(p, p))
+    assert [(m.original, m.updated) for m in match(p, p).faces] == [(m.original, m.updated) for m in want.faces]

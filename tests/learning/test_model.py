@@ -240,6 +240,12 @@ def test_typed_gat_equals_gatconv():
         keep = src != dst
         out = typed_gat(conv, x, src[keep], dst[keep], et[keep])
         assert torch.allclose(out, ref, atol=1e-5)
+        # the project's own parameter module, loaded with GATConv's weights, computes the same
+        from brepmatch.learning.ops import GATParameters
+
+        own = GATParameters(16, 4, heads=4, edge_dim=len(EDGE_TYPES)).eval()
+        own.load_state_dict(conv.state_dict())
+        assert torch.equal(typed_gat(own, x, src[keep], dst[keep], et[keep]), out)
         nodes = torch.zeros(n, dtype=torch.bool)
         nodes[::3] = True
         nodes[n - 1] = True

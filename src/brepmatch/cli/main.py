@@ -51,6 +51,13 @@ def build_parser() -> argparse.ArgumentParser:
         p = cmd.add_parser(sub)
         p.add_argument("--quiet", action="store_true", help="print nothing but errors")
         p.add_argument(
+            "--threads",
+            type=int,
+            metavar="N",
+            help="threads for the learned matcher (default: half the CPUs this process may use; "
+            "BREPMATCH_THREADS)",
+        )
+        p.add_argument(
             "--strict",
             action="store_true",
             help="refuse a file the reader reports losses or repairs for (default: warn)",
@@ -65,6 +72,12 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
+    from brepmatch.threads import configure
+
+    if getattr(args, "threads", None) is not None and args.threads < 1:
+        sys.stderr.write("brepmatch: error: --threads must be at least 1\n")
+        return 2
+    configure(getattr(args, "threads", None))
     before = os.environ.get("BREPMATCH_STRICT")
     if getattr(args, "strict", False):
         os.environ["BREPMATCH_STRICT"] = "1"  # every load() of this run, child processes included

@@ -28,17 +28,14 @@ from __future__ import annotations
 import math
 
 import torch
-from torch_geometric.utils import scatter
 
 from brepmatch.learning.candidates import candidates, shifted_candidates
+from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 from brepmatch.learning.inputs import pair_tensors
 from brepmatch.learning.model import KINDS, Conditioner, MatchModel
+from brepmatch.learning.ops import scatter
 from brepmatch.matching.result import Match, Matches
 
-DEFAULT_THRESHOLD = 0.7
-#: a pair is accepted only if it beats every rival candidate of either entity by this much
-#: (chosen on the val split: fewer wrong *and* more correct labels than no margin)
-DEFAULT_MARGIN = 0.2
 ROUND_FRACTION = 0.1
 MIN_BATCH = 4
 MAX_ROUNDS = 10_000
@@ -50,10 +47,10 @@ LAZY_HOPS = 2
 
 def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
     """For each candidate, the best score among the *other* candidates of its entity (0 if none)."""
-    best = scatter(p, idx, dim=0, dim_size=n, reduce="max")
+    best = scatter(p, idx, n, "max")
     is_best = p >= best[idx]
-    ties = scatter(is_best.float(), idx, dim=0, dim_size=n, reduce="sum")
-    second = scatter(torch.where(is_best, torch.zeros_like(p), p), idx, dim=0, dim_size=n, reduce="max")
+    ties = scatter(is_best.float(), idx, n, "sum")
+    second = scatter(torch.where(is_best, torch.zeros_like(p), p), idx, n, "max")
     second = torch.where(ties > 1, best, second)
     return torch.where(is_best, second[idx], best[idx])
 
@@ -89,8 +86,8 @@ def _changed(old: tuple, new: tuple) -> torch.Tensor:
 
 def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb: int) -> torch.Tensor:
     """Mask of candidates that are the highest-scoring free candidate of both their entities."""
-    best_a = scatter(p, i, dim=0, dim_size=na, reduce="max")
-    best_b = scatter(p, j, dim=0, dim_size=nb, reduce="max")
+    best_a = scatter(p, i, na, "max")
+    best_b = scatter(p, j, nb, "max")
     return (p >= best_a[i]) & (p >= best_b[j])
 
 

@@ -18,11 +18,10 @@ from __future__ import annotations
 
 import torch
 from torch import nn
-from torch_geometric.nn import GATConv
-from torch_geometric.utils import scatter, softmax
 
 from brepmatch.features import layout
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
+from brepmatch.learning.ops import GATParameters, scatter, softmax
 from brepmatch.vocabulary import KINDS
 
 # incidence edge types (both directions get their own type) and match types
@@ -83,7 +82,7 @@ class Step(nn.Module):
         self.norm = nn.LayerNorm(h)
 
     def forward(self, h_src, h_dst, src_idx, dst_idx) -> torch.Tensor:
-        agg = scatter(h_src[src_idx], dst_idx, dim=0, dim_size=h_dst.shape[0], reduce="mean")
+        agg = scatter(h_src[src_idx], dst_idx, h_dst.shape[0], "mean")
         return self.norm(h_dst + self.f(torch.cat([h_dst, agg], dim=1)))
 
 
@@ -158,15 +157,16 @@ def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor,
 
 
 def typed_gat(
-    conv: GATConv,
+    conv: GATParameters,
     x: torch.Tensor,
     src: torch.Tensor,
     dst: torch.Tensor,
     etype: torch.Tensor,
     nodes: torch.Tensor | None = None,
 ) -> torch.Tensor:
-    """``conv(x, edges, one_hot(etype))`` for a :class:`GATConv` built with ``edge_dim =
-    len(EDGE_TYPES)``, ``add_self_loops=True, fill_value="mean"``, on edges without self loops.
+    """What PyTorch Geometric's ``GATConv(..., edge_dim=len(EDGE_TYPES), add_self_loops=True,
+    fill_value="mean")`` with ``conv``'s parameters computes as ``conv(x, edges,
+    one_hot(etype))``, on edges without self loops.
 
     The same function with the same parameters, computed faster: an edge's attributes are a
     one-hot type, so its attention term ``att_edge · lin_edge(one_hot)`` is a per-type table
@@ -198,12 +198,12 @@ def typed_gat(
     a_dst = (xs * conv.att_dst).sum(-1)
     table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
     a_edge = table.index_select(0, etype)
-    a_loop = scatter(a_edge, dst, dim=0, dim_size=n, reduce="mean").index_select(0, loops)
+    a_loop = scatter(a_edge, dst, n, "mean").index_select(0, loops)
     s, d = torch.cat([src, loops]), torch.cat([dst, loops])
     alpha = a_src.index_select(0, s) + a_dst.index_select(0, d) + torch.cat([a_edge, a_loop])
-    alpha = softmax(nn.functional.leaky_relu(alpha, conv.negative_slope), d, num_nodes=n)
+    alpha = softmax(nn.functional.leaky_relu(alpha, conv.negative_slope), d, n)
     alpha = nn.functional.dropout(alpha, p=conv.dropout, training=conv.training)
-    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, dim=0, dim_size=loops.shape[0], reduce="sum")
+    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, loops.shape[0], "sum")
     out = out.view(-1, heads * ch)
     return out if conv.bias is None else out + conv.bias
 
@@ -227,10 +227,7 @@ class Conditioner(nn.Module):
         self.type_emb = nn.Embedding(len(TYPES), hidden)
         self.side_emb = nn.Embedding(2, hidden)
         self.convs = nn.ModuleList(
-            GATConv(
-                hidden, hidden // heads, heads=heads, edge_dim=len(EDGE_TYPES), add_self_loops=True, fill_value="mean"
-            )
-            for _ in range(layers)
+            GATParameters(hidden, hidden // heads, heads=heads, edge_dim=len(EDGE_TYPES)) for _ in range(layers)
         )
         self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
         self.act = nn.SiLU()
@@ -363,8 +360,8 @@ def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
 
 def _mean_shift(nbr: torch.Tensor, disp: torch.Tensor, has: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:
     src, dst = nbr[0], nbr[1]
-    s = scatter(disp[src] * has[src, None], dst, dim=0, dim_size=n, reduce="sum")
-    c = scatter(has[src], dst, dim=0, dim_size=n, reduce="sum")
+    s = scatter(disp[src] * has[src, None], dst, n, "sum")
+    c = scatter(has[src], dst, n, "sum")
     return s / c.clamp(min=1.0)[:, None], (c > 0).float()
 
 

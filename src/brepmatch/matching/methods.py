@@ -117,6 +117,15 @@ def model_seeds(original, updated, delta: float | None = None) -> Matches:
     return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
 
 
+def settled(original, updated, base: Matches) -> bool:
+    """Whether ``base`` leaves nothing to match: for every entity type, every original or every
+    updated entity is matched."""
+    co, cu = original.counts(), updated.counts()
+    return all(
+        len(set(base.claimed(k, "original"))) >= co[k] or len(set(base.claimed(k, "updated"))) >= cu[k] for k in KINDS
+    )
+
+
 def _model_variant(
     iterate: bool = True,
     condition: bool = True,
@@ -130,13 +139,17 @@ def _model_variant(
     changed). ``adjacency``: seeded with adjacency propagation's matches instead of the exact ones."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
-        from brepmatch.learning.infer import DEFAULT_MARGIN, DEFAULT_THRESHOLD, model_match
+        from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
         start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
         base = merge_seeds(seeds, _seed_subset(start, seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
+        if settled(original, updated, base):  # nothing left to score: no model, no PyTorch
+            return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
+        from brepmatch.learning.infer import model_match
+
         return model_match(
             _loaded("model"),
             original,

@@ -1,0 +1,61 @@
+"""How many threads the learned matcher's PyTorch may use, and spin-waiting that cannot hurt.
+
+PyTorch's CPU build runs its operators on an OpenMP pool as wide as the machine, whose idle
+threads spin for a while before sleeping. On a shared machine two such processes spin against
+each other: measured on 2 cores (``benchmarks/speed.py``), two matches of an 859-face pair at
+once took 6.5x as long each with PyTorch's defaults, and 1.1x with one thread each. So:
+
+* the default is half the CPUs this process may use (``os.sched_getaffinity``), at least one:
+  1 on 2 cores, where one thread is also within 15 % of two alone; ``BREPMATCH_THREADS`` or
+  ``--threads N`` set it, never above the CPUs allowed;
+* OpenMP's spin is cut to a few microseconds (``GOMP_SPINCOUNT``, ``OMP_WAIT_POLICY`` left to
+  the user) unless the environment says otherwise; this must happen before PyTorch is first
+  imported, so :func:`configure` runs at the start of the command line and of
+  :mod:`brepmatch.learning`.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+#: OpenMP spin iterations before an idle thread sleeps (GNU libgomp's default is 300000)
+SPIN_COUNT = "10000"
+
+
+def cpus() -> int:
+    """CPUs this process may run on (its affinity mask; all of them where there is none)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def threads(requested: int | None = None) -> int:
+    """The intra-op thread count: ``requested``, else ``BREPMATCH_THREADS``, else
+    ``OMP_NUM_THREADS``, else half the CPUs allowed; always within 1 .. :func:`cpus`."""
+    if requested is None:
+        for name in ("BREPMATCH_THREADS", "OMP_NUM_THREADS"):
+            env = os.environ.get(name, "").strip()
+            if env.isdigit():
+                requested = int(env)
+                break
+        else:
+            requested = max(1, cpus() // 2)
+    return max(1, min(int(requested), cpus()))
+
+
+def configure(requested: int | None = None) -> int:
+    """Apply :func:`threads`: before PyTorch is imported through the environment it reads
+    (``OMP_NUM_THREADS``; ``GOMP_SPINCOUNT`` unless set), after it through
+    ``torch.set_num_threads``. Returns the count."""
+    n = threads(requested)
+    os.environ["BREPMATCH_THREADS"] = str(n)  # child processes and later calls agree
+    os.environ.setdefault("GOMP_SPINCOUNT", SPIN_COUNT)
+    if "torch" in sys.modules:
+        import torch
+
+        torch.set_num_threads(n)
+    else:
+        os.environ["OMP_NUM_THREADS"] = str(n)
+    return n

@@ -1,0 +1,42 @@
+"""Thread counts come from the CPUs this process may use, never more."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from brepmatch import threads
+
+
+def test_default_is_half_the_allowed_cpus_and_never_more(monkeypatch):
+    monkeypatch.delenv("BREPMATCH_THREADS", raising=False)
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3, 4, 5})
+    assert threads.cpus() == 6 and threads.threads() == 3
+    assert threads.threads(64) == 6 and threads.threads(0) == 1
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {3})
+    assert threads.threads() == 1
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
+    assert threads.threads() == 2
+    monkeypatch.setenv("BREPMATCH_THREADS", "3")
+    assert threads.threads() == 3
+
+
+@pytest.mark.parametrize("argv, want", [([], None), (["--threads", "1"], 1)])
+def test_command_line_sets_torch_threads_before_import(argv, want):
+    """A match process runs PyTorch with the configured count and a short OpenMP spin."""
+    code = (
+        "import sys\nfrom brepmatch.cli.main import main\n"
+        "from brepmatch.loading.part import example_pair\n"
+        f"old, new = example_pair()\ncode = main(['match', str(old), str(new), '--quiet', *{argv!r}])\n"
+        "import os, torch\nprint(code, torch.get_num_threads(), os.environ['GOMP_SPINCOUNT'])"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "BREPMATCH_THREADS", "GOMP_SPINCOUNT")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    code_, n, spin = out.stdout.split()
+    assert code_ == "0" and spin == threads.SPIN_COUNT
+    assert int(n) == (want if want is not None else max(1, len(os.sched_getaffinity(0)) // 2))
