@@ -20,9 +20,9 @@ def test_scatter_and_softmax_equal_pytorch_geometric(n, rows, width, seed):
     src = torch.randn(rows, width, generator=g)
     index = torch.randint(0, n, (rows,), generator=g)
     for reduce in ("sum", "mean", "max"):
-        assert torch.equal(scatter(src, index, n, reduce), pyg_utils.scatter(src, index, dim=0, dim_size=n, reduce=reduce))
-        flat = src[:, 0]
-        assert torch.equal(scatter(flat, index, n, reduce), pyg_utils.scatter(flat, index, dim=0, dim_size=n, reduce=reduce))
+        for x in (src, src[:, 0]):
+            want = pyg_utils.scatter(x, index, dim=0, dim_size=n, reduce=reduce)
+            assert torch.equal(scatter(x, index, n, reduce), want)
     assert torch.equal(softmax(src, index, n), pyg_utils.softmax(src, index, num_nodes=n))
 
 

@@ -54,8 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--threads",
             type=int,
             metavar="N",
-            help="threads for the learned matcher (default: half the CPUs this process may use; "
-            "BREPMATCH_THREADS)",
+            help="threads for the learned matcher (default: half the CPUs this process may use; BREPMATCH_THREADS)",
         )
         p.add_argument(
             "--strict",
