@@ -24,8 +24,9 @@ from OCP.TCollection import TCollection_ExtendedString
 from OCP.TDataStd import TDataStd_Name
 from OCP.TDF import TDF_Label
 from OCP.TDocStd import TDocStd_Document
-from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID, TopAbs_VERTEX
 from OCP.BRep import BRep_Builder
+from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.collections import Sequence_TDF_Label
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
@@ -43,6 +44,7 @@ from brepmatch.kernel.topology import _map, entity_lists
 Attributes = dict[str, list[dict]]
 ATTRIBUTE_KINDS = ("solids", "faces", "edges", "vertices")
 _RGB = Quantity_TypeOfColor.Quantity_TOC_RGB
+_KIND_OF = {TopAbs_SOLID: "solids", TopAbs_FACE: "faces", TopAbs_EDGE: "edges", TopAbs_VERTEX: "vertices"}
 #: the colour types XDE keeps per entity type, most specific first
 _COLOUR_TYPES = {
     "solids": (XCAFDoc_ColorType.XCAFDoc_ColorGen, XCAFDoc_ColorType.XCAFDoc_ColorSurf),
@@ -131,17 +133,45 @@ def _free_shape(doc) -> TopoDS_Shape:
     return compound
 
 
-def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
-    """The attributes XDE holds for ``shape`` and each of its entities."""
+def _labels(doc) -> list[TDF_Label]:
+    """Every shape label of the document: top-level shapes, assembly components' prototypes,
+    and the sub-shape labels (faces, edges, ...) XDE made for names, colours and layers."""
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-    attrs: Attributes = {}
-    for kind, items in _entities(shape).items():
-        rows = []
+    top = Sequence_TDF_Label()
+    shapes.GetShapes(top)
+    out = []
+    for i in range(1, top.Length() + 1):
+        label = top.Value(i)
+        out.append(label)
+        subs = Sequence_TDF_Label()
+        if XCAFDoc_ShapeTool.GetSubShapes_s(label, subs):
+            out += [subs.Value(j) for j in range(1, subs.Length() + 1)]
+    return out
+
+
+def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
+    """The attributes XDE holds for ``shape`` and each of its entities: each labelled shape is
+    found among the entities by identity, so the cost follows the labels, not the entities."""
+    entities = _entities(shape)
+    attrs: Attributes = {kind: [{} for _ in items] for kind, items in entities.items()}
+    maps = {kind: ShapeMap() for kind in entities}
+    for kind, items in entities.items():
         for item in items:
-            label = TDF_Label()
-            found = shapes.Search(item, label, True, True, True)
-            rows.append(_label_attributes(doc, label, kind) if found else {})
-        attrs[kind] = rows
+            maps[kind].Add(item)
+    for label in _labels(doc):
+        labelled = XCAFDoc_ShapeTool.GetShape_s(label)
+        if labelled.IsNull():
+            continue
+        kind = _KIND_OF.get(labelled.ShapeType())
+        if kind is None and len(inner := solids_of(labelled)) == 1:
+            kind, labelled = "solids", inner[0]  # a compound holding one solid names that solid
+            at = maps[kind].FindIndex(labelled)
+            if at > 0:  # the solid's own label, if any, wins
+                attrs[kind][at - 1] = {**_label_attributes(doc, label, kind), **attrs[kind][at - 1]}
+            continue
+        at = maps[kind].FindIndex(labelled) if kind else 0
+        if at > 0:
+            attrs[kind][at - 1] = {**attrs[kind][at - 1], **_label_attributes(doc, label, kind)}
     return attrs
 
 
