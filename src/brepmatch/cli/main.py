@@ -15,6 +15,7 @@ from brepmatch.cli import (
     inspect_cmd,
     match_cmd,
     render_cmd,
+    serve_cmd,
     train_cmd,
     transfer_cmd,
     view_cmd,
@@ -31,6 +32,7 @@ COMMANDS = (
     evaluate_cmd,
     view_cmd,
     render_cmd,
+    serve_cmd,
     import_xt_cmd,
 )
 

@@ -1,0 +1,1 @@
+"""``brepmatch serve``: the matcher as a warm HTTP JSON service (FastAPI + uvicorn)."""

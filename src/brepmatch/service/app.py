@@ -1,0 +1,225 @@
+"""The HTTP JSON API of ``brepmatch serve`` (FastAPI; OpenAPI at ``/docs`` and ``/openapi.json``).
+
+Requests run in a pool of worker processes, each of which loaded the model once: as many as
+the CPUs this process may use, unless told otherwise, each with one PyTorch thread (two
+threads each would spin against each other, :mod:`brepmatch.threads`). Files come as
+multipart uploads (at most ``max_upload_mb`` each, written to a temporary folder and removed
+after the request) or as paths under ``root`` (refused outside it, or when no root is set).
+
+Errors are one line in ``{"detail": ...}``: 400 bad input (a damaged file, a bad reference),
+403 a path outside the root, 404 no such file, 413 an upload over the limit, 422 a malformed
+request, 504 over the per-request time limit.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import shutil
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import asynccontextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+from fastapi import FastAPI, File, Form, HTTPException, UploadFile
+from fastapi.responses import FileResponse
+
+from brepmatch import __version__
+from brepmatch.service import jobs
+from brepmatch.threads import cpus
+from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How a service runs: the folder paths may name (None: uploads only), the largest
+    upload (MB), the time one request may take (s), and the worker processes (0: in the
+    serving process, for tests)."""
+
+    root: Path | None = None
+    max_upload_mb: float = 64.0
+    timeout_s: float = 300.0
+    workers: int = 0
+
+
+class _Inputs:
+    """The files of one request, on disk: uploads saved to a temporary folder, paths checked."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.tmp = Path(tempfile.mkdtemp(prefix="brepmatch-serve-"))
+        self.shown: dict[str, str] = {}  # saved path -> the name the client gave
+
+    def explain(self, message: str) -> str:
+        """A worker's message with saved uploads named as the client named them."""
+        for saved, name in self.shown.items():
+            message = message.replace(saved, name)
+        return message
+
+    def close(self) -> None:
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    async def file(self, name: str, upload: UploadFile | None, path: str | None) -> str:
+        if (upload is None) == (path is None):
+            raise HTTPException(422, f"give either the file '{name}' or '{name}_path'")
+        if path is not None:
+            return self._path(path)
+        limit = int(self.settings.max_upload_mb * 1024 * 1024)
+        out = self.tmp / f"{name}{Path(upload.filename or '').suffix[:8]}"
+        self.shown[str(out)] = Path(upload.filename or name).name or name
+        size = 0
+        with open(out, "wb") as fh:
+            while chunk := await upload.read(1 << 20):
+                size += len(chunk)
+                if size > limit:
+                    raise HTTPException(413, f"'{name}' is larger than {self.settings.max_upload_mb:g} MB")
+                fh.write(chunk)
+        return str(out)
+
+    def _path(self, path: str) -> str:
+        root = self.settings.root
+        if root is None:
+            raise HTTPException(403, "paths are not accepted: this service was started without --root")
+        p = (root / path).resolve() if not Path(path).is_absolute() else Path(path).resolve()
+        if not p.is_relative_to(root.resolve()):
+            raise HTTPException(403, f"{path} is outside the service's root")
+        if not p.is_file():
+            raise HTTPException(404, f"no such file under the root: {path}")
+        return str(p)
+
+
+def make_app(settings: Settings = Settings()) -> FastAPI:
+    """The FastAPI application (see the module)."""
+    pool: dict[str, ProcessPoolExecutor] = {}
+
+    @asynccontextmanager
+    async def lifespan(_: FastAPI):
+        if settings.workers > 0:
+            import multiprocessing as mp
+
+            ctx = mp.get_context("forkserver")
+            pool["p"] = ProcessPoolExecutor(settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1,))
+            # start (and warm) every worker before the first request
+            await asyncio.gather(*(asyncio.wrap_future(pool["p"].submit(sum, ())) for _ in range(settings.workers)))
+        yield
+        if "p" in pool:
+            pool["p"].shutdown(cancel_futures=True)
+
+    app = FastAPI(
+        title="brepmatch",
+        version=__version__,
+        description="Which faces, edges and vertices of an updated B-rep part correspond to the original's.",
+        lifespan=lifespan,
+    )
+
+    async def run(files: _Inputs, fn, *args) -> Any:
+        if "p" in pool:
+            future = asyncio.wrap_future(pool["p"].submit(fn, *args))
+        else:
+            future = asyncio.get_running_loop().run_in_executor(None, fn, *args)
+        try:
+            status, value = await asyncio.wait_for(future, settings.timeout_s)
+        except asyncio.TimeoutError:
+            raise HTTPException(504, f"the request took longer than {settings.timeout_s:g} s") from None
+        if status != "ok":
+            raise HTTPException(400, files.explain(value))
+        return value
+
+    @app.get("/health")
+    async def health() -> dict:
+        """Liveness, the version and the worker processes."""
+        return {"status": "ok", "version": __version__, "workers": settings.workers}
+
+    @app.post("/match")
+    async def match(
+        original: Annotated[UploadFile | None, File()] = None,
+        updated: Annotated[UploadFile | None, File()] = None,
+        original_path: Annotated[str | None, Form()] = None,
+        updated_path: Annotated[str | None, Form()] = None,
+        method: Annotated[str, Form()] = DEFAULT_METHOD,
+        threshold: Annotated[float | None, Form(ge=0.0, le=1.0)] = None,
+        align: Annotated[bool, Form()] = True,
+    ) -> dict:
+        """Match ``updated`` to ``original``: the matches file, format version 2."""
+        _check_method(method)
+        files = _Inputs(settings)
+        try:
+            a = await files.file("original", original, original_path)
+            b = await files.file("updated", updated, updated_path)
+            return await run(files, jobs.match_job, a, b, method, threshold, align)
+        finally:
+            files.close()
+
+    @app.post("/inspect")
+    async def inspect(
+        file: Annotated[UploadFile | None, File()] = None, file_path: Annotated[str | None, Form()] = None
+    ) -> dict:
+        """Every face, edge and vertex of one part (``inspect --json``)."""
+        files = _Inputs(settings)
+        try:
+            return await run(files, jobs.inspect_job, await files.file("file", file, file_path))
+        finally:
+            files.close()
+
+    @app.post("/transfer")
+    async def transfer(
+        original: Annotated[UploadFile | None, File()] = None,
+        updated: Annotated[UploadFile | None, File()] = None,
+        original_path: Annotated[str | None, Form()] = None,
+        updated_path: Annotated[str | None, Form()] = None,
+        refs: Annotated[str | None, Form(description="JSON list of references")] = None,
+        step: Annotated[bool, Form(description="answer with the STEP file, attributes carried")] = False,
+        method: Annotated[str, Form()] = DEFAULT_METHOD,
+    ):
+        """Answers for references (``refs``), or the updated part as STEP with the original's
+        names, colours and layers carried over (``step=true``)."""
+        _check_method(method)
+        ref_list = _parse_refs(refs) if refs is not None else None
+        if ref_list is None and not step:
+            raise HTTPException(422, "nothing to do: give refs, step=true, or both")
+        files = _Inputs(settings)
+        try:
+            a = await files.file("original", original, original_path)
+            b = await files.file("updated", updated, updated_path)
+            out = str(files.tmp / "transferred.step") if step else None
+            result = await run(files, jobs.transfer_job, a, b, ref_list, out, method)
+            if step:
+                kept = Path(tempfile.mkdtemp(prefix="brepmatch-serve-out-")) / "transferred.step"
+                shutil.move(out, kept)
+                return FileResponse(
+                    kept, media_type="application/step", filename="transferred.step", background=_cleanup(kept.parent)
+                )
+            return result
+        finally:
+            files.close()
+
+    return app
+
+
+def _cleanup(folder: Path):
+    from starlette.background import BackgroundTask
+
+    return BackgroundTask(shutil.rmtree, folder, ignore_errors=True)
+
+
+def _check_method(method: str) -> None:
+    if method not in METHOD_NAMES:
+        raise HTTPException(422, f"unknown method {method!r} (one of {', '.join(METHOD_NAMES)})")
+
+
+def _parse_refs(text: str) -> list:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise HTTPException(422, f"refs is not JSON ({exc})") from None
+    refs = data.get("refs") if isinstance(data, dict) else data
+    if not isinstance(refs, list):
+        raise HTTPException(422, 'refs must be a list of references, or {"refs": [...]}')
+    return refs
+
+
+def default_workers() -> int:
+    """Worker processes by default: one per CPU this process may use."""
+    return cpus()
