@@ -137,7 +137,8 @@ def main() -> None:
     p50_base = statistics.median(base[r[0]][0] for r in results)
     p50, p90 = statistics.median(lat), lat[int(0.9 * (len(lat) - 1))]
     print(
-        f"{os.cpu_count()} CPUs, {workers} workers, {args.clients} clients, {args.requests} requests, {len(names)} pairs"
+        f"{os.cpu_count()} CPUs, {workers} workers, {args.clients} clients, "
+        f"{args.requests} requests, {len(names)} pairs"
     )
     print(f"failed {failed}, answers differing from in-process {wrong}, lost {args.requests - len(results)}")
     print(f"latency p50 {p50:.2f} s, p90 {p90:.2f} s, max {lat[-1]:.2f} s")
