@@ -34,5 +34,6 @@ nav:
   - Released Onshape pairs: released-pairs.md
   - Parasolid XT: xt.md
   - Viewer and renders: viewer.md
+  - Speed, service, clusters: speed.md
   - Benchmarks: benchmarks.md
   - Dependencies: dependencies.md

@@ -96,3 +96,20 @@ def slotted_block():
     top faces, one on either side of the slot."""
     slot = BRepPrimAPI_MakeBox(gp_Pnt(20.0, -1.0, 5.0), 20.0, 22.0, 30.0).Shape()
     return BRepAlgoAPI_Cut(box(60.0, 20.0, 20.0), slot).Shape()
+
+
+def slot_cut_pair():
+    """A 60 × 40 × 20 block, and the block with a 10 mm slot across its top: the top face and
+    its two long top edges are each cut in two; the front and back faces are notched."""
+    block = box(60.0, 40.0, 20.0)
+    slot = BRepPrimAPI_MakeBox(gp_Pnt(25, -1, 15), 10.0, 42.0, 10.0).Shape()
+    return block, BRepAlgoAPI_Cut(block, slot).Shape()
+
+
+def top_faces(part, z: float = 20.0) -> list[int]:
+    """Indices of a loaded part's planar faces at height ``z`` facing up."""
+    from brepmatch.features import layout
+
+    f = part.features.face
+    up = f[:, layout.FACE["axis"]][:, 2] > 0.99
+    return [i for i in range(len(f)) if up[i] and abs(f[i, layout.FACE["centroid"]][2] - z) < 1e-6]

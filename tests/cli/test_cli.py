@@ -98,9 +98,12 @@ def test_bad_usage_exits_2(capsys, tmp_path):
     old, new = example_pair()
     assert run(capsys, "match", str(old), str(new), "--method", "nope")[0] == 2
     assert run(capsys, "match", str(old), str(new), "--threshold", "2")[0] == 2
+    code, _, err = run(capsys, "match", str(old))  # one part only (NEW is optional for --pairs)
+    assert code == 2 and "give OLD and NEW" in err
     with pytest.raises(SystemExit) as e:
-        main(["match", str(old)])
+        main(["match", "--threads", "x"])
     assert e.value.code == 2
+    assert run(capsys, "match", str(old), str(new), "--threads", "0")[0] == 2
     bad_seeds = tmp_path / "s.json"
     bad_seeds.write_text('{"faces": [{"original": 999, "updated": 0}]}')
     code, _, err = run(capsys, "match", str(old), str(new), "--seeds", str(bad_seeds))

@@ -64,3 +64,24 @@ def test_transfer_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
         code, out, err = run(capsys, *argv)
         assert code == 2 and why in err and len(err.strip().splitlines()) == 1, (argv, err)
     assert not (tmp_path / "x.json").exists()
+
+
+def test_match_pairs_in_one_run(tmp_path, capsys):
+    """A batch: each pair's file, one line per pair that failed, exit 2 when any did."""
+    from brepmatch.matching.result import from_json
+
+    old, new = example_pair()
+    bad = tmp_path / "bad.step"
+    bad.write_text("not a CAD file")
+    (tmp_path / "pairs.csv").write_text(
+        f"name,original,updated\nex,{old},{new}\nself,{old},{old}\nbroken,{old},bad.step\n"
+    )
+    code, out, err = run(
+        capsys, "match", "--pairs", str(tmp_path / "pairs.csv"), "-o", str(tmp_path / "out"), "--quiet"
+    )
+    assert code == 2 and "pair broken:" in err and len(err.strip().splitlines()) == 1
+    ex = json.loads((tmp_path / "out" / "ex.json").read_text())
+    assert run(capsys, "match", str(old), str(new), "-o", str(tmp_path / "single.json"), "--quiet")[0] == 0
+    assert ex["faces"] == json.loads((tmp_path / "single.json").read_text())["faces"]
+    assert len(from_json(json.loads((tmp_path / "out" / "self.json").read_text())).faces) == 11
+    assert "broken" in (tmp_path / "out" / "errors.csv").read_text() and not (tmp_path / "out" / "broken.json").exists()

@@ -72,25 +72,11 @@ def test_predicted_pieces_are_scored_against_the_truth():
 
 
 def _slotted_pair():
-    """A block, and the block with a slot across its top: the top face and its two long top
-    edges are each cut in two; the front and back faces are notched."""
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
-    from OCP.gp import gp_Pnt
-
-    block = parts.box(60.0, 40.0, 20.0)
-    slot = BRepPrimAPI_MakeBox(gp_Pnt(25, -1, 15), 10.0, 42.0, 10.0).Shape()
-    return from_shape(block), from_shape(BRepAlgoAPI_Cut(block, slot).Shape())
+    block, slotted = parts.slot_cut_pair()
+    return from_shape(block), from_shape(slotted)
 
 
-def _top(part) -> list[int]:
-
-    from brepmatch.features import layout
-
-    f = part.features.face
-    return [
-        i for i in range(len(f)) if f[i, layout.FACE["centroid"]][2] > 19.99 and f[i, layout.FACE["axis"]][2] > 0.99
-    ]
+_top = parts.top_faces
 
 
 @pytest.mark.parametrize("method", ["exact", "adjacency", "model"])

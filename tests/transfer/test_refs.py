@@ -6,27 +6,17 @@ import pytest
 
 import parts
 from brepmatch.errors import BadInputError
-from brepmatch.features import layout
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.methods import match
 from brepmatch.transfer.refs import resolve
 
 
 def _slot_pair():
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
-    from OCP.gp import gp_Pnt
-
-    block = parts.box(60.0, 40.0, 20.0)
-    slot = BRepPrimAPI_MakeBox(gp_Pnt(25, -1, 15), 10.0, 42.0, 10.0).Shape()
-    return from_shape(block), from_shape(BRepAlgoAPI_Cut(block, slot).Shape())
+    block, slotted = parts.slot_cut_pair()
+    return from_shape(block), from_shape(slotted)
 
 
-def _top(part) -> list[int]:
-    f = part.features.face
-    return [
-        i for i in range(len(f)) if f[i, layout.FACE["centroid"]][2] > 19.99 and f[i, layout.FACE["axis"]][2] > 0.99
-    ]
+_top = parts.top_faces
 
 
 def _cylinders(part) -> list[int]:

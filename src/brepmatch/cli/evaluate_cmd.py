@@ -22,7 +22,10 @@ def add_parser(sub):
     p.add_argument("--methods", default="exact,overlap,adjacency,model", help="comma-separated method names")
     p.add_argument("--thresholds", default=DEFAULT_THRESHOLDS, help="swept for methods that take a threshold")
     p.add_argument("--out", default=None, help="write metrics.csv, metrics_unsettled.csv, pairs.csv and plots here")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes (a local Dask cluster when > 1)"
+    )
+    p.add_argument("--cluster", metavar="tcp://HOST:8786", help="run the pairs on this Dask scheduler's workers")
     p.add_argument("--limit", type=int, default=None, help="evaluate only the first N pairs of the split")
     p.add_argument(
         "--renders",
@@ -90,7 +93,14 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
     from brepmatch.evaluation.harness import evaluate, pooled
 
     records, failed = evaluate(
-        args.dataset, args.split, methods, thresholds, workers=args.workers, progress=not args.quiet, limit=args.limit
+        args.dataset,
+        args.split,
+        methods,
+        thresholds,
+        workers=args.workers,
+        progress=not args.quiet,
+        limit=args.limit,
+        cluster=args.cluster,
     )
     pool = pooled(records)
     print(report.table(pool, "all", methods))

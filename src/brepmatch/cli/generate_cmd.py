@@ -29,7 +29,10 @@ def add_parser(sub):
     p.add_argument("--kind", default="complete", choices=DATASET_KINDS)
     p.add_argument("--variations", default="4-18", help="variations per part, MIN-MAX (default 4-18)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="worker processes (a local Dask cluster when > 1)"
+    )
+    p.add_argument("--cluster", metavar="tcp://HOST:8786", help="generate the parts on this Dask scheduler's workers")
     p.add_argument("--limit", type=int, default=None, help="use only the first N source parts")
     p.add_argument("--every", type=int, default=1, help="use every K-th source part (a spread-out subset)")
     p.add_argument("--procedural", type=int, default=0, help="add N procedural parts to the sources")
@@ -73,6 +76,7 @@ def run(args) -> int:
             splits=tuple(x for x in args.splits.split(",") if x) if args.splits is not None else None,
             time_limit=args.time_limit,
             max_faces=args.max_faces,
+            cluster=args.cluster,
         )
     if not args.quiet:
         print(

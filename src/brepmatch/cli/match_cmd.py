@@ -17,8 +17,15 @@ def add_parser(sub):
         description="Match the faces, edges and vertices of NEW (the updated part) to "
         "those of OLD (the original) and print a summary; -o writes the SPEC matches file.",
     )
-    p.add_argument("old", help="original part (STEP, IGES, BREP or Parasolid .x_t)")
-    p.add_argument("new", help="updated part")
+    p.add_argument("old", nargs="?", help="original part (STEP, IGES, BREP or Parasolid .x_t)")
+    p.add_argument("new", nargs="?", help="updated part")
+    p.add_argument(
+        "--pairs",
+        metavar="PAIRS.csv",
+        help="match every pair of this CSV (columns original,updated[,name]) into the folder -o names",
+    )
+    p.add_argument("--workers", type=int, default=1, help="with --pairs: worker processes (a local Dask cluster)")
+    p.add_argument("--cluster", metavar="tcp://HOST:8786", help="with --pairs: run on this Dask scheduler's workers")
     p.add_argument("-o", "--output", help="write the matches file here (JSON; '-': to stdout, the summary to stderr)")
     p.add_argument(
         "--method",
@@ -71,6 +78,10 @@ def run(args) -> int:
         raise BadInputError(f"--delta must be positive, got {args.delta}")
     if args.method not in METHODS:
         raise BadInputError(f"unknown method {args.method!r} (available: {', '.join(sorted(METHODS))})")
+    if args.pairs:
+        return _batch(args)
+    if not args.old or not args.new:
+        raise BadInputError("give OLD and NEW, or --pairs PAIRS.csv -o DIR")
     align = _align(args)
     t0 = time.perf_counter()
     old, new = load(args.old), load(args.new)
@@ -91,6 +102,21 @@ def run(args) -> int:
         write_json_atomic(data, args.output)
     report(args, old, new, result, t1 - t0, t2 - t1, sys.stderr if to_stdout else sys.stdout)
     return 0
+
+
+def _batch(args) -> int:
+    from brepmatch.batch import match_pairs
+
+    if args.old or args.new or args.seeds or args.transform:
+        raise BadInputError("--pairs takes no OLD NEW, --seeds or --transform")
+    if not args.output or args.output == "-":
+        raise BadInputError("--pairs needs -o DIR, the folder for the matches files")
+    failed = match_pairs(
+        args.pairs, args.output, args.method, args.threshold, args.workers, args.cluster, progress=not args.quiet
+    )
+    for name, why in failed.items():
+        sys.stderr.write(f"brepmatch: error: pair {name}: {why}\n")
+    return 2 if failed else 0
 
 
 def report(args, old, new, result, read_s: float, match_s: float, out) -> None:

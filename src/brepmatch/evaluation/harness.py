@@ -9,13 +9,13 @@ every method (every threshold of a thresholded method) runs and is scored with
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from brepmatch.distributed import dask_client, run_ordered
 from brepmatch.errors import BadInputError
 from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
@@ -77,14 +77,12 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     return out
 
 
-def _one_thread() -> None:
-    """Parallel workers each use one thread for the model (no oversubscription)."""
-    try:
-        import torch
+def _run_one_thread(args) -> list[Record] | str:
+    """:func:`_run` in a worker process: one thread for the model (no oversubscription)."""
+    from brepmatch.threads import configure
 
-        torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover - torch is a dependency
-        pass
+    configure(1)
+    return _run(args)
 
 
 def _run(args) -> list[Record] | str:
@@ -103,8 +101,13 @@ def evaluate(
     workers: int = 1,
     progress: bool = True,
     limit: int | None = None,
+    cluster: str | None = None,
 ) -> tuple[list[Record], list[str]]:
-    """Records for every pair × method × threshold × subset × entity type, and skipped pairs."""
+    """Records for every pair × method × threshold × subset × entity type, and skipped pairs.
+
+    ``cluster`` (a Dask scheduler address) or ``workers`` > 1 (a local Dask cluster) spread the
+    pairs over processes (:mod:`brepmatch.distributed`); the records are the same and in the
+    same order either way."""
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(METHODS))})")
@@ -117,17 +120,10 @@ def evaluate(
     records: list[Record] = []
     failed: list[str] = []
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="evaluate")
-    if workers > 1:
-        ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
-        with ctx.Pool(workers, initializer=_one_thread, maxtasksperchild=50) as pool:
-            for res in pool.imap(_run, jobs):
-                (failed.append(res) if isinstance(res, str) else records.extend(res))
-                bar.update(1)
-    else:
-        for job in jobs:
-            res = _run(job)
+    with dask_client(cluster, workers) as client:
+        fn = _run_one_thread if client is not None else _run
+        for res in run_ordered(client, fn, jobs, lambda: bar.update(1)):
             (failed.append(res) if isinstance(res, str) else records.extend(res))
-            bar.update(1)
     bar.close()
     return records, failed
 

@@ -161,8 +161,9 @@ def write_bin(shape: TopoDS_Shape, path: str | os.PathLike[str]) -> None:
 def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str], fixed_time: bool = False) -> None:
     """Write ``shape`` as an AP214 STEP file in mm. Raises OSError on failure.
 
-    ``fixed_time`` writes a constant time stamp in the header, so the same shape always gives
-    the same bytes (the dataset generator's runs are reproducible to the byte).
+    ``fixed_time`` writes a constant time stamp in the header and a constant product name, so
+    the same shape always gives the same bytes (the dataset generator's runs are reproducible
+    to the byte, whatever the process read or wrote before).
     """
     quiet_kernel()
     Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
@@ -177,6 +178,9 @@ def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str], fixed_time: bo
         data = Path(path).read_bytes()
         head, sep, rest = data.partition(b"ENDSEC;")
         head = re.sub(rb"'\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d'", b"'2000-01-01T00:00:00'", head, count=1)
+        # the product is named after a count of the process's STEP transfers (reads through
+        # XDE included): the same shape must not be written differently for what ran before
+        rest = re.sub(rb"(STEP translator [0-9.]+) \d+'", rb"\1 1'", rest)
         Path(path).write_bytes(head + sep + rest)
 
 

@@ -10,7 +10,6 @@ the rest identically. Pairs appear atomically (written in a scratch folder, then
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 import os
 import shutil
 import time
@@ -22,6 +21,7 @@ import numpy as np
 
 from brepmatch import __version__
 from brepmatch.child import call_in_child
+from brepmatch.distributed import dask_client, run_ordered
 from brepmatch.errors import BadInputError
 from brepmatch.kernel import ops
 from brepmatch.kernel.io import write_step
@@ -298,6 +298,7 @@ def generate(
     splits: tuple[str, ...] | None = None,
     time_limit: float | None = None,
     max_faces: int | None = None,
+    cluster: str | None = None,
 ) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
@@ -307,7 +308,9 @@ def generate(
     ``splits`` fills in the rest. The card always covers every part generated so far, whichever
     run made it. ``time_limit`` (seconds): start no new part after it; the parts running
     finish, the card is written, and a rerun continues. ``max_faces``: skip source parts
-    with more faces (the released variations are of small parts)."""
+    with more faces (the released variations are of small parts). ``cluster`` (a Dask
+    scheduler address) or ``workers`` > 1 (a local Dask cluster) generate the parts in
+    parallel (:mod:`brepmatch.distributed`); the files are the same either way."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
@@ -359,57 +362,59 @@ def generate(
             results[s.id] = rec  # done here or by an earlier run with other --splits
         elif s.id in chosen:
             todo.append(s)
-    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     from tqdm import tqdm
 
     bar = tqdm(
         total=len(wanted), initial=len(wanted) - len(todo), unit="part", disable=not progress, desc=f"generate {kind}"
     )
-    running: dict[str, tuple] = {}
-    queue = list(todo)
-    t0 = time.monotonic()
+    deadline = None if time_limit is None else time.time() + time_limit
+    jobs = [(s, str(root), kind, seed, lo, hi, priors.get(s.id), max_faces, part_timeout, deadline) for s in todo]
+
+    def done() -> None:
+        bar.update(1)
+
     try:
-        while queue or running:
-            if time_limit is not None and time.monotonic() - t0 > time_limit:
-                queue.clear()
-            while queue and len(running) < max(1, workers):
-                s = queue.pop(0)
-                p = ctx.Process(target=_worker, args=(s, str(root), kind, seed, lo, hi, priors.get(s.id), max_faces))
-                p.start()
-                running[s.id] = (p, s, time.monotonic())
-            time.sleep(0.05)
-            for sid, (p, s, started) in list(running.items()):
-                late = time.monotonic() - started > part_timeout
-                if p.is_alive() and not late:
-                    continue
-                if p.is_alive():
-                    p.kill()
-                p.join()
-                f = root / ".work" / "results" / f"{sid}.json"
-                if f.exists():
-                    results[sid] = json.loads(f.read_text())
-                else:
-                    why = "time limit" if late else f"worker died (exit {p.exitcode})"
-                    results[sid] = {
-                        "part": sid,
-                        "key": s.key,
-                        "source": s.path or f"procedural:{s.seed}",
-                        "pairs": _existing_pairs(root, sid),
-                        "rejected": {},
-                        "edits": {},
-                        "stats": {},
-                        "skipped": why if not _existing_pairs(root, sid) else None,
-                        "stopped": why,
-                    }
-                    write_json_atomic(results[sid], f)
-                del running[sid]
-                bar.update(1)
-                bar.set_postfix(pairs=sum(len(r["pairs"]) for r in results.values()))
+        with dask_client(cluster, workers) as client:
+            outcomes = run_ordered(client, _part_job, jobs, done)
     finally:
-        for p, _, _ in running.values():
-            p.kill()
         bar.close()
+    for s, why in zip(todo, outcomes):
+        if why != "not started":
+            results[s.id] = _collected(root, s, why)
     return write_card(root, sources, results, config, corpus)
+
+
+def _part_job(job: tuple) -> str:
+    """Generate one source part in a forked child with a time limit (a kernel crash or hang
+    costs that part only): ``"done"``, ``"time limit"``, ``"worker died (exit N)"`` or, past
+    the run's deadline, ``"not started"``. Runs in this process or on a Dask worker."""
+    s, out, kind, seed, lo, hi, prior, max_faces, part_timeout, deadline = job
+    if deadline is not None and time.time() > deadline:
+        return "not started"
+    res = call_in_child(_worker, s, out, kind, seed, lo, hi, prior, max_faces, timeout=part_timeout, daemon=False)
+    if res.timed_out:
+        return "time limit"
+    return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"
+
+
+def _collected(root: Path, s, why: str) -> dict:
+    """The part's result record: the one its worker wrote, or one saying why there is none."""
+    f = root / ".work" / "results" / f"{s.id}.json"
+    if f.exists():
+        return json.loads(f.read_text())
+    rec = {
+        "part": s.id,
+        "key": s.key,
+        "source": s.path or f"procedural:{s.seed}",
+        "pairs": _existing_pairs(root, s.id),
+        "rejected": {},
+        "edits": {},
+        "stats": {},
+        "skipped": why if not _existing_pairs(root, s.id) else None,
+        "stopped": why,
+    }
+    write_json_atomic(rec, f)
+    return rec
 
 
 def _widens(old: dict, new: dict) -> bool:

@@ -53,19 +53,29 @@ def _links(value) -> list:
     return [(o, [s] if isinstance(s, str) else list(s or [])) for o, s in value]
 
 
-def references(doc, part) -> list[dict]:
-    """Every reference in ``doc`` to a sub-element of ``part``: object, property, element."""
-    out = []
+def _properties(doc, part):
+    """(object, property, "links" | "edges") for every property of another object that can
+    name ``part``'s sub-elements: link-sub properties, and fillet/chamfer edge lists on it."""
     for obj in doc.Objects:
         if obj is part:
             continue
         for prop in obj.PropertiesList:
             kind = obj.getTypeIdOfProperty(prop)
             if kind in LINK_SUB_TYPES:
-                for target, subs in _links(obj.getPropertyByName(prop)):
-                    out += [_ref(obj, prop, s) for s in subs if target is part and _ELEMENT.match(s or "")]
+                yield obj, prop, "links"
             elif kind == "Part::PropertyFilletEdges" and getattr(obj, "Base", None) is part:
-                out += [_ref(obj, prop, f"Edge{row[0]}") for row in obj.getPropertyByName(prop)]
+                yield obj, prop, "edges"
+
+
+def references(doc, part) -> list[dict]:
+    """Every reference in ``doc`` to a sub-element of ``part``: object, property, element."""
+    out = []
+    for obj, prop, how in _properties(doc, part):
+        if how == "edges":
+            out += [_ref(obj, prop, f"Edge{row[0]}") for row in obj.getPropertyByName(prop)]
+            continue
+        for target, subs in _links(obj.getPropertyByName(prop)):
+            out += [_ref(obj, prop, s) for s in subs if target is part and _ELEMENT.match(s or "")]
     return out
 
 
@@ -127,20 +137,14 @@ def repoint(doc, part, moves: dict) -> list[dict]:
     a reference with no partner is dropped (never left naming another element). Returns one
     row per reference: object, property, element, answer, now."""
     report: list[dict] = []
-    for obj in doc.Objects:
-        if obj is part:
+    for obj, prop, how in _properties(doc, part):
+        if how == "links":
+            _repoint_links(obj, prop, part, moves, report)
             continue
-        for prop in obj.PropertiesList:
-            kind = obj.getTypeIdOfProperty(prop)
-            if kind in LINK_SUB_TYPES:
-                _repoint_links(obj, prop, part, moves, report)
-            elif kind == "Part::PropertyFilletEdges" and getattr(obj, "Base", None) is part:
-                rows = obj.getPropertyByName(prop)
-                new = []
-                for row in rows:
-                    for e in _renamed([f"Edge{row[0]}"], prop, moves, report, obj):
-                        new.append((int(e[4:]), *row[1:]))
-                setattr(obj, prop, new)
+        new = []
+        for row in obj.getPropertyByName(prop):
+            new += [(int(e[4:]), *row[1:]) for e in _renamed([f"Edge{row[0]}"], prop, moves, report, obj)]
+        setattr(obj, prop, new)
     return report
 
 

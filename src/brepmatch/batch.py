@@ -1,0 +1,97 @@
+"""Many pairs in one run: ``brepmatch match --pairs pairs.csv -o DIR``.
+
+``pairs.csv`` has a header row and the columns ``original``, ``updated`` and, optionally,
+``name`` (the output file's stem; default: the row number, from 1). Relative paths are taken
+from the CSV file's folder. Each pair's matches file goes to ``DIR/NAME.json``; a pair that
+cannot be matched (a damaged file, say) is listed in ``DIR/errors.csv`` with its one-line
+reason, and the others carry on. In one process the model is loaded once; ``workers`` > 1 or a
+Dask ``cluster`` spread the pairs (:mod:`brepmatch.distributed`), with the same files.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+from brepmatch.errors import BadInputError
+
+
+@dataclass(frozen=True)
+class PairJob:
+    name: str
+    original: str
+    updated: str
+    out: str
+    method: str
+    threshold: float | None
+
+
+def read_pairs(path: str) -> list[tuple[str, str, str]]:
+    """(name, original, updated) per row; BadInputError for a file that is not such a CSV."""
+    p = Path(path)
+    try:
+        with open(p, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except FileNotFoundError:
+        raise BadInputError("no such file", path) from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise BadInputError(f"not a CSV file ({exc})", path) from None
+    if not rows or not {"original", "updated"} <= set(rows[0]):
+        raise BadInputError("expected a header row with the columns original,updated[,name]", path)
+    out, seen = [], set()
+    for k, row in enumerate(rows, 1):
+        name = (row.get("name") or str(k)).strip()
+        if not re.fullmatch(r"[A-Za-z0-9._-]+", name) or name in seen:
+            raise BadInputError(f"row {k}: name {name!r} is not a unique file name ([A-Za-z0-9._-])", path)
+        seen.add(name)
+        here = lambda s: str((p.parent / s.strip()) if not Path(s.strip()).is_absolute() else Path(s.strip()))  # noqa: E731
+        out.append((name, here(row["original"] or ""), here(row["updated"] or "")))
+    return out
+
+
+def _one(job: PairJob) -> str | None:
+    """Match one pair and write its file; the one-line reason when it could not be matched."""
+    from brepmatch.loading.part import load
+    from brepmatch.matching.methods import match
+    from brepmatch.matching.result import to_json, write_json_atomic
+    from brepmatch.threads import configure
+
+    configure(1)
+    try:
+        a, b = load(job.original), load(job.updated)
+        write_json_atomic(to_json(match(a, b, job.method, threshold=job.threshold), a, b), job.out)
+    except BadInputError as exc:
+        return str(exc)
+    return None
+
+
+def match_pairs(
+    pairs_csv: str,
+    out_dir: str,
+    method: str,
+    threshold: float | None = None,
+    workers: int = 1,
+    cluster: str | None = None,
+    progress: bool = True,
+) -> dict[str, str]:
+    """Match every pair of ``pairs_csv`` into ``out_dir``; returns name -> reason for the pairs
+    that failed (also written to ``errors.csv``)."""
+    from tqdm import tqdm
+
+    from brepmatch.distributed import dask_client, run_ordered
+    from brepmatch.matching.result import write_bytes_atomic
+
+    rows = read_pairs(pairs_csv)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [PairJob(n, a, b, str(out / f"{n}.json"), method, threshold) for n, a, b in rows]
+    bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="match")
+    with dask_client(cluster, workers) as client:
+        reasons = run_ordered(client, _one, jobs, lambda: bar.update(1))
+    bar.close()
+    failed = {j.name: r for j, r in zip(jobs, reasons) if r is not None}
+    lines = ["name,reason"] + [f'{n},"{r.replace(chr(34), chr(39))}"' for n, r in failed.items()]
+    write_bytes_atomic(("\n".join(lines) + "\n").encode(), out / "errors.csv")
+    return failed
