@@ -104,3 +104,23 @@ def test_review_judgement_is_saved(page_for, tmp_path):
     saved = json.loads(path.read_text())
     assert saved["judgements"]["faces"]["0"]["verdict"] == "wrong"
     assert page.text_content('#review-summary tr[data-kind="faces"] td[data-col="wrong"]') == "1"
+
+
+def test_diff_view_unmatched_list_and_zoom(page_for, bracket):
+    """The unmatched entities of both parts are listed; clicking one selects it and zooms to it;
+    the diff view colours by change."""
+    a, b, m = bracket
+    page = page_for()
+    want = sum(b.counts()[k] - len(m.of(k)) + a.counts()[k] - len(m.of(k)) for k in ("faces", "edges"))
+    assert int(page.text_content("#unmatched-count")) == want  # faces and edges (vertices layer off)
+    before = page.evaluate("window.brepmatch.target()")
+    first = page.locator("#unmatched-list li").first
+    label = first.text_content()
+    first.click()
+    hit = page.evaluate("window.brepmatch.state.selected")
+    assert f"{hit['side']} {hit['kind'][:-1]} {hit['index']}" in label
+    assert page.evaluate("window.brepmatch.target()") != before  # the camera moved to it
+    page.check("#diff")
+    assert page.evaluate("window.brepmatch.state.diff") is True
+    page.keyboard.press("f")  # fit all again
+    assert page.evaluate("window.brepmatch.target()") == pytest.approx(before, abs=1e-6)

@@ -17,7 +17,12 @@ def add_parser(sub):
     )
     add_pair_arguments(p)
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
-    p.add_argument("--view", default="iso", choices=sorted(VIEWS), help="camera direction (default iso)")
+    p.add_argument(
+        "--view",
+        default="auto",
+        choices=["auto", *sorted(VIEWS)],
+        help="camera direction (default auto: the one that shows most of what changed)",
+    )
     p.add_argument("--size", default="1400x700", help="picture size in pixels, WxH (default 1400x700)")
     return p
 

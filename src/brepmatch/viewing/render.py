@@ -1,5 +1,6 @@
-"""Static pictures of a matched pair (headless: matplotlib's Agg backend, no display, no GPU),
-in the viewer's colours: both parts side by side in one frame, flat-shaded faces, dark edges."""
+"""Static pictures of a matched pair (headless: numpy's z-buffer and matplotlib's Agg backend,
+no display, no GPU), in the viewer's colours: both parts side by side at one scale,
+flat-shaded faces, dark visible edges."""
 
 from __future__ import annotations
 
@@ -11,10 +12,8 @@ from brepmatch.errors import BadInputError
 from brepmatch.kernel.mesh import tessellate
 from brepmatch.matching.result import Matches, write_bytes_atomic
 from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
-from brepmatch.viewing.views import VIEWS
-
-#: camera (elevation, azimuth) in degrees, Z up
-
+from brepmatch.viewing import raster
+from brepmatch.viewing.views import AUTO_CANDIDATES, VIEWS
 
 def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
     """(n, 3) RGB per face of each part: pair colours for matched faces, warning colours for the rest."""
@@ -27,36 +26,54 @@ def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.
     return co, cu
 
 
-def _draw(ax, mesh, colours: np.ndarray, elev: float, azim: float, lo, hi, title: str, fontsize: float) -> None:
-    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
-
-    tri = mesh.positions[mesh.triangles]
+def _shaded(cam: raster.Camera, mesh, colours: np.ndarray, edge_width: int) -> np.ndarray:
+    """(h, w, 3) picture of one part: flat-shaded faces by the z-buffer, white background,
+    dark edges where nothing hides them."""
+    w, h = cam.size
+    depth, ids = raster.rasterise(cam, mesh.positions, mesh.triangles)
+    tri = mesh.positions[mesh.triangles].astype(float)
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    e, a = np.radians(elev), np.radians(azim)
-    eye = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
-    light = eye + np.array([0.3, -0.2, 0.6])
+    light = cam.eye + np.array([0.3, -0.2, 0.6])
     light /= np.linalg.norm(light)
-    front = n @ eye > -1e-6  # outward winding: back faces of a closed solid are hidden anyway
-    shade = 0.45 + 0.55 * np.abs(n[front] @ light)
-    fc = np.clip(colours[mesh.triangle_face[front]] * shade[:, None], 0, 1)
-    ax.add_collection3d(Poly3DCollection(tri[front], facecolors=fc, edgecolors=fc, linewidths=0.3))
-    segs = []
+    shade = 0.45 + 0.55 * np.abs(n @ light)
+    img = np.ones((h, w, 3))
+    hit = ids >= 0
+    img[hit] = np.clip(colours[mesh.triangle_face[ids[hit]]] * shade[ids[hit], None], 0, 1)
     off = mesh.edge_offsets
-    for k in range(len(off) - 1):
-        pts = mesh.edge_points[off[k] : off[k + 1]]
-        if len(pts) > 1:
-            segs.append(pts)
-    if segs:
-        ax.add_collection3d(Line3DCollection(segs, colors=(0.1, 0.1, 0.12, 0.9), linewidths=0.5))
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(np.maximum(hi - lo, 1e-9), zoom=1.35)
-    ax.set_proj_type("ortho")
-    ax.view_init(elev=elev, azim=azim)
-    ax.set_axis_off()
-    ax.set_title(title, fontsize=fontsize, y=0.98)
+    lines = [mesh.edge_points[off[k] : off[k + 1]] for k in range(len(off) - 1)]
+    r, c = raster.visible_edge_pixels(cam, depth, lines, tolerance=2.5 / cam.scale)
+    for dr in range(edge_width):
+        for dc in range(edge_width):
+            img[np.clip(r + dr, 0, h - 1), np.clip(c + dc, 0, w - 1)] = (0.1, 0.1, 0.12)
+    return img
+
+
+def changed_faces(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
+    """Masks of the faces a picture should show: the original's removed ones, and the updated
+    part's added and modified ones."""
+    removed = np.ones(n_original, dtype=bool)
+    added = np.ones(n_updated, dtype=bool)
+    for m in matches.faces:
+        removed[[m.original, *m.merged]] = False
+        added[[m.updated, *m.also]] = m.change == "modified"
+    return removed, added
+
+
+def best_view(meshes: tuple, masks: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> tuple[float, float]:
+    """The candidate view (:data:`~brepmatch.viewing.views.AUTO_CANDIDATES`) in which the most
+    pixels show a changed face of either part (the isometric view when nothing changed)."""
+    best, score = VIEWS["iso"], 0
+    for view in AUTO_CANDIDATES:
+        cam = raster.frame(points, *view, (160, 160))
+        seen = 0
+        for mesh, mask in zip(meshes, masks):
+            _, ids = raster.rasterise(cam, mesh.positions, mesh.triangles)
+            hit = ids[ids >= 0]
+            seen += int(mask[mesh.triangle_face[hit]].sum()) if len(hit) else 0
+        if seen > score:
+            best, score = view, seen
+    return best
 
 
 def render(
@@ -64,13 +81,16 @@ def render(
     updated,
     matches: Matches,
     out: str | Path,
-    view: str = "iso",
+    view: str = "auto",
     size: tuple[int, int] = (1400, 700),
     title: str | None = None,
 ) -> Path:
-    """Write a PNG of both parts (original left, updated right) coloured by ``matches``."""
-    if view not in VIEWS:
-        raise BadInputError(f"unknown view {view!r} (one of {', '.join(VIEWS)})")
+    """Write a PNG of both parts (original left, updated right) coloured by ``matches``, drawn
+    by a z-buffer (:mod:`~brepmatch.viewing.raster`: hidden faces and edges hidden), framed
+    whole with a margin. ``view``: a name of :data:`~brepmatch.viewing.views.VIEWS`, or
+    ``auto``: the view that shows most of the changed faces."""
+    if view not in VIEWS and view != "auto":
+        raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
     import io
 
     import matplotlib
@@ -82,18 +102,28 @@ def render(
     mo = tessellate(original.shape, original.size(), quality=0.5)
     mu = tessellate(updated.shape, updated.size(), quality=0.5)
     co, cu = face_colours(matches, original.counts()["faces"], updated.counts()["faces"])
-    bo, bu = original.features.bbox(), updated.features.bbox()
-    lo, hi = np.minimum(bo[:3], bu[:3]), np.maximum(bo[3:], bu[3:])
-    elev, azim = VIEWS[view]
+    points = np.concatenate([mo.positions, mu.positions, mo.edge_points, mu.edge_points]).astype(float)
+    if view == "auto":
+        masks = changed_faces(matches, original.counts()["faces"], updated.counts()["faces"])
+        elev, azim = best_view((mo, mu), masks, points)
+    else:
+        elev, azim = VIEWS[view]
     dpi = 100
     fs = float(np.clip(size[0] / 130.0, 6.0, 11.0))  # font size that fits the picture
     fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
     nf = len(matches.faces)
+    top, bottom = 0.9, 0.08
+    panel = (size[0] // 2, max(50, int(size[1] * (top - bottom))))
+    # both parts framed by one camera (the same scale), each panel showing its own part whole
+    cam = raster.frame(points, elev, azim, panel)
+    width = 2 if size[0] >= 1200 else 1
     for k, (mesh, col, name, total) in enumerate(
         ((mo, co, "original", original.counts()["faces"]), (mu, cu, "updated", updated.counts()["faces"]))
     ):
-        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        _draw(ax, mesh, col, elev, azim, lo, hi, f"{name}: {nf} of {total} faces matched", fs)
+        ax = fig.add_axes((k / 2, bottom, 0.5, top - bottom))
+        ax.imshow(_shaded(cam, mesh, col, width), interpolation="nearest")
+        ax.set_axis_off()
+        ax.set_title(f"{name}: {nf} of {total} faces matched", fontsize=fs, y=0.98)
     fig.legend(
         handles=[
             Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
@@ -107,7 +137,6 @@ def render(
     )
     if title and size[1] >= 400:
         fig.suptitle(title, fontsize=fs)
-    fig.subplots_adjust(left=0, right=1, top=0.9, bottom=0.08, wspace=0)
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)

@@ -10,3 +10,9 @@ VIEWS: dict[str, tuple[int, int]] = {
     "top": (90, -90),
     "bottom": (-90, -90),
 }
+
+#: ``--view auto`` (the default) picks, among these oblique views (the eight isometric
+#: octants: axis-aligned views flatten a part), the one that shows most of what changed
+AUTO_CANDIDATES: tuple[tuple[int, int], ...] = tuple(
+    (elev, azim) for elev in (28, -28) for azim in (-58, 32, 122, -148)
+)

@@ -27,7 +27,7 @@ function decode(b64, Type) {
 
 const state = {
   data: null, threshold: 0, sources: new Set(), layers: { faces: true, edges: true, vertices: false },
-  overlay: false, hover: null, selected: null, partner: null, eff: null,
+  overlay: false, diff: false, hover: null, selected: null, partner: null, eff: null,
   review: null, reviewKind: "faces", reviewIndex: -1, pickingPartner: false,
 };
 const parts = {};
@@ -39,10 +39,12 @@ function effective() {
   const eff = {};
   for (const k of KINDS) {
     const o2u = new Map(), u2o = new Map();
-    state.data.matches[k].forEach(([o, u, score, source], row) => {
+    state.data.matches[k].forEach(([o, u, score, source, change, also, merged], row) => {
       if (score + 1e-12 < state.threshold || !state.sources.has(source)) return;
-      const m = { o, u, score, source, row };
+      const m = { o, u, score, source, row, change: change || null, also: also || [], merged: merged || [] };
       o2u.set(o, m); u2o.set(u, m);
+      for (const a of m.also) u2o.set(a, m);  // the pieces of a split share the whole's match
+      for (const x of m.merged) o2u.set(x, m);  // as do the originals merged into one
     });
     eff[k] = { o2u, u2o };
   }
@@ -56,12 +58,26 @@ function matchOf(side, kind, idx) {
 
 function same(a, b) { return a && b && a.side === b.side && a.kind === b.kind && a.index === b.index; }
 
+// the diff view's colours: what happened to each entity
+const DIFF = { unchanged: hex("#c9ccd1"), moved: hex("#7f9cc9"), modified: hex("#f0a830"),
+               added: hex("#2fa84f"), removed: hex("#d63a3a") };
+
+function diffClass(side, kind, idx) {
+  const m = matchOf(side, kind, idx);
+  if (!m) return side === "updated" ? "added" : "removed";
+  return m.change || "modified";
+}
+
 function colourOf(side, kind, idx, dim) {
   const ent = { side, kind, index: idx };
   if (same(ent, state.selected) || same(ent, state.hover)) return HILITE;
   if (same(ent, state.partner)) return PARTNER;
-  const m = matchOf(side, kind, idx);
-  const c = m ? pairColour(m.row) : UNMATCHED[side];
+  let c;
+  if (state.diff) c = DIFF[diffClass(side, kind, idx)];
+  else {
+    const m = matchOf(side, kind, idx);
+    c = m ? pairColour(m.row) : UNMATCHED[side];
+  }
   return dim ? c.map((x) => x * dim) : c;
 }
 
@@ -114,7 +130,55 @@ function buildPart(side, pj) {
   const group = new THREE.Group();
   group.add(faces, edges, verts);
   scene.add(group);
-  return { side, pj, scene, group, faces, edges, verts, nodeFace };
+  return { side, pj, scene, group, faces, edges, verts, nodeFace, pos, tri, triFace, ep, off, vp };
+}
+
+// ---------- zooming to an entity ----------
+function entityBox(ent) {
+  const p = parts[ent.side];
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const add = (arr, i) => { for (let c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], arr[3 * i + c]); hi[c] = Math.max(hi[c], arr[3 * i + c]); } };
+  if (ent.kind === "faces") {
+    for (let t = 0; t < p.triFace.length; t++) if (p.triFace[t] === ent.index) for (let c = 0; c < 3; c++) add(p.pos, p.tri[3 * t + c]);
+  } else if (ent.kind === "edges") {
+    for (let q = p.off[ent.index]; q < p.off[ent.index + 1]; q++) add(p.ep, q);
+  } else add(p.vp, ent.index);
+  return lo[0] === Infinity ? null : { lo, hi };
+}
+
+function zoomTo(ent) {
+  const box = ent && entityBox(ent);
+  if (!box) return;
+  const centre = new THREE.Vector3(...[0, 1, 2].map((c) => (box.lo[c] + box.hi[c]) / 2));
+  const size = Math.max(Math.hypot(box.hi[0] - box.lo[0], box.hi[1] - box.lo[1], box.hi[2] - box.lo[2]), state.diag / 25);
+  const dir = camera.position.clone().sub(controls.target).normalize();
+  controls.target.copy(centre);
+  camera.position.copy(centre).add(dir.multiplyScalar(size * 2.2));
+  controls.update();
+  draw();
+}
+
+// ---------- unmatched entities ----------
+function unmatchedList() {
+  const ol = document.getElementById("unmatched-list");
+  const items = [];
+  for (const side of ["updated", "original"]) {
+    for (const k of KINDS) {
+      if (!state.layers[k]) continue;
+      for (let i = 0; i < state.data[side].counts[k]; i++) {
+        if (!matchOf(side, k, i)) items.push({ side, kind: k, index: i });
+      }
+    }
+  }
+  document.getElementById("unmatched-count").textContent = `${items.length}`;
+  ol.replaceChildren(...items.slice(0, 300).map((ent) => {
+    const li = document.createElement("li");
+    li.textContent = `${ent.side === "updated" ? "added" : "removed"}: ${ent.side} ${ent.kind.slice(0, -1)} ${ent.index}`;
+    li.className = ent.side === "updated" ? "added" : "removed";
+    if (same(ent, state.selected)) li.className += " selected";
+    li.onclick = () => { select(ent); zoomTo(ent); };
+    return li;
+  }));
 }
 
 function recolour() {
@@ -155,15 +219,16 @@ function recolour() {
   }
   legend();
   matchList();
+  unmatchedList();
   draw();
 }
 
 function legend() {
   const out = {};
   for (const k of KINDS) {
-    const n = state.eff[k].u2o.size;
-    out[k] = { matched: n, unmatched_updated: state.data.updated.counts[k] - n,
-               unmatched_original: state.data.original.counts[k] - n };
+    const e = state.eff[k];
+    out[k] = { matched: new Set(e.u2o.values()).size, unmatched_updated: state.data.updated.counts[k] - e.u2o.size,
+               unmatched_original: state.data.original.counts[k] - e.o2u.size };
     for (const cls of Object.keys(out[k])) {
       document.querySelector(`#legend td[data-kind="${k}"][data-class="${cls}"]`).textContent = out[k][cls];
     }
@@ -381,6 +446,9 @@ function startShouldMatch() {
 // ---------- set-up ----------
 function bindUi() {
   document.getElementById("overlay").onchange = (e) => { state.overlay = e.target.checked; document.body.classList.toggle("overlay", state.overlay); recolour(); };
+  document.getElementById("diff").onchange = (e) => { state.diff = e.target.checked; document.body.classList.toggle("diff", state.diff); recolour(); };
+  document.getElementById("zoom").onclick = () => zoomTo(state.selected);
+  document.getElementById("fit").onclick = () => { fitCamera(); draw(); };
   for (const box of document.querySelectorAll(".layer")) box.onchange = () => { state.layers[box.value] = box.checked; recolour(); };
   const slider = document.getElementById("threshold");
   slider.oninput = () => { state.threshold = Number(slider.value); document.getElementById("threshold-value").textContent = state.threshold.toFixed(2); recolour(); };
@@ -405,7 +473,9 @@ function bindUi() {
     const keys = { c: () => judge("correct"), w: () => judge("wrong"), x: () => judge("extraneous"), u: () => judge(""),
                    m: startShouldMatch, n: () => step(1), p: () => step(-1),
                    Escape: () => { state.pickingPartner = false; document.getElementById("review-status").textContent = ""; } };
-    if (keys[e.key] && (state.review || e.key === "Escape")) { keys[e.key](); e.preventDefault(); }
+    if (keys[e.key] && (state.review || e.key === "Escape")) { keys[e.key](); e.preventDefault(); return; }
+    if (e.key === "z") { zoomTo(state.selected); e.preventDefault(); }
+    if (e.key === "f") { fitCamera(); draw(); e.preventDefault(); }
   });
   const canvas = renderer.domElement;
   let down = null;
@@ -444,4 +514,4 @@ async function main() {
   recolour();
 }
 
-window.brepmatch = { state, select, legend: () => legend(), pick, ready: main() };
+window.brepmatch = { state, select, zoomTo, legend: () => legend(), pick, target: () => controls.target.toArray(), ready: main() };
