@@ -100,3 +100,21 @@ def test_round_trip_on_a_corpus_part_edited(tmp_path):
     write_step(edited, tmp_path / "edited.step")
     assert load(tmp_path / "edited.step").counts()["faces"] > part.counts()["faces"]
     _check_round_trip(_named(part.shape, tmp_path / "named.step"), tmp_path / "edited.step", tmp_path / "out.step")
+
+
+XT = Path(__file__).resolve().parents[2] / ".." / "shared" / "xt" / "onshape-variations"
+
+
+@pytest.mark.skipif(not XT.is_dir(), reason="../shared/xt is not beside the checkout")
+def test_parasolid_colours_carry_into_step(tmp_path):
+    from brepmatch.transfer.attributes import portable
+
+    path = next(p for p in sorted(XT.rglob("*.x_t")) if b"TYSA_COLOUR" in p.read_bytes())
+    part = load(path)
+    coloured = [i for i, a in enumerate(part.attributes["faces"]) if "SDL/TYSA_COLOUR" in a]
+    assert coloured
+    out = tmp_path / "from_xt.step"
+    write_transferred(part, part, match(part, part, "exact"), out)
+    got = _written_faces(out, part)
+    for i in coloured:
+        assert got[i]["colour"] == pytest.approx(portable(part.attributes["faces"][i])["colour"], abs=1e-6)

@@ -10,6 +10,9 @@ Rules (per entity type):
   of the original's);
 * the solids keep their own name and colour; a solid with none takes the original's solid's
   when both parts have one solid.
+
+Names, colours and layers come from STEP (through XDE) or Parasolid (``SDL/TYSA_NAME``,
+``SDL/TYSA_COLOUR``, ``SDL/TYSA_LAYER``) alike: :func:`portable`.
 """
 
 from __future__ import annotations
@@ -17,6 +20,26 @@ from __future__ import annotations
 from brepmatch.features import layout
 from brepmatch.kernel.xde import ATTRIBUTE_KINDS, Attributes
 from brepmatch.matching.result import KINDS, Match, Matches
+
+
+#: Parasolid attribute definitions that say what a STEP name, colour and layer say
+XT_KEYS = {"name": "SDL/TYSA_NAME", "colour": "SDL/TYSA_COLOUR", "layers": "SDL/TYSA_LAYER"}
+
+
+def portable(attrs: dict) -> dict:
+    """The name, colour and layers of one entity's attributes, whichever format gave them
+    (STEP through XDE: ``name``, ``colour``, ``layers``; Parasolid: ``SDL/TYSA_*``)."""
+    out = {}
+    for key, xt in XT_KEYS.items():
+        value = attrs.get(key, attrs.get(xt))
+        if value is None:
+            continue
+        if key == "colour" and not (isinstance(value, (list, tuple)) and len(value) == 3):
+            continue
+        if key == "layers" and not isinstance(value, list):
+            value = [str(value)]
+        out[key] = value
+    return out
 
 
 def _size(part, kind: str, i: int) -> float:
@@ -41,11 +64,12 @@ def empty(part) -> Attributes:
 
 
 def attributes_of(part) -> Attributes:
-    """The part's own attributes, every type present and sized to the part."""
+    """The part's own names, colours and layers (:func:`portable`), every type present and
+    sized to the part."""
     out = empty(part)
     for kind, rows in (part.attributes or {}).items():
         if kind in out and len(rows) == len(out[kind]):
-            out[kind] = [dict(a) for a in rows]
+            out[kind] = [portable(a) for a in rows]
     return out
 
 

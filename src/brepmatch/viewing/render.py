@@ -15,6 +15,7 @@ from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex
 from brepmatch.viewing import raster
 from brepmatch.viewing.views import AUTO_CANDIDATES, VIEWS
 
+
 def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
     """(n, 3) RGB per face of each part: pair colours for matched faces, warning colours for the rest."""
     co = np.tile(hex_to_rgb(UNMATCHED_ORIGINAL), (n_original, 1))

@@ -48,7 +48,10 @@ def matches_json(matches: Matches) -> dict:
     """Per type: rows of [original, updated, score, source, change, also, merged] (change None
     for files of format version 1)."""
     return {
-        k: [[m.original, m.updated, float(m.score), m.source, m.change, list(m.also), list(m.merged)] for m in matches.of(k)]
+        k: [
+            [m.original, m.updated, float(m.score), m.source, m.change, list(m.also), list(m.merged)]
+            for m in matches.of(k)
+        ]
         for k in KINDS
     }
 
