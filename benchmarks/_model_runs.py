@@ -14,7 +14,7 @@ from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
 from brepmatch.learning.weights import SHIPPED, load_model
 from brepmatch.loading.part import load
-from brepmatch.matching.methods import model_seeds
+from brepmatch.matching.seeds import model_seeds
 from brepmatch.matching.result import Matches, read_json
 
 

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from brepmatch.loading.part import load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 
 ROOT = Path(__file__).resolve().parent.parent
 KINDS = ("faces", "edges", "vertices")

@@ -24,7 +24,7 @@ from brepmatch.learning.inputs import load_pair
 from brepmatch.learning.weights import load_model
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.methods import model_seeds
+from brepmatch.matching.seeds import model_seeds
 
 KINDS = ("faces", "edges", "vertices")
 

@@ -41,7 +41,7 @@ from brepmatch.loading.part import from_shape, load, placed
 from brepmatch.matching.alignment import random_motion
 from brepmatch.matching.exact import _greedy_one_to_one, boundary_centroids
 from brepmatch.matching.grid import grid_pairs
-from brepmatch.matching.methods import DEFAULT_METHOD, match
+from brepmatch.methods import DEFAULT_METHOD, match
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, Match, Matches, read_json
 from brepmatch.features import layout

@@ -60,7 +60,7 @@ def _in_process(names: list[str]) -> dict[str, tuple[float, list]]:
 
     configure(1)
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import match
+    from brepmatch.methods import match
     from brepmatch.matching.result import to_json
 
     out = {}

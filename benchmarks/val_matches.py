@@ -24,7 +24,7 @@ import numpy as np
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import classify
 from brepmatch.loading.part import load
-from brepmatch.matching.methods import match
+from brepmatch import match  # the top-level name: this script also runs against older checkouts
 from brepmatch.matching.result import KINDS, from_json, read_json, to_json
 
 

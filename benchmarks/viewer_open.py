@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from brepmatch.loading.part import example_pair, load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.viewing.render import render
 from brepmatch.viewing.scene import scene
 from brepmatch.viewing.server import make_server

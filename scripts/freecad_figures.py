@@ -22,7 +22,7 @@ from pathlib import Path
 from brepmatch.cli.main import main as brepmatch
 from brepmatch.features import layout, surfaces
 from brepmatch.loading.part import example_pair, load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.transfer.refs import element_name
 
 BUILD = """

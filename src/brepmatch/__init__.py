@@ -21,14 +21,14 @@ __version__ = "0.1.0"
 _LAZY = {
     "BadInputError": "brepmatch.errors",
     "BrepmatchError": "brepmatch.errors",
-    "METHODS": "brepmatch.matching.methods",
+    "METHODS": "brepmatch.methods",
     "Match": "brepmatch.matching.result",
     "Matches": "brepmatch.matching.result",
     "Part": "brepmatch.loading.part",
     "example_pair": "brepmatch.loading.part",
     "from_shape": "brepmatch.loading.part",
     "load": "brepmatch.loading.part",
-    "match": "brepmatch.matching.methods",
+    "match": "brepmatch.methods",
     "read_json": "brepmatch.matching.result",
     "read_matches": "brepmatch.api",
     "resolve": "brepmatch.api",
@@ -60,7 +60,7 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
     from brepmatch.api import read_matches, resolve, save_matches, transfer
     from brepmatch.errors import BadInputError, BrepmatchError
     from brepmatch.loading.part import Part, example_pair, from_shape, load
-    from brepmatch.matching.methods import METHODS, match
+    from brepmatch.methods import METHODS, match
     from brepmatch.matching.result import Match, Matches, read_json, to_json
 
 

@@ -54,7 +54,7 @@ def read_pairs(path: str) -> list[tuple[str, str, str]]:
 def _one(job: PairJob) -> str | None:
     """Match one pair and write its file; the one-line reason when it could not be matched."""
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import match
+    from brepmatch.methods import match
     from brepmatch.matching.result import to_json, write_json_atomic
     from brepmatch.threads import configure
 

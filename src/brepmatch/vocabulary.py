@@ -22,7 +22,7 @@ CHANGES: tuple[Change, ...] = get_args(Change)
 DatasetKind = Literal["complete", "geometric", "constructive", "direct"]
 DATASET_KINDS: tuple[DatasetKind, ...] = get_args(DatasetKind)
 
-#: the matching methods a user picks from (the registry in :mod:`brepmatch.matching.methods`
+#: the matching methods a user picks from (the registry in :mod:`brepmatch.methods`
 #: also holds the learned matcher's ablations, for ``evaluate``)
 MethodName = Literal["exact", "overlap", "adjacency", "model", "clr"]
 METHOD_NAMES: tuple[MethodName, ...] = get_args(MethodName)

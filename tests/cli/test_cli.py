@@ -119,7 +119,7 @@ def test_multi_solid_reported(step_file, capsys):
 def test_model_method_without_a_model_is_a_clear_error(tmp_path, capsys, monkeypatch):
     old, new = example_pair()
     monkeypatch.setenv("BREPMATCH_MODEL", str(tmp_path / "missing.safetensors"))
-    from brepmatch.matching import methods
+    from brepmatch import methods
 
     methods._MODELS.clear()
     code, _, err = run(capsys, "match", str(old), str(new), "--method", "model")

@@ -30,7 +30,7 @@ def test_import_brepmatch_is_lazy_and_complete():
 
 
 def test_vocabulary_agrees_with_the_registries():
-    from brepmatch.matching.methods import METHODS
+    from brepmatch.methods import METHODS
     from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
 
     assert set(METHOD_NAMES) <= set(METHODS) and DEFAULT_METHOD in METHOD_NAMES
@@ -51,10 +51,10 @@ def test_a_file_matched_against_itself_never_loads_the_model(tmp_path):
 
     from brepmatch.loading.part import load
     from brepmatch.learning.infer import model_match
-    from brepmatch.matching.methods import _loaded, exact_match, match
+    from brepmatch.methods import exact_match, loaded_model, match
 
     p = load(old)
     got = json.loads((tmp_path / "m.json").read_text())
     assert got["method"] == "model" and got["summary"]["faces"]["matched"] == p.counts()["faces"]
-    want = model_match(_loaded("model"), p, p, exact_match(p, p))
+    want = model_match(loaded_model("model"), p, p, exact_match(p, p))
     assert [(m.original, m.updated) for m in match(p, p).faces] == [(m.original, m.updated) for m in want.faces]

@@ -15,7 +15,7 @@ import pytest
 from brepmatch.cli.main import main
 from brepmatch.features import layout, surfaces
 from brepmatch.loading.part import example_pair, load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.transfer.refs import element_name
 
 FREECAD = shutil.which("freecadcmd") or shutil.which("FreeCADCmd")

@@ -51,7 +51,7 @@ def test_cache_holds_the_seeds_of_inference_and_old_caches_are_rebuilt(dataset, 
     from brepmatch.learning.inputs import save_pair
     from brepmatch.learning.train import build_cache
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import model_seeds
+    from brepmatch.matching.seeds import model_seeds
 
     ids = json.loads((dataset / "splits.json").read_text())["train"][:2]
     files = build_cache(dataset, ids, workers=1, progress=False)

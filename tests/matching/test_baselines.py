@@ -6,7 +6,7 @@ from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.adjacency import adjacency_match
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.methods import METHODS, match
+from brepmatch.methods import METHODS, match
 from brepmatch.matching.overlap import overlap_match
 
 
@@ -55,14 +55,15 @@ def test_methods_are_pluggable_and_respect_seeds():
 
 
 def test_seed_subsets_for_the_ablations_are_fixed_fractions():
-    from brepmatch.matching.methods import THRESHOLDED, _seed_subset
+    from brepmatch.methods import THRESHOLDED
+    from brepmatch.matching.seeds import seed_subset
     from brepmatch.matching.result import Match, Matches
 
     base = Matches(faces=[Match(i, i + 1) for i in range(20)], edges=[Match(i, i) for i in range(7)])
-    half = _seed_subset(base, 0.3)
+    half = seed_subset(base, 0.3)
     assert len(half.faces) == 6 and len(half.edges) == 2 and half.vertices == []
-    assert set(half.faces) <= set(base.faces) and _seed_subset(base, 0.3).faces == half.faces
-    assert _seed_subset(base, 0.0).faces == [] and _seed_subset(base, 1.0).faces == base.faces
+    assert set(half.faces) <= set(base.faces) and seed_subset(base, 0.3).faces == half.faces
+    assert seed_subset(base, 0.0).faces == [] and seed_subset(base, 1.0).faces == base.faces
     assert {
         "model",
         "clr",

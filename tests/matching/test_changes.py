@@ -8,7 +8,7 @@ import parts
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.alignment import rotation_about
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.matching.result import KINDS, Match, Matches
 
 

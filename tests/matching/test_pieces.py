@@ -8,7 +8,7 @@ import parts
 from brepmatch.evaluation.metrics import classify
 from brepmatch.kernel.placement import closed_faces_split
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.matching.result import Match, Matches
 
 

@@ -15,7 +15,7 @@ from brepmatch.features import layout
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape, placed
 from brepmatch.matching.alignment import Alignment, random_motion, read_transform, rotation_about, rotation_angle_deg
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.matching.registration import kabsch, register
 from brepmatch.matching.result import from_json, to_json
 

@@ -66,7 +66,7 @@ def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path
     from brepmatch import read_matches
     from brepmatch.errors import BadInputError as _Bad
     from brepmatch.loading.part import from_shape
-    from brepmatch.matching.methods import match
+    from brepmatch.methods import match
     from brepmatch.matching.result import read_for_parts, to_json
 
     original, updated = example_parts
@@ -91,7 +91,7 @@ def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path
 def test_version_2_file_lists_changes_added_removed_and_a_summary(example_parts):
     """What a program needs without joining two inspect outputs: each match's change, the
     unmatched entities of both sides, and counts; the whole file follows the JSON Schema."""
-    from brepmatch.matching.methods import match
+    from brepmatch.methods import match
     from brepmatch.matching.result import KINDS, to_json, validate
 
     original, updated = example_parts

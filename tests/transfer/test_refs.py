@@ -7,7 +7,7 @@ import pytest
 import parts
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.transfer.refs import resolve
 
 

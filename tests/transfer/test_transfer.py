@@ -12,7 +12,7 @@ from brepmatch.kernel.io import write_step
 from brepmatch.kernel.topology import entity_lists
 from brepmatch.kernel.xde import write_step_with_attributes
 from brepmatch.loading.part import load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.transfer.write import write_transferred
 
 CORPUS = Path(__file__).resolve().parents[2] / ".." / "shared" / "corpus"

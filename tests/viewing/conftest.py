@@ -3,7 +3,7 @@ import threading
 import pytest
 
 from brepmatch.loading.part import example_pair, load
-from brepmatch.matching.methods import match
+from brepmatch.methods import match
 from brepmatch.matching.result import to_json, write_json_atomic
 
 

@@ -116,7 +116,7 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
         written = report.plots(pool, out, "all") + report.plots(pool, out, "unsettled")
         if args.renders > 0 and methods:
             from brepmatch.evaluation.gallery import render_worst
-            from brepmatch.matching.methods import THRESHOLDED
+            from brepmatch.methods import THRESHOLDED
 
             last = methods[-1]
             t = (0.7 if 0.7 in thresholds else thresholds[-1]) if last in THRESHOLDED else None

@@ -69,7 +69,7 @@ def _align(args):
 
 def run(args) -> int:
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import METHODS, match
+    from brepmatch.methods import METHODS, match
     from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
 
     if args.threshold is not None and not 0.0 <= args.threshold <= 1.0:

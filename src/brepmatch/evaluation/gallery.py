@@ -23,7 +23,7 @@ def render_worst(
 ) -> list[Path]:
     """Render the worst pairs of ``method`` into ``out/worst`` (one PNG per pair)."""
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import match
+    from brepmatch.methods import match
     from brepmatch.viewing.render import render
 
     written = []

@@ -20,7 +20,8 @@ from brepmatch.errors import BadInputError
 from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.methods import METHODS, THRESHOLDED, aligned, match
+from brepmatch.matching.prepare import aligned
+from brepmatch.methods import METHODS, THRESHOLDED, match
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
 

@@ -71,7 +71,7 @@ def update(document: str, part: str, new_file: str, output: str, method: str | N
     """Update ``part`` of ``document`` to ``new_file`` and save as ``output`` (see the module)."""
     from brepmatch.kernel.io import write_brep
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import DEFAULT_METHOD, match
+    from brepmatch.methods import DEFAULT_METHOD, match
     from brepmatch.transfer.refs import resolve
 
     doc = Path(document)

@@ -54,7 +54,7 @@ def _cache_one(args) -> tuple[str, str | None]:
     """Cache one pair; returns its name and an error message (None when cached)."""
     pair_dir, cache = args
     from brepmatch.loading.part import load
-    from brepmatch.matching.methods import model_seeds
+    from brepmatch.matching.seeds import model_seeds
     from brepmatch.matching.result import read_for_parts
 
     try:

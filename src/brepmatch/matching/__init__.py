@@ -1,1 +1,2 @@
-"""Matching: the matcher interface, the matches file, and the matching methods."""
+"""Matching: the matches and their file, exact matching, the baselines, registration, splits
+and merges, changes. The method registry is one layer up (:mod:`brepmatch.methods`)."""

@@ -18,9 +18,9 @@ def warm(threads: int) -> None:
     from brepmatch.threads import configure
 
     configure(threads)
-    from brepmatch.matching.methods import _loaded
+    from brepmatch.methods import loaded_model
 
-    _loaded("model")
+    loaded_model("model")
 
 
 def _guarded(fn, *args) -> Outcome:
@@ -37,7 +37,7 @@ def match_job(original: str, updated: str, method: str, threshold: float | None,
 
     def run() -> dict:
         from brepmatch.loading.part import load
-        from brepmatch.matching.methods import match
+        from brepmatch.methods import match
         from brepmatch.matching.result import to_json
 
         a, b = load(original), load(updated)
@@ -62,7 +62,7 @@ def transfer_job(original: str, updated: str, refs: list | None, out: str | None
 
     def run() -> dict:
         from brepmatch.loading.part import load
-        from brepmatch.matching.methods import match
+        from brepmatch.methods import match
         from brepmatch.transfer.refs import check_refs, resolve
         from brepmatch.transfer.write import write_transferred
 

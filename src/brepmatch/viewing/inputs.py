@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from brepmatch.matching.methods import DEFAULT_METHOD, match
+from brepmatch.methods import DEFAULT_METHOD, match
 from brepmatch.matching.result import Matches, read_for_parts
 
 

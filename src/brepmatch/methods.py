@@ -1,22 +1,27 @@
-"""The matcher interface and the registry of methods (``brepmatch match --method NAME``).
+"""The matcher interface, the registry of methods (``brepmatch match --method NAME``) and
+:func:`match`, which runs one on a pair.
 
 A matcher takes two loaded parts, optional seed matches and a threshold, and returns
-one-to-one :class:`~brepmatch.matching.result.Matches` with scores in [0, 1].
+one-to-one :class:`~brepmatch.matching.result.Matches` with scores in [0, 1]. The registry
+sits above :mod:`brepmatch.matching` and :mod:`brepmatch.learning` (the learned matcher is one
+of its methods), so neither of them imports the other's callers.
 """
 
 from __future__ import annotations
 
 from typing import Callable, Protocol
 
-import numpy as np
-
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.changes import with_changes
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.pieces import with_pieces
-from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.matching.prepare import aligned, with_regions
+from brepmatch.matching.result import Matches
+from brepmatch.matching.seeds import merge_seeds, seed_subset, seeded_base, settled, with_translated
 from brepmatch.vocabulary import DEFAULT_METHOD
+
+__all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "register"]
 
 
 class Matcher(Protocol):
@@ -31,46 +36,26 @@ class Matcher(Protocol):
     ) -> Matches: ...
 
 
-def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
-    """Seeds first (kept as given, source ``seed``), then every found match that touches no
-    seeded index. The result is one-to-one."""
-    if seeds is None:
-        return found
-    out = Matches(method=found.method, threshold=found.threshold)
-    for kind in KINDS:
-        given = [Match(m.original, m.updated, 1.0, "seed", m.also) for m in seeds.of(kind)]
-        used_a = {m.original for m in given}
-        used_b = {m.updated for m in given}
-        rest = [m for m in found.of(kind) if m.original not in used_a and m.updated not in used_b]
-        setattr(out, kind, given + rest)
-    return out
-
-
-def _seeded_base(original, updated, seeds, delta) -> Matches:
-    """Exact matches with the seeds put first (seeds win any conflict)."""
-    return merge_seeds(seeds, exact_match(original, updated, delta=delta))
-
-
 def _exact(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
-    return _seeded_base(original, updated, seeds, delta)
+    return seeded_base(original, updated, seeds, delta)
 
 
 def _overlap(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.matching.overlap import overlap_match
 
-    return overlap_match(original, updated, delta=delta, base=_seeded_base(original, updated, seeds, delta))
+    return overlap_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
 def _adjacency(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.matching.adjacency import adjacency_match
 
-    return adjacency_match(original, updated, delta=delta, base=_seeded_base(original, updated, seeds, delta))
+    return adjacency_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
 _MODELS: dict[str, object] = {}
 
 
-def _loaded(kind: str):
+def loaded_model(kind: str):
     """The shipped model of ``kind`` (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL`` override)."""
     import os
 
@@ -81,49 +66,6 @@ def _loaded(kind: str):
         default = SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors")
         _MODELS[kind] = load_model(os.environ.get(env) or default, kind=kind)[0]
     return _MODELS[kind]
-
-
-def _seed_subset(base: Matches, fraction: float) -> Matches:
-    """A fixed pseudo-random ``fraction`` of the exact matches of each type (for ablations)."""
-
-    out = Matches(method=base.method, threshold=base.threshold)
-    for kind in KINDS:
-        ms = base.of(kind)
-        keep = np.random.default_rng(0).permutation(len(ms))[: int(round(fraction * len(ms)))]
-        setattr(out, kind, [ms[i] for i in sorted(keep)])
-    return out
-
-
-def with_translated(original, updated, base: Matches, delta: float | None = None) -> Matches:
-    """``base`` plus the matches of rigidly moved regions (:mod:`brepmatch.matching.translated`)
-    among the entities it leaves free: the learned matcher's seeds."""
-    from brepmatch.matching.translated import translated_match
-
-    return joined(base, translated_match(original, updated, base, delta=delta))
-
-
-def joined(first: Matches, more: Matches) -> Matches:
-    """``first``'s matches then ``more``'s (which must be disjoint from them), with ``first``'s
-    method and threshold."""
-    out = Matches(method=first.method, threshold=first.threshold)
-    for kind in KINDS:
-        setattr(out, kind, list(first.of(kind)) + list(more.of(kind)))
-    return out
-
-
-def model_seeds(original, updated, delta: float | None = None) -> Matches:
-    """What ``--method model`` starts from without user seeds: the exact matches plus the
-    translated matches of rigidly moved regions."""
-    return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
-
-
-def settled(original, updated, base: Matches) -> bool:
-    """Whether ``base`` leaves nothing to match: for every entity type, every original or every
-    updated entity is matched."""
-    co, cu = original.counts(), updated.counts()
-    return all(
-        len(set(base.claimed(k, "original"))) >= co[k] or len(set(base.claimed(k, "updated"))) >= cu[k] for k in KINDS
-    )
 
 
 def _model_variant(
@@ -142,7 +84,7 @@ def _model_variant(
         from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
         start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
-        base = merge_seeds(seeds, _seed_subset(start, seed_fraction))
+        base = merge_seeds(seeds, seed_subset(start, seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
@@ -151,7 +93,7 @@ def _model_variant(
         from brepmatch.learning.infer import model_match
 
         return model_match(
-            _loaded("model"),
+            loaded_model("model"),
             original,
             updated,
             base,
@@ -171,9 +113,9 @@ _model = _model_variant()
 def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
 
-    model = _loaded("clr")
+    model = loaded_model("clr")
     t = DEFAULT_THRESHOLD if threshold is None else threshold
-    return clr_match(model, original, updated, _seeded_base(original, updated, seeds, delta), threshold=t)
+    return clr_match(model, original, updated, seeded_base(original, updated, seeds, delta), threshold=t)
 
 
 METHODS: dict[str, Callable[..., Matches]] = {
@@ -205,45 +147,6 @@ THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
 def register(name: str, fn: Callable[..., Matches]) -> None:
     """Add a method to the registry (later issues add overlap, adjacency, clr, model)."""
     METHODS[name] = fn
-
-
-def aligned(original, updated, align: bool | Alignment = True):
-    """(original, updated as matched, alignment). The alignment's motion carries the original
-    onto the updated part (registered when ``align`` is True, :mod:`brepmatch.matching.registration`;
-    given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,
-    so the pair is matched in the original's frame: every method compares positions alike
-    either way, and the learned matcher sees parts as they were designed, as in training."""
-    from brepmatch.loading.part import placed
-    from brepmatch.matching.registration import register
-
-    if isinstance(align, Alignment):
-        alignment = align
-    else:
-        alignment = register(original, updated) if align else Alignment.identity("off")
-    if alignment.applied:
-        updated = placed(updated, np.linalg.inv(alignment.matrix))
-    return original, updated, alignment
-
-
-def with_regions(
-    original, updated, alignment: Alignment, seeds: Matches | None, delta: float | None = None
-) -> Matches | None:
-    """``seeds`` plus the matches of the regions the registration found moved rigidly apart
-    from its motion (``alignment.regions``), each under its translation relative to the motion
-    (in the original's frame), among what exact matching and the earlier regions leave free."""
-    if not alignment.regions:
-        return seeds
-    from brepmatch.matching.exact import Tolerances
-    from brepmatch.matching.translated import confirmed_under
-
-    tol = Tolerances.for_pair(original, updated, delta)
-    r, t = alignment.matrix[:3, :3], alignment.matrix[:3, 3]
-    settled = merge_seeds(seeds, exact_match(original, updated, delta=delta))
-    found = Matches(method="translated")
-    for region in alignment.regions:
-        more = confirmed_under(original, updated, joined(settled, found), r.T @ (region.matrix[:3, 3] - t), tol)
-        found = joined(found, more)
-    return joined(seeds, found) if seeds is not None else found
 
 
 def match(

@@ -1,0 +1,76 @@
+"""The package's layers point down: no module imports one of a higher layer (or of another
+package of its own layer), at module level or inside a function."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "brepmatch"
+
+#: from the bottom up; a module may import modules of lower layers, and of its own package
+LAYERS = (
+    ("brepmatch.vocabulary", "brepmatch.errors"),
+    ("brepmatch.threads", "brepmatch.child", "brepmatch.locking"),
+    ("brepmatch.distributed", "brepmatch.kernel"),
+    ("brepmatch.loading.reader", "brepmatch.loading.graph", "brepmatch.loading.xt"),
+    ("brepmatch.features",),
+    ("brepmatch.loading.part", "brepmatch.loading"),
+    ("brepmatch.matching",),
+    ("brepmatch.learning",),
+    ("brepmatch.methods",),
+    ("brepmatch.synthesis", "brepmatch.transfer", "brepmatch.viewing"),
+    ("brepmatch.evaluation", "brepmatch.integrations", "brepmatch.service", "brepmatch.batch", "brepmatch.api"),
+    ("brepmatch.cli",),
+)
+
+
+def _layer(module: str) -> tuple[int, str] | None:
+    """(layer, the longest prefix naming it) of a module, None for the package itself."""
+    best = None
+    for k, prefixes in enumerate(LAYERS):
+        for p in prefixes:
+            if (module == p or module.startswith(p + ".")) and (best is None or len(p) > len(best[1])):
+                best = (k, p)
+    return best
+
+
+def _module(path: Path) -> str:
+    parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path) -> set[str]:
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return {m for m in out if m.startswith("brepmatch.")}
+
+
+def _package(prefix: str) -> str:
+    return ".".join(prefix.split(".")[:2])
+
+
+def test_every_module_has_a_layer():
+    files = [p for p in SRC.rglob("*.py") if "integrations/freecad" not in p.as_posix()]
+    assert [_module(p) for p in files if _module(p) != "brepmatch" and _layer(_module(p)) is None] == []
+
+
+def test_imports_point_down():
+    wrong = []
+    for path in SRC.rglob("*.py"):
+        if "integrations/freecad" in path.as_posix():  # runs in FreeCAD, imports nothing of ours
+            continue
+        here = _layer(_module(path))
+        if here is None:
+            continue
+        for target in _imports(path):
+            there = _layer(target)
+            if there is None:
+                continue
+            if there[0] > here[0] or (there[0] == here[0] and _package(there[1]) != _package(here[1])):
+                wrong.append(f"{_module(path)} imports {target}")
+    assert sorted(wrong) == []
