@@ -36,9 +36,13 @@ def _get(url):
         return r.status, r.headers.get("Content-Type"), r.read()
 
 
-def _post(url, body):
+def _post(url, body, token=None, headers=None, raw=None):
+    """POST like the viewer's page does: its session token read from the scene."""
+    if token is None:
+        token = json.loads(_get(url.rsplit("api/", 1)[0] + "api/scene")[2])["token"]
+    head = {"Content-Type": "application/json", "X-Brepmatch-Token": token, **(headers or {})}
     req = urllib.request.Request(
-        url, data=json.dumps(body).encode(), method="POST", headers={"Content-Type": "application/json"}
+        url, data=raw if raw is not None else json.dumps(body).encode(), method="POST", headers=head
     )
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
@@ -166,3 +170,63 @@ def test_render_writes_a_png_of_the_pair(bracket, matches_file, tmp_path):
     assert red[0] > 0.8
     if n_unmatched:
         assert reddish[:, 300:].sum() > 50 and reddish[:, :300].sum() < 0.2 * reddish[:, 300:].sum()
+
+
+def test_viewer_refuses_other_hosts_foreign_posts_and_big_bodies(bracket, tmp_path):
+    """DNS rebinding (another Host), a POST from another page (no token, or another Origin)
+    and an oversized body are refused; the review file is untouched by them."""
+    a, b, m = bracket
+    path = tmp_path / "review.json"
+    srv = serve(
+        make_server(scene(a, b, m), port=0, review=rv.new_review(a, b, None, "adjacency"), review_path=str(path))
+    )
+    url = srv.url + "api/review"
+    good = {"kind": "faces", "updated": 0, "verdict": "correct"}
+    try:
+        req = urllib.request.Request(srv.url + "api/scene", headers={"Host": "evil.example:80"})
+        with pytest.raises(urllib.error.HTTPError) as e:
+            urllib.request.urlopen(req, timeout=10)
+        assert e.value.code == 403
+        st, r = _post(url, good, token="")
+        assert st == 403 and "token" in r["error"]
+        st, r = _post(url, good, headers={"Origin": "http://evil.example"})
+        assert st == 403 and "cross-origin" in r["error"]
+        st, r = _post(url, good, headers={"Host": "evil.example"})
+        assert st == 403
+        st, r = _post(url, None, raw=b"{" + b" " * 70_000 + b"}")
+        assert st == 413
+        assert not path.exists()  # nothing was written by the refused requests
+        port = srv.server_address[1]
+        st, r = _post(url, good, headers={"Origin": f"http://127.0.0.1:{port}"})
+        assert st == 200 and json.loads(path.read_text())["judgements"]["faces"]["0"]["verdict"] == "correct"
+    finally:
+        srv.shutdown()
+        srv.server_close()
+
+
+def test_review_writes_are_serialised(bracket, tmp_path):
+    """Judgements posted at once from many threads all land in the file."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    a, b, m = bracket
+    path = tmp_path / "review.json"
+    srv = serve(
+        make_server(scene(a, b, m), port=0, review=rv.new_review(a, b, None, "adjacency"), review_path=str(path))
+    )
+    token = json.loads(_get(srv.url + "api/scene")[2])["token"]
+    try:
+        n = b.counts()["edges"]
+        with ThreadPoolExecutor(8) as ex:
+            codes = list(
+                ex.map(
+                    lambda u: _post(
+                        srv.url + "api/review", {"kind": "edges", "updated": u, "verdict": "correct"}, token
+                    )[0],
+                    range(n),
+                )
+            )
+        assert codes == [200] * n
+        assert len(json.loads(path.read_text())["judgements"]["edges"]) == n
+    finally:
+        srv.shutdown()
+        srv.server_close()

@@ -3,12 +3,19 @@ and, in review mode, the review file's judgements (GET) and new judgements (POST
 
 Binds to 127.0.0.1 unless told otherwise (SPEC). One scene per server; the scene is built
 before the server starts, so the page never waits on the kernel.
+
+Hardened against other web pages in the same browser: a request whose ``Host`` is not the
+address served is refused (DNS rebinding), every POST must carry the session's token (handed
+to the page inside the scene, which another origin cannot read) and, when the browser sends
+one, a same-origin ``Origin``; request bodies are capped at ``MAX_BODY`` bytes, and review
+writes are serialised.
 """
 
 from __future__ import annotations
 
 import errno
 import json
+import secrets
 import threading
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -31,7 +38,8 @@ class ViewerServer(ThreadingHTTPServer):
     daemon_threads = True
 
     def __init__(self, address, scene: dict, review: dict | None, review_path: str | None) -> None:
-        self.scene_bytes = json.dumps(scene).encode()
+        self.token = secrets.token_urlsafe(24)
+        self.scene_bytes = json.dumps({**scene, "token": self.token}).encode()
         self.review = review
         self.review_path = review_path
         self.counts = {"original": scene["original"]["counts"], "updated": scene["updated"]["counts"]}
@@ -42,6 +50,14 @@ class ViewerServer(ThreadingHTTPServer):
     def url(self) -> str:
         host, port = self.server_address[:2]
         return f"http://{host}:{port}/"
+
+    def hosts(self) -> set[str] | None:
+        """The ``Host`` values this server answers (None: any, when bound to every interface)."""
+        host, port = self.server_address[:2]
+        if host in ("0.0.0.0", "::"):
+            return None
+        names = {host, "localhost"} if host in ("127.0.0.1", "::1") else {host}
+        return {f"{n}:{port}" for n in names} | ({f"[{host}]:{port}"} if ":" in host else set())
 
 
 class Handler(BaseHTTPRequestHandler):
@@ -61,7 +77,26 @@ class Handler(BaseHTTPRequestHandler):
     def _json(self, data, status: int = 200) -> None:
         self._send(json.dumps(data).encode(), TYPES[".json"], status)
 
+    def _refused(self) -> bool:
+        """Answer 403 (and return True) for a request with another ``Host``."""
+        hosts = self.server.hosts()
+        if hosts is not None and self.headers.get("Host", "") not in hosts:
+            self._json({"error": "unknown Host: this viewer answers only its own address"}, HTTPStatus.FORBIDDEN)
+            return True
+        return False
+
+    def _foreign_post(self) -> str | None:
+        """Why a POST is not from the viewer's own page (None when it is)."""
+        if not secrets.compare_digest(self.headers.get("X-Brepmatch-Token", ""), self.server.token):
+            return "missing or wrong session token"
+        origin = self.headers.get("Origin")
+        if origin is not None and origin.rstrip("/") != f"http://{self.headers.get('Host', '')}":
+            return f"cross-origin request from {origin}"
+        return None
+
     def do_GET(self) -> None:  # noqa: N802 - http.server API
+        if self._refused():
+            return
         path = self.path.split("?", 1)[0]
         if path in ("/", "/index.html"):
             return self._file(STATIC / "index.html")
@@ -79,12 +114,19 @@ class Handler(BaseHTTPRequestHandler):
         self._json({"error": "not found"}, HTTPStatus.NOT_FOUND)
 
     def do_POST(self) -> None:  # noqa: N802 - http.server API
+        if self._refused():
+            return
+        why = self._foreign_post()
+        if why:
+            return self._json({"error": why}, HTTPStatus.FORBIDDEN)
         if self.path != "/api/review" or self.server.review is None:
             return self._json({"error": "not in review mode"}, HTTPStatus.NOT_FOUND)
         try:
             n = int(self.headers.get("Content-Length", "0"))
-            if not 0 < n <= MAX_BODY:
-                raise ValueError("empty or oversized body")
+            if n > MAX_BODY:
+                return self._json({"error": f"body over {MAX_BODY} bytes"}, HTTPStatus.REQUEST_ENTITY_TOO_LARGE)
+            if n <= 0:
+                raise ValueError("empty body")
             body = json.loads(self.rfile.read(n))
             with self.server.lock:
                 rv.judge(

@@ -419,7 +419,8 @@ async function judge(verdict, original = null) {
   if (!state.review || state.reviewIndex < 0) return;
   const body = { kind: state.reviewKind, updated: state.reviewIndex, verdict: verdict || null, original };
   const status = document.getElementById("review-status");
-  const res = await fetch("/api/review", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const res = await fetch("/api/review", { method: "POST", body: JSON.stringify(body),
+    headers: { "Content-Type": "application/json", "X-Brepmatch-Token": state.data.token } });
   const r = await res.json();
   if (!res.ok) { status.textContent = `not saved: ${r.error}`; return; }
   const js = state.review.judgements[state.reviewKind];
