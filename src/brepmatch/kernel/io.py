@@ -8,6 +8,7 @@ Lengths are millimetres: the STEP and IGES readers convert to the session unit (
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 from OCP.BinTools import BinTools
@@ -97,7 +98,7 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
         check_step_read(reader.ReadFile(str(p)), reader)
         parsed = count_fails(reader.WS().ModelCheckList(True))
         reader.TransferRoots()
-        return one_shape(reader), step_loss_notes(reader, parsed)
+        return one_shape(reader), step_loss_notes(reader, parsed) + step_number_notes(p)
     if fmt == "iges":
         reader = IGESControl_Reader()
         status = reader.ReadFile(str(p))
@@ -120,6 +121,34 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
     if shape is None or shape.IsNull():
         raise KernelReadError("the file holds no geometry")
     return shape, []
+
+
+#: a number beyond this in a STEP point or direction is a damaged one (the loader refuses
+#: geometry beyond 1e6 mm; a point out there that the shape does not reach was lost by it)
+STEP_NUMBER_LIMIT = 1e6
+_STEP_TUPLE = re.compile(rb"(CARTESIAN_POINT|DIRECTION)\s*\(\s*'[^']*'\s*,\s*\(([^)]*)\)")
+
+
+def step_number_notes(path: str | os.PathLike[str]) -> list[str]:
+    """A note when the file's ``CARTESIAN_POINT`` or ``DIRECTION`` entities hold numbers no
+    part has (beyond :data:`STEP_NUMBER_LIMIT`, or not numbers): damage the reader itself
+    does not report, and that can change the shape read (a garbled direction is still a
+    direction, a far point may be trimmed away)."""
+    data = Path(path).read_bytes()
+    bad = 0
+    for m in _STEP_TUPLE.finditer(data):
+        try:
+            values = [abs(float(x)) for x in m.group(2).split(b",")]
+        except ValueError:
+            bad += 1
+            continue
+        bad += any(not v <= STEP_NUMBER_LIMIT for v in values)
+    if not bad:
+        return []
+    return [
+        f"{bad} points or directions in the file hold numbers beyond {STEP_NUMBER_LIMIT:g} "
+        "(damaged numbers?): the shape read may differ from the one written"
+    ]
 
 
 def check_step_read(status, reader) -> None:
@@ -173,8 +202,6 @@ def write_step(shape: TopoDS_Shape, path: str | os.PathLike[str], fixed_time: bo
     if writer.Write(str(path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
         raise OSError(f"could not write STEP file {path}")
     if fixed_time:
-        import re
-
         data = Path(path).read_bytes()
         head, sep, rest = data.partition(b"ENDSEC;")
         head = re.sub(rb"'\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d'", b"'2000-01-01T00:00:00'", head, count=1)

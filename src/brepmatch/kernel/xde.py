@@ -38,6 +38,7 @@ from brepmatch.kernel.io import (
     check_step_read,
     quiet_kernel,
     step_loss_notes,
+    step_number_notes,
 )
 from brepmatch.kernel.topology import _map, entity_lists
 
@@ -111,7 +112,7 @@ def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shap
     if not reader.Transfer(doc):
         raise KernelReadError("the STEP file's shapes could not be transferred")
     shape = _free_shape(doc)
-    return shape, step_loss_notes(plain, parsed), _attributes_of(doc, shape)
+    return shape, step_loss_notes(plain, parsed) + step_number_notes(path), _attributes_of(doc, shape)
 
 
 def _free_shape(doc) -> TopoDS_Shape:

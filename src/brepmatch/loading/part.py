@@ -167,20 +167,56 @@ def check_in_range(feats: Features, path: str) -> None:
         )
 
 
-def from_shape(
-    shape, path: str = "<shape>", sha256: str = "", fmt: str = "shape", warnings: list[str] | None = None
-) -> Part:
-    """Build a :class:`Part` from a kernel shape already in memory (tests, the generator)."""
-    t0 = time.perf_counter()
+def graph_and_features(shape, path: str | None = None) -> tuple:
+    """(entity graph, features) of a shape: the kernel pass over every entity. Refuses a shape
+    with no faces, or with geometry out of range, in one line (:class:`BadInputError`)."""
+    return _analysed(shape, path)[1:]
+
+
+def _analysed(shape, path: str | None) -> tuple[ShapeIndex, EntityGraph, Features]:
     index, raw = extract(shape)
     if len(index.faces) == 0:
         what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
-    t1 = time.perf_counter()
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
         graph, feats = compute(index, raw)
     check_in_range(feats, path)
-    t2 = time.perf_counter()
+    return index, graph, feats
+
+
+def _in_child(path: str):
+    """What the reading child computes after the read: ("ok", graph, features, seconds) or
+    ("bad", message) for a shape refused as such."""
+
+    def run(shape):
+        t = time.perf_counter()
+        try:
+            graph, feats = graph_and_features(shape)
+        except BadInputError as exc:
+            return ("bad", str(exc))  # named without the path: the caller adds it
+        return ("ok", graph, feats, time.perf_counter() - t)
+
+    return run
+
+
+def from_shape(
+    shape,
+    path: str = "<shape>",
+    sha256: str = "",
+    fmt: str = "shape",
+    warnings: list[str] | None = None,
+    derived: tuple | None = None,
+) -> Part:
+    """Build a :class:`Part` from a kernel shape already in memory (tests, the generator).
+    ``derived``: its graph and features already computed (by :func:`load`'s reading child)."""
+    t0 = time.perf_counter()
+    if derived is None:
+        index, graph, feats = _analysed(shape, path)
+        timings = {"features": time.perf_counter() - t0}
+    else:
+        graph, feats, seconds = derived
+        index = extract(shape)[0]  # the kernel handles, in the order the child numbered them
+        timings = {"features": seconds, "index": time.perf_counter() - t0}
     part = Part(
         path=path,
         sha256=sha256,
@@ -189,7 +225,7 @@ def from_shape(
         graph=graph,
         features=feats,
         warnings=list(warnings or []),
-        timings={"graph": t1 - t0, "features": t2 - t1},
+        timings=timings,
     )
     if index.solids == 0:
         part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
@@ -201,17 +237,22 @@ def load(
 ) -> Part:
     """Read a STEP/IGES/BREP/Parasolid text file (mm) and build its entity graph and features.
 
-    ``isolate`` reads in a child process so a kernel crash or hang is a clear error; ``timeout``
-    limits that read (seconds). ``strict`` (default: the ``BREPMATCH_STRICT=1`` environment, which
-    ``--strict`` sets) refuses a file the reader reports losses or repairs for, instead of
-    warning. Raises :class:`BadInputError` for bad input.
+    ``isolate`` reads in a child process, and builds the graph and features there too (the
+    kernel's whole pass over an untrusted shape), so a kernel crash or hang is a clear error;
+    ``timeout`` limits that (seconds). ``strict`` (default: the ``BREPMATCH_STRICT=1``
+    environment, which ``--strict`` sets) refuses a file the reader reports losses or repairs
+    for, instead of warning. Raises :class:`BadInputError` for bad input.
     """
     t0 = time.perf_counter()
-    res = read(path, isolate=isolate, timeout=timeout)
+    res = read(path, isolate=isolate, timeout=timeout, then=_in_child(str(path)))
     if res.warnings and (strict if strict is not None else os.environ.get("BREPMATCH_STRICT") == "1"):
         raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))
+    if res.derived[0] != "ok":
+        raise BadInputError(res.derived[1], str(path))
     t1 = time.perf_counter()
-    part = from_shape(res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings)
+    part = from_shape(
+        res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings, derived=res.derived[1:]
+    )
     part.attributes = res.attributes
     part.timings = {"read": t1 - t0, **part.timings}
     return part

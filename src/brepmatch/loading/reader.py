@@ -13,6 +13,7 @@ import shutil
 import signal
 import tempfile
 from dataclasses import dataclass, field
+from typing import Callable
 from pathlib import Path
 
 from brepmatch.child import call_in_child
@@ -44,6 +45,8 @@ class ReadResult:
     #: per entity type, one dict per entity in index order (STEP names, colours and layers; XT
     #: attributes; None for other formats)
     attributes: dict[str, list[dict]] | None = None
+    #: what ``then`` returned for the shape, computed in the reading child (None without it)
+    derived: object = None
 
 
 def _env_float(name: str, default: float) -> float:
@@ -117,13 +120,14 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
     return shape, None, notes
 
 
-def _child(path: str, fmt: str, out: str) -> tuple:
+def _child(path: str, fmt: str, out: str, then=None) -> tuple:
     from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
         shape, attrs, notes = _read_any(path, fmt)
         write_bin(shape, out)
-        return ("ok", "", attrs, notes)
+        derived = then(shape) if then is not None else None  # a crash here is the child's too
+        return ("ok", "", attrs, notes, derived)
     except KernelReadError as exc:
         return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
@@ -131,12 +135,20 @@ def _child(path: str, fmt: str, out: str) -> tuple:
 
 
 def read(
-    path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None, max_mb: float | None = None
+    path: str | os.PathLike[str],
+    *,
+    isolate: bool = True,
+    timeout: float | None = None,
+    max_mb: float | None = None,
+    then: Callable[[object], object] | None = None,
 ) -> ReadResult:
     """Read a CAD file into one shape (mm), checking it first.
 
     ``isolate`` runs the kernel in a child process (default; set False only for files you
-    wrote yourself). ``timeout`` is in seconds. Raises :class:`BadInputError` on bad input.
+    wrote yourself). ``timeout`` is in seconds. ``then(shape)``, when given, runs right after
+    the read, in the same child: whatever else asks the kernel about an untrusted shape (the
+    part's graph and features) crashes the child, not the caller; its (picklable) result is
+    ``ReadResult.derived``. Raises :class:`BadInputError` on bad input.
     """
     from brepmatch.kernel.io import KernelReadError, read_shape
 
@@ -145,7 +157,7 @@ def read(
     if not isolate:
         try:
             shape, attrs, notes = _read_any(str(p), fmt)
-            return ReadResult(shape, fmt, notes, attrs)
+            return ReadResult(shape, fmt, notes, attrs, then(shape) if then is not None else None)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 
@@ -153,7 +165,7 @@ def read(
     tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
     out = os.path.join(tmp, "shape.bin")
     try:
-        res = call_in_child(_child, str(p), fmt, out, timeout=limit)
+        res = call_in_child(_child, str(p), fmt, out, then, timeout=limit)
         if res.timed_out:
             raise BadInputError(
                 f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
@@ -165,11 +177,11 @@ def read(
         status, text, *extra = res.value
         if status != "ok":
             raise BadInputError(text, name)
-        attrs, notes = extra if extra else (None, [])
+        attrs, notes, derived = extra
         try:
             shape = read_shape(out, "bin")
         except KernelReadError as exc:
             raise BadInputError(f"could not take the shape over from the reader ({exc})", name) from None
-        return ReadResult(shape, fmt, list(notes), attrs)
+        return ReadResult(shape, fmt, list(notes), attrs, derived)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
