@@ -206,15 +206,22 @@ def write_json_atomic(data: dict, path: str | os.PathLike[str]) -> None:
 
 def write_bytes_atomic(data: bytes, path: str | os.PathLike[str]) -> None:
     """Write a file so that ``path`` either keeps its old content or gets the whole new one."""
+    write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
+def write_atomic(path: str | os.PathLike[str], write, suffix: str = "") -> None:
+    """Call ``write(tmp)`` for a temporary file beside ``path`` (ending in ``suffix``, for
+    writers that choose the format by it), then put it in ``path``'s place: ``path`` keeps its
+    old content unless ``write`` finished."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+        write(tmp)
         umask = os.umask(0)
         os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a matches file is an ordinary file
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; an output is an ordinary file
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
