@@ -25,10 +25,9 @@ from OCP.TDataStd import TDataStd_Name
 from OCP.TDF import TDF_Label
 from OCP.TDocStd import TDocStd_Document
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID, TopAbs_VERTEX
-from OCP.BRep import BRep_Builder
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.collections import Sequence_TDF_Label
-from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
+from OCP.TopoDS import TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
 
 from brepmatch.kernel.io import (
@@ -40,6 +39,7 @@ from brepmatch.kernel.io import (
     step_loss_notes,
     step_number_notes,
 )
+from brepmatch.kernel.ops import compound
 from brepmatch.kernel.topology import _map, entity_lists
 
 Attributes = dict[str, list[dict]]
@@ -124,14 +124,7 @@ def _free_shape(doc) -> TopoDS_Shape:
     shapes = [s for s in shapes if not s.IsNull()]
     if not shapes:
         raise KernelReadError("the file holds no geometry")
-    if len(shapes) == 1:
-        return shapes[0]
-    compound = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(compound)
-    for s in shapes:
-        builder.Add(compound, s)
-    return compound
+    return shapes[0] if len(shapes) == 1 else compound(*shapes)
 
 
 def _labels(doc) -> list[TDF_Label]:
