@@ -74,3 +74,16 @@ def test_imports_point_down():
             if there[0] > here[0] or (there[0] == here[0] and _package(there[1]) != _package(here[1])):
                 wrong.append(f"{_module(path)} imports {target}")
     assert sorted(wrong) == []
+
+
+def test_only_the_kernel_imports_opencascade():
+    """OCP stays behind ``brepmatch.kernel``: the rest deals in numpy arrays and plain data."""
+    found = []
+    for path in SRC.rglob("*.py"):
+        if _module(path).startswith("brepmatch.kernel"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            names += [a.name for a in node.names] if isinstance(node, ast.Import) else []
+            found += [f"{_module(path)} imports {n}" for n in names if n == "OCP" or n.startswith("OCP.")]
+    assert found == []

@@ -21,7 +21,7 @@ from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import merge_seeds, seed_subset, seeded_base, settled, with_translated
 from brepmatch.vocabulary import DEFAULT_METHOD
 
-__all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "register"]
+__all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "model_variant", "register"]
 
 
 class Matcher(Protocol):
@@ -68,7 +68,7 @@ def loaded_model(kind: str):
     return _MODELS[kind]
 
 
-def _model_variant(
+def model_variant(
     iterate: bool = True,
     condition: bool = True,
     seed_fraction: float = 1.0,
@@ -78,7 +78,8 @@ def _model_variant(
     adjacency: bool = False,
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
-    changed). ``adjacency``: seeded with adjacency propagation's matches instead of the exact ones."""
+    changed; :mod:`brepmatch.evaluation.ablations`). ``adjacency``: seeded with adjacency
+    propagation's matches instead of the exact ones."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
@@ -107,7 +108,7 @@ def _model_variant(
     return run
 
 
-_model = _model_variant()
+_model = model_variant()
 
 
 def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
@@ -125,23 +126,8 @@ METHODS: dict[str, Callable[..., Matches]] = {
     "model": _model,
     "clr": _clr,
 }
-#: ablations of the learned matcher, for ``evaluate``: seeded with exact matches only (no
-#: translated ones), and from there: without the shift-predicted candidates (static candidates
-#: only); without the ambiguity margin, and from there single-shot scoring, matches hidden from
-#: the model, only 30 % / none of the exact matches as seeds
-ABLATIONS: dict[str, Callable[..., Matches]] = {
-    "model-untranslated": _model_variant(translated=False),
-    "model-static": _model_variant(shifted=False, translated=False),
-    "model-nomargin": _model_variant(margin=0.0, translated=False),
-    "model-single": _model_variant(iterate=False, margin=0.0, translated=False),
-    "model-nocond": _model_variant(condition=False, margin=0.0, translated=False),
-    "model-seed30": _model_variant(seed_fraction=0.3, margin=0.0, translated=False),
-    "model-seed0": _model_variant(seed_fraction=0.0, margin=0.0, translated=False),
-    "model-adjacency": _model_variant(adjacency=True),
-}
-METHODS.update(ABLATIONS)
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
-THRESHOLDED: set[str] = {"model", "clr", *ABLATIONS}
+THRESHOLDED: set[str] = {"model", "clr"}
 
 
 def register(name: str, fn: Callable[..., Matches]) -> None:
@@ -158,16 +144,18 @@ def match(
     threshold: float | None = None,
     delta: float | None = None,
     align: bool | Alignment = True,
+    matcher: Matcher | None = None,
 ) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
     split by an edit are then added as ``also``, merged ones as ``merged``
     (:mod:`brepmatch.matching.pieces`), and each match says how it changed
-    (:mod:`brepmatch.matching.changes`). Indices refer to the parts as loaded."""
-    try:
-        fn = METHODS[method]
-    except KeyError:
-        raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})") from None
+    (:mod:`brepmatch.matching.changes`). Indices refer to the parts as loaded. ``matcher``
+    runs instead of the registry's ``method`` (recorded under that name: an evaluation
+    ablation)."""
+    fn = matcher or METHODS.get(method)
+    if fn is None:
+        raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
     result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta), delta)

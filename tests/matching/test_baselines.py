@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 import parts
 from brepmatch.features.layout import EDGE, FACE
@@ -55,7 +56,7 @@ def test_methods_are_pluggable_and_respect_seeds():
 
 
 def test_seed_subsets_for_the_ablations_are_fixed_fractions():
-    from brepmatch.methods import THRESHOLDED
+    from brepmatch.evaluation.ablations import EVALUATED_THRESHOLDED
     from brepmatch.matching.seeds import seed_subset
     from brepmatch.matching.result import Match, Matches
 
@@ -72,4 +73,17 @@ def test_seed_subsets_for_the_ablations_are_fixed_fractions():
         "model-seed30",
         "model-seed0",
         "model-nomargin",
-    } <= THRESHOLDED
+    } <= EVALUATED_THRESHOLDED
+
+
+def test_user_methods_are_the_real_ones_and_ablations_are_for_evaluate(capsys):
+    from brepmatch.cli.main import main
+    from brepmatch.evaluation.ablations import ABLATIONS, EVALUATED
+    from brepmatch.vocabulary import METHOD_NAMES
+
+    assert tuple(METHODS) == METHOD_NAMES
+    assert set(EVALUATED) == set(METHODS) | set(ABLATIONS) and not set(ABLATIONS) & set(METHODS)
+    old, new = __import__("brepmatch").example_pair()
+    with pytest.raises(SystemExit) as exit_:
+        main(["match", str(old), str(new), "--method", "model-adjacency"])
+    assert exit_.value.code == 2 and "invalid choice" in capsys.readouterr().err

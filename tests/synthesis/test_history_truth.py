@@ -9,7 +9,7 @@ from brepmatch.features.layout import EDGE, FACE
 from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape
 from brepmatch.synthesis import edits as ed
-from brepmatch.synthesis.history import History
+from brepmatch.kernel.history import History
 from brepmatch.synthesis.variation import truth
 
 KINDS = ("faces", "edges", "vertices")
@@ -159,3 +159,48 @@ def test_offset_group_edit_keeps_the_part_one_valid_solid():
         assert all(f in t["faces"] for f in params["faces"])  # every moved face keeps its partner
         made += 1
     assert made >= 6
+
+
+def test_wall_extent_is_the_height_of_the_walls_next_to_a_group():
+    """Slotted block: the walls next to one top face are 20 mm tall; those next to the slot
+    floor are 15 (the slot's sides) and 20 (the front and back), median 17.5."""
+    src = from_shape(parts.slotted_block())
+    up = np.array([0.0, 0.0, 1.0])
+    assert np.isclose(ed._wall_extent(src, _top_faces(src, 20.0)[:1], up), 20.0)
+    assert np.isclose(ed._wall_extent(src, _top_faces(src, 5.0), up), 17.5)
+
+
+def test_offset_group_draws_distances_from_the_part_or_from_the_walls():
+    src = from_shape(parts.slotted_block())
+    seen = set()
+    for seed in range(16):
+        hist = History(src.index)
+        try:
+            _, params = ed.offset_group(src.shape, src, np.random.default_rng(seed), hist)
+        except (ed.EditFailed, ops.OpFailed):
+            continue
+        seen.add(params["scale"])
+        if params["scale"] == "walls":
+            f = params["faces"][0]
+            n = np.cross(src.features.surfaces.frame[f, 1], src.features.surfaces.frame[f, 2])
+            walls = ed._wall_extent(src, params["faces"], n / np.linalg.norm(n))
+            lo, hi_out, hi_in = ed.LOCAL_REACH
+            d = params["distance"]
+            assert lo * walls - 1e-9 <= abs(d) <= (hi_out if d > 0 else hi_in) * walls + 1e-9
+    assert seen == {"walls", "part"}
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_a_log_stretch_lengthens_the_part_by_its_distance(seed):
+    """Stretching a box with log-drawn reach: the extent along the axis changes by exactly the
+    distance, shrinking never removes the near side, and every face keeps its partner."""
+    src = from_shape(parts.box(30.0, 20.0, 10.0))
+    hist = History(src.index)
+    shape, p = ed.stretch(src.shape, src, np.random.default_rng(seed), hist, reach=(0.1, 3.0), log=True)
+    up, t = _truth(src, hist, shape)
+    ext = lambda part: np.ptp(part.features.vertex[:, p["axis"]])  # noqa: E731
+    assert np.isclose(ext(up), ext(src) + p["distance"], atol=1e-6)
+    assert ext(up) > 0.05 * ext(src)
+    assert 0.1 * ext(src) * 0.6 - 1e-9 <= abs(p["distance"]) <= 3.0 * ext(src) + 1e-9
+    assert len(t["faces"]) == 6 == up.counts()["faces"]

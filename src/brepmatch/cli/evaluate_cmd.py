@@ -116,10 +116,10 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
         written = report.plots(pool, out, "all") + report.plots(pool, out, "unsettled")
         if args.renders > 0 and methods:
             from brepmatch.evaluation.gallery import render_worst
-            from brepmatch.methods import THRESHOLDED
+            from brepmatch.evaluation.ablations import EVALUATED_THRESHOLDED
 
             last = methods[-1]
-            t = (0.7 if 0.7 in thresholds else thresholds[-1]) if last in THRESHOLDED else None
+            t = (0.7 if 0.7 in thresholds else thresholds[-1]) if last in EVALUATED_THRESHOLDED else None
             written += render_worst(args.dataset, records, last, t, out, args.renders)
         if not args.quiet:
             print("wrote " + ", ".join(str(p) for p in [out / "metrics.csv", out / "pairs.csv", *written]))

@@ -49,6 +49,12 @@ def add_parser(sub):
         help="start no new part after N seconds (the card covers what is done; rerun to continue)",
     )
     p.add_argument("--max-faces", type=int, default=None, help="skip source parts with more faces than this")
+    p.add_argument(
+        "--shapes",
+        default="plate,bracket,housing",
+        help="procedural kinds to draw the --procedural parts from: plate, bracket, housing, shaft, flange, "
+        "rounded, or all (default plate,bracket,housing)",
+    )
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
 
@@ -77,6 +83,7 @@ def run(args) -> int:
             time_limit=args.time_limit,
             max_faces=args.max_faces,
             cluster=args.cluster,
+            shapes=_shapes(args.shapes),
         )
     if not args.quiet:
         print(
@@ -93,3 +100,11 @@ def run(args) -> int:
             + ", ".join(f"{k} {100 * v:.1f}%" for k, v in card["share_of_truth_found_by_exact"].items())
         )
     return 0
+
+
+def _shapes(text: str) -> tuple[str, ...]:
+    if text == "all":
+        from brepmatch.synthesis.procedural import ROUND_KINDS
+
+        return ROUND_KINDS
+    return tuple(x for x in text.split(",") if x)

@@ -21,7 +21,8 @@ from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.prepare import aligned
-from brepmatch.methods import METHODS, THRESHOLDED, match
+from brepmatch.evaluation.ablations import EVALUATED, EVALUATED_THRESHOLDED
+from brepmatch.methods import match
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
 
@@ -68,9 +69,9 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     unsettled = {k: set(range(n[k])) - {m.updated for m in settled.of(k)} for k in KINDS}
     out = []
     for method in methods:
-        for t in thresholds if method in THRESHOLDED else [None]:
+        for t in thresholds if method in EVALUATED_THRESHOLDED else [None]:
             t0 = time.perf_counter()
-            pred = match(orig, upd, method, threshold=t, align=alignment)
+            pred = match(orig, upd, method, threshold=t, align=alignment, matcher=EVALUATED[method])
             dt = time.perf_counter() - t0
             for subset, sel in (("all", None), ("unsettled", unsettled)):
                 for kind, c in classify(pred, truth, n, sel, skip, split).items():
@@ -109,9 +110,9 @@ def evaluate(
     ``cluster`` (a Dask scheduler address) or ``workers`` > 1 (a local Dask cluster) spread the
     pairs over processes (:mod:`brepmatch.distributed`); the records are the same and in the
     same order either way."""
-    unknown = [m for m in methods if m not in METHODS]
+    unknown = [m for m in methods if m not in EVALUATED]
     if unknown:
-        raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(METHODS))})")
+        raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(EVALUATED))})")
     pairs = dataset_pairs(dataset, split)[:limit]
     if not pairs:
         raise BadInputError(f"no pairs in split {split!r}", dataset)

@@ -24,9 +24,14 @@ from OCP.GC import GC_MakeCircle
 from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
-from OCP.TopAbs import TopAbs_SOLID
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
+from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+from OCP.TopoDS import TopoDS
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+
+from brepmatch.kernel.history import shape_map
 
 FUZZY = 1e-5  # mm: booleans treat gaps this small as contact
 
@@ -351,3 +356,38 @@ def self_intersects(shape) -> bool:
 
 def is_valid(shape) -> bool:
     return BRepCheck_Analyzer(shape).IsValid()
+
+
+def first_vertex(edge):
+    """The first vertex of ``edge`` (a circle's own vertex)."""
+    return TopExp.FirstVertex_s(TopoDS.Edge(edge))
+
+
+def cylinder_parts(cyl_solid) -> tuple[object, dict]:
+    """The lateral face of a primitive cylinder (from :func:`cylinder`) and its edges by role:
+    ``"bottom"`` and ``"top"`` circles (in order along the axis) and the ``"seam"``."""
+    lateral = _lateral_face(cyl_solid)
+    axis = np.array(BRepAdaptor_Surface(lateral).Cylinder().Axis().Direction().Coord())
+    em = shape_map(lateral, "edges")
+    circles, rims = [], {}
+    for i in range(1, em.Extent() + 1):
+        e = em.FindKey(i)
+        c = BRepAdaptor_Curve(TopoDS.Edge(e))
+        if c.GetType() == GeomAbs_CurveType.GeomAbs_Circle:
+            circles.append((float(np.dot(c.Circle().Location().Coord(), axis)), i, e))
+        else:
+            rims["seam"] = e
+    if len(circles) == 2:
+        circles.sort(key=lambda t: (t[0], t[1]))
+        rims["bottom"], rims["top"] = circles[0][2], circles[1][2]
+    return lateral, rims
+
+
+def _lateral_face(cyl_solid):
+    ex = TopExp_Explorer(cyl_solid, TopAbs_FACE)
+    while ex.More():
+        face = TopoDS.Face(ex.Current())
+        if BRepAdaptor_Surface(face).GetType() == GeomAbs_SurfaceType.GeomAbs_Cylinder:
+            return face
+        ex.Next()
+    raise OpFailed("cylinder without a lateral face")

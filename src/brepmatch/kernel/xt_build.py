@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepTools import BRepTools
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepLib import BRepLib
 from OCP.BRepOffsetAPI import BRepOffsetAPI_MakeFilling
@@ -40,19 +41,22 @@ from OCP.Geom import (
     Geom_Line,
     Geom_OffsetSurface,
     Geom_Plane,
+    Geom_RectangularTrimmedSurface,
     Geom_SphericalSurface,
     Geom_SurfaceOfLinearExtrusion,
     Geom_SurfaceOfRevolution,
     Geom_ToroidalSurface,
 )
 from OCP.Geom2d import Geom2d_BSplineCurve
-from OCP.GeomAPI import GeomAPI_Interpolate, GeomAPI_ProjectPointOnCurve
+from OCP.GeomAPI import GeomAPI_Interpolate, GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
 from OCP.GeomLProp import GeomLProp_SLProps
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Ax3, gp_Circ, gp_Dir, gp_Elips, gp_Pnt, gp_Pnt2d
 from OCP.ShapeFix import ShapeFix_Edge, ShapeFix_Shape
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_VERTEX
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
+
+from brepmatch.kernel.topology import entity_positions
 
 MM = 1000.0  # mm per metre: XT lengths (and length parameters) are in metres
 TOL = 1e-4  # mm; XT's default linear resolution is 1e-8 m
@@ -728,3 +732,72 @@ def centre(s) -> np.ndarray:
         BRepGProp.LinearProperties_s(s, g)
     c = g.CentreOfMass()
     return np.array([c.X(), c.Y(), c.Z()])
+
+
+def trace_split_edges(built: Built, col: list) -> None:
+    """Edges a repair split (a seam added across them): every piece is traced to the XT edge."""
+
+    def final_edges(shape, depth: int = 0) -> list:
+        if built.context is not None and depth < 8:
+            value = built.context.Value(shape)
+            if not value.IsSame(shape):
+                shape = value
+                if shape.ShapeType() == TopAbs_EDGE:
+                    return final_edges(shape, depth + 1)
+        if shape.ShapeType() == TopAbs_EDGE:
+            return [shape]
+        out = []
+        exp = TopExp_Explorer(shape, TopAbs_EDGE)
+        while exp.More():
+            out += final_edges(exp.Current(), depth + 1)
+            exp.Next()
+        return out
+
+    placed = {node for node in col if node is not None}
+    pieces = {}
+    for node, s in built.edges.items():
+        if node in placed:
+            continue
+        for k, piece in enumerate(final_edges(built.before.get((id(built.edges), node), s))):
+            pieces[(node, k)] = piece
+    for (node, _), i in entity_positions(built.shape, pieces).items():
+        if col[i] is None:
+            col[i] = node
+
+
+def match_by_surface(built: Built, col: list, faces: list) -> None:
+    """Faces a repair rebuilt: the XT face whose surface the kernel face lies on.
+
+    First by identity (the repair kept the surface object, perhaps wrapped in a trimmed
+    surface), then by geometry: the same surface class, and a point inside the kernel face
+    lying on the XT face's surface; a geometric match must be unique among the free faces.
+    """
+    placed = {node for node in col if node is not None}
+    free = {node: s for node, s in built.surfaces.items() if node not in placed}
+    by_id = {id(s): node for node, s in free.items()}
+    pending = []
+    for i, f in enumerate(faces):
+        if col[i] is not None:
+            continue
+        surf = BRep_Tool.Surface_s(TopoDS.Face(f))
+        while isinstance(surf, Geom_RectangularTrimmedSurface) and id(surf) not in by_id:
+            surf = surf.BasisSurface()  # a repair may wrap the surface it was given
+        node = by_id.pop(id(surf), None)
+        if node is not None:
+            col[i] = node
+            free.pop(node)
+        else:
+            pending.append((i, surf))
+    for i, surf in pending:
+        u0, u1, v0, v1 = BRepTools.UVBounds_s(TopoDS.Face(faces[i]))
+        q = surf.Value(0.5 * (u0 + u1), 0.5 * (v0 + v1))
+        hits = []
+        for node, s in free.items():
+            if type(s) is not type(surf) or isinstance(s, Geom_OffsetSurface):
+                continue
+            proj = GeomAPI_ProjectPointOnSurf(q, s)
+            if proj.NbPoints() and proj.LowerDistance() < 1e-3:
+                hits.append(node)
+        if len(hits) == 1:
+            col[i] = hits[0]
+            free.pop(hits[0])

@@ -30,7 +30,7 @@ from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.vocabulary import DATASET_KINDS
 from brepmatch.synthesis import procedural
-from brepmatch.synthesis.history import KINDS
+from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
@@ -44,11 +44,15 @@ class Source:
     key: str  # split key: all versions of one part share it
     path: str | None  # corpus file, or None for a procedural part
     seed: int = 0  # procedural seed
+    shapes: tuple[str, ...] = procedural.KINDS  # procedural kinds drawn from
 
 
-def list_sources(corpus: str | None, procedural_count: int = 0) -> list[Source]:
+def list_sources(
+    corpus: str | None, procedural_count: int = 0, shapes: tuple[str, ...] = procedural.KINDS
+) -> list[Source]:
     """Every STEP file under ``corpus`` (split key repo + path from its MANIFEST.json when there
-    is one) and ``procedural_count`` procedural parts, in a fixed order."""
+    is one) and ``procedural_count`` procedural parts drawn from the kinds ``shapes``, in a
+    fixed order."""
     out: list[Source] = []
     if corpus:
         root = Path(corpus)
@@ -66,7 +70,10 @@ def list_sources(corpus: str | None, procedural_count: int = 0) -> list[Source]:
         ids = [s.id for s in out]
         if len(set(ids)) != len(ids):  # disambiguate equal stems in different folders
             out = [Source(id=f"{s.id}_{zlib.crc32(s.path.encode()):08x}", key=s.key, path=s.path) for s in out]
-    out += [Source(id=f"proc{k:04d}", key=f"procedural/{k}", path=None, seed=k) for k in range(procedural_count)]
+    out += [
+        Source(id=f"proc{k:04d}", key=f"procedural/{k}", path=None, seed=k, shapes=shapes)
+        for k in range(procedural_count)
+    ]
     return out
 
 
@@ -142,7 +149,7 @@ def run_part(
         if src.path:
             source = load(src.path, isolate=False)
         else:
-            source = from_shape(procedural.make_part(src.seed), path=src.id)
+            source = from_shape(procedural.make_part(src.seed, kinds=src.shapes), path=src.id)
     except (BadInputError, ops.OpFailed) as exc:
         res["skipped"] = f"unreadable: {str(exc).split(': ', 1)[-1]}"
         return res
@@ -299,6 +306,7 @@ def generate(
     time_limit: float | None = None,
     max_faces: int | None = None,
     cluster: str | None = None,
+    shapes: tuple[str, ...] = procedural.KINDS,
 ) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
@@ -310,13 +318,18 @@ def generate(
     finish, the card is written, and a rerun continues. ``max_faces``: skip source parts
     with more faces (the released variations are of small parts). ``cluster`` (a Dask
     scheduler address) or ``workers`` > 1 (a local Dask cluster) generate the parts in
-    parallel (:mod:`brepmatch.distributed`); the files are the same either way."""
+    parallel (:mod:`brepmatch.distributed`); the files are the same either way. ``shapes``:
+    the procedural kinds the ``procedural_count`` parts are drawn from
+    (:data:`~brepmatch.synthesis.procedural.ROUND_KINDS`)."""
     if kind not in DATASET_KINDS:
         raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
     if not 1 <= lo <= hi:
         raise BadInputError(f"bad --variations {lo}-{hi}")
-    sources = list_sources(corpus, procedural_count)[:: max(1, every)]
+    bad = sorted(set(shapes) - set(procedural.ROUND_KINDS))
+    if bad or not shapes:
+        raise BadInputError(f"--shapes takes {', '.join(procedural.ROUND_KINDS)}, got {','.join(bad) or 'nothing'}")
+    sources = list_sources(corpus, procedural_count, tuple(shapes))[:: max(1, every)]
     if limit is not None:
         sources = sources[:limit]
     if not sources:
@@ -336,6 +349,7 @@ def generate(
         "variations": [lo, hi],
         "every": max(1, every),
         **({"max_faces": max_faces} if max_faces is not None else {}),
+        **({"shapes": list(shapes)} if tuple(shapes) != procedural.KINDS else {}),
     }
     cfg_file = root / ".work" / "config.json"
     extend = False

@@ -24,7 +24,7 @@ import numpy as np
 
 from brepmatch.features import layout, surfaces
 from brepmatch.kernel import ops
-from brepmatch.synthesis.history import History
+from brepmatch.kernel.history import History
 
 F, E = layout.FACE, layout.EDGE
 
@@ -163,61 +163,16 @@ def _replace_hole(shape, part, hist: History, f: int, new_base, radius: float):
     plug = ops.cylinder(base, axis, r, h)
     shape = _finish(shape, hist, ops.fuse(shape, plug))
     tool = ops.cylinder(new_base, axis, radius, h)
-    lateral, rims = _cylinder_parts(tool)
+    lateral, rims = ops.cylinder_parts(tool)
     hist.add("faces", owners["face"], lateral)
     for role, es in ends.items():
         if role in rims:
             hist.add("edges", es, rims[role])
-    from OCP.TopExp import TopExp
-    from OCP.TopoDS import TopoDS
-
     for role, vs in corners.items():
         if len(vs) == 1 and role in rims:  # one vertex on that rim: the circle's own vertex
-            hist.add("vertices", vs, TopExp.FirstVertex_s(TopoDS.Edge(rims[role])))
+            hist.add("vertices", vs, ops.first_vertex(rims[role]))
     shape = _finish(shape, hist, ops.cut(shape, tool))
     return _unified(shape, hist)
-
-
-def _cylinder_parts(cyl_solid):
-    """The lateral face of a primitive cylinder and its edges by role: "bottom" and "top"
-    circles (along the axis) and the "seam"."""
-    from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_CurveType
-    from OCP.TopoDS import TopoDS
-
-    from brepmatch.synthesis.history import shape_map
-
-    lateral = _lateral_face(cyl_solid)
-    axis = np.array(BRepAdaptor_Surface(lateral).Cylinder().Axis().Direction().Coord())
-    em = shape_map(lateral, "edges")
-    circles, rims = [], {}
-    for i in range(1, em.Extent() + 1):
-        e = em.FindKey(i)
-        c = BRepAdaptor_Curve(TopoDS.Edge(e))
-        if c.GetType() == GeomAbs_CurveType.GeomAbs_Circle:
-            circles.append((float(np.dot(c.Circle().Location().Coord(), axis)), i, e))
-        else:
-            rims["seam"] = e
-    if len(circles) == 2:
-        circles.sort(key=lambda t: (t[0], t[1]))
-        rims["bottom"], rims["top"] = circles[0][2], circles[1][2]
-    return lateral, rims
-
-
-def _lateral_face(cyl_solid):
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_SurfaceType
-    from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
-
-    ex = TopExp_Explorer(cyl_solid, TopAbs_FACE)
-    while ex.More():
-        face = TopoDS.Face(ex.Current())
-        if BRepAdaptor_Surface(face).GetType() == GeomAbs_SurfaceType.GeomAbs_Cylinder:
-            return face
-        ex.Next()
-    raise EditFailed("cylinder without a lateral face")
 
 
 def _pick_hole(part, rng):
@@ -228,10 +183,14 @@ def _pick_hole(part, rng):
     return (f, *_hole_params(part, f))
 
 
-def hole_resize(shape, part, rng, hist):
-    """Change a hole's radius by 25–60 % (up or down)."""
+def hole_resize(shape, part, rng, hist, log_factor: tuple[float, float] | None = None):
+    """Change a hole's radius by 25–60 % (up or down), or with ``log_factor`` (lo, hi) by a
+    factor whose |log| is drawn uniformly from it (up or down)."""
     f, base, axis, r, h = _pick_hole(part, rng)
-    factor = float(rng.uniform(1.25, 1.6) if rng.random() < 0.5 else rng.uniform(0.4, 0.75))
+    if log_factor is not None:
+        factor = float(np.exp(rng.uniform(*log_factor) * (1 if rng.random() < 0.5 else -1)))
+    else:
+        factor = float(rng.uniform(1.25, 1.6) if rng.random() < 0.5 else rng.uniform(0.4, 0.75))
     shape = _replace_hole(shape, part, hist, f, base, r * factor)
     return shape, {"face": f, "radius": r, "new_radius": r * factor}
 
@@ -249,11 +208,12 @@ def hole_move(shape, part, rng, hist):
     return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
 
 
-def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25)):
+def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25), log: bool = False):
     """Cut the part by a plane across one box axis and move the far side along the axis:
     away from the plane (the gap filled by sweeping the section) by a share drawn from
-    ``reach`` of the part's extent, or towards it (the band in between removed, at most half
-    as far). Everything beyond the plane moves; faces across it stretch."""
+    ``reach`` of the part's extent (uniformly, or log-uniformly with ``log``), or towards it
+    (the band in between removed, at most half as far and, with ``log``, at most 90 % of the
+    near side). Everything beyond the plane moves; faces across it stretch."""
     box = part.features.bbox()
     axis = int(rng.integers(3))
     lo, hi = float(box[axis]), float(box[axis + 3])
@@ -261,11 +221,13 @@ def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25)):
         raise EditFailed("flat part")
     at = float(lo + rng.uniform(0.3, 0.7) * (hi - lo))
     grow = bool(rng.random() < 0.7)
-    d = (
-        float(rng.uniform(*reach) * (hi - lo))
-        if grow
-        else float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
-    )
+    if log:
+        top = reach[1] if grow else min(0.48 * reach[1], 0.9 * (at - lo) / (hi - lo))
+        d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(max(top, reach[0])))) * (hi - lo))
+    elif grow:
+        d = float(rng.uniform(*reach) * (hi - lo))
+    else:
+        d = float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
     n = np.zeros(3)
     n[axis] = 1.0
     big = 4.0 * _size(part) + 1.0
@@ -388,7 +350,7 @@ def _local_size(part, e: int) -> float:
     faces = part.graph.edge_faces()[e]
     areas = part.features.face[faces[faces >= 0], F["area"]][:, 0]
     length = part.features.edge[e, E["length"]][0]
-    return float(min(length, np.sqrt(areas.min()) if len(areas) else length))
+    return float(min(length, np.sqrt(max(areas.min(), 0.0)) if len(areas) else length))
 
 
 def _pick_edges(part, rng, convexity) -> list[int]:
@@ -449,6 +411,11 @@ MAX_GROUP_SHARE = 0.4
 #: the least, the most outwards, the most into the material (set so the generated pairs' face
 #: area changes approach the released variations': ``benchmarks/dataset_profile.py``)
 OFFSET_REACH = (0.05, 2.0, 0.6)
+#: how often a plane group's offset is drawn relative to the walls next to it instead (a
+#: feature's own dimension changes: a boss twice as tall), and those shares (least, most
+#: outwards, most inwards: below the walls' height)
+LOCAL_SHARE = 0.5
+LOCAL_REACH = (0.2, 5.0, 0.85)
 
 
 def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
@@ -497,20 +464,41 @@ def offset_group(shape, part, rng, hist):
     group = face_group(part, f, mode, rng)
     if len(group) > MAX_GROUP_SHARE * part.graph.n_faces + 1:
         raise EditFailed("group too large")
-    if part.features.surfaces.code[f] == surfaces.PLANE:
-        normals = _outward_plane_normals(part)
-        ext = _extent_along(part, normals[f] / np.linalg.norm(normals[f]))
-    else:
-        ext = 0.5 * _size(part)
     out = bool(rng.random() < 0.5)
-    d = float(np.exp(rng.uniform(np.log(OFFSET_REACH[0]), np.log(OFFSET_REACH[1 if out else 2]))) * max(ext, 1e-6))
+    plane = part.features.surfaces.code[f] == surfaces.PLANE
+    n = _outward_plane_normals(part)[f] if plane else None
+    walls = _wall_extent(part, group, n / np.linalg.norm(n)) if plane else 0.0
+    if walls > 0 and rng.random() < LOCAL_SHARE:  # a dimension of the feature itself changes
+        scale, reach = "walls", LOCAL_REACH
+    else:
+        scale, reach = "part", OFFSET_REACH
+        walls = _extent_along(part, n / np.linalg.norm(n)) if plane else 0.5 * _size(part)
+    d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(walls, 1e-6))
     d = d if out else -d
     faces = [part.index.faces[i] for i in group]
     new, modified = ops.offset_faces(shape, faces, [d] * len(group))
     if ops.self_intersects(new):
         raise EditFailed("self-intersecting result")
     shape = _finish(shape, hist, (new, modified))
-    return _unified(shape, hist), {"faces": group, "mode": mode, "distance": d}
+    return _unified(shape, hist), {"faces": group, "mode": mode, "distance": d, "scale": scale}
+
+
+def _wall_extent(part, group: list[int], n: np.ndarray) -> float:
+    """Median extent along ``n`` (mm) of the faces next to ``group`` (the walls an offset of the
+    group stretches), over their vertices and UV-grid samples; 0 when none has any."""
+    g = part.graph
+    adj = g.face_adjacency
+    nbrs = sorted(set(adj[np.isin(adj[:, 0], group), 1].tolist()) - set(group))
+    ext = []
+    for b in nbrs:
+        grid = part.features.face_grid[b].reshape(-1, 7)
+        ends = g.edge_vertices[g.coedge_edge[g.coedge_face == b]].ravel()
+        pts = np.concatenate([grid[grid[:, 6] > 0, :3], part.features.vertex[ends[ends >= 0], :3]])
+        proj = pts @ n
+        if len(proj):
+            ext.append(float(proj.max() - proj.min()))
+    ext = [e for e in ext if e > 1e-6 * _size(part)]
+    return float(np.median(ext)) if ext else 0.0
 
 
 GEOMETRIC: dict[str, Callable] = {
@@ -531,13 +519,13 @@ CONSTRUCTIVE: dict[str, Callable] = {
 DIRECT: dict[str, Callable] = {
     "offset_group": offset_group,
     "push_pull": partial(push_pull, reach=(0.2, 1.5)),
-    "stretch": partial(stretch, reach=(0.2, 1.5)),
+    "stretch": partial(stretch, reach=(0.1, 3.0), log=True),
     "hole_move": hole_move,
-    "hole_resize": hole_resize,
+    "hole_resize": partial(hole_resize, log_factor=(0.2, 1.1)),
 }
 FAMILIES: dict[str, dict[str, Callable]] = {"geometric": GEOMETRIC, "constructive": CONSTRUCTIVE, "direct": DIRECT}
 #: how often each edit is drawn within its family (relative weights; default 1)
 WEIGHTS: dict[str, dict[str, float]] = {
     "geometric": {"stretch": 2.0, "push_pull": 1.5},
-    "direct": {"offset_group": 5.0},
+    "direct": {"offset_group": 5.0, "stretch": 2.0},
 }

@@ -1,13 +1,24 @@
-"""Procedural source parts: plates, brackets and housings with holes, bosses, pockets and
-fillets, drawn from a seed. For tests (no corpus needed) and for extra variety."""
+"""Procedural source parts drawn from a seed, for tests (no corpus needed) and for variety.
+
+:data:`KINDS` (plates, brackets and housings with holes and bosses) are what ``generate
+--procedural`` draws by default. :data:`ROUND_KINDS` add kinds that the corpus of printer parts
+lacks and the released Onshape models have (``generate --shapes``): ``shaft`` (turned: steps,
+chamfers as cones, fillets as tori, a bore), ``flange`` (a disc with a hub, a bolt circle, a
+filleted hub root, a chamfered rim) and ``rounded`` (a plate, bracket or housing with some edges
+filleted or chamfered: cylinders, planes and tangent chains)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from brepmatch.features import layout, surfaces
 from brepmatch.kernel import ops
+from brepmatch.loading.graph import CONCAVE, CONVEX
+from brepmatch.loading.part import from_shape
 
 KINDS = ("plate", "bracket", "housing")
+#: every kind :func:`make_part` builds (``generate --shapes``)
+ROUND_KINDS = KINDS + ("shaft", "flange", "rounded")
 
 
 def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
@@ -24,10 +35,71 @@ def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
     return shape
 
 
-def make_part(seed: int, kind: str | None = None):
-    """A valid single solid (mm) for ``seed``; ``kind`` one of :data:`KINDS` (drawn if None)."""
+def _round_some(shape, rng, curve: int, convexity: int, count: int, share: tuple[float, float], chamfer: bool):
+    """Fillet (or chamfer) up to ``count`` edges of one curve type and convexity, the size a
+    ``share`` of the shortest adjacent edge length; the shape unchanged if the kernel fails."""
+    part = from_shape(shape)
+    code, conv = part.features.edges.curves.code, part.graph.edge_convexity
+    cands = np.flatnonzero((code == curve) & (conv == convexity) & ~part.graph.edge_degenerate)
+    if len(cands) == 0:
+        return shape
+    picked = rng.choice(cands, size=min(count, len(cands)), replace=False)
+    length = part.features.edge[:, layout.EDGE["length"]][:, 0]
+    size = float(rng.uniform(*share) * length[cands].min())
+    if curve == surfaces.CIRCLE:  # a circle's length is 2πr: keep the rounding below the radius
+        size = min(size, 0.3 * float(length[cands].min()) / (2 * np.pi))
+    try:
+        new, _ = (ops.chamfer if chamfer else ops.fillet)(shape, [part.index.edges[int(e)] for e in picked], size)
+    except ops.OpFailed:
+        return shape
+    return new if ops.is_valid(new) and ops.solid_count(new) == 1 else shape
+
+
+def _shaft(rng):
+    """Coaxial cylinders along z (2-5 steps), a bore, chamfered ends, filleted step roots."""
+    shape, z = None, 0.0
+    radii = rng.uniform(4, 25, size=int(rng.integers(2, 6)))
+    for r in radii:
+        length = float(rng.uniform(5, 40))
+        seg = ops.cylinder((0, 0, z), (0, 0, 1), float(r), length)
+        shape = seg if shape is None else ops.fuse(shape, seg)[0]
+        z += length
+    shape, _ = ops.unify(shape)
+    if rng.random() < 0.5:
+        shape, _ = ops.cut(shape, ops.cylinder((0, 0, -1.0), (0, 0, 1), float(0.4 * radii.min()), z + 2.0))
+    shape = _round_some(shape, rng, surfaces.CIRCLE, CONCAVE, int(rng.integers(1, 4)), (0.1, 0.3), chamfer=False)
+    return _round_some(shape, rng, surfaces.CIRCLE, CONVEX, int(rng.integers(1, 3)), (0.05, 0.2), chamfer=True)
+
+
+def _flange(rng):
+    """A disc with a hub, a bore, a bolt circle, a filleted hub root and a chamfered rim."""
+    big, t = float(rng.uniform(20, 60)), float(rng.uniform(4, 12))
+    hub, h = float(rng.uniform(0.3, 0.6) * big), float(rng.uniform(5, 30))
+    shape, _ = ops.fuse(ops.cylinder((0, 0, 0), (0, 0, 1), big, t), ops.cylinder((0, 0, t), (0, 0, 1), hub, h))
+    shape, _ = ops.unify(shape)
+    shape = _round_some(shape, rng, surfaces.CIRCLE, CONCAVE, 1, (0.02, 0.06), chamfer=False)
+    shape = _round_some(shape, rng, surfaces.CIRCLE, CONVEX, 1, (0.01, 0.03), chamfer=True)
+    shape, _ = ops.cut(shape, ops.cylinder((0, 0, -1.0), (0, 0, 1), float(0.5 * hub), t + h + 2.0))
+    n, at = int(rng.integers(3, 9)), 0.5 * (big + hub)
+    hole = float(min(0.3 * (big - hub), 2 * np.pi * at / n / 3))
+    for k in range(n):
+        a = 2 * np.pi * k / n
+        shape, _ = ops.cut(shape, ops.cylinder((at * np.cos(a), at * np.sin(a), -1.0), (0, 0, 1), hole, t + 2.0))
+    return ops.unify(shape)[0]
+
+
+def make_part(seed: int, kind: str | None = None, kinds: tuple[str, ...] = KINDS):
+    """A valid single solid (mm) for ``seed``; ``kind`` one of :data:`ROUND_KINDS` (drawn from
+    ``kinds`` if None; the default draw is what it always was)."""
     rng = np.random.default_rng(seed)
-    kind = kind or str(rng.choice(KINDS))
+    kind = kind or str(rng.choice(kinds))
+    if kind in ("shaft", "flange"):
+        return _checked((_shaft if kind == "shaft" else _flange)(rng), kind, seed)
+    if kind == "rounded":
+        shape = make_part(seed, str(rng.choice(KINDS)))
+        chamfer = bool(rng.random() < 0.4)
+        shape = _round_some(shape, rng, surfaces.LINE, CONVEX, int(rng.integers(1, 5)), (0.05, 0.25), chamfer)
+        return _checked(shape, kind, seed)
     w, d = float(rng.uniform(30, 120)), float(rng.uniform(20, 80))
     t = float(rng.uniform(3, 12))
     if kind == "plate":
@@ -52,6 +124,10 @@ def make_part(seed: int, kind: str | None = None):
         shape, _ = ops.cut(outer, inner)
         shape = _holes(shape, rng, t, w - t, t, d - t, 0, t, int(rng.integers(1, 4)), min(w, d) / 10)
     shape, _ = ops.unify(shape)
+    return _checked(shape, kind, seed)
+
+
+def _checked(shape, kind: str, seed: int):
     if not ops.is_valid(shape) or ops.solid_count(shape) != 1:
         raise ops.OpFailed(f"procedural {kind} {seed} is not one valid solid")
     return shape

@@ -12,14 +12,16 @@ from brepmatch.kernel import ops
 from brepmatch.loading.part import Part, from_shape
 from brepmatch.matching.exact import Tolerances, exact_match
 from brepmatch.synthesis import edits as ed
-from brepmatch.synthesis.history import KINDS, History
+from brepmatch.vocabulary import KINDS
+from brepmatch.kernel.history import History
 
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3
 
 #: volume may change by at most this fraction of the original's (per dataset kind: direct
-#: edits move faces by up to the part's extent)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 4.0}
+#: edits move faces and stretch the part by up to a few times its extent, as the released
+#: variations do: their total face area changes by up to 39 times)
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -46,7 +48,7 @@ def plan(kind: str, rng: np.random.Generator) -> list[str]:
     if kind == "complete":
         return ["geometric"] * int(rng.integers(1, 4)) + ["constructive"] * int(rng.integers(1, 4))
     if kind == "direct":
-        return ["direct"] * int(rng.integers(2, 6)) + ["constructive"] * int(rng.integers(0, 3))
+        return ["direct"] * int(rng.integers(1, 5)) + ["constructive"] * int(rng.integers(0, 3))
     raise ValueError(f"unknown kind {kind!r}")
 
 

@@ -25,7 +25,7 @@ from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import Part, load
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
-from brepmatch.synthesis.history import KINDS
+from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, round_trip_map
 
 

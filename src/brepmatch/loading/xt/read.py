@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from brepmatch.kernel import xt_build
 from brepmatch.loading.xt import model
 from brepmatch.loading.xt.parser import XtFormatError, parse
 
@@ -23,85 +24,6 @@ class XtRead:
     #: XT node index of each entity (None where the kernel added it: seams, ring vertices;
     #: the pieces of an XT edge that a repair split all carry its node)
     nodes: dict[str, list[int | None]] = field(default_factory=dict)
-
-
-def _match_split(built, col: list) -> None:
-    """Edges a repair split (a seam added across them): every piece is traced to the XT edge."""
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-
-    from brepmatch.kernel.topology import entity_positions
-
-    def final_edges(shape, depth: int = 0) -> list:
-        if built.context is not None and depth < 8:
-            value = built.context.Value(shape)
-            if not value.IsSame(shape):
-                shape = value
-                if shape.ShapeType() == TopAbs_EDGE:
-                    return final_edges(shape, depth + 1)
-        if shape.ShapeType() == TopAbs_EDGE:
-            return [shape]
-        out = []
-        exp = TopExp_Explorer(shape, TopAbs_EDGE)
-        while exp.More():
-            out += final_edges(exp.Current(), depth + 1)
-            exp.Next()
-        return out
-
-    placed = {node for node in col if node is not None}
-    pieces = {}
-    for node, s in built.edges.items():
-        if node in placed:
-            continue
-        for k, piece in enumerate(final_edges(built.before.get((id(built.edges), node), s))):
-            pieces[(node, k)] = piece
-    for (node, _), i in entity_positions(built.shape, pieces).items():
-        if col[i] is None:
-            col[i] = node
-
-
-def _match_by_surface(built, col: list, faces: list) -> None:
-    """Faces a repair rebuilt: the XT face whose surface the kernel face lies on.
-
-    First by identity (the repair kept the surface object, perhaps wrapped in a trimmed
-    surface), then by geometry: the same surface class, and a point inside the kernel face
-    lying on the XT face's surface; a geometric match must be unique among the free faces.
-    """
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepTools import BRepTools
-    from OCP.Geom import Geom_OffsetSurface, Geom_RectangularTrimmedSurface
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-    from OCP.TopoDS import TopoDS
-
-    placed = {node for node in col if node is not None}
-    free = {node: s for node, s in built.surfaces.items() if node not in placed}
-    by_id = {id(s): node for node, s in free.items()}
-    pending = []
-    for i, f in enumerate(faces):
-        if col[i] is not None:
-            continue
-        surf = BRep_Tool.Surface_s(TopoDS.Face(f))
-        while isinstance(surf, Geom_RectangularTrimmedSurface) and id(surf) not in by_id:
-            surf = surf.BasisSurface()  # a repair may wrap the surface it was given
-        node = by_id.pop(id(surf), None)
-        if node is not None:
-            col[i] = node
-            free.pop(node)
-        else:
-            pending.append((i, surf))
-    for i, surf in pending:
-        u0, u1, v0, v1 = BRepTools.UVBounds_s(TopoDS.Face(faces[i]))
-        q = surf.Value(0.5 * (u0 + u1), 0.5 * (v0 + v1))
-        hits = []
-        for node, s in free.items():
-            if type(s) is not type(surf) or isinstance(s, Geom_OffsetSurface):
-                continue
-            proj = GeomAPI_ProjectPointOnSurf(q, s)
-            if proj.NbPoints() and proj.LowerDistance() < 1e-3:
-                hits.append(node)
-        if len(hits) == 1:
-            col[i] = hits[0]
-            free.pop(hits[0])
 
 
 def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -> None:
@@ -175,9 +97,9 @@ def read_xt_text(text: str) -> XtRead:
         for node, i in pos.items():
             col[i] = node
         if kind == "edges":
-            _match_split(built, col)
+            xt_build.trace_split_edges(built, col)
         if kind == "faces":
-            _match_by_surface(built, col, faces)
+            xt_build.match_by_surface(built, col, faces)
             _match_by_edges(xb, col, faces, edges, nodes["edges"])
         _match_replaced(built, table, col, lists[kind])
         nodes[kind] = col

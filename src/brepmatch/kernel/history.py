@@ -1,4 +1,4 @@
-"""Composing the kernel's own history over a sequence of edits.
+"""Composing the kernel's own history over a sequence of edits (the generator's ground truth).
 
 For every face, edge and vertex of the original part, :class:`History` keeps its *images*:
 the sub-shapes of the current shape it has become. After each kernel operation an image that

@@ -1,0 +1,32 @@
+"""The evaluation registry: every user-facing method plus the learned matcher's ablations
+(same model, inference changed), for ``brepmatch evaluate --methods``.
+
+Ablations: ``model-untranslated`` (seeded with exact matches only, no translated ones), and from
+there ``model-static`` (without the shift-predicted candidates), ``model-nomargin`` (without the
+ambiguity margin), and without the margin ``model-single`` (single-shot scoring),
+``model-nocond`` (matches hidden from the model), ``model-seed30`` / ``model-seed0`` (only 30 % /
+none of the exact matches as seeds); ``model-adjacency`` (seeded with adjacency propagation's
+matches).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from brepmatch.matching.result import Matches
+from brepmatch.methods import METHODS, THRESHOLDED, model_variant
+
+ABLATIONS: dict[str, Callable[..., Matches]] = {
+    "model-untranslated": model_variant(translated=False),
+    "model-static": model_variant(shifted=False, translated=False),
+    "model-nomargin": model_variant(margin=0.0, translated=False),
+    "model-single": model_variant(iterate=False, margin=0.0, translated=False),
+    "model-nocond": model_variant(condition=False, margin=0.0, translated=False),
+    "model-seed30": model_variant(seed_fraction=0.3, margin=0.0, translated=False),
+    "model-seed0": model_variant(seed_fraction=0.0, margin=0.0, translated=False),
+    "model-adjacency": model_variant(adjacency=True),
+}
+#: what ``evaluate`` can run: the user-facing methods, then the ablations
+EVALUATED: dict[str, Callable[..., Matches]] = {**METHODS, **ABLATIONS}
+#: of those, the ones whose result depends on a score threshold (swept by ``evaluate``)
+EVALUATED_THRESHOLDED: set[str] = THRESHOLDED | set(ABLATIONS)

@@ -1,0 +1,55 @@
+"""Procedural source parts: every kind builds one valid solid with the surfaces it promises."""
+
+from collections import Counter
+
+import pytest
+
+from brepmatch.cli.main import main
+from brepmatch.features import surfaces
+from brepmatch.kernel import ops
+from brepmatch.loading.part import from_shape
+from brepmatch.synthesis import procedural
+
+SEEDS = range(6)
+
+
+def _codes(kind: str) -> Counter:
+    out = Counter()
+    for seed in SEEDS:
+        shape = procedural.make_part(seed, kind)
+        assert ops.is_valid(shape) and ops.solid_count(shape) == 1
+        out.update(from_shape(shape).features.surfaces.code.tolist())
+    return out
+
+
+def test_shafts_are_turned_parts_with_cones_and_tori():
+    c = _codes("shaft")
+    assert set(c) <= {surfaces.PLANE, surfaces.CYLINDER, surfaces.CONE, surfaces.TORUS}
+    assert c[surfaces.CONE] > 0 and c[surfaces.TORUS] > 0  # chamfered ends, filleted steps
+
+
+def test_flanges_have_a_bolt_circle_a_filleted_hub_and_a_chamfered_rim():
+    c = _codes("flange")
+    assert set(c) <= {surfaces.PLANE, surfaces.CYLINDER, surfaces.CONE, surfaces.TORUS}
+    assert c[surfaces.CYLINDER] >= 4 * len(SEEDS) and c[surfaces.TORUS] > 0 and c[surfaces.CONE] > 0
+
+
+def test_rounded_parts_are_the_classic_kinds_with_rounded_or_chamfered_edges():
+    for seed in SEEDS:
+        rounded = from_shape(procedural.make_part(seed, "rounded"))
+        assert rounded.counts()["faces"] >= 7
+    plain = sum(from_shape(procedural.make_part(s, "plate")).counts()["faces"] for s in SEEDS)
+    assert sum(from_shape(procedural.make_part(s, "rounded")).counts()["faces"] for s in SEEDS) != plain
+
+
+def test_the_default_draw_is_the_classic_kinds():
+    """Plates, brackets and housings only: planes and cylinders, as before ROUND_KINDS."""
+    for seed in range(12):
+        codes = set(from_shape(procedural.make_part(seed)).features.surfaces.code.tolist())
+        assert codes <= {surfaces.PLANE, surfaces.CYLINDER}
+
+
+@pytest.mark.parametrize("shapes", ["cube", ""])
+def test_generate_refuses_unknown_shapes(tmp_path, shapes, capsys):
+    code = main(["generate", "--procedural", "1", "--shapes", shapes, "--out", str(tmp_path / "d"), "--quiet"])
+    assert code == 2 and "--shapes" in capsys.readouterr().err
