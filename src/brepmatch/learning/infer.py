@@ -106,6 +106,155 @@ def _eligible(
     return keep
 
 
+class _Search:
+    """The state of one iterative inference: candidates and their last scores per kind, which
+    entities are taken, the matches so far and the conditioner's state on them. Its steps:
+    :meth:`select` the pairs a round may accept, :meth:`accept` them, :meth:`rescore` what the
+    new matches can change, :meth:`grow` the shift-predicted candidates."""
+
+    def __init__(self, model: MatchModel, original, updated, base: Matches, threshold: float, condition: bool) -> None:
+        model.eval()
+        self.model, self.condition = model, condition
+        self.pair = pair = pair_tensors(original, updated)
+        self.enc = enc = model.encode(pair)
+        ha, hb = enc[0], enc[1]
+        self.counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
+        self.cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
+        self.static = {k: model.static(k, pair, c[:, 0], c[:, 1]) for k, c in self.cand.items()}
+        self.out = Matches(
+            faces=list(base.faces),
+            edges=list(base.edges),
+            vertices=list(base.vertices),
+            method="model",
+            threshold=threshold,
+        )
+        self.used_a = {k: torch.zeros(self.counts[k][0], dtype=torch.bool) for k in KINDS}
+        self.used_b = {k: torch.zeros(self.counts[k][1], dtype=torch.bool) for k in KINDS}
+        for k in KINDS:
+            for m in self.out.of(k):
+                self.used_a[k][m.original] = True
+                self.used_b[k][m.updated] = True
+        self.prior = {k: _pairs(self.out.of(k)) for k in KINDS} if condition else {}
+        self.state = model.condition_state(enc, self.prior)  # None when the model does not condition
+        self.za, self.zb = self.state.outputs() if self.state is not None else (ha, hb)
+        self.shifts = model.shifts(pair, self.prior)
+        # scores of every candidate, kept across rounds; a round rescores only the candidates
+        # whose inputs (conditioned embeddings or neighbour shifts) changed
+        self.prob = {
+            k: torch.sigmoid(model.score(k, self.za, self.zb, pair, c[:, 0], c[:, 1], self.shifts, self.static[k]))
+            if c.shape[0]
+            else torch.zeros(0)
+            for k, c in self.cand.items()
+        }
+        self.grown: dict[str, tuple] = {}  # kind -> (candidate, static and score rows, set of pair keys)
+
+    def grow(self, k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
+        """Add (and score) the shift-predicted candidates of the asking entities."""
+        sa, _, sb, _ = self.shifts[k]
+        ua, ub = self.used_a[k], self.used_b[k]
+        new = shifted_candidates(self.pair.a.pos[k], self.pair.b.pos[k], sa, sb, ask_a & ~ua, ask_b & ~ub, ~ua, ~ub)
+        if new.shape[0] == 0:
+            return
+        nb = self.counts[k][1]
+        if k not in self.grown:
+            c = self.cand[k]
+            keys = set((c[:, 0] * nb + c[:, 1]).tolist())
+            self.grown[k] = (_Rows(c), _Rows(self.static[k]), _Rows(self.prob[k]), keys)
+        rows_c, rows_s, rows_p, known = self.grown[k]
+        key = (new[:, 0] * nb + new[:, 1]).tolist()
+        fresh_pairs = torch.tensor([x not in known for x in key], dtype=torch.bool)
+        if not fresh_pairs.any():
+            return
+        new = new[fresh_pairs]
+        known.update(key)
+        st = self.model.static(k, self.pair, new[:, 0], new[:, 1])
+        p = torch.sigmoid(self.model.score(k, self.za, self.zb, self.pair, new[:, 0], new[:, 1], self.shifts, st))
+        for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p)):
+            rows.append(x)
+        self.cand[k], self.static[k], self.prob[k] = rows_c.t, rows_s.t, rows_p.t
+
+    def select(self, threshold: float, margin: float, mutual: bool) -> tuple[list[tuple], int]:
+        """The pairs a round may accept, as (score, kind, original, updated) rows best first,
+        and the number of free updated entities (of kinds with candidates)."""
+        scored = []  # (p, kind, i, j) tensors per kind
+        free_total = 0
+        for k in KINDS:
+            c = self.cand[k]
+            if c.shape[0] == 0:
+                continue
+            free_total += int((~self.used_b[k]).sum())
+            # a candidate below threshold - margin can neither be accepted nor stop one that is
+            # (it is beaten by at least the margin), so the selection looks only at the rest
+            live = (self.prob[k] >= threshold - max(margin, 0.0)) & ~self.used_a[k][c[:, 0]] & ~self.used_b[k][c[:, 1]]
+            c = c[live]
+            if c.shape[0] == 0:
+                continue
+            p = self.prob[k][live]
+            keep = _eligible(p, c, *self.counts[k], threshold, margin, mutual)
+            if keep.any():
+                scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
+        rows = [
+            (float(s), k, int(i), int(j))
+            for p, k, ci, cj in scored
+            for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())
+        ]
+        rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
+        return rows, free_total
+
+    def accept(self, rows: list[tuple], cap: int) -> dict[str, list[Match]]:
+        """Accept up to ``cap`` of ``rows`` in order, skipping entities already taken."""
+        new: dict[str, list[Match]] = {k: [] for k in KINDS}
+        accepted = 0
+        for s, k, i, j in rows:
+            if accepted >= cap:
+                break
+            if self.used_a[k][i] or self.used_b[k][j]:
+                continue
+            m = Match(i, j, round(s, 6), "model")
+            self.out.of(k).append(m)
+            new[k].append(m)
+            self.used_a[k][i] = True
+            self.used_b[k][j] = True
+            accepted += 1
+        return new
+
+    def rescore(self, new: dict[str, list[Match]], lazy: float, shifted: bool) -> None:
+        """Condition on the ``new`` matches and rescore the free candidates whose inputs they
+        changed (below ``lazy`` only within LAZY_HOPS of them); then grow the candidates of the
+        entities whose neighbour shifts moved (with ``shifted``)."""
+        ha, hb, off = self.enc[0], self.enc[1], self.enc[2]
+        added = {k: _pairs(v) for k, v in new.items()}
+        self.prior = {k: torch.cat([self.prior[k], added[k]]) for k in KINDS}
+        dirty_a, dirty_b = Conditioner.split(self.state.add(added), ha, hb, off)  # per-type node masks
+        near_a, near_b = Conditioner.split(self.state.reach[LAZY_HOPS], ha, hb, off)
+        self.za, self.zb = self.state.outputs()
+        fresh = self.model.shifts(self.pair, self.prior)
+        old = self.shifts
+        moved = (
+            {k: (_changed(old[k][:2], fresh[k][:2]), _changed(old[k][2:], fresh[k][2:])) for k in KINDS}
+            if fresh is not None
+            else {}
+        )
+        for k in KINDS:
+            c = self.cand[k]
+            if c.shape[0] == 0:
+                continue
+            chg_a, chg_b = dirty_a[k], dirty_b[k]
+            if k in moved:
+                chg_a, chg_b = chg_a | moved[k][0], chg_b | moved[k][1]
+            redo = chg_a[c[:, 0]] | chg_b[c[:, 1]]
+            if lazy > 0:
+                redo &= (self.prob[k] >= lazy) | near_a[k][c[:, 0]] | near_b[k][c[:, 1]]
+            redo &= ~self.used_a[k][c[:, 0]] & ~self.used_b[k][c[:, 1]]
+            if redo.any():
+                i, j, st = c[redo, 0], c[redo, 1], self.static[k][redo]
+                self.prob[k][redo] = torch.sigmoid(self.model.score(k, self.za, self.zb, self.pair, i, j, fresh, st))
+        self.shifts = fresh
+        if shifted:
+            for k, (ask_a, ask_b) in moved.items():
+                self.grow(k, ask_a & (fresh[k][1] > 0), ask_b & (fresh[k][3] > 0))
+
+
 @torch.no_grad()
 def model_match(
     model: MatchModel,
@@ -133,147 +282,21 @@ def model_match(
     Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
     entity type, the final candidate pairs and their last scores (for diagnostics).
     """
-    model.eval()
-    pair = pair_tensors(original, updated)
-    enc = model.encode(pair)
-    ha, hb = enc[0], enc[1]
-    counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
-    cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
-    static = {k: model.static(k, pair, c[:, 0], c[:, 1]) for k, c in cand.items()}
-    out = Matches(
-        faces=list(base.faces),
-        edges=list(base.edges),
-        vertices=list(base.vertices),
-        method="model",
-        threshold=threshold,
-    )
-    used_a = {k: torch.zeros(counts[k][0], dtype=torch.bool) for k in KINDS}
-    used_b = {k: torch.zeros(counts[k][1], dtype=torch.bool) for k in KINDS}
-    for k in KINDS:
-        for m in out.of(k):
-            used_a[k][m.original] = True
-            used_b[k][m.updated] = True
-    prior = {k: _pairs(out.of(k)) for k in KINDS} if condition else {}
-    state = model.condition_state(enc, prior)  # None when the model does not condition
-    za, zb = state.outputs() if state is not None else (ha, hb)
-    shifts = model.shifts(pair, prior)
-    # scores of every candidate, kept across rounds; a round rescores only the candidates
-    # whose inputs (conditioned embeddings or neighbour shifts) changed
-    prob = {
-        k: torch.sigmoid(model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts, static[k]))
-        if c.shape[0]
-        else torch.zeros(0)
-        for k, c in cand.items()
-    }
-
-    grown: dict[str, tuple] = {}  # kind -> (candidate, static and score rows, set of pair keys)
-
-    def grow(k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
-        """Add (and score) the shift-predicted candidates of the asking entities."""
-        sa, _, sb, _ = shifts[k]
-        new = shifted_candidates(
-            pair.a.pos[k], pair.b.pos[k], sa, sb, ask_a & ~used_a[k], ask_b & ~used_b[k], ~used_a[k], ~used_b[k]
-        )
-        if new.shape[0] == 0:
-            return
-        nb = counts[k][1]
-        if k not in grown:
-            grown[k] = (
-                _Rows(cand[k]),
-                _Rows(static[k]),
-                _Rows(prob[k]),
-                set((cand[k][:, 0] * nb + cand[k][:, 1]).tolist()),
-            )
-        rows_c, rows_s, rows_p, known = grown[k]
-        key = (new[:, 0] * nb + new[:, 1]).tolist()
-        fresh_pairs = torch.tensor([x not in known for x in key], dtype=torch.bool)
-        if not fresh_pairs.any():
-            return
-        new = new[fresh_pairs]
-        known.update(key)
-        st = model.static(k, pair, new[:, 0], new[:, 1])
-        p = torch.sigmoid(model.score(k, za, zb, pair, new[:, 0], new[:, 1], shifts, st))
-        for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p)):
-            rows.append(x)
-        cand[k], static[k], prob[k] = rows_c.t, rows_s.t, rows_p.t
-
-    if shifts is not None and condition and shifted:
+    search = _Search(model, original, updated, base, threshold, condition)
+    if search.shifts is not None and condition and shifted:
         for k in KINDS:
-            grow(k, shifts[k][1] > 0, shifts[k][3] > 0)
+            search.grow(k, search.shifts[k][1] > 0, search.shifts[k][3] > 0)
     for _ in range(MAX_ROUNDS):
-        scored = []  # (p, kind, i, j) tensors per kind
-        free_total = 0
-        for k in KINDS:
-            c = cand[k]
-            if c.shape[0] == 0:
-                continue
-            free_total += int((~used_b[k]).sum())
-            # a candidate below threshold - margin can neither be accepted nor stop one that is
-            # (it is beaten by at least the margin), so the selection looks only at the rest
-            live = (prob[k] >= threshold - max(margin, 0.0)) & ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
-            c = c[live]
-            if c.shape[0] == 0:
-                continue
-            p = prob[k][live]
-            keep = _eligible(p, c, *counts[k], threshold, margin, iterate)
-            if keep.any():
-                scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
-        if not scored:
+        rows, free_total = search.select(threshold, margin, iterate)
+        if not rows:
             break
-        rows = [
-            (float(s), k, int(i), int(j))
-            for p, k, ci, cj in scored
-            for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())
-        ]
-        rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
         cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
-        accepted = 0
-        new = {k: [] for k in KINDS}
-        for s, k, i, j in rows:
-            if accepted >= cap:
-                break
-            if used_a[k][i] or used_b[k][j]:
-                continue
-            m = Match(i, j, round(s, 6), "model")
-            out.of(k).append(m)
-            new[k].append(m)
-            used_a[k][i] = True
-            used_b[k][j] = True
-            accepted += 1
-        if not iterate or accepted == 0:
+        new = search.accept(rows, cap)
+        if not iterate or not any(new.values()):
             break
-        if state is None or not condition:
+        if search.state is None or not condition:
             continue  # nothing the model reads depends on the matches
-        added = {k: _pairs(v) for k, v in new.items()}
-        prior = {k: torch.cat([prior[k], added[k]]) for k in KINDS}
-        dirty_a, dirty_b = Conditioner.split(state.add(added), ha, hb, enc[2])  # per-type node masks
-        near_a, near_b = Conditioner.split(state.reach[LAZY_HOPS], ha, hb, enc[2])
-        za, zb = state.outputs()
-        fresh = model.shifts(pair, prior)
-        moved = (
-            {k: (_changed(shifts[k][:2], fresh[k][:2]), _changed(shifts[k][2:], fresh[k][2:])) for k in KINDS}
-            if fresh is not None
-            else {}
-        )
-        for k in KINDS:
-            c = cand[k]
-            if c.shape[0] == 0:
-                continue
-            chg_a, chg_b = dirty_a[k], dirty_b[k]
-            if k in moved:
-                chg_a, chg_b = chg_a | moved[k][0], chg_b | moved[k][1]
-            redo = chg_a[c[:, 0]] | chg_b[c[:, 1]]
-            if lazy > 0:
-                redo &= (prob[k] >= lazy) | near_a[k][c[:, 0]] | near_b[k][c[:, 1]]
-            redo &= ~used_a[k][c[:, 0]] & ~used_b[k][c[:, 1]]
-            if redo.any():
-                prob[k][redo] = torch.sigmoid(
-                    model.score(k, za, zb, pair, c[redo, 0], c[redo, 1], fresh, static[k][redo])
-                )
-        shifts = fresh
-        if shifted:
-            for k, (ask_a, ask_b) in moved.items():
-                grow(k, ask_a & (fresh[k][1] > 0), ask_b & (fresh[k][3] > 0))
+        search.rescore(new, lazy, shifted)
     if trace is not None:
-        trace.update({k: (cand[k], prob[k]) for k in KINDS})
-    return out
+        trace.update({k: (search.cand[k], search.prob[k]) for k in KINDS})
+    return search.out

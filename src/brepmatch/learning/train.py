@@ -29,6 +29,7 @@ from brepmatch.errors import BadInputError
 from brepmatch.learning.candidates import candidates
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
+from brepmatch.learning.weights import load_model, save_model
 
 DEFAULT_CONFIG = {
     "kind": "model",
@@ -225,6 +226,101 @@ def _mixed_files(mix: list[Mix], workers: int, progress: bool) -> list[Path]:
     return files
 
 
+def _split_ids(root: Path, max_pairs: int | None) -> tuple[list[str], list[str]]:
+    """The train and val pair ids of a dataset (at most ``max_pairs`` and an eighth of it)."""
+    splits_file = root / "splits.json"
+    if not splits_file.exists():
+        raise BadInputError("not a dataset (no splits.json)", str(root))
+    splits = json.loads(splits_file.read_text())
+    train_ids, val_ids = splits["train"][:max_pairs], splits["val"][: max(1, (max_pairs or 10**9) // 8)]
+    if not train_ids:
+        raise BadInputError("the train split is empty", str(root))
+    return train_ids, val_ids
+
+
+def _cached_files(
+    root: Path, max_pairs: int | None, mix: list[Mix], workers: int, progress: bool
+) -> tuple[list[Path], list[Path]]:
+    """The cached tensor files of the training pairs (the dataset's, then ``mix``'s) and of the
+    validation pairs, caching what is not cached yet."""
+    train_ids, val_ids = _split_ids(root, max_pairs)
+    files = build_cache(root, train_ids + val_ids, workers, progress)
+    fset = {f.stem: f for f in files}
+    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix, workers, progress)
+    return tr, [fset[i] for i in val_ids if i in fset]
+
+
+def _resumed(model: MatchModel, state_dir: Path, cfg: dict) -> tuple[int, float]:
+    """Load the last checkpoint of a run with the same config: (epochs done, best val loss)."""
+    resume = state_dir / "last.safetensors"
+    if resume.exists() and (state_dir / "state.json").exists():
+        from safetensors.torch import load_file
+
+        st = json.loads((state_dir / "state.json").read_text())
+        if st.get("config") == cfg:
+            model.load_state_dict(load_file(str(resume)))
+            return st["epoch"], st["best"]
+    return 0, float("inf")
+
+
+def _started_from(init: str, model: MatchModel, cfg: dict, card: dict, outp: Path, log_path: Path, pairs_va) -> float:
+    """Fine-tuning: load ``init``'s weights (same network required) and write them as the
+    model to beat, so that fine-tuning never returns worse on val (epoch 0 of a fresh log;
+    ``card``: the run's dataset and pair counts); returns their val loss."""
+    start, _ = load_model(init, kind=cfg["kind"])
+    differ = [k for k in NETWORK_KEYS if start.config.get(k) != cfg.get(k)]
+    if differ:
+        raise BadInputError(f"--init model has another network ({', '.join(differ)} differ)", init)
+    model.load_state_dict(start.state_dict())
+    best = validate(model, pairs_va, cfg)
+    scores = {"epochs": 0, "val_loss": best, "best_val_loss": best, "seconds": 0.0}
+    save_model(model, outp, {**card, **scores, "init": str(init), "dataset_card": _card(Path(card["dataset"]))})
+    with open(log_path, "w", newline="") as fh:
+        csv.writer(fh).writerows([["epoch", "train_loss", "val_loss", "seconds"], [0, "", f"{best:.5f}", "0.0"]])
+    return best
+
+
+def _epoch(model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, epochs: int, progress: bool) -> float:
+    """One pass over the training pairs in a random order; returns the mean loss."""
+    from tqdm import tqdm
+
+    model.train()
+    order = rng.permutation(len(pairs_tr))
+    total, n = 0.0, 0
+    total_steps = max(1, epochs * len(pairs_tr))
+    bar = tqdm(order, disable=not progress, desc=f"epoch {epoch + 1}/{epochs}", unit="pair")
+    for step, idx in enumerate(bar, start=epoch * len(pairs_tr)):
+        for group in opt.param_groups:  # cosine decay to 5 % of the rate over the run
+            group["lr"] = cfg["lr"] * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / total_steps)))
+        loss = step_loss(model, pairs_tr[idx], rng, cfg)
+        if loss is None:
+            continue
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+        opt.step()
+        total += float(loss.detach())
+        n += 1
+        if n % 20 == 0:
+            bar.set_postfix(loss=f"{total / n:.4f}")
+    return total / max(n, 1)
+
+
+def _checkpoint(model: MatchModel, state_dir: Path, log_row: list, epoch: int, best: float, cfg: dict) -> None:
+    """Append the epoch's log row and save the resumable state."""
+    from safetensors.torch import save_file
+
+    log_path = state_dir / "log.csv"
+    new_log = not log_path.exists()
+    with open(log_path, "a", newline="") as fh:
+        w = csv.writer(fh)
+        if new_log:
+            w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
+        w.writerow(log_row)
+    save_file({k: v.contiguous() for k, v in model.state_dict().items()}, str(state_dir / "last.safetensors"))
+    (state_dir / "state.json").write_text(json.dumps({"epoch": epoch, "best": best, "config": cfg}))
+
+
 def train(
     dataset: str,
     out: str,
@@ -245,120 +341,43 @@ def train(
     training pairs from other datasets (validation stays on ``dataset``'s val split)."""
     from tqdm import tqdm
 
-    from brepmatch.learning.weights import save_model
-
     root = Path(dataset)
-    splits_file = root / "splits.json"
-    if not splits_file.exists():
-        raise BadInputError("not a dataset (no splits.json)", dataset)
-    splits = json.loads(splits_file.read_text())
-    train_ids, val_ids = splits["train"][:max_pairs], splits["val"][: max(1, (max_pairs or 10**9) // 8)]
-    if not train_ids:
-        raise BadInputError("the train split is empty", dataset)
     torch.manual_seed(seed)
     torch.set_num_threads(max(1, workers))
-    files = build_cache(root, train_ids + val_ids, workers, progress)
-    fset = {f.stem: f for f in files}
-    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix or [], workers, progress)
-    va = [fset[i] for i in val_ids if i in fset]
+    tr, va = _cached_files(root, max_pairs, mix or [], workers, progress)
     cfg = {**DEFAULT_CONFIG, **(config or {}), "dims": input_dims()}
     model = MatchModel(cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg["lr"], weight_decay=1e-4)
     outp = Path(out)
-    state_dir = outp.with_suffix(".training")
-    state_dir.mkdir(parents=True, exist_ok=True)
-    log_path = state_dir / "log.csv"
-    start_epoch, best = 0, float("inf")
-    resume = state_dir / "last.safetensors"
-    if resume.exists() and (state_dir / "state.json").exists():
-        from safetensors.torch import load_file
-
-        st = json.loads((state_dir / "state.json").read_text())
-        if st.get("config") == cfg:
-            model.load_state_dict(load_file(str(resume)))
-            start_epoch, best = st["epoch"], st["best"]
-    pairs_tr = [load_pair(f) for f in tr]
-    pairs_va = [load_pair(f) for f in va]
+    (state_dir := outp.with_suffix(".training")).mkdir(parents=True, exist_ok=True)
+    start_epoch, best = _resumed(model, state_dir, cfg)
+    pairs_tr, pairs_va = [load_pair(f) for f in tr], [load_pair(f) for f in va]
     t_start = time.perf_counter()
+    base_card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va)}
     if init and start_epoch == 0:
-        from brepmatch.learning.weights import load_model
-
-        start, _ = load_model(init, kind=cfg["kind"])
-        differ = [k for k in NETWORK_KEYS if start.config.get(k) != cfg.get(k)]
-        if differ:
-            raise BadInputError(f"--init model has another network ({', '.join(differ)} differ)", init)
-        model.load_state_dict(start.state_dict())
-        # the start is the model to beat: fine-tuning never returns worse on val
-        best = validate(model, pairs_va, cfg)
-        save_model(
-            model,
-            outp,
-            {
-                "dataset": str(root),
-                "train_pairs": len(pairs_tr),
-                "val_pairs": len(pairs_va),
-                "epochs": 0,
-                "val_loss": best,
-                "best_val_loss": best,
-                "seconds": 0.0,
-                "init": str(init),
-                "dataset_card": _card(root),
-            },
-        )
-        with open(log_path, "w", newline="") as fh:  # a fresh log: epoch 0 is the start
-            csv.writer(fh).writerows([["epoch", "train_loss", "val_loss", "seconds"], [0, "", f"{best:.5f}", "0.0"]])
-        if progress:
-            tqdm.write(f"start ({init}): val {best:.4f}")
+        best = _started_from(init, model, cfg, base_card, outp, state_dir / "log.csv", pairs_va)
+        tqdm.write(f"start ({init}): val {best:.4f}") if progress else None
     rng = np.random.default_rng(seed + start_epoch)
     card = {}
-    total_steps = max(1, epochs * len(pairs_tr))
     for epoch in range(start_epoch, epochs):
-        model.train()
-        order = rng.permutation(len(pairs_tr))
-        total, n = 0.0, 0
-        bar = tqdm(order, disable=not progress, desc=f"epoch {epoch + 1}/{epochs}", unit="pair")
-        for step, idx in enumerate(bar, start=epoch * len(pairs_tr)):
-            for group in opt.param_groups:  # cosine decay to 5 % of the rate over the run
-                group["lr"] = cfg["lr"] * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / total_steps)))
-            loss = step_loss(model, pairs_tr[idx], rng, cfg)
-            if loss is None:
-                continue
-            opt.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
-            opt.step()
-            total += float(loss.detach())
-            n += 1
-            if n % 20 == 0:
-                bar.set_postfix(loss=f"{total / n:.4f}")
+        train_loss = _epoch(model, opt, pairs_tr, rng, cfg, epoch, epochs, progress)
         val = validate(model, pairs_va, cfg)
         elapsed = time.perf_counter() - t_start
-        new_log = not log_path.exists()
-        with open(log_path, "a", newline="") as fh:
-            w = csv.writer(fh)
-            if new_log:
-                w.writerow(["epoch", "train_loss", "val_loss", "seconds"])
-            w.writerow([epoch + 1, f"{total / max(n, 1):.5f}", f"{val:.5f}", f"{elapsed:.1f}"])
         card = {
-            "dataset": str(root),
-            "train_pairs": len(pairs_tr),
-            "val_pairs": len(pairs_va),
+            **base_card,
             "epochs": epoch + 1,
             **({"mix": [str(m) for m in mix]} if mix else {}),
-            "val_loss": val,
-            "best_val_loss": min(best, val),
-            "seconds": round(elapsed, 1),
+            **{"val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1)},
             **({"init": str(init)} if init else {}),
         }
         if val < best:
             best = val
             save_model(model, outp, {**card, "dataset_card": _card(root)})
-        from safetensors.torch import save_file
-
-        save_file({k: v.contiguous() for k, v in model.state_dict().items()}, str(resume))
-        (state_dir / "state.json").write_text(json.dumps({"epoch": epoch + 1, "best": best, "config": cfg}))
+        _checkpoint(
+            model, state_dir, [epoch + 1, f"{train_loss:.5f}", f"{val:.5f}", f"{elapsed:.1f}"], epoch + 1, best, cfg
+        )
         if progress:
-            tqdm.write(f"epoch {epoch + 1}: train {total / max(n, 1):.4f}  val {val:.4f}  ({elapsed:.0f} s)")
+            tqdm.write(f"epoch {epoch + 1}: train {train_loss:.4f}  val {val:.4f}  ({elapsed:.0f} s)")
         if time_limit and elapsed > time_limit:
             break
     return card
