@@ -180,6 +180,74 @@ def _step_copy(part: Part, path: Path) -> tuple[Part, dict]:
     return disk, round_trip_map(part, disk)
 
 
+class _Parts:
+    """Parts read once per file: a loaded :class:`Part`, or the one-line reason it is not."""
+
+    def __init__(self) -> None:
+        self.cache: dict[Path, Part | str] = {}
+
+    def __call__(self, p: Path) -> Part | str:
+        if p not in self.cache:
+            try:
+                self.cache[p] = load(p) if p.exists() else "file missing"
+            except BadInputError as exc:
+                self.cache[p] = str(exc)
+        return self.cache[p]
+
+
+def _truth_file(o: Part, u: Part, od: Part, ud: Part, rows: dict, mo: dict, mu: dict) -> dict:
+    """The truth file of one imported pair (``od``, ``ud``: the STEP copies; ``mo``, ``mu``:
+    index maps onto them)."""
+    head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
+    return {
+        "format": FORMAT,
+        "version": TRUTH_VERSION,
+        "original": head(od, "original.step"),
+        "updated": head(ud, "updated.step"),
+        "method": "truth",
+        "threshold": None,
+        **_mapped(rows, mo, mu),
+        # additive to the SPEC's matches form: entities without an id, left out of scoring
+        "unlabelled": {
+            side: {k: sorted(int(m[k][i]) for i in ids) for k, ids in unlabelled(p).items()}
+            for side, p, m in (("original", o, mo), ("updated", u, mu))
+        },
+        # likewise: pieces of one original XT edge that a repair split (the updated
+        # side's pieces are in their truth row's "also")
+        "split_original": {
+            k: [[int(mo[k][i]), int(mo[k][j])] for i, j in rows_] for k, rows_ in split_pieces(o).items()
+        },
+    }
+
+
+def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict, Part] | str:
+    """Write one pair's folder (atomically: built beside it, then renamed); returns its truth
+    and the updated part's STEP copy, or the reason it was not imported."""
+    o, u = parts(ps.original), parts(ps.updated)
+    v0 = parts(ps.via) if ps.via else None
+    read = ((ps.original, o), (ps.updated, u), (ps.via, v0))
+    bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in read if isinstance(x, str)]
+    if bad:
+        return "; ".join(bad)
+    pdir, tmp = root / "pairs" / ps.pair, root / "pairs" / f".{ps.pair}.tmp"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        rows, stats = truth_rows(o, u, ps.entries + (new_in_both(o, u, v0) if v0 is not None else []))
+        od, mo = _step_copy(o, tmp / "original.step")
+        ud, mu = _step_copy(u, tmp / "updated.step")
+    except (Rejected, ValueError, OSError, BadInputError) as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        return f"STEP copy: {exc}" if isinstance(exc, Rejected) else str(exc)
+    truth = _truth_file(o, u, od, ud, rows, mo, mu)
+    write_json_atomic(truth, tmp / "truth.json")
+    edits = {"source": "xt", "original": ps.original.name, "updated": ps.updated.name}
+    write_json_atomic({**edits, "matches": ps.matches, "model": ps.model, "ids": stats}, tmp / "edits.json")
+    shutil.rmtree(pdir, ignore_errors=True)
+    tmp.rename(pdir)
+    return truth, ud
+
+
 def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool = False) -> dict:
     """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card.
 
@@ -191,93 +259,23 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
     if not pairs:
         raise BadInputError("no Matches/*V0k.json files", folder)
     (root / "pairs").mkdir(parents=True, exist_ok=True)
-    done, failed = [], []
+    done, failed, models = [], [], {}
     t0 = time.perf_counter()
-    cache: dict[Path, Part | str] = {}
+    parts = _Parts()
+    from tqdm import tqdm
 
-    def part_of(p: Path):
-        if p not in cache:
-            try:
-                cache[p] = load(p) if p.exists() else "file missing"
-            except BadInputError as exc:
-                cache[p] = str(exc)
-        return cache[p]
-
-    items = pairs
-    if progress:
-        from tqdm import tqdm
-
-        items = tqdm(pairs, desc="import", unit="pair")
     totals = {k: [0, 0] for k in KINDS}
-    models: dict[str, str] = {}
-    for ps in items:
-        pid, orig_path, upd_path = ps.pair, ps.original, ps.updated
-        o, u = part_of(orig_path), part_of(upd_path)
-        v0 = part_of(ps.via) if ps.via else None
-        bad = [
-            f"{p.name[-8:]}: {x.split(': ', 1)[-1]}"
-            for p, x in ((orig_path, o), (upd_path, u), (ps.via, v0))
-            if isinstance(x, str)
-        ]
-        if bad:
-            failed.append({"pair": pid, "reason": "; ".join(bad)})
+    for ps in tqdm(pairs, desc="import", unit="pair", disable=not progress):
+        got = _import_one(ps, parts, root)
+        if isinstance(got, str):
+            failed.append({"pair": ps.pair, "reason": got})
             continue
-        pdir = root / "pairs" / pid
-        tmp = root / "pairs" / f".{pid}.tmp"
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-        try:
-            entries = ps.entries + (new_in_both(o, u, v0) if v0 is not None else [])
-            rows, stats = truth_rows(o, u, entries)
-            od, mo = _step_copy(o, tmp / "original.step")
-            ud, mu = _step_copy(u, tmp / "updated.step")
-        except Rejected as exc:
-            shutil.rmtree(tmp, ignore_errors=True)
-            failed.append({"pair": pid, "reason": f"STEP copy: {exc}"})
-            continue
-        except (ValueError, OSError, BadInputError) as exc:
-            shutil.rmtree(tmp, ignore_errors=True)
-            failed.append({"pair": pid, "reason": str(exc)})
-            continue
-        head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
-        truth = {
-            "format": FORMAT,
-            "version": TRUTH_VERSION,
-            "original": head(od, "original.step"),
-            "updated": head(ud, "updated.step"),
-            "method": "truth",
-            "threshold": None,
-            **_mapped(rows, mo, mu),
-            # additive to the SPEC's matches form: entities without an id, left out of scoring
-            "unlabelled": {
-                side: {k: sorted(int(m[k][i]) for i in ids) for k, ids in unlabelled(p).items()}
-                for side, p, m in (("original", o, mo), ("updated", u, mu))
-            },
-            # likewise: pieces of one original XT edge that a repair split (the updated
-            # side's pieces are in their truth row's "also")
-            "split_original": {
-                k: [[int(mo[k][i]), int(mo[k][j])] for i, j in rows_] for k, rows_ in split_pieces(o).items()
-            },
-        }
-        write_json_atomic(truth, tmp / "truth.json")
-        write_json_atomic(
-            {
-                "source": "xt",
-                "original": orig_path.name,
-                "updated": upd_path.name,
-                "matches": ps.matches,
-                "model": ps.model,
-                "ids": stats,
-            },
-            tmp / "edits.json",
-        )
-        shutil.rmtree(pdir, ignore_errors=True)
-        tmp.rename(pdir)
+        truth, ud = got
         for k in KINDS:
             totals[k][0] += ud.counts()[k]
             totals[k][1] += len(truth[k])
-        done.append(pid)
-        models[pid] = ps.model
+        done.append(ps.pair)
+        models[ps.pair] = ps.model
     write_json_atomic({"train": [], "val": [], "test": done}, root / "splits.json")
     card = {
         "generator": f"brepmatch {__version__} import-xt-pairs",
