@@ -16,6 +16,7 @@ Conventions (see also :mod:`brepmatch.kernel.topology` for the index order):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -110,6 +111,67 @@ def first_two_uses(coedge_edge: np.ndarray, n_edges: int) -> np.ndarray:
     return out
 
 
+def _loop_links(coedge_loop: np.ndarray, n_loops: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each loop's first coedge (n_loops + 1,) and every coedge's next and previous in its loop."""
+    n_co = len(coedge_loop)
+    counts = np.bincount(coedge_loop, minlength=n_loops)
+    start = np.r_[0, np.cumsum(counts)].astype(np.int64)
+    pos = np.arange(n_co) - start[coedge_loop]
+    size = counts[coedge_loop]
+    return start, start[coedge_loop] + (pos + 1) % size, start[coedge_loop] + (pos - 1) % size
+
+
+class _Uses(NamedTuple):
+    """The coedges of each edge, grouped: ``order`` sorts coedges by edge; group ``g`` starts at
+    ``start[g]`` in that order and has ``size[g]`` uses of edge ``edge[g]``."""
+
+    order: np.ndarray
+    start: np.ndarray
+    size: np.ndarray
+    edge: np.ndarray
+
+
+def _edge_uses(coedge_edge: np.ndarray) -> tuple[_Uses, np.ndarray]:
+    """The uses of each edge, and every coedge's mate (the next use of its edge, cyclically;
+    -1 for an edge used once)."""
+    n_co = len(coedge_edge)
+    idx = np.arange(n_co)
+    order = np.lexsort((idx, coedge_edge))
+    e_sorted = coedge_edge[order]
+    new_group = np.r_[True, e_sorted[1:] != e_sorted[:-1]] if n_co else np.zeros(0, dtype=bool)
+    gid = np.cumsum(new_group) - 1
+    g_start = np.flatnonzero(new_group)
+    g_size = np.diff(np.r_[g_start, n_co])
+    rank = idx - g_start[gid]
+    mate = np.full(n_co, -1, dtype=np.int64)
+    multi = g_size[gid] > 1
+    mate[order[multi]] = order[(g_start[gid] + (rank + 1) % g_size[gid])[multi]]
+    return _Uses(order, g_start, g_size, e_sorted[g_start]), mate
+
+
+def _seams_and_adjacency(uses: _Uses, coedge_face: np.ndarray, n_e: int) -> tuple[np.ndarray, np.ndarray]:
+    """Seam edges (used twice or more by one face) and the face adjacency rows (face, face,
+    edge) over every edge between distinct faces, both directions, sorted."""
+    seam = np.zeros(n_e, dtype=bool)
+    adjacency = []
+    pairs = np.flatnonzero(uses.size == 2)
+    a, b = uses.order[uses.start[pairs]], uses.order[uses.start[pairs] + 1]
+    fa, fb, ge = coedge_face[a], coedge_face[b], uses.edge[pairs]
+    seam[ge[fa == fb]] = True
+    two = fa != fb
+    adjacency.append(np.stack([fa[two], fb[two], ge[two]], axis=1))
+    adjacency.append(np.stack([fb[two], fa[two], ge[two]], axis=1))
+    for g in np.flatnonzero(uses.size > 2):  # non-manifold edges
+        faces = coedge_face[uses.order[uses.start[g] : uses.start[g] + uses.size[g]]]
+        distinct = np.unique(faces)
+        if len(distinct) < len(faces):
+            seam[uses.edge[g]] = True
+        rows = [(f, h, uses.edge[g]) for f in distinct for h in distinct if f != h]
+        adjacency.append(np.array(rows, dtype=np.int64).reshape(-1, 3))
+    adj = np.concatenate(adjacency).astype(np.int64).reshape(-1, 3)
+    return seam, adj[np.lexsort((adj[:, 2], adj[:, 1], adj[:, 0]))] if len(adj) else adj
+
+
 def build_graph(
     loop_face: np.ndarray,
     loop_outer: np.ndarray,
@@ -127,51 +189,13 @@ def build_graph(
 
     ``coedge_loop`` must be non-decreasing (each loop's coedges consecutive, in loop order).
     """
-    n_loops, n_co, n_e = len(loop_face), len(coedge_edge), len(edge_vertices)
+    n_co, n_e = len(coedge_edge), len(edge_vertices)
     if n_co and np.any(np.diff(coedge_loop) < 0):
         raise ValueError("coedges must be grouped by loop")
-    counts = np.bincount(coedge_loop, minlength=n_loops)
-    start = np.r_[0, np.cumsum(counts)].astype(np.int64)
-    idx = np.arange(n_co)
-    pos = idx - start[coedge_loop]
-    size = counts[coedge_loop]
-    nxt = start[coedge_loop] + (pos + 1) % size
-    prv = start[coedge_loop] + (pos - 1) % size
+    start, nxt, prv = _loop_links(coedge_loop, len(loop_face))
     coedge_face = loop_face[coedge_loop] if n_co else np.zeros(0, dtype=np.int64)
-
-    # uses of each edge, grouped: mate = next use in the group, cyclically
-    order = np.lexsort((idx, coedge_edge))
-    e_sorted = coedge_edge[order]
-    new_group = np.r_[True, e_sorted[1:] != e_sorted[:-1]] if n_co else np.zeros(0, dtype=bool)
-    gid = np.cumsum(new_group) - 1
-    g_start = np.flatnonzero(new_group)
-    g_size = np.diff(np.r_[g_start, n_co])
-    rank = np.arange(n_co) - g_start[gid]
-    mate = np.full(n_co, -1, dtype=np.int64)
-    multi = g_size[gid] > 1
-    mate[order[multi]] = order[(g_start[gid] + (rank + 1) % g_size[gid])[multi]]
-
-    seam = np.zeros(n_e, dtype=bool)
-    adjacency = []
-    pairs = np.flatnonzero(g_size == 2)
-    a, b = order[g_start[pairs]], order[g_start[pairs] + 1]
-    fa, fb, ge = coedge_face[a], coedge_face[b], e_sorted[g_start[pairs]]
-    seam[ge[fa == fb]] = True
-    two = fa != fb
-    adjacency.append(np.stack([fa[two], fb[two], ge[two]], axis=1))
-    adjacency.append(np.stack([fb[two], fa[two], ge[two]], axis=1))
-    for g in np.flatnonzero(g_size > 2):  # non-manifold edges
-        uses = order[g_start[g] : g_start[g] + g_size[g]]
-        edge = e_sorted[g_start[g]]
-        faces = coedge_face[uses]
-        distinct = np.unique(faces)
-        if len(distinct) < len(faces):
-            seam[edge] = True
-        adjacency.append(
-            np.array([(f, h, edge) for f in distinct for h in distinct if f != h], dtype=np.int64).reshape(-1, 3)
-        )
-    adj = np.concatenate(adjacency).astype(np.int64).reshape(-1, 3)
-    adj = adj[np.lexsort((adj[:, 2], adj[:, 1], adj[:, 0]))] if len(adj) else adj
+    uses, mate = _edge_uses(coedge_edge)
+    seam, adj = _seams_and_adjacency(uses, coedge_face, n_e)
     if edge_convexity is None:
         edge_convexity = np.full(n_e, UNDEFINED, dtype=np.int64)
     return EntityGraph(
