@@ -571,6 +571,69 @@ def _fill_surface(wires: list[TopoDS_Wire]):
     return BRep_Tool.Surface_s(TopoDS.Face(fill.Shape()))
 
 
+def _ring_frames(xbody) -> dict[int, tuple]:
+    """Per ring edge (closed, no vertex in XT): the seam half-plane of its first revolved face."""
+    frames: dict[int, tuple] = {}
+    for xf in xbody.faces:
+        fr = seam_frame(xf.surface)
+        if fr is not None:
+            for loop in xf.loops:
+                for edge_node, _ in loop:
+                    if xbody.edges[edge_node].start is None:
+                        frames.setdefault(edge_node, fr)
+    return frames
+
+
+def _make_face(b: BRep_Builder, xf, out: Built) -> bool:
+    """Build one XT face on its surface with its loops into ``out.faces``; True when its
+    surface had to be rebuilt as a filling surface on its boundary."""
+    wires = []
+    for loop in xf.loops:
+        w = TopoDS_Wire()
+        b.MakeWire(w)
+        for edge_node, forward in loop:
+            b.Add(w, out.edges[edge_node].Oriented(TopAbs_FORWARD if forward != xf.reversed else TopAbs_REVERSED))
+        wires.append(w)
+    surf = make_surface(xf.surface)
+    filled = surf is None
+    if filled:
+        surf = _fill_surface(wires)
+    if xf.surface["kind"] in ("pipe", "unsupported"):
+        out.blends.append(xf.node)
+    out.surfaces[xf.node] = surf
+    f = TopoDS_Face()
+    b.MakeFace(f, surf, TOL)
+    for w in wires:
+        b.Add(f, w)
+    fixer = ShapeFix_Edge()
+    exp = TopExp_Explorer(f, TopAbs_EDGE)
+    while exp.More():
+        fixer.FixAddPCurve(TopoDS.Edge(exp.Current()), f, False, TOL)
+        exp.Next()
+    if xf.reversed:
+        f.Reverse()
+    out.faces[xf.node] = f
+    return filled
+
+
+def _repaired(solid, out: Built) -> None:
+    """ShapeFix the solid (never splitting a face: XT loops are right as they are) and follow
+    every built entity to its repaired self (``out.before`` keeps the originals)."""
+    sfs = ShapeFix_Shape(solid)
+    sfs.SetPrecision(TOL)
+    sfs.SetMaxTolerance(1.0)
+    sfs.FixFaceTool().FixSplitFaceMode = 0
+    sfs.Perform()
+    ctx = sfs.Context()
+    out.context = ctx
+    for table in (out.faces, out.edges, out.vertices):
+        for node, s in list(table.items()):
+            out.before[id(table), node] = s
+            table[node] = ctx.Value(s)
+    out.shape = sfs.Shape()
+    out.valid = BRepCheck_Analyzer(out.shape).IsValid()
+
+
 def build(xbody) -> Built:
     """Build the solid for an :class:`~brepmatch.loading.xt.model.XtBody`.
 
@@ -584,48 +647,15 @@ def build(xbody) -> Built:
         b.MakeVertex(v, _p(q), max(TOL, xbody.vertex_tolerance.get(node, 0.0)))
         out.vertices[node] = v
     _pin_seams(xbody)
-    frames: dict[int, tuple] = {}  # ring edge -> seam half-plane of its first revolved face
-    for xf in xbody.faces:
-        fr = seam_frame(xf.surface)
-        if fr is not None:
-            for loop in xf.loops:
-                for edge_node, _ in loop:
-                    if xbody.edges[edge_node].start is None:
-                        frames.setdefault(edge_node, fr)
+    frames = _ring_frames(xbody)
     for node, xe in xbody.edges.items():
         out.edges[node] = _make_edge(b, xe, xbody.vertices, out.vertices, out.notes, frames.get(node))
     shell = TopoDS_Shell()
     b.MakeShell(shell)
     filled = 0
     for xf in xbody.faces:
-        wires = []
-        for loop in xf.loops:
-            w = TopoDS_Wire()
-            b.MakeWire(w)
-            for edge_node, forward in loop:
-                e = out.edges[edge_node]
-                b.Add(w, e.Oriented(TopAbs_FORWARD if forward != xf.reversed else TopAbs_REVERSED))
-            wires.append(w)
-        surf = make_surface(xf.surface)
-        if surf is None:
-            surf = _fill_surface(wires)
-            filled += 1
-        if xf.surface["kind"] in ("pipe", "unsupported"):
-            out.blends.append(xf.node)
-        out.surfaces[xf.node] = surf
-        f = TopoDS_Face()
-        b.MakeFace(f, surf, TOL)
-        for w in wires:
-            b.Add(f, w)
-        fixer = ShapeFix_Edge()
-        exp = TopExp_Explorer(f, TopAbs_EDGE)
-        while exp.More():
-            fixer.FixAddPCurve(TopoDS.Edge(exp.Current()), f, False, TOL)
-            exp.Next()
-        if xf.reversed:
-            f.Reverse()
-        out.faces[xf.node] = f
-        b.Add(shell, f)
+        filled += _make_face(b, xf, out)
+        b.Add(shell, out.faces[xf.node])
     if filled:
         out.notes.append(f"{filled} blend face(s) rebuilt as filling surfaces on their boundary")
     solid = TopoDS_Solid()
@@ -634,23 +664,8 @@ def build(xbody) -> Built:
     BRepLib.OrientClosedSolid_s(solid)
     if BRepCheck_Analyzer(solid).IsValid():
         out.shape, out.valid = solid, True
-        check_faces(out)
-        return out
-    sfs = ShapeFix_Shape(solid)
-    sfs.SetPrecision(TOL)
-    sfs.SetMaxTolerance(1.0)
-    # XT loops are right as they are: a face is never split into several
-    sfs.FixFaceTool().FixSplitFaceMode = 0
-    sfs.Perform()
-    fixed = sfs.Shape()
-    ctx = sfs.Context()
-    out.context = ctx
-    for table in (out.faces, out.edges, out.vertices):
-        for node, s in list(table.items()):
-            out.before[id(table), node] = s
-            table[node] = ctx.Value(s)
-    out.shape = fixed
-    out.valid = BRepCheck_Analyzer(fixed).IsValid()
+    else:
+        _repaired(solid, out)
     if out.valid:
         check_faces(out)
     return out
