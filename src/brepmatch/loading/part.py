@@ -66,43 +66,7 @@ class Part:
 
     def describe(self) -> dict:
         """The SPEC ``inspect --json`` form (plus graph details: loops, convexity, incidences)."""
-        f, e, v = self.features.face, self.features.edge, self.features.vertex
-        F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
-        code = self.features.surfaces.code
-        ccode = self.features.edges.curves.code
-        fe = self.graph.face_edges()
-        face_edges = [[] for _ in range(self.graph.n_faces)]
-        for fi, ei in fe:
-            face_edges[fi].append(int(ei))
-        r = lambda a: [round(float(x), 9) for x in a]  # noqa: E731
-        faces = [
-            {
-                "index": i,
-                "surface": kg.SURFACE_TYPES[code[i]],
-                "area": round(float(f[i, F["area"]][0]), 9),
-                "centroid": r(f[i, F["centroid"]]),
-                "bbox": r(f[i, F["bbox"]]),
-                "reversed": bool(self.graph.face_reversed[i]),
-                "solid": int(self.graph.face_solid[i]),
-                "loops": int(f[i, F["loops"]][0]),
-                "edges": face_edges[i],
-            }
-            for i in range(self.graph.n_faces)
-        ]
-        edges = [
-            {
-                "index": i,
-                "curve": kg.CURVE_TYPES[ccode[i]],
-                "length": round(float(e[i, E["length"]][0]), 9),
-                "centroid": r(e[i, E["centroid"]]),
-                "bbox": r(e[i, E["bbox"]]),
-                "vertices": [int(x) for x in self.graph.edge_vertices[i]],
-                "convexity": CONVEXITY_NAMES[int(self.graph.edge_convexity[i])],
-                "degenerate": bool(self.graph.edge_degenerate[i]),
-                "seam": bool(self.graph.edge_seam[i]),
-            }
-            for i in range(self.graph.n_edges)
-        ]
+        faces, edges = _face_items(self), _edge_items(self)
         # geometry recognised as analytic says what it was written as
         for items, native, names in (
             (faces, self.features.surfaces.native, kg.SURFACE_TYPES),
@@ -112,7 +76,8 @@ class Part:
                 name = names[written]
                 if name != item.get("surface", item.get("curve")):
                     item["written_as"] = name
-        vertices = [{"index": i, "point": r(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
+        v, V = self.features.vertex, layout.VERTEX
+        vertices = [{"index": i, "point": _rounded(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
         if self.attributes:
             for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):
                 for item, attrs in zip(items, self.attributes.get(key, [])):
@@ -130,6 +95,51 @@ class Part:
             "edges": edges,
             "vertices": vertices,
         }
+
+
+def _rounded(a) -> list[float]:
+    return [round(float(x), 9) for x in a]
+
+
+def _face_items(part: Part) -> list[dict]:
+    """``inspect --json``'s face entries (mm, mm²)."""
+    f, F, code = part.features.face, layout.FACE, part.features.surfaces.code
+    face_edges: list[list[int]] = [[] for _ in range(part.graph.n_faces)]
+    for fi, ei in part.graph.face_edges():
+        face_edges[fi].append(int(ei))
+    return [
+        {
+            "index": i,
+            "surface": kg.SURFACE_TYPES[code[i]],
+            "area": round(float(f[i, F["area"]][0]), 9),
+            "centroid": _rounded(f[i, F["centroid"]]),
+            "bbox": _rounded(f[i, F["bbox"]]),
+            "reversed": bool(part.graph.face_reversed[i]),
+            "solid": int(part.graph.face_solid[i]),
+            "loops": int(f[i, F["loops"]][0]),
+            "edges": face_edges[i],
+        }
+        for i in range(part.graph.n_faces)
+    ]
+
+
+def _edge_items(part: Part) -> list[dict]:
+    """``inspect --json``'s edge entries (mm)."""
+    e, E, g, ccode = part.features.edge, layout.EDGE, part.graph, part.features.edges.curves.code
+    return [
+        {
+            "index": i,
+            "curve": kg.CURVE_TYPES[ccode[i]],
+            "length": round(float(e[i, E["length"]][0]), 9),
+            "centroid": _rounded(e[i, E["centroid"]]),
+            "bbox": _rounded(e[i, E["bbox"]]),
+            "vertices": [int(x) for x in g.edge_vertices[i]],
+            "convexity": CONVEXITY_NAMES[int(g.edge_convexity[i])],
+            "degenerate": bool(g.edge_degenerate[i]),
+            "seam": bool(g.edge_seam[i]),
+        }
+        for i in range(g.n_edges)
+    ]
 
 
 #: parts larger than this (mm, largest box side) are refused as damaged; override with
