@@ -98,7 +98,6 @@ def render(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Patch
 
     mo = tessellate(original.shape, original.size(), quality=0.5)
     mu = tessellate(updated.shape, updated.size(), quality=0.5)
@@ -112,19 +111,31 @@ def render(
     dpi = 100
     fs = float(np.clip(size[0] / 130.0, 6.0, 11.0))  # font size that fits the picture
     fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
-    nf = len(matches.faces)
     top, bottom = 0.9, 0.08
     panel = (size[0] // 2, max(50, int(size[1] * (top - bottom))))
     # both parts framed by one camera (the same scale), each panel showing its own part whole
     cam = raster.frame(points, elev, azim, panel)
     width = 2 if size[0] >= 1200 else 1
-    for k, (mesh, col, name, total) in enumerate(
-        ((mo, co, "original", original.counts()["faces"]), (mu, cu, "updated", updated.counts()["faces"]))
-    ):
+    sides = ((mo, co, "original", original.counts()["faces"]), (mu, cu, "updated", updated.counts()["faces"]))
+    for k, (mesh, col, name, total) in enumerate(sides):
         ax = fig.add_axes((k / 2, bottom, 0.5, top - bottom))
         ax.imshow(_shaded(cam, mesh, col, width), interpolation="nearest")
         ax.set_axis_off()
-        ax.set_title(f"{name}: {nf} of {total} faces matched", fontsize=fs, y=0.98)
+        ax.set_title(f"{name}: {len(matches.faces)} of {total} faces matched", fontsize=fs, y=0.98)
+    _legend(fig, fs)
+    if title and size[1] >= 400:
+        fig.suptitle(title, fontsize=fs)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    write_bytes_atomic(buf.getvalue(), out)
+    return Path(out)
+
+
+def _legend(fig, fontsize: float) -> None:
+    """The colour key under both panels."""
+    from matplotlib.patches import Patch
+
     fig.legend(
         handles=[
             Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
@@ -134,12 +145,5 @@ def render(
         loc="lower center",
         ncol=3,
         frameon=False,
-        fontsize=fs,
+        fontsize=fontsize,
     )
-    if title and size[1] >= 400:
-        fig.suptitle(title, fontsize=fs)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    write_bytes_atomic(buf.getvalue(), out)
-    return Path(out)
