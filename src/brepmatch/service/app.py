@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
 
-from fastapi import FastAPI, File, Form, HTTPException, UploadFile
+from fastapi import APIRouter, FastAPI, File, Form, HTTPException, Request, UploadFile
 from fastapi.responses import FileResponse
 
 from brepmatch import __version__
@@ -90,111 +90,128 @@ class _Inputs:
         return str(p)
 
 
+router = APIRouter()
+
+
+@asynccontextmanager
+async def _lifespan(app: FastAPI):
+    """Start (and warm) the worker processes before the first request; stop them at the end."""
+    settings, pool = app.state.settings, app.state.pool
+    if settings.workers > 0:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("forkserver")
+        pool["p"] = ProcessPoolExecutor(settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1,))
+        await asyncio.gather(*(asyncio.wrap_future(pool["p"].submit(sum, ())) for _ in range(settings.workers)))
+    yield
+    if "p" in pool:
+        pool["p"].shutdown(cancel_futures=True)
+
+
+async def _run(request: Request, files: _Inputs, fn, *args) -> Any:
+    """Run a job in a worker (or a thread) within the time limit; a job's bad input is a 400."""
+    settings, pool = request.app.state.settings, request.app.state.pool
+    if "p" in pool:
+        future = asyncio.wrap_future(pool["p"].submit(fn, *args))
+    else:
+        future = asyncio.get_running_loop().run_in_executor(None, fn, *args)
+    try:
+        status, value = await asyncio.wait_for(future, settings.timeout_s)
+    except asyncio.TimeoutError:
+        raise HTTPException(504, f"the request took longer than {settings.timeout_s:g} s") from None
+    if status != "ok":
+        raise HTTPException(400, files.explain(value))
+    return value
+
+
+@router.get("/health")
+async def health(request: Request) -> dict:
+    """Liveness, the version and the worker processes."""
+    return {"status": "ok", "version": __version__, "workers": request.app.state.settings.workers}
+
+
+@router.post("/match")
+async def match(
+    request: Request,
+    original: Annotated[UploadFile | None, File()] = None,
+    updated: Annotated[UploadFile | None, File()] = None,
+    original_path: Annotated[str | None, Form()] = None,
+    updated_path: Annotated[str | None, Form()] = None,
+    method: Annotated[str, Form()] = DEFAULT_METHOD,
+    threshold: Annotated[float | None, Form(ge=0.0, le=1.0)] = None,
+    align: Annotated[bool, Form()] = True,
+) -> dict:
+    """Match ``updated`` to ``original``: the matches file, format version 2."""
+    _check_method(method)
+    files = _Inputs(request.app.state.settings)
+    try:
+        a = await files.file("original", original, original_path)
+        b = await files.file("updated", updated, updated_path)
+        return await _run(request, files, jobs.match_job, a, b, method, threshold, align)
+    finally:
+        files.close()
+
+
+@router.post("/inspect")
+async def inspect(
+    request: Request,
+    file: Annotated[UploadFile | None, File()] = None,
+    file_path: Annotated[str | None, Form()] = None,
+) -> dict:
+    """Every face, edge and vertex of one part (``inspect --json``)."""
+    files = _Inputs(request.app.state.settings)
+    try:
+        return await _run(request, files, jobs.inspect_job, await files.file("file", file, file_path))
+    finally:
+        files.close()
+
+
+@router.post("/transfer")
+async def transfer(
+    request: Request,
+    original: Annotated[UploadFile | None, File()] = None,
+    updated: Annotated[UploadFile | None, File()] = None,
+    original_path: Annotated[str | None, Form()] = None,
+    updated_path: Annotated[str | None, Form()] = None,
+    refs: Annotated[str | None, Form(description="JSON list of references")] = None,
+    step: Annotated[bool, Form(description="answer with the STEP file, attributes carried")] = False,
+    method: Annotated[str, Form()] = DEFAULT_METHOD,
+):
+    """Answers for references (``refs``), or the updated part as STEP with the original's
+    names, colours and layers carried over (``step=true``)."""
+    _check_method(method)
+    ref_list = _parse_refs(refs) if refs is not None else None
+    if ref_list is None and not step:
+        raise HTTPException(422, "nothing to do: give refs, step=true, or both")
+    files = _Inputs(request.app.state.settings)
+    try:
+        a = await files.file("original", original, original_path)
+        b = await files.file("updated", updated, updated_path)
+        out = str(files.tmp / "transferred.step") if step else None
+        result = await _run(request, files, jobs.transfer_job, a, b, ref_list, out, method)
+        if not step:
+            return result
+        kept = Path(tempfile.mkdtemp(prefix="brepmatch-serve-out-")) / "transferred.step"
+        shutil.move(out, kept)
+        return FileResponse(
+            kept, media_type="application/step", filename="transferred.step", background=_cleanup(kept.parent)
+        )
+    finally:
+        files.close()
+
+
 def make_app(settings: Settings = Settings()) -> FastAPI:
-    """The FastAPI application (see the module)."""
-    pool: dict[str, ProcessPoolExecutor] = {}
-
-    @asynccontextmanager
-    async def lifespan(_: FastAPI):
-        if settings.workers > 0:
-            import multiprocessing as mp
-
-            ctx = mp.get_context("forkserver")
-            pool["p"] = ProcessPoolExecutor(settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1,))
-            # start (and warm) every worker before the first request
-            await asyncio.gather(*(asyncio.wrap_future(pool["p"].submit(sum, ())) for _ in range(settings.workers)))
-        yield
-        if "p" in pool:
-            pool["p"].shutdown(cancel_futures=True)
-
+    """The FastAPI application (see the module): the routes above, ``settings`` and the worker
+    pool on ``app.state``."""
     app = FastAPI(
         title="brepmatch",
         version=__version__,
         description="Which faces, edges and vertices of an updated B-rep part correspond to the original's.",
-        lifespan=lifespan,
+        lifespan=_lifespan,
     )
-
-    async def run(files: _Inputs, fn, *args) -> Any:
-        if "p" in pool:
-            future = asyncio.wrap_future(pool["p"].submit(fn, *args))
-        else:
-            future = asyncio.get_running_loop().run_in_executor(None, fn, *args)
-        try:
-            status, value = await asyncio.wait_for(future, settings.timeout_s)
-        except asyncio.TimeoutError:
-            raise HTTPException(504, f"the request took longer than {settings.timeout_s:g} s") from None
-        if status != "ok":
-            raise HTTPException(400, files.explain(value))
-        return value
-
-    @app.get("/health")
-    async def health() -> dict:
-        """Liveness, the version and the worker processes."""
-        return {"status": "ok", "version": __version__, "workers": settings.workers}
-
-    @app.post("/match")
-    async def match(
-        original: Annotated[UploadFile | None, File()] = None,
-        updated: Annotated[UploadFile | None, File()] = None,
-        original_path: Annotated[str | None, Form()] = None,
-        updated_path: Annotated[str | None, Form()] = None,
-        method: Annotated[str, Form()] = DEFAULT_METHOD,
-        threshold: Annotated[float | None, Form(ge=0.0, le=1.0)] = None,
-        align: Annotated[bool, Form()] = True,
-    ) -> dict:
-        """Match ``updated`` to ``original``: the matches file, format version 2."""
-        _check_method(method)
-        files = _Inputs(settings)
-        try:
-            a = await files.file("original", original, original_path)
-            b = await files.file("updated", updated, updated_path)
-            return await run(files, jobs.match_job, a, b, method, threshold, align)
-        finally:
-            files.close()
-
-    @app.post("/inspect")
-    async def inspect(
-        file: Annotated[UploadFile | None, File()] = None, file_path: Annotated[str | None, Form()] = None
-    ) -> dict:
-        """Every face, edge and vertex of one part (``inspect --json``)."""
-        files = _Inputs(settings)
-        try:
-            return await run(files, jobs.inspect_job, await files.file("file", file, file_path))
-        finally:
-            files.close()
-
-    @app.post("/transfer")
-    async def transfer(
-        original: Annotated[UploadFile | None, File()] = None,
-        updated: Annotated[UploadFile | None, File()] = None,
-        original_path: Annotated[str | None, Form()] = None,
-        updated_path: Annotated[str | None, Form()] = None,
-        refs: Annotated[str | None, Form(description="JSON list of references")] = None,
-        step: Annotated[bool, Form(description="answer with the STEP file, attributes carried")] = False,
-        method: Annotated[str, Form()] = DEFAULT_METHOD,
-    ):
-        """Answers for references (``refs``), or the updated part as STEP with the original's
-        names, colours and layers carried over (``step=true``)."""
-        _check_method(method)
-        ref_list = _parse_refs(refs) if refs is not None else None
-        if ref_list is None and not step:
-            raise HTTPException(422, "nothing to do: give refs, step=true, or both")
-        files = _Inputs(settings)
-        try:
-            a = await files.file("original", original, original_path)
-            b = await files.file("updated", updated, updated_path)
-            out = str(files.tmp / "transferred.step") if step else None
-            result = await run(files, jobs.transfer_job, a, b, ref_list, out, method)
-            if step:
-                kept = Path(tempfile.mkdtemp(prefix="brepmatch-serve-out-")) / "transferred.step"
-                shutil.move(out, kept)
-                return FileResponse(
-                    kept, media_type="application/step", filename="transferred.step", background=_cleanup(kept.parent)
-                )
-            return result
-        finally:
-            files.close()
-
+    app.state.settings = settings
+    app.state.pool = {}
+    app.include_router(router)
     return app
 
 
