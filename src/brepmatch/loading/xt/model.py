@@ -10,6 +10,7 @@ XT lengths are metres; every length here is converted to millimetres.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -180,73 +181,68 @@ def _limit_point(x: XtFile, index: int) -> np.ndarray | None:
     return np.array(h[0], dtype=float) * MM if h else None
 
 
+def _frame(n: Node, at: str) -> dict:
+    """A placed analytic surface's frame: its point (mm), axis and x axis."""
+    return {at: _v(n["pvec" if at == "point" else "centre"]) * MM, "axis": _v(n["axis"]), "x_axis": _v(n["x_axis"])}
+
+
+def _constant_blend(n: Node) -> bool:
+    """A rolling-ball blend of constant radius (the envelope of a ball whose centre runs along
+    the spine: a pipe of that radius round the spine)."""
+    r = n["range"]
+    return n["blend_type"] == "R" and bool(n["spine"]) and r[0] is not None and abs(abs(r[0]) - abs(r[1])) < 1e-12
+
+
+#: surface node name -> its record (mm) without ``reversed`` and ``type``
+_SURFACES: dict[str, Callable[[XtFile, Node], dict]] = {
+    "PLANE": lambda x, n: {
+        "kind": "plane",
+        "point": _v(n["pvec"]) * MM,
+        "normal": _v(n["normal"]),
+        "x_axis": _v(n["x_axis"]),
+    },
+    "CYLINDER": lambda x, n: {"kind": "cylinder", **_frame(n, "point"), "radius": n["radius"] * MM},
+    "CONE": lambda x, n: {
+        "kind": "cone",
+        **_frame(n, "point"),
+        "radius": n["radius"] * MM,
+        "sin": n["sin_half_angle"],
+        "cos": n["cos_half_angle"],
+    },
+    "SPHERE": lambda x, n: {"kind": "sphere", **_frame(n, "centre"), "radius": n["radius"] * MM},
+    "TORUS": lambda x, n: {
+        "kind": "torus",
+        **_frame(n, "centre"),
+        "major": n["major_radius"] * MM,
+        "minor": n["minor_radius"] * MM,
+    },
+    "B_SURFACE": lambda x, n: _nurbs_surface(x, x.node(n["nurbs"], expect="NURBS_SURF")),
+    "OFFSET_SURF": lambda x, n: {
+        "kind": "offset",
+        "basis": surface_record(x, n["surface"]),
+        "offset": n["offset"] * MM,
+    },
+    "SWEPT_SURF": lambda x, n: {"kind": "swept", "section": curve_record(x, n["section"]), "direction": _v(n["sweep"])},
+    "SPUN_SURF": lambda x, n: {
+        "kind": "spun",
+        "profile": curve_record(x, n["profile"]),
+        "point": _v(n["base"]) * MM,
+        "axis": _v(n["axis"]),
+    },
+    "BLENDED_EDGE": lambda x, n: (
+        {"kind": "pipe", "spine": curve_record(x, n["spine"]), "radius": abs(n["range"][0]) * MM}
+        if _constant_blend(n)
+        else {"kind": "unsupported"}
+    ),
+}
+
+
 def surface_record(x: XtFile, index: int) -> dict:
-    """A surface node as a plain record in mm, with ``reversed`` from its sense."""
+    """A surface node as a plain record in mm, with ``reversed`` from its sense. Other
+    procedural blends (variable radius, BLEND_BOUND) and the rest are ``unsupported``: rebuilt
+    from their boundary."""
     n = x.node(index)
-    rec: dict
-    if n.name == "PLANE":
-        rec = {"kind": "plane", "point": _v(n["pvec"]) * MM, "normal": _v(n["normal"]), "x_axis": _v(n["x_axis"])}
-    elif n.name == "CYLINDER":
-        rec = {
-            "kind": "cylinder",
-            "point": _v(n["pvec"]) * MM,
-            "axis": _v(n["axis"]),
-            "x_axis": _v(n["x_axis"]),
-            "radius": n["radius"] * MM,
-        }
-    elif n.name == "CONE":
-        rec = {
-            "kind": "cone",
-            "point": _v(n["pvec"]) * MM,
-            "axis": _v(n["axis"]),
-            "x_axis": _v(n["x_axis"]),
-            "radius": n["radius"] * MM,
-            "sin": n["sin_half_angle"],
-            "cos": n["cos_half_angle"],
-        }
-    elif n.name == "SPHERE":
-        rec = {
-            "kind": "sphere",
-            "centre": _v(n["centre"]) * MM,
-            "axis": _v(n["axis"]),
-            "x_axis": _v(n["x_axis"]),
-            "radius": n["radius"] * MM,
-        }
-    elif n.name == "TORUS":
-        rec = {
-            "kind": "torus",
-            "centre": _v(n["centre"]) * MM,
-            "axis": _v(n["axis"]),
-            "x_axis": _v(n["x_axis"]),
-            "major": n["major_radius"] * MM,
-            "minor": n["minor_radius"] * MM,
-        }
-    elif n.name == "B_SURFACE":
-        rec = _nurbs_surface(x, x.node(n["nurbs"], expect="NURBS_SURF"))
-    elif n.name == "OFFSET_SURF":
-        rec = {"kind": "offset", "basis": surface_record(x, n["surface"]), "offset": n["offset"] * MM}
-    elif n.name == "SWEPT_SURF":
-        rec = {"kind": "swept", "section": curve_record(x, n["section"]), "direction": _v(n["sweep"])}
-    elif n.name == "SPUN_SURF":
-        rec = {
-            "kind": "spun",
-            "profile": curve_record(x, n["profile"]),
-            "point": _v(n["base"]) * MM,
-            "axis": _v(n["axis"]),
-        }
-    elif (
-        n.name == "BLENDED_EDGE"
-        and n["blend_type"] == "R"
-        and n["spine"]
-        and n["range"][0] is not None
-        and abs(abs(n["range"][0]) - abs(n["range"][1])) < 1e-12
-    ):
-        # a rolling-ball blend of constant radius: the envelope of a ball whose centre runs
-        # along the spine, i.e. a pipe of that radius round the spine
-        rec = {"kind": "pipe", "spine": curve_record(x, n["spine"]), "radius": abs(n["range"][0]) * MM}
-    else:
-        # other procedural blends (variable radius, BLEND_BOUND) and the rest: rebuilt from the boundary
-        rec = {"kind": "unsupported"}
+    rec = _SURFACES[n.name](x, n) if n.name in _SURFACES else {"kind": "unsupported"}
     rec["reversed"] = n.get("sense") == "-"
     rec["type"] = n.name
     return rec
