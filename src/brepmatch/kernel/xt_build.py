@@ -364,32 +364,7 @@ def make_surface(rec: dict):
     if k == "torus":
         return Geom_ToroidalSurface(_ax3(rec["centre"], rec["axis"], _seam_x(rec)), rec["major"], rec["minor"])
     if k == "bspline":
-        poles = rec["poles"]
-        nu, nv = poles.shape[:2]
-        arr = Array2_gp_Pnt(1, nu, 1, nv)
-        for i in range(nu):
-            for j in range(nv):
-                arr.SetValue(i + 1, j + 1, _p(poles[i, j]))
-        args = [
-            _reals(rec["u_knots"]),
-            _reals(rec["v_knots"]),
-            _ints(rec["u_mults"]),
-            _ints(rec["v_mults"]),
-            rec["u_degree"],
-            rec["v_degree"],
-            False,
-            False,
-        ]
-        if rec["weights"] is not None:
-            w = Array2_double(1, nu, 1, nv)
-            for i in range(nu):
-                for j in range(nv):
-                    w.SetValue(i + 1, j + 1, float(rec["weights"][i, j]))
-            surf = Geom_BSplineSurface(arr, w, *args)
-        else:
-            surf = Geom_BSplineSurface(arr, *args)
-        # XT marks periodic B-surfaces; their seam must be where OpenCASCADE can add one
-        return _periodic_where_closed(surf, (rec["u_periodic"], rec["v_periodic"]))
+        return _bspline_surface(rec)
     if k == "offset":
         basis = make_surface(rec["basis"])
         if basis is None:
@@ -403,16 +378,53 @@ def make_surface(rec: dict):
     if k == "swept":
         return Geom_SurfaceOfLinearExtrusion(make_curve(rec["section"]), _d(rec["direction"]))
     if k == "pipe":
-        pipe = GeomFill_Pipe(make_curve(rec["spine"]), float(rec["radius"]))
-        pipe.Perform(1e-6, False)
-        if not pipe.IsDone() or pipe.ErrorOnSurf() > 1e-3:
-            return None
-        # the ball's section circle is closed but not periodic in the approximation: make
-        # it periodic so a blend across the section's start is one face, as in XT
-        return _periodic_where_closed(pipe.Surface(), (True, True))
+        return _pipe_surface(rec)
     if k == "spun":
         return Geom_SurfaceOfRevolution(make_curve(rec["profile"]), gp_Ax1(_p(rec["point"]), _d(rec["axis"])))
     return None
+
+
+def _bspline_surface(rec: dict):
+    """A B-spline surface record (poles in mm) as a ``Geom_BSplineSurface``, periodic where XT
+    marks it so and the surface closes."""
+    poles = rec["poles"]
+    nu, nv = poles.shape[:2]
+    arr = Array2_gp_Pnt(1, nu, 1, nv)
+    for i in range(nu):
+        for j in range(nv):
+            arr.SetValue(i + 1, j + 1, _p(poles[i, j]))
+    args = [
+        _reals(rec["u_knots"]),
+        _reals(rec["v_knots"]),
+        _ints(rec["u_mults"]),
+        _ints(rec["v_mults"]),
+        rec["u_degree"],
+        rec["v_degree"],
+        False,
+        False,
+    ]
+    if rec["weights"] is not None:
+        w = Array2_double(1, nu, 1, nv)
+        for i in range(nu):
+            for j in range(nv):
+                w.SetValue(i + 1, j + 1, float(rec["weights"][i, j]))
+        surf = Geom_BSplineSurface(arr, w, *args)
+    else:
+        surf = Geom_BSplineSurface(arr, *args)
+    # XT marks periodic B-surfaces; their seam must be where OpenCASCADE can add one
+    return _periodic_where_closed(surf, (rec["u_periodic"], rec["v_periodic"]))
+
+
+def _pipe_surface(rec: dict):
+    """A constant-radius rolling-ball blend as a pipe round its spine; None when the
+    approximation misses by more than 1e-3 mm."""
+    pipe = GeomFill_Pipe(make_curve(rec["spine"]), float(rec["radius"]))
+    pipe.Perform(1e-6, False)
+    if not pipe.IsDone() or pipe.ErrorOnSurf() > 1e-3:
+        return None
+    # the ball's section circle is closed but not periodic in the approximation: make
+    # it periodic so a blend across the section's start is one face, as in XT
+    return _periodic_where_closed(pipe.Surface(), (True, True))
 
 
 def make_curve(rec: dict):
