@@ -42,8 +42,7 @@ class Frame:
         out = np.array(m, dtype=float, copy=True)
         pos = lay.kind_mask("position")
         if pos:
-            cols = np.asarray(pos).reshape(-1, 3)
-            for trio in cols:
+            for trio in np.asarray(pos).reshape(-1, 3):
                 out[:, trio] = (out[:, trio] - self.centre) / self.scale
         for kind, power in (("length", 1), ("area", 2), ("moment", 4)):
             cols = lay.kind_mask(kind)

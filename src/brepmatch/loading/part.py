@@ -147,7 +147,7 @@ def _edge_items(part: Part) -> list[dict]:
 DEFAULT_MAX_EXTENT_MM = 1e6
 
 
-def check_in_range(feats: Features, path: str) -> None:
+def check_in_range(feats: Features, path: str | None) -> None:
     """Refuse (:class:`BadInputError`) geometry that is not finite or reaches further than
     ``DEFAULT_MAX_EXTENT_MM``: a garbled coordinate (``9e99``) would otherwise load as a
     quietly different part. Names the first entity out of range."""
@@ -163,7 +163,7 @@ def check_in_range(feats: Features, path: str) -> None:
         ("face", feats.face_grid.reshape(len(feats.face_grid), -1)),
         ("edge", feats.edge_samples.reshape(len(feats.edge_samples), -1)),
     ):
-        bad = np.flatnonzero(~np.isfinite(m).all(axis=1)) if m.size else []
+        bad = np.flatnonzero(~np.isfinite(m).all(axis=1)) if m.size else np.zeros(0, dtype=np.int64)
         if len(bad):
             raise BadInputError(f"{name} {bad[0]} has geometry that is not finite (the file is probably damaged)", path)
     box = feats.bbox()

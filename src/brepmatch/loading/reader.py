@@ -13,7 +13,7 @@ import shutil
 import signal
 import tempfile
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 from pathlib import Path
 
 from brepmatch.child import call_in_child
@@ -46,7 +46,7 @@ class ReadResult:
     #: attributes; None for other formats)
     attributes: dict[str, list[dict]] | None = None
     #: what ``then`` returned for the shape, computed in the reading child (None without it)
-    derived: object = None
+    derived: Any = None
 
 
 def _env_float(name: str, default: float) -> float:

@@ -173,16 +173,11 @@ def _propagate_edges(a, b, fmap: dict[int, int], emap: dict[int, int], tol: Tole
 
 def _propagate_vertices(a, b, emap: dict[int, int], vmap: dict[int, int]) -> int:
     inv = set(vmap.values())
-    va_edges = [set() for _ in range(a.graph.n_vertices)]
-    for e, (v1, v2) in enumerate(a.graph.edge_vertices):
-        for v in (v1, v2):
-            if v >= 0:
-                va_edges[v].add(e)
     added = 0
     for v in range(b.graph.n_vertices):
         if v in vmap:
             continue
-        edges = [e for e in np.flatnonzero((b.graph.edge_vertices == v).any(axis=1)) if e in emap]
+        edges = [int(e) for e in np.flatnonzero((b.graph.edge_vertices == v).any(axis=1)) if int(e) in emap]
         if len(edges) < 2:
             continue
         common = None

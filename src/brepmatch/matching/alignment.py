@@ -11,7 +11,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -108,7 +108,7 @@ class Alignment:
         return f"alignment {what}: original {rot}moved by ({t[0]:.4g}, {t[1]:.4g}, {t[2]:.4g}) mm"
 
     def to_json(self) -> dict:
-        out = {
+        out: dict[str, Any] = {
             "matrix": _rows(self.matrix),
             "how": self.how,
             "explained": self.explained,

@@ -24,6 +24,7 @@ from brepmatch.features import layout
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.exact import AREA_RTOL, Tolerances, same_surface
 from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.vocabulary import Change
 
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
 #: sources whose pairs coincide by construction (in the matched frame, or under a region's shift)
@@ -67,7 +68,7 @@ def with_changes(original, updated, found: Matches, alignment: Alignment, delta:
     """``found`` with every match's ``change`` set (see the module); ``updated`` is the part
     as matched (put back by the alignment's inverse when one was applied)."""
     tol = Tolerances.for_pair(original, updated, delta)
-    placed = "moved" if alignment.applied else "unchanged"
+    placed: Change = "moved" if alignment.applied else "unchanged"
     out = Matches(method=found.method, threshold=found.threshold, alignment=found.alignment)
     for kind in KINDS:
         rows = list(found.of(kind))
@@ -79,7 +80,7 @@ def with_changes(original, updated, found: Matches, alignment: Alignment, delta:
     return out
 
 
-def _classified(m: Match, same: bool | None, placed: str) -> Match:
+def _classified(m: Match, same: bool | None, placed: Change) -> Match:
     if m.change is not None:
         return m
     if same is None:  # coincides by construction

@@ -33,6 +33,7 @@ from brepmatch.features import layout, surfaces
 from brepmatch.kernel.geometry import inside_face
 from brepmatch.matching.exact import AREA_RTOL, Tolerances, _inside_samples, same_surface
 from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.vocabulary import Change
 
 F, E = layout.FACE, layout.EDGE
 
@@ -178,7 +179,7 @@ def _splits(kind: str, original, updated, rows: list[Match], tol: Tolerances) ->
     index = {m.original: k for k, m in enumerate(rows)}
     rows = list(rows)
     for g in groups(kind, original, updated, partner, _claimed(rows, "updated"), tol):
-        change = "modified" if g.rule == "inside" else None
+        change: Change | None = "modified" if g.rule == "inside" else None
         if g.whole in index:
             m = rows[index[g.whole]]
             also = tuple(sorted(set(m.also) | set(g.pieces[1:])))
@@ -193,7 +194,7 @@ def _merges(kind: str, original, updated, rows: list[Match], tol: Tolerances) ->
     index = {m.updated: k for k, m in enumerate(rows)}
     rows = list(rows)
     for g in groups(kind, updated, original, partner, _claimed(rows, "original"), tol):
-        change = "modified" if g.rule == "inside" else None  # closed: the original written in pieces
+        change: Change | None = "modified" if g.rule == "inside" else None  # closed: written in pieces
         if g.whole in index:
             m = rows[index[g.whole]]
             merged = tuple(sorted(set(m.merged) | set(g.pieces[1:])))

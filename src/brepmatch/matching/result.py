@@ -17,6 +17,7 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.vocabulary import CHANGES, KINDS, Change
+from typing import Any
 
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
@@ -264,7 +265,7 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
     return out
 
 
-def _parse_entry(r: object, kind: str, name: str, method: str) -> Match:
+def _parse_entry(r: Any, kind: str, name: str, method: str) -> Match:
     """One entry of a matches list; :class:`BadInputError` names what is wrong."""
     try:
         o, u = int(r["original"]), int(r["updated"])

@@ -26,6 +26,7 @@ from brepmatch.features.frame import Frame
 from brepmatch.matching.exact import Tolerances, match_edges, match_faces, match_vertices
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.vocabulary import Kind
 
 F = layout.FACE
 MIN_SUPPORT = 3
@@ -144,7 +145,7 @@ def confirmed_under(original, updated, base: Matches, t: np.ndarray, tol: Tolera
     used_a = {k: {m.original for m in base.of(k)} for k in KINDS}
     used_b = {k: {m.updated for m in base.of(k)} for k in KINDS}
     a = moved(original, t)
-    pairs = {"vertices": match_vertices(a, updated, tol), "edges": match_edges(a, updated, tol)}
+    pairs: dict[Kind, np.ndarray] = {"vertices": match_vertices(a, updated, tol), "edges": match_edges(a, updated, tol)}
     pairs = {k: _unused(p, used_a[k], used_b[k]) for k, p in pairs.items()}
     # every boundary edge of a face must itself be a free edge matched under t (a face with an
     # edge that stayed put did not move rigidly)

@@ -88,9 +88,9 @@ def _nurbs_surface(x: XtFile, n: Node) -> dict:
     verts = np.array(x.node(n["bspline_vertices"], expect="BSPLINE_VERTICES")["vertices"], dtype=float)
     vdim = int(n["vertex_dim"])
     nu, nv = int(n["n_u_vertices"]), int(n["n_v_vertices"])
-    verts = verts.reshape(nu, nv, vdim) if verts.size == nu * nv * vdim else None
-    if verts is None:
+    if verts.size != nu * nv * vdim:
         raise XtFormatError("B-surface vertex count does not match its size")
+    verts = verts.reshape(nu, nv, vdim)
     weights = None
     if n["rational"]:
         weights = verts[:, :, -1].copy()

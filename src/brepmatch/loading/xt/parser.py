@@ -18,6 +18,8 @@ append a new field (name, pointer class, element count and, for non-pointers, a 
 
 from __future__ import annotations
 
+from typing import NoReturn
+
 import re
 from dataclasses import dataclass, field
 
@@ -83,7 +85,7 @@ class _Cursor:
     def where(self) -> str:
         return f"at character {self.i} of the part data"
 
-    def fail(self, why: str):
+    def fail(self, why: str) -> NoReturn:
         raise XtFormatError(f"{why} {self.where()}")
 
     def _skip(self) -> None:
@@ -103,7 +105,7 @@ class _Cursor:
         self.i = j
         return s[i:j]
 
-    def int(self) -> int:
+    def integer(self) -> int:
         w = self.word()
         try:
             return int(w)
@@ -141,7 +143,7 @@ class _Cursor:
         return out
 
     def text(self) -> str:
-        k = self.int()
+        k = self.integer()
         return self.chars(k)
 
 
@@ -160,7 +162,7 @@ def _read_value(cur: _Cursor, code: str):
     if code in "fvhib":
         vals = [cur.real() for _ in range(k)]
         return vals[0] if k == 1 else tuple(vals)
-    return cur.int()
+    return cur.integer()
 
 
 def _read_field(cur: _Cursor, f: Field, length: int | None):
@@ -174,8 +176,8 @@ def _read_field(cur: _Cursor, f: Field, length: int | None):
 
 def _read_field_spec(cur: _Cursor) -> tuple[str, str, int]:
     name = cur.text()
-    ptr_class = cur.int()
-    n_elts = cur.int()
+    ptr_class = cur.integer()
+    n_elts = cur.integer()
     code = "p" if ptr_class else cur.text()
     if len(code) != 1 or (code not in NUMBERS and code not in CHARS):
         cur.fail(f"new field {name!r} of unknown type {code!r}")
@@ -201,7 +203,7 @@ def _read_layout(cur: _Cursor, ntype: int, embedded: bool) -> Layout:
         if base is None:
             cur.fail(f"unknown node type {ntype}")
         return base
-    n = cur.int()
+    n = cur.integer()
     if n == 255:
         if base is None:
             cur.fail(f"unknown node type {ntype}")
@@ -275,24 +277,24 @@ def parse(text: str) -> XtFile:
         raise XtFormatError(f"embedded schema on base {data[pos + 1 : pos + 6]!r} is not supported")
     cur = _Cursor(data, pos)
     if embedded:
-        cur.int()  # the writer's schema size (not needed to read)
-    cur.int()  # user field size
+        cur.integer()  # the writer's schema size (not needed to read)
+    cur.integer()  # user field size
     layouts: dict[int, Layout] = {}
     nodes: dict[int, Node] = {}
     while True:
-        ntype = cur.int()
+        ntype = cur.integer()
         if ntype == 1:
-            cur.int()
+            cur.integer()
             break
         if ntype <= 0:
             cur.fail(f"bad node type {ntype}")
         layout = layouts.get(ntype)
         if layout is None:
             layout = layouts[ntype] = _read_layout(cur, ntype, embedded)
-        length = cur.int() if layout.variable else None
+        length = cur.integer() if layout.variable else None
         if length is not None and length < 0:
             cur.fail(f"negative length {length}")
-        index = cur.int()
+        index = cur.integer()
         if index in nodes:
             cur.fail(f"node index {index} appears twice")
         values = {f.name: _read_field(cur, f, length) for f in layout.fields}
