@@ -25,7 +25,7 @@ from brepmatch.distributed import dask_client, run_ordered
 from brepmatch.errors import BadInputError
 from brepmatch.kernel import ops
 from brepmatch.kernel.io import write_step
-from brepmatch.loading.part import from_shape, load
+from brepmatch.loading.part import Part, from_shape, load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.vocabulary import DATASET_KINDS
@@ -113,6 +113,39 @@ def _truth_json(rows: dict, orig, upd) -> dict:
     }
 
 
+def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str | None]:
+    """The loaded source part, or None and why it is skipped."""
+    try:
+        if src.path:
+            source = load(src.path, isolate=False)
+        else:
+            source = from_shape(procedural.make_part(src.seed, kinds=src.shapes), path=src.id)
+    except (BadInputError, ops.OpFailed) as exc:
+        return None, f"unreadable: {str(exc).split(': ', 1)[-1]}"
+    if source.solids != 1 or ops.solid_count(source.shape) != 1:
+        return None, "not a single solid"
+    if max_faces is not None and source.counts()["faces"] > max_faces:
+        return None, "over the face limit"
+    if not ops.is_valid(source.shape):
+        return None, "invalid source solid"
+    return source, None
+
+
+def _count(counter: dict, key: str) -> None:
+    counter[key] = counter.get(key, 0) + 1
+
+
+def _record(res: dict, pid: str, outcome: tuple) -> None:
+    """Count one variation's outcome (from :func:`_make_pair`) into a part's result record."""
+    if outcome[0] != "ok":
+        _count(res["rejected"], outcome[1])
+        return
+    res["pairs"].append(pid)
+    res["stats"][pid] = outcome[1]
+    for e in outcome[2]:
+        _count(res["edits"], e)
+
+
 def run_part(
     src: Source,
     out: Path,
@@ -132,35 +165,12 @@ def run_part(
     over and not retried), only the new variation numbers are run.
     """
     t0 = time.perf_counter()
-    res = {
-        "part": src.id,
-        "key": src.key,
-        "source": src.path or f"procedural:{src.seed}",
-        "pairs": [],
-        "rejected": {},
-        "edits": {},
-        "stats": {},
-        "skipped": None,
-        "range": [lo, hi],
-    }
+    res: dict = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": []}
+    res.update({"rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]})
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
-    try:
-        if src.path:
-            source = load(src.path, isolate=False)
-        else:
-            source = from_shape(procedural.make_part(src.seed, kinds=src.shapes), path=src.id)
-    except (BadInputError, ops.OpFailed) as exc:
-        res["skipped"] = f"unreadable: {str(exc).split(': ', 1)[-1]}"
-        return res
-    if source.solids != 1 or ops.solid_count(source.shape) != 1:
-        res["skipped"] = "not a single solid"
-        return res
-    if max_faces is not None and source.counts()["faces"] > max_faces:
-        res["skipped"] = "over the face limit"
-        return res
-    if not ops.is_valid(source.shape):
-        res["skipped"] = "invalid source solid"
+    source, res["skipped"] = _source_part(src, max_faces)
+    if source is None:
         return res
     orig_file = work / "original.step"
     write_step(source.shape, orig_file, fixed_time=True)
@@ -184,31 +194,12 @@ def run_part(
             res["pairs"].append(pid)
             res["stats"][pid] = prev.get("stats", {})
             for e in prev["edits"]:
-                res["edits"][e["edit"]] = res["edits"].get(e["edit"], 0) + 1
+                _count(res["edits"], e["edit"])
             continue
         if k < settled:  # rejected in the earlier run
             continue
-        outcome = _in_child(
-            _make_pair,
-            source,
-            orig_disk,
-            map_orig,
-            orig_file,
-            out,
-            pid,
-            kind,
-            seed,
-            src,
-            k,
-            timeout=VARIATION_TIMEOUT_S,
-        )
-        if outcome[0] != "ok":
-            res["rejected"][outcome[1]] = res["rejected"].get(outcome[1], 0) + 1
-            continue
-        res["pairs"].append(pid)
-        res["stats"][pid] = outcome[1]
-        for e in outcome[2]:
-            res["edits"][e] = res["edits"].get(e, 0) + 1
+        args = (source, orig_disk, map_orig, orig_file, out, pid, kind, seed, src, k)
+        _record(res, pid, _in_child(_make_pair, *args, timeout=VARIATION_TIMEOUT_S))
     res["seconds"] = round(time.perf_counter() - t0 + (prior or {}).get("seconds", 0.0), 3)
     return res
 
@@ -290,6 +281,77 @@ def _existing_pairs(out: Path, sid: str) -> list[str]:
     return sorted(p.name for p in (out / "pairs").glob(f"{sid}-*") if (p / "truth.json").exists())
 
 
+def _planned(
+    corpus: str | None,
+    kind: str,
+    variations: tuple[int, int],
+    seed: int,
+    limit: int | None,
+    procedural_count: int,
+    every: int,
+    splits: tuple[str, ...] | None,
+    shapes: tuple[str, ...],
+) -> tuple[list[Source], list[Source]]:
+    """Every listed source part, and those of the chosen ``splits`` (all: None); refuses bad
+    settings in one line."""
+    if kind not in DATASET_KINDS:
+        raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
+    lo, hi = variations
+    if not 1 <= lo <= hi:
+        raise BadInputError(f"bad --variations {lo}-{hi}")
+    bad = sorted(set(shapes) - set(procedural.ROUND_KINDS))
+    if bad or not shapes:
+        raise BadInputError(f"--shapes takes {', '.join(procedural.ROUND_KINDS)}, got {','.join(bad) or 'nothing'}")
+    sources = list_sources(corpus, procedural_count, tuple(shapes))[:: max(1, every)]
+    if limit is not None:
+        sources = sources[:limit]
+    if not sources:
+        raise BadInputError("no source parts (empty corpus and no --procedural parts)")
+    side = split_keys([s.key for s in sources], seed)
+    if splits is not None:
+        bad = sorted(set(splits) - {"train", "val", "test"})
+        if bad or not splits:
+            raise BadInputError(f"--splits takes train, val and/or test, got {','.join(splits) or 'nothing'}")
+    return sources, [s for s in sources if splits is None or side[s.key] in splits]
+
+
+def _settings_checked(root: Path, config: dict, out: str) -> bool:
+    """Record the run's settings; a folder made with other settings is refused, unless only
+    the top of --variations was raised (then True: extend its parts)."""
+    cfg_file = root / ".work" / "config.json"
+    extend = False
+    if cfg_file.exists():
+        old = {"every": 1, **json.loads(cfg_file.read_text())}
+        extend = _widens(old, config)
+        if old != config and not extend:
+            raise BadInputError(
+                f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
+                "use a new --out folder (only the top of --variations may be raised)"
+            )
+    write_json_atomic(config, cfg_file)
+    return extend
+
+
+def _todo(
+    root: Path, sources: list[Source], chosen: set[str], extend: bool, span: list[int]
+) -> tuple[dict[str, dict], list[Source], dict[str, dict]]:
+    """(results of parts already done, the chosen parts still to run, their earlier records
+    when a widened --variations extends them)."""
+    results: dict[str, dict] = {}
+    todo, priors = [], {}
+    for s in sources:
+        f = root / ".work" / "results" / f"{s.id}.json"
+        rec = json.loads(f.read_text()) if f.exists() else None
+        if rec is not None and s.id in chosen and extend and not rec.get("skipped") and rec.get("range") != span:
+            priors[s.id] = rec
+            todo.append(s)
+        elif rec is not None:
+            results[s.id] = rec  # done here or by an earlier run with other --splits
+        elif s.id in chosen:
+            todo.append(s)
+    return results, todo, priors
+
+
 def generate(
     corpus: str | None,
     out: str,
@@ -321,25 +383,8 @@ def generate(
     parallel (:mod:`brepmatch.distributed`); the files are the same either way. ``shapes``:
     the procedural kinds the ``procedural_count`` parts are drawn from
     (:data:`~brepmatch.synthesis.procedural.ROUND_KINDS`)."""
-    if kind not in DATASET_KINDS:
-        raise BadInputError(f"unknown kind {kind!r} (one of {', '.join(DATASET_KINDS)})")
     lo, hi = variations
-    if not 1 <= lo <= hi:
-        raise BadInputError(f"bad --variations {lo}-{hi}")
-    bad = sorted(set(shapes) - set(procedural.ROUND_KINDS))
-    if bad or not shapes:
-        raise BadInputError(f"--shapes takes {', '.join(procedural.ROUND_KINDS)}, got {','.join(bad) or 'nothing'}")
-    sources = list_sources(corpus, procedural_count, tuple(shapes))[:: max(1, every)]
-    if limit is not None:
-        sources = sources[:limit]
-    if not sources:
-        raise BadInputError("no source parts (empty corpus and no --procedural parts)")
-    side = split_keys([s.key for s in sources], seed)
-    if splits is not None:
-        bad = sorted(set(splits) - {"train", "val", "test"})
-        if bad or not splits:
-            raise BadInputError(f"--splits takes train, val and/or test, got {','.join(splits) or 'nothing'}")
-    wanted = [s for s in sources if splits is None or side[s.key] in splits]
+    sources, wanted = _planned(corpus, kind, variations, seed, limit, procedural_count, every, splits, shapes)
     root = Path(out)
     (root / ".work" / "results").mkdir(parents=True, exist_ok=True)
     (root / "pairs").mkdir(exist_ok=True)
@@ -351,51 +396,30 @@ def generate(
         **({"max_faces": max_faces} if max_faces is not None else {}),
         **({"shapes": list(shapes)} if tuple(shapes) != procedural.KINDS else {}),
     }
-    cfg_file = root / ".work" / "config.json"
-    extend = False
-    if cfg_file.exists():
-        old = {"every": 1, **json.loads(cfg_file.read_text())}
-        extend = _widens(old, config)
-        if old != config and not extend:
-            raise BadInputError(
-                f"{out} was generated with other settings {cfg_file.read_text().strip()}; "
-                "use a new --out folder (only the top of --variations may be raised)"
-            )
-    write_json_atomic(config, cfg_file)
-
-    results: dict[str, dict] = {}
-    todo, priors = [], {}
-    chosen = {s.id for s in wanted}
-    for s in sources:
-        f = root / ".work" / "results" / f"{s.id}.json"
-        rec = json.loads(f.read_text()) if f.exists() else None
-        if rec is not None and s.id in chosen and extend and not rec.get("skipped") and rec.get("range") != [lo, hi]:
-            priors[s.id] = rec
-            todo.append(s)
-        elif rec is not None:
-            results[s.id] = rec  # done here or by an earlier run with other --splits
-        elif s.id in chosen:
-            todo.append(s)
-    from tqdm import tqdm
-
-    bar = tqdm(
-        total=len(wanted), initial=len(wanted) - len(todo), unit="part", disable=not progress, desc=f"generate {kind}"
-    )
+    extend = _settings_checked(root, config, out)
+    results, todo, priors = _todo(root, sources, {s.id for s in wanted}, extend, [lo, hi])
     deadline = None if time_limit is None else time.time() + time_limit
     jobs = [(s, str(root), kind, seed, lo, hi, priors.get(s.id), max_faces, part_timeout, deadline) for s in todo]
-
-    def done() -> None:
-        bar.update(1)
-
-    try:
-        with dask_client(cluster, workers) as client:
-            outcomes = run_ordered(client, _part_job, jobs, done)
-    finally:
-        bar.close()
+    label = (f"generate {kind}", len(wanted), len(wanted) - len(todo))
+    outcomes = _run_jobs(jobs, cluster, workers, label if progress else None)
     for s, why in zip(todo, outcomes):
         if why != "not started":
             results[s.id] = _collected(root, s, why)
     return write_card(root, sources, results, config, corpus)
+
+
+def _run_jobs(jobs: list[tuple], cluster: str | None, workers: int, bar: tuple[str, int, int] | None) -> list[str]:
+    """Run :func:`_part_job` on each job (on Dask workers, or here), outcomes in job order;
+    ``bar``: (label, total parts, parts already done) for a progress bar."""
+    from tqdm import tqdm
+
+    label, total, initial = bar or ("", 0, 0)
+    progress = tqdm(total=total, initial=initial, unit="part", disable=bar is None, desc=label)
+    try:
+        with dask_client(cluster, workers) as client:
+            return run_ordered(client, _part_job, jobs, lambda: progress.update(1))
+    finally:
+        progress.close()
 
 
 def _part_job(job: tuple) -> str:
