@@ -414,8 +414,8 @@ OFFSET_REACH = (0.05, 2.0, 0.6)
 #: how often a plane group's offset is drawn relative to the walls next to it instead (a
 #: feature's own dimension changes: a boss twice as tall), and those shares (least, most
 #: outwards, most inwards: below the walls' height)
-LOCAL_SHARE = 0.7
-LOCAL_REACH = (0.3, 8.0, 0.9)
+LOCAL_SHARE = 0.5
+LOCAL_REACH = (0.2, 5.0, 0.85)
 
 
 def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
@@ -519,7 +519,7 @@ CONSTRUCTIVE: dict[str, Callable] = {
 DIRECT: dict[str, Callable] = {
     "offset_group": offset_group,
     "push_pull": partial(push_pull, reach=(0.2, 1.5)),
-    "stretch": partial(stretch, reach=(0.2, 5.0), log=True),
+    "stretch": partial(stretch, reach=(0.1, 3.0), log=True),
     "hole_move": hole_move,
     "hole_resize": partial(hole_resize, log_factor=(0.2, 1.1)),
 }

@@ -21,7 +21,7 @@ ROUND_TRIP_DELTA_FLOOR = 1e-3
 #: volume may change by at most this fraction of the original's (per dataset kind: direct
 #: edits move faces and stretch the part by up to a few times its extent, as the released
 #: variations do: their total face area changes by up to 39 times)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 40.0}
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
