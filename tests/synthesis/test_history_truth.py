@@ -144,15 +144,21 @@ def test_tangent_group_is_the_fillet_chain():
     assert len(t["faces"]) == src.counts()["faces"]
 
 
-def test_offset_group_edit_keeps_the_part_one_valid_solid():
-    src = from_shape(parts.box_with_holes())
-    made = 0
-    for seed in range(12):
+def _offset_edits(src, seeds: int):
+    """(history, shape, params) of each ``offset_group`` edit of ``src`` that succeeds, by seed."""
+    for seed in range(seeds):
         hist = History(src.index)
         try:
             shape, params = ed.offset_group(src.shape, src, np.random.default_rng(seed), hist)
         except (ed.EditFailed, ops.OpFailed):
             continue
+        yield hist, shape, params
+
+
+def test_offset_group_edit_keeps_the_part_one_valid_solid():
+    src = from_shape(parts.box_with_holes())
+    made = 0
+    for hist, shape, params in _offset_edits(src, 12):
         assert ops.solid_count(shape) == 1 and ops.is_valid(shape) and not ops.self_intersects(shape)
         assert params["mode"] in ed.GROUP_MODES and params["faces"]
         up, t = _truth(src, hist, shape)
@@ -173,12 +179,7 @@ def test_wall_extent_is_the_height_of_the_walls_next_to_a_group():
 def test_offset_group_draws_distances_from_the_part_or_from_the_walls():
     src = from_shape(parts.slotted_block())
     seen = set()
-    for seed in range(16):
-        hist = History(src.index)
-        try:
-            _, params = ed.offset_group(src.shape, src, np.random.default_rng(seed), hist)
-        except (ed.EditFailed, ops.OpFailed):
-            continue
+    for _, _, params in _offset_edits(src, 16):
         seen.add(params["scale"])
         if params["scale"] == "walls":
             f = params["faces"][0]
