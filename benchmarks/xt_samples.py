@@ -1,6 +1,10 @@
 """The XT reader on every ``.x_t`` under a folder: conversion share, entity counts, time per file.
 
-    python benchmarks/xt_samples.py ../shared/xt [--list]
+    python benchmarks/xt_samples.py ../shared/xt [--list] [--half dev|check]
+
+``--half``: the reader is changed looking at the ``dev`` half of the models only; the ``check``
+half is reported separately as the check (a model's versions, ``...V0.x_t`` to ``...V3.x_t``,
+stay together; the halves are drawn by a CRC of the model's name, so they never change).
 
 For each file: parse + build + check (in this process), then compare the kernel solid's
 entity counts with the XT body's. The kernel needs a vertex on every ring edge (a closed edge
@@ -12,19 +16,30 @@ from __future__ import annotations
 
 import argparse
 import collections
+import re
 import sys
 import time
+import zlib
 from pathlib import Path
 
 from brepmatch.loading.xt.read import XtReadError, read_xt_text
+
+
+def half(path: Path) -> str:
+    """``dev`` or ``check``: the half of the XT models a file's model falls in."""
+    model = re.sub(r"V\d+$", "", path.stem)
+    return "dev" if zlib.crc32(model.encode()) % 2 == 0 else "check"
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("folder")
     ap.add_argument("--list", action="store_true", help="one line per file")
+    ap.add_argument("--half", choices=("dev", "check"), help="only the models of this half")
     a = ap.parse_args()
     files = sorted(Path(a.folder).rglob("*.x_t"))
+    if a.half:
+        files = [f for f in files if half(f) == a.half]
     reasons: collections.Counter = collections.Counter()
     times, ok, traced_all, faces_equal, added = [], 0, 0, 0, [0, 0]
     xt_total, xt_traced = collections.Counter(), collections.Counter()

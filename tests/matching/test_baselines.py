@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 import parts
 from brepmatch.features.layout import EDGE, FACE
@@ -84,6 +83,5 @@ def test_user_methods_are_the_real_ones_and_ablations_are_for_evaluate(capsys):
     assert tuple(METHODS) == METHOD_NAMES
     assert set(EVALUATED) == set(METHODS) | set(ABLATIONS) and not set(ABLATIONS) & set(METHODS)
     old, new = __import__("brepmatch").example_pair()
-    with pytest.raises(SystemExit) as exit_:
-        main(["match", str(old), str(new), "--method", "model-adjacency"])
-    assert exit_.value.code == 2 and "invalid choice" in capsys.readouterr().err
+    assert main(["match", str(old), str(new), "--method", "model-adjacency"]) == 2
+    assert "unknown method 'model-adjacency'" in capsys.readouterr().err

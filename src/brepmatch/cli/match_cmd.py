@@ -30,8 +30,8 @@ def add_parser(sub):
     p.add_argument(
         "--method",
         default=DEFAULT_METHOD,
-        choices=METHOD_NAMES,
-        help=f"matching method (default {DEFAULT_METHOD}; the learned matcher's ablations are for 'evaluate')",
+        help=f"matching method: {', '.join(METHOD_NAMES)} (default {DEFAULT_METHOD}; the learned matcher's "
+        "ablations are for 'evaluate')",
     )
     p.add_argument("--threshold", type=float, default=None, help="score threshold for scoring methods, in [0, 1]")
     p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
