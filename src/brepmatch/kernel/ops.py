@@ -8,28 +8,36 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from OCP.BOPAlgo import BOPAlgo_GlueOff
+from OCP.BOPAlgo import BOPAlgo_CheckerSI, BOPAlgo_GlueOff
+from OCP.BRep import BRep_Builder
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Defeaturing, BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import (
+    BRepBuilderAPI_Copy,
+    BRepBuilderAPI_MakeEdge,
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakePolygon,
+    BRepBuilderAPI_MakeSolid,
+    BRepBuilderAPI_MakeWire,
     BRepBuilderAPI_Transform,
 )
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
 from OCP.BRepGProp import BRepGProp
-from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
-from OCP.collections import List_TopoDS_Shape
+from OCP.BRepOffset import BRepOffset_MakeOffset, BRepOffset_Skin
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
+from OCP.collections import (
+    IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as Ancestors,
+    List_TopoDS_Shape,
+)
 from OCP.GC import GC_MakeCircle
+from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_Intersection, GeomAbs_SurfaceType
 from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pln, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
-from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
-from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
-from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
-from OCP.TopoDS import TopoDS
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire
+from OCP.TopoDS import TopoDS, TopoDS_Compound
 
 from brepmatch.kernel.history import shape_map
 
@@ -93,8 +101,6 @@ def common(a, b):
 
 def compound(*shapes):
     """One compound holding the shapes (sub-shapes stay the same)."""
-    from OCP.BRep import BRep_Builder
-    from OCP.TopoDS import TopoDS_Compound
 
     c = TopoDS_Compound()
     b = BRep_Builder()
@@ -106,17 +112,12 @@ def compound(*shapes):
 
 def box(corner, size):
     """Axis-aligned box solid from ``corner`` with sides ``size`` (3,)."""
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 
     return BRepPrimAPI_MakeBox(_pnt(corner), float(size[0]), float(size[1]), float(size[2])).Shape()
 
 
 def planar_faces_at(shape, normal, offset: float, tol: float) -> list:
     """Faces of ``shape`` lying in the plane {x : x·normal = offset} (within ``tol`` mm)."""
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_SurfaceType
-    from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopoDS import TopoDS
 
     n = np.asarray(normal, float)
     out, ex = [], TopExp_Explorer(shape, TopAbs_FACE)
@@ -235,11 +236,6 @@ def offset_faces(shape, faces: list, distances: list[float]):
     stretch or shrink to meet them, as a direct-editing "offset face" does. Returns (shape,
     modified); every sub-shape is rebuilt, so ``modified`` maps faces and edges through the
     offset's images and a vertex to the one vertex its edges' images share."""
-    from OCP.BRepOffset import BRepOffset_MakeOffset, BRepOffset_Skin
-    from OCP.GeomAbs import GeomAbs_Intersection
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
-    from OCP.TopoDS import TopoDS
-    from OCP.collections import IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as Ancestors
 
     mk = BRepOffset_MakeOffset()
     mk.Initialize(shape, 0.0, 1e-6, BRepOffset_Skin, False, False, GeomAbs_Intersection, False, False)
@@ -276,9 +272,6 @@ def offset_faces(shape, faces: list, distances: list[float]):
 
 def _as_solid(shape):
     """The solid of a closed shell (what an offset of a solid's skin returns); a solid as is."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid
-    from OCP.TopAbs import TopAbs_SHELL
-    from OCP.TopoDS import TopoDS
 
     if solid_count(shape):
         return shape
@@ -292,7 +285,6 @@ def _as_solid(shape):
 
 
 def _vertices(shape) -> list:
-    from OCP.TopAbs import TopAbs_VERTEX
 
     out, ex = [], TopExp_Explorer(shape, TopAbs_VERTEX)
     while ex.More():
@@ -320,7 +312,6 @@ def translate(shape, vector):
 def copy(shape):
     """A deep copy (new sub-shapes, copied geometry), so edits can never alter ``shape``;
     returns (copy, modified)."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 
     mk = BRepBuilderAPI_Copy(shape, True, False)
     return mk.Shape(), _listed(mk.Modified)
@@ -343,7 +334,6 @@ def solid_count(shape) -> int:
 def self_intersects(shape) -> bool:
     """True when faces of ``shape`` cut through each other (the boolean argument check; BRepCheck
     does not look for this)."""
-    from OCP.BOPAlgo import BOPAlgo_CheckerSI
 
     check = BOPAlgo_CheckerSI()
     args = List_TopoDS_Shape()
