@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -127,7 +129,7 @@ def compute(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]
 
 
 def assemble(
-    faces: list, graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeometry, grid: np.ndarray, vxyz: np.ndarray
+    faces: list[Any], graph: EntityGraph, surf: kg.SurfaceData, geo: EdgeGeometry, grid: np.ndarray, vxyz: np.ndarray
 ) -> Features:
     """The feature matrices from what was read of the geometry (``faces``: the kernel faces,
     asked only for a box the samples cannot give)."""
@@ -153,7 +155,7 @@ def assemble(
     )
 
 
-def moved_features(f: Features, graph: EntityGraph, faces: list, matrix: np.ndarray) -> Features:
+def moved_features(f: Features, graph: EntityGraph, faces: list[Any], matrix: np.ndarray) -> Features:
     """The features of the part moved rigidly by ``matrix`` (4×4 row-major, mm), in numpy: what
     :func:`compute` gives for the moved shape (``faces``: its kernel faces), without reading the
     kernel again. Sizes, parameters and types are kept; points, directions, frames and second

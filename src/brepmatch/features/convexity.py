@@ -8,6 +8,8 @@ and smooth when the normals differ by less than :data:`SMOOTH_ANGLE`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from brepmatch.features import surfaces
@@ -19,8 +21,8 @@ SMOOTH_ANGLE = np.deg2rad(1.0)
 
 
 def material_normals(
-    faces: list,
-    coedge_uses: list,
+    faces: list[Any],
+    coedge_uses: list[Any],
     surf: kg.SurfaceData,
     face_reversed: np.ndarray,
     face_idx: np.ndarray,
@@ -46,8 +48,8 @@ def material_normals(
 
 
 def edge_convexity(
-    faces: list,
-    coedge_uses: list,
+    faces: list[Any],
+    coedge_uses: list[Any],
     surf: kg.SurfaceData,
     face_reversed: np.ndarray,
     coedge_face: np.ndarray,

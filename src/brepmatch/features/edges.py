@@ -6,6 +6,8 @@ there); every other curve is sampled by the kernel at equal arc-length steps.
 
 from __future__ import annotations
 
+from typing import Any
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +39,11 @@ class EdgeGeometry:
 
 
 def edge_geometry(
-    edges: list, degenerate: np.ndarray, vertex_xyz: np.ndarray, edge_vertices: np.ndarray, tol: float | None = None
+    edges: list[Any],
+    degenerate: np.ndarray,
+    vertex_xyz: np.ndarray,
+    edge_vertices: np.ndarray,
+    tol: float | None = None,
 ) -> EdgeGeometry:
     """Sample every edge and compute its box: exact for lines and circles, the box of the
     arc-length samples for other curves (the kernel's optimal box costs more than the read).

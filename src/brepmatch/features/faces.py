@@ -8,6 +8,8 @@ curves (straight pcurves exactly, curved ones as polylines of :data:`PCURVE_SAMP
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from brepmatch.features import layout, surfaces
@@ -22,14 +24,14 @@ GRID_CHANNELS = 7
 
 
 def _boundary_segments(
-    faces: list,
-    coedge_uses: list,
+    faces: list[Any],
+    coedge_uses: list[Any],
     surf: kg.SurfaceData,
     coedge_face: np.ndarray,
     coedge_edge: np.ndarray,
     edge_points: np.ndarray,
     edge_straight: np.ndarray,
-) -> list:
+) -> list[Any]:
     """Per face, its boundary in parameter space as segments (s, 2, 2).
 
     Planar faces project their edges' 3-d samples into the plane's frame (no kernel call);
@@ -61,8 +63,8 @@ def _boundary_segments(
 
 
 def uv_grid(
-    faces: list,
-    coedge_uses: list,
+    faces: list[Any],
+    coedge_uses: list[Any],
     surf: kg.SurfaceData,
     face_reversed: np.ndarray,
     coedge_face: np.ndarray,
@@ -117,7 +119,7 @@ def orient_recognised(surf: kg.SurfaceData) -> None:
 
 
 def face_bbox(
-    faces: list, surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray, grid: np.ndarray
+    faces: list[Any], surf: kg.SurfaceData, face_edges: np.ndarray, edge_bbox: np.ndarray, grid: np.ndarray
 ) -> np.ndarray:
     """(F, 6) boxes: the union of the face's edge boxes and its inside grid samples.
 
