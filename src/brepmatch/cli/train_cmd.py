@@ -40,16 +40,14 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, Mix, train
+    from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, Mix, TrainConfig, train
 
     try:
         extra = json.loads(args.config) if args.config else {}
     except json.JSONDecodeError as exc:
         raise BadInputError(f"--config is not JSON ({exc})") from None
     base = CLR_CONFIG if args.clr else DEFAULT_CONFIG
-    unknown = set(extra) - set(base)
-    if unknown:
-        raise BadInputError(f"unknown config keys: {', '.join(sorted(unknown))}")
+    TrainConfig.of({**base, **extra})  # unknown keys: one line, exit 2
     from pathlib import Path
 
     from brepmatch.locking import output_lock

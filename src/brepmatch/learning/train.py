@@ -19,7 +19,7 @@ import csv
 import json
 import multiprocessing as mp
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -31,24 +31,40 @@ from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims,
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.learning.weights import load_model, save_model
 
-DEFAULT_CONFIG = {
-    "kind": "model",
-    "hidden": 64,
-    "face_layers": 2,
-    "gat_layers": 4,
-    "heads": 8,
-    "neg_weight": 2.0,
-    "lr": 1e-3,
-    "condition": True,
-    "contrastive": False,
-    "prior_frac": None,
-    "wrong_priors": None,
-    "shift": True,
-    "seed_priors": 0.0,
-}
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """The network and training settings (``train --config`` overrides them by name); stored
+    with the model as a plain dict beside the input widths (``dims``)."""
+
+    kind: str = "model"  # "model" or "clr"
+    hidden: int = 64
+    face_layers: int = 2
+    gat_layers: int = 4
+    heads: int = 8
+    neg_weight: float = 2.0  # weight of the negative pairs in the loss
+    lr: float = 1e-3  # peak learning rate (cosine decay to 5 % of it)
+    condition: bool = True  # the conditioner sees the current matches
+    contrastive: bool = False  # the CLR baseline's loss
+    prior_frac: float | None = None  # share of true matches given as the prior (None: drawn)
+    wrong_priors: float | None = None  # share of wrong pairs mixed into the prior
+    shift: bool = True  # the scorer reads neighbour-shift agreement
+    seed_priors: float = 0.0  # share of steps whose prior starts from inference's seeds
+
+    @classmethod
+    def of(cls, config: dict) -> "TrainConfig":
+        """The settings of a stored or given config dict (``dims`` aside; unknown keys refused)."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(config) - known - {"dims"})
+        if unknown:
+            raise BadInputError(f"unknown config keys: {', '.join(unknown)}")
+        return cls(**{k: v for k, v in config.items() if k in known})
+
+
+DEFAULT_CONFIG = asdict(TrainConfig())
 #: the config keys that fix the network's shape (a model to fine-tune must agree on them)
 NETWORK_KEYS = ("kind", "hidden", "face_layers", "gat_layers", "heads", "condition", "contrastive", "shift", "dims")
-CLR_CONFIG = {**DEFAULT_CONFIG, "kind": "clr", "contrastive": True, "condition": False}
+CLR_CONFIG = asdict(TrainConfig(kind="clr", contrastive=True, condition=False))
 
 
 def _cache_one(args) -> tuple[str, str | None]:
@@ -397,26 +413,27 @@ def step_loss(
     from the cached seeds of inference (exact + translated) plus 0–70 % of the true matches they
     leave free; the others take a random subset of the true matches. ``fixed``: the validation
     prior (50 % of the true matches, or the seeds and 30 % of the rest, and no wrong ones)."""
-    if cfg.get("contrastive"):
+    tc = TrainConfig.of(cfg)
+    if tc.contrastive:
         from brepmatch.learning.clr import contrastive_loss
 
         return contrastive_loss(model, p)
     if seeded is None:
-        seeded = not fixed and bool(p.seeds) and bool(cfg.get("seed_priors")) and rng.random() < cfg["seed_priors"]
+        seeded = not fixed and bool(p.seeds) and bool(tc.seed_priors) and rng.random() < tc.seed_priors
     if fixed:
-        frac = cfg.get("prior_frac") or (0.3 if seeded else 0.5)
+        frac = tc.prior_frac or (0.3 if seeded else 0.5)
     else:
-        frac = cfg.get("prior_frac") or (float(rng.uniform(0.0, 0.7)) if seeded else None)
+        frac = tc.prior_frac or (float(rng.uniform(0.0, 0.7)) if seeded else None)
     prior = sample_prior(
         p.truth,
         p.a.counts(),
         p.b.counts(),
         rng,
         frac=frac,
-        wrong=False if fixed else cfg.get("wrong_priors"),
+        wrong=False if fixed else tc.wrong_priors,
         seeds=p.seeds if seeded else None,
     )
-    return pair_loss(model, p, prior, cfg["neg_weight"])[0]
+    return pair_loss(model, p, prior, tc.neg_weight)[0]
 
 
 @torch.no_grad()
@@ -426,7 +443,7 @@ def validate(model: MatchModel, pairs: list[PairTensors], cfg: dict) -> float:
     model.eval()
     vals = []
     for k, p in enumerate(pairs):
-        seeded = bool(cfg.get("seed_priors")) and k % 2 == 1 and bool(p.seeds)
+        seeded = bool(TrainConfig.of(cfg).seed_priors) and k % 2 == 1 and bool(p.seeds)
         loss = step_loss(model, p, np.random.default_rng(1000 + k), cfg, fixed=True, seeded=seeded)
         if loss is not None:
             vals.append(float(loss))
