@@ -467,13 +467,14 @@ def offset_group(shape, part, rng, hist):
     out = bool(rng.random() < 0.5)
     plane = part.features.surfaces.code[f] == surfaces.PLANE
     n = _outward_plane_normals(part)[f] if plane else None
-    walls = _wall_extent(part, group, n / np.linalg.norm(n)) if plane else 0.0
-    if walls > 0 and rng.random() < LOCAL_SHARE:  # a dimension of the feature itself changes
+    n = n / np.linalg.norm(n) if n is not None else None
+    ext = _wall_extent(part, group, n) if n is not None else 0.0
+    if ext > 0 and rng.random() < LOCAL_SHARE:  # a dimension of the feature itself changes
         scale, reach = "walls", LOCAL_REACH
     else:
         scale, reach = "part", OFFSET_REACH
-        walls = _extent_along(part, n / np.linalg.norm(n)) if plane else 0.5 * _size(part)
-    d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(walls, 1e-6))
+        ext = _extent_along(part, n) if n is not None else 0.5 * _size(part)
+    d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(ext, 1e-6))
     d = d if out else -d
     faces = [part.index.faces[i] for i in group]
     new, modified = ops.offset_faces(shape, faces, [d] * len(group))
