@@ -8,11 +8,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
-import torch
 
 from brepmatch.evaluation.harness import dataset_pairs
-from brepmatch.learning.infer import DEFAULT_MARGIN, model_match
-from brepmatch.learning.weights import SHIPPED, load_model
+from brepmatch.inference.defaults import DEFAULT_MARGIN
+from brepmatch.inference.search import model_match
+from brepmatch.inference.network import Network
+from brepmatch.inference.weights import SHIPPED
 from brepmatch.loading.part import load
 from brepmatch.matching.seeds import model_seeds
 from brepmatch.matching.result import Matches, read_json
@@ -46,8 +47,7 @@ def model_runs(args: argparse.Namespace) -> Iterator[Run]:
     (exact and translated matches)."""
     from tqdm import tqdm
 
-    torch.set_num_threads(1)
-    model, _ = load_model(args.model)
+    model = Network.load(args.model)
     for d in tqdm(dataset_pairs(args.dataset, args.split)[: args.limit], unit="pair"):
         orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
         truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))

@@ -5,7 +5,7 @@ matching time against read time for test pairs of about 50, 200 and 700 faces (t
 sizes the split has).
 
     python benchmarks/model_checks.py data/complete --model model.safetensors [--pairs 40] [--greedy 12]
-        [--lazy 60 [--lazy-split val]] [--threads 1] [--repeat 3] [--speed-only]
+        [--lazy 60 [--lazy-split val]] [--repeat 3] [--speed-only]
 """
 
 from __future__ import annotations
@@ -16,12 +16,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import torch
-
-from brepmatch.learning.candidates import candidates
-from brepmatch.learning.infer import model_match
+from brepmatch.inference.arrays import PairArrays
+from brepmatch.inference.candidates import candidates
+from brepmatch.inference.network import Network
+from brepmatch.inference.search import model_match
 from brepmatch.learning.inputs import load_pair
-from brepmatch.learning.weights import load_model
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.seeds import model_seeds
@@ -44,13 +43,11 @@ def main() -> None:
     )
     ap.add_argument("--lazy", type=int, default=60, help="pairs for the lazy-rescoring check")
     ap.add_argument("--lazy-split", default="val", help="split for the lazy-rescoring check")
-    ap.add_argument("--threads", type=int, default=1, help="torch threads (the CLI uses torch's default)")
     ap.add_argument("--repeat", type=int, default=3, help="speed table: median of this many runs per pair")
     ap.add_argument("--speed-only", action="store_true", help="only the speed table")
     args = ap.parse_args()
-    torch.set_num_threads(args.threads)
     root = Path(args.dataset)
-    model, _ = load_model(args.model)
+    model = Network.load(args.model)
     ids = [] if args.speed_only else json.loads((root / "splits.json").read_text())["val"][: args.pairs]
     hit = {k: 0 for k in KINDS}
     total = {k: 0 for k in KINDS}
@@ -59,21 +56,21 @@ def main() -> None:
         from brepmatch.learning.train import build_cache
 
         build_cache(root, ids, workers=2, progress=True)  # the tensors training caches (made here if missing)
-    with torch.no_grad():
-        for i in ids:
-            f = root / ".cache" / f"{i}.safetensors"
-            if not f.exists():
-                continue
-            p = load_pair(f)
-            ha, hb = model.encoder(p.a), model.encoder(p.b)
-            for k in KINDS:
-                c = candidates(p.a.pos[k], p.b.pos[k], ha[k], hb[k])
-                nb = p.b.counts()[k]
-                keys = set((c[:, 0] * nb + c[:, 1]).tolist())
-                t = p.truth[k]
-                hit[k] += sum(1 for a, b in t.tolist() if a * nb + b in keys)
-                total[k] += t.shape[0]
-            sizes.append((p.b.counts()["faces"], i))
+    for i in ids:
+        f = root / ".cache" / f"{i}.safetensors"
+        if not f.exists():
+            continue
+        p = load_pair(f)
+        arr = PairArrays(p.a.arrays(), p.b.arrays())
+        enc = model.encode(arr)
+        for k in KINDS:
+            c = candidates(arr.a.pos[k], arr.b.pos[k], enc.ha[k], enc.hb[k])
+            nb = p.b.counts()[k]
+            keys = set((c[:, 0] * nb + c[:, 1]).tolist())
+            t = p.truth[k]
+            hit[k] += sum(1 for a, b in t.tolist() if a * nb + b in keys)
+            total[k] += t.shape[0]
+        sizes.append((p.b.counts()["faces"], i))
     if not args.speed_only:
         print(
             f"candidate recall of true pairs ({len(sizes)} val pairs): "

@@ -16,7 +16,8 @@ from __future__ import annotations
 import json
 from collections import Counter
 
-import torch
+import numpy as np
+
 
 from _model_runs import arguments, model_runs
 from brepmatch.matching.result import KINDS
@@ -30,7 +31,7 @@ def reasons(pred, truth, trace: dict, threshold: float, margin: float) -> dict[s
     for k in KINDS:
         got = {m.updated: m.original for m in pred.of(k)}
         taken = {m.original for m in pred.of(k)}
-        cand, prob = trace.get(k, (torch.zeros((0, 2), dtype=torch.int64), torch.zeros(0)))
+        cand, prob = trace.get(k, (np.zeros((0, 2), dtype=np.int64), np.zeros(0)))
         score = {(int(a), int(b)): float(p) for (a, b), p in zip(cand.tolist(), prob.tolist())}
         best_a, best_b = {}, {}
         for (a, b), p in score.items():

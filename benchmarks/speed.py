@@ -8,9 +8,9 @@ Every figure is a whole ``brepmatch`` process, as a user or an integration runs 
 * ``match`` of the bundled example pair (12 faces), and a part matched against itself (the
   learned matcher is then never loaded), against its read time;
 * ``match`` of the 631- and 859-face revision pairs: match time / read time, as the command
-  prints them, with the default threads and with PyTorch's own defaults;
+  prints them, with the default threads and with the libraries' own defaults (all CPUs);
 * two such matches started together against one alone (wall per process), default threads
-  and PyTorch's defaults;
+  and the libraries' defaults;
 * the pathological ``bltouch_v8-05`` pair (a dataset pair, when ``data/complete`` is there);
 * the peak resident memory of the matching process on the largest revision pair.
 
@@ -54,9 +54,10 @@ def _read_match(stdout: str) -> tuple[float, float]:
 
 
 def _pytorch_defaults() -> dict[str, str]:
-    """The environment that gives PyTorch its own thread and spin defaults."""
+    """The environment that gives the numerical libraries (OpenBLAS, PyTorch) their own
+    defaults: as many threads as CPUs, OpenMP's long spin."""
     env = _env()
-    env["BREPMATCH_THREADS"] = str(len(os.sched_getaffinity(0)))  # PyTorch's default width
+    env["BREPMATCH_THREADS"] = str(len(os.sched_getaffinity(0)))  # the libraries' default width
     env["GOMP_SPINCOUNT"] = "300000"  # libgomp's default
     return env
 
@@ -138,10 +139,10 @@ def main() -> None:
             rows.append(self_match(pairs[0] / "old.step", args.repeat))
         for p in pairs:
             rows.append(pair_ratio(p, args.repeat, _env(), "default threads"))
-            rows.append(pair_ratio(p, args.repeat, _pytorch_defaults(), "PyTorch defaults"))
+            rows.append(pair_ratio(p, args.repeat, _pytorch_defaults(), "library defaults"))
         if pairs:
             rows.append(together(pairs[-1], _env(), "default threads"))
-            rows.append(together(pairs[-1], _pytorch_defaults(), "PyTorch defaults"))
+            rows.append(together(pairs[-1], _pytorch_defaults(), "library defaults"))
             rows.append(peak_memory(pairs[-1]))
         slow = ROOT / "data" / "complete" / "pairs" / "30c1167ac31e_bltouch_v8-05"
         if slow.is_dir():

@@ -17,6 +17,7 @@ LAYERS = (
     ("brepmatch.features",),
     ("brepmatch.loading.part", "brepmatch.loading"),
     ("brepmatch.matching",),
+    ("brepmatch.inference",),
     ("brepmatch.learning",),
     ("brepmatch.methods",),
     ("brepmatch.synthesis", "brepmatch.transfer", "brepmatch.viewing"),

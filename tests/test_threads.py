@@ -27,16 +27,33 @@ def test_default_is_half_the_allowed_cpus_and_never_more(monkeypatch):
 
 
 @pytest.mark.parametrize("argv, want", [([], None), (["--threads", "1"], 1)])
-def test_command_line_sets_torch_threads_before_import(argv, want):
-    """A match process runs PyTorch with the configured count and a short OpenMP spin."""
+def test_command_line_sets_blas_and_torch_threads_before_import(argv, want):
+    """A match process runs NumPy's BLAS (and PyTorch, imported later) with the configured
+    count and a short OpenMP spin; matching never imports PyTorch."""
     code = (
         "import sys\nfrom brepmatch.cli.main import main\n"
         "from brepmatch.loading.part import example_pair\n"
         f"old, new = example_pair()\ncode = main(['match', str(old), str(new), '--quiet', *{argv!r}])\n"
-        "import os, torch\nprint(code, torch.get_num_threads(), os.environ['GOMP_SPINCOUNT'])"
+        "assert 'torch' not in sys.modules\n"
+        "from threadpoolctl import threadpool_info\n"
+        "blas = {i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas'}\n"
+        "assert len(blas) == 1, blas\n"
+        "import os, torch\nprint(code, torch.get_num_threads(), os.environ['GOMP_SPINCOUNT'], *blas)"
     )
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "BREPMATCH_THREADS", "GOMP_SPINCOUNT")}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    code_, n, spin = out.stdout.split()
+    code_, n, spin, blas = out.stdout.split()
     assert code_ == "0" and spin == threads.SPIN_COUNT
-    assert int(n) == (want if want is not None else max(1, len(os.sched_getaffinity(0)) // 2))
+    assert int(n) == int(blas) == (want if want is not None else max(1, len(os.sched_getaffinity(0)) // 2))
+
+
+def test_configure_after_numpy_is_imported_limits_its_blas():
+    """In a process that imported NumPy first (the Python API, a service worker), the count
+    reaches OpenBLAS through threadpoolctl."""
+    code = (
+        "import numpy\nfrom threadpoolctl import threadpool_info\nfrom brepmatch import threads\n"
+        "threads.configure(1)\nprint({i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas'})"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == "{1}"

@@ -56,15 +56,24 @@ _MODELS: dict[str, object] = {}
 
 
 def loaded_model(kind: str):
-    """The shipped model of ``kind`` (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL`` override)."""
+    """The shipped model of ``kind``, loaded once (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL``
+    override): for ``"model"`` the NumPy :class:`~brepmatch.inference.network.Network` (no
+    PyTorch), for ``"clr"`` the PyTorch module."""
     import os
 
     if kind not in _MODELS:
-        from brepmatch.learning.weights import SHIPPED, load_model
+        from brepmatch.inference.weights import SHIPPED
 
         env = "BREPMATCH_MODEL" if kind == "model" else "BREPMATCH_CLR_MODEL"
-        default = SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors")
-        _MODELS[kind] = load_model(os.environ.get(env) or default, kind=kind)[0]
+        path = os.environ.get(env) or (SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors"))
+        if kind == "model":
+            from brepmatch.inference.network import Network
+
+            _MODELS[kind] = Network.load(path, kind=kind)
+        else:
+            from brepmatch.learning.weights import load_model
+
+            _MODELS[kind] = load_model(path, kind=kind)[0]
     return _MODELS[kind]
 
 
@@ -82,16 +91,16 @@ def model_variant(
     propagation's matches instead of the exact ones."""
 
     def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
-        from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
+        from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
         start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
         base = merge_seeds(seeds, seed_subset(start, seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
-        if settled(original, updated, base):  # nothing left to score: no model, no PyTorch
+        if settled(original, updated, base):  # nothing left to score: the model is not loaded
             return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
-        from brepmatch.learning.infer import model_match
+        from brepmatch.inference.search import model_match
 
         return model_match(
             loaded_model("model"),

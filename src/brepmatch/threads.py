@@ -1,7 +1,8 @@
-"""How many threads the learned matcher's PyTorch may use, and spin-waiting that cannot hurt.
+"""How many threads the numerical libraries may use, and spin-waiting that cannot hurt.
 
-PyTorch's CPU build runs its operators on an OpenMP pool as wide as the machine, whose idle
-threads spin for a while before sleeping. On a shared machine two such processes spin against
+Matching runs the learned model in NumPy, whose BLAS (OpenBLAS) is as wide as the machine by
+default; training runs PyTorch, whose CPU build runs its operators on an OpenMP pool as wide
+as the machine, whose idle threads spin for a while before sleeping. On a shared machine two such processes spin against
 each other: measured on 2 cores (``benchmarks/speed.py``), two matches of an 859-face pair at
 once took 6.5x as long each with PyTorch's defaults, and 1.1x with one thread each. So:
 
@@ -11,7 +12,9 @@ once took 6.5x as long each with PyTorch's defaults, and 1.1x with one thread ea
 * OpenMP's spin is cut to a few microseconds (``GOMP_SPINCOUNT``, ``OMP_WAIT_POLICY`` left to
   the user) unless the environment says otherwise; this must happen before PyTorch is first
   imported, so :func:`configure` runs at the start of the command line and of
-  :mod:`brepmatch.learning`.
+  :mod:`brepmatch.learning`;
+* the same count goes to OpenBLAS (``OPENBLAS_NUM_THREADS`` before NumPy is imported,
+  ``threadpoolctl`` after).
 """
 
 from __future__ import annotations
@@ -46,12 +49,18 @@ def threads(requested: int | None = None) -> int:
 
 
 def configure(requested: int | None = None) -> int:
-    """Apply :func:`threads`: before PyTorch is imported through the environment it reads
-    (``OMP_NUM_THREADS``; ``GOMP_SPINCOUNT`` unless set), after it through
-    ``torch.set_num_threads``. Returns the count."""
+    """Apply :func:`threads`: before PyTorch and NumPy are imported through the environment they
+    read (``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``; ``GOMP_SPINCOUNT`` unless set), after
+    them through ``torch.set_num_threads`` and ``threadpoolctl``. Returns the count."""
     n = threads(requested)
     os.environ["BREPMATCH_THREADS"] = str(n)  # child processes and later calls agree
     os.environ.setdefault("GOMP_SPINCOUNT", SPIN_COUNT)
+    if "numpy" in sys.modules:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=n, user_api="blas")  # stays set: the object is not used as a context
+    else:
+        os.environ["OPENBLAS_NUM_THREADS"] = str(n)
     if "torch" in sys.modules:
         import torch
 

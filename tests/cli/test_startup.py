@@ -50,7 +50,7 @@ def test_a_file_matched_against_itself_never_loads_the_model(tmp_path):
     import json
 
     from brepmatch.loading.part import load
-    from brepmatch.learning.infer import model_match
+    from brepmatch.inference.search import model_match
     from brepmatch.methods import exact_match, loaded_model, match
 
     p = load(old)

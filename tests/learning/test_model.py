@@ -5,7 +5,6 @@ import torch
 import parts
 from brepmatch.errors import BadInputError
 from brepmatch.learning.clr import clr_match, contrastive_loss
-from brepmatch.learning.infer import model_match
 from brepmatch.learning.inputs import PartTensors, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import MatchModel
 from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, pair_loss, sample_prior
@@ -13,26 +12,12 @@ from brepmatch.learning.weights import load_model, save_model
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Match, Matches
-from brepmatch.synthesis.variation import make_variation, truth
-
-KINDS = ("faces", "edges", "vertices")
-
-
-def small_model(**over):
-    torch.manual_seed(0)
-    return MatchModel({**DEFAULT_CONFIG, "dims": input_dims(), "hidden": 32, **over})
+from models import KINDS, small_model, variation_pair
 
 
 @pytest.fixture(scope="module")
 def pair():
-    src = from_shape(parts.box_with_holes())
-    var = make_variation(src, "complete", np.random.default_rng(3))
-    up = from_shape(var.shape)
-    ident = {k: np.arange(src.counts()[k]) for k in KINDS}
-    identu = {k: np.arange(up.counts()[k]) for k in KINDS}
-    rows = truth(src, up, var.history, ident, identu)
-    t = Matches(**{k: [Match(r["original"], r["updated"]) for r in rows[k]] for k in KINDS})
-    return src, up, t, pair_tensors(src, up, t)
+    return variation_pair()
 
 
 def test_shapes_and_cache_round_trip(pair, tmp_path):
@@ -97,22 +82,6 @@ def test_training_steps_lower_the_loss(pair):
         opt.step()
     after = float(pair_loss(m, p, prior, 2.0)[0].detach())
     assert after < 0.7 * before
-
-
-def test_inference_keeps_seeds_and_is_one_to_one(pair):
-    src, up, _, _ = pair
-    m = small_model()
-    base = exact_match(src, up)
-    seed = Match(0, up.counts()["faces"] - 1, 1.0, "seed")
-    base.faces = [x for x in base.faces if x.original != seed.original and x.updated != seed.updated] + [seed]
-    r = model_match(m, src, up, base, threshold=0.05)
-    r.check_one_to_one()
-    assert seed in r.faces
-    assert all(x.source == "model" for x in r.faces if x not in base.faces)
-    only = model_match(m, src, up, base, threshold=1.0)
-    assert {k: len(only.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}
-    single = model_match(m, src, up, base, threshold=0.05, iterate=False)
-    single.check_one_to_one()
 
 
 def test_model_files(tmp_path):
@@ -185,37 +154,8 @@ def test_shift_features_favour_the_partner_that_moved_with_its_neighbours():
     assert all(float(v[1].sum()) == 0 for v in empty.values())
 
 
-def test_batched_rounds_stay_one_to_one_and_above_threshold(pair):
-    src, up, _, _ = pair
-    m = small_model()
-    base = exact_match(src, up)
-    for batch in (1, None):
-        r = model_match(m, src, up, base, threshold=0.3, batch=batch)
-        r.check_one_to_one()
-        assert all(x.score >= 0.3 for k in KINDS for x in r.of(k))
-
-
-def test_runner_up_scores():
-    from brepmatch.learning.infer import _runner_up
-
-    p = torch.tensor([0.9, 0.5, 0.8, 0.8, 0.3])
-    idx = torch.tensor([0, 0, 1, 1, 2])
-    assert torch.allclose(_runner_up(p, idx, 3), torch.tensor([0.5, 0.9, 0.8, 0.8, 0.0]))
-
-
-def test_margin_leaves_ambiguous_pairs_unmatched(pair):
-    src, up, _, _ = pair
-    m = small_model()
-    base = exact_match(src, up)
-    loose = model_match(m, src, up, base, threshold=0.05, margin=0.0)
-    assert sum(len(loose.of(k)) for k in KINDS) > sum(len(base.of(k)) for k in KINDS)
-    # no pair can beat all its rivals by a full 1.0: only the seeds remain
-    strict = model_match(m, src, up, base, threshold=0.05, margin=1.0)
-    assert {k: len(strict.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}
-
-
 def _random_graph(n: int, e: int, seed: int):
-    from brepmatch.learning.model import EDGE_TYPES
+    from brepmatch.inference.weights import EDGE_TYPES
 
     g = torch.Generator().manual_seed(seed)
     src, dst = torch.randint(0, n, (e,), generator=g), torch.randint(0, n, (e,), generator=g)
@@ -227,7 +167,8 @@ def _random_graph(n: int, e: int, seed: int):
 def test_typed_gat_equals_gatconv():
     from torch_geometric.nn import GATConv
 
-    from brepmatch.learning.model import EDGE_TYPES, typed_gat
+    from brepmatch.inference.weights import EDGE_TYPES
+    from brepmatch.learning.model import typed_gat
 
     torch.manual_seed(0)
     conv = GATConv(16, 4, heads=4, edge_dim=len(EDGE_TYPES), add_self_loops=True, fill_value="mean").eval()
@@ -246,32 +187,6 @@ def test_typed_gat_equals_gatconv():
         own = GATParameters(16, 4, heads=4, edge_dim=len(EDGE_TYPES)).eval()
         own.load_state_dict(conv.state_dict())
         assert torch.equal(typed_gat(own, x, src[keep], dst[keep], et[keep]), out)
-        nodes = torch.zeros(n, dtype=torch.bool)
-        nodes[::3] = True
-        nodes[n - 1] = True
-        part = typed_gat(conv, x, src[keep], dst[keep], et[keep], nodes)
-        assert torch.allclose(part, ref[nodes], atol=1e-5)
-
-
-def test_incremental_conditioning_equals_a_full_pass(pair):
-    from brepmatch.learning.model import ConditionState
-
-    _, _, t, p = pair
-    m = small_model().eval()
-    with torch.no_grad():
-        enc = m.encode(p)
-        truth = {k: torch.as_tensor(t.pairs(k)).reshape(-1, 2) for k in KINDS}
-        first = {k: v[: len(v) // 3] for k, v in truth.items()}
-        state = ConditionState(m.conditioner, enc, first)
-        for lo, hi in ((1, 2), (2, 3)):
-            add = {k: v[len(v) * lo // 3 : len(v) * hi // 3] for k, v in truth.items()}
-            dirty = state.add(add)
-            assert 0 < int(dirty.sum()) <= dirty.shape[0]
-        za, zb = state.outputs()
-        ra, rb = m.condition(enc, truth)
-        for ty in za:
-            assert torch.allclose(za[ty], ra[ty], atol=1e-5) and torch.allclose(zb[ty], rb[ty], atol=1e-5)
-        assert not state.add({k: v[:0] for k, v in truth.items()}).any()
 
 
 def test_factored_scorer_equals_the_mlp_on_concatenated_features(pair):
@@ -290,42 +205,3 @@ def test_factored_scorer_equals_the_mlp_on_concatenated_features(pair):
             feats = torch.cat([pair_features(k, p.a, p.b, i, j), shift_features(k, p, sh, i, j)], dim=1)
             ref = m.scorer.mlps[k](torch.cat([x, y, (x - y).abs(), x * y, feats], dim=1)).squeeze(1)
             assert torch.allclose(m.score(k, za, zb, p, i, j, sh), ref, atol=1e-5)
-
-
-def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair, monkeypatch):
-    from brepmatch.learning.model import ConditionState
-
-    class FullState(ConditionState):
-        """Recomputes every layer and reports every node changed."""
-
-        def add(self, matches):
-            super().add(matches)
-            fresh = ConditionState(
-                self.cond, (self.ha, self.hb, self.off, torch.stack([self.src, self.dst]), self.et), {}
-            )
-            self.xs = fresh.xs
-            return torch.ones(self.xs[0].shape[0], dtype=torch.bool)
-
-    src, up, _, _ = pair
-    m = small_model()
-    base = exact_match(src, up)
-    fast = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
-    monkeypatch.setattr(MatchModel, "condition_state", lambda self, enc, mt: FullState(self.conditioner, enc, mt))
-    full = model_match(m, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
-    assert len(fast.faces) + len(fast.edges) > len(base.faces) + len(base.edges) + 4  # several rounds ran
-    for k in KINDS:
-        assert [(x.original, x.updated) for x in fast.of(k)] == [(x.original, x.updated) for x in full.of(k)]
-        assert np.allclose([x.score for x in fast.of(k)], [x.score for x in full.of(k)], atol=1e-5)
-
-
-def test_hiding_the_matches_scores_with_the_unconditioned_gat(pair, monkeypatch):
-    """``condition=False`` still runs the conditioner, on no matches, and never again."""
-    src, up, _, _ = pair
-    m = small_model()
-    calls = []
-    real = MatchModel.condition_state
-    monkeypatch.setattr(MatchModel, "condition_state", lambda self, enc, mt: calls.append(mt) or real(self, enc, mt))
-    base = exact_match(src, up)
-    r = model_match(m, src, up, base, threshold=0.2, condition=False)
-    r.check_one_to_one()
-    assert calls == [{}]

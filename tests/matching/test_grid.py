@@ -54,3 +54,14 @@ def test_empty_and_bad_arguments():
         grid_pairs(np.zeros((2, 3)), np.zeros((2, 2)), 1.0)
     with pytest.raises(ValueError):
         grid_pairs(np.zeros((2, 3)), np.zeros((2, 3)), 0.0)
+
+
+def test_cells_too_many_to_number_still_pair_exactly():
+    """Coordinates whose cell grid has more than 2^62 cells take the row-unique path."""
+    from brepmatch.matching.grid import brute_force_pairs
+
+    rng = np.random.default_rng(5)
+    a = rng.uniform(-1e9, 1e9, size=(40, 3))
+    b = np.r_[a[:20] + 1e-4, rng.uniform(-1e9, 1e9, size=(10, 3))]
+    got = grid_pairs(a, b, 1e-3)
+    assert np.array_equal(got, brute_force_pairs(a, b, 1e-3)) and len(got) == 20

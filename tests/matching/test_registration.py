@@ -38,10 +38,17 @@ def test_kabsch_recovers_a_motion(seed, n):
 
 
 def test_placed_part_keeps_entity_order():
+    from brepmatch.kernel.topology import extract
+
     p = from_shape(parts.box_with_holes())
     m = _motion(3)
     q = placed(p, m)
     assert q.counts() == p.counts()
+    # its kernel handles (moved one by one) are what walking its moved shape gives
+    walked, _ = extract(q.index.shape)
+    for name in ("faces", "edges", "vertices", "loops", "coedges"):
+        got, want = getattr(q.index, name), getattr(walked, name)
+        assert len(got) == len(want) and all(a.IsEqual(b) for a, b in zip(got, want)), name
     c = layout.FACE["centroid"]
     assert np.allclose(p.features.face[:, c] @ m[:3, :3].T + m[:3, 3], q.features.face[:, c], atol=1e-9)
     v = layout.VERTEX["point"]

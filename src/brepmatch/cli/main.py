@@ -112,5 +112,25 @@ def _run(args) -> int:
         return 1
 
 
+def entry() -> None:
+    """The ``brepmatch`` command: :func:`main`, then a quick exit.
+
+    Unloading the CAD kernel's libraries at interpreter exit takes about 0.35 s (their static
+    destructors; ``benchmarks/speed.py``), a fifth of a small match. Once the command has
+    returned, every file it wrote is complete (outputs are written to a temporary name and
+    renamed) and its worker processes are joined, so the process flushes its streams and
+    leaves without that teardown. Where the kernel was never loaded it exits normally.
+    """
+    code = main()
+    if "OCP" not in sys.modules:
+        sys.exit(code)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more to say
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -14,6 +14,9 @@ import tempfile
 import numpy as np
 from OCP.gp import gp_Trsf
 from OCP.TopLoc import TopLoc_Location
+from OCP.TopoDS import TopoDS
+
+from brepmatch.kernel.topology import ShapeIndex
 
 
 def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
@@ -36,6 +39,27 @@ def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
 def moved(shape, matrix: np.ndarray):
     """``shape`` moved rigidly by ``matrix`` (4×4, mm); same sub-shapes in the same order."""
     return shape.Moved(TopLoc_Location(rigid_trsf(matrix)))
+
+
+def moved_index(index: ShapeIndex, matrix: np.ndarray) -> ShapeIndex:
+    """The index of ``moved(index.shape, matrix)`` without walking the topology again: every
+    handle moved by the same location, which is what exploring the moved shape hands back (the
+    location composes from the root down). Same entities, same order."""
+    loc = TopLoc_Location(rigid_trsf(matrix))
+
+    def each(handles: list, cast) -> list:
+        return [cast(h.Moved(loc)) for h in handles]
+
+    return ShapeIndex(
+        shape=index.shape.Moved(loc),
+        faces=each(index.faces, TopoDS.Face),
+        edges=each(index.edges, TopoDS.Edge),
+        vertices=each(index.vertices, TopoDS.Vertex),
+        loops=each(index.loops, lambda s: s),
+        coedges=each(index.coedges, TopoDS.Edge),
+        solids=index.solids,
+        shells=index.shells,
+    )
 
 
 def nurbs_converted(shape):

@@ -1,9 +1,9 @@
-"""Model inputs: a pair of parts as tensors in the pair's common frame.
+"""Model inputs for training: a pair of parts as tensors in the pair's common frame.
 
-Feature matrices come from :mod:`brepmatch.features` mapped into the pair frame; magnitudes
-are made O(1): areas by their square root, second moments by their fourth root, counts by
-log(1 + n). Grids are channel-first (F, 7, G, G). Everything here is plain tensors, so pairs
-can be cached with safetensors and an epoch never re-reads a STEP file.
+The arrays are :mod:`brepmatch.inference.arrays`' (what inference reads), as tensors, with the
+pair's truth, inference's starting matches and what the truth cannot judge. Everything here
+is plain tensors, so pairs can be cached with safetensors and an epoch never re-reads a STEP
+file.
 """
 
 from __future__ import annotations
@@ -16,21 +16,10 @@ import torch
 
 from brepmatch.features import layout
 from brepmatch.features.frame import Frame
+from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
 from brepmatch.matching.result import KINDS
 
-TYPES = ("faces", "loops", "edges", "vertices")
-
-
-def _soft(m: np.ndarray, lay: layout.Layout) -> np.ndarray:
-    out = m.astype(np.float64, copy=True)
-    for kind, power in (("area", 0.5), ("moment", 0.25)):
-        cols = lay.kind_mask(kind)
-        if cols:
-            out[:, cols] = np.sign(out[:, cols]) * np.abs(out[:, cols]) ** power
-    cols = lay.kind_mask("count")
-    if cols:
-        out[:, cols] = np.log1p(np.maximum(out[:, cols], 0))
-    return out
+__all__ = ["TYPES", "PairTensors", "PartTensors", "pair_tensors", "part_tensors"]
 
 
 @dataclass
@@ -50,6 +39,20 @@ class PartTensors:
 
     def counts(self) -> dict[str, int]:
         return {t: int(self.x[t].shape[0]) for t in TYPES}
+
+    def arrays(self) -> PartArrays:
+        """The same inputs as NumPy arrays (what inference reads)."""
+        n = lambda d: {k: v.numpy() for k, v in d.items()}  # noqa: E731
+        names = ("loop_face", "coedge_loop", "coedge_edge", "edge_vertices", "face_adjacency")
+        rest = {name: getattr(self, name).numpy() for name in names}
+        return PartArrays(
+            x=n(self.x),
+            grid=self.grid.numpy(),
+            samples=self.samples.numpy(),
+            pos=n(self.pos),
+            code=n(self.code),
+            **rest,
+        )
 
     def to_dict(self, prefix: str) -> dict[str, torch.Tensor]:
         d = {f"{prefix}x.{t}": v for t, v in self.x.items()}
@@ -79,36 +82,20 @@ class PartTensors:
 
 
 def part_tensors(part, frame: Frame) -> PartTensors:
-    """Tensors of one loaded part in ``frame``."""
-    f = part.features.in_frame(frame)
-    g = part.graph
-    t = lambda a, dt=torch.float32: torch.as_tensor(np.ascontiguousarray(a), dtype=dt)  # noqa: E731
-    x = {
-        "faces": t(_soft(f.face, layout.FACE)),
-        "loops": t(_soft(f.loop, layout.LOOP)),
-        "edges": t(_soft(f.edge, layout.EDGE)),
-        "vertices": t(_soft(f.vertex, layout.VERTEX)),
-    }
-    pos = {
-        "faces": t(f.face[:, layout.FACE["centroid"]]),
-        "edges": t(f.edge[:, layout.EDGE["centroid"]]),
-        "vertices": t(f.vertex[:, layout.VERTEX["point"]]),
-    }
-    code = {
-        "faces": t(part.features.surfaces.code, torch.int64),
-        "edges": t(part.features.edges.curves.code, torch.int64),
-    }
+    """Tensors of one loaded part in ``frame`` (the arrays inference reads, as tensors)."""
+    arr = part_arrays(part, frame)
+    t = torch.as_tensor
     return PartTensors(
-        x=x,
-        grid=t(np.transpose(f.face_grid, (0, 3, 1, 2))),
-        samples=t(f.edge_samples.reshape(len(f.edge_samples), -1)),
-        pos=pos,
-        code=code,
-        loop_face=t(g.loop_face, torch.int64),
-        coedge_loop=t(g.coedge_loop, torch.int64),
-        coedge_edge=t(g.coedge_edge, torch.int64),
-        edge_vertices=t(g.edge_vertices, torch.int64),
-        face_adjacency=t(g.face_adjacency[:, :2], torch.int64),
+        x={k: t(v) for k, v in arr.x.items()},
+        grid=t(arr.grid),
+        samples=t(arr.samples),
+        pos={k: t(v) for k, v in arr.pos.items()},
+        code={k: t(v) for k, v in arr.code.items()},
+        loop_face=t(arr.loop_face),
+        coedge_loop=t(arr.coedge_loop),
+        coedge_edge=t(arr.coedge_edge),
+        edge_vertices=t(arr.edge_vertices),
+        face_adjacency=t(arr.face_adjacency),
     )
 
 
@@ -162,7 +149,7 @@ def pair_tensors(original, updated, truth=None, seeds=None, raw: dict | None = N
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     (``raw``, the truth file as read, names the entities it cannot judge) and inference's
     starting matches when ``seeds`` (Matches) is."""
-    frame = Frame.of_boxes(original.features.bbox(), updated.features.bbox())
+    frame = pair_frame(original, updated)
     u = unjudged(truth, raw) if truth is not None and raw is not None else Unjudged({}, {}, {})
     idx = lambda d: {k: torch.as_tensor(v, dtype=torch.int64).reshape(-1) for k, v in d.items()}  # noqa: E731
     return PairTensors(

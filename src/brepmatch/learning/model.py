@@ -20,23 +20,10 @@ import torch
 from torch import nn
 
 from brepmatch.features import layout
+from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
 from brepmatch.learning.ops import GATParameters, scatter, softmax
 from brepmatch.vocabulary import KINDS
-
-# incidence edge types (both directions get their own type) and match types
-EDGE_TYPES = (
-    "loop>face",
-    "face>loop",
-    "edge>loop",
-    "loop>edge",
-    "vertex>edge",
-    "edge>vertex",
-    "face~face",
-    "match:faces",
-    "match:edges",
-    "match:vertices",
-)
 
 
 def mlp(i: int, h: int, o: int) -> nn.Sequential:
@@ -162,7 +149,6 @@ def typed_gat(
     src: torch.Tensor,
     dst: torch.Tensor,
     etype: torch.Tensor,
-    nodes: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """What PyTorch Geometric's ``GATConv(..., edge_dim=len(EDGE_TYPES), add_self_loops=True,
     fill_value="mean")`` with ``conv``'s parameters computes as ``conv(x, edges,
@@ -172,38 +158,24 @@ def typed_gat(
     one-hot type, so its attention term ``att_edge · lin_edge(one_hot)`` is a per-type table
     (types × heads) instead of a (edges × 64) product per layer, and a self loop's term (whose
     attributes are the mean of the node's incoming ones) is the mean of its incoming edges'
-    terms, as ``lin_edge`` is linear. With ``nodes`` (a boolean mask) only those nodes' rows are
-    computed and returned, in index order: a node's output depends only on the edges into it.
-    ``tests/learning/test_model.py`` checks both against ``conv``.
+    terms, as ``lin_edge`` is linear. ``tests/learning/test_model.py`` checks it against
+    ``conv``; :func:`brepmatch.inference.conditioner.typed_gat` is the NumPy twin inference
+    runs (also on a subset of nodes).
     """
     heads, ch = conv.heads, conv.out_channels
-    if nodes is None:
-        n = x.shape[0]
-        loops = torch.arange(n)
-        xs = conv.lin(x).view(n, heads, ch)
-    else:  # renumber the rows involved (the nodes and their sources) 0..n-1, nodes first
-        keep = nodes[dst]
-        src, dst, etype = src[keep], dst[keep], etype[keep]
-        extra = torch.zeros_like(nodes)
-        extra[src] = True
-        extra &= ~nodes
-        rows = torch.cat([nodes.nonzero().squeeze(1), extra.nonzero().squeeze(1)])
-        n = rows.shape[0]
-        local = torch.empty(nodes.shape[0], dtype=torch.int64)
-        local[rows] = torch.arange(n)
-        src, dst = local.index_select(0, src), local.index_select(0, dst)
-        loops = torch.arange(int(nodes.sum()))
-        xs = conv.lin(x.index_select(0, rows)).view(n, heads, ch)
+    n = x.shape[0]
+    loops = torch.arange(n)
+    xs = conv.lin(x).view(n, heads, ch)
     a_src = (xs * conv.att_src).sum(-1)
     a_dst = (xs * conv.att_dst).sum(-1)
     table = (conv.lin_edge.weight.T.reshape(-1, heads, ch) * conv.att_edge).sum(-1)  # (types, heads)
     a_edge = table.index_select(0, etype)
-    a_loop = scatter(a_edge, dst, n, "mean").index_select(0, loops)
+    a_loop = scatter(a_edge, dst, n, "mean")
     s, d = torch.cat([src, loops]), torch.cat([dst, loops])
     alpha = a_src.index_select(0, s) + a_dst.index_select(0, d) + torch.cat([a_edge, a_loop])
     alpha = softmax(nn.functional.leaky_relu(alpha, conv.negative_slope), d, n)
     alpha = nn.functional.dropout(alpha, p=conv.dropout, training=conv.training)
-    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, loops.shape[0], "sum")
+    out = scatter(xs.index_select(0, s) * alpha.unsqueeze(-1), d, n, "sum")
     out = out.view(-1, heads * ch)
     return out if conv.bias is None else out + conv.bias
 
@@ -240,12 +212,9 @@ class Conditioner(nn.Module):
                 xs.append(h[t] + self.type_emb.weight[ti] + self.side_emb.weight[0 if side == "a" else 1])
         return torch.cat(xs)
 
-    def layer(self, k: int, x: torch.Tensor, src, dst, et, nodes: torch.Tensor | None = None) -> torch.Tensor:
-        """Layer ``k`` (residual GAT, SiLU, LayerNorm); with ``nodes``, only those rows, in order."""
-        out = typed_gat(self.convs[k], x, src, dst, et, nodes)
-        if nodes is not None:
-            x = x.index_select(0, nodes.nonzero().squeeze(1))
-        return self.norms[k](x + self.act(out))
+    def layer(self, k: int, x: torch.Tensor, src, dst, et) -> torch.Tensor:
+        """Layer ``k``: residual GAT, SiLU, LayerNorm."""
+        return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et)))
 
     @staticmethod
     def split(x: torch.Tensor, ha: dict, hb: dict, off: dict) -> tuple[dict, dict]:
@@ -265,67 +234,14 @@ class Conditioner(nn.Module):
         off: dict,
         matches: dict[str, torch.Tensor],
     ) -> tuple[dict, dict]:
-        return ConditionState(self, (ha, hb, off, base_edges, base_types), matches).outputs()
-
-
-class ConditionState:
-    """The conditioner's layer outputs for a growing set of matches, for iterative inference.
-
-    :meth:`add` takes the matches added since the last call and recomputes only what they can
-    change: adding the edge u–v changes layer 1 at u and v, and layer k at the nodes within
-    k − 1 hops of them (a node's output depends only on its inputs and the edges into it), so
-    the outputs equal :meth:`Conditioner.forward` on all the matches so far (to float rounding;
-    ``tests/learning/test_model.py`` checks it). A round that adds a few matches then costs
-    only the nodes they reach (on a 500-face pair about half the joint graph, since a large face
-    neighbours many others).
-    """
-
-    def __init__(self, cond: Conditioner, enc, matches: dict[str, torch.Tensor]) -> None:
-        ha, hb, off, edges, types = enc
-        self.cond, self.ha, self.hb, self.off = cond, ha, hb, off
         me, mt = match_edges(off, matches)
-        edges, types = torch.cat([edges, me], dim=1), torch.cat([types, mt])
+        edges, types = torch.cat([base_edges, me], dim=1), torch.cat([base_types, mt])
         keep = edges[0] != edges[1]  # as GATConv does (a seam edge makes a face its own neighbour)
-        self.src, self.dst, self.et = edges[0, keep], edges[1, keep], types[keep]
-        self.xs = [cond.initial(ha, hb)]
-        for k in range(len(cond.convs)):
-            self.xs.append(cond.layer(k, self.xs[-1], self.src, self.dst, self.et))
-
-    def add(self, matches: dict[str, torch.Tensor]) -> torch.Tensor:
-        """Condition also on ``matches`` (new (original, updated) pairs per kind); returns the
-        boolean mask of joint-graph nodes whose output changed. ``self.reach[h]`` is then the
-        mask of the nodes within ``h`` hops of the new matches (``h`` < the number of layers)."""
-        n = self.xs[0].shape[0]
-        me, mt = match_edges(self.off, matches)
-        dirty = torch.zeros(n, dtype=torch.bool)
-        self.reach = [dirty] * len(self.cond.convs)
-        if me.shape[1] == 0:
-            return dirty
-        self.src, self.dst, self.et = (
-            torch.cat([self.src, me[0]]),
-            torch.cat([self.dst, me[1]]),
-            torch.cat([self.et, mt]),
-        )
-        dirty[me.reshape(-1)] = True
-        for k in range(len(self.cond.convs)):
-            if k:  # the nodes fed by a node whose input to this layer changed
-                grown = dirty.clone()
-                grown[self.dst[dirty[self.src]]] = True
-                dirty = grown
-            self.reach[k] = dirty
-            x = self.xs[k + 1].clone()
-            x[dirty] = self.cond.layer(k, self.xs[k], self.src, self.dst, self.et, dirty)
-            self.xs[k + 1] = x
-        return dirty
-
-    def outputs(self) -> tuple[dict, dict]:
-        """(za, zb): the conditioned embeddings per type of each part."""
-        return Conditioner.split(self.xs[-1], self.ha, self.hb, self.off)
-
-
-PAIR_FEATURES = {"faces": 5, "edges": 5, "vertices": 1}
-#: columns added by the neighbour-shift features (:func:`shift_features`)
-SHIFT_FEATURES = 4
+        src, dst, et = edges[0, keep], edges[1, keep], types[keep]
+        x = self.initial(ha, hb)
+        for k in range(len(self.convs)):
+            x = self.layer(k, x, src, dst, et)
+        return self.split(x, ha, hb, off)
 
 
 def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
@@ -481,12 +397,6 @@ class MatchModel(nn.Module):
         if not self.config.get("condition", True):
             return ha, hb
         return self.conditioner(ha, hb, edges, types, off, matches)
-
-    def condition_state(self, enc, matches: dict[str, torch.Tensor]) -> ConditionState | None:
-        """A :class:`ConditionState` on ``matches`` (None when the model does not condition)."""
-        if not self.config.get("condition", True):
-            return None
-        return ConditionState(self.conditioner, enc, matches)
 
     def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict | None:
         """Neighbour-shift inputs for :meth:`score` (None when the model does not use them)."""

@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from brepmatch.errors import BadInputError
-from brepmatch.learning.candidates import candidates
+from brepmatch.inference.candidates import candidates
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.learning.weights import load_model, save_model
@@ -168,7 +168,8 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
         if prior[k].shape[0]:
             taken_a[prior[k][:, 0]] = True
             taken_b[prior[k][:, 1]] = True
-        c = candidates(pair.a.pos[k], pair.b.pos[k], ha[k].detach(), hb[k].detach())
+        pos_a, pos_b = pair.a.pos[k].numpy(), pair.b.pos[k].numpy()
+        c = torch.from_numpy(candidates(pos_a, pos_b, ha[k].detach().numpy(), hb[k].detach().numpy()))
         t = pair.truth[k]
         tfree = t[~taken_a[t[:, 0]] & ~taken_b[t[:, 1]]] if t.shape[0] else t
         c = torch.unique(torch.cat([c, tfree]), dim=0)

@@ -9,8 +9,10 @@ from pathlib import Path
 
 from brepmatch.errors import BadInputError
 
-SHIPPED = Path(__file__).resolve().parent / "weights" / "model.safetensors"
-FORMAT = "brepmatch.model"
+from brepmatch.inference.network import Network
+from brepmatch.inference.weights import FORMAT, SHIPPED
+
+__all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]
 
 
 def save_model(model, path: str | Path, card: dict | None = None) -> None:
@@ -57,3 +59,10 @@ def load_model(path: str | Path | None = None, kind: str | None = None):
         ) from None
     model.eval()
     return model, json.loads(meta.get("card", "{}"))
+
+
+def as_network(model) -> Network:
+    """The NumPy :class:`~brepmatch.inference.network.Network` of a PyTorch ``MatchModel``
+    (the same weights: what inference computes with the model, without PyTorch)."""
+    params = {k: v.detach().float().numpy().copy() for k, v in model.state_dict().items()}
+    return Network.of(params, model.config)

@@ -272,10 +272,10 @@ def placed(part: Part, matrix: np.ndarray) -> Part:
     """``part`` moved rigidly by ``matrix`` (4×4 row-major, mm): the same entities in the same
     order, its kernel shape moved and its features turned in numpy
     (:func:`~brepmatch.features.compute.moved_features`); path, hash, format and attributes kept."""
-    from brepmatch.kernel.placement import moved
+    from brepmatch.kernel.placement import moved_index
 
     t0 = time.perf_counter()
-    index, _ = extract(moved(part.shape, matrix))
+    index = moved_index(part.index, matrix)
     feats = moved_features(part.features, part.graph, index.faces, np.asarray(matrix, dtype=float))
     return Part(
         path=part.path,

@@ -21,6 +21,16 @@ def _cell_keys(points: np.ndarray, origin: np.ndarray, delta: float, k: int) -> 
     return np.floor((points - origin - k * delta) / side).astype(np.int64)
 
 
+def _cell_ids(keys: np.ndarray) -> np.ndarray:
+    """One int64 id per row of non-negative integer cell coordinates (n, D), equal exactly
+    where the rows are: the coordinates as digits of one number where that fits in 62 bits
+    (a 1-d unique is many times faster than a row unique), else the rows' unique index."""
+    extent = keys.max(axis=0) + 1 if len(keys) else np.ones(keys.shape[1], dtype=np.int64)
+    if float(np.prod(extent.astype(float))) < 2.0**62:
+        return np.ravel_multi_index(tuple(keys.T), tuple(int(e) for e in extent))
+    return np.unique(keys, axis=0, return_inverse=True)[1].reshape(-1)
+
+
 def grid_pairs(a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
     """All (i, j) with ‖a[i] − b[j]‖₂ ≤ δ, as a sorted (k, 2) int64 array.
 
@@ -39,9 +49,8 @@ def grid_pairs(a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
     g = delta * _MARGIN
     found = []
     for k in range(d + 1):
-        ka, kb = _cell_keys(a, origin, g, k), _cell_keys(b, origin, g, k)
-        keys, inv = np.unique(np.concatenate([ka, kb]), axis=0, return_inverse=True)
-        inv = inv.reshape(-1)
+        keys = np.concatenate([_cell_keys(a, origin, g, k), _cell_keys(b, origin, g, k)])
+        inv = _cell_ids(keys - keys.min(axis=0))
         ia, ib = inv[: len(a)], inv[len(a) :]
         # join a and b on their cell id: sort b by cell, then look each a's cell range up
         order = np.argsort(ib, kind="stable")
@@ -57,7 +66,8 @@ def grid_pairs(a: np.ndarray, b: np.ndarray, delta: float) -> np.ndarray:
         found.append(np.stack([rows, cols], axis=1))
     if not found:
         return np.zeros((0, 2), dtype=np.int64)
-    pairs = np.unique(np.concatenate(found), axis=0)
+    key = np.unique(np.concatenate([f[:, 0] * len(b) + f[:, 1] for f in found]))  # sorted: (i, j) order
+    pairs = np.stack([key // len(b), key % len(b)], axis=1)
     dist = np.linalg.norm(a[pairs[:, 0]] - b[pairs[:, 1]], axis=1)
     return pairs[dist <= delta]
 

@@ -2,17 +2,17 @@
 
 Seed with exact matches (and the user's seeds), encode both parts once, then repeat: condition
 on the current matches (only the GAT and the scorers re-run), score the candidate pairs of
-unmatched entities, and accept the best pair; stop when the best probability falls below the
+unmatched entities, and accept the best pairs; stop when the best probability falls below the
 threshold.
 
 Each round re-runs only what the new matches can change: the conditioner's layers at the
-nodes within reach of the new cross-part edges (:class:`~brepmatch.learning.model.ConditionState`)
+nodes within reach of the new cross-part edges (:class:`~brepmatch.inference.conditioner.ConditionState`)
 and the scores of the candidates whose conditioned embeddings or neighbour shifts changed; the
-other candidates keep their scores, which a full pass would reproduce exactly (to float
-rounding). The candidates' match-independent score terms are computed once. By default a
-candidate scoring below ``DEFAULT_LAZY`` is rescored only when a new match lands within
-``LAZY_HOPS`` hops of it (a near-zero score rises when the matches next to it change, not
-when a far one nudges its embedding); on 60 val pairs this changed no match.
+other candidates keep their scores, which a full pass would reproduce (to float rounding). The
+candidates' match-independent score terms are computed once. By default a candidate scoring
+below ``DEFAULT_LAZY`` is rescored only when a new match lands within ``LAZY_HOPS`` hops of it
+(a near-zero score rises when the matches next to it change, not when a far one nudges its
+embedding); on 60 val pairs this changed no match.
 
 Accepting one pair per round costs one GAT pass per accepted pair (thousands on a large part).
 A round therefore accepts up to ``max(MIN_BATCH, ROUND_FRACTION × free entities)`` pairs, in
@@ -26,15 +26,25 @@ entity. ``batch=1`` gives the one-pair-per-round greedy of the paper;
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import torch
+import numpy as np
 
-from brepmatch.learning.candidates import candidates, shifted_candidates
-from brepmatch.learning.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
-from brepmatch.learning.inputs import pair_tensors
-from brepmatch.learning.model import KINDS, Conditioner, MatchModel
-from brepmatch.learning.ops import scatter
+from brepmatch.inference.arrays import pair_arrays
+from brepmatch.inference.candidates import candidates, shifted_candidates
+from brepmatch.inference.conditioner import split
+from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
+from brepmatch.inference.network import Network
+from brepmatch.inference.ops import scatter_max, scatter_sum
+from brepmatch.inference.scorer import Shift
 from brepmatch.matching.result import Match, Matches
+from brepmatch.vocabulary import KINDS, Kind
+
+#: a pair a round may accept: (score, kind, original, updated)
+Row = tuple[float, Kind, int, int]
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 ROUND_FRACTION = 0.1
 MIN_BATCH = 4
@@ -45,65 +55,66 @@ DEFAULT_LAZY = 1e-3
 LAZY_HOPS = 2
 
 
-def _runner_up(p: torch.Tensor, idx: torch.Tensor, n: int) -> torch.Tensor:
+def runner_up(p: np.ndarray, idx: np.ndarray, n: int) -> np.ndarray:
     """For each candidate, the best score among the *other* candidates of its entity (0 if none)."""
-    best = scatter(p, idx, n, "max")
+    best = scatter_max(p, idx, n)
     is_best = p >= best[idx]
-    ties = scatter(is_best.float(), idx, n, "sum")
-    second = scatter(torch.where(is_best, torch.zeros_like(p), p), idx, n, "max")
-    second = torch.where(ties > 1, best, second)
-    return torch.where(is_best, second[idx], best[idx])
+    ties = scatter_sum(is_best.astype(np.float32), idx, n)
+    second = scatter_max(np.where(is_best, np.float32(0.0), p), idx, n)
+    second = np.where(ties > 1, best, second)
+    return np.where(is_best, second[idx], best[idx])
 
 
-class _Rows:
-    """A tensor grown by appending rows (capacity doubles, so appends do not copy it all)."""
-
-    def __init__(self, t: torch.Tensor) -> None:
-        self.buf, self.n = t, t.shape[0]
-
-    def append(self, x: torch.Tensor) -> None:
-        if self.n + x.shape[0] > self.buf.shape[0]:
-            grown = self.buf.new_empty((max(2 * self.buf.shape[0], self.n + x.shape[0], 16),) + self.buf.shape[1:])
-            grown[: self.n] = self.buf[: self.n]
-            self.buf = grown
-        self.buf[self.n : self.n + x.shape[0]] = x
-        self.n += x.shape[0]
-
-    @property
-    def t(self) -> torch.Tensor:
-        """The rows so far (a view: writing into it writes the buffer)."""
-        return self.buf[: self.n]
+def _pairs(ms: list[Match]) -> np.ndarray:
+    return np.array([(m.original, m.updated) for m in ms], dtype=np.int64).reshape(-1, 2)
 
 
-def _pairs(ms: list[Match]) -> torch.Tensor:
-    return torch.tensor([(m.original, m.updated) for m in ms], dtype=torch.int64).reshape(-1, 2)
+def _moved(old: Shift, new: Shift) -> tuple[np.ndarray, np.ndarray]:
+    """Entities of each part whose neighbour-shift inputs (mean shift, has-neighbours) differ."""
+    a = (old.mean_a != new.mean_a).any(axis=1) | (old.has_a != new.has_a)
+    b = (old.mean_b != new.mean_b).any(axis=1) | (old.has_b != new.has_b)
+    return a, b
 
 
-def _changed(old: tuple, new: tuple) -> torch.Tensor:
-    """Rows whose neighbour-shift inputs (mean shift, has-neighbours flag) differ."""
-    return (old[0] != new[0]).any(dim=1) | (old[1] != new[1])
-
-
-def _mutual_best(p: torch.Tensor, i: torch.Tensor, j: torch.Tensor, na: int, nb: int) -> torch.Tensor:
+def _mutual_best(p: np.ndarray, i: np.ndarray, j: np.ndarray, na: int, nb: int) -> np.ndarray:
     """Mask of candidates that are the highest-scoring free candidate of both their entities."""
-    best_a = scatter(p, i, na, "max")
-    best_b = scatter(p, j, nb, "max")
-    return (p >= best_a[i]) & (p >= best_b[j])
+    return (p >= scatter_max(p, i, na)[i]) & (p >= scatter_max(p, j, nb)[j])
 
 
-def _eligible(
-    p: torch.Tensor, c: torch.Tensor, na: int, nb: int, threshold: float, margin: float, mutual: bool
-) -> torch.Tensor:
+def eligible(
+    p: np.ndarray, c: np.ndarray, na: int, nb: int, threshold: float, margin: float, mutual: bool
+) -> np.ndarray:
     """Mask of the candidates ``c`` (free pairs, scores ``p``) a round may accept: at least
     ``threshold``, ahead of every rival candidate of either entity by ``margin``, and (with
     ``mutual``) the best candidate of both entities. Dropping candidates below ``threshold -
     margin`` beforehand does not change the answer for the others."""
     keep = p >= threshold
     if margin > 0:
-        keep &= p - torch.maximum(_runner_up(p, c[:, 0], na), _runner_up(p, c[:, 1], nb)) >= margin
+        keep &= p - np.maximum(runner_up(p, c[:, 0], na), runner_up(p, c[:, 1], nb)) >= margin
     if mutual:
         keep &= _mutual_best(p, c[:, 0], c[:, 1], na, nb)
     return keep
+
+
+class _Rows:
+    """An array grown by appending rows (capacity doubles, so appends do not copy it all)."""
+
+    def __init__(self, a: np.ndarray) -> None:
+        self.buf, self.n = a, a.shape[0]
+
+    def append(self, x: np.ndarray) -> None:
+        if self.n + x.shape[0] > self.buf.shape[0]:
+            size = max(2 * self.buf.shape[0], self.n + x.shape[0], 16)
+            grown = np.empty((size,) + self.buf.shape[1:], dtype=self.buf.dtype)
+            grown[: self.n] = self.buf[: self.n]
+            self.buf = grown
+        self.buf[self.n : self.n + x.shape[0]] = x
+        self.n += x.shape[0]
+
+    @property
+    def a(self) -> np.ndarray:
+        """The rows so far (a view: writing into it writes the buffer)."""
+        return self.buf[: self.n]
 
 
 class _Search:
@@ -112,47 +123,44 @@ class _Search:
     :meth:`select` the pairs a round may accept, :meth:`accept` them, :meth:`rescore` what the
     new matches can change, :meth:`grow` the shift-predicted candidates."""
 
-    def __init__(self, model: MatchModel, original, updated, base: Matches, threshold: float, condition: bool) -> None:
-        model.eval()
-        self.model, self.condition = model, condition
-        self.pair = pair = pair_tensors(original, updated)
-        self.enc = enc = model.encode(pair)
-        ha, hb = enc[0], enc[1]
+    def __init__(self, net: Network, original: Part, updated: Part, base: Matches, threshold: float, condition: bool):
+        self.net, self.condition = net, condition
+        self.pair = pair = pair_arrays(original, updated)
+        self.nbrs = net.neighbours(pair) if net.uses_shift else {}
+        self.enc = enc = net.encode(pair)
         self.counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
-        self.cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], ha[k], hb[k]) for k in KINDS}
-        self.static = {k: model.static(k, pair, c[:, 0], c[:, 1]) for k, c in self.cand.items()}
-        self.out = Matches(
-            faces=list(base.faces),
-            edges=list(base.edges),
-            vertices=list(base.vertices),
-            method="model",
-            threshold=threshold,
-        )
-        self.used_a = {k: torch.zeros(self.counts[k][0], dtype=torch.bool) for k in KINDS}
-        self.used_b = {k: torch.zeros(self.counts[k][1], dtype=torch.bool) for k in KINDS}
+        self.cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], enc.ha[k], enc.hb[k]) for k in KINDS}
+        self.static = {k: net.static(k, pair, c[:, 0], c[:, 1]) for k, c in self.cand.items()}
+        self.out = Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=threshold)
+        self.used_a = {k: np.zeros(self.counts[k][0], dtype=bool) for k in KINDS}
+        self.used_b = {k: np.zeros(self.counts[k][1], dtype=bool) for k in KINDS}
         for k in KINDS:
             for m in self.out.of(k):
                 self.used_a[k][m.original] = True
                 self.used_b[k][m.updated] = True
         self.prior = {k: _pairs(self.out.of(k)) for k in KINDS} if condition else {}
-        self.state = model.condition_state(enc, self.prior)  # None when the model does not condition
-        self.za, self.zb = self.state.outputs() if self.state is not None else (ha, hb)
-        self.shifts = model.shifts(pair, self.prior)
+        self.state = net.condition_state(enc, self.prior)  # None when the model does not condition
+        self.za, self.zb = self.state.outputs() if self.state is not None else (enc.ha, enc.hb)
+        self.shifts = net.shifts(pair, self.nbrs, self.prior)
         # scores of every candidate, kept across rounds; a round rescores only the candidates
         # whose inputs (conditioned embeddings or neighbour shifts) changed
-        self.prob = {
-            k: torch.sigmoid(model.score(k, self.za, self.zb, pair, c[:, 0], c[:, 1], self.shifts, self.static[k]))
-            if c.shape[0]
-            else torch.zeros(0)
-            for k, c in self.cand.items()
-        }
-        self.grown: dict[str, tuple] = {}  # kind -> (candidate, static and score rows, set of pair keys)
+        self.prob = {k: self._score(k, c[:, 0], c[:, 1], self.static[k]) for k, c in self.cand.items()}
+        # kind -> (candidate, static and score rows, set of pair keys)
+        self.grown: dict[Kind, tuple[_Rows, _Rows, _Rows, set[int]]] = {}
 
-    def grow(self, k: str, ask_a: torch.Tensor, ask_b: torch.Tensor) -> None:
+    def _score(self, k: Kind, i: np.ndarray, j: np.ndarray, static: np.ndarray) -> np.ndarray:
+        if i.shape[0] == 0:
+            return np.zeros(0, dtype=np.float32)
+        return self.net.probability(k, self.za, self.zb, self.pair, i, j, self.shifts, static)
+
+    def grow(self, k: Kind, ask_a: np.ndarray, ask_b: np.ndarray) -> None:
         """Add (and score) the shift-predicted candidates of the asking entities."""
-        sa, _, sb, _ = self.shifts[k]
+        assert self.shifts is not None
+        s = self.shifts[k]
         ua, ub = self.used_a[k], self.used_b[k]
-        new = shifted_candidates(self.pair.a.pos[k], self.pair.b.pos[k], sa, sb, ask_a & ~ua, ask_b & ~ub, ~ua, ~ub)
+        new = shifted_candidates(
+            self.pair.a.pos[k], self.pair.b.pos[k], s.mean_a, s.mean_b, ask_a & ~ua, ask_b & ~ub, ~ua, ~ub
+        )
         if new.shape[0] == 0:
             return
         nb = self.counts[k][1]
@@ -162,21 +170,21 @@ class _Search:
             self.grown[k] = (_Rows(c), _Rows(self.static[k]), _Rows(self.prob[k]), keys)
         rows_c, rows_s, rows_p, known = self.grown[k]
         key = (new[:, 0] * nb + new[:, 1]).tolist()
-        fresh_pairs = torch.tensor([x not in known for x in key], dtype=torch.bool)
-        if not fresh_pairs.any():
+        fresh = np.array([x not in known for x in key], dtype=bool)
+        if not fresh.any():
             return
-        new = new[fresh_pairs]
+        new = new[fresh]
         known.update(key)
-        st = self.model.static(k, self.pair, new[:, 0], new[:, 1])
-        p = torch.sigmoid(self.model.score(k, self.za, self.zb, self.pair, new[:, 0], new[:, 1], self.shifts, st))
+        st = self.net.static(k, self.pair, new[:, 0], new[:, 1])
+        p = self._score(k, new[:, 0], new[:, 1], st)
         for rows, x in ((rows_c, new), (rows_s, st), (rows_p, p)):
             rows.append(x)
-        self.cand[k], self.static[k], self.prob[k] = rows_c.t, rows_s.t, rows_p.t
+        self.cand[k], self.static[k], self.prob[k] = rows_c.a, rows_s.a, rows_p.a
 
-    def select(self, threshold: float, margin: float, mutual: bool) -> tuple[list[tuple], int]:
+    def select(self, threshold: float, margin: float, mutual: bool) -> tuple[list[Row], int]:
         """The pairs a round may accept, as (score, kind, original, updated) rows best first,
         and the number of free updated entities (of kinds with candidates)."""
-        scored = []  # (p, kind, i, j) tensors per kind
+        rows: list[Row] = []
         free_total = 0
         for k in KINDS:
             c = self.cand[k]
@@ -186,24 +194,17 @@ class _Search:
             # a candidate below threshold - margin can neither be accepted nor stop one that is
             # (it is beaten by at least the margin), so the selection looks only at the rest
             live = (self.prob[k] >= threshold - max(margin, 0.0)) & ~self.used_a[k][c[:, 0]] & ~self.used_b[k][c[:, 1]]
-            c = c[live]
+            c, p = c[live], self.prob[k][live]
             if c.shape[0] == 0:
                 continue
-            p = self.prob[k][live]
-            keep = _eligible(p, c, *self.counts[k], threshold, margin, mutual)
-            if keep.any():
-                scored.append((p[keep], k, c[keep, 0], c[keep, 1]))
-        rows = [
-            (float(s), k, int(i), int(j))
-            for p, k, ci, cj in scored
-            for s, i, j in zip(p.tolist(), ci.tolist(), cj.tolist())
-        ]
+            keep = eligible(p, c, *self.counts[k], threshold, margin, mutual)
+            rows += [(float(s), k, int(i), int(j)) for s, i, j in zip(p[keep], c[keep, 0], c[keep, 1])]
         rows.sort(key=lambda t: (-t[0], KINDS.index(t[1]), t[3], t[2]))
         return rows, free_total
 
-    def accept(self, rows: list[tuple], cap: int) -> dict[str, list[Match]]:
+    def accept(self, rows: list[Row], cap: int) -> dict[Kind, list[Match]]:
         """Accept up to ``cap`` of ``rows`` in order, skipping entities already taken."""
-        new: dict[str, list[Match]] = {k: [] for k in KINDS}
+        new: dict[Kind, list[Match]] = {k: [] for k in KINDS}
         accepted = 0
         for s, k, i, j in rows:
             if accepted >= cap:
@@ -218,23 +219,21 @@ class _Search:
             accepted += 1
         return new
 
-    def rescore(self, new: dict[str, list[Match]], lazy: float, shifted: bool) -> None:
+    def rescore(self, new: dict[Kind, list[Match]], lazy: float, shifted: bool) -> None:
         """Condition on the ``new`` matches and rescore the free candidates whose inputs they
         changed (below ``lazy`` only within LAZY_HOPS of them); then grow the candidates of the
         entities whose neighbour shifts moved (with ``shifted``)."""
-        ha, hb, off = self.enc[0], self.enc[1], self.enc[2]
+        assert self.state is not None
+        enc = self.enc
         added = {k: _pairs(v) for k, v in new.items()}
-        self.prior = {k: torch.cat([self.prior[k], added[k]]) for k in KINDS}
-        dirty_a, dirty_b = Conditioner.split(self.state.add(added), ha, hb, off)  # per-type node masks
-        near_a, near_b = Conditioner.split(self.state.reach[LAZY_HOPS], ha, hb, off)
+        self.prior = {k: np.concatenate([self.prior[k], added[k]]) for k in KINDS}
+        dirty_a, dirty_b = split(self.state.add(added), enc.ha, enc.hb, enc.off)  # per-type node masks
+        near_a, near_b = split(self.state.reach[LAZY_HOPS], enc.ha, enc.hb, enc.off)
         self.za, self.zb = self.state.outputs()
-        fresh = self.model.shifts(self.pair, self.prior)
+        fresh = self.net.shifts(self.pair, self.nbrs, self.prior)
         old = self.shifts
-        moved = (
-            {k: (_changed(old[k][:2], fresh[k][:2]), _changed(old[k][2:], fresh[k][2:])) for k in KINDS}
-            if fresh is not None
-            else {}
-        )
+        moved = {k: _moved(old[k], fresh[k]) for k in KINDS} if fresh is not None and old is not None else {}
+        self.shifts = fresh
         for k in KINDS:
             c = self.cand[k]
             if c.shape[0] == 0:
@@ -247,19 +246,16 @@ class _Search:
                 redo &= (self.prob[k] >= lazy) | near_a[k][c[:, 0]] | near_b[k][c[:, 1]]
             redo &= ~self.used_a[k][c[:, 0]] & ~self.used_b[k][c[:, 1]]
             if redo.any():
-                i, j, st = c[redo, 0], c[redo, 1], self.static[k][redo]
-                self.prob[k][redo] = torch.sigmoid(self.model.score(k, self.za, self.zb, self.pair, i, j, fresh, st))
-        self.shifts = fresh
-        if shifted:
+                self.prob[k][redo] = self._score(k, c[redo, 0], c[redo, 1], self.static[k][redo])
+        if shifted and fresh is not None:
             for k, (ask_a, ask_b) in moved.items():
-                self.grow(k, ask_a & (fresh[k][1] > 0), ask_b & (fresh[k][3] > 0))
+                self.grow(k, ask_a & (fresh[k].has_a > 0), ask_b & (fresh[k].has_b > 0))
 
 
-@torch.no_grad()
 def model_match(
-    model: MatchModel,
-    original,
-    updated,
+    net: Network,
+    original: Part,
+    updated: Part,
     base: Matches,
     threshold: float = DEFAULT_THRESHOLD,
     iterate: bool = True,
@@ -268,7 +264,7 @@ def model_match(
     margin: float = DEFAULT_MARGIN,
     lazy: float = DEFAULT_LAZY,
     shifted: bool = True,
-    trace: dict | None = None,
+    trace: dict[Kind, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
@@ -280,12 +276,12 @@ def model_match(
     the matches around them have settled the ambiguity); ``lazy`` > 0 keeps the last score of a
     candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
     Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
-    entity type, the final candidate pairs and their last scores (for diagnostics).
+    entity type, the final candidate pairs (k, 2) and their last scores (k,).
     """
-    search = _Search(model, original, updated, base, threshold, condition)
+    search = _Search(net, original, updated, base, threshold, condition)
     if search.shifts is not None and condition and shifted:
         for k in KINDS:
-            search.grow(k, search.shifts[k][1] > 0, search.shifts[k][3] > 0)
+            search.grow(k, search.shifts[k].has_a > 0, search.shifts[k].has_b > 0)
     for _ in range(MAX_ROUNDS):
         rows, free_total = search.select(threshold, margin, iterate)
         if not rows:

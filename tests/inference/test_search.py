@@ -1,0 +1,117 @@
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from brepmatch.inference.search import eligible, runner_up
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    na=st.integers(1, 12),
+    nb=st.integers(1, 12),
+    m=st.integers(1, 80),
+    seed=st.integers(0, 10_000),
+    threshold=st.sampled_from([0.3, 0.5, 0.7, 0.9]),
+    margin=st.sampled_from([0.0, 0.1, 0.2, 0.5]),
+    mutual=st.booleans(),
+    coarse=st.booleans(),
+)
+def test_dropping_candidates_below_threshold_minus_margin_keeps_the_same_eligible_pairs(
+    na, nb, m, seed, threshold, margin, mutual, coarse
+):
+    rng = np.random.default_rng(seed)
+    key = np.unique(rng.integers(0, na * nb, m))
+    c = np.stack([key // nb, key % nb], axis=1)
+    p = rng.random(c.shape[0]).astype(np.float32)
+    if coarse:  # ties and scores right at the edges
+        p = ((p * 10).round() / 10).astype(np.float32)
+    full = eligible(p, c, na, nb, threshold, margin, mutual)
+    live = p >= threshold - margin
+    part = eligible(p[live], c[live], na, nb, threshold, margin, mutual)
+    assert np.array_equal(full[live], part) and not full[~live].any()
+
+
+def test_runner_up_scores():
+    p = np.array([0.9, 0.5, 0.8, 0.8, 0.3], np.float32)
+    idx = np.array([0, 0, 1, 1, 2])
+    assert np.allclose(runner_up(p, idx, 3), [0.5, 0.9, 0.8, 0.8, 0.0])
+
+
+# --- the search on a real pair, with a small random model -------------------------------------
+
+import pytest  # noqa: E402
+
+from brepmatch.inference import conditioner  # noqa: E402
+from brepmatch.inference.network import Network  # noqa: E402
+from brepmatch.inference.search import model_match  # noqa: E402
+from brepmatch.learning.weights import as_network  # noqa: E402
+from brepmatch.matching.exact import exact_match  # noqa: E402
+from brepmatch.matching.result import Match  # noqa: E402
+from models import KINDS, small_model, variation_pair  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def pair():
+    src, up, _, _ = variation_pair()
+    return src, up, as_network(small_model()), exact_match(src, up)
+
+
+def test_inference_keeps_seeds_and_is_one_to_one(pair):
+    src, up, net, base = pair
+    seed = Match(0, up.counts()["faces"] - 1, 1.0, "seed")
+    faces = [x for x in base.faces if x.original != seed.original and x.updated != seed.updated] + [seed]
+    seeded = type(base)(faces, list(base.edges), list(base.vertices))
+    r = model_match(net, src, up, seeded, threshold=0.05)
+    r.check_one_to_one()
+    assert seed in r.faces
+    assert all(x.source == "model" for x in r.faces if x not in seeded.faces)
+    only = model_match(net, src, up, seeded, threshold=1.0)
+    assert {k: len(only.of(k)) for k in KINDS} == {k: len(seeded.of(k)) for k in KINDS}
+    model_match(net, src, up, seeded, threshold=0.05, iterate=False).check_one_to_one()
+
+
+def test_batched_rounds_stay_one_to_one_and_above_threshold(pair):
+    src, up, net, base = pair
+    for batch in (1, None):
+        r = model_match(net, src, up, base, threshold=0.3, batch=batch)
+        r.check_one_to_one()
+        assert all(x.score >= 0.3 for k in KINDS for x in r.of(k))
+
+
+def test_margin_leaves_ambiguous_pairs_unmatched(pair):
+    src, up, net, base = pair
+    loose = model_match(net, src, up, base, threshold=0.05, margin=0.0)
+    assert sum(len(loose.of(k)) for k in KINDS) > sum(len(base.of(k)) for k in KINDS)
+    # no pair can beat all its rivals by a full 1.0: only the seeds remain
+    strict = model_match(net, src, up, base, threshold=0.05, margin=1.0)
+    assert {k: len(strict.of(k)) for k in KINDS} == {k: len(base.of(k)) for k in KINDS}
+
+
+def test_rescoring_only_changed_candidates_gives_the_full_rescoring_result(pair, monkeypatch):
+    class FullState(conditioner.ConditionState):
+        """Recomputes every layer and reports every node changed."""
+
+        def add(self, matches):
+            super().add(matches)
+            full = conditioner.Encoding(self.enc.ha, self.enc.hb, self.enc.off, np.stack([self.src, self.dst]), self.et)
+            self.xs = conditioner.ConditionState(self.cond, full, {}).xs
+            return np.ones(self.xs[0].shape[0], dtype=bool)
+
+    src, up, net, base = pair
+    fast = model_match(net, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
+    monkeypatch.setattr(Network, "condition_state", lambda self, enc, mt: FullState(self.conditioner, enc, mt))
+    full = model_match(net, src, up, base, threshold=0.2, batch=2, margin=0.0, lazy=0.0)
+    assert len(fast.faces) + len(fast.edges) > len(base.faces) + len(base.edges) + 4  # several rounds ran
+    for k in KINDS:
+        assert [(x.original, x.updated) for x in fast.of(k)] == [(x.original, x.updated) for x in full.of(k)]
+        assert np.allclose([x.score for x in fast.of(k)], [x.score for x in full.of(k)], atol=1e-5)
+
+
+def test_hiding_the_matches_scores_with_the_unconditioned_gat(pair, monkeypatch):
+    """``condition=False`` still runs the conditioner, on no matches, and never again."""
+    src, up, net, base = pair
+    calls = []
+    real = Network.condition_state
+    monkeypatch.setattr(Network, "condition_state", lambda self, enc, mt: calls.append(mt) or real(self, enc, mt))
+    model_match(net, src, up, base, threshold=0.2, condition=False).check_one_to_one()
+    assert calls == [{}]
