@@ -9,7 +9,7 @@ of its methods), so neither of them imports the other's callers.
 
 from __future__ import annotations
 
-from typing import Callable, Protocol
+from typing import Callable, Protocol, TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
@@ -21,14 +21,17 @@ from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import merge_seeds, seed_subset, seeded_base, settled, with_translated
 from brepmatch.vocabulary import DEFAULT_METHOD
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+
 __all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "model_variant", "register"]
 
 
 class Matcher(Protocol):
     def __call__(
         self,
-        original,
-        updated,
+        original: Part,
+        updated: Part,
         *,
         seeds: Matches | None = None,
         threshold: float | None = None,
@@ -36,17 +39,17 @@ class Matcher(Protocol):
     ) -> Matches: ...
 
 
-def _exact(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _exact(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
     return seeded_base(original, updated, seeds, delta)
 
 
-def _overlap(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _overlap(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.matching.overlap import overlap_match
 
     return overlap_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
-def _adjacency(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _adjacency(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.matching.adjacency import adjacency_match
 
     return adjacency_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
@@ -90,7 +93,7 @@ def model_variant(
     changed; :mod:`brepmatch.evaluation.ablations`). ``adjacency``: seeded with adjacency
     propagation's matches instead of the exact ones."""
 
-    def run(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+    def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
         from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
         start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
@@ -120,7 +123,7 @@ def model_variant(
 _model = model_variant()
 
 
-def _clr(original, updated, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
     from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
 
     model = loaded_model("clr")
@@ -145,8 +148,8 @@ def register(name: str, fn: Callable[..., Matches]) -> None:
 
 
 def match(
-    original,
-    updated,
+    original: Part,
+    updated: Part,
     method: str = DEFAULT_METHOD,
     *,
     seeds: Matches | None = None,

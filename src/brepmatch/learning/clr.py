@@ -10,11 +10,16 @@ they stay above the threshold; one-to-one.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 
 from brepmatch.learning.inputs import PairTensors, pair_tensors
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.matching.result import Match, Matches
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 TEMPERATURE = 0.1
 DEFAULT_THRESHOLD = 0.9
@@ -37,7 +42,9 @@ def contrastive_loss(model: MatchModel, pair: PairTensors):
 
 
 @torch.no_grad()
-def clr_match(model: MatchModel, original, updated, base: Matches, threshold: float = DEFAULT_THRESHOLD) -> Matches:
+def clr_match(
+    model: MatchModel, original: Part, updated: Part, base: Matches, threshold: float = DEFAULT_THRESHOLD
+) -> Matches:
     model.eval()
     pair = pair_tensors(original, updated)
     ha, hb = model.encoder(pair.a), model.encoder(pair.b)

@@ -1,15 +1,8 @@
-"""Model inputs for training: a pair of parts as tensors in the pair's common frame.
-
-The arrays are :mod:`brepmatch.inference.arrays`' (what inference reads), as tensors, with the
-pair's truth, inference's starting matches and what the truth cannot judge. Everything here
-is plain tensors, so pairs can be cached with safetensors and an epoch never re-reads a STEP
-file.
-"""
-
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
@@ -18,6 +11,9 @@ from brepmatch.features import layout
 from brepmatch.features.frame import Frame
 from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
 from brepmatch.matching.result import KINDS
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 __all__ = ["TYPES", "PairTensors", "PartTensors", "pair_tensors", "part_tensors"]
 
@@ -81,7 +77,7 @@ class PartTensors:
         )
 
 
-def part_tensors(part, frame: Frame) -> PartTensors:
+def part_tensors(part: Part, frame: Frame) -> PartTensors:
     """Tensors of one loaded part in ``frame`` (the arrays inference reads, as tensors)."""
     arr = part_arrays(part, frame)
     t = torch.as_tensor
@@ -145,7 +141,7 @@ def unjudged(truth, raw: dict) -> Unjudged:
     )
 
 
-def pair_tensors(original, updated, truth=None, seeds=None, raw: dict | None = None) -> PairTensors:
+def pair_tensors(original: Part, updated: Part, truth=None, seeds=None, raw: dict | None = None) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     (``raw``, the truth file as read, names the entities it cannot judge) and inference's
     starting matches when ``seeds`` (Matches) is."""

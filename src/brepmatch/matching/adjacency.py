@@ -1,26 +1,7 @@
-"""Adjacency propagation: the deterministic re-import matcher of commercial CAD systems.
-
-Starting from exact + overlap matches, an unmatched updated face is described by its
-*adjacency signature*: for each of its loops, the cyclic sequence (in coedge order) of the
-original indices its neighbours are matched to (-1 where a neighbour is unmatched), each
-loop's rotation fixed as the lexicographically smallest, loops sorted. An original face is
-described the same way with its neighbours' own indices (-1 where unmatched). Faces wait in a
-priority queue ordered by their share of matched neighbours; a face is matched when exactly
-one unmatched original face has the same signature, or when geometric tie-breaks (same
-surface type, then coaxial cylinders / parallel planes, then the nearest centroid, which must
-be clearly nearest) leave one. Failing an identical signature, a face with at least two
-matched neighbours may still match an original with the same set of matched neighbours and
-the same surface type, if unique after the same tie-breaks. Every match updates its
-neighbours' signatures and queue places; the loop stops when nothing changes.
-
-Edges follow from faces: an unmatched edge between two matched faces matches the unique
-unmatched original edge between their partners (same curve type, then nearest centroid);
-vertices follow from edges: the unique common vertex of the matched partners of its edges.
-"""
-
 from __future__ import annotations
 
 import heapq
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,10 +10,13 @@ from brepmatch.matching.exact import Tolerances
 from brepmatch.matching.overlap import overlap_match
 from brepmatch.matching.result import Match, Matches
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+
 F, E = layout.FACE, layout.EDGE
 
 
-def _loops(part) -> list[list[list[int]]]:
+def _loops(part: Part) -> list[list[list[int]]]:
     """Per face, per loop, the neighbour face across each coedge (in loop order; -1 if none)."""
     g = part.graph
     mate_face = np.where(g.coedge_mate >= 0, g.coedge_face[np.maximum(g.coedge_mate, 0)], -1)
@@ -57,7 +41,7 @@ def _signature(loops: list[list[int]], label) -> tuple:
 class _Side:
     """One part's faces with their loops, and the labels used in signatures."""
 
-    def __init__(self, part) -> None:
+    def __init__(self, part: Part) -> None:
         self.part = part
         self.loops = _loops(part)
         self.neighbours = [sorted({n for loop in ls for n in loop if n >= 0}) for ls in self.loops]
@@ -137,7 +121,7 @@ def _propagate_faces(a, b, fmap: dict[int, int], tol: Tolerances) -> dict[int, f
     return scores
 
 
-def _edges_between(part) -> dict[tuple[int, int], list[int]]:
+def _edges_between(part: Part) -> dict[tuple[int, int], list[int]]:
     out: dict[tuple[int, int], list[int]] = {}
     for e, (f1, f2) in enumerate(part.graph.edge_faces()):
         if f1 >= 0 and f2 >= 0:
@@ -193,7 +177,7 @@ def _propagate_vertices(a, b, emap: dict[int, int], vmap: dict[int, int]) -> int
     return added
 
 
-def adjacency_match(original, updated, delta: float | None = None, base: Matches | None = None) -> Matches:
+def adjacency_match(original: Part, updated: Part, delta: float | None = None, base: Matches | None = None) -> Matches:
     """Exact (or ``base``) + overlap matches grown by adjacency propagation (scores: share of
     matched neighbours when a face was matched; 1.0 for edges and vertices that follow)."""
     tol = Tolerances.for_pair(original, updated, delta)

@@ -1,22 +1,7 @@
-"""What happened to each matched entity: ``unchanged``, ``moved`` or ``modified``.
-
-Decided by geometry, not by which method made the match. A pair coincides when, in the frame
-the pair was matched in (the updated part put back by the alignment's inverse):
-
-* vertices: the points lie within δ;
-* edges: the end points lie within δ (either order), and the lengths and centroids agree
-  within 2δ and δ;
-* faces: they lie on one surface (:func:`~brepmatch.matching.exact.same_surface`), and their
-  perimeters and areas agree as exact matching requires.
-
-A pair that coincides is ``moved`` when an applied alignment or a region's translation put it
-there, ``unchanged`` otherwise. Exact and translated matches coincide by construction and are
-not tested again. A split or merge by an edit is ``modified`` (set where it is found).
-"""
-
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,12 +11,15 @@ from brepmatch.matching.exact import AREA_RTOL, Tolerances, same_surface
 from brepmatch.matching.result import KINDS, Match, Matches
 from brepmatch.vocabulary import Change
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
 #: sources whose pairs coincide by construction (in the matched frame, or under a region's shift)
 SAME_BY_CONSTRUCTION = {"exact": "placed", "pieces": "placed", "translated": "moved"}
 
 
-def _coincide(kind: str, original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+def _coincide(kind: str, original: Part, updated: Part, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
     """Row-wise: do original entity i and updated entity j coincide within δ?"""
     if len(i) == 0:
         return np.zeros(0, dtype=bool)
@@ -48,7 +36,7 @@ def _coincide(kind: str, original, updated, i: np.ndarray, j: np.ndarray, tol: T
     return ok & (np.abs(aa - ab) <= tol.delta * pa + AREA_RTOL * aa)
 
 
-def _edges_coincide(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+def _edges_coincide(original: Part, updated: Part, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
     va, vb = original.features.vertex[:, V["point"]], updated.features.vertex[:, V["point"]]
     ga, gb = original.graph.edge_vertices[i], updated.graph.edge_vertices[j]
     if (ga < 0).any() or (gb < 0).any():
@@ -64,7 +52,9 @@ def _edges_coincide(original, updated, i: np.ndarray, j: np.ndarray, tol: Tolera
     return ok & (np.linalg.norm(ea[i, E["centroid"]] - eb[j, E["centroid"]], axis=1) <= tol.delta)
 
 
-def with_changes(original, updated, found: Matches, alignment: Alignment, delta: float | None = None) -> Matches:
+def with_changes(
+    original: Part, updated: Part, found: Matches, alignment: Alignment, delta: float | None = None
+) -> Matches:
     """``found`` with every match's ``change`` set (see the module); ``updated`` is the part
     as matched (put back by the alignment's inverse when one was applied)."""
     tol = Tolerances.for_pair(original, updated, delta)

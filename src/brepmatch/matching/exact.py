@@ -25,12 +25,27 @@ index. The result is one-to-one per entity type.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from brepmatch.features import layout, surfaces
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import Match, Matches
+
+if TYPE_CHECKING:
+    from brepmatch.features.compute import Features
+    from brepmatch.loading.graph import EntityGraph
+    from brepmatch.loading.part import Part
+
+
+class Placed(Protocol):
+    """What exact matching reads of a part: its entity graph and features (a
+    :class:`~brepmatch.loading.part.Part`, or a part seen moved by a translation)."""
+
+    graph: EntityGraph
+    features: Features
+
 
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
 #: curve codes from here on are free-form (B-spline, Bezier, offset, other)
@@ -54,7 +69,7 @@ class Tolerances:
     angle: float  # rad: directions within this coincide
 
     @classmethod
-    def for_pair(cls, original, updated, delta: float | None = None) -> "Tolerances":
+    def for_pair(cls, original: Part, updated: Part, delta: float | None = None) -> "Tolerances":
         """δ from the pair's size unless given; the angle tolerance follows δ / size."""
         b1, b2 = original.features.bbox(), updated.features.bbox()
         lo, hi = np.minimum(b1[:3], b2[:3]), np.maximum(b1[3:], b2[3:])
@@ -91,7 +106,7 @@ def _parallel(d1: np.ndarray, d2: np.ndarray, tol: float) -> np.ndarray:
     return np.abs(np.einsum("ki,ki->k", d1, d2)) >= np.cos(tol)
 
 
-def _vertex_fans(part) -> list[np.ndarray]:
+def _vertex_fans(part: Placed) -> list[np.ndarray]:
     """Per vertex, the unit directions of the edges leaving it (degenerate edges left out)."""
     g, ef = part.graph, part.features.edge
     fans: list[list] = [[] for _ in range(g.n_vertices)]
@@ -114,7 +129,7 @@ def _same_fan(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
     return bool(close.any(axis=1).all() and close.any(axis=0).all())
 
 
-def match_vertices(original, updated, tol: Tolerances) -> np.ndarray:
+def match_vertices(original: Placed, updated: Placed, tol: Tolerances) -> np.ndarray:
     pa = original.features.vertex[:, V["point"]]
     pb = updated.features.vertex[:, V["point"]]
     cand = grid_pairs(pa, pb, tol.delta)
@@ -123,7 +138,7 @@ def match_vertices(original, updated, tol: Tolerances) -> np.ndarray:
     return _accept(cand, ok, pa, pb)
 
 
-def match_edges(original, updated, tol: Tolerances) -> np.ndarray:
+def match_edges(original: Placed, updated: Placed, tol: Tolerances) -> np.ndarray:
     ea, eb = original.features.edge, updated.features.edge
     ca, cb = ea[:, E["centroid"]], eb[:, E["centroid"]]
     cand = grid_pairs(ca, cb, tol.delta)
@@ -189,7 +204,7 @@ def same_surface(
     return ok & same
 
 
-def _inside_samples(part, f: int, count: int = 9) -> np.ndarray:
+def _inside_samples(part: Placed, f: int, count: int = 9) -> np.ndarray:
     g = part.features.face_grid[f]
     pts = g[..., :3][g[..., 6] > 0.5].astype(float)
     if len(pts) > count:
@@ -197,7 +212,9 @@ def _inside_samples(part, f: int, count: int = 9) -> np.ndarray:
     return pts
 
 
-def _on_each_other(original, updated, i: int, j: int, delta: float, shift: np.ndarray | None = None) -> bool:
+def _on_each_other(
+    original: Part, updated: Part, i: int, j: int, delta: float, shift: np.ndarray | None = None
+) -> bool:
     """Free-form faces: do the inside samples of each lie on the other's surface? (A face's
     parametrisation can shift through a STEP round trip, so samples are not compared as such.)"""
     from brepmatch.kernel.geometry import distance_to_surface
@@ -210,7 +227,7 @@ def _on_each_other(original, updated, i: int, j: int, delta: float, shift: np.nd
     return True
 
 
-def boundary_centroids(part) -> np.ndarray:
+def boundary_centroids(part: Placed) -> np.ndarray:
     """(F, 3) length-weighted centroid of each face's boundary edges.
 
     Unlike the area centroid, it depends only on the edges' 3-d curves: a STEP write and read
@@ -230,7 +247,7 @@ def boundary_centroids(part) -> np.ndarray:
 
 
 def match_faces(
-    original, updated, tol: Tolerances, edge_pairs: np.ndarray, shift: np.ndarray | None = None
+    original: Placed, updated: Placed, tol: Tolerances, edge_pairs: np.ndarray, shift: np.ndarray | None = None
 ) -> np.ndarray:
     fa, fb = original.features.face, updated.features.face
     ca, cb = fa[:, F["centroid"]], fb[:, F["centroid"]]
@@ -273,14 +290,14 @@ def match_faces(
     return _accept(cand, ok, ca, cb)
 
 
-def _face_edge_sets(part) -> list[set]:
+def _face_edge_sets(part: Placed) -> list[set]:
     sets: list[set] = [set() for _ in range(part.graph.n_faces)]
     for f, e in zip(part.graph.coedge_face.tolist(), part.graph.coedge_edge.tolist()):
         sets[f].add(e)
     return sets
 
 
-def exact_match(original, updated, delta: float | None = None) -> Matches:
+def exact_match(original: Part, updated: Part, delta: float | None = None) -> Matches:
     """Match every entity that coincides exactly (within δ mm) between two parts.
 
     δ defaults to :data:`DEFAULT_DELTA_FRACTION` of the pair's bounding-box diagonal.

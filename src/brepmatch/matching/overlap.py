@@ -9,6 +9,8 @@ a surface: there is no O(n²) kernel work. Scores are the overlap ratios.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from brepmatch.features import layout, surfaces
@@ -17,11 +19,14 @@ from brepmatch.matching.exact import F, Tolerances, _greedy_one_to_one, exact_ma
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import Match, Matches
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+
 E, V = layout.EDGE, layout.VERTEX
 MIN_OVERLAP = 0.8
 
 
-def _surface_keys(part, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
+def _surface_keys(part: Part, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
     """(F, 8) parameter vectors in mm (directions scaled by the part size) and surface codes.
 
     Same surface <=> vectors within δ: plane (normal·s, offset), cylinder (axis·s, axis point
@@ -152,7 +157,7 @@ def _one_to_one(scored: list[tuple[int, int, float]]) -> list[tuple[int, int, fl
     return [(int(i), int(j), best[(int(i), int(j))]) for i, j in keep]
 
 
-def overlap_match(original, updated, delta: float | None = None, base: Matches | None = None) -> Matches:
+def overlap_match(original: Part, updated: Part, delta: float | None = None, base: Matches | None = None) -> Matches:
     """Exact matches (or ``base``), then overlapping faces and edges, then coincident vertices."""
     tol = Tolerances.for_pair(original, updated, delta)
     out = base if base is not None else exact_match(original, updated, delta)

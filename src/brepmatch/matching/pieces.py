@@ -1,31 +1,7 @@
-"""One entity become several, or several become one: splits and merges.
-
-Two ways an entity ends up in pieces:
-
-* **written in pieces** (``closed`` rule): some systems write a closed face (a full cylinder,
-  a sphere) as two or more faces, and its closed boundary circles as arcs. The pieces lie on
-  the whole's surface or curve inside its box (grown by ``BOX_SLACK``), and their areas or
-  lengths add up to the whole's (within ``AREA_RTOL``, or 2δ per edge piece). Geometry is
-  unchanged.
-* **split by an edit** (``inside`` rule): a new slot cuts a face, or a line edge, in two. Each
-  piece lies on the whole's surface and *inside* it: every interior sample of a face piece lies
-  on the bounded original face (a kernel point-in-face test within δ); a line edge piece lies
-  within the original segment. No two pieces touch (share an edge, or a vertex for edges):
-  what an edit cuts apart, the edit keeps apart. The whole was modified.
-
-The same rules read the other way give **merges** (a slot filled: two faces become one): the
-original entities that lie inside one updated entity are its pieces.
-
-A split is reported on the whole's match: the main ``updated`` is the partner a method already
-gave it (when that lies on the whole's surface) or the largest piece, the others in ``also``.
-A merge keeps the main ``original`` and lists the others in ``merged``. A piece that could
-belong to two wholes is left alone; a whole needs two pieces at least (a lone piece inside an
-unmatched whole is a shrunk face, left to the methods). Vertices are neither split nor merged.
-"""
-
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +10,9 @@ from brepmatch.kernel.geometry import inside_face
 from brepmatch.matching.exact import AREA_RTOL, Tolerances, _inside_samples, same_surface
 from brepmatch.matching.result import KINDS, Match, Matches
 from brepmatch.vocabulary import Change
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 F, E = layout.FACE, layout.EDGE
 
@@ -76,7 +55,7 @@ def _same_curve(a, b, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarr
     return ok
 
 
-def _closed(part, kind: str) -> np.ndarray:
+def _closed(part: Part, kind: str) -> np.ndarray:
     """Which faces (with a seam edge) or edges (start vertex = end vertex) are closed."""
     g = part.graph
     if kind == "edges":
@@ -87,7 +66,7 @@ def _closed(part, kind: str) -> np.ndarray:
     return out
 
 
-def _rows(part, kind: str) -> np.ndarray:
+def _rows(part: Part, kind: str) -> np.ndarray:
     return part.features.face if kind == "faces" else part.features.edge
 
 
@@ -152,7 +131,7 @@ def groups(kind: str, a, b, partner: dict[int, int], taken_b: set[int], tol: Tol
     return out
 
 
-def _touching(kind: str, part, pieces: list[int]) -> bool:
+def _touching(kind: str, part: Part, pieces: list[int]) -> bool:
     """Whether two of the pieces share an edge (faces) or a vertex (edges). Pieces an edit cut
     apart are kept apart by what the edit added (a slot between them); two touching coplanar
     faces are one face a modeller left unmerged (a stretch's inserted slab), not a split."""
@@ -174,7 +153,7 @@ def _claimed(rows: list[Match], side: str) -> set[int]:
     return {m.original for m in rows} | {o for m in rows for o in m.merged}
 
 
-def _splits(kind: str, original, updated, rows: list[Match], tol: Tolerances) -> list[Match]:
+def _splits(kind: str, original: Part, updated: Part, rows: list[Match], tol: Tolerances) -> list[Match]:
     partner = {m.original: m.updated for m in rows}
     index = {m.original: k for k, m in enumerate(rows)}
     rows = list(rows)
@@ -189,7 +168,7 @@ def _splits(kind: str, original, updated, rows: list[Match], tol: Tolerances) ->
     return rows
 
 
-def _merges(kind: str, original, updated, rows: list[Match], tol: Tolerances) -> list[Match]:
+def _merges(kind: str, original: Part, updated: Part, rows: list[Match], tol: Tolerances) -> list[Match]:
     partner = {m.updated: m.original for m in rows}
     index = {m.updated: k for k, m in enumerate(rows)}
     rows = list(rows)
@@ -205,7 +184,7 @@ def _merges(kind: str, original, updated, rows: list[Match], tol: Tolerances) ->
     return rows
 
 
-def with_pieces(original, updated, found: Matches, delta: float | None = None) -> Matches:
+def with_pieces(original: Part, updated: Part, found: Matches, delta: float | None = None) -> Matches:
     """``found`` with splits and merges of faces and edges added (see the module): existing
     matches gain ``also`` or ``merged``; unmatched wholes get their largest piece (source
     ``pieces``)."""

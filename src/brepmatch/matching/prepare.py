@@ -3,6 +3,8 @@ updated part) with the seeds of the regions that moved rigidly apart."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from brepmatch.matching.alignment import Alignment
@@ -10,8 +12,11 @@ from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import joined, merge_seeds
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
-def aligned(original, updated, align: bool | Alignment = True):
+
+def aligned(original: Part, updated: Part, align: bool | Alignment = True):
     """(original, updated as matched, alignment). The alignment's motion carries the original
     onto the updated part (registered when ``align`` is True, :mod:`brepmatch.matching.registration`;
     given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,

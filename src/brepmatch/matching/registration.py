@@ -29,13 +29,16 @@ up under its own translation. Deterministic (fixed seed).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import NamedTuple
+from typing import NamedTuple, TYPE_CHECKING
 
 import numpy as np
 
 from brepmatch.features import layout
 from brepmatch.matching.alignment import Alignment, Candidate, rotation_angle_deg
 from brepmatch.matching.grid import grid_pairs
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 F = layout.FACE
 SIZE_RTOL = 1e-3
@@ -101,7 +104,7 @@ class Described(NamedTuple):
     axes: np.ndarray  # (N, 3)
 
 
-def describe(part, side: int) -> Described:
+def describe(part: Part, side: int) -> Described:
     """The part's faces and edges described for look-alike search; degenerate edges get counts
     that never equal the other ``side``'s (0 original, 1 updated)."""
     fm, em = part.features.face, part.features.edge
@@ -138,7 +141,7 @@ def scaled(d: Described, s: float, faces: int) -> Described:
     return d._replace(sizes=sizes, moments=d.moments * s**4, radii=d.radii * s, points=d.points * s)
 
 
-def look_alikes(original, updated, scale: float = 1.0) -> Looks:
+def look_alikes(original: Part, updated: Part, scale: float = 1.0) -> Looks:
     """Every pair of faces, and of edges, (original, updated) that could be the same entity
     moved rigidly (the original first scaled by ``scale`` about the origin)."""
     a, b = describe(original, 0), describe(updated, 1)
@@ -166,7 +169,7 @@ def look_alikes(original, updated, scale: float = 1.0) -> Looks:
     )
 
 
-def _axes(part) -> np.ndarray:
+def _axes(part: Part) -> np.ndarray:
     """Unit plane normals / axes of revolution; zero for free-form faces and spheres."""
     code = part.features.surfaces.code
     ax = part.features.face[:, F["axis"]].copy()
@@ -347,24 +350,32 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
     return sorted(found, key=lambda c: -c.explained)
 
 
-def _decide(lk: Looks, updated) -> Alignment:
+def _decide(lk: Looks, updated: Part) -> Alignment:
     """The alignment the look-alikes support (see the module)."""
     n = updated.counts()["faces"] + updated.counts()["edges"]
     in_place = explained(lk, np.eye(3), np.zeros(3))
-    counts = {"identity_explained": in_place, "entities": n}
     reachable = len(np.unique(lk.pairs[:, 1])) if len(lk.pairs) else 0
     if len(lk.pairs) < 3 or in_place >= IN_PLACE_SHARE * reachable:
-        return Alignment.identity(explained=in_place, **counts)
+        return Alignment.identity(explained=in_place, identity_explained=in_place, entities=n)
     motions = best_motions(lk)
     if not motions and in_place == 0 and _on_one_line(lk):  # a part turned about its axis
-        return Alignment.identity("ambiguous", explained=0, **counts)
+        return Alignment.identity("ambiguous", explained=0, identity_explained=in_place, entities=n)
     if not motions or motions[0].explained < max(min(MIN_EXPLAINED, reachable), CLEAR_GAIN * in_place):
-        return Alignment.identity(explained=in_place, **counts)
+        return Alignment.identity(explained=in_place, identity_explained=in_place, entities=n)
     best = motions[0]
     rivals = [c for c in motions[1:] if is_rival(lk, best, c)]
     if rivals:
-        return Alignment.identity("ambiguous", explained=best.explained, candidates=(best, *rivals), **counts)
-    return Alignment(best.matrix, "found", explained=best.explained, regions=_regions(lk, motions), **counts)
+        return Alignment.identity(
+            "ambiguous", explained=best.explained, candidates=(best, *rivals), identity_explained=in_place, entities=n
+        )
+    return Alignment(
+        best.matrix,
+        "found",
+        explained=best.explained,
+        regions=_regions(lk, motions),
+        identity_explained=in_place,
+        entities=n,
+    )
 
 
 def _regions(lk: Looks, motions: list[Candidate]) -> tuple[Candidate, ...]:
@@ -390,7 +401,7 @@ def _on_one_line(lk: Looks) -> bool:
     return len(p) < 3 or bool(np.linalg.svd(p - p.mean(axis=0), compute_uv=False)[1] <= 10 * lk.tol)
 
 
-def unit_scale(original, updated) -> float | None:
+def unit_scale(original: Part, updated: Part) -> float | None:
     """The unit factor (updated / original: inch, foot, cm, m against mm) the parts' sizes
     (square roots of their total face areas) differ by, within ``UNIT_SLACK``; None when they
     are of one size or no factor fits."""
@@ -400,7 +411,7 @@ def unit_scale(original, updated) -> float | None:
     return best if abs(np.log(ratio / best)) <= np.log(UNIT_SLACK) else None
 
 
-def register(original, updated) -> Alignment:
+def register(original: Part, updated: Part) -> Alignment:
     """The motion to put on ``original`` before matching it to ``updated`` (see the module).
     When nothing lies in place and no motion is found, but the parts differ in size by a unit
     factor and a motion explains them once the original is scaled by it, the scale is

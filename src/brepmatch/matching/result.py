@@ -11,13 +11,16 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.vocabulary import CHANGES, KINDS, Change
-from typing import Any
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
@@ -148,7 +151,7 @@ def summary_counts(matches: Matches, counts_original: dict[str, int], counts_upd
     return out
 
 
-def part_header(part) -> dict:
+def part_header(part: Part) -> dict:
     """The ``original``/``updated`` block of a matches file for a loaded part."""
     c = part.counts()
     head = {
@@ -163,7 +166,7 @@ def part_header(part) -> dict:
     return head
 
 
-def to_json(matches: Matches, original, updated) -> dict:
+def to_json(matches: Matches, original: Part, updated: Part) -> dict:
     """The matches file (version :data:`VERSION`) for two loaded parts."""
     m = matches.sorted()
     out = {
@@ -282,7 +285,7 @@ def _parse_entry(r: Any, kind: str, name: str, method: str) -> Match:
     return Match(o, u, score, str(r.get("source", method)), also, merged, change)
 
 
-def read_for_parts(path: str | os.PathLike[str], original, updated) -> tuple[Matches, dict, list[str]]:
+def read_for_parts(path: str | os.PathLike[str], original: Part, updated: Part) -> tuple[Matches, dict, list[str]]:
     """Read a matches or seeds file made for these two loaded parts: (matches, raw dict, notes).
 
     The file's ``sha256`` headers are checked first, then the entity counts they carry, then

@@ -3,11 +3,16 @@ rigidly moved regions, and the small set operations on matches they share."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
@@ -25,7 +30,7 @@ def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
     return out
 
 
-def seeded_base(original, updated, seeds, delta) -> Matches:
+def seeded_base(original: Part, updated: Part, seeds, delta) -> Matches:
     """Exact matches with the seeds put first (seeds win any conflict)."""
     return merge_seeds(seeds, exact_match(original, updated, delta=delta))
 
@@ -41,7 +46,7 @@ def seed_subset(base: Matches, fraction: float) -> Matches:
     return out
 
 
-def with_translated(original, updated, base: Matches, delta: float | None = None) -> Matches:
+def with_translated(original: Part, updated: Part, base: Matches, delta: float | None = None) -> Matches:
     """``base`` plus the matches of rigidly moved regions (:mod:`brepmatch.matching.translated`)
     among the entities it leaves free: the learned matcher's seeds."""
     from brepmatch.matching.translated import translated_match
@@ -58,13 +63,13 @@ def joined(first: Matches, more: Matches) -> Matches:
     return out
 
 
-def model_seeds(original, updated, delta: float | None = None) -> Matches:
+def model_seeds(original: Part, updated: Part, delta: float | None = None) -> Matches:
     """What ``--method model`` starts from without user seeds: the exact matches plus the
     translated matches of rigidly moved regions."""
     return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
 
 
-def settled(original, updated, base: Matches) -> bool:
+def settled(original: Part, updated: Part, base: Matches) -> bool:
     """Whether ``base`` leaves nothing to match: for every entity type, every original or every
     updated entity is matched."""
     co, cu = original.counts(), updated.counts()

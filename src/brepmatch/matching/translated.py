@@ -1,23 +1,7 @@
-"""Exact matching under a common translation: regions of a part that moved rigidly.
-
-A stretch or a moved feature shifts a whole region by one vector t; its entities are then
-unchanged up to t, but exact matching (which compares positions) cannot see them. This
-module finds such a t and runs the exact matcher's geometric confirmation against the
-original moved by t, on the entities exact matching left unsettled.
-
-t is voted for by the unsettled face pairs that could be translated copies (same surface
-type, area and perimeter within a relative 1e-4, same loop and coedge counts): each such pair
-votes for the difference of its centroids, votes are pooled in cells of ``VOTE_CELL`` δ, and
-t is the mean vote of the best cell. It is used only if at least ``MIN_SUPPORT`` distinct
-updated faces vote for it and no cell away from it collects more than ``RIVAL_SHARE`` of its
-votes — a row of identical features moved by some distance also votes, one feature less, for
-that distance plus or minus their spacing, and then nothing is matched. Confirmed entities
-must be unsettled on both sides; the result is one-to-one and disjoint from ``base``.
-"""
-
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +11,12 @@ from brepmatch.matching.exact import Tolerances, match_edges, match_faces, match
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import KINDS, Match, Matches
 from brepmatch.vocabulary import Kind
+
+if TYPE_CHECKING:
+    from brepmatch.features.compute import Features
+    from brepmatch.kernel.topology import ShapeIndex
+    from brepmatch.loading.graph import EntityGraph
+    from brepmatch.loading.part import Part
 
 F = layout.FACE
 MIN_SUPPORT = 3
@@ -41,12 +31,12 @@ MAX_LOOKALIKES = 1_000_000
 class _Moved:
     """A part seen moved (features only; kernel handles are the part's own, unmoved)."""
 
-    graph: object
-    features: object
-    index: object
+    graph: EntityGraph
+    features: Features
+    index: ShapeIndex
 
 
-def moved(part, t: np.ndarray) -> _Moved:
+def moved(part: Part, t: np.ndarray) -> _Moved:
     """``part`` with every position feature moved by ``t`` (mm); sizes and directions kept."""
     fr = Frame(centre=-np.asarray(t, dtype=float), scale=1.0)
     f = part.features
@@ -120,7 +110,7 @@ def vote_translation(
     return d[pooled].mean(axis=0), n_best, rival
 
 
-def translated_match(original, updated, base: Matches, delta: float | None = None) -> Matches:
+def translated_match(original: Part, updated: Part, base: Matches, delta: float | None = None) -> Matches:
     """Matches (source ``translated``, score 1.0) of unsettled entities that coincide after
     moving the original by the one translation the unsettled faces agree on; empty when there
     is none or it is ambiguous. Disjoint from ``base`` on both sides."""
@@ -139,7 +129,7 @@ def translated_match(original, updated, base: Matches, delta: float | None = Non
     return confirmed_under(original, updated, base, t, tol)
 
 
-def confirmed_under(original, updated, base: Matches, t: np.ndarray, tol: Tolerances) -> Matches:
+def confirmed_under(original: Part, updated: Part, base: Matches, t: np.ndarray, tol: Tolerances) -> Matches:
     """Matches (source ``translated``) of the entities ``base`` leaves free on both sides that
     coincide exactly once the original is moved by ``t`` (mm)."""
     used_a = {k: {m.original for m in base.of(k)} for k in KINDS}

@@ -18,13 +18,16 @@ it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
 from __future__ import annotations
 
 from functools import partial
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from brepmatch.features import layout, surfaces
 from brepmatch.kernel import ops
 from brepmatch.kernel.history import History
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 F, E = layout.FACE, layout.EDGE
 
@@ -33,24 +36,24 @@ class EditFailed(Exception):
     """The edit could not be applied to this part (no candidate, or the kernel failed)."""
 
 
-def _size(part) -> float:
+def _size(part: Part) -> float:
     return part.size()
 
 
-def _outward_plane_normals(part) -> np.ndarray:
+def _outward_plane_normals(part: Part) -> np.ndarray:
     s = part.features.surfaces
     n = np.cross(s.frame[:, 1], s.frame[:, 2])
     return np.where(part.graph.face_reversed[:, None], -n, n)
 
 
-def _planar_faces(part, min_share: float = 0.002) -> np.ndarray:
+def _planar_faces(part: Part, min_share: float = 0.002) -> np.ndarray:
     area = part.features.face[:, F["area"]][:, 0]
     inside = part.features.face_grid[..., 6].reshape(len(area), -1).sum(axis=1)
     ok = (part.features.surfaces.code == surfaces.PLANE) & (area >= min_share * area.sum()) & (inside >= 4)
     return np.flatnonzero(ok)
 
 
-def _holes(part) -> np.ndarray:
+def _holes(part: Part) -> np.ndarray:
     """Full-circle cylindrical faces whose material lies outside (holes)."""
     s = part.features.surfaces
     full = (s.uv_bounds[:, 1] - s.uv_bounds[:, 0]) > 2 * np.pi - 1e-6
@@ -67,13 +70,13 @@ def _holes(part) -> np.ndarray:
     return np.asarray(out, dtype=np.int64)
 
 
-def _extent_along(part, n: np.ndarray) -> float:
+def _extent_along(part: Part, n: np.ndarray) -> float:
     p = part.features.vertex[:, :3]
     proj = p @ n
     return float(proj.max() - proj.min()) if len(proj) else 0.0
 
 
-def _alias_face_and_boundary(hist: History, part, f: int, top: Callable) -> None:
+def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable) -> None:
     """Alias a face, its edges and vertices to their images at the far end of a prism."""
     face = part.index.faces[f]
     hist.alias("faces", face, top(face))
@@ -132,14 +135,14 @@ def push_pull(
     return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
 
 
-def _hole_params(part, f: int):
+def _hole_params(part: Part, f: int):
     s = part.features.surfaces
     loc, z = s.frame[f, 0], s.frame[f, 3]
     v0, v1 = s.uv_bounds[f, 2], s.uv_bounds[f, 3]
     return loc + v0 * z, z, float(s.radii[f, 0]), float(v1 - v0)
 
 
-def _replace_hole(shape, part, hist: History, f: int, new_base, radius: float):
+def _replace_hole(shape, part: Part, hist: History, f: int, new_base, radius: float):
     """Fill hole face ``f`` with a plug, then cut the new hole; the old hole's face, rim circles
     and seam live on as the new hole's (the cutting cylinder's) face, circles and seam."""
     base, axis, r, h = _hole_params(part, f)
@@ -175,7 +178,7 @@ def _replace_hole(shape, part, hist: History, f: int, new_base, radius: float):
     return _unified(shape, hist)
 
 
-def _pick_hole(part, rng):
+def _pick_hole(part: Part, rng):
     holes = _holes(part)
     if len(holes) == 0:
         raise EditFailed("no hole")
@@ -183,7 +186,7 @@ def _pick_hole(part, rng):
     return (f, *_hole_params(part, f))
 
 
-def hole_resize(shape, part, rng, hist, log_factor: tuple[float, float] | None = None):
+def hole_resize(shape, part: Part, rng, hist, log_factor: tuple[float, float] | None = None):
     """Change a hole's radius by 25–60 % (up or down), or with ``log_factor`` (lo, hi) by a
     factor whose |log| is drawn uniformly from it (up or down)."""
     f, base, axis, r, h = _pick_hole(part, rng)
@@ -195,7 +198,7 @@ def hole_resize(shape, part, rng, hist, log_factor: tuple[float, float] | None =
     return shape, {"face": f, "radius": r, "new_radius": r * factor}
 
 
-def hole_move(shape, part, rng, hist):
+def hole_move(shape, part: Part, rng, hist):
     """Move a hole sideways by 0.5–2 radii."""
     f, base, axis, r, h = _pick_hole(part, rng)
     ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
@@ -208,7 +211,7 @@ def hole_move(shape, part, rng, hist):
     return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
 
 
-def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25), log: bool = False):
+def stretch(shape, part: Part, rng, hist, reach: tuple[float, float] = (0.05, 0.25), log: bool = False):
     """Cut the part by a plane across one box axis and move the far side along the axis:
     away from the plane (the gap filled by sweeping the section) by a share drawn from
     ``reach`` of the part's extent (uniformly, or log-uniformly with ``log``), or towards it
@@ -259,7 +262,7 @@ def stretch(shape, part, rng, hist, reach: tuple[float, float] = (0.05, 0.25), l
     return _unified(pieces, hist), {"axis": axis, "at": at, "distance": d if grow else -d}
 
 
-def _sketch_site(part, rng, f: int):
+def _sketch_site(part: Part, rng, f: int):
     """A point inside planar face f, and the largest size that keeps a sketch inside it."""
     g = part.features.face_grid[f]
     inside = g[..., 6].reshape(-1) > 0.5
@@ -274,7 +277,7 @@ def _sketch_site(part, rng, f: int):
     return pts[k].astype(float), float(dist[k])
 
 
-def _pick_site(part, rng):
+def _pick_site(part: Part, rng):
     """A planar face (1 %+ of the area), a roomy point on it, the room there, its unit normal."""
     cands = _planar_faces(part, min_share=0.01)
     if len(cands) == 0:
@@ -285,7 +288,7 @@ def _pick_site(part, rng):
     return f, centre, room, n / np.linalg.norm(n)
 
 
-def _sketch_on_face(part, rng):
+def _sketch_on_face(part: Part, rng):
     f, centre, room, n = _pick_site(part, rng)
     kind = str(rng.choice(["circle", "rectangle", "hexagon"]))
     size = float(rng.uniform(0.3, 0.7) * room / (1.5 if kind == "rectangle" else 1.0))
@@ -297,7 +300,7 @@ def _sketch_on_face(part, rng):
     return f, face, centre, n, kind, size, aspect, angle
 
 
-def boss(shape, part, rng, hist):
+def boss(shape, part: Part, rng, hist):
     """Extrude a sketch on a planar face outwards (add material)."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     h = float(rng.uniform(0.3, 1.5) * size)
@@ -313,7 +316,7 @@ def boss(shape, part, rng, hist):
     }
 
 
-def pocket(shape, part, rng, hist):
+def pocket(shape, part: Part, rng, hist):
     """Extrude a sketch on a planar face inwards (remove material), not through the part."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     depth = float(rng.uniform(0.15, 0.6) * min(_extent_along(part, n), 2 * size))
@@ -329,7 +332,7 @@ def pocket(shape, part, rng, hist):
     }
 
 
-def through_hole(shape, part, rng, hist):
+def through_hole(shape, part: Part, rng, hist):
     """Drill a round hole through the part, normal to a planar face."""
     f, centre, room, n = _pick_site(part, rng)
     r = float(rng.uniform(0.2, 0.6) * room)
@@ -339,21 +342,21 @@ def through_hole(shape, part, rng, hist):
     return shape, {"face": f, "radius": r, "centre": centre.round(6).tolist()}
 
 
-def _edge_candidates(part, convexity: tuple[int, ...]) -> np.ndarray:
+def _edge_candidates(part: Part, convexity: tuple[int, ...]) -> np.ndarray:
     g = part.graph
     code = part.features.edges.curves.code
     ok = np.isin(g.edge_convexity, convexity) & np.isin(code, (surfaces.LINE, surfaces.CIRCLE)) & ~g.edge_degenerate
     return np.flatnonzero(ok)
 
 
-def _local_size(part, e: int) -> float:
+def _local_size(part: Part, e: int) -> float:
     faces = part.graph.edge_faces()[e]
     areas = part.features.face[faces[faces >= 0], F["area"]][:, 0]
     length = part.features.edge[e, E["length"]][0]
     return float(min(length, np.sqrt(max(areas.min(), 0.0)) if len(areas) else length))
 
 
-def _pick_edges(part, rng, convexity) -> list[int]:
+def _pick_edges(part: Part, rng, convexity) -> list[int]:
     cands = _edge_candidates(part, convexity)
     if len(cands) == 0:
         cands = _edge_candidates(part, (0, 1))
@@ -372,7 +375,7 @@ def _pick_edges(part, rng, convexity) -> list[int]:
     return chosen
 
 
-def fillet(shape, part, rng, hist):
+def fillet(shape, part: Part, rng, hist):
     """Round one or a few edges (and their tangent chains), radius relative to local size."""
     conv = (0,) if rng.random() < 0.6 else (1,)
     edges = _pick_edges(part, rng, conv)
@@ -381,7 +384,7 @@ def fillet(shape, part, rng, hist):
     return shape, {"edges": edges, "radius": r}
 
 
-def chamfer(shape, part, rng, hist):
+def chamfer(shape, part: Part, rng, hist):
     """Chamfer one or a few convex edges, size relative to local size."""
     edges = _pick_edges(part, rng, (0,))
     d = float(rng.uniform(0.08, 0.3) * min(_local_size(part, e) for e in edges))
@@ -389,7 +392,7 @@ def chamfer(shape, part, rng, hist):
     return shape, {"edges": edges, "distance": d}
 
 
-def defeature(shape, part, rng, hist):
+def defeature(shape, part: Part, rng, hist):
     """Remove a hole or a fillet face with the kernel's defeaturing."""
     g = part.graph
     smooth = np.bincount(g.coedge_face[g.edge_convexity[g.coedge_edge] == 2], minlength=g.n_faces)
@@ -418,7 +421,7 @@ LOCAL_SHARE = 0.5
 LOCAL_REACH = (0.2, 5.0, 0.85)
 
 
-def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
+def face_group(part: Part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
     """Faces that a designer would move together with face ``f``: ``face`` (it alone),
     ``coplanar`` (every plane face on its plane, e.g. one side of a part across a slot),
     ``tangent`` (its chain of tangent-connected faces: a fillet chain, a slot's rounded ends)
@@ -448,7 +451,7 @@ def face_group(part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
     return group
 
 
-def offset_group(shape, part, rng, hist):
+def offset_group(shape, part: Part, rng, hist):
     """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
     distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
     stretching or shrinking to meet them. A result whose faces cut through each other is
@@ -484,7 +487,7 @@ def offset_group(shape, part, rng, hist):
     return _unified(shape, hist), {"faces": group, "mode": mode, "distance": d, "scale": scale}
 
 
-def _wall_extent(part, group: list[int], n: np.ndarray) -> float:
+def _wall_extent(part: Part, group: list[int], n: np.ndarray) -> float:
     """Median extent along ``n`` (mm) of the faces next to ``group`` (the walls an offset of the
     group stretches), over their vertices and UV-grid samples; 0 when none has any."""
     g = part.graph

@@ -17,9 +17,14 @@ Names, colours and layers come from STEP (through XDE) or Parasolid (``SDL/TYSA_
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from brepmatch.features import layout
 from brepmatch.kernel.xde import ATTRIBUTE_KINDS, Attributes
 from brepmatch.matching.result import KINDS, Match, Matches
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 #: Parasolid attribute definitions that say what a STEP name, colour and layer say
@@ -42,7 +47,7 @@ def portable(attrs: dict) -> dict:
     return out
 
 
-def _size(part, kind: str, i: int) -> float:
+def _size(part: Part, kind: str, i: int) -> float:
     if kind == "faces":
         return float(part.features.face[i, layout.FACE["area"]][0])
     if kind == "edges":
@@ -50,20 +55,20 @@ def _size(part, kind: str, i: int) -> float:
     return 0.0
 
 
-def _source(original, kind: str, m: Match) -> int:
+def _source(original: Part, kind: str, m: Match) -> int:
     """The original entity whose attributes the match's updated entity takes."""
     if not m.merged:
         return m.original
     return max((m.original, *m.merged), key=lambda o: (_size(original, kind, o), -o))
 
 
-def empty(part) -> Attributes:
+def empty(part: Part) -> Attributes:
     """No attributes, sized for ``part`` (one empty dict per solid and entity)."""
     c = part.counts()
     return {"solids": [{} for _ in range(max(part.solids, 0))], **{k: [{} for _ in range(c[k])] for k in KINDS}}
 
 
-def attributes_of(part) -> Attributes:
+def attributes_of(part: Part) -> Attributes:
     """The part's own names, colours and layers (:func:`portable`), every type present and
     sized to the part."""
     out = empty(part)
@@ -73,7 +78,7 @@ def attributes_of(part) -> Attributes:
     return out
 
 
-def carried(original, updated, matches: Matches) -> tuple[Attributes, dict[str, int]]:
+def carried(original: Part, updated: Part, matches: Matches) -> tuple[Attributes, dict[str, int]]:
     """(the updated part's attributes after carrying, how many entities of each type took the
     original's). Indices as the parts are loaded; see the module for the rules."""
     src, out = attributes_of(original), attributes_of(updated)

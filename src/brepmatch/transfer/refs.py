@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, TYPE_CHECKING
 
 import numpy as np
 
@@ -38,6 +38,9 @@ from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.registration import look_alikes
 from brepmatch.matching.result import Matches
 from brepmatch.vocabulary import KINDS, Kind
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 Answer = Literal["matched", "split", "merged", "ambiguous", "lost"]
 ANSWERS: tuple[Answer, ...] = ("matched", "split", "merged", "ambiguous", "lost")
@@ -102,12 +105,12 @@ class Resolved:
         return out
 
 
-def _by_attribute(part, key: str, value, kinds: tuple[Kind, ...]) -> list[tuple[Kind, int]]:
+def _by_attribute(part: Part, key: str, value, kinds: tuple[Kind, ...]) -> list[tuple[Kind, int]]:
     attrs = part.attributes or {}
     return [(k, i) for k in kinds for i, a in enumerate(attrs.get(k, ())) if a and a.get(key) == value]
 
 
-def targets(ref: object, original) -> list[tuple[Kind, int]]:
+def targets(ref: object, original: Part) -> list[tuple[Kind, int]]:
     """The original entities one reference names; :class:`BadInputError` when it names none."""
     if not isinstance(ref, dict):
         raise BadInputError(f"a reference must be an object, got {json.dumps(ref)[:60]}")
@@ -137,7 +140,9 @@ def targets(ref: object, original) -> list[tuple[Kind, int]]:
     return got
 
 
-def _look_alike_candidates(original, updated, matches: Matches, kind: Kind, o: int) -> tuple[Candidate, ...]:
+def _look_alike_candidates(
+    original: Part, updated: Part, matches: Matches, kind: Kind, o: int
+) -> tuple[Candidate, ...]:
     """Free updated entities that look exactly like original entity ``o`` (faces and edges)."""
     if kind == "vertices":
         return ()
@@ -156,7 +161,7 @@ def _look_alike_candidates(original, updated, matches: Matches, kind: Kind, o: i
     return tuple(sorted(out, key=lambda c: (-c.score, c.updated)))
 
 
-def resolve_one(ref: dict, kind: Kind, o: int, original, updated, matches: Matches) -> Resolved:
+def resolve_one(ref: dict, kind: Kind, o: int, original: Part, updated: Part, matches: Matches) -> Resolved:
     """The answer for original entity ``o`` of ``kind`` (see the module)."""
     for m in matches.of(kind):
         if m.original == o or o in m.merged:
@@ -170,7 +175,7 @@ def resolve_one(ref: dict, kind: Kind, o: int, original, updated, matches: Match
     return Resolved(ref, kind, o, "ambiguous", candidates=cands) if cands else Resolved(ref, kind, o, "lost")
 
 
-def check_refs(refs: list, original) -> None:
+def check_refs(refs: list, original: Part) -> None:
     """Raise :class:`BadInputError` for the first reference that names no entity of ``original``."""
     if not isinstance(refs, list):
         raise BadInputError('references must be a list (or {"refs": [...]})')
@@ -178,7 +183,7 @@ def check_refs(refs: list, original) -> None:
         targets(ref, original)
 
 
-def resolve(refs: list, original, updated, matches: Matches) -> list[Resolved]:
+def resolve(refs: list, original: Part, updated: Part, matches: Matches) -> list[Resolved]:
     """Answers for a list of references (see the module), in order; a reference naming several
     entities gets one answer each."""
     check_refs(refs, original)

@@ -1,13 +1,15 @@
-"""Write the updated part as STEP with the original's attributes carried onto it."""
-
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from brepmatch.kernel.xde import write_step_with_attributes
 from brepmatch.matching.result import Matches, write_atomic
 from brepmatch.transfer.attributes import carried
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 @dataclass(frozen=True)
@@ -26,7 +28,7 @@ def write_brep_atomic(shape, path: str | os.PathLike[str]) -> None:
     write_atomic(path, lambda tmp: write_brep(shape, tmp), ".brep")
 
 
-def write_transferred(original, updated, matches: Matches, path: str | os.PathLike[str]) -> Transferred:
+def write_transferred(original: Part, updated: Part, matches: Matches, path: str | os.PathLike[str]) -> Transferred:
     """Write ``updated`` (as its file places it) to ``path`` as AP214 STEP, its solids, faces,
     edges and vertices named, coloured and layered as :func:`~brepmatch.transfer.attributes.carried`
     says. Atomic: ``path`` keeps its old content unless the whole file was written."""

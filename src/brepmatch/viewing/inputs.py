@@ -1,15 +1,18 @@
-"""What the viewer and the renderer show: two loaded parts and their matches, read from a
-matches file made for exactly these parts, or computed on the spot."""
-
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from brepmatch.methods import DEFAULT_METHOD, match
 from brepmatch.matching.result import Matches, read_for_parts
 
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
-def matches_for(original, updated, path: str | None, method: str | None = None, quiet: bool = False) -> Matches:
+
+def matches_for(
+    original: Part, updated: Part, path: str | None, method: str | None = None, quiet: bool = False
+) -> Matches:
     """The matches in ``path`` (refused when its sha256 headers name other parts), else the
     result of ``match`` with ``method`` (default: the default method), announced on stderr."""
     if path:

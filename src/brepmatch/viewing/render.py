@@ -5,6 +5,7 @@ flat-shaded faces, dark visible edges."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,6 +15,9 @@ from brepmatch.matching.result import Matches, write_bytes_atomic
 from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
 from brepmatch.viewing import raster
 from brepmatch.viewing.views import AUTO_CANDIDATES, VIEWS
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
@@ -78,8 +82,8 @@ def best_view(meshes: tuple, masks: tuple[np.ndarray, np.ndarray], points: np.nd
 
 
 def render(
-    original,
-    updated,
+    original: Part,
+    updated: Part,
     matches: Matches,
     out: str | Path,
     view: str = "auto",

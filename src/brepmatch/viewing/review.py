@@ -1,30 +1,21 @@
-"""Review files: a person's judgements of a matching, saved as they are made.
-
-A judgement is about one entity of the updated part (the metric counts updated entities):
-
-* ``correct`` — its match (or its being unmatched) is right;
-* ``wrong`` — it is matched to the wrong original entity (``original``: the right one, if known);
-* ``extraneous`` — it is matched but should match nothing;
-* ``missed`` — it is unmatched but should match ``original``.
-
-Files carry both parts' sha256 so judgements are never applied to other parts. ``evaluate
---review`` counts them per entity type as partial truth for real pairs.
-"""
-
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.result import KINDS, write_json_atomic
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 FORMAT = "brepmatch.review"
 VERSION = 1
 VERDICTS = ("correct", "wrong", "extraneous", "missed")
 
 
-def new_review(original, updated, matches_path: str | None, method: str | None) -> dict:
+def new_review(original: Part, updated: Part, matches_path: str | None, method: str | None) -> dict:
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -36,7 +27,7 @@ def new_review(original, updated, matches_path: str | None, method: str | None) 
     }
 
 
-def load_review(path: str | Path, original=None, updated=None) -> dict:
+def load_review(path: str | Path, original: Part | None = None, updated: Part | None = None) -> dict:
     """Read a review file; with parts given, refuse one made for other parts."""
     p = Path(path)
     try:

@@ -1,14 +1,15 @@
-"""The data the viewer draws: both parts' tessellations (entity-tagged, base64 buffers) and the
-matches with their scores and sources, as one JSON-ready dict."""
-
 from __future__ import annotations
 
 import base64
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from brepmatch.kernel.mesh import Mesh, tessellate
 from brepmatch.matching.result import KINDS, Matches
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 def _b64(a: np.ndarray) -> str:
@@ -27,7 +28,7 @@ def mesh_json(mesh: Mesh) -> dict:
     }
 
 
-def part_json(part, name: str) -> dict:
+def part_json(part: Part, name: str) -> dict:
     """A part's header, tessellation and per-face surface types (for the entity panel)."""
     from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 
@@ -56,7 +57,7 @@ def matches_json(matches: Matches) -> dict:
     }
 
 
-def scene(original, updated, matches: Matches, method: str | None = None) -> dict:
+def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict:
     return {
         "original": part_json(original, "original"),
         "updated": part_json(updated, "updated"),
