@@ -189,3 +189,24 @@ def test_the_shipped_model_loads_without_pytorch():
     code = "import sys\nfrom brepmatch.inference.network import Network\nNetwork.load()\nprint('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_pair_features_are_finite_for_a_negative_area(setup):
+    """A face whose area integrates negative (seen after re-encodings) gives finite features,
+    in NumPy and in PyTorch alike."""
+    from dataclasses import replace
+
+    from brepmatch.features import layout
+    from brepmatch.inference.scorer import pair_features
+
+    _, _, _, p, _, _, arr = setup
+    col = layout.FACE["area"].start
+    x = arr.a.x["faces"].copy()
+    x[0, col] = -abs(x[0, col]) - 0.1
+    a = replace(arr.a, x={**arr.a.x, "faces": x})
+    i, j = np.zeros(3, dtype=np.int64), np.arange(3)
+    got = pair_features("faces", a, arr.b, i, j)
+    assert np.isfinite(got).all()
+    pa = replace(p.a, x={**p.a.x, "faces": torch.as_tensor(x)})
+    want = tm.pair_features("faces", pa, p.b, torch.as_tensor(i), torch.as_tensor(j))
+    assert _close(got, want)

@@ -6,6 +6,7 @@ what new matches can change."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -22,7 +23,13 @@ PerKind = dict[Kind, np.ndarray]
 Offsets = dict[tuple[str, str], int]
 
 
-def offsets(a: PartArrays, b: PartArrays) -> Offsets:
+class Counted(Protocol):
+    """A part's inputs that can say how many nodes of each type it has (arrays or tensors)."""
+
+    def counts(self) -> dict[str, int]: ...
+
+
+def offsets(a: Counted, b: Counted) -> Offsets:
     """Node offsets of (part, type) in the joint graph: a's types, then b's."""
     off, at = {}, 0
     for side, part in (("a", a), ("b", b)):

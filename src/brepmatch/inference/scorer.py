@@ -116,7 +116,9 @@ def pair_features(kind: Kind, a: PartArrays, b: PartArrays, i: np.ndarray, j: np
     same = (a.code[kind][i] == b.code[kind][j]).astype(np.float32)[:, None]
     dot = np.abs((xa[i, ax] * xb[j, ax]).sum(axis=1, keepdims=True))
     eps = np.float32(1e-6)
-    ratio = np.abs(np.log((xa[i, size_col] + eps) / (xb[j, size_col] + eps)))[:, None]
+    # sizes as magnitudes: a face whose area integrates negative (a re-encoded boundary) gets a
+    # finite ratio, not NaN
+    ratio = np.abs(np.log((np.abs(xa[i, size_col]) + eps) / (np.abs(xb[j, size_col]) + eps)))[:, None]
     do = np.linalg.norm(xa[i, origin] - xb[j, origin], axis=1, keepdims=True)
     return np.concatenate([d, same, dot, ratio, do], axis=1).astype(np.float32)
 

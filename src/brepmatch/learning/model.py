@@ -20,6 +20,7 @@ import torch
 from torch import nn
 
 from brepmatch.features import layout
+from brepmatch.inference.conditioner import offsets
 from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
 from brepmatch.learning.ops import GATParameters, scatter, softmax
@@ -109,17 +110,6 @@ class Encoder(nn.Module):
         h["edges"] = s["l2e"](h["loops"], h["edges"], p.coedge_loop, p.coedge_edge)
         h["vertices"] = s["e2v"](h["edges"], h["vertices"], e_of, v_of)
         return h
-
-
-def _offsets(a: PartTensors, b: PartTensors) -> dict[tuple[str, str], int]:
-    """Node offsets of (part, type) in the joint graph: a's types, then b's."""
-    off, at = {}, 0
-    for side, p in (("a", a), ("b", b)):
-        for t in TYPES:
-            off[(side, t)] = at
-            at += p.counts()[t]
-    off[("end", "")] = at
-    return off
 
 
 def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor, torch.Tensor]:
@@ -322,7 +312,9 @@ def pair_features(kind: str, a: PartTensors, b: PartTensors, i: torch.Tensor, j:
     same = (a.code[kind][i] == b.code[kind][j]).float().unsqueeze(1)
     dot = (a.x[kind][i, ax] * b.x[kind][j, ax]).sum(dim=1, keepdim=True).abs()
     sa, sb = a.x[kind][i, size_col], b.x[kind][j, size_col]
-    ratio = (torch.log((sa + 1e-6) / (sb + 1e-6))).abs().unsqueeze(1)
+    # sizes as magnitudes: a face whose area integrates negative (a re-encoded boundary) gets a
+    # finite ratio, not NaN
+    ratio = (torch.log((sa.abs() + 1e-6) / (sb.abs() + 1e-6))).abs().unsqueeze(1)
     origin = lay["origin"]
     do = (a.x[kind][i, origin] - b.x[kind][j, origin]).norm(dim=1, keepdim=True)
     return torch.cat([d, same, dot, ratio, do], dim=1)
@@ -387,7 +379,7 @@ class MatchModel(nn.Module):
 
     def encode(self, pair: PairTensors):
         ha, hb = self.encoder(pair.a), self.encoder(pair.b)
-        off = _offsets(pair.a, pair.b)
+        off = offsets(pair.a, pair.b)
         ea, ta = incidence_edges(pair.a, off, "a")
         eb, tb = incidence_edges(pair.b, off, "b")
         return ha, hb, off, torch.cat([ea, eb], dim=1), torch.cat([ta, tb])

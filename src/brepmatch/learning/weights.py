@@ -7,10 +7,8 @@ import json
 from pathlib import Path
 
 
-from brepmatch.errors import BadInputError
-
 from brepmatch.inference.network import Network
-from brepmatch.inference.weights import FORMAT, SHIPPED
+from brepmatch.inference.weights import FORMAT, SHIPPED, read_weights
 
 __all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]
 
@@ -30,35 +28,18 @@ def save_model(model, path: str | Path, card: dict | None = None) -> None:
 
 
 def load_model(path: str | Path | None = None, kind: str | None = None):
-    """Load a model file (the shipped one by default). A missing, foreign or mismatched file is
-    a :class:`BadInputError` with one line, never a crash."""
-    from safetensors import safe_open
+    """Load a model file (the shipped one by default) as a PyTorch ``MatchModel``. A missing,
+    foreign or mismatched file is a :class:`BadInputError` with one line, never a crash (the
+    checks are :func:`brepmatch.inference.weights.read_weights`')."""
+    import torch
 
     from brepmatch.learning.model import MatchModel
 
-    p = Path(path) if path else SHIPPED
-    if not p.exists():
-        raise BadInputError("model file not found (train one with 'brepmatch train')", str(p))
-    try:
-        with safe_open(str(p), framework="pt") as fh:
-            meta = fh.metadata() or {}
-            state = {k: fh.get_tensor(k) for k in fh.keys()}
-    except Exception as exc:  # noqa: BLE001 - any unreadable file
-        raise BadInputError(f"not a safetensors model file ({type(exc).__name__})", str(p)) from None
-    if meta.get("format") != FORMAT:
-        raise BadInputError("not a brepmatch model file", str(p))
-    config = json.loads(meta["config"])
-    if kind and config.get("kind", "model") != kind:
-        raise BadInputError(f"model file is a {config.get('kind')!r} model, not {kind!r}", str(p))
+    params, config, card = read_weights(path, kind)
     model = MatchModel(config)
-    try:
-        model.load_state_dict(state, strict=True)
-    except RuntimeError as exc:
-        raise BadInputError(
-            f"model file does not fit this version's network ({str(exc).splitlines()[0]})", str(p)
-        ) from None
+    model.load_state_dict({k: torch.from_numpy(v.copy()) for k, v in params.items()}, strict=True)
     model.eval()
-    return model, json.loads(meta.get("card", "{}"))
+    return model, card
 
 
 def as_network(model) -> Network:
