@@ -60,8 +60,8 @@ def _run(argv: list[str], env: dict[str, str] | None = None) -> None:
 
 
 def train(out: Path, mix_released: Path | None, args: argparse.Namespace) -> Path:
-    model = out / "model.safetensors"
-    if model.exists():
+    model, done = out / "model.safetensors", out / "trained"
+    if done.exists():  # (the model file appears at the start: training resumes from its own folder)
         return model
     cfg = json.dumps({"seed_priors": 0.5, "lr": args.lr})
     argv = [sys.executable, "-m", "brepmatch.cli.main", "train", "data/direct3", "--out", str(model)]
@@ -70,6 +70,7 @@ def train(out: Path, mix_released: Path | None, args: argparse.Namespace) -> Pat
     if mix_released is not None:
         argv += ["--mix", f"{mix_released}:train"] * args.repeat
     _run(argv)
+    done.write_text("")
     return model
 
 

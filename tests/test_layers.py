@@ -88,3 +88,28 @@ def test_only_the_kernel_imports_opencascade():
             names += [a.name for a in node.names] if isinstance(node, ast.Import) else []
             found += [f"{_module(path)} imports {n}" for n in names if n == "OCP" or n.startswith("OCP.")]
     assert found == []
+
+
+def _function_imports(tree: ast.AST) -> list[ast.stmt]:
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            out += [s for s in ast.walk(node) if isinstance(s, (ast.Import, ast.ImportFrom))]
+    return sorted(set(out), key=lambda s: s.lineno)
+
+
+def test_every_import_inside_a_function_says_why():
+    """An import inside a function (to keep start-up light, or a heavy library to the one call
+    that needs it) carries its reason: a comment on its line or above its block of imports."""
+    silent = []
+    for path in SRC.rglob("*.py"):
+        if "integrations/freecad" in path.as_posix():
+            continue
+        lines = path.read_text().split("\n")
+        for s in _function_imports(ast.parse("\n".join(lines))):
+            k = s.lineno - 1
+            while k > 0 and lines[k - 1].lstrip().startswith(("import ", "from ")):
+                k -= 1  # the first import of its block
+            if "#" not in lines[s.lineno - 1] and not lines[k - 1].lstrip().startswith("#"):
+                silent.append(f"{_module(path)}:{s.lineno}")
+    assert silent == []

@@ -67,6 +67,7 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
 def __getattr__(name: str):
     if name not in _LAZY:
         raise AttributeError(f"module 'brepmatch' has no attribute {name!r}")
+    # the lazy API (PEP 562): names load on first use
     import importlib
 
     value = getattr(importlib.import_module(_LAZY[name]), name)

@@ -19,6 +19,7 @@ def transfer(original: Part, updated: Part, path, matches: Matches | None = None
     original's faces, edges and vertices on their matched entities (split pieces inherit,
     a merged face takes the larger original's); ``matches`` default: ``match(original, updated,
     method)``. Returns :class:`~brepmatch.transfer.write.Transferred` (what was carried)."""
+    # on first use: `import brepmatch` loads no kernel, NumPy or PyTorch
     from brepmatch.transfer.write import write_transferred
 
     found = matches if matches is not None else match(original, updated, method)
@@ -30,6 +31,7 @@ def resolve(refs: list, original: Part, updated: Part, matches: Matches | None =
     "edges", "index": 2}``, ``{"name": ...}``, ``{"xt_id": ...}``): a list of
     :class:`~brepmatch.transfer.refs.Resolved`, each ``matched``, ``split``, ``merged``,
     ``ambiguous`` or ``lost``. Raises :class:`BadInputError` for a reference naming nothing."""
+    # on first use: `import brepmatch` loads no kernel, NumPy or PyTorch
     from brepmatch.transfer.refs import resolve as _resolve
 
     return _resolve(refs, original, updated, matches if matches is not None else match(original, updated, method))
@@ -39,6 +41,7 @@ def read_matches(path, original: Part, updated: Part) -> Matches:
     """Read a matches or seeds file made for these two parts. Raises :class:`BadInputError` when
     its sha256 headers or entity counts name other parts, or its indices do not fit; warns
     (``UserWarning``) when it has no hashes to check."""
+    # on first use: `import brepmatch` loads no kernel, NumPy or PyTorch
     import warnings
 
     matches, _, notes = read_for_parts(path, original, updated)

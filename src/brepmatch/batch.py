@@ -16,6 +16,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from brepmatch.errors import BadInputError
+from brepmatch.loading.part import load
+from brepmatch.methods import match
+from brepmatch.matching.result import to_json, write_json_atomic
+from brepmatch.threads import configure
+from tqdm import tqdm
+from brepmatch.distributed import dask_client, run_ordered
+from brepmatch.matching.result import write_bytes_atomic
 
 
 @dataclass(frozen=True)
@@ -53,10 +60,6 @@ def read_pairs(path: str) -> list[tuple[str, str, str]]:
 
 def _one(job: PairJob) -> str | None:
     """Match one pair and write its file; the one-line reason when it could not be matched."""
-    from brepmatch.loading.part import load
-    from brepmatch.methods import match
-    from brepmatch.matching.result import to_json, write_json_atomic
-    from brepmatch.threads import configure
 
     configure(1)
     try:
@@ -78,10 +81,6 @@ def match_pairs(
 ) -> dict[str, str]:
     """Match every pair of ``pairs_csv`` into ``out_dir``; returns name -> reason for the pairs
     that failed (also written to ``errors.csv``)."""
-    from tqdm import tqdm
-
-    from brepmatch.distributed import dask_client, run_ordered
-    from brepmatch.matching.result import write_bytes_atomic
 
     rows = read_pairs(pairs_csv)
     out = Path(out_dir)

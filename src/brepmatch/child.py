@@ -6,6 +6,7 @@ from __future__ import annotations
 import multiprocessing as mp
 from dataclasses import dataclass
 from typing import Any, Callable
+import faulthandler
 
 
 @dataclass
@@ -41,7 +42,6 @@ def call_in_child(fn: Callable[..., Any], *args, timeout: float, daemon: bool = 
 
 
 def _run(fn, args, conn) -> None:
-    import faulthandler
 
     faulthandler.disable()  # a crash is reported by the parent, in one line
     try:

@@ -28,6 +28,7 @@ def dask_client(cluster: str | None, workers: int) -> Iterator[Any]:
     if not cluster and workers <= 1:
         yield None
         return
+    # Dask loads only when work is spread (--workers > 1 or --cluster)
     import dask
     from distributed import Client, LocalCluster
 
@@ -62,6 +63,7 @@ def run_ordered(client: Any, fn: Callable, jobs: Iterable, on_done: Callable[[],
             if on_done:
                 on_done()
         return out
+    # Dask loads only when work is spread (--workers > 1 or --cluster)
     from distributed import as_completed
 
     futures = client.map(fn, jobs, pure=False)

@@ -20,6 +20,7 @@ from brepmatch.matching.prepare import aligned, with_regions
 from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import merge_seeds, seed_subset, seeded_base, settled, with_translated
 from brepmatch.vocabulary import DEFAULT_METHOD
+import os
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -44,12 +45,14 @@ def _exact(original: Part, updated: Part, *, seeds=None, threshold=None, delta=N
 
 
 def _overlap(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+    # loaded only when this method runs: the registry itself loads no method
     from brepmatch.matching.overlap import overlap_match
 
     return overlap_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
 def _adjacency(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+    # loaded only when this method runs: the registry itself loads no method
     from brepmatch.matching.adjacency import adjacency_match
 
     return adjacency_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
@@ -62,18 +65,20 @@ def loaded_model(kind: str):
     """The shipped model of ``kind``, loaded once (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL``
     override): for ``"model"`` the NumPy :class:`~brepmatch.inference.network.Network` (no
     PyTorch), for ``"clr"`` the PyTorch module."""
-    import os
 
     if kind not in _MODELS:
+        # loaded only when this method runs: the registry itself loads no method
         from brepmatch.inference.weights import SHIPPED
 
         env = "BREPMATCH_MODEL" if kind == "model" else "BREPMATCH_CLR_MODEL"
         path = os.environ.get(env) or (SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors"))
         if kind == "model":
+            # loaded only when this method runs: the registry itself loads no method
             from brepmatch.inference.network import Network
 
             _MODELS[kind] = Network.load(path, kind=kind)
         else:
+            # loaded only when this method runs: the registry itself loads no method
             from brepmatch.learning.weights import load_model
 
             _MODELS[kind] = load_model(path, kind=kind)[0]
@@ -94,6 +99,7 @@ def model_variant(
     propagation's matches instead of the exact ones."""
 
     def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+        # loaded only when this method runs: the registry itself loads no method
         from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
         start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
@@ -103,6 +109,7 @@ def model_variant(
         t = DEFAULT_THRESHOLD if threshold is None else threshold
         if settled(original, updated, base):  # nothing left to score: the model is not loaded
             return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
+        # loaded only when this method runs: the registry itself loads no method
         from brepmatch.inference.search import model_match
 
         return model_match(
@@ -124,6 +131,7 @@ _model = model_variant()
 
 
 def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+    # loaded only when this method runs: the registry itself loads no method
     from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
 
     model = loaded_model("clr")

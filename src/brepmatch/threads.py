@@ -56,12 +56,14 @@ def configure(requested: int | None = None) -> int:
     os.environ["BREPMATCH_THREADS"] = str(n)  # child processes and later calls agree
     os.environ.setdefault("GOMP_SPINCOUNT", SPIN_COUNT)
     if "numpy" in sys.modules:
+        # needed only when NumPy's BLAS is already loaded (else the environment does it)
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(limits=n, user_api="blas")  # stays set: the object is not used as a context
     else:
         os.environ["OPENBLAS_NUM_THREADS"] = str(n)
     if "torch" in sys.modules:
+        # only when PyTorch is already loaded: configuring must not load it
         import torch
 
         torch.set_num_threads(n)

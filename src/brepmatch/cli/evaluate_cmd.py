@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 
 from brepmatch.errors import BadInputError
+from contextlib import nullcontext
 
 DEFAULT_THRESHOLDS = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9"
 
@@ -46,6 +47,7 @@ def add_parser(sub):
 
 def review_table(paths: list[str]) -> str:
     """Judged counts per entity type, summed over review files (partial truth for real pairs)."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.viewing.review import VERDICTS, load_review, summary
 
     tot = {k: {"judged": 0, **{v: 0 for v in VERDICTS}} for k in ("faces", "edges", "vertices")}
@@ -80,8 +82,8 @@ def run(args) -> int:
         raise BadInputError(f"bad --thresholds {args.thresholds!r}") from None
     if any(not 0 <= t <= 1 for t in thresholds):
         raise BadInputError("thresholds must be in [0, 1]")
-    from contextlib import nullcontext
 
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.locking import output_lock
 
     with output_lock(args.out, "evaluate") if args.out else nullcontext():
@@ -89,6 +91,7 @@ def run(args) -> int:
 
 
 def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.evaluation import report
     from brepmatch.evaluation.harness import evaluate, pooled
 
@@ -115,6 +118,7 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
         report.write_pairs_csv(records, out / "pairs.csv")
         written = report.plots(pool, out, "all") + report.plots(pool, out, "unsettled")
         if args.renders > 0 and methods:
+            # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
             from brepmatch.evaluation.gallery import render_worst
             from brepmatch.evaluation.ablations import EVALUATED_THRESHOLDED
 

@@ -27,6 +27,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.integrations.freecad_update import update
     from brepmatch.matching.result import write_json_atomic
 

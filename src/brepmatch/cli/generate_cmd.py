@@ -62,9 +62,11 @@ def add_parser(sub):
 def run(args) -> int:
     if args.corpus is None and args.procedural == 0:
         raise BadInputError("give --corpus DIR and/or --procedural N")
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.locking import output_lock
 
     with output_lock(args.out, "generate"):
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.synthesis.dataset import generate
 
         card = generate(
@@ -104,6 +106,7 @@ def run(args) -> int:
 
 def _shapes(text: str) -> tuple[str, ...]:
     if text == "all":
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.synthesis.procedural import ROUND_KINDS
 
         return ROUND_KINDS

@@ -23,6 +23,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.synthesis.xt_import import import_pairs
 
     card = import_pairs(args.dir, args.out, progress=not args.quiet, all_pairs=args.all_pairs)

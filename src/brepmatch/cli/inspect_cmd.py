@@ -65,6 +65,7 @@ def table(d: dict, limit: int | None) -> str:
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
 
     part = load(args.file)

@@ -21,6 +21,7 @@ from brepmatch.cli import (
     view_cmd,
 )
 from brepmatch.errors import BadInputError
+from brepmatch.threads import configure
 
 COMMANDS = (
     inspect_cmd,
@@ -73,7 +74,6 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
-    from brepmatch.threads import configure
 
     if getattr(args, "threads", None) is not None and args.threads < 1:
         sys.stderr.write("brepmatch: error: --threads must be at least 1\n")

@@ -61,6 +61,7 @@ def _align(args):
     if args.transform and args.no_align:
         raise BadInputError("--transform and --no-align exclude each other")
     if args.transform:
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.matching.alignment import read_transform
 
         return read_transform(args.transform)
@@ -68,6 +69,7 @@ def _align(args):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
     from brepmatch.methods import METHODS, match
     from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
@@ -105,6 +107,7 @@ def run(args) -> int:
 
 
 def _batch(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
 
     if args.old or args.new or args.seeds or args.transform:

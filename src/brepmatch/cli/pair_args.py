@@ -12,6 +12,7 @@ def add_pair_arguments(p) -> None:
 
 def load_pair_and_matches(args):
     """(original, updated, matches) from the parsed arguments."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
     from brepmatch.viewing.inputs import matches_for
 

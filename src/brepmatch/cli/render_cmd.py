@@ -8,6 +8,7 @@ from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
 
 
 def add_parser(sub):
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.viewing.views import VIEWS
 
     p = sub.add_parser(
@@ -28,6 +29,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
     from brepmatch.viewing.render import render
 

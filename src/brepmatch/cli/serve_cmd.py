@@ -24,8 +24,10 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     import uvicorn
 
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.service.app import Settings, default_workers, make_app
 
     root = Path(args.root) if args.root else None

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from brepmatch.errors import BadInputError
+from pathlib import Path
 
 
 def add_parser(sub):
@@ -40,6 +41,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, Mix, TrainConfig, train
 
     try:
@@ -48,8 +50,8 @@ def run(args) -> int:
         raise BadInputError(f"--config is not JSON ({exc})") from None
     base = CLR_CONFIG if args.clr else DEFAULT_CONFIG
     TrainConfig.of({**base, **extra})  # unknown keys: one line, exit 2
-    from pathlib import Path
 
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.locking import output_lock
 
     with output_lock(Path(args.out).with_suffix(".training"), "train"):  # the run folder beside the model

@@ -37,6 +37,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
     from brepmatch.viewing.inputs import matches_for
 
@@ -46,20 +47,24 @@ def run(args) -> int:
         raise BadInputError(f"-o must name a .step, .stp or .brep file, got {args.output}")
     refs = None
     if args.refs:
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.refs import read_refs
 
         refs = read_refs(args.refs)
     old, new = load(args.old), load(args.new)
     if refs is not None:
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.refs import check_refs
 
         check_refs(refs, old)  # a bad reference is refused before the matching work
     matches = matches_for(old, new, args.matches, args.method, args.quiet)
     if args.output and args.output.lower().endswith(".brep"):
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.write import write_brep_atomic
 
         write_brep_atomic(new.shape, args.output)
     elif args.output:
+        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.write import write_transferred
 
         done = write_transferred(old, new, matches, args.output)
@@ -72,6 +77,7 @@ def run(args) -> int:
 
 
 def _answer(args, refs: list, old, new, matches) -> None:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.matching.result import part_header, write_json_atomic
     from brepmatch.transfer.refs import resolve
 

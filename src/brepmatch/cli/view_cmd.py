@@ -29,6 +29,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
     from brepmatch.viewing import review as rv
     from brepmatch.viewing.scene import scene
@@ -51,6 +52,7 @@ def run(args) -> int:
     if not args.quiet:
         print(f"brepmatch viewer: {server.url}  (ready in {time.perf_counter() - t0:.1f} s; Ctrl-C stops)", flush=True)
     if not args.no_browser:
+        # only when a browser is to be opened
         import webbrowser
 
         webbrowser.open(server.url)

@@ -6,6 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from brepmatch.evaluation.harness import Record
+from brepmatch.loading.part import load
+from brepmatch.methods import match
+from brepmatch.viewing.render import render
 
 
 def worst_pairs(records: list[Record], method: str, threshold: float | None, count: int) -> list[tuple[str, int]]:
@@ -22,9 +25,6 @@ def render_worst(
     dataset: str, records: list[Record], method: str, threshold: float | None, out: Path, count: int = 3
 ) -> list[Path]:
     """Render the worst pairs of ``method`` into ``out/worst`` (one PNG per pair)."""
-    from brepmatch.loading.part import load
-    from brepmatch.methods import match
-    from brepmatch.viewing.render import render
 
     written = []
     for pair, wrong in worst_pairs(records, method, threshold, count):

@@ -25,6 +25,8 @@ from brepmatch.evaluation.ablations import EVALUATED, EVALUATED_THRESHOLDED
 from brepmatch.methods import match
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
+from brepmatch.threads import configure
+from tqdm import tqdm
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,6 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
 
 def _run_one_thread(args) -> list[Record] | str:
     """:func:`_run` in a worker process: one thread for the model (no oversubscription)."""
-    from brepmatch.threads import configure
 
     configure(1)
     return _run(args)
@@ -116,7 +117,6 @@ def evaluate(
     pairs = dataset_pairs(dataset, split)[:limit]
     if not pairs:
         raise BadInputError(f"no pairs in split {split!r}", dataset)
-    from tqdm import tqdm
 
     jobs = [(p, methods, thresholds) for p in pairs]
     records: list[Record] = []

@@ -95,9 +95,11 @@ def write_pairs_csv(records: list, path: Path) -> None:
 
 def plots(pool: dict, out: Path, subset: str = "all") -> list[Path]:
     """Stacked class bars per method (one bar per threshold) and the correct-vs-wrong trade-off."""
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib
 
     matplotlib.use("Agg")
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib.pyplot as plt
 
     written = []

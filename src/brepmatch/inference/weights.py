@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from brepmatch.errors import BadInputError
+from safetensors import safe_open
 
 #: the model shipped in the package
 SHIPPED = Path(__file__).resolve().parents[1] / "learning" / "weights" / "model.safetensors"
@@ -89,7 +90,6 @@ def expected_shapes(config: Config) -> dict[str, tuple[int, ...]]:
 def read_weights(path: str | Path | None = None, kind: str | None = None) -> tuple[Params, Config, dict[str, Any]]:
     """(weights, config, card) of a model file (the shipped one by default). A missing, foreign
     or mismatched file is a :class:`BadInputError` with one line."""
-    from safetensors import safe_open
 
     p = Path(path) if path else SHIPPED
     if not p.exists():

@@ -35,6 +35,10 @@ from OCP.gp import (
 )
 from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 from OCP.TopExp import TopExp
+from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+from OCP.BRepClass import BRepClass_FaceClassifier
+from OCP.TopAbs import TopAbs_IN, TopAbs_ON
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
 SURFACE_TYPES = (
@@ -360,7 +364,6 @@ def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.nd
 
 def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
     """Distance (m,) from points (m, 3) to the (untrimmed) surface of ``face``, mm."""
-    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 
     sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
     out = np.empty(len(points))
@@ -372,7 +375,6 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
 
 def common_area(face_a, face_b) -> float:
     """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none)."""
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 
     op = BRepAlgoAPI_Common(face_a, face_b)
     if not op.IsDone() or op.Shape().IsNull():
@@ -386,9 +388,6 @@ def inside_face(face, points: np.ndarray, tol: float) -> np.ndarray:
     """(m,) bool: does each point (m, 3, mm) lie on the *bounded* ``face``, within ``tol`` mm of
     its surface and inside (or on) its boundary? The point is projected onto the surface and
     classified in parameter space against the face's trimming loops."""
-    from OCP.BRepClass import BRepClass_FaceClassifier
-    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-    from OCP.TopAbs import TopAbs_IN, TopAbs_ON
 
     sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
     out = np.zeros(len(points), dtype=bool)

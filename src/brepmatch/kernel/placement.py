@@ -17,6 +17,10 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS
 
 from brepmatch.kernel.topology import ShapeIndex
+from brepmatch.kernel.io import quiet_kernel, read_shape
+from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
+from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
 
 
 def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
@@ -65,7 +69,6 @@ def moved_index(index: ShapeIndex, matrix: np.ndarray) -> ShapeIndex:
 def nurbs_converted(shape):
     """``shape`` with every curve and surface rewritten as a B-spline (``BRepBuilderAPI_NurbsConvert``),
     and a function mapping an original sub-shape to its converted image (or None)."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
 
     mk = BRepBuilderAPI_NurbsConvert(shape, True)
 
@@ -78,9 +81,6 @@ def nurbs_converted(shape):
 
 def iges_round_trip(shape):
     """``shape`` written to IGES (5.3, B-rep mode) and read back: what an IGES exchange returns."""
-    from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
-
-    from brepmatch.kernel.io import quiet_kernel, read_shape
 
     quiet_kernel()
     IGESControl_Controller.Init_s()
@@ -100,7 +100,6 @@ def iges_round_trip(shape):
 def closed_faces_split(shape, pieces: int = 2):
     """``shape`` with every closed face (a full cylinder, a sphere) split into ``pieces`` faces
     along its closed direction, as some exporters write them (``ShapeUpgrade_ShapeDivideClosed``)."""
-    from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
 
     op = ShapeUpgrade_ShapeDivideClosed(shape)
     op.SetNbSplitPoints(pieces - 1)

@@ -57,6 +57,13 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
 
 from brepmatch.kernel.topology import entity_positions
+from brepmatch.kernel.geometry import tight_bbox
+from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+from OCP.Geom import Geom_OffsetCurve
+from OCP.GeomAbs import GeomAbs_C2
+from OCP.GeomConvert import GeomConvert_ApproxCurve
+from OCP.BRepGProp import BRepGProp
+from OCP.GProp import GProp_GProps
 
 MM = 1000.0  # mm per metre: XT lengths (and length parameters) are in metres
 TOL = 1e-4  # mm; XT's default linear resolution is 1e-8 m
@@ -288,7 +295,6 @@ def _on_intersection(points: np.ndarray, surfs: list, start, end, per_span: int 
     span, each moved onto both surfaces, ending at its limit points. Where a refinement fails
     (blend-adjacent curves, tangent surfaces) a chart point stays as it is and a new point
     is dropped."""
-    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 
     surfs = [ShapeAnalysis_Surface(sf) for sf in surfs]
     pts = np.asarray(points, dtype=float)
@@ -319,9 +325,6 @@ def _offset_extrusion(srec: dict, off: float):
     (within 1e-7 mm) for a bounded section, since STEP readers drop offset surfaces of
     extrusions. Parameters are kept: u of the curve, v along D.
     """
-    from OCP.Geom import Geom_OffsetCurve
-    from OCP.GeomAbs import GeomAbs_C2
-    from OCP.GeomConvert import GeomConvert_ApproxCurve
 
     section = make_curve(srec["section"])
     t0, t1 = section.FirstParameter(), section.LastParameter()
@@ -693,7 +696,6 @@ def check_faces(out: Built) -> None:
     boundary gives a face far larger than it (BRepCheck does not see that), which would
     corrupt every size-relative tolerance downstream.
     """
-    from brepmatch.kernel.geometry import tight_bbox
 
     for node in out.blends:
         f = out.faces[node]
@@ -746,8 +748,6 @@ def _check_in_domain(node: int, f, samples: int = 9) -> None:
 
 def centre(s) -> np.ndarray:
     """Centre of mass of a face (area), edge (length) or vertex (its point), mm."""
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
 
     if s.ShapeType() == TopAbs_VERTEX:
         q = BRep_Tool.Pnt_s(TopoDS.Vertex(s))

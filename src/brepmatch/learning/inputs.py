@@ -11,6 +11,10 @@ from brepmatch.features import layout
 from brepmatch.features.frame import Frame
 from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
 from brepmatch.matching.result import KINDS
+from brepmatch.features.edges import EDGE_SAMPLES
+from safetensors.torch import save_file
+from safetensors import safe_open
+from safetensors.torch import load_file
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -166,7 +170,6 @@ CACHE_VERSION = "3"
 
 def save_pair(p: PairTensors, path: Path) -> None:
     """Cache a pair as one safetensors file (written atomically)."""
-    from safetensors.torch import save_file
 
     d = {
         **p.a.to_dict("a."),
@@ -186,7 +189,6 @@ def save_pair(p: PairTensors, path: Path) -> None:
 
 def cache_is_current(path: Path) -> bool:
     """True when ``path`` is a pair cache file of this version."""
-    from safetensors import safe_open
 
     try:
         with safe_open(str(path), framework="pt") as fh:
@@ -196,7 +198,6 @@ def cache_is_current(path: Path) -> bool:
 
 
 def load_pair(path: Path) -> PairTensors:
-    from safetensors.torch import load_file
 
     d = load_file(str(path))
     group = lambda pre: {k[len(pre) :]: v for k, v in d.items() if k.startswith(pre)}  # noqa: E731
@@ -213,7 +214,6 @@ def load_pair(path: Path) -> PairTensors:
 
 def input_dims() -> dict[str, int]:
     """Widths of the per-type inputs (for building the model)."""
-    from brepmatch.features.edges import EDGE_SAMPLES
 
     return {
         "faces": layout.FACE.width,

@@ -30,6 +30,13 @@ from brepmatch.inference.candidates import candidates
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.learning.weights import load_model, save_model
+from brepmatch.loading.part import load
+from brepmatch.matching.seeds import model_seeds
+from brepmatch.matching.result import read_for_parts
+from brepmatch.learning.clr import contrastive_loss
+from tqdm import tqdm
+from safetensors.torch import load_file
+from safetensors.torch import save_file
 
 
 @dataclass(frozen=True)
@@ -70,9 +77,6 @@ CLR_CONFIG = asdict(TrainConfig(kind="clr", contrastive=True, condition=False))
 def _cache_one(args) -> tuple[str, str | None]:
     """Cache one pair; returns its name and an error message (None when cached)."""
     pair_dir, cache = args
-    from brepmatch.loading.part import load
-    from brepmatch.matching.seeds import model_seeds
-    from brepmatch.matching.result import read_for_parts
 
     try:
         a = load(pair_dir / "original.step", isolate=False)
@@ -86,7 +90,6 @@ def _cache_one(args) -> tuple[str, str | None]:
 
 def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> list[Path]:
     """Cache every listed pair (skipping those cached by this version); returns the cache files."""
-    from tqdm import tqdm
 
     cache = dataset / ".cache"
     cache.mkdir(exist_ok=True)
@@ -271,8 +274,6 @@ def _resumed(model: MatchModel, state_dir: Path, cfg: dict) -> tuple[int, float]
     """Load the last checkpoint of a run with the same config: (epochs done, best val loss)."""
     resume = state_dir / "last.safetensors"
     if resume.exists() and (state_dir / "state.json").exists():
-        from safetensors.torch import load_file
-
         st = json.loads((state_dir / "state.json").read_text())
         if st.get("config") == cfg:
             model.load_state_dict(load_file(str(resume)))
@@ -299,7 +300,6 @@ def _started_from(init: str, model: MatchModel, cfg: dict, card: dict, outp: Pat
 
 def _epoch(model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, epochs: int, progress: bool) -> float:
     """One pass over the training pairs in a random order; returns the mean loss."""
-    from tqdm import tqdm
 
     model.train()
     order = rng.permutation(len(pairs_tr))
@@ -325,7 +325,6 @@ def _epoch(model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, e
 
 def _checkpoint(model: MatchModel, state_dir: Path, log_row: list, epoch: int, best: float, cfg: dict) -> None:
     """Append the epoch's log row and save the resumable state."""
-    from safetensors.torch import save_file
 
     log_path = state_dir / "log.csv"
     new_log = not log_path.exists()
@@ -356,7 +355,6 @@ def train(
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
     (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
     training pairs from other datasets (validation stays on ``dataset``'s val split)."""
-    from tqdm import tqdm
 
     root = Path(dataset)
     torch.manual_seed(seed)
@@ -416,8 +414,6 @@ def step_loss(
     prior (50 % of the true matches, or the seeds and 30 % of the rest, and no wrong ones)."""
     tc = TrainConfig.of(cfg)
     if tc.contrastive:
-        from brepmatch.learning.clr import contrastive_loss
-
         return contrastive_loss(model, p)
     if seeded is None:
         seeded = not fixed and bool(p.seeds) and bool(tc.seed_priors) and rng.random() < tc.seed_priors

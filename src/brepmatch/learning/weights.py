@@ -9,13 +9,15 @@ from pathlib import Path
 
 from brepmatch.inference.network import Network
 from brepmatch.inference.weights import FORMAT, SHIPPED, read_weights
+from safetensors.torch import save_file
+import torch
+from brepmatch.learning.model import MatchModel
 
 __all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]
 
 
 def save_model(model, path: str | Path, card: dict | None = None) -> None:
     """Write weights (float32) and metadata atomically; ``card`` describes the training run."""
-    from safetensors.torch import save_file
 
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
@@ -31,9 +33,6 @@ def load_model(path: str | Path | None = None, kind: str | None = None):
     """Load a model file (the shipped one by default) as a PyTorch ``MatchModel``. A missing,
     foreign or mismatched file is a :class:`BadInputError` with one line, never a crash (the
     checks are :func:`brepmatch.inference.weights.read_weights`')."""
-    import torch
-
-    from brepmatch.learning.model import MatchModel
 
     params, config, card = read_weights(path, kind)
     model = MatchModel(config)

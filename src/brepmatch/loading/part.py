@@ -17,6 +17,7 @@ from brepmatch.kernel import geometry as kg
 from brepmatch.kernel.topology import ShapeIndex, extract
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
 from brepmatch.loading.reader import read
+from brepmatch.kernel.placement import moved_index
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:
@@ -272,7 +273,6 @@ def placed(part: Part, matrix: np.ndarray) -> Part:
     """``part`` moved rigidly by ``matrix`` (4×4 row-major, mm): the same entities in the same
     order, its kernel shape moved and its features turned in numpy
     (:func:`~brepmatch.features.compute.moved_features`); path, hash, format and attributes kept."""
-    from brepmatch.kernel.placement import moved_index
 
     t0 = time.perf_counter()
     index = moved_index(part.index, matrix)

@@ -61,6 +61,7 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
 
     Returns the path and its format; raises :class:`BadInputError` otherwise.
     """
+    # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import sniff_format
 
     p = Path(path)
@@ -92,6 +93,7 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
 
 
 def _read_xt(path: str) -> tuple[object, dict, list[str]]:
+    # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError
     from brepmatch.loading.xt.read import XtReadError, read_xt_text
 
@@ -106,12 +108,14 @@ def _read_xt(path: str) -> tuple[object, dict, list[str]]:
 def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
     """(shape, attributes or None, notes) in this process: STEP through XDE (names, colours and
     layers), XT through our reader (its attributes), the rest through the plain readers."""
+    # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import quiet_kernel, read_shape_noting
 
     quiet_kernel()
     if fmt == "xt":
         return _read_xt(path)
     if fmt == "step":
+        # the kernel loads only for a file that passed the checks above
         from brepmatch.kernel.xde import read_step_with_attributes
 
         shape, notes, attrs = read_step_with_attributes(path)
@@ -121,6 +125,7 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
 
 
 def _child(path: str, fmt: str, out: str, then=None) -> tuple:
+    # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
@@ -150,6 +155,7 @@ def read(
     part's graph and features) crashes the child, not the caller; its (picklable) result is
     ``ReadResult.derived``. Raises :class:`BadInputError` on bad input.
     """
+    # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError, read_shape
 
     p, fmt = check_path(path, max_mb)

@@ -16,6 +16,7 @@ from typing import Any, Literal
 import numpy as np
 
 from brepmatch.errors import BadInputError
+from brepmatch.kernel.placement import rigid_trsf
 
 #: identity: no motion explains the parts clearly better than none; found: estimated and
 #: applied; given: supplied by the user and applied; ambiguous: several motions explain the
@@ -149,7 +150,6 @@ def matrix_from_json(value: object, name: str) -> np.ndarray:
         m = np.asarray(value, dtype=float).reshape(4, 4)
     except (TypeError, ValueError):
         raise BadInputError("'matrix' must be 4x4 numbers (rows, or 16 row-major)", name) from None
-    from brepmatch.kernel.placement import rigid_trsf
 
     try:
         rigid_trsf(m)

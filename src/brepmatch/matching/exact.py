@@ -32,6 +32,7 @@ import numpy as np
 from brepmatch.features import layout, surfaces
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import Match, Matches
+from brepmatch.kernel.geometry import distance_to_surface
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features
@@ -217,7 +218,6 @@ def _on_each_other(
 ) -> bool:
     """Free-form faces: do the inside samples of each lie on the other's surface? (A face's
     parametrisation can shift through a STEP round trip, so samples are not compared as such.)"""
-    from brepmatch.kernel.geometry import distance_to_surface
 
     back = np.zeros(3) if shift is None else -np.asarray(shift, dtype=float)
     for a, b, fa, fb, off in ((original, updated, i, j, 0.0), (updated, original, j, i, back)):

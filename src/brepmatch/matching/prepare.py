@@ -11,6 +11,10 @@ from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import joined, merge_seeds
+from brepmatch.loading.part import placed
+from brepmatch.matching.registration import register
+from brepmatch.matching.exact import Tolerances
+from brepmatch.matching.translated import confirmed_under
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -22,8 +26,6 @@ def aligned(original: Part, updated: Part, align: bool | Alignment = True):
     given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,
     so the pair is matched in the original's frame: every method compares positions alike
     either way, and the learned matcher sees parts as they were designed, as in training."""
-    from brepmatch.loading.part import placed
-    from brepmatch.matching.registration import register
 
     if isinstance(align, Alignment):
         alignment = align
@@ -42,8 +44,6 @@ def with_regions(
     (in the original's frame), among what exact matching and the earlier regions leave free."""
     if not alignment.regions:
         return seeds
-    from brepmatch.matching.exact import Tolerances
-    from brepmatch.matching.translated import confirmed_under
 
     tol = Tolerances.for_pair(original, updated, delta)
     r, t = alignment.matrix[:3, :3], alignment.matrix[:3, 3]

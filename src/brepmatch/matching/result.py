@@ -18,6 +18,7 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.vocabulary import CHANGES, KINDS, Change
+from brepmatch.matching.alignment import from_json as alignment_from_json
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -193,6 +194,7 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict:
 def validate(data: dict) -> None:
     """Check a matches dict against the JSON Schema (``SCHEMA_PATH``); ValueError names the
     first violation. Needs the ``jsonschema`` package (a test dependency)."""
+    # a test dependency: the schema is checked only under BREPMATCH_CHECK_SCHEMA
     import jsonschema
 
     schema = json.loads(SCHEMA_PATH.read_text())
@@ -245,8 +247,6 @@ def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | Non
         raise BadInputError(f"matches file version {version!r}: this brepmatch reads versions up to {VERSION}", name)
     out = Matches(method=str(data.get("method", "seed")), threshold=data.get("threshold"))
     if "transform" in data:
-        from brepmatch.matching.alignment import from_json as alignment_from_json
-
         out.alignment = alignment_from_json(data["transform"], name)
     for kind in KINDS:
         rows = data.get(kind, [])

@@ -10,6 +10,7 @@ import numpy as np
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS
+from brepmatch.matching.translated import translated_match
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -49,7 +50,6 @@ def seed_subset(base: Matches, fraction: float) -> Matches:
 def with_translated(original: Part, updated: Part, base: Matches, delta: float | None = None) -> Matches:
     """``base`` plus the matches of rigidly moved regions (:mod:`brepmatch.matching.translated`)
     among the entities it leaves free: the learned matcher's seeds."""
-    from brepmatch.matching.translated import translated_match
 
     return joined(base, translated_match(original, updated, base, delta=delta))
 

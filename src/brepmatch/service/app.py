@@ -30,6 +30,8 @@ from brepmatch import __version__
 from brepmatch.service import jobs
 from brepmatch.threads import cpus
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
+import multiprocessing as mp
+from starlette.background import BackgroundTask
 
 
 @dataclass(frozen=True)
@@ -98,8 +100,6 @@ async def _lifespan(app: FastAPI):
     """Start (and warm) the worker processes before the first request; stop them at the end."""
     settings, pool = app.state.settings, app.state.pool
     if settings.workers > 0:
-        import multiprocessing as mp
-
         ctx = mp.get_context("forkserver")
         pool["p"] = ProcessPoolExecutor(settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1,))
         await asyncio.gather(*(asyncio.wrap_future(pool["p"].submit(sum, ())) for _ in range(settings.workers)))
@@ -216,7 +216,6 @@ def make_app(settings: Settings = Settings()) -> FastAPI:
 
 
 def _cleanup(folder: Path):
-    from starlette.background import BackgroundTask
 
     return BackgroundTask(shutil.rmtree, folder, ignore_errors=True)
 

@@ -15,15 +15,18 @@ Outcome = tuple[str, Any]  # ("ok", result) or ("bad", one-line message)
 
 def warm(threads: int) -> None:
     """Worker start: one thread count for PyTorch, and the shipped model in memory."""
+    # imported in the worker process that runs the job: the service's parent stays light
     from brepmatch.threads import configure
 
     configure(threads)
+    # imported in the worker process that runs the job: the service's parent stays light
     from brepmatch.methods import loaded_model
 
     loaded_model("model")
 
 
 def _guarded(fn, *args) -> Outcome:
+    # imported in the worker process that runs the job: the service's parent stays light
     from brepmatch.errors import BadInputError
 
     try:
@@ -36,7 +39,10 @@ def match_job(original: str, updated: str, method: str, threshold: float | None,
     """The matches file (version 2) for two files."""
 
     def run() -> dict:
+        # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
+
+        # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.methods import match
         from brepmatch.matching.result import to_json
 
@@ -50,6 +56,7 @@ def inspect_job(path: str) -> Outcome:
     """``inspect --json`` of one file."""
 
     def run() -> dict:
+        # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
 
         return load(path).describe()
@@ -61,7 +68,10 @@ def transfer_job(original: str, updated: str, refs: list | None, out: str | None
     """Answers for ``refs`` and/or the updated part written to ``out`` with attributes carried."""
 
     def run() -> dict:
+        # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
+
+        # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.methods import match
         from brepmatch.transfer.refs import check_refs, resolve
         from brepmatch.transfer.write import write_transferred

@@ -32,6 +32,9 @@ from brepmatch.vocabulary import DATASET_KINDS
 from brepmatch.synthesis import procedural
 from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
+from brepmatch.kernel.io import quiet_kernel
+import faulthandler
+from tqdm import tqdm
 
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0
@@ -267,9 +270,6 @@ def _guarded(fn, args) -> tuple:
 def _worker(
     src: Source, out: str, kind: str, seed: int, lo: int, hi: int, prior: dict | None, max_faces: int | None = None
 ) -> None:
-    import faulthandler
-
-    from brepmatch.kernel.io import quiet_kernel
 
     faulthandler.disable()
     quiet_kernel()
@@ -411,7 +411,6 @@ def generate(
 def _run_jobs(jobs: list[tuple], cluster: str | None, workers: int, bar: tuple[str, int, int] | None) -> list[str]:
     """Run :func:`_part_job` on each job (on Dask workers, or here), outcomes in job order;
     ``bar``: (label, total parts, parts already done) for a progress bar."""
-    from tqdm import tqdm
 
     label, total, initial = bar or ("", 0, 0)
     progress = tqdm(total=total, initial=initial, unit="part", disable=bar is None, desc=label)

@@ -14,6 +14,7 @@ from brepmatch.matching.exact import Tolerances, exact_match
 from brepmatch.synthesis import edits as ed
 from brepmatch.vocabulary import KINDS
 from brepmatch.kernel.history import History
+import re
 
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3
@@ -113,7 +114,6 @@ def make_variation(source: Part, kind: str, rng: np.random.Generator, throwaway:
 
 def _reason(last: str) -> str:
     """A countable reason: the edit's name and the kind of failure, without numbers."""
-    import re
 
     name, _, why = last.partition(": ")
     why = re.sub(r"\d+", "N", why).strip()

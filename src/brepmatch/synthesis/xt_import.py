@@ -27,6 +27,7 @@ from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, round_trip_map
+from tqdm import tqdm
 
 
 def _ids(part: Part) -> dict[str, dict[str, list[int]]]:
@@ -262,7 +263,6 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
     done, failed, models = [], [], {}
     t0 = time.perf_counter()
     parts = _Parts()
-    from tqdm import tqdm
 
     totals = {k: [0, 0] for k in KINDS}
     for ps in tqdm(pairs, desc="import", unit="pair", disable=not progress):

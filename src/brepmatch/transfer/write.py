@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 from brepmatch.kernel.xde import write_step_with_attributes
 from brepmatch.matching.result import Matches, write_atomic
 from brepmatch.transfer.attributes import carried
+from brepmatch.kernel.io import write_brep
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -23,7 +24,6 @@ class Transferred:
 
 def write_brep_atomic(shape, path: str | os.PathLike[str]) -> None:
     """Write ``shape`` as OpenCASCADE BREP (exact; the same element order when read back)."""
-    from brepmatch.kernel.io import write_brep
 
     write_atomic(path, lambda tmp: write_brep(shape, tmp), ".brep")
 

@@ -15,6 +15,7 @@ from brepmatch.matching.result import Matches, write_bytes_atomic
 from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
 from brepmatch.viewing import raster
 from brepmatch.viewing.views import AUTO_CANDIDATES, VIEWS
+import io
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -96,11 +97,12 @@ def render(
     ``auto``: the view that shows most of the changed faces."""
     if view not in VIEWS and view != "auto":
         raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
-    import io
 
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib
 
     matplotlib.use("Agg")
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib.pyplot as plt
 
     mo = tessellate(original.shape, original.size(), quality=0.5)
@@ -138,6 +140,7 @@ def render(
 
 def _legend(fig, fontsize: float) -> None:
     """The colour key under both panels."""
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
     from matplotlib.patches import Patch
 
     fig.legend(

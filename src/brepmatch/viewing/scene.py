@@ -7,6 +7,7 @@ import numpy as np
 
 from brepmatch.kernel.mesh import Mesh, tessellate
 from brepmatch.matching.result import KINDS, Matches
+from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -30,7 +31,6 @@ def mesh_json(mesh: Mesh) -> dict:
 
 def part_json(part: Part, name: str) -> dict:
     """A part's header, tessellation and per-face surface types (for the entity panel)."""
-    from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 
     mesh = tessellate(part.shape, part.size())
     return {

@@ -7,6 +7,11 @@ from dataclasses import dataclass, field
 from brepmatch.kernel import xt_build
 from brepmatch.loading.xt import model
 from brepmatch.loading.xt.parser import XtFormatError, parse
+from brepmatch.kernel.topology import face_edge_shapes, positions_in
+from brepmatch.kernel.xt_build import centre
+from brepmatch.kernel.topology import entity_lists, entity_positions
+from brepmatch.kernel.xt_build import XtBuildError, build
+import numpy as np
 
 
 class XtReadError(Exception):
@@ -28,7 +33,6 @@ class XtRead:
 
 def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -> None:
     """Faces a repair rebuilt (a seam added): the XT face with the same traced boundary edges."""
-    from brepmatch.kernel.topology import face_edge_shapes, positions_in
 
     edge_pos = positions_in(edges)
     want = {xf.node: {e for loop in xf.loops for e, _ in loop} for xf in xb.faces}
@@ -51,9 +55,6 @@ def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -
 
 def _match_replaced(built, table: dict, col: list, entities: list) -> None:
     """Entities a repair replaced: pair each with the free entity nearest its first centre."""
-    import numpy as np
-
-    from brepmatch.kernel.xt_build import centre
 
     placed = {node for node in col if node is not None}
     missing = [node for node in table if node not in placed]
@@ -72,8 +73,6 @@ def _match_replaced(built, table: dict, col: list, entities: list) -> None:
 
 def read_xt_text(text: str) -> XtRead:
     """Parse, build and check; raises :class:`XtReadError` for any failure."""
-    from brepmatch.kernel.topology import entity_lists, entity_positions
-    from brepmatch.kernel.xt_build import XtBuildError, build
 
     try:
         x = parse(text)
