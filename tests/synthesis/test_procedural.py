@@ -13,10 +13,10 @@ from brepmatch.synthesis import procedural
 SEEDS = range(6)
 
 
-def _codes(kind: str) -> Counter:
+def _codes(which: str) -> Counter:
     out = Counter()
     for seed in SEEDS:
-        shape = procedural.make_part(seed, kind)
+        shape = procedural.make_part(seed, which)
         assert ops.is_valid(shape) and ops.solid_count(shape) == 1
         out.update(from_shape(shape).features.surfaces.code.tolist())
     return out
@@ -43,7 +43,7 @@ def test_rounded_parts_are_the_classic_kinds_with_rounded_or_chamfered_edges():
 
 
 def test_the_default_draw_is_the_classic_kinds():
-    """Plates, brackets and housings only: planes and cylinders, as before ROUND_KINDS."""
+    """Plates, brackets and housings only: planes and cylinders, as before ALL_SHAPES."""
     for seed in range(12):
         codes = set(from_shape(procedural.make_part(seed)).features.surfaces.code.tolist())
         assert codes <= {surfaces.PLANE, surfaces.CYLINDER}

@@ -107,7 +107,7 @@ def run(args) -> int:
 def _shapes(text: str) -> tuple[str, ...]:
     if text == "all":
         # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-        from brepmatch.synthesis.procedural import ROUND_KINDS
+        from brepmatch.synthesis.procedural import ALL_SHAPES
 
-        return ROUND_KINDS
+        return ALL_SHAPES
     return tuple(x for x in text.split(",") if x)

@@ -40,12 +40,12 @@ class Frame:
     def matrix(self, m: np.ndarray, lay: layout.Layout) -> np.ndarray:
         """Normalise a feature matrix laid out by ``lay`` (positions in groups of 3)."""
         out = np.array(m, dtype=float, copy=True)
-        pos = lay.kind_mask("position")
+        pos = lay.unit_mask("position")
         if pos:
             for trio in np.asarray(pos).reshape(-1, 3):
                 out[:, trio] = (out[:, trio] - self.centre) / self.scale
-        for kind, power in (("length", 1), ("area", 2), ("moment", 4)):
-            cols = lay.kind_mask(kind)
+        for unit, power in (("length", 1), ("area", 2), ("moment", 4)):
+            cols = lay.unit_mask(unit)
             if cols:
                 out[:, cols] /= self.scale**power
         return out

@@ -1,6 +1,6 @@
 """Column layouts of the feature matrices: which columns hold what, and in which units.
 
-Each entity type has one float64 matrix (rows = entities in index order). A column's ``kind``
+Each entity type has one float64 matrix (rows = entities in index order). A column's ``unit``
 says how it changes under the pair normalisation (:mod:`brepmatch.features.frame`):
 positions shift and scale, lengths scale, areas scale squared, second moments to the fourth
 power, the rest (one-hots, directions, angles, flags, counts) stay as they are.
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-KINDS = ("onehot", "direction", "position", "length", "area", "moment", "angle", "flag", "count")
+UNITS = ("onehot", "direction", "position", "length", "area", "moment", "angle", "flag", "count")
 
 
 @dataclass(frozen=True)
 class Column:
     name: str
     width: int
-    kind: str
+    unit: str
     doc: str
 
 
@@ -30,7 +30,7 @@ class Layout:
         self._slices: dict[str, slice] = {}
         at = 0
         for c in columns:
-            assert c.kind in KINDS, c.kind
+            assert c.unit in UNITS, c.unit
             self._slices[c.name] = slice(at, at + c.width)
             at += c.width
         self.width = at
@@ -38,17 +38,17 @@ class Layout:
     def __getitem__(self, name: str) -> slice:
         return self._slices[name]
 
-    def kind_mask(self, kind: str) -> list[int]:
-        """Column numbers of every column of ``kind``."""
-        return [i for c in self.columns if c.kind == kind for i in range(self[c.name].start, self[c.name].stop)]
+    def unit_mask(self, unit: str) -> list[int]:
+        """Column numbers of every column of ``unit``."""
+        return [i for c in self.columns if c.unit == unit for i in range(self[c.name].start, self[c.name].stop)]
 
     def markdown(self) -> str:
         """The layout as a Markdown table (used in the README)."""
-        rows = ["| columns | name | kind | meaning |", "| --- | --- | --- | --- |"]
+        rows = ["| columns | name | unit | meaning |", "| --- | --- | --- | --- |"]
         for c in self.columns:
             s = self[c.name]
             span = f"{s.start}" if c.width == 1 else f"{s.start}–{s.stop - 1}"
-            rows.append(f"| {span} | `{c.name}` | {c.kind} | {c.doc} |")
+            rows.append(f"| {span} | `{c.name}` | {c.unit} | {c.doc} |")
         return "\n".join(rows)
 
 

@@ -27,11 +27,11 @@ TYPES = ("faces", "loops", "edges", "vertices")
 def soft(m: np.ndarray, lay: layout.Layout) -> np.ndarray:
     """A feature matrix with areas, moments and counts brought to O(1) (float64)."""
     out = m.astype(np.float64, copy=True)
-    for kind, power in (("area", 0.5), ("moment", 0.25)):
-        cols = lay.kind_mask(kind)
+    for unit, power in (("area", 0.5), ("moment", 0.25)):
+        cols = lay.unit_mask(unit)
         if cols:
             out[:, cols] = np.sign(out[:, cols]) * np.abs(out[:, cols]) ** power
-    cols = lay.kind_mask("count")
+    cols = lay.unit_mask("count")
     if cols:
         out[:, cols] = np.log1p(np.maximum(out[:, cols], 0))
     return out

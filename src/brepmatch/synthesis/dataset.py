@@ -47,11 +47,11 @@ class Source:
     key: str  # split key: all versions of one part share it
     path: str | None  # corpus file, or None for a procedural part
     seed: int = 0  # procedural seed
-    shapes: tuple[str, ...] = procedural.KINDS  # procedural kinds drawn from
+    shapes: tuple[str, ...] = procedural.SHAPES  # procedural shapes drawn from
 
 
 def list_sources(
-    corpus: str | None, procedural_count: int = 0, shapes: tuple[str, ...] = procedural.KINDS
+    corpus: str | None, procedural_count: int = 0, shapes: tuple[str, ...] = procedural.SHAPES
 ) -> list[Source]:
     """Every STEP file under ``corpus`` (split key repo + path from its MANIFEST.json when there
     is one) and ``procedural_count`` procedural parts drawn from the kinds ``shapes``, in a
@@ -122,7 +122,7 @@ def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str |
         if src.path:
             source = load(src.path, isolate=False)
         else:
-            source = from_shape(procedural.make_part(src.seed, kinds=src.shapes), path=src.id)
+            source = from_shape(procedural.make_part(src.seed, among=src.shapes), path=src.id)
     except (BadInputError, ops.OpFailed) as exc:
         return None, f"unreadable: {str(exc).split(': ', 1)[-1]}"
     if source.solids != 1 or ops.solid_count(source.shape) != 1:
@@ -299,9 +299,9 @@ def _planned(
     lo, hi = variations
     if not 1 <= lo <= hi:
         raise BadInputError(f"bad --variations {lo}-{hi}")
-    bad = sorted(set(shapes) - set(procedural.ROUND_KINDS))
+    bad = sorted(set(shapes) - set(procedural.ALL_SHAPES))
     if bad or not shapes:
-        raise BadInputError(f"--shapes takes {', '.join(procedural.ROUND_KINDS)}, got {','.join(bad) or 'nothing'}")
+        raise BadInputError(f"--shapes takes {', '.join(procedural.ALL_SHAPES)}, got {','.join(bad) or 'nothing'}")
     sources = list_sources(corpus, procedural_count, tuple(shapes))[:: max(1, every)]
     if limit is not None:
         sources = sources[:limit]
@@ -368,7 +368,7 @@ def generate(
     time_limit: float | None = None,
     max_faces: int | None = None,
     cluster: str | None = None,
-    shapes: tuple[str, ...] = procedural.KINDS,
+    shapes: tuple[str, ...] = procedural.SHAPES,
 ) -> dict:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
@@ -382,7 +382,7 @@ def generate(
     scheduler address) or ``workers`` > 1 (a local Dask cluster) generate the parts in
     parallel (:mod:`brepmatch.distributed`); the files are the same either way. ``shapes``:
     the procedural kinds the ``procedural_count`` parts are drawn from
-    (:data:`~brepmatch.synthesis.procedural.ROUND_KINDS`)."""
+    (:data:`~brepmatch.synthesis.procedural.ALL_SHAPES`)."""
     lo, hi = variations
     sources, wanted = _planned(corpus, kind, variations, seed, limit, procedural_count, every, splits, shapes)
     root = Path(out)
@@ -394,7 +394,7 @@ def generate(
         "variations": [lo, hi],
         "every": max(1, every),
         **({"max_faces": max_faces} if max_faces is not None else {}),
-        **({"shapes": list(shapes)} if tuple(shapes) != procedural.KINDS else {}),
+        **({"shapes": list(shapes)} if tuple(shapes) != procedural.SHAPES else {}),
     }
     extend = _settings_checked(root, config, out)
     results, todo, priors = _todo(root, sources, {s.id for s in wanted}, extend, [lo, hi])

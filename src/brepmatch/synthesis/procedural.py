@@ -1,7 +1,7 @@
 """Procedural source parts drawn from a seed, for tests (no corpus needed) and for variety.
 
-:data:`KINDS` (plates, brackets and housings with holes and bosses) are what ``generate
---procedural`` draws by default. :data:`ROUND_KINDS` add kinds that the corpus of printer parts
+:data:`SHAPES` (plates, brackets and housings with holes and bosses) are what ``generate
+--procedural`` draws by default. :data:`ALL_SHAPES` add shapes that the corpus of printer parts
 lacks and the released Onshape models have (``generate --shapes``): ``shaft`` (turned: steps,
 chamfers as cones, fillets as tori, a bore), ``flange`` (a disc with a hub, a bolt circle, a
 filleted hub root, a chamfered rim) and ``rounded`` (a plate, bracket or housing with some edges
@@ -16,9 +16,9 @@ from brepmatch.kernel import ops
 from brepmatch.loading.graph import CONCAVE, CONVEX
 from brepmatch.loading.part import from_shape
 
-KINDS = ("plate", "bracket", "housing")
-#: every kind :func:`make_part` builds (``generate --shapes``)
-ROUND_KINDS = KINDS + ("shaft", "flange", "rounded")
+SHAPES = ("plate", "bracket", "housing")
+#: every shape :func:`make_part` builds (``generate --shapes``)
+ALL_SHAPES = SHAPES + ("shaft", "flange", "rounded")
 
 
 def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
@@ -88,28 +88,28 @@ def _flange(rng):
     return ops.unify(shape)[0]
 
 
-def make_part(seed: int, kind: str | None = None, kinds: tuple[str, ...] = KINDS):
-    """A valid single solid (mm) for ``seed``; ``kind`` one of :data:`ROUND_KINDS` (drawn from
-    ``kinds`` if None; the default draw is what it always was)."""
+def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAPES):
+    """A valid single solid (mm) for ``seed``; ``which`` one of :data:`ALL_SHAPES` (drawn from
+    ``among`` if None; the default draw is what it always was)."""
     rng = np.random.default_rng(seed)
-    kind = kind or str(rng.choice(kinds))
-    if kind in ("shaft", "flange"):
-        return _checked((_shaft if kind == "shaft" else _flange)(rng), kind, seed)
-    if kind == "rounded":
-        shape = make_part(seed, str(rng.choice(KINDS)))
+    which = which or str(rng.choice(among))
+    if which in ("shaft", "flange"):
+        return _checked((_shaft if which == "shaft" else _flange)(rng), which, seed)
+    if which == "rounded":
+        shape = make_part(seed, str(rng.choice(SHAPES)))
         chamfer = bool(rng.random() < 0.4)
         shape = _round_some(shape, rng, surfaces.LINE, CONVEX, int(rng.integers(1, 5)), (0.05, 0.25), chamfer)
-        return _checked(shape, kind, seed)
+        return _checked(shape, which, seed)
     w, d = float(rng.uniform(30, 120)), float(rng.uniform(20, 80))
     t = float(rng.uniform(3, 12))
-    if kind == "plate":
+    if which == "plate":
         shape = ops.box((0, 0, 0), (w, d, t))
         shape = _holes(shape, rng, 0, w, 0, d, 0, t, int(rng.integers(1, 5)), min(w, d) / 10)
         if rng.random() < 0.6:
             bw = float(rng.uniform(0.2, 0.4) * w)
             boss = ops.box((w / 2 - bw / 2, d / 2 - bw / 4, t), (bw, bw / 2, float(rng.uniform(2, 10))))
             shape, _ = ops.fuse(shape, boss)
-    elif kind == "bracket":
+    elif which == "bracket":
         h = float(rng.uniform(20, 80))
         shape, _ = ops.fuse(ops.box((0, 0, 0), (w, d, t)), ops.box((0, 0, 0), (t, d, h)))
         shape = _holes(shape, rng, t, w, 0, d, 0, t, int(rng.integers(1, 4)), min(w - t, d) / 8)
@@ -124,10 +124,10 @@ def make_part(seed: int, kind: str | None = None, kinds: tuple[str, ...] = KINDS
         shape, _ = ops.cut(outer, inner)
         shape = _holes(shape, rng, t, w - t, t, d - t, 0, t, int(rng.integers(1, 4)), min(w, d) / 10)
     shape, _ = ops.unify(shape)
-    return _checked(shape, kind, seed)
+    return _checked(shape, which, seed)
 
 
-def _checked(shape, kind: str, seed: int):
+def _checked(shape, which: str, seed: int):
     if not ops.is_valid(shape) or ops.solid_count(shape) != 1:
-        raise ops.OpFailed(f"procedural {kind} {seed} is not one valid solid")
+        raise ops.OpFailed(f"procedural {which} {seed} is not one valid solid")
     return shape
