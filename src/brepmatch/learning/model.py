@@ -20,6 +20,7 @@ import torch
 from torch import nn
 
 from brepmatch.features import layout
+from brepmatch.inference import conditioner as np_graph
 from brepmatch.inference.conditioner import offsets
 from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
@@ -113,24 +114,10 @@ class Encoder(nn.Module):
 
 
 def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor, torch.Tensor]:
-    """(2, k) edges and (k,) type ids of one part's incidences, both directions."""
-    o = {t: off[(side, t)] for t in TYPES}
-    pairs = []
-    lf = p.loop_face
-    loops = torch.arange(lf.shape[0])
-    pairs.append((loops + o["loops"], lf + o["faces"], 0))
-    pairs.append((lf + o["faces"], loops + o["loops"], 1))
-    pairs.append((p.coedge_edge + o["edges"], p.coedge_loop + o["loops"], 2))
-    pairs.append((p.coedge_loop + o["loops"], p.coedge_edge + o["edges"], 3))
-    e, v = edge_vertex_incidences(p)
-    pairs.append((v + o["vertices"], e + o["edges"], 4))
-    pairs.append((e + o["edges"], v + o["vertices"], 5))
-    adj = p.face_adjacency
-    pairs.append((adj[:, 0] + o["faces"], adj[:, 1] + o["faces"], 6))
-    src = torch.cat([s for s, _, _ in pairs])
-    dst = torch.cat([d for _, d, _ in pairs])
-    typ = torch.cat([torch.full((s.shape[0],), t, dtype=torch.int64) for s, _, t in pairs])
-    return torch.stack([src, dst]), typ
+    """(2, k) edges and (k,) type ids of one part's incidences, both directions (the integer
+    bookkeeping is inference's, :func:`brepmatch.inference.conditioner.incidence_edges`)."""
+    edges, types = np_graph.incidence_edges(p.arrays(), off, side)
+    return torch.from_numpy(edges), torch.from_numpy(types)
 
 
 def typed_gat(
@@ -171,16 +158,10 @@ def typed_gat(
 
 
 def match_edges(off: dict, matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
-    """(2, 2m) joint-graph edges (both directions) and their types for ``matches``."""
-    edges, types = [torch.zeros((2, 0), dtype=torch.int64)], [torch.zeros(0, dtype=torch.int64)]
-    for kind in KINDS:
-        m = matches.get(kind)
-        if m is not None and m.shape[0]:
-            s = m[:, 0] + off[("a", kind)]
-            d = m[:, 1] + off[("b", kind)]
-            edges.append(torch.stack([torch.cat([s, d]), torch.cat([d, s])]))
-            types.append(torch.full((2 * m.shape[0],), EDGE_TYPES.index(f"match:{kind}"), dtype=torch.int64))
-    return torch.cat(edges, dim=1), torch.cat(types)
+    """(2, 2m) joint-graph edges (both directions) and their types for ``matches`` (see
+    :func:`brepmatch.inference.conditioner.match_edges`)."""
+    edges, types = np_graph.match_edges(off, {k: v.numpy() for k, v in matches.items()})
+    return torch.from_numpy(edges), torch.from_numpy(types)
 
 
 class Conditioner(nn.Module):
