@@ -23,6 +23,7 @@ from brepmatch.vocabulary import DEFAULT_METHOD
 import os
 
 if TYPE_CHECKING:
+    from brepmatch.inference.network import Network
     from brepmatch.loading.part import Part
 
 __all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "model_variant", "register"]
@@ -58,30 +59,21 @@ def _adjacency(original: Part, updated: Part, *, seeds=None, threshold=None, del
     return adjacency_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
-_MODELS: dict[str, object] = {}
+_MODELS: dict[str, Network] = {}
 
 
-def loaded_model(kind: str):
-    """The shipped model of ``kind``, loaded once (``BREPMATCH_MODEL`` / ``BREPMATCH_CLR_MODEL``
-    override): for ``"model"`` the NumPy :class:`~brepmatch.inference.network.Network` (no
-    PyTorch), for ``"clr"`` the PyTorch module."""
-
+def loaded_model(kind: str) -> Network:
+    """The shipped model of ``kind`` (``"model"`` or ``"clr"``), loaded once as a NumPy
+    :class:`~brepmatch.inference.network.Network` (no PyTorch); ``BREPMATCH_MODEL`` /
+    ``BREPMATCH_CLR_MODEL`` name other files."""
     if kind not in _MODELS:
-        # loaded only when this method runs: the registry itself loads no method
+        # loaded only when a learned method runs: the registry itself loads no method
+        from brepmatch.inference.network import Network
         from brepmatch.inference.weights import SHIPPED
 
         env = "BREPMATCH_MODEL" if kind == "model" else "BREPMATCH_CLR_MODEL"
         path = os.environ.get(env) or (SHIPPED if kind == "model" else SHIPPED.with_name("clr.safetensors"))
-        if kind == "model":
-            # loaded only when this method runs: the registry itself loads no method
-            from brepmatch.inference.network import Network
-
-            _MODELS[kind] = Network.load(path, kind=kind)
-        else:
-            # loaded only when this method runs: the registry itself loads no method
-            from brepmatch.learning.weights import load_model
-
-            _MODELS[kind] = load_model(path, kind=kind)[0]
+        _MODELS[kind] = Network.load(path, kind=kind)
     return _MODELS[kind]
 
 
@@ -132,7 +124,7 @@ _model = model_variant()
 
 def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
     # loaded only when this method runs: the registry itself loads no method
-    from brepmatch.learning.clr import DEFAULT_THRESHOLD, clr_match
+    from brepmatch.inference.clr import DEFAULT_THRESHOLD, clr_match
 
     model = loaded_model("clr")
     t = DEFAULT_THRESHOLD if threshold is None else threshold

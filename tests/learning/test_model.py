@@ -4,7 +4,9 @@ import torch
 
 import parts
 from brepmatch.errors import BadInputError
-from brepmatch.learning.clr import clr_match, contrastive_loss
+from brepmatch.inference.clr import clr_match
+from brepmatch.learning.clr import contrastive_loss
+from brepmatch.learning.weights import as_network
 from brepmatch.learning.inputs import PartTensors, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import MatchModel
 from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, pair_loss, sample_prior
@@ -116,8 +118,17 @@ def test_clr_loss_and_matching(pair):
     m = MatchModel({**CLR_CONFIG, "dims": input_dims(), "hidden": 32})
     loss = contrastive_loss(m, p)
     assert loss is not None and torch.isfinite(loss)
-    r = clr_match(m, src, up, exact_match(src, up), threshold=0.5)
+    base = exact_match(src, up)
+    r = clr_match(as_network(m), src, up, base, threshold=0.5)
     r.check_one_to_one()
+    with torch.no_grad():  # the NumPy matcher scores by the PyTorch encoder's cosine similarity
+        ha, hb = m.eval().encoder(p.a), m.encoder(p.b)
+    for k in KINDS:
+        assert all(x in r.of(k) for x in base.of(k))
+        for x in r.of(k):
+            if x.source == "clr":
+                cos = torch.nn.functional.cosine_similarity(ha[k][x.original], hb[k][x.updated], dim=0)
+                assert x.score >= 0.5 and abs(x.score - (1 + float(cos)) / 2) < 1e-5
 
 
 def test_same_kind_neighbours_match_brute_force(pair):

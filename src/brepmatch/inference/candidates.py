@@ -38,7 +38,8 @@ def _unique(orig: np.ndarray, upd: np.ndarray, nb: int) -> np.ndarray:
     return np.stack([key // nb, key % nb], axis=1)
 
 
-def _normalised(e: np.ndarray) -> np.ndarray:
+def normalised(e: np.ndarray) -> np.ndarray:
+    """Rows scaled to unit length (``torch.nn.functional.normalize``: norms below 1e-12 count as 1e-12)."""
     return e / np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
 
 
@@ -59,7 +60,7 @@ def candidates(
     rows = [near.reshape(-1)]
     cols = [np.repeat(np.arange(nb), ks)]
     if ke:
-        sim = _normalised(emb_b) @ _normalised(emb_a).T
+        sim = normalised(emb_b) @ normalised(emb_a).T
         rows.append(_smallest(-sim, ke).reshape(-1))
         cols.append(np.repeat(np.arange(nb), ke))
     return _unique(np.concatenate(rows), np.concatenate(cols), nb)
