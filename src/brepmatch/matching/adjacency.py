@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 import heapq
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -34,7 +34,7 @@ def _canonical(seq: list[int]) -> tuple[int, ...]:
     return min(rots)
 
 
-def _signature(loops: list[list[int]], label) -> tuple:
+def _signature(loops: list[list[int]], label: Callable[[int], int]) -> tuple[Any, ...]:
     return tuple(sorted(_canonical([label(n) for n in loop]) for loop in loops))
 
 
@@ -47,7 +47,7 @@ class _Side:
         self.neighbours = [sorted({n for loop in ls for n in loop if n >= 0}) for ls in self.loops]
 
 
-def _tie_break(a, b, u: int, cands: list[int], tol: Tolerances) -> int | None:
+def _tie_break(a: Part, b: Part, u: int, cands: list[int], tol: Tolerances) -> int | None:
     """Narrow candidate originals for updated face u by geometry; the survivor or None."""
     code_a, code_b = a.features.surfaces.code, b.features.surfaces.code
     c = [o for o in cands if code_a[o] == code_b[u]]
@@ -57,7 +57,7 @@ def _tie_break(a, b, u: int, cands: list[int], tol: Tolerances) -> int | None:
         if code_b[u] == surfaces.CYLINDER and par:
             ou, ax = b.features.face[u, F["origin"]], axis_u
 
-            def off(o):
+            def off(o: int) -> float:
                 d = a.features.face[o, F["origin"]] - ou
                 return float(np.linalg.norm(d - (d @ ax) * ax))
 
@@ -75,7 +75,7 @@ def _tie_break(a, b, u: int, cands: list[int], tol: Tolerances) -> int | None:
     return None
 
 
-def _propagate_faces(a, b, fmap: dict[int, int], tol: Tolerances) -> dict[int, float]:
+def _propagate_faces(a: Part, b: Part, fmap: dict[int, int], tol: Tolerances) -> dict[int, float]:
     """Grow ``fmap`` (updated -> original) in place; returns the share score of new matches."""
     A, B = _Side(a), _Side(b)
     inv = {o: u for u, o in fmap.items()}
@@ -85,10 +85,10 @@ def _propagate_faces(a, b, fmap: dict[int, int], tol: Tolerances) -> dict[int, f
         nb = B.neighbours[u]
         return sum(1 for n in nb if n in fmap) / len(nb) if nb else 0.0
 
-    def sig_b(u: int) -> tuple:
+    def sig_b(u: int) -> tuple[Any, ...]:
         return _signature(B.loops[u], lambda n: fmap.get(n, -1) if n >= 0 else -1)
 
-    def sig_a(o: int) -> tuple:
+    def sig_a(o: int) -> tuple[Any, ...]:
         return _signature(A.loops[o], lambda n: n if n in inv else -1)
 
     heap = [(-share(u), u) for u in range(b.graph.n_faces) if u not in fmap and share(u) > 0]
@@ -129,7 +129,7 @@ def _edges_between(part: Part) -> dict[tuple[int, int], list[int]]:
     return out
 
 
-def _propagate_edges(a, b, fmap: dict[int, int], emap: dict[int, int], tol: Tolerances) -> int:
+def _propagate_edges(a: Part, b: Part, fmap: dict[int, int], emap: dict[int, int], tol: Tolerances) -> int:
     between_a = _edges_between(a)
     inv = set(emap.values())
     added = 0
@@ -155,7 +155,7 @@ def _propagate_edges(a, b, fmap: dict[int, int], emap: dict[int, int], tol: Tole
     return added
 
 
-def _propagate_vertices(a, b, emap: dict[int, int], vmap: dict[int, int]) -> int:
+def _propagate_vertices(a: Part, b: Part, emap: dict[int, int], vmap: dict[int, int]) -> int:
     inv = set(vmap.values())
     added = 0
     for v in range(b.graph.n_vertices):

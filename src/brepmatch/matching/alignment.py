@@ -108,7 +108,7 @@ class Alignment:
         what = "given" if self.how == "given" else f"found; explains {self.explained}/{self.entities} faces and edges"
         return f"alignment {what}: original {rot}moved by ({t[0]:.4g}, {t[1]:.4g}, {t[2]:.4g}) mm"
 
-    def to_json(self) -> dict:
+    def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
             "matrix": _rows(self.matrix),
             "how": self.how,

@@ -36,16 +36,18 @@ from brepmatch.kernel.geometry import distance_to_surface
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features
+    from brepmatch.kernel.topology import ShapeIndex
     from brepmatch.loading.graph import EntityGraph
     from brepmatch.loading.part import Part
 
 
 class Placed(Protocol):
-    """What exact matching reads of a part: its entity graph and features (a
+    """What exact matching reads of a part: its entity graph, features and kernel handles (a
     :class:`~brepmatch.loading.part.Part`, or a part seen moved by a translation)."""
 
     graph: EntityGraph
     features: Features
+    index: ShapeIndex
 
 
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
@@ -110,7 +112,7 @@ def _parallel(d1: np.ndarray, d2: np.ndarray, tol: float) -> np.ndarray:
 def _vertex_fans(part: Placed) -> list[np.ndarray]:
     """Per vertex, the unit directions of the edges leaving it (degenerate edges left out)."""
     g, ef = part.graph, part.features.edge
-    fans: list[list] = [[] for _ in range(g.n_vertices)]
+    fans: list[list[np.ndarray]] = [[] for _ in range(g.n_vertices)]
     st, en = ef[:, E["start_tangent"]], ef[:, E["end_tangent"]]
     for e in np.flatnonzero(~g.edge_degenerate):
         v0, v1 = g.edge_vertices[e]
@@ -169,7 +171,7 @@ def match_edges(original: Placed, updated: Placed, tol: Tolerances) -> np.ndarra
 
 
 def same_surface(
-    original, updated, i: np.ndarray, j: np.ndarray, tol: Tolerances, shift: np.ndarray | None = None
+    original: Placed, updated: Placed, i: np.ndarray, j: np.ndarray, tol: Tolerances, shift: np.ndarray | None = None
 ) -> np.ndarray:
     """Row-wise: do faces i (original) and j (updated) lie on the same surface? (``shift``: the
     original's features are moved by it, its kernel faces are not.)"""
@@ -214,7 +216,7 @@ def _inside_samples(part: Placed, f: int, count: int = 9) -> np.ndarray:
 
 
 def _on_each_other(
-    original: Part, updated: Part, i: int, j: int, delta: float, shift: np.ndarray | None = None
+    original: Placed, updated: Placed, i: int, j: int, delta: float, shift: np.ndarray | None = None
 ) -> bool:
     """Free-form faces: do the inside samples of each lie on the other's surface? (A face's
     parametrisation can shift through a STEP round trip, so samples are not compared as such.)"""
@@ -290,8 +292,8 @@ def match_faces(
     return _accept(cand, ok, ca, cb)
 
 
-def _face_edge_sets(part: Placed) -> list[set]:
-    sets: list[set] = [set() for _ in range(part.graph.n_faces)]
+def _face_edge_sets(part: Placed) -> list[set[int]]:
+    sets: list[set[int]] = [set() for _ in range(part.graph.n_faces)]
     for f, e in zip(part.graph.coedge_face.tolist(), part.graph.coedge_edge.tolist()):
         sets[f].add(e)
     return sets

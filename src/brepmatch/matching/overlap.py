@@ -56,7 +56,7 @@ def _surface_keys(part: Part, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
     return key, code
 
 
-def _same_surface_pairs(a, b, tol, fa_idx, fb_idx) -> np.ndarray:
+def _same_surface_pairs(a: Part, b: Part, tol: Tolerances, fa_idx: np.ndarray, fb_idx: np.ndarray) -> np.ndarray:
     ka, ca = _surface_keys(a, tol)
     kb, cb = _surface_keys(b, tol)
     out = []
@@ -69,7 +69,7 @@ def _same_surface_pairs(a, b, tol, fa_idx, fb_idx) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros((0, 2), dtype=np.int64)
 
 
-def match_faces(a, b, tol: Tolerances, done_a: set, done_b: set) -> list[tuple[int, int, float]]:
+def match_faces(a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set[int]) -> list[tuple[int, int, float]]:
     free_a = np.array(sorted(set(range(a.graph.n_faces)) - done_a), dtype=np.int64)
     free_b = np.array(sorted(set(range(b.graph.n_faces)) - done_b), dtype=np.int64)
     cand = _same_surface_pairs(a, b, tol, free_a, free_b)
@@ -91,7 +91,7 @@ def match_faces(a, b, tol: Tolerances, done_a: set, done_b: set) -> list[tuple[i
     return scored
 
 
-def _curve_overlap(a, b, i: int, j: int, tol: Tolerances) -> float:
+def _curve_overlap(a: Part, b: Part, i: int, j: int, tol: Tolerances) -> float:
     """Shared length / shorter length for two edges on one curve, from their samples."""
     sa = a.features.edge_samples[i, :, :3].astype(float)
     sb = b.features.edge_samples[j, :, :3].astype(float)
@@ -115,7 +115,7 @@ def _curve_overlap(a, b, i: int, j: int, tol: Tolerances) -> float:
     return float(np.mean(dist <= sag + tol.delta))
 
 
-def match_edges(a, b, tol: Tolerances, done_a: set, done_b: set) -> list[tuple[int, int, float]]:
+def match_edges(a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set[int]) -> list[tuple[int, int, float]]:
     ea, eb = a.features.edge, b.features.edge
     ca, cb = a.features.edges.curves.code, b.features.edges.curves.code
     free_a = np.array(sorted(set(range(a.graph.n_edges)) - done_a), dtype=np.int64)
@@ -129,7 +129,7 @@ def match_edges(a, b, tol: Tolerances, done_a: set, done_b: set) -> list[tuple[i
             continue
         if code in (surfaces.LINE, surfaces.CIRCLE, surfaces.ELLIPSE):
 
-            def key(e, idx, code=code):
+            def key(e: np.ndarray, idx: np.ndarray, code: int = code) -> np.ndarray:
                 ax, og = e[idx][:, E["axis"]], e[idx][:, E["origin"]]
                 if code == surfaces.LINE:
                     og = og - np.einsum("ki,ki->k", og, ax)[:, None] * ax  # foot from the origin

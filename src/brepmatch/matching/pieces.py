@@ -40,7 +40,7 @@ def _inside_box(box_a: np.ndarray, box_b: np.ndarray, delta: float, slack: float
     return (lo & hi).all(axis=2)
 
 
-def _same_curve(a, b, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+def _same_curve(a: Part, b: Part, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
     """Row-wise: does edge j of ``b`` lie on edge i of ``a``'s line or circle?"""
     ea, eb = a.features.edge, b.features.edge
     ca, cb = a.features.edges.curves.code, b.features.edges.curves.code
@@ -70,12 +70,12 @@ def _rows(part: Part, kind: str) -> np.ndarray:
     return part.features.face if kind == "faces" else part.features.edge
 
 
-def _on(kind: str, a, b, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
+def _on(kind: str, a: Part, b: Part, i: np.ndarray, j: np.ndarray, tol: Tolerances) -> np.ndarray:
     """Row-wise: does entity j of ``b`` lie on entity i of ``a``'s surface or curve?"""
     return same_surface(a, b, i, j, tol) if kind == "faces" else _same_curve(a, b, i, j, tol)
 
 
-def _within(kind: str, a, b, i: int, j: int, tol: Tolerances) -> bool:
+def _within(kind: str, a: Part, b: Part, i: int, j: int, tol: Tolerances) -> bool:
     """Does piece j of ``b`` lie inside whole i of ``a`` (the ``inside`` rule)?"""
     if kind == "edges":
         line = a.features.edges.curves.code[i] == surfaces.LINE
@@ -85,7 +85,7 @@ def _within(kind: str, a, b, i: int, j: int, tol: Tolerances) -> bool:
     return len(pts) > 0 and bool(inside_face(a.index.faces[i], pts, tol.delta).all())
 
 
-def _candidates(kind: str, a, b, free_b: np.ndarray, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
+def _candidates(kind: str, a: Part, b: Part, free_b: np.ndarray, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
     """(wholes, pieces): pairs with the piece free, inside the whole's box, on its geometry, and
     near no other whole."""
     box = F["bbox"] if kind == "faces" else E["bbox"]
@@ -98,7 +98,7 @@ def _candidates(kind: str, a, b, free_b: np.ndarray, tol: Tolerances) -> tuple[n
     return i[keep], j[keep]
 
 
-def groups(kind: str, a, b, partner: dict[int, int], taken_b: set[int], tol: Tolerances) -> list[Group]:
+def groups(kind: str, a: Part, b: Part, partner: dict[int, int], taken_b: set[int], tol: Tolerances) -> list[Group]:
     """Wholes of ``a`` with their pieces in ``b`` (see the module). ``partner``: the whole's
     current match in ``b``; ``taken_b``: entities of ``b`` already matched (not pieces)."""
     free_b = np.array([u for u in range(len(_rows(b, kind))) if u not in taken_b], dtype=np.int64)

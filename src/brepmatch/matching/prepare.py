@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
 
-def aligned(original: Part, updated: Part, align: bool | Alignment = True):
+def aligned(original: Part, updated: Part, align: bool | Alignment = True) -> tuple[Part, Part, Alignment]:
     """(original, updated as matched, alignment). The alignment's motion carries the original
     onto the updated part (registered when ``align`` is True, :mod:`brepmatch.matching.registration`;
     given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,
@@ -37,7 +37,7 @@ def aligned(original: Part, updated: Part, align: bool | Alignment = True):
 
 
 def with_regions(
-    original, updated, alignment: Alignment, seeds: Matches | None, delta: float | None = None
+    original: Part, updated: Part, alignment: Alignment, seeds: Matches | None, delta: float | None = None
 ) -> Matches | None:
     """``seeds`` plus the matches of the regions the registration found moved rigidly apart
     from its motion (``alignment.regions``), each under its translation relative to the motion

@@ -11,18 +11,20 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
-from brepmatch.vocabulary import CHANGES, KINDS, Change
+from brepmatch.vocabulary import CHANGES, KINDS, Change, Kind
 from brepmatch.matching.alignment import from_json as alignment_from_json
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
+#: entity counts per type of the original and the updated part
+Counts = tuple[dict[str, int], dict[str, int]]
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
 VERSION = 2
@@ -125,7 +127,7 @@ class Matches:
         return lines
 
 
-def _entry(m: Match) -> dict:
+def _entry(m: Match) -> dict[str, Any]:
     d = {"original": int(m.original), "updated": int(m.updated), "score": round(float(m.score), 6), "source": m.source}
     if m.change is not None:
         d["change"] = m.change
@@ -136,7 +138,9 @@ def _entry(m: Match) -> dict:
     return d
 
 
-def summary_counts(matches: Matches, counts_original: dict[str, int], counts_updated: dict[str, int]) -> dict:
+def summary_counts(
+    matches: Matches, counts_original: dict[str, int], counts_updated: dict[str, int]
+) -> dict[Kind, dict[str, int]]:
     """Per entity type: matches, their changes, splits and merges, added and removed entities."""
     out = {}
     for kind in KINDS:
@@ -152,7 +156,7 @@ def summary_counts(matches: Matches, counts_original: dict[str, int], counts_upd
     return out
 
 
-def part_header(part: Part) -> dict:
+def part_header(part: Part) -> dict[str, Any]:
     """The ``original``/``updated`` block of a matches file for a loaded part."""
     c = part.counts()
     head = {
@@ -167,7 +171,7 @@ def part_header(part: Part) -> dict:
     return head
 
 
-def to_json(matches: Matches, original: Part, updated: Part) -> dict:
+def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
     """The matches file (version :data:`VERSION`) for two loaded parts."""
     m = matches.sorted()
     out = {
@@ -191,7 +195,7 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict:
     return out
 
 
-def validate(data: dict) -> None:
+def validate(data: dict[str, Any]) -> None:
     """Check a matches dict against the JSON Schema (``SCHEMA_PATH``); ValueError names the
     first violation. Needs the ``jsonschema`` package (a test dependency)."""
     # a test dependency: the schema is checked only under BREPMATCH_CHECK_SCHEMA
@@ -205,7 +209,7 @@ def validate(data: dict) -> None:
         raise ValueError(f"matches file does not follow its schema at {where}: {exc.message}") from None
 
 
-def write_json_atomic(data: dict, path: str | os.PathLike[str]) -> None:
+def write_json_atomic(data: dict[str, Any], path: str | os.PathLike[str]) -> None:
     """Write JSON so that ``path`` either keeps its old content or gets the whole new one."""
     write_bytes_atomic((json.dumps(data, indent=1) + "\n").encode(), path)
 
@@ -215,7 +219,7 @@ def write_bytes_atomic(data: bytes, path: str | os.PathLike[str]) -> None:
     write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
-def write_atomic(path: str | os.PathLike[str], write, suffix: str = "") -> None:
+def write_atomic(path: str | os.PathLike[str], write: Callable[[str], object], suffix: str = "") -> None:
     """Call ``write(tmp)`` for a temporary file beside ``path`` (ending in ``suffix``, for
     writers that choose the format by it), then put it in ``path``'s place: ``path`` keeps its
     old content unless ``write`` finished."""
@@ -234,7 +238,7 @@ def write_atomic(path: str | os.PathLike[str], write, suffix: str = "") -> None:
         raise
 
 
-def from_json(data: dict, name: str = "matches", counts: tuple[dict, dict] | None = None) -> Matches:
+def from_json(data: dict[str, Any], name: str = "matches", counts: Counts | None = None) -> Matches:
     """Parse a matches (or truth, or seeds) dict; check types, ranges and one-to-one.
 
     ``counts`` (original, updated entity counts) bounds the indices when given.
@@ -285,7 +289,9 @@ def _parse_entry(r: Any, kind: str, name: str, method: str) -> Match:
     return Match(o, u, score, str(r.get("source", method)), also, merged, change)
 
 
-def read_for_parts(path: str | os.PathLike[str], original: Part, updated: Part) -> tuple[Matches, dict, list[str]]:
+def read_for_parts(
+    path: str | os.PathLike[str], original: Part, updated: Part
+) -> tuple[Matches, dict[str, Any], list[str]]:
     """Read a matches or seeds file made for these two loaded parts: (matches, raw dict, notes).
 
     The file's ``sha256`` headers are checked first, then the entity counts they carry, then
@@ -312,7 +318,7 @@ def read_for_parts(path: str | os.PathLike[str], original: Part, updated: Part) 
     return from_json(data, name, (original.counts(), updated.counts())), data, notes
 
 
-def _load_json(path: str | os.PathLike[str]) -> dict:
+def _load_json(path: str | os.PathLike[str]) -> dict[str, Any]:
     try:
         with open(path) as fh:
             return json.load(fh)
@@ -322,7 +328,7 @@ def _load_json(path: str | os.PathLike[str]) -> dict:
         raise BadInputError(f"not a JSON matches file ({exc})", str(path)) from None
 
 
-def read_json(path: str | os.PathLike[str], counts: tuple[dict, dict] | None = None) -> tuple[Matches, dict]:
+def read_json(path: str | os.PathLike[str], counts: Counts | None = None) -> tuple[Matches, dict[str, Any]]:
     """Read a matches file; returns the matches and the raw dict (for its headers). For a file
     meant for two loaded parts use :func:`read_for_parts`, which checks the hashes first."""
     data = _load_json(path)

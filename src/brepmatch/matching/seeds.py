@@ -31,7 +31,7 @@ def merge_seeds(seeds: Matches | None, found: Matches) -> Matches:
     return out
 
 
-def seeded_base(original: Part, updated: Part, seeds, delta) -> Matches:
+def seeded_base(original: Part, updated: Part, seeds: Matches | None, delta: float | None) -> Matches:
     """Exact matches with the seeds put first (seeds win any conflict)."""
     return merge_seeds(seeds, exact_match(original, updated, delta=delta))
 

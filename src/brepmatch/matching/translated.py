@@ -7,7 +7,7 @@ import numpy as np
 
 from brepmatch.features import layout
 from brepmatch.features.frame import Frame
-from brepmatch.matching.exact import Tolerances, match_edges, match_faces, match_vertices
+from brepmatch.matching.exact import Placed, Tolerances, match_edges, match_faces, match_vertices
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import KINDS, Match, Matches
 from brepmatch.vocabulary import Kind
@@ -68,7 +68,7 @@ def _free(n: int, used: set[int]) -> np.ndarray:
 
 
 def vote_translation(
-    original, updated, free_a: np.ndarray, free_b: np.ndarray, tol: Tolerances
+    original: Placed, updated: Placed, free_a: np.ndarray, free_b: np.ndarray, tol: Tolerances
 ) -> tuple[np.ndarray | None, int, int]:
     """(t, support, rival support): the translation the unsettled look-alike faces agree on
     (None when fewer than ``MIN_SUPPORT`` vote for one), the number of distinct updated faces
@@ -78,7 +78,7 @@ def vote_translation(
     if len(ia) == 0 or len(ib) == 0:
         return None, 0, 0
 
-    def size(fm, idx):
+    def size(fm: np.ndarray, idx: np.ndarray) -> np.ndarray:
         return np.log(np.maximum(np.c_[fm[idx, F["area"]][:, 0], fm[idx, F["perimeter"]][:, 0]], 1e-30))
 
     cand = grid_pairs(size(fa, ia), size(fb, ib), SIZE_RTOL)
