@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any, Callable
+
 import hashlib
 import os
 import time
@@ -46,14 +48,14 @@ class Part:
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     #: per entity type, one dict of file attributes per entity (XT ``BTI/ExportId`` ...), or None
-    attributes: dict[str, list[dict]] | None = None
+    attributes: dict[str, list[dict[str, Any]]] | None = None
 
     @property
     def solids(self) -> int:
         return self.index.solids
 
     @property
-    def shape(self):
+    def shape(self) -> Any:
         """The kernel shape (TopoDS_Shape)."""
         return self.index.shape
 
@@ -65,7 +67,7 @@ class Part:
         b = self.features.bbox()
         return float(np.linalg.norm(b[3:] - b[:3]))
 
-    def describe(self) -> dict:
+    def describe(self) -> dict[str, Any]:
         """The SPEC ``inspect --json`` form (plus graph details: loops, convexity, incidences)."""
         faces, edges = _face_items(self), _edge_items(self)
         # geometry recognised as analytic says what it was written as
@@ -98,11 +100,11 @@ class Part:
         }
 
 
-def _rounded(a) -> list[float]:
+def _rounded(a: np.ndarray) -> list[float]:
     return [round(float(x), 9) for x in a]
 
 
-def _face_items(part: Part) -> list[dict]:
+def _face_items(part: Part) -> list[dict[str, Any]]:
     """``inspect --json``'s face entries (mm, mm²)."""
     f, F, code = part.features.face, layout.FACE, part.features.surfaces.code
     face_edges: list[list[int]] = [[] for _ in range(part.graph.n_faces)]
@@ -124,7 +126,7 @@ def _face_items(part: Part) -> list[dict]:
     ]
 
 
-def _edge_items(part: Part) -> list[dict]:
+def _edge_items(part: Part) -> list[dict[str, Any]]:
     """``inspect --json``'s edge entries (mm)."""
     e, E, g, ccode = part.features.edge, layout.EDGE, part.graph, part.features.edges.curves.code
     return [
@@ -178,13 +180,13 @@ def check_in_range(feats: Features, path: str | None) -> None:
         )
 
 
-def graph_and_features(shape, path: str | None = None) -> tuple:
+def graph_and_features(shape: Any, path: str | None = None) -> tuple[EntityGraph, Features]:
     """(entity graph, features) of a shape: the kernel pass over every entity. Refuses a shape
     with no faces, or with geometry out of range, in one line (:class:`BadInputError`)."""
     return _analysed(shape, path)[1:]
 
 
-def _analysed(shape, path: str | None) -> tuple[ShapeIndex, EntityGraph, Features]:
+def _analysed(shape: Any, path: str | None) -> tuple[ShapeIndex, EntityGraph, Features]:
     index, raw = extract(shape)
     if len(index.faces) == 0:
         what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
@@ -195,11 +197,11 @@ def _analysed(shape, path: str | None) -> tuple[ShapeIndex, EntityGraph, Feature
     return index, graph, feats
 
 
-def _in_child(path: str):
+def _in_child(path: str) -> Callable[[Any], tuple[Any, ...]]:
     """What the reading child computes after the read: ("ok", graph, features, seconds) or
     ("bad", message) for a shape refused as such."""
 
-    def run(shape):
+    def run(shape: Any) -> tuple[Any, ...]:
         t = time.perf_counter()
         try:
             graph, feats = graph_and_features(shape)
@@ -211,12 +213,12 @@ def _in_child(path: str):
 
 
 def from_shape(
-    shape,
+    shape: Any,
     path: str = "<shape>",
     sha256: str = "",
     fmt: str = "shape",
     warnings: list[str] | None = None,
-    derived: tuple | None = None,
+    derived: tuple[Any, ...] | None = None,
 ) -> Part:
     """Build a :class:`Part` from a kernel shape already in memory (tests, the generator).
     ``derived``: its graph and features already computed (by :func:`load`'s reading child)."""

@@ -44,7 +44,7 @@ class ReadResult:
     warnings: list[str] = field(default_factory=list)
     #: per entity type, one dict per entity in index order (STEP names, colours and layers; XT
     #: attributes; None for other formats)
-    attributes: dict[str, list[dict]] | None = None
+    attributes: dict[str, list[dict[str, Any]]] | None = None
     #: what ``then`` returned for the shape, computed in the reading child (None without it)
     derived: Any = None
 
@@ -92,7 +92,7 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
     return p, fmt
 
 
-def _read_xt(path: str) -> tuple[object, dict, list[str]]:
+def _read_xt(path: str) -> tuple[object, dict[str, Any], list[str]]:
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError
     from brepmatch.loading.xt.read import XtReadError, read_xt_text
@@ -105,7 +105,7 @@ def _read_xt(path: str) -> tuple[object, dict, list[str]]:
     return got.shape, got.attributes, got.notes
 
 
-def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
+def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[str]]:
     """(shape, attributes or None, notes) in this process: STEP through XDE (names, colours and
     layers), XT through our reader (its attributes), the rest through the plain readers."""
     # the kernel loads only for a file that passed the checks above
@@ -124,7 +124,7 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict | None, list[str]]:
     return shape, None, notes
 
 
-def _child(path: str, fmt: str, out: str, then=None) -> tuple:
+def _child(path: str, fmt: str, out: str, then: Callable[[object], object] | None = None) -> tuple[Any, ...]:
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError, write_bin
 

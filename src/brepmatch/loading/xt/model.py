@@ -10,7 +10,7 @@ XT lengths are metres; every length here is converted to millimetres.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -23,7 +23,7 @@ MM = 1000.0
 @dataclass
 class XtFace:
     node: int
-    surface: dict
+    surface: dict[str, Any]
     reversed: bool
     #: loops, each a list of (edge node, forward?) in loop order
     loops: list[list[tuple[int, bool]]]
@@ -32,7 +32,7 @@ class XtFace:
 @dataclass
 class XtEdge:
     node: int
-    curve: dict | None
+    curve: dict[str, Any] | None
     start: int | None  # vertex node; None for a ring edge with no vertex
     end: int | None
 
@@ -53,13 +53,13 @@ class XtBody:
         return {"faces": len(self.faces), "edges": len(self.edges), "vertices": len(self.vertices)}
 
 
-def _v(x) -> np.ndarray:
+def _v(x: Any) -> np.ndarray:
     if any(c is None for c in x):
         raise XtFormatError("unset vector in geometry")
     return np.array(x, dtype=float)
 
 
-def _nurbs_curve(x: XtFile, n: Node, dim_space: int) -> dict:
+def _nurbs_curve(x: XtFile, n: Node, dim_space: int) -> dict[str, Any]:
     verts = np.array(x.node(n["bspline_vertices"], expect="BSPLINE_VERTICES")["vertices"], dtype=float)
     vdim = int(n["vertex_dim"])
     rational = bool(n["rational"])
@@ -84,7 +84,7 @@ def _nurbs_curve(x: XtFile, n: Node, dim_space: int) -> dict:
     }
 
 
-def _nurbs_surface(x: XtFile, n: Node) -> dict:
+def _nurbs_surface(x: XtFile, n: Node) -> dict[str, Any]:
     verts = np.array(x.node(n["bspline_vertices"], expect="BSPLINE_VERTICES")["vertices"], dtype=float)
     vdim = int(n["vertex_dim"])
     nu, nv = int(n["n_u_vertices"]), int(n["n_v_vertices"])
@@ -111,10 +111,10 @@ def _nurbs_surface(x: XtFile, n: Node) -> dict:
     }
 
 
-def curve_record(x: XtFile, index: int) -> dict:
+def curve_record(x: XtFile, index: int) -> dict[str, Any]:
     """A curve node as a plain record in mm, in its natural direction, with ``reversed``."""
     n = x.node(index)
-    rec: dict
+    rec: dict[str, Any]
     if n.name == "LINE":
         rec = {"kind": "line", "point": _v(n["pvec"]) * MM, "direction": _v(n["direction"])}
     elif n.name == "CIRCLE":
@@ -181,7 +181,7 @@ def _limit_point(x: XtFile, index: int) -> np.ndarray | None:
     return np.array(h[0], dtype=float) * MM if h else None
 
 
-def _frame(n: Node, at: str) -> dict:
+def _frame(n: Node, at: str) -> dict[str, Any]:
     """A placed analytic surface's frame: its point (mm), axis and x axis."""
     return {at: _v(n["pvec" if at == "point" else "centre"]) * MM, "axis": _v(n["axis"]), "x_axis": _v(n["x_axis"])}
 
@@ -194,7 +194,7 @@ def _constant_blend(n: Node) -> bool:
 
 
 #: surface node name -> its record (mm) without ``reversed`` and ``type``
-_SURFACES: dict[str, Callable[[XtFile, Node], dict]] = {
+_SURFACES: dict[str, Callable[[XtFile, Node], dict[str, Any]]] = {
     "PLANE": lambda x, n: {
         "kind": "plane",
         "point": _v(n["pvec"]) * MM,
@@ -237,7 +237,7 @@ _SURFACES: dict[str, Callable[[XtFile, Node], dict]] = {
 }
 
 
-def surface_record(x: XtFile, index: int) -> dict:
+def surface_record(x: XtFile, index: int) -> dict[str, Any]:
     """A surface node as a plain record in mm, with ``reversed`` from its sense. Other
     procedural blends (variable radius, BLEND_BOUND) and the rest are ``unsupported``: rebuilt
     from their boundary."""
@@ -253,7 +253,7 @@ def _fin_start(x: XtFile, fin: Node) -> int | None:
     return back["vertex"] or None
 
 
-def _string_of(x: XtFile, index: int):
+def _string_of(x: XtFile, index: int) -> Any:
     n = x.node(index)
     if n.name == "CHAR_VALUES":
         return n["values"]
@@ -329,7 +329,7 @@ def body(x: XtFile) -> XtBody:
     return XtBody(faces, edges, vertices, vtol, attributes(x), isolated)
 
 
-def _add_vertex(x: XtFile, v: int, vertices: dict, vtol: dict) -> None:
+def _add_vertex(x: XtFile, v: int, vertices: dict[int, Any], vtol: dict[int, Any]) -> None:
     if v not in vertices:
         vn = x.node(v, expect="VERTEX")
         vertices[v] = _v(x.node(vn["point"], expect="POINT")["pvec"]) * MM
@@ -337,7 +337,7 @@ def _add_vertex(x: XtFile, v: int, vertices: dict, vtol: dict) -> None:
         vtol[v] = float(tol) * MM if tol is not None else 0.0
 
 
-def _add_edge(x: XtFile, index: int, edges: dict, vertices: dict, vtol: dict) -> None:
+def _add_edge(x: XtFile, index: int, edges: dict[int, Any], vertices: dict[int, Any], vtol: dict[int, Any]) -> None:
     if index in edges:
         return
     e = x.node(index, expect="EDGE")

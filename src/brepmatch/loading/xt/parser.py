@@ -18,7 +18,7 @@ append a new field (name, pointer class, element count and, for non-pointers, a 
 
 from __future__ import annotations
 
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import re
 from dataclasses import dataclass, field
@@ -41,10 +41,10 @@ class Node:
     index: int
     fields: dict[str, object]
 
-    def __getitem__(self, key: str):
+    def __getitem__(self, key: str) -> Any:
         return self.fields[key]
 
-    def get(self, key: str, default=None):
+    def get(self, key: str, default: Any = None) -> Any:
         return self.fields.get(key, default)
 
 
@@ -147,7 +147,7 @@ class _Cursor:
         return self.chars(k)
 
 
-def _read_value(cur: _Cursor, code: str):
+def _read_value(cur: _Cursor, code: str) -> Any:
     if code in CHARS:
         c = cur.char()
         if code == "l":
@@ -165,7 +165,7 @@ def _read_value(cur: _Cursor, code: str):
     return cur.integer()
 
 
-def _read_field(cur: _Cursor, f: Field, length: int | None):
+def _read_field(cur: _Cursor, f: Field, length: int | None) -> Any:
     count = length if f.count == -1 else f.count
     if f.type == "c" and f.count == -1:
         return cur.chars(count or 0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from dataclasses import dataclass, field
 
 from brepmatch.kernel import xt_build
@@ -23,7 +25,7 @@ class XtRead:
     """The solid, per-entity attributes by entity type (aligned with entity indices), notes."""
 
     shape: object
-    attributes: dict[str, list[dict]]
+    attributes: dict[str, list[dict[str, Any]]]
     xt_counts: dict[str, int]
     notes: list[str] = field(default_factory=list)
     #: XT node index of each entity (None where the kernel added it: seams, ring vertices;
@@ -31,7 +33,7 @@ class XtRead:
     nodes: dict[str, list[int | None]] = field(default_factory=dict)
 
 
-def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -> None:
+def _match_by_edges(xb: Any, col: list[Any], faces: list[Any], edges: list[Any], edge_nodes: list[Any]) -> None:
     """Faces a repair rebuilt (a seam added): the XT face with the same traced boundary edges."""
 
     edge_pos = positions_in(edges)
@@ -53,7 +55,7 @@ def _match_by_edges(xb, col: list, faces: list, edges: list, edge_nodes: list) -
             placed.add(best)
 
 
-def _match_replaced(built, table: dict, col: list, entities: list) -> None:
+def _match_replaced(built: Any, table: dict[Any, Any], col: list[Any], entities: list[Any]) -> None:
     """Entities a repair replaced: pair each with the free entity nearest its first centre."""
 
     placed = {node for node in col if node is not None}
