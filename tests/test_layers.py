@@ -113,3 +113,13 @@ def test_every_import_inside_a_function_says_why():
             if "#" not in lines[s.lineno - 1] and not lines[k - 1].lstrip().startswith("#"):
                 silent.append(f"{_module(path)}:{s.lineno}")
     assert silent == []
+
+
+def test_no_function_is_longer_than_sixty_lines():
+    """Functions short enough to read at a glance (docstring and signature included)."""
+    long = []
+    for path in SRC.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno >= 60:
+                long.append(f"{_module(path)}.{node.name}: {node.end_lineno - node.lineno + 1} lines")
+    assert long == []
