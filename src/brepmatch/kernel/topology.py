@@ -16,6 +16,7 @@ one at the first parameter. A coedge is ``reversed`` when it runs against that d
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from OCP.BRep import BRep_Tool
@@ -84,13 +85,21 @@ def _edges_in_order(wire, face: TopoDS_Face) -> list:
     return walked if len(walked) == len(listed) else listed
 
 
-def entity_lists(shape: TopoDS_Shape) -> tuple[list, list, list]:
+class EntityLists(NamedTuple):
+    """A shape's faces, edges and vertices (kernel handles) in index order."""
+
+    faces: list
+    edges: list
+    vertices: list
+
+
+def entity_lists(shape: TopoDS_Shape) -> EntityLists:
     """Faces, edges and vertices of ``shape`` in index order (the order every part uses)."""
     return _lists(_map(shape, TopAbs_FACE), _map(shape, TopAbs_EDGE), _map(shape, TopAbs_VERTEX))
 
 
-def _lists(fmap, emap, vmap) -> tuple[list, list, list]:
-    return (
+def _lists(fmap, emap, vmap) -> EntityLists:
+    return EntityLists(
         [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],
         [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)],
         [TopoDS.Vertex(vmap.FindKey(i)) for i in range(1, vmap.Extent() + 1)],

@@ -3,7 +3,7 @@ updated part) with the seeds of the regions that moved rigidly apart."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -20,7 +20,15 @@ if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
 
-def aligned(original: Part, updated: Part, align: bool | Alignment = True) -> tuple[Part, Part, Alignment]:
+class AlignedPair(NamedTuple):
+    """A pair as matched: the original, the updated part in the original's frame, and how."""
+
+    original: Part
+    updated: Part
+    alignment: Alignment
+
+
+def aligned(original: Part, updated: Part, align: bool | Alignment = True) -> AlignedPair:
     """(original, updated as matched, alignment). The alignment's motion carries the original
     onto the updated part (registered when ``align`` is True, :mod:`brepmatch.matching.registration`;
     given as an :class:`Alignment`; none when False). Its inverse is put on the updated part,
@@ -33,7 +41,7 @@ def aligned(original: Part, updated: Part, align: bool | Alignment = True) -> tu
         alignment = register(original, updated) if align else Alignment.identity("off")
     if alignment.applied:
         updated = placed(updated, np.linalg.inv(alignment.matrix))
-    return original, updated, alignment
+    return AlignedPair(original, updated, alignment)
 
 
 def with_regions(

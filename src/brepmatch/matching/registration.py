@@ -93,6 +93,13 @@ class Looks:
     tol: float  # mm
 
 
+class Rigid(NamedTuple):
+    """A rigid motion x' = rotation @ x + translation (mm)."""
+
+    rotation: np.ndarray  # (3, 3)
+    translation: np.ndarray  # (3,)
+
+
 class Described(NamedTuple):
     """Frame-free descriptors of a part's faces then edges, and where each lies."""
 
@@ -177,7 +184,7 @@ def _axes(part: Part) -> np.ndarray:
     return ax
 
 
-def kabsch(p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def kabsch(p: np.ndarray, q: np.ndarray) -> Rigid:
     """Least-squares rotations R (…, 3, 3) and translations t (…, 3) with R p + t ≈ q, for
     point sets p, q (…, n, 3) in corresponding order (n ≥ 3, not all on one line)."""
     cp, cq = p.mean(axis=-2, keepdims=True), q.mean(axis=-2, keepdims=True)
@@ -188,7 +195,7 @@ def kabsch(p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fix[..., -1] = np.where(d == 0, 1.0, d)
     r = np.swapaxes(vt, -1, -2) @ (fix[..., :, None] * np.swapaxes(u, -1, -2))
     t = cq[..., 0, :] - np.einsum("...ij,...j->...i", r, cp[..., 0, :])
-    return r, t
+    return Rigid(r, t)
 
 
 def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

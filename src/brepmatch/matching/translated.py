@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -67,23 +67,32 @@ def _free(n: int, used: set[int]) -> np.ndarray:
     return mask
 
 
+class Vote(NamedTuple):
+    """The translation the unsettled look-alike faces agree on (None when too few vote for one),
+    how many distinct updated faces vote for it, and the most for any cell not next to it."""
+
+    translation: np.ndarray | None  # (3,) mm
+    support: int
+    rival: int
+
+
 def vote_translation(
     original: Placed, updated: Placed, free_a: np.ndarray, free_b: np.ndarray, tol: Tolerances
-) -> tuple[np.ndarray | None, int, int]:
+) -> Vote:
     """(t, support, rival support): the translation the unsettled look-alike faces agree on
     (None when fewer than ``MIN_SUPPORT`` vote for one), the number of distinct updated faces
     voting for it and the most for any cell not next to it."""
     fa, fb = original.features.face, updated.features.face
     ia, ib = np.flatnonzero(free_a), np.flatnonzero(free_b)
     if len(ia) == 0 or len(ib) == 0:
-        return None, 0, 0
+        return Vote(None, 0, 0)
 
     def size(fm: np.ndarray, idx: np.ndarray) -> np.ndarray:
         return np.log(np.maximum(np.c_[fm[idx, F["area"]][:, 0], fm[idx, F["perimeter"]][:, 0]], 1e-30))
 
     cand = grid_pairs(size(fa, ia), size(fb, ib), SIZE_RTOL)
     if len(cand) == 0 or len(cand) > MAX_LOOKALIKES:
-        return None, 0, 0
+        return Vote(None, 0, 0)
     i, j = ia[cand[:, 0]], ib[cand[:, 1]]
     sa, sb = original.features.surfaces.code, updated.features.surfaces.code
     ok = (sa[i] == sb[j]) & (fa[i, F["loops"]] == fb[j, F["loops"]])[:, 0]
@@ -93,7 +102,7 @@ def vote_translation(
     moving = np.linalg.norm(d, axis=1) > tol.delta
     i, j, d = i[moving], j[moving], d[moving]
     if len(d) == 0:
-        return None, 0, 0
+        return Vote(None, 0, 0)
     side = VOTE_CELL * tol.delta
     cell = np.floor(d / side).astype(np.int64)
     keys, inv = np.unique(cell, axis=0, return_inverse=True)
@@ -106,8 +115,8 @@ def vote_translation(
     n_best = len(np.unique(j[pooled]))
     rival = int(support[~near].max()) if (~near).any() else 0
     if n_best < MIN_SUPPORT:
-        return None, n_best, rival
-    return d[pooled].mean(axis=0), n_best, rival
+        return Vote(None, n_best, rival)
+    return Vote(d[pooled].mean(axis=0), n_best, rival)
 
 
 def translated_match(original: Part, updated: Part, base: Matches, delta: float | None = None) -> Matches:
