@@ -21,6 +21,8 @@ from torch import nn
 
 from brepmatch.features import layout
 from brepmatch.inference import conditioner as np_graph
+from brepmatch.inference.encoder import edge_vertex_incidences as np_edge_vertex_incidences
+from brepmatch.inference.scorer import same_kind_neighbours as np_same_kind_neighbours
 from brepmatch.inference.conditioner import offsets
 from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
@@ -33,12 +35,10 @@ def mlp(i: int, h: int, o: int) -> nn.Sequential:
 
 
 def edge_vertex_incidences(p: PartTensors) -> tuple[torch.Tensor, torch.Tensor]:
-    """(edge, vertex) index pairs of a part's edge ends, missing ends (-1) left out."""
-    ev = p.edge_vertices
-    e = torch.arange(ev.shape[0]).repeat_interleave(2)
-    v = ev.reshape(-1)
-    ok = v >= 0
-    return e[ok], v[ok]
+    """(edge, vertex) index pairs of a part's edge ends, missing ends (-1) left out (see
+    :func:`brepmatch.inference.encoder.edge_vertex_incidences`)."""
+    e, v = np_edge_vertex_incidences(p.arrays())
+    return torch.from_numpy(e), torch.from_numpy(v)
 
 
 class GridCNN(nn.Module):
@@ -216,33 +216,12 @@ class Conditioner(nn.Module):
 
 
 def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
-    """(2, k) directed pairs of distinct neighbours of one kind: faces sharing an edge, edges
-    sharing a vertex, vertices sharing an edge. Cached on ``p``."""
+    """(2, k) directed pairs of distinct neighbours of one kind (see
+    :func:`brepmatch.inference.scorer.same_kind_neighbours`). Cached on ``p``."""
     cache = p.__dict__.setdefault("_neighbours", {})
-    if kind in cache:
-        return cache[kind]
-    ev = p.edge_vertices
-    if kind == "faces":
-        pairs = p.face_adjacency.T
-    elif kind == "vertices":
-        pairs = ev[(ev >= 0).all(dim=1)].T
-    else:  # edges sharing a vertex: join the (edge, vertex) incidences on the vertex
-        e, v = edge_vertex_incidences(p)
-        order = torch.argsort(v, stable=True)
-        e, v = e[order], v[order]
-        starts = torch.searchsorted(v, v, right=False)
-        ends = torch.searchsorted(v, v, right=True)
-        reps = ends - starts
-        src = e.repeat_interleave(reps)
-        idx = torch.repeat_interleave(starts, reps) + (
-            torch.arange(int(reps.sum())) - torch.repeat_interleave(torch.cumsum(reps, 0) - reps, reps)
-        )
-        pairs = torch.stack([src, e[idx]])
-    pairs = torch.cat([pairs, pairs.flip(0)], dim=1) if pairs.numel() else pairs.reshape(2, 0)
-    pairs = pairs[:, pairs[0] != pairs[1]]
-    out = torch.unique(pairs, dim=1) if pairs.numel() else pairs.reshape(2, 0).to(torch.int64)
-    cache[kind] = out
-    return out
+    if kind not in cache:
+        cache[kind] = torch.from_numpy(np_same_kind_neighbours(p.arrays(), kind))
+    return cache[kind]
 
 
 def _mean_shift(nbr: torch.Tensor, disp: torch.Tensor, has: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:
