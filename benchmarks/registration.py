@@ -21,7 +21,14 @@ method on each variant of the updated part, scored against the pair's truth:
 
 Results are cached per pair in ``--out`` (rerun to resume).
 
-    python benchmarks/registration.py [--dataset data/complete] [--split test] [--per-part 2] [--workers 2]
+    python benchmarks/registration.py [--dataset data/complete [--dataset data/proc-complete]] [--split test]
+        [--per-part 2] [--workers 2]
+
+Issue 17's check, on every held-out part there is (the corpus's 34 usable test parts and 40
+procedural test parts made with the same edits):
+
+    brepmatch generate --procedural 400 --shapes all --recipe complete --splits test --out data/proc-complete
+    python benchmarks/registration.py --dataset data/complete --dataset data/proc-complete
 """
 
 from __future__ import annotations
@@ -151,6 +158,7 @@ def run_pair(job: tuple[str, int]) -> dict:
             "counts": _score(pred, t, part.counts(), s, split),
             "seconds": time.perf_counter() - t0,
             "alignment": pred.alignment.how if pred.alignment else None,
+            "by": pred.alignment.by if pred.alignment else None,
         }
     return out
 
@@ -245,38 +253,60 @@ def timing(revisions: Path) -> None:
     )
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--revisions", default=str(ROOT.parent / "shared" / "revisions"))
-    ap.add_argument("--dataset", default=str(ROOT / "data" / "complete"))
-    ap.add_argument("--split", default="test")
-    ap.add_argument("--per-part", type=int, default=2)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", default=str(ROOT / "runs" / "registration"))
-    ap.add_argument("--limit", type=int, default=None, help="first N pairs only")
-    ap.add_argument("--skip-timing", action="store_true")
-    args = ap.parse_args()
-    if not args.skip_timing:
-        timing(Path(args.revisions))
-    jobs = pair_jobs(args.dataset, args.split, args.per_part)[: args.limit]
-    parts = len({Path(j[0]).name.rsplit("-", 1)[0] for j in jobs})
-    records = run_pairs(jobs, Path(args.out) / f"{Path(args.dataset).name}-{args.split}.jsonl", args.workers)
-    table(records, f"{DEFAULT_METHOD} on {parts} {args.split} parts of {args.dataset}, % of updated entities")
+def report(records: list[dict], title: str) -> None:
+    """The tables and alignment counts of one set of pairs."""
+    table(records, title)
     how = {r["pair"]: r["turned"].get("alignment") for r in records}
+    by = {r["pair"]: r["turned"].get("by") for r in records}
     print("\nturned: alignment " + ", ".join(f"{h} {list(how.values()).count(h)}" for h in sorted(set(how.values()))))
+    shape = sorted(p for p, h in how.items() if h == "found" and by[p] == "shape")
+    if shape:
+        print(f"  found from the whole shape: {len(shape)} ({', '.join(shape)})")
     for h in sorted(set(how.values()) - {"found"}):
         print(f"  {h}: {', '.join(sorted(p for p, x in how.items() if x == h))}")
     found = [r for r in records if how[r["pair"]] == "found"]
     if len(found) < len(records):
         table(found, "the same on the pairs whose turned motion was found")
     decided = [r for r in records if how[r["pair"]] != "ambiguous"]
-    if len(found) < len(decided) < len(records):
+    if len(decided) < len(records):
         # issue 17's check: the symmetric parts are to be reported ambiguous, the rest matched
         table(decided, "the same on the pairs not reported ambiguous (found or left in place)")
     for v in ("B-spline", "IGES"):
         skipped = [r[v]["skipped"] for r in records if "skipped" in r.get(v, {})]
         if skipped:
             print(f"{v}: {len(skipped)} pairs left out ({'; '.join(sorted(set(skipped)))})")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--revisions", default=str(ROOT.parent / "shared" / "revisions"))
+    ap.add_argument(
+        "--dataset",
+        action="append",
+        help="dataset folder (repeat for several: each is reported, then all pooled; default data/complete)",
+    )
+    ap.add_argument("--split", default="test")
+    ap.add_argument("--per-part", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=str(ROOT / "runs" / "registration"))
+    ap.add_argument("--limit", type=int, default=None, help="first N pairs of each dataset only")
+    ap.add_argument("--skip-timing", action="store_true")
+    args = ap.parse_args()
+    if not args.skip_timing:
+        timing(Path(args.revisions))
+    pooled, names, total_parts = [], [], 0
+    for dataset in args.dataset or [str(ROOT / "data" / "complete")]:
+        jobs = pair_jobs(dataset, args.split, args.per_part)[: args.limit]
+        parts = len({Path(j[0]).name.rsplit("-", 1)[0] for j in jobs})
+        records = run_pairs(jobs, Path(args.out) / f"{Path(dataset).name}-{args.split}.jsonl", args.workers)
+        report(records, f"{DEFAULT_METHOD} on {parts} {args.split} parts of {dataset}, % of updated entities")
+        pooled += records
+        names.append(Path(dataset).name)
+        total_parts += parts
+    if len(names) > 1:
+        print("\n" + "=" * 100)
+        every = f"all {total_parts} {args.split} parts ({' + '.join(names)})"
+        report(pooled, f"{DEFAULT_METHOD} on {every}, % of updated entities")
 
 
 if __name__ == "__main__":

@@ -116,6 +116,18 @@ def test_sign_normalise_picks_one_of_v_and_minus_v(v):
 
 
 @settings(max_examples=200, deadline=None)
+@given(st.integers(0, 5), st.tuples(unit, unit, unit).filter(lambda v: np.linalg.norm(v) > 1e-3), st.floats(0, 2e-5))
+def test_sign_normalise_is_stable_under_a_registration_error(axis, about, angle):
+    """A direction along an axis, turned by the error a registered motion may carry (up to
+    2e-5 rad), keeps its canonical sign (it flipped with the old 1e-7 tolerance)."""
+    from brepmatch.matching.alignment import rotation_about
+
+    d = np.eye(3)[axis % 3] * (1 if axis < 3 else -1)
+    turned = rotation_about(np.asarray(about), np.degrees(angle)) @ d
+    assert np.allclose(surfaces.sign_normalise(turned[None]), surfaces.sign_normalise(d[None]), atol=1e-4)
+
+
+@settings(max_examples=200, deadline=None)
 @given(
     st.floats(0.1, 50),
     st.floats(-7, 7),

@@ -19,13 +19,19 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-300)
 
 
+#: components of a unit direction this small do not decide its sign (about 0.006°): a motion
+#: estimated to 1e-5 rad, or an axis written a hair off, must not flip a direction along an
+#: axis (it did at 1e-7, and the model then saw those faces and edges turned around)
+SIGN_TOL = 1e-4
+
+
 def handedness(frame: np.ndarray) -> np.ndarray:
     """+1 where the frame's z equals x × y, -1 where it is the opposite (indirect frame)."""
     z = np.cross(frame[..., 1, :], frame[..., 2, :])
     return np.where(np.einsum("...i,...i->...", z, frame[..., 3, :]) >= 0, 1.0, -1.0)
 
 
-def sign_normalise(d: np.ndarray, tol: float = 1e-7) -> np.ndarray:
+def sign_normalise(d: np.ndarray, tol: float = SIGN_TOL) -> np.ndarray:
     """Flip directions (…, 3) so that their first component larger than ``tol`` in magnitude is
     positive: a line's direction then has one canonical sign. Zero vectors stay zero."""
     big = np.abs(d) > tol

@@ -24,6 +24,12 @@ from brepmatch.kernel.placement import rigid_trsf
 #: (``scale``), reported and not applied; off: registration was not run
 How = Literal["identity", "found", "given", "ambiguous", "scaled", "off"]
 HOWS: tuple[How, ...] = ("identity", "found", "given", "ambiguous", "scaled", "off")
+#: what a motion was estimated from: look-alike faces and edges, or (for parts an edit changed
+#: all over) the whole shapes, by their dominant directions and an ICP of their surfaces;
+#: ``explained`` and ``identity_explained`` are then the share of the original's surface the
+#: motion / the parts as they lie lay on the updated one, in percent, and ``entities`` 100
+By = Literal["look-alikes", "shape"]
+BYS: tuple[By, ...] = ("look-alikes", "shape")
 
 
 @dataclass(frozen=True)
@@ -50,6 +56,7 @@ class Alignment:
     regions: tuple[Candidate, ...] = field(default=())
     #: with ``scaled``: the unit factor updated / original that explains the pair (not applied)
     scale: float = 1.0
+    by: By = "look-alikes"
 
     @classmethod
     def identity(
@@ -67,6 +74,15 @@ class Alignment:
     def applied(self) -> bool:
         """Whether the pair is matched under the motion (not as the files lie)."""
         return self.how in ("found", "given") and not np.allclose(self.matrix, np.eye(4), rtol=0, atol=1e-12)
+
+    def explains(self) -> str:
+        """What the motion explains, in words."""
+        if self.by == "shape":
+            return (
+                f"lays {self.explained} % of the original's surface on the updated one "
+                f"({self.identity_explained} % as they lie)"
+            )
+        return f"explains {self.explained}/{self.entities} faces and edges"
 
     def rotation_deg(self) -> float:
         """Rotation angle of the motion, degrees in [0, 180]."""
@@ -88,8 +104,8 @@ class Alignment:
             )
         if self.how == "ambiguous":
             return (
-                f"alignment ambiguous: {len(self.candidates)} motions explain {self.explained} of "
-                f"{self.entities} faces and edges equally (a symmetric part); matched as the files lie"
+                f"alignment ambiguous: {len(self.candidates)} motions fit about equally (the best "
+                f"{self.explains()}; a symmetric part); matched as the files lie"
             )
         if not self.applied and self.identity_explained == 0 and self.how == "identity":
             return (
@@ -105,7 +121,8 @@ class Alignment:
             if self.rotation_deg() > 0
             else ""
         )
-        what = "given" if self.how == "given" else f"found; explains {self.explained}/{self.entities} faces and edges"
+        basis = "the whole shape" if self.by == "shape" else "look-alikes"
+        what = "given" if self.how == "given" else f"found from {basis}; {self.explains()}"
         return f"alignment {what}: original {rot}moved by ({t[0]:.4g}, {t[1]:.4g}, {t[2]:.4g}) mm"
 
     def to_json(self) -> dict[str, Any]:
@@ -118,6 +135,8 @@ class Alignment:
         }
         if self.scale != 1.0:
             out["scale"] = self.scale
+        if self.by != "look-alikes":
+            out["by"] = self.by
         for key, cands in (("candidates", self.candidates), ("regions", self.regions)):
             if cands:
                 out[key] = [{"matrix": _rows(c.matrix), "explained": c.explained} for c in cands]
@@ -166,6 +185,9 @@ def from_json(data: object, name: str) -> Alignment:
     if how not in HOWS:
         raise BadInputError(f"unknown transform 'how' {how!r} (one of {', '.join(HOWS)})", name)
     counts = {k: int(data.get(k, 0)) for k in ("explained", "identity_explained", "entities")}
+    by = data.get("by", "look-alikes")
+    if by not in BYS:
+        raise BadInputError(f"unknown transform 'by' {by!r} (one of {', '.join(BYS)})", name)
 
     def listed(key: str) -> tuple[Candidate, ...]:
         return tuple(
@@ -180,6 +202,7 @@ def from_json(data: object, name: str) -> Alignment:
         candidates=listed("candidates"),
         regions=listed("regions"),
         scale=float(data.get("scale", 1.0)),
+        by=by,
         **counts,
     )
 

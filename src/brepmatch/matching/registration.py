@@ -36,6 +36,7 @@ import numpy as np
 from brepmatch.features import layout
 from brepmatch.matching.alignment import Alignment, Candidate, rotation_angle_deg
 from brepmatch.matching.grid import grid_pairs
+from brepmatch.matching.shape_fit import Fit, shape_fits, turned_apart
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -49,6 +50,10 @@ FIT_TOL = 1e-3  # of the box diagonal of the larger part
 #: fewer entities explained may be a chance coincidence of a few look-alikes (three equal
 #: edges in a congruent triangle): a wrong motion is worse than none
 MIN_EXPLAINED = 8
+#: a whole-shape fit (:func:`by_shape`) must lay this share of the original's surface on the
+#: updated one, and this much more than the parts as they lie
+SHAPE_MIN = 0.3
+SHAPE_GAIN = 0.25
 CLEAR_GAIN = 5.0
 AMBIGUOUS_SHARE = 0.8
 #: ... unless the best explains at least this many entities the other cannot, and at least
@@ -58,6 +63,9 @@ SURPLUS_RATIO = 4
 #: motions closer than this (degrees, and FIT_TOL at the part's centre) are one motion
 SAME_ANGLE_DEG = 0.5
 SAMPLES = 1000
+#: guided triples (:func:`_guided`): first pairs tried, and triples drawn per first pair
+GUIDED_FIRST = 300
+GUIDED_PER = 8
 #: hypotheses are first scored on at most this many look-alike pairs
 SCORED = 1000
 #: unit factors looked for when nothing else explains a pair (updated / original: inch, foot,
@@ -199,7 +207,8 @@ def kabsch(p: np.ndarray, q: np.ndarray) -> Rigid:
 
 
 def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples."""
+    """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples, and to
+    the guided ones of :func:`_guided`."""
     k = len(lk.pairs)
     if k < 3:
         return np.zeros((0, 3, 3)), np.zeros((0, 3))
@@ -207,6 +216,43 @@ def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.nda
     w = 1.0 / (np.bincount(i)[i] * np.bincount(j)[j])
     half = SAMPLES // 2
     pick = np.concatenate([rng.choice(k, size=(half, 3), p=w / w.sum()), rng.integers(0, k, size=(half, 3))])
+    r1, t1 = _fitted(lk, pick)
+    r2, t2 = _guided(lk, rng)
+    return np.concatenate([r1, r2]), np.concatenate([t1, t2])
+
+
+def _guided(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Motions fitted to triples built for agreement: for up to ``GUIDED_FIRST`` first pairs,
+    up to ``GUIDED_PER`` second and third pairs drawn among those whose distances to the first
+    (and to each other) agree in both parts within 2 tolerances. Random triples rarely hit a
+    motion only a few of many look-alike pairs support (a bolt circle's flip and the true pose
+    are then found alike, so the one is seen as the other's rival)."""
+    k = len(lk.pairs)
+    if k < 3:
+        return np.zeros((0, 3, 3)), np.zeros((0, 3))
+    pa, pb = lk.ca[lk.pairs[:, 0]], lk.cb[lk.pairs[:, 1]]
+    firsts = np.arange(k) if k <= GUIDED_FIRST else np.sort(rng.choice(k, GUIDED_FIRST, replace=False))
+    da = np.linalg.norm(pa[firsts][:, None] - pa[None], axis=2)
+    db = np.linalg.norm(pb[firsts][:, None] - pb[None], axis=2)
+    fits = (np.abs(da - db) <= 2 * lk.tol) & (da > 10 * lk.tol)
+    triples = []
+    for row, first in enumerate(firsts):
+        near = np.flatnonzero(fits[row])
+        if len(near) < 2:
+            continue
+        two = near[rng.integers(0, len(near), size=(GUIDED_PER, 2))]
+        two = two[two[:, 0] != two[:, 1]]
+        triples.append(np.c_[np.full(len(two), first), two])
+    if not triples:
+        return np.zeros((0, 3, 3)), np.zeros((0, 3))
+    pick = np.concatenate(triples)
+    return _fitted(lk, pick)
+
+
+def _fitted(lk: Looks, pick: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kabsch motions of the look-alike triples ``pick`` (s, 3) that are distinct, congruent
+    within 2 tolerances and spread out (not on one line)."""
+    i, j = lk.pairs[:, 0], lk.pairs[:, 1]
     pi, pj = i[pick], j[pick]
     distinct = (pi[:, 0] != pi[:, 1]) & (pi[:, 1] != pi[:, 2]) & (pi[:, 0] != pi[:, 2])
     distinct &= (pj[:, 0] != pj[:, 1]) & (pj[:, 1] != pj[:, 2]) & (pj[:, 0] != pj[:, 2])
@@ -358,14 +404,15 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
 
 
 def _decide(lk: Looks, updated: Part) -> Alignment:
-    """The alignment the look-alikes support (see the module)."""
+    """The alignment the look-alikes support (see the module); a plain identity when they
+    support no motion (nothing lies in place is then ``identity_explained`` 0)."""
     n = updated.counts()["faces"] + updated.counts()["edges"]
     in_place = explained(lk, np.eye(3), np.zeros(3))
     reachable = len(np.unique(lk.pairs[:, 1])) if len(lk.pairs) else 0
-    if len(lk.pairs) < 3 or in_place >= IN_PLACE_SHARE * reachable:
+    if in_place and in_place >= IN_PLACE_SHARE * reachable:
         return Alignment.identity(explained=in_place, identity_explained=in_place, entities=n)
-    motions = best_motions(lk)
-    if not motions and in_place == 0 and _on_one_line(lk):  # a part turned about its axis
+    motions = best_motions(lk) if len(lk.pairs) >= 3 else []
+    if not motions and in_place == 0 and len(lk.pairs) >= 3 and _on_one_line(lk):  # turned about its axis
         return Alignment.identity("ambiguous", explained=0, identity_explained=in_place, entities=n)
     if not motions or motions[0].explained < max(min(MIN_EXPLAINED, reachable), CLEAR_GAIN * in_place):
         return Alignment.identity(explained=in_place, identity_explained=in_place, entities=n)
@@ -418,12 +465,49 @@ def unit_scale(original: Part, updated: Part) -> float | None:
     return best if abs(np.log(ratio / best)) <= np.log(UNIT_SLACK) else None
 
 
+def _shape_rival(best: Fit, other: Fit) -> bool:
+    """Does ``other`` (another rotation) lay ``AMBIGUOUS_SHARE`` of what ``best`` lays on the
+    updated surface, or more?"""
+    if other.overlap < AMBIGUOUS_SHARE * best.overlap:
+        return False
+    return rotation_angle_deg(best.rotation.T @ other.rotation) > SAME_ANGLE_DEG
+
+
+def by_shape(original: Part, updated: Part) -> Alignment | None:
+    """The alignment the whole shapes support (:mod:`.shape_fit`), for pairs look-alikes decide
+    nothing about: found when the best motion lays at least ``SHAPE_MIN`` of the original's
+    surface on the updated one, ``SHAPE_GAIN`` more than the parts as they lie, and no motion
+    with another rotation lays ``AMBIGUOUS_SHARE`` of that (then ambiguous: a symmetric part);
+    ambiguous too for a turned part off its axis (:func:`.shape_fit.turned_apart`); None when
+    no motion qualifies or the best is the identity. ``explained`` and ``identity_explained``
+    are the overlaps in percent."""
+    fits, here = shape_fits(original, updated)
+    pct = lambda x: int(round(100 * x))  # noqa: E731
+    if not fits and turned_apart(original, updated):
+        return replace(Alignment.identity("ambiguous", 0, pct(here), 100), by="shape")
+    if not fits or fits[0].overlap < max(SHAPE_MIN, here + SHAPE_GAIN):
+        return None
+    best = fits[0]
+    as_candidate = lambda f: Candidate(_matrix(f.rotation, f.translation), pct(f.overlap))  # noqa: E731
+    rivals = [f for f in fits[1:] if _shape_rival(best, f)]
+    if rivals:
+        cands = (as_candidate(best), *(as_candidate(f) for f in rivals))
+        return replace(Alignment.identity("ambiguous", pct(best.overlap), pct(here), 100, cands), by="shape")
+    if rotation_angle_deg(best.rotation) <= SAME_ANGLE_DEG:
+        return None  # in place but for what the edit moved
+    return Alignment(_matrix(best.rotation, best.translation), "found", pct(best.overlap), pct(here), 100, by="shape")
+
+
 def register(original: Part, updated: Part) -> Alignment:
     """The motion to put on ``original`` before matching it to ``updated`` (see the module).
-    When nothing lies in place and no motion is found, but the parts differ in size by a unit
-    factor and a motion explains them once the original is scaled by it, the scale is
-    reported (``how`` = ``scaled``) and nothing is moved."""
-    got = _decide(look_alikes(original, updated), updated)
+    When look-alikes support no motion and little lies in place, the whole shapes are
+    fitted (:func:`by_shape`). When still nothing is found, but the parts differ
+    in size by a unit factor and a motion explains them once the original is scaled by it,
+    the scale is reported (``how`` = ``scaled``) and nothing is moved."""
+    lk = look_alikes(original, updated)
+    got = _decide(lk, updated)
+    if got.how == "identity" and got.identity_explained * CLEAR_GAIN < max(MIN_EXPLAINED, got.entities / 10):
+        got = by_shape(original, updated) or got
     if got.how == "identity" and got.identity_explained == 0:
         s = unit_scale(original, updated)
         if s is not None:
