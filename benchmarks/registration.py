@@ -13,7 +13,10 @@ method on each variant of the updated part, scored against the pair's truth:
   size (in memory: entity order kept, so the truth holds); ``turned, no align``: the same with
   registration off (what ``match`` did before);
 * ``B-spline``: every curve and surface of the updated part rewritten by
-  ``BRepBuilderAPI_NurbsConvert`` (order kept, checked through the conversion's history);
+  ``BRepBuilderAPI_NurbsConvert`` (order kept, checked through the conversion's history;
+  ``brepmatch.learning.reencode``, as training makes them);
+* ``split``: every closed face and edge of the updated part cut in two, the truth carried over
+  by exact matching (a true pair's other pieces in ``also``: right when the match names them);
 * ``IGES``: the updated part written to IGES and read back; the reader orders entities its
   own way, so the truth is carried over by position (faces: boundary centroid and box; edges:
   centroid and midpoint; vertices: point; one-to-one nearest first within 1e-4 of the size);
@@ -43,18 +46,19 @@ import numpy as np
 
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import Counts, classify
-from brepmatch.kernel.placement import iges_round_trip, moved, nurbs_converted
+from brepmatch.kernel.placement import iges_round_trip, moved
+from brepmatch.learning.reencode import carried, reencoded
 from brepmatch.loading.part import from_shape, load, placed
 from brepmatch.matching.alignment import random_motion
 from brepmatch.matching.exact import _greedy_one_to_one, boundary_centroids
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.methods import DEFAULT_METHOD, match
 from brepmatch.matching.registration import register
-from brepmatch.matching.result import KINDS, Match, Matches, read_json
+from brepmatch.matching.result import KINDS, Matches, read_json
 from brepmatch.features import layout
 
 ROOT = Path(__file__).resolve().parent.parent
-VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "IGES")
+VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "split", "IGES")
 
 
 def _points(part, kind: str) -> np.ndarray:
@@ -88,36 +92,6 @@ def correspondence(a, b) -> dict[str, np.ndarray] | None:
     return out
 
 
-def same_order(a, b, image) -> dict[str, np.ndarray] | None:
-    """The identity per entity type when ``b`` lists the images of ``a``'s entities in order."""
-    lists = (("faces", "faces"), ("edges", "edges"), ("vertices", "vertices"))
-    if a.counts() != b.counts():
-        return None
-    for _, attr in lists:
-        if not all(image(x).IsSame(y) for x, y in zip(getattr(a.index, attr), getattr(b.index, attr))):
-            return None
-    return {kind: np.arange(a.counts()[kind]) for kind, _ in lists}
-
-
-def carried(truth: Matches, raw: dict, perm: dict[str, np.ndarray]) -> tuple[Matches, dict | None]:
-    """The truth (and its unlabelled updated entities) with updated indices renumbered by ``perm``."""
-    out = Matches(method=truth.method)
-    for kind in KINDS:
-        p = perm[kind]
-        setattr(
-            out,
-            kind,
-            [
-                Match(m.original, int(p[m.updated]), m.score, m.source, tuple(int(p[x]) for x in m.also))
-                for m in truth.of(kind)
-            ],
-        )
-    skip = raw.get("unlabelled")
-    if skip:
-        skip = dict(skip, updated={k: [int(perm[k][u]) for u in v] for k, v in skip.get("updated", {}).items()})
-    return out, skip
-
-
 def _score(pred: Matches, truth: Matches, n: dict, skip, split) -> dict[str, list[int]]:
     return {k: c.values.tolist() for k, c in classify(pred, truth, n, None, skip, split).items()}
 
@@ -132,26 +106,25 @@ def run_pair(job: tuple[str, int]) -> dict:
     motion = random_motion(np.random.default_rng(seed), 2 * upd.size())
     turned = placed(upd, motion)
     out: dict = {"pair": path.name}
-    variants = {"as is": (upd, True), "turned": (turned, True), "turned, no align": (turned, False)}
-    converted, image = nurbs_converted(upd.shape)
-    nurbs = from_shape(converted)
-    iges = None
+    variants = {"as is": (upd, True, truth, skip), "turned": (turned, True, truth, skip)}
+    variants["turned, no align"] = (turned, False, truth, skip)
+    for name, encoding in (("B-spline", "bspline"), ("split", "split")):
+        got = reencoded(orig, upd, truth, raw, encoding, seed)
+        if got is None:
+            out[name] = {"skipped": "entities not carried over"}
+            continue
+        variants[name] = (got.updated, True, got.truth, got.raw.get("unlabelled"))
     try:
         iges = from_shape(iges_round_trip(upd.shape))
+        perm = correspondence(upd, iges)
+        if perm is None:
+            out["IGES"] = {"skipped": "entities not one-to-one by position"}
+        else:
+            t, r = carried(truth, raw, {k: [(int(j),) for j in perm[k]] for k in KINDS})
+            variants["IGES"] = (iges, True, t, r.get("unlabelled"))
     except Exception as exc:  # noqa: BLE001 - an IGES trip the kernel cannot make is reported
         out["IGES"] = {"skipped": f"round trip failed: {exc}"}
-    for name, part in (("B-spline", nurbs), ("IGES", iges)):
-        if part is None:
-            continue
-        perm = (same_order(upd, part, image) if name == "B-spline" else None) or correspondence(upd, part)
-        if perm is None:
-            out[name] = {"skipped": "entities not one-to-one by position"}
-            continue
-        t, s = carried(truth, raw, perm)
-        variants[name] = (part, True, t, s)
-    for name, spec in variants.items():
-        part, align = spec[0], spec[1]
-        t, s = (spec[2], spec[3]) if len(spec) > 2 else (truth, skip)
+    for name, (part, align, t, s) in variants.items():
         t0 = time.perf_counter()
         pred = match(orig, part, DEFAULT_METHOD, align=align)
         out[name] = {
@@ -271,7 +244,7 @@ def report(records: list[dict], title: str) -> None:
     if len(decided) < len(records):
         # issue 17's check: the symmetric parts are to be reported ambiguous, the rest matched
         table(decided, "the same on the pairs not reported ambiguous (found or left in place)")
-    for v in ("B-spline", "IGES"):
+    for v in ("B-spline", "split", "IGES"):
         skipped = [r[v]["skipped"] for r in records if "skipped" in r.get(v, {})]
         if skipped:
             print(f"{v}: {len(skipped)} pairs left out ({'; '.join(sorted(set(skipped)))})")

@@ -157,3 +157,28 @@ def test_pairs_the_truth_cannot_judge_are_left_out_of_the_loss():
     pair.b = pair.a
     c = torch.tensor([[0, 0], [2, 1], [2, 3], [3, 0], [1, 4], [0, 3]])
     assert judged(c, pair, "faces").tolist() == [True, True, False, False, False, True]
+
+
+def test_reencoded_copies_join_the_training_pairs(dataset, tmp_path):
+    """``--reencode`` adds cached copies of the training pairs, their updated parts re-encoded;
+    validation stays as generated; bad specs are refused in one line."""
+    out = tmp_path / "r.safetensors"
+    assert _train(dataset, out, "--epochs", "1", "--config", SMALL, "--reencode", "bspline=1,split=1") == 0
+    card = json.loads(out.with_suffix(".json").read_text())["card"]
+    assert card["reencode"] == {"bspline": 1.0, "split": 1.0}
+    assert 3 < card["train_pairs"] <= 9  # each of 3 pairs, and its copies the kernel could make
+    cached = sorted(p.name for p in (dataset / ".cache").glob("*~*.safetensors"))
+    assert cached and all(n.split("~")[1] in ("bspline.safetensors", "split.safetensors") for n in cached)
+    for bad in ("bspline=2", "nurbs=0.5", "bspline"):
+        assert _train(dataset, tmp_path / "x.safetensors", "--reencode", bad) == 2
+
+
+def test_reencoded_ids_are_a_fixed_draw():
+    from brepmatch.learning.train import reencoded_ids
+
+    ids = [f"p{i:03d}-00" for i in range(400)]
+    assert reencoded_ids(ids, {"bspline": 0.0}) == []
+    assert len(reencoded_ids(ids, {"bspline": 1.0})) == 400
+    some = reencoded_ids(ids, {"bspline": 0.25, "split": 0.25})
+    assert some == reencoded_ids(ids, {"bspline": 0.25, "split": 0.25})
+    assert 150 < len(some) < 250 and all("~" in s for s in some)

@@ -37,7 +37,34 @@ def add_parser(sub):
         metavar="DATASET[:SPLIT[:N]]",
         help="also train on this dataset's split (default train), at most N pairs; repeatable",
     )
+    p.add_argument(
+        "--reencode",
+        default=None,
+        metavar="ENC=SHARE[,...]",
+        help="also train on re-encoded copies of this share of the training pairs' updated parts: "
+        "bspline (NURBS-converted), split (closed faces cut in two), turned (turned, moved and registered back); "
+        "e.g. bspline=0.2,split=0.1",
+    )
     return p
+
+
+def parse_reencode(spec: str | None) -> dict[str, float]:
+    """``ENC=SHARE[,...]`` as {encoding: share}; refuses unknown encodings and shares outside [0, 1]."""
+    from brepmatch.learning.reencode import ENCODINGS
+
+    out: dict[str, float] = {}
+    for item in (spec or "").split(","):
+        if not item.strip():
+            continue
+        name, _, share = item.partition("=")
+        try:
+            value = float(share)
+        except ValueError:
+            raise BadInputError(f"--reencode takes ENC=SHARE, got {item!r}") from None
+        if name.strip() not in ENCODINGS or not 0.0 <= value <= 1.0:
+            raise BadInputError(f"--reencode: {item!r} (encodings {', '.join(ENCODINGS)}; shares 0 to 1)")
+        out[name.strip()] = value
+    return out
 
 
 def run(args) -> int:
@@ -50,6 +77,7 @@ def run(args) -> int:
         raise BadInputError(f"--config is not JSON ({exc})") from None
     base = CLR_CONFIG if args.clr else DEFAULT_CONFIG
     TrainConfig.of({**base, **extra})  # unknown keys: one line, exit 2
+    reencode = parse_reencode(args.reencode)
 
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.locking import output_lock
@@ -67,6 +95,7 @@ def run(args) -> int:
             seed=args.seed,
             init=args.init,
             mix=[Mix.parse(m) for m in args.mix],
+            reencode=reencode,
         )
     if not args.quiet:
         print(

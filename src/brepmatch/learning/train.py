@@ -19,6 +19,7 @@ import csv
 import json
 import multiprocessing as mp
 import time
+import zlib
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from brepmatch.errors import BadInputError
 from brepmatch.inference.candidates import candidates
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
+from brepmatch.learning.reencode import reencoded
 from brepmatch.learning.weights import load_model, save_model
 from brepmatch.loading.part import load
 from brepmatch.matching.seeds import model_seeds
@@ -77,26 +79,39 @@ CLR_CONFIG = asdict(TrainConfig(network="clr", contrastive=True, condition=False
 
 
 def _cache_one(args) -> tuple[str, str | None]:
-    """Cache one pair; returns its name and an error message (None when cached)."""
-    pair_dir, cache = args
-
+    """Cache one pair, as generated or re-encoded (``encoding``: :mod:`.reencode`); returns
+    its cache name and an error message (None when cached)."""
+    pair_dir, cache, encoding = args
+    name = pair_dir.name + (f"~{encoding}" if encoding else "")
     try:
         a = load(pair_dir / "original.step", isolate=False)
         b = load(pair_dir / "updated.step", isolate=False)
         truth, raw, _ = read_for_parts(pair_dir / "truth.json", a, b)
-        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw), cache / f"{pair_dir.name}.safetensors")
+        if encoding:
+            got = reencoded(a, b, truth, raw, encoding, zlib.crc32(name.encode()))
+            if got is None:
+                return name, f"{name}: the {encoding} re-encoding could not be made or carried over"
+            a, b, truth, raw = got.original, got.updated, got.truth, got.raw
+        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw), cache / f"{name}.safetensors")
     except BadInputError as exc:
-        return pair_dir.name, f"{pair_dir.name}: {exc}"
-    return pair_dir.name, None
+        return name, f"{name}: {exc}"
+    return name, None
+
+
+def reencoded_ids(ids: list[str], shares: dict[str, float]) -> list[str]:
+    """The cache names of the re-encoded copies to add: pair ``i`` gets encoding ``e`` when a
+    hash of both falls below ``shares[e]`` (a fixed draw: the same pairs every run)."""
+    return [f"{i}~{e}" for i in ids for e, share in shares.items() if zlib.crc32(f"{i}:{e}".encode()) / 2**32 < share]
 
 
 def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> list[Path]:
-    """Cache every listed pair (skipping those cached by this version); returns the cache files."""
+    """Cache every listed pair (``NAME`` or ``NAME~ENCODING`` for a re-encoded copy, skipping
+    those cached by this version); returns the cache files."""
 
     cache = dataset / ".cache"
     cache.mkdir(exist_ok=True)
     ready = {i for i in ids if cache_is_current(cache / f"{i}.safetensors")}
-    jobs = [(dataset / "pairs" / i, cache) for i in ids if i not in ready]
+    jobs = [(dataset / "pairs" / i.split("~")[0], cache, i.partition("~")[2] or None) for i in ids if i not in ready]
     if jobs:
         ctx = mp.get_context("fork")
         with ctx.Pool(max(1, workers)) as pool:
@@ -233,8 +248,9 @@ class Mix:
             raise BadInputError(f"--mix takes DATASET[:SPLIT[:N]], got {spec!r}") from None
 
 
-def _mixed_files(mix: list[Mix], workers: int, progress: bool) -> list[Path]:
-    """The cached pairs of every mixed-in dataset split (each cached in its own dataset)."""
+def _mixed_files(mix: list[Mix], workers: int, progress: bool, reencode: dict[str, float]) -> list[Path]:
+    """The cached pairs of every mixed-in dataset split (each cached in its own dataset), with
+    their re-encoded copies (:func:`reencoded_ids`)."""
     files: list[Path] = []
     for m in mix:
         root = Path(m.dataset)
@@ -244,7 +260,8 @@ def _mixed_files(mix: list[Mix], workers: int, progress: bool) -> list[Path]:
         splits = json.loads(splits_file.read_text())
         if m.split not in splits:
             raise BadInputError(f"no split {m.split!r}", m.dataset)
-        files += build_cache(root, splits[m.split][: m.limit], workers, progress)
+        ids = splits[m.split][: m.limit]
+        files += build_cache(root, ids + reencoded_ids(ids, reencode), workers, progress)
     return files
 
 
@@ -261,14 +278,16 @@ def _split_ids(root: Path, max_pairs: int | None) -> tuple[list[str], list[str]]
 
 
 def _cached_files(
-    root: Path, max_pairs: int | None, mix: list[Mix], workers: int, progress: bool
+    root: Path, max_pairs: int | None, mix: list[Mix], workers: int, progress: bool, reencode: dict[str, float]
 ) -> tuple[list[Path], list[Path]]:
-    """The cached tensor files of the training pairs (the dataset's, then ``mix``'s) and of the
-    validation pairs, caching what is not cached yet."""
+    """The cached tensor files of the training pairs (the dataset's, then ``mix``'s, each with
+    its re-encoded copies) and of the validation pairs (as generated), caching what is not
+    cached yet."""
     train_ids, val_ids = _split_ids(root, max_pairs)
+    train_ids = train_ids + reencoded_ids(train_ids, reencode)
     files = build_cache(root, train_ids + val_ids, workers, progress)
     fset = {f.stem: f for f in files}
-    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix, workers, progress)
+    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix, workers, progress, reencode)
     return tr, [fset[i] for i in val_ids if i in fset]
 
 
@@ -351,17 +370,20 @@ def train(
     seed: int = 0,
     init: str | None = None,
     mix: list[Mix] | None = None,
+    reencode: dict[str, float] | None = None,
 ) -> dict:
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
     (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
-    training pairs from other datasets (validation stays on ``dataset``'s val split)."""
+    training pairs from other datasets (validation stays on ``dataset``'s val split).
+    ``reencode``: per encoding of :mod:`.reencode`, the share of training pairs that also
+    train re-encoded so (validation stays as generated)."""
 
     root = Path(dataset)
     torch.manual_seed(seed)
     torch.set_num_threads(max(1, workers))
-    tr, va = _cached_files(root, max_pairs, mix or [], workers, progress)
+    tr, va = _cached_files(root, max_pairs, mix or [], workers, progress, reencode or {})
     cfg = {**DEFAULT_CONFIG, **(config or {}), "dims": input_dims()}
     model = MatchModel(cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg["lr"], weight_decay=1e-4)
@@ -384,6 +406,7 @@ def train(
             **base_card,
             "epochs": epoch + 1,
             **({"mix": [str(m) for m in mix]} if mix else {}),
+            **({"reencode": reencode} if reencode else {}),
             **{"val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1)},
             **({"init": str(init)} if init else {}),
         }
