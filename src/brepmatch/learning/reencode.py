@@ -14,7 +14,9 @@ Training and the registration benchmark use the same re-encodings (issue 17):
   then put back by registration, as ``match`` would (``aligned``): what the learned matcher
   sees of a turned part (entity order kept in memory, so the truth holds).
 
-Each returns None when the kernel cannot make it or the truth cannot be carried.
+Each returns None when the kernel cannot make it, makes it invalid (``BRepCheck``: one
+NURBS-converted cylinder of 728 mm² came out with an area of 4e-11 mm² and a centroid 1e14 mm
+away), or the truth cannot be carried.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from typing import Any, Literal
 import numpy as np
 
 from brepmatch.features import layout
+from brepmatch.kernel.ops import is_valid
 from brepmatch.kernel.placement import closed_faces_split, nurbs_converted
 from brepmatch.loading.part import Part, from_shape, placed
 from brepmatch.matching.alignment import random_motion
@@ -195,7 +198,7 @@ def reencoded(
             got = by_exact_match(updated, other)
     except Exception:  # noqa: BLE001 - a conversion the kernel cannot make is no training pair
         return None
-    if got is None:
-        return None
+    if got is None or not is_valid(other.shape):
+        return None  # a conversion the kernel got wrong (a B-spline face of no area) is no pair
     t, r = carried(truth, raw, *got)
     return Reencoded(original, other, t, r, encoding)

@@ -73,6 +73,9 @@ class TrainConfig:
 
 
 DEFAULT_CONFIG = asdict(TrainConfig())
+#: a cached pair with an input (in its pair's frame; generated pairs stay under 50) larger than this
+#: is refused: one broken face gave 2e12 and a loss of 1e7 for the epoch
+MAX_INPUT = 1e4
 #: the config keys that fix the network's shape (a model to fine-tune must agree on them)
 NETWORK_KEYS = ("network", "hidden", "face_layers", "gat_layers", "heads", "condition", "contrastive", "shift", "dims")
 CLR_CONFIG = asdict(TrainConfig(network="clr", contrastive=True, condition=False))
@@ -92,7 +95,14 @@ def _cache_one(args) -> tuple[str, str | None]:
             if got is None:
                 return name, f"{name}: the {encoding} re-encoding could not be made or carried over"
             a, b, truth, raw = got.original, got.updated, got.truth, got.raw
-        save_pair(pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw), cache / f"{name}.safetensors")
+        pair = pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw)
+        worst = max(float(v.abs().max()) for v in pair.a.to_dict("").values() if v.is_floating_point() and v.numel())
+        worst = max(
+            worst, *(float(v.abs().max()) for v in pair.b.to_dict("").values() if v.is_floating_point() and v.numel())
+        )
+        if not worst < MAX_INPUT:  # also NaN
+            return name, f"{name}: inputs out of range ({worst:.3g}; a broken face?)"
+        save_pair(pair, cache / f"{name}.safetensors")
     except BadInputError as exc:
         return name, f"{name}: {exc}"
     return name, None

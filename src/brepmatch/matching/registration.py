@@ -63,9 +63,11 @@ SURPLUS_RATIO = 4
 #: motions closer than this (degrees, and FIT_TOL at the part's centre) are one motion
 SAME_ANGLE_DEG = 0.5
 SAMPLES = 1000
-#: guided triples (:func:`_guided`): first pairs tried, and triples drawn per first pair
-GUIDED_FIRST = 300
-GUIDED_PER = 8
+#: guided triples (:func:`_guided`): first pairs tried, triples drawn per first pair, and the
+#: pairs they are drawn from
+GUIDED_FIRST = 200
+GUIDED_PER = 5
+GUIDED_POOL = 2000
 #: hypotheses are first scored on at most this many look-alike pairs
 SCORED = 1000
 #: unit factors looked for when nothing else explains a pair (updated / original: inch, foot,
@@ -224,20 +226,23 @@ def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.nda
 def _guided(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Motions fitted to triples built for agreement: for up to ``GUIDED_FIRST`` first pairs,
     up to ``GUIDED_PER`` second and third pairs drawn among those whose distances to the first
-    (and to each other) agree in both parts within 2 tolerances. Random triples rarely hit a
+    agree in both parts within 2 tolerances (all drawn from at most ``GUIDED_POOL`` pairs; the
+    triangle's third side is checked by the fit). Random triples rarely hit a
     motion only a few of many look-alike pairs support (a bolt circle's flip and the true pose
     are then found alike, so the one is seen as the other's rival)."""
     k = len(lk.pairs)
     if k < 3:
         return np.zeros((0, 3, 3)), np.zeros((0, 3))
-    pa, pb = lk.ca[lk.pairs[:, 0]], lk.cb[lk.pairs[:, 1]]
-    firsts = np.arange(k) if k <= GUIDED_FIRST else np.sort(rng.choice(k, GUIDED_FIRST, replace=False))
-    da = np.linalg.norm(pa[firsts][:, None] - pa[None], axis=2)
-    db = np.linalg.norm(pb[firsts][:, None] - pb[None], axis=2)
+    pool = np.arange(k) if k <= GUIDED_POOL else np.sort(rng.choice(k, GUIDED_POOL, replace=False))
+    firsts = pool if len(pool) <= GUIDED_FIRST else np.sort(rng.choice(pool, GUIDED_FIRST, replace=False))
+    pa, pb = lk.ca[lk.pairs[pool, 0]], lk.cb[lk.pairs[pool, 1]]
+    fa, fb = lk.ca[lk.pairs[firsts, 0]], lk.cb[lk.pairs[firsts, 1]]
+    da = np.sqrt(np.maximum(((fa[:, None, :] - pa[None]) ** 2).sum(axis=2), 0.0))
+    db = np.sqrt(np.maximum(((fb[:, None, :] - pb[None]) ** 2).sum(axis=2), 0.0))
     fits = (np.abs(da - db) <= 2 * lk.tol) & (da > 10 * lk.tol)
     triples = []
     for row, first in enumerate(firsts):
-        near = np.flatnonzero(fits[row])
+        near = pool[np.flatnonzero(fits[row])]
         if len(near) < 2:
             continue
         two = near[rng.integers(0, len(near), size=(GUIDED_PER, 2))]
