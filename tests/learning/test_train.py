@@ -182,3 +182,21 @@ def test_reencoded_ids_are_a_fixed_draw():
     some = reencoded_ids(ids, {"bspline": 0.25, "split": 0.25})
     assert some == reencoded_ids(ids, {"bspline": 0.25, "split": 0.25})
     assert 150 < len(some) < 250 and all("~" in s for s in some)
+
+
+def test_a_pair_with_inputs_out_of_range_is_not_cached(dataset, tmp_path, monkeypatch):
+    """A broken face (a centroid 1e14 mm away) must not reach training: its pair is skipped."""
+    from brepmatch.learning import train as tr
+
+    real = tr.pair_tensors
+
+    def broken(*args, **kwargs):
+        pair = real(*args, **kwargs)
+        pair.b.pos["faces"][0, 0] = 2.4e12
+        return pair
+
+    monkeypatch.setattr(tr, "pair_tensors", broken)
+    pair_dir = next(p for p in sorted((dataset / "pairs").iterdir()) if p.is_dir())
+    name, msg = tr._cache_one((pair_dir, tmp_path, None))
+    assert name == pair_dir.name and msg and "out of range" in msg
+    assert not list(tmp_path.glob("*.safetensors"))
