@@ -39,14 +39,16 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing as mp
+import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import Counts, classify
-from brepmatch.kernel.placement import iges_round_trip, moved
+from brepmatch.kernel.placement import moved, write_iges
 from brepmatch.learning.reencode import carried, reencoded
 from brepmatch.loading.part import from_shape, load, placed
 from brepmatch.matching.alignment import random_motion
@@ -58,6 +60,7 @@ from brepmatch.matching.result import KINDS, Matches, read_json
 from brepmatch.features import layout
 
 ROOT = Path(__file__).resolve().parent.parent
+IGES_TIMEOUT_S = 120
 VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "split", "IGES")
 
 
@@ -96,6 +99,15 @@ def _score(pred: Matches, truth: Matches, n: dict, skip, split) -> dict[str, lis
     return {k: c.values.tolist() for k, c in classify(pred, truth, n, None, skip, split).items()}
 
 
+def _iges_copy(part):
+    """``part`` written to IGES and read back in a child process (OCCT's IGES reader looped
+    for ever on one of these files once, in a worker that had read others before)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = str(Path(tmp) / "updated.igs")
+        write_iges(part.shape, path)
+        return load(path, isolate=True, timeout=IGES_TIMEOUT_S)
+
+
 def run_pair(job: tuple[str, int]) -> dict:
     """Every variant of one pair: per variant, class counts per entity type and the alignment."""
     path, seed = Path(job[0]), job[1]
@@ -115,7 +127,7 @@ def run_pair(job: tuple[str, int]) -> dict:
             continue
         variants[name] = (got.updated, True, got.truth, got.raw.get("unlabelled"))
     try:
-        iges = from_shape(iges_round_trip(upd.shape))
+        iges = _iges_copy(upd)
         perm = correspondence(upd, iges)
         if perm is None:
             out["IGES"] = {"skipped": "entities not one-to-one by position"}
@@ -165,9 +177,10 @@ def run_pairs(jobs: list, cache: Path, workers: int) -> list[dict]:
 
     cache.parent.mkdir(parents=True, exist_ok=True)
     with open(cache, "a") as fh, tqdm(total=len(todo), unit="pair", desc="variants") as bar:
+        # not a multiprocessing.Pool: its daemonic workers could not read IGES in a child
         ctx = mp.get_context("fork")
-        with ctx.Pool(workers, initializer=_one_thread, maxtasksperchild=20) as pool:
-            for r in pool.imap_unordered(run_pair, todo):
+        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_one_thread) as pool:
+            for r in pool.map(run_pair, todo):
                 fh.write(json.dumps(r) + "\n")
                 fh.flush()
                 done[r["pair"]] = r

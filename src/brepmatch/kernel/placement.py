@@ -79,19 +79,25 @@ def nurbs_converted(shape):
     return mk.Shape(), image
 
 
-def iges_round_trip(shape):
-    """``shape`` written to IGES (5.3, B-rep mode) and read back: what an IGES exchange returns."""
-
+def write_iges(shape, path: str) -> None:
+    """Write ``shape`` to an IGES file (5.3, B-rep mode, mm); OSError when the writer fails."""
     quiet_kernel()
     IGESControl_Controller.Init_s()
+    writer = IGESControl_Writer("MM", 1)
+    writer.AddShape(shape)
+    writer.ComputeModel()
+    if not writer.Write(path):
+        raise OSError("could not write the IGES file")
+
+
+def iges_round_trip(shape):
+    """``shape`` written to IGES (5.3, B-rep mode) and read back in this process: what an IGES
+    exchange returns. (OCCT's IGES reader has been seen to loop for ever on one such file in a
+    long-lived process: read untrusted or many files with ``loading.part.load``, in a child.)"""
     fd, path = tempfile.mkstemp(suffix=".igs")
     os.close(fd)
     try:
-        writer = IGESControl_Writer("MM", 1)
-        writer.AddShape(shape)
-        writer.ComputeModel()
-        if not writer.Write(path):
-            raise OSError("could not write the IGES file")
+        write_iges(shape, path)
         return read_shape(path, "iges")
     finally:
         os.unlink(path)
