@@ -208,9 +208,9 @@ def kabsch(p: np.ndarray, q: np.ndarray) -> Rigid:
     return Rigid(r, t)
 
 
-def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples, and to
-    the guided ones of :func:`_guided`."""
+def _hypotheses(lk: Looks, rng: np.random.Generator, guided: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Motions (R (h, 3, 3), t (h, 3)) fitted to random congruent, spread-out triples, and (with
+    ``guided``) to the guided ones of :func:`_guided`."""
     k = len(lk.pairs)
     if k < 3:
         return np.zeros((0, 3, 3)), np.zeros((0, 3))
@@ -219,6 +219,8 @@ def _hypotheses(lk: Looks, rng: np.random.Generator) -> tuple[np.ndarray, np.nda
     half = SAMPLES // 2
     pick = np.concatenate([rng.choice(k, size=(half, 3), p=w / w.sum()), rng.integers(0, k, size=(half, 3))])
     r1, t1 = _fitted(lk, pick)
+    if not guided:
+        return r1, t1
     r2, t2 = _guided(lk, rng)
     return np.concatenate([r1, r2]), np.concatenate([t1, t2])
 
@@ -364,11 +366,11 @@ def _matrix(r: np.ndarray, t: np.ndarray) -> np.ndarray:
     return m
 
 
-def _round(lk: Looks, rows: np.ndarray, found: list[Candidate], rng: np.random.Generator) -> None:
+def _round(lk: Looks, rows: np.ndarray, found: list[Candidate], rng: np.random.Generator, guided: bool) -> None:
     """One RANSAC round on the look-alike pairs ``rows``: add its distinct refined motions
     (refined and counted on all pairs) to ``found``."""
     sub = replace(lk, pairs=lk.pairs[rows])
-    r, t = _hypotheses(sub, rng)
+    r, t = _hypotheses(sub, rng, guided)
     if len(r) == 0:
         return
     scored = np.arange(len(rows)) if len(rows) <= SCORED else rng.choice(len(rows), SCORED, replace=False)
@@ -396,8 +398,8 @@ def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
     rng = np.random.default_rng(seed)
     found: list[Candidate] = []
     rows = np.arange(len(lk.pairs))
-    for _ in range(ROUNDS):
-        _round(lk, rows, found, rng)
+    for k in range(ROUNDS):
+        _round(lk, rows, found, rng, guided=k == 0)  # later rounds look for regions: random triples
         landed = np.zeros(len(lk.pairs), dtype=bool)
         for c in found:
             landed |= _lands(lk, c.matrix[:3, :3], c.matrix[:3, 3], np.arange(len(lk.pairs)))
