@@ -50,6 +50,7 @@ def add_parser(sub):
 
 def parse_reencode(spec: str | None) -> dict[str, float]:
     """``ENC=SHARE[,...]`` as {encoding: share}; refuses unknown encodings and shares outside [0, 1]."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.learning.reencode import ENCODINGS
 
     out: dict[str, float] = {}

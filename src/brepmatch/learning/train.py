@@ -368,6 +368,17 @@ def _checkpoint(model: MatchModel, state_dir: Path, log_row: list, epoch: int, b
     (state_dir / "state.json").write_text(json.dumps({"epoch": epoch, "best": best, "config": cfg}))
 
 
+def _base_card(root: Path, n_train: int, n_val: int, mix: list[Mix] | None, reencode: dict | None) -> dict:
+    """What every epoch's training card starts with: the data trained and validated on."""
+    return {
+        "dataset": str(root),
+        "train_pairs": n_train,
+        "val_pairs": n_val,
+        **({"mix": [str(m) for m in mix]} if mix else {}),
+        **({"reencode": reencode} if reencode else {}),
+    }
+
+
 def train(
     dataset: str,
     out: str,
@@ -402,7 +413,7 @@ def train(
     start_epoch, best = _resumed(model, state_dir, cfg)
     pairs_tr, pairs_va = [load_pair(f) for f in tr], [load_pair(f) for f in va]
     t_start = time.perf_counter()
-    base_card = {"dataset": str(root), "train_pairs": len(pairs_tr), "val_pairs": len(pairs_va)}
+    base_card = _base_card(root, len(pairs_tr), len(pairs_va), mix, reencode)
     if init and start_epoch == 0:
         best = _started_from(init, model, cfg, base_card, outp, state_dir / "log.csv", pairs_va)
         tqdm.write(f"start ({init}): val {best:.4f}") if progress else None
@@ -412,14 +423,8 @@ def train(
         train_loss = _epoch(model, opt, pairs_tr, rng, cfg, epoch, epochs, progress)
         val = validate(model, pairs_va, cfg)
         elapsed = time.perf_counter() - t_start
-        card = {
-            **base_card,
-            "epochs": epoch + 1,
-            **({"mix": [str(m) for m in mix]} if mix else {}),
-            **({"reencode": reencode} if reencode else {}),
-            **{"val_loss": val, "best_val_loss": min(best, val), "seconds": round(elapsed, 1)},
-            **({"init": str(init)} if init else {}),
-        }
+        card = {**base_card, "epochs": epoch + 1, "val_loss": val, "best_val_loss": min(best, val)}
+        card.update({"seconds": round(elapsed, 1), **({"init": str(init)} if init else {})})
         if val < best:
             best = val
             save_model(model, outp, {**card, "dataset_card": _card(root)})
