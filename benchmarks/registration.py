@@ -192,19 +192,30 @@ def _share(c: Counts) -> tuple[float, float]:
     return 100 * c.correct(), 100 * c.wrong()
 
 
+def _pooled(rows: list[dict]) -> dict[str, Counts]:
+    per = {k: sum((Counts(np.asarray(r["counts"][k])) for r in rows), Counts()) for k in KINDS}
+    per["all"] = sum(per.values(), Counts())
+    return per
+
+
 def table(records: list[dict], title: str) -> None:
-    """Correct / wrong shares per variant and entity type, pooled over the records."""
+    """Correct / wrong shares per variant and entity type, pooled over the records; for a
+    variant made of only some pairs, the last column is the pairs as generated, those pairs
+    alone (the comparison the check asks for)."""
     print(f"\n{title} ({len(records)} pairs)")
-    print(f"{'variant':<18}" + "".join(f"{k + ' ok/wrong':>20}" for k in (*KINDS, "all")) + f"{'s/pair':>8}")
+    head = "".join(f"{k + ' ok/wrong':>20}" for k in (*KINDS, "all"))
+    print(f"{'variant':<18}{head}{'s/pair':>8}{'as is, same pairs':>20}")
     for v in VARIANTS:
-        rows = [r[v] for r in records if "counts" in r.get(v, {})]
-        if not rows:
+        kept = [r for r in records if "counts" in r.get(v, {})]
+        if not kept:
             continue
-        per = {k: sum((Counts(np.asarray(r["counts"][k])) for r in rows), Counts()) for k in KINDS}
-        per["all"] = sum(per.values(), Counts())
+        per = _pooled([r[v] for r in kept])
         cells = "".join(f"{'%.1f / %.1f' % _share(per[k]):>20}" for k in (*KINDS, "all"))
-        secs = np.mean([r["seconds"] for r in rows])
-        print(f"{v + (f' ({len(rows)})' if len(rows) != len(records) else ''):<18}{cells}{secs:>8.2f}")
+        secs = np.mean([r[v]["seconds"] for r in kept])
+        same = ""
+        if len(kept) != len(records):
+            same = f"{'%.1f / %.1f' % _share(_pooled([r['as is'] for r in kept])['all']):>20}"
+        print(f"{v + (f' ({len(kept)})' if len(kept) != len(records) else ''):<18}{cells}{secs:>8.2f}{same}")
 
 
 def timing(revisions: Path) -> None:
