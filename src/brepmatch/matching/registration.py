@@ -68,6 +68,7 @@ SAMPLES = 1000
 GUIDED_FIRST = 200
 GUIDED_PER = 5
 GUIDED_POOL = 2000
+GUIDED_UNLESS = 0.9
 #: hypotheses are first scored on at most this many look-alike pairs
 SCORED = 1000
 #: unit factors looked for when nothing else explains a pair (updated / original: inch, foot,
@@ -394,12 +395,20 @@ def _round(lk: Looks, rows: np.ndarray, found: list[Candidate], rng: np.random.G
 
 def best_motions(lk: Looks, seed: int = 0) -> list[Candidate]:
     """Distinct refined motions, most entities explained first: RANSAC rounds, each on the
-    look-alike pairs no motion found so far lands (several rigidly moved regions, each found)."""
+    look-alike pairs no motion found so far lands (several rigidly moved regions, each found);
+    guided triples (:func:`_guided`) join the first when its best motion explains less than
+    ``GUIDED_UNLESS`` of what could be explained (a rival explaining ``AMBIGUOUS_SHARE`` of a
+    motion that explains nearly everything explains most of the part too: random triples find
+    it)."""
     rng = np.random.default_rng(seed)
     found: list[Candidate] = []
     rows = np.arange(len(lk.pairs))
+    reachable = len(np.unique(lk.pairs[:, 1]))
     for k in range(ROUNDS):
-        _round(lk, rows, found, rng, guided=k == 0)  # later rounds look for regions: random triples
+        _round(lk, rows, found, rng, guided=False)
+        if k == 0 and (not found or max(c.explained for c in found) < GUIDED_UNLESS * reachable):
+            # the best leaves much unexplained (a rival pose may hide there): look for it on purpose
+            _round(lk, rows, found, rng, guided=True)
         landed = np.zeros(len(lk.pairs), dtype=bool)
         for c in found:
             landed |= _lands(lk, c.matrix[:3, :3], c.matrix[:3, 3], np.arange(len(lk.pairs)))
