@@ -106,20 +106,14 @@ def _has_pair(d: np.ndarray) -> bool:
 
 def directions(part: Part) -> np.ndarray:
     """The part's dominant directions (k, 3), heaviest first (see the module)."""
-    code = part.features.surfaces.code
-    grid = part.features.face_grid
-    area = part.features.face[:, layout.FACE["area"]][:, 0]
-    inside = grid[..., 6] > 0.5
-    normal = (grid[..., 3:6] * inside[..., None]).sum(axis=(1, 2))
-    length = np.linalg.norm(normal, axis=1)
-    planes = np.flatnonzero((code == 0) & (length > 1e-9))
-    found = _clusters(normal[planes] / length[planes, None], area[planes])
+    flat = planes(part)
+    found = _clusters(flat.normals, flat.areas)
     if _has_pair(found):
         return found
-    axis = part.features.face[:, layout.FACE["axis"]]
-    turned = np.flatnonzero(((code == 1) | (code == 2)) & (np.linalg.norm(axis, axis=1) > 0.5))
-    both = np.r_[axis[turned], -axis[turned]]
-    return np.r_[found, _clusters(both, np.r_[area[turned], area[turned]])][:MAX_DIRECTIONS]
+    turned = turned_faces(part)
+    axis = part.features.face[turned][:, layout.FACE["axis"]]
+    area = part.features.face[turned, layout.FACE["area"]][:, 0]
+    return np.r_[found, _clusters(np.r_[axis, -axis], np.r_[area, area])][:MAX_DIRECTIONS]
 
 
 def turned_faces(part: Part) -> np.ndarray:
