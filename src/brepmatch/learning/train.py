@@ -96,16 +96,19 @@ def _cache_one(args) -> tuple[str, str | None]:
                 return name, f"{name}: the {encoding} re-encoding could not be made or carried over"
             a, b, truth, raw = got.original, got.updated, got.truth, got.raw
         pair = pair_tensors(a, b, truth, seeds=model_seeds(a, b), raw=raw)
-        worst = max(float(v.abs().max()) for v in pair.a.to_dict("").values() if v.is_floating_point() and v.numel())
-        worst = max(
-            worst, *(float(v.abs().max()) for v in pair.b.to_dict("").values() if v.is_floating_point() and v.numel())
-        )
-        if not worst < MAX_INPUT:  # also NaN
+        worst = _largest_input(pair)
+        if worst >= MAX_INPUT:
             return name, f"{name}: inputs out of range ({worst:.3g}; a broken face?)"
         save_pair(pair, cache / f"{name}.safetensors")
     except BadInputError as exc:
         return name, f"{name}: {exc}"
     return name, None
+
+
+def _largest_input(pair: PairTensors) -> float:
+    """The largest magnitude among both parts' float inputs (inf where one is not finite)."""
+    values = [v for part in (pair.a, pair.b) for v in part.to_dict("").values() if v.is_floating_point() and v.numel()]
+    return max((float(v.abs().max()) if bool(torch.isfinite(v).all()) else float("inf") for v in values), default=0.0)
 
 
 def reencoded_ids(ids: list[str], shares: dict[str, float]) -> list[str]:
