@@ -40,6 +40,22 @@ class Profile:
     move: list[float] = field(default_factory=list)  # per changed true face pair: centroid shift / diag
     area: list[float] = field(default_factory=list)  # per changed true face pair: |log area ratio|
     same_area: list[float] = field(default_factory=list)  # per pair: share of changed true pairs with area within 1e-4
+    split: list[float] = field(default_factory=list)  # per changed true pair: another updated face on its surface
+    merged: list[float] = field(default_factory=list)  # per changed true pair: another original face on it
+
+
+def same_surface(a, i: int, b, j: int, tol: float) -> bool:
+    """Face i of part a and face j of part b lie on one surface (same type, axis and radii, and
+    plane offset or axis line within ``tol`` mm): a piece of a split face, or a merged one."""
+    fa, fb = a.features.face, b.features.face
+    if a.features.surfaces.code[i] != b.features.surfaces.code[j]:
+        return False
+    ax, bx = fa[i, F["axis"]], fb[j, F["axis"]]
+    if abs(abs(float(ax @ bx)) - 1) > 1e-6 or np.abs(fa[i, F["radius"]] - fb[j, F["radius"]]).max() > tol:
+        return False
+    d = fb[j, F["origin"]] - fa[i, F["origin"]]
+    off = abs(float(d @ ax)) if a.features.surfaces.code[i] == 0 else float(np.linalg.norm(d - (d @ ax) * ax))
+    return off <= tol
 
 
 def observe(prof: Profile, pair_dir) -> None:
@@ -72,6 +88,9 @@ def observe(prof: Profile, pair_dir) -> None:
         r = abs(np.log(max(ab[u], 1e-12) / max(aa[o], 1e-12)))
         prof.area.append(float(r))
         same += r < 1e-4
+        tol = 1e-5 * d
+        prof.split.append(any(same_surface(a, o, b, k, tol) for k in range(nb["faces"]) if k != u))
+        prof.merged.append(any(same_surface(a, k, b, u, tol) for k in range(a.counts()["faces"]) if k != o))
     if moved:
         prof.same_area.append(same / len(moved))
 
@@ -95,6 +114,9 @@ def table(names: list[str], profs: list[Profile]) -> str:
         ("  of them area unchanged (1e-4), mean", lambda p: f"{np.mean(p.same_area):.1%}" if p.same_area else "-"),
         ("  centroid shift / diagonal, median / 90 %", lambda p: _q(p.move)),
         ("  |log area ratio|, median / 90 %", lambda p: _q(p.area)),
+        ("  |log area ratio| > 1 (2.7-fold)", lambda p: f"{np.mean(np.asarray(p.area) > 1):.1%}" if p.area else "-"),
+        ("  split (another updated piece on it)", lambda p: f"{np.mean(p.split):.1%}" if p.split else "-"),
+        ("  merged (another original on it)", lambda p: f"{np.mean(p.merged):.1%}" if p.merged else "-"),
     ]
     top = np.argsort(-sum(p.surface / max(p.surface.sum(), 1) for p in profs))[:6]
     for t in top:

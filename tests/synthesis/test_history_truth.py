@@ -1,5 +1,7 @@
 """Ground truth whose answer is known by construction."""
 
+import json
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -205,3 +207,71 @@ def test_a_log_stretch_lengthens_the_part_by_its_distance(seed):
     assert ext(up) > 0.05 * ext(src)
     assert 0.1 * ext(src) * 0.6 - 1e-9 <= abs(p["distance"]) <= 3.0 * ext(src) + 1e-9
     assert len(t["faces"]) == 6 == up.counts()["faces"]
+
+
+def _plane_of(part, f):
+    """(unit outward normal, offset along it) of planar face f."""
+    n = ed._outward_plane_normals(part)[f]
+    n = n / np.linalg.norm(n)
+    return n, float(part.features.face[f, FACE["centroid"]] @ n)
+
+
+def _face_at(part, point):
+    """The face whose centroid is nearest ``point``."""
+    c = part.features.face[:, FACE["centroid"]]
+    return int(np.argmin(np.linalg.norm(c - np.asarray(point), axis=1)))
+
+
+def _cut_box(x0, x1, y0, y1, depth):
+    """A 40 x 30 x 10 block with the rectangle [x0, x1] x [y0, y1] of its top cut ``depth`` deep."""
+    src = from_shape(parts.box(40.0, 30.0, 10.0))
+    hist = History(src.index)
+    assert np.allclose(ops.sketch_axes((0, 0, 1))[0], (0, 1, 0))  # a sketch's x is the block's y here
+    centre = ((x0 + x1) / 2, (y0 + y1) / 2, 10.0)
+    sketch = ops.sketch_face(centre, (0, 0, 1), "rectangle", (y1 - y0) / 2, (x1 - x0) / (y1 - y0))
+    tool, _ = ops.prism(sketch, (0.0, 0.0, -depth))
+    shape = ed._finish(src.shape, hist, ops.cut(src.shape, tool))
+    return src, *_truth(src, hist, shape)
+
+
+def test_a_notch_across_an_edge_keeps_every_face_and_adds_its_walls():
+    src, up, t = _cut_box(10.0, 20.0, -5.0, 10.0, 4.0)
+    assert up.counts()["faces"] == 10 and len(t["faces"]) == 6  # floor, back wall, two side walls new
+    top, front = _face_at(src, (20, 15, 10)), _face_at(src, (20, 0, 5))
+    assert t["faces"][top]["source"] == "modified" and t["faces"][front]["source"] == "modified"
+    area = lambda p, f: float(p.features.face[f, FACE["area"]][0])  # noqa: E731
+    assert np.isclose(area(up, t["faces"][top]["updated"]), 40 * 30 - 10 * 10)
+    assert np.isclose(area(up, t["faces"][front]["updated"]), 40 * 10 - 10 * 4)
+
+
+def test_a_slot_across_a_face_splits_it_the_larger_piece_scored():
+    src, up, t = _cut_box(10.0, 16.0, -5.0, 35.0, 4.0)  # right of the slot 24 mm wide, left 10 mm
+    top = _face_at(src, (20, 15, 10))
+    row = t["faces"][top]
+    assert len(row.get("also", [])) == 1
+    big, small = up.features.face[[row["updated"], row["also"][0]], FACE["area"]][:, 0]
+    assert np.isclose(big, 24 * 30) and np.isclose(small, 10 * 30)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from(["notch", "ledge"]))
+def test_a_sketch_across_a_boundary_leaves_every_kept_face_on_its_plane(seed, name):
+    """Constructive edits move no surface: every true partner lies on its original's plane, and
+    the result is one valid solid (or the edit is refused)."""
+    src = from_shape(parts.box_with_holes())
+    hist = History(src.index)
+    try:
+        shape, params = getattr(ed, name)(src.shape, src, np.random.default_rng(seed), hist)
+    except (ed.EditFailed, ops.OpFailed):
+        return
+    json.dumps(params)  # the edit's record goes into the pair's edits.json as is
+    if ops.solid_count(shape) != 1 or not ops.is_valid(shape):
+        return  # the generator refuses these (variation.make_variation)
+    up, t = _truth(src, hist, shape)
+    assert params["face"] in t["faces"]  # the sketched face keeps a partner (one piece at least)
+    for f, row in t["faces"].items():
+        if src.features.surfaces.code[f] != 0:
+            continue
+        for g in [row["updated"], *row.get("also", [])]:
+            (n0, d0), (n1, d1) = _plane_of(src, f), _plane_of(up, g)
+            assert np.allclose(n0, n1, atol=1e-6) and abs(d0 - d1) < 1e-6

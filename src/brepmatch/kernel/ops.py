@@ -160,15 +160,22 @@ def cylinder(base, axis, radius: float, height: float):
     return BRepPrimAPI_MakeCylinder(gp_Ax2(_pnt(base), _dir(axis)), float(radius), float(height)).Shape()
 
 
-def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, angle: float = 0.0):
-    """A planar face in the plane through ``centre`` with ``normal``: ``circle`` (radius
-    ``size``), ``rectangle`` (half-sides size and size·aspect) or ``hexagon`` (circumradius)."""
+def sketch_axes(normal) -> tuple[np.ndarray, np.ndarray]:
+    """The unit in-plane axes (x, y) :func:`sketch_face` lays a sketch out in (angle 0 = x)."""
     n = np.asarray(normal, float)
     n = n / np.linalg.norm(n)
     ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = np.cross(n, ref)
     x /= np.linalg.norm(x)
-    y = np.cross(n, x)
+    return x, np.cross(n, x)
+
+
+def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, angle: float = 0.0):
+    """A planar face in the plane through ``centre`` with ``normal``: ``circle`` (radius
+    ``size``), ``rectangle`` (half-sides size and size·aspect) or ``hexagon`` (circumradius)."""
+    n = np.asarray(normal, float)
+    n = n / np.linalg.norm(n)
+    x, y = sketch_axes(n)
     c = np.asarray(centre, float)
     if kind == "circle":
         circ = gp_Circ(gp_Ax2(_pnt(c), _dir(n), _dir(x)), float(size))

@@ -342,6 +342,62 @@ def through_hole(shape, part: Part, rng, hist):
     return shape, {"face": f, "radius": r, "centre": centre.round(6).tolist()}
 
 
+#: half-side of an across-the-boundary sketch, as a share of its face's box diagonal
+ACROSS_SIZE = (0.1, 0.45)
+#: its aspect (drawn log-uniformly): long thin sketches cross a face and split it
+ACROSS_ASPECT = (0.25, 4.0)
+#: how deep a notch cuts, as a share of the part's extent along the face normal
+NOTCH_DEPTH = (0.15, 0.9)
+
+
+def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict]:
+    """A rectangle on a planar face centred on a point of its boundary, so that it reaches
+    past the face's edges (as a designer's sketch often does): half of the time it is squared
+    to the boundary edge there. Returns the face, the sketch, its outward unit normal, params."""
+    cands = _planar_faces(part, min_share=0.01)
+    if len(cands) == 0:
+        raise EditFailed("no planar face")
+    f = int(rng.choice(cands))
+    g = part.graph
+    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    samples = part.features.edge_samples[edges]  # (k, S, 6): points, tangents
+    e, s = int(rng.integers(len(edges))), int(rng.integers(1, samples.shape[1] - 1))
+    centre, tangent = samples[e, s, :3].astype(float), samples[e, s, 3:6].astype(float)
+    n = _outward_plane_normals(part)[f]
+    n = n / np.linalg.norm(n)
+    bbox = part.features.face[f, F["bbox"]]
+    size = float(rng.uniform(*ACROSS_SIZE) * np.linalg.norm(bbox[3:] - bbox[:3]))
+    aspect = float(np.exp(rng.uniform(*np.log(ACROSS_ASPECT))))
+    squared = bool(rng.random() < 0.5 and np.linalg.norm(tangent) > 1e-9)
+    x, y = ops.sketch_axes(n)
+    angle = float(np.arctan2(tangent @ y, tangent @ x)) if squared else float(rng.uniform(0, np.pi))
+    face = ops.sketch_face(centre, n, "rectangle", size, aspect, angle)
+    params = {"face": f, "size": size, "aspect": aspect, "squared": squared, "centre": centre.round(6).tolist()}
+    return f, face, n, params
+
+
+def notch(shape, part: Part, rng, hist):
+    """Cut a rectangle sketched across a planar face's boundary into the part: a notch, a step
+    or (a long one) a slot that splits the face."""
+    f, face, n, params = _across_sketch(part, rng)
+    depth = float(rng.uniform(*NOTCH_DEPTH) * _extent_along(part, n))
+    if depth <= 1e-3:
+        raise EditFailed("no depth")
+    tool, _ = ops.prism(face, -n * depth)
+    shape = _finish(shape, hist, ops.cut(shape, tool))
+    return _unified(shape, hist), {**params, "depth": depth}
+
+
+def ledge(shape, part: Part, rng, hist):
+    """Extrude a rectangle sketched across a planar face's boundary outwards (add material that
+    reaches past the face: its neighbours grow or are split)."""
+    f, face, n, params = _across_sketch(part, rng)
+    h = float(rng.uniform(0.2, 1.0) * params["size"])
+    tool, _ = ops.prism(face, n * h)
+    shape = _finish(shape, hist, ops.fuse(shape, tool))
+    return _unified(shape, hist), {**params, "height": h}
+
+
 def _edge_candidates(part: Part, convexity: tuple[int, ...]) -> np.ndarray:
     g = part.graph
     code = part.features.edges.curves.code
@@ -519,6 +575,9 @@ CONSTRUCTIVE: dict[str, Callable] = {
     "chamfer": chamfer,
     "defeature": defeature,
 }
+#: the constructive edits of the direct recipe: those above plus sketches across a face's
+#: boundary, which split faces and change their areas many-fold as the released variations do
+CONSTRUCTIVE_ACROSS: dict[str, Callable] = {**CONSTRUCTIVE, "notch": notch, "ledge": ledge}
 #: direct editing as in the released variations: groups of faces moved by large amounts
 DIRECT: dict[str, Callable] = {
     "offset_group": offset_group,
@@ -527,9 +586,15 @@ DIRECT: dict[str, Callable] = {
     "hole_move": hole_move,
     "hole_resize": partial(hole_resize, log_factor=(0.2, 1.1)),
 }
-FAMILIES: dict[str, dict[str, Callable]] = {"geometric": GEOMETRIC, "constructive": CONSTRUCTIVE, "direct": DIRECT}
+FAMILIES: dict[str, dict[str, Callable]] = {
+    "geometric": GEOMETRIC,
+    "constructive": CONSTRUCTIVE,
+    "direct": DIRECT,
+    "across": CONSTRUCTIVE_ACROSS,
+}
 #: how often each edit is drawn within its family (relative weights; default 1)
 WEIGHTS: dict[str, dict[str, float]] = {
     "geometric": {"stretch": 2.0, "push_pull": 1.5},
     "direct": {"offset_group": 5.0, "stretch": 2.0},
+    "across": {"notch": 3.0, "ledge": 2.0},
 }

@@ -22,7 +22,7 @@ ROUND_TRIP_DELTA_FLOOR = 1e-3
 #: volume may change by at most this fraction of the original's (per dataset recipe: direct
 #: edits move faces and stretch the part by up to a few times its extent, as the released
 #: variations do: their total face area changes by up to 39 times)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0}
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -50,6 +50,8 @@ def plan(recipe: str, rng: np.random.Generator) -> list[str]:
         return ["geometric"] * int(rng.integers(1, 4)) + ["constructive"] * int(rng.integers(1, 4))
     if recipe == "direct":
         return ["direct"] * int(rng.integers(1, 5)) + ["constructive"] * int(rng.integers(0, 3))
+    if recipe == "across":  # direct, then sketches that may reach past a face (split it, remove corners)
+        return ["direct"] * int(rng.integers(1, 5)) + ["across"] * int(rng.integers(1, 4))
     raise ValueError(f"unknown dataset recipe {recipe!r}")
 
 
