@@ -9,7 +9,7 @@ of its methods), so neither of them imports the other's callers.
 
 from __future__ import annotations
 
-from typing import Callable, Protocol, TYPE_CHECKING
+from typing import Callable, Literal, Protocol, TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
@@ -77,6 +77,21 @@ def loaded_model(network: str) -> Network:
     return _MODELS[network]
 
 
+#: where the learned matcher's fixed seeds (or, verified, its proposals) come from
+SeedSource = Literal["exact", "overlap", "overlap-unique", "adjacency"]
+
+
+def _start(source: SeedSource, original: Part, updated: Part, delta: float | None) -> Matches:
+    if source == "exact":
+        return exact_match(original, updated, delta=delta)
+    if source == "overlap-unique":
+        # loaded only when this variant runs: the registry itself loads no method
+        from brepmatch.matching.overlap import unique_face_overlaps
+
+        return unique_face_overlaps(original, updated, delta=delta)
+    return (_overlap if source == "overlap" else _adjacency)(original, updated, delta=delta)
+
+
 def model_variant(
     iterate: bool = True,
     condition: bool = True,
@@ -84,12 +99,13 @@ def model_variant(
     margin: float | None = None,
     shifted: bool = True,
     translated: bool = True,
-    adjacency: bool = False,
+    start: SeedSource = "exact",
     verify: float | None = None,
+    propose: SeedSource = "adjacency",
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
-    changed; :mod:`brepmatch.evaluation.ablations`). ``adjacency``: seeded with adjacency
-    propagation's matches instead of the exact ones. ``verify``: after the search, adjacency's
+    changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
+    the search (exact matching by default). ``verify``: after the search, ``propose``'s
     matches between entities still free are proposed, those the model then scores at least
     ``verify`` are kept, and the search goes on from them."""
 
@@ -97,8 +113,7 @@ def model_variant(
         # loaded only when this method runs: the registry itself loads no method
         from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
-        start = _adjacency(original, updated, delta=delta) if adjacency else exact_match(original, updated, delta=delta)
-        base = merge_seeds(seeds, seed_subset(start, seed_fraction))
+        base = merge_seeds(seeds, seed_subset(_start(start, original, updated, delta), seed_fraction))
         if translated:
             base = with_translated(original, updated, base, delta)
         t = DEFAULT_THRESHOLD if threshold is None else threshold
@@ -113,7 +128,7 @@ def model_variant(
         got = model_match(net, original, updated, base, **opts)
         if verify is None:
             return got
-        vetted = verified(net, original, updated, got, _adjacency(original, updated, delta=delta), verify)
+        vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
         if sum(len(vetted.of(k)) for k in KINDS) == sum(len(got.of(k)) for k in KINDS):
             return got
         return model_match(net, original, updated, vetted, **opts)

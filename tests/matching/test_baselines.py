@@ -85,3 +85,42 @@ def test_user_methods_are_the_real_ones_and_ablations_are_for_evaluate(capsys):
     old, new = __import__("brepmatch").example_pair()
     assert main(["match", str(old), str(new), "--method", "model-adjacency"]) == 2
     assert "unknown method 'model-adjacency'" in capsys.readouterr().err
+
+
+def test_the_model_seeded_by_overlap_keeps_every_overlap_match_of_a_filleted_box():
+    """``model-overlap`` fixes overlap matching's matches as seeds: the four faces that only
+    overlap finds (they shrank next to the fillet) stay matched as overlap matched them."""
+    from brepmatch.evaluation.ablations import EVALUATED
+
+    a = from_shape(parts.box(30.0, 20.0, 10.0))
+    shape, _ = ops.fillet(a.shape, [parts.edge_at(a.shape, 15.0, 0.0, 10.0)], 2.0)
+    b = from_shape(shape)
+    ov = overlap_match(a, b)
+    got = match(a, b, "model", threshold=0.7, matcher=EVALUATED["model-overlap"], align=False)
+    # the same pairs, and found as seeds (the model alone finds them too, as "model")
+    assert {(m.original, m.updated, m.source) for m in ov.faces} <= {
+        (m.original, m.updated, m.source) for m in got.faces
+    }
+    assert {m.source for m in got.faces} == {"exact", "overlap"}
+    got.check_one_to_one()
+
+
+def _block_cut(x0, x1, y0, y1, depth):
+    """A 40 x 30 x 10 block and the same with the box [x0, x1] x [y0, y1] x [10 - depth, 11] cut away."""
+    a = from_shape(ops.box((0, 0, 0), (40, 30, 10)))
+    cut, _ = ops.cut(a.shape, ops.box((x0, y0, 10 - depth), (x1 - x0, y1 - y0, depth + 1)))
+    return a, from_shape(cut)
+
+
+def test_unique_overlaps_skip_a_face_split_in_two_but_keep_one_that_shrank():
+    from brepmatch.matching.overlap import unique_face_overlaps
+
+    top = lambda p: {i for i in range(p.graph.n_faces) if np.isclose(p.features.face[i, FACE["centroid"]][2], 10)}  # noqa: E731
+    a, notched = _block_cut(10, 20, -1, 10, 4)  # a notch out of the front top edge: the top shrinks
+    got = unique_face_overlaps(a, notched)
+    (t,) = top(a)
+    assert any(m.original == t and m.updated in top(notched) and m.source == "overlap" for m in got.faces)
+    a, slotted = _block_cut(10, 16, -1, 31, 4)  # a slot across: the top is split in two pieces
+    assert len(top(slotted)) == 2
+    assert not any(m.original == t for m in unique_face_overlaps(a, slotted).faces)
+    assert any(m.original == t for m in overlap_match(a, slotted).faces)  # plain overlap takes one

@@ -5,9 +5,11 @@ Ablations: ``model-untranslated`` (seeded with exact matches only, no translated
 there ``model-static`` (without the shift-predicted candidates), ``model-nomargin`` (without the
 ambiguity margin), and without the margin ``model-single`` (single-shot scoring),
 ``model-nocond`` (matches hidden from the model), ``model-seed30`` / ``model-seed0`` (only 30 % /
-none of the exact matches as seeds); ``model-adjacency`` (seeded with adjacency propagation's
-matches); ``model-verifiedNN`` (after the search, adjacency's matches between entities still
-free that the model scores at least NN / 100 are kept, and the search goes on).
+none of the exact matches as seeds); ``model-adjacency`` / ``model-overlap`` (seeded with
+adjacency propagation's / overlap matching's matches; ``model-overlap-unique``: exact matches
+plus the faces that overlap one face of the other part and no other); ``model-verifiedNN`` (after the search,
+adjacency's matches between entities still free that the model scores at least NN / 100 are
+kept, and the search goes on); ``model-overlap-verified70`` (both).
 """
 
 from __future__ import annotations
@@ -25,7 +27,10 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-nocond": model_variant(condition=False, margin=0.0, translated=False),
     "model-seed30": model_variant(seed_fraction=0.3, margin=0.0, translated=False),
     "model-seed0": model_variant(seed_fraction=0.0, margin=0.0, translated=False),
-    "model-adjacency": model_variant(adjacency=True),
+    "model-adjacency": model_variant(start="adjacency"),
+    "model-overlap": model_variant(start="overlap"),
+    "model-overlap-unique": model_variant(start="overlap-unique"),
+    "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-verified70": model_variant(verify=0.7),
     "model-verified50": model_variant(verify=0.5),
     "model-verified30": model_variant(verify=0.3),

@@ -9,6 +9,7 @@ a surface: there is no O(n²) kernel work. Scores are the overlap ratios.
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -69,14 +70,23 @@ def _same_surface_pairs(a: Part, b: Part, tol: Tolerances, fa_idx: np.ndarray, f
     return np.concatenate(out) if out else np.zeros((0, 2), dtype=np.int64)
 
 
-def match_faces(a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set[int]) -> list[tuple[int, int, float]]:
+#: two faces on one surface "overlap at all" when they share this share of the smaller one's area
+ANY_OVERLAP = 0.01
+
+
+def match_faces(
+    a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set[int], unique: bool = False
+) -> list[tuple[int, int, float]]:
+    """(original, updated, overlap ratio) of free faces on one surface overlapping by
+    :data:`MIN_OVERLAP` of the smaller one's area. ``unique``: only pairs of faces that overlap
+    no other free face at all (no split piece, no merged neighbour competes)."""
     free_a = np.array(sorted(set(range(a.graph.n_faces)) - done_a), dtype=np.int64)
     free_b = np.array(sorted(set(range(b.graph.n_faces)) - done_b), dtype=np.int64)
     cand = _same_surface_pairs(a, b, tol, free_a, free_b)
     area_a = a.features.face[:, F["area"]][:, 0]
     area_b = b.features.face[:, F["area"]][:, 0]
     box_a, box_b = a.features.face[:, F["bbox"]], b.features.face[:, F["bbox"]]
-    scored = []
+    scored, touching = [], []
     for i, j in cand:
         lo = np.maximum(box_a[i, :3], box_b[j, :3]) - tol.delta
         hi = np.minimum(box_a[i, 3:], box_b[j, 3:]) + tol.delta
@@ -88,7 +98,13 @@ def match_faces(a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set
         ratio = common_area(a.index.faces[i], b.index.faces[j]) / small
         if ratio >= MIN_OVERLAP:
             scored.append((int(i), int(j), float(min(ratio, 1.0))))
-    return scored
+        if ratio >= ANY_OVERLAP:
+            touching.append((int(i), int(j)))
+    if not unique:
+        return scored
+    na = Counter(i for i, _ in touching)
+    nb = Counter(j for _, j in touching)
+    return [(i, j, r) for i, j, r in scored if na[i] == 1 and nb[j] == 1]
 
 
 def _curve_overlap(a: Part, b: Part, i: int, j: int, tol: Tolerances) -> float:
@@ -155,6 +171,21 @@ def _one_to_one(scored: list[tuple[int, int, float]]) -> list[tuple[int, int, fl
     keep = _greedy_one_to_one(pairs, -score)
     best = {(i, j): r for i, j, r in scored}
     return [(int(i), int(j), best[(int(i), int(j))]) for i, j in keep]
+
+
+def unique_face_overlaps(
+    original: Part, updated: Part, delta: float | None = None, base: Matches | None = None
+) -> Matches:
+    """Exact matches (or ``base``), then the faces that overlap one free face of the other part
+    and no other: the overlap matches that no split piece or merged neighbour contests (the
+    learned matcher's seeds with ``start="overlap-unique"``)."""
+    tol = Tolerances.for_pair(original, updated, delta)
+    out = base if base is not None else exact_match(original, updated, delta)
+    out = Matches(faces=list(out.faces), edges=list(out.edges), vertices=list(out.vertices), method="overlap")
+    done_a, done_b = {m.original for m in out.faces}, {m.updated for m in out.faces}
+    for i, j, r in match_faces(original, updated, tol, done_a, done_b, unique=True):
+        out.faces.append(Match(i, j, r, "overlap"))
+    return out
 
 
 def overlap_match(original: Part, updated: Part, delta: float | None = None, base: Matches | None = None) -> Matches:
