@@ -28,6 +28,7 @@ def arguments(doc: str, split: str, threshold: float) -> argparse.ArgumentParser
     ap.add_argument("--threshold", type=float, default=threshold)
     ap.add_argument("--margin", type=float, default=DEFAULT_MARGIN)
     ap.add_argument("--model", default=str(SHIPPED))
+    ap.add_argument("--exact-seeds", action="store_true", help="seed with exact matching alone (the old default)")
     return ap
 
 
@@ -44,7 +45,8 @@ class Run:
 
 def model_runs(args: argparse.Namespace) -> Iterator[Run]:
     """The model (one thread) on each pair of ``args.split``, seeded as ``--method model`` seeds it
-    (exact and translated matches)."""
+    (exact matches, faces that overlap one face and no other, translated matches; without the
+    overlaps with ``--exact-seeds``)."""
     from tqdm import tqdm
 
     model = Network.load(args.model)
@@ -52,6 +54,6 @@ def model_runs(args: argparse.Namespace) -> Iterator[Run]:
         orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
         truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
         trace: dict = {}
-        seeds = model_seeds(orig, upd)
+        seeds = model_seeds(orig, upd, overlaps=not args.exact_seeds)
         pred = model_match(model, orig, upd, seeds, threshold=args.threshold, margin=args.margin, trace=trace)
         yield Run(d, orig, upd, truth, raw, pred, trace)

@@ -1,15 +1,16 @@
 """The evaluation registry: every user-facing method plus the learned matcher's ablations
 (same model, inference changed), for ``brepmatch evaluate --methods``.
 
-Ablations: ``model-untranslated`` (seeded with exact matches only, no translated ones), and from
-there ``model-static`` (without the shift-predicted candidates), ``model-nomargin`` (without the
+Ablations, all seeded by exact matching alone unless they say otherwise (``model-exact``: the
+default before issue 16's fifth round, which also fixes the faces that overlap one face of the
+other part and no other): ``model-untranslated`` (no translated seeds either), and from there
+``model-static`` (without the shift-predicted candidates), ``model-nomargin`` (without the
 ambiguity margin), and without the margin ``model-single`` (single-shot scoring),
 ``model-nocond`` (matches hidden from the model), ``model-seed30`` / ``model-seed0`` (only 30 % /
 none of the exact matches as seeds); ``model-adjacency`` / ``model-overlap`` (seeded with
-adjacency propagation's / overlap matching's matches; ``model-overlap-unique``: exact matches
-plus the faces that overlap one face of the other part and no other); ``model-verifiedNN`` (after the search,
-adjacency's matches between entities still free that the model scores at least NN / 100 are
-kept, and the search goes on); ``model-overlap-verified70`` (both).
+adjacency propagation's / every overlap matching match); ``model-verifiedNN`` (after the
+search, adjacency's matches between entities still free that the model scores at least NN / 100
+are kept, and the search goes on); ``model-overlap-verified70`` (both).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-seed0": model_variant(seed_fraction=0.0, margin=0.0, translated=False),
     "model-adjacency": model_variant(start="adjacency"),
     "model-overlap": model_variant(start="overlap"),
-    "model-overlap-unique": model_variant(start="overlap-unique"),
+    "model-exact": model_variant(start="exact"),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-verified70": model_variant(verify=0.7),
     "model-verified50": model_variant(verify=0.5),

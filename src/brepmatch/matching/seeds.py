@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.overlap import unique_face_overlaps
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS
 from brepmatch.matching.translated import translated_match
@@ -63,10 +64,12 @@ def joined(first: Matches, more: Matches) -> Matches:
     return out
 
 
-def model_seeds(original: Part, updated: Part, delta: float | None = None) -> Matches:
-    """What ``--method model`` starts from without user seeds: the exact matches plus the
-    translated matches of rigidly moved regions."""
-    return with_translated(original, updated, exact_match(original, updated, delta=delta), delta)
+def model_seeds(original: Part, updated: Part, delta: float | None = None, overlaps: bool = False) -> Matches:
+    """The exact matches plus the translated matches of rigidly moved regions: what training
+    caches as inference's seeds. With ``overlaps``, also the faces that overlap one face of the
+    other part and no other, first: what ``--method model`` starts from without user seeds."""
+    base = unique_face_overlaps(original, updated, delta) if overlaps else exact_match(original, updated, delta=delta)
+    return with_translated(original, updated, base, delta)
 
 
 def settled(original: Part, updated: Part, base: Matches) -> bool:
