@@ -32,7 +32,8 @@ def test_match_example_pair_writes_spec_file(tmp_path, capsys):
         assert rows, kind
         assert len({r["original"] for r in rows}) == len(rows) == len({r["updated"] for r in rows})
         assert all(r["score"] == 1.0 for r in rows if r["source"] == "exact")
-        assert all(0.7 <= r["score"] <= 1.0 and r["source"] in ("exact", "model") for r in rows)
+        # seeds (exact; faces overlapping one face and no other, scored by the overlap) and the model's
+        assert all(0.7 <= r["score"] <= 1.0 and r["source"] in ("exact", "overlap", "model") for r in rows)
     # the model adds matches beyond the exact ones on this pair (a hole moved, a fillet added)
     exact = out.with_name("e.json")
     assert run(capsys, "match", str(old), str(new), "--method", "exact", "-o", str(exact))[0] == 0

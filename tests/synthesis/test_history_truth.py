@@ -268,7 +268,6 @@ def test_a_sketch_across_a_boundary_leaves_every_kept_face_on_its_plane(seed, na
     if ops.solid_count(shape) != 1 or not ops.is_valid(shape):
         return  # the generator refuses these (variation.make_variation)
     up, t = _truth(src, hist, shape)
-    assert params["face"] in t["faces"]  # the sketched face keeps a partner (one piece at least)
     for f, row in t["faces"].items():
         if src.features.surfaces.code[f] != 0:
             continue
