@@ -15,6 +15,7 @@ from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.changes import with_changes
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
 from brepmatch.matching.result import Matches
@@ -46,9 +47,6 @@ def _exact(original: Part, updated: Part, *, seeds=None, threshold=None, delta=N
 
 
 def _overlap(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
-    # loaded only when this method runs: the registry itself loads no method
-    from brepmatch.matching.overlap import overlap_match
-
     return overlap_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
@@ -85,9 +83,6 @@ def _start(source: SeedSource, original: Part, updated: Part, delta: float | Non
     if source == "exact":
         return exact_match(original, updated, delta=delta)
     if source == "overlap-unique":
-        # loaded only when this variant runs: the registry itself loads no method
-        from brepmatch.matching.overlap import unique_face_overlaps
-
         return unique_face_overlaps(original, updated, delta=delta)
     return (_overlap if source == "overlap" else _adjacency)(original, updated, delta=delta)
 

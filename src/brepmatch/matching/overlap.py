@@ -173,15 +173,13 @@ def _one_to_one(scored: list[tuple[int, int, float]]) -> list[tuple[int, int, fl
     return [(int(i), int(j), best[(int(i), int(j))]) for i, j in keep]
 
 
-def unique_face_overlaps(
-    original: Part, updated: Part, delta: float | None = None, base: Matches | None = None
-) -> Matches:
-    """Exact matches (or ``base``), then the faces that overlap one free face of the other part
-    and no other: the overlap matches that no split piece or merged neighbour contests (the
-    learned matcher's seeds with ``start="overlap-unique"``)."""
+def unique_face_overlaps(original: Part, updated: Part, delta: float | None = None) -> Matches:
+    """Exact matches, then the faces that overlap one free face of the other part and no other:
+    the overlap matches that no split piece or merged neighbour contests (the learned matcher's
+    seeds by default)."""
     tol = Tolerances.for_pair(original, updated, delta)
-    out = base if base is not None else exact_match(original, updated, delta)
-    out = Matches(faces=list(out.faces), edges=list(out.edges), vertices=list(out.vertices), method="overlap")
+    out = exact_match(original, updated, delta)
+    out.method = "overlap"
     done_a, done_b = {m.original for m in out.faces}, {m.updated for m in out.faces}
     for i, j, r in match_faces(original, updated, tol, done_a, done_b, unique=True):
         out.faces.append(Match(i, j, r, "overlap"))
