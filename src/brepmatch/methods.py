@@ -97,6 +97,7 @@ def model_variant(
     start: SeedSource = "exact",
     verify: float | None = None,
     propose: SeedSource = "adjacency",
+    both_sides: bool = False,
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
@@ -119,7 +120,7 @@ def model_variant(
 
         net = loaded_model("model")
         m = DEFAULT_MARGIN if margin is None else margin
-        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
+        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m, both_sides=both_sides)
         got = model_match(net, original, updated, base, **opts)
         if verify is None:
             return got

@@ -10,7 +10,9 @@ ambiguity margin), and without the margin ``model-single`` (single-shot scoring)
 none of the exact matches as seeds); ``model-adjacency`` / ``model-overlap`` (seeded with
 adjacency propagation's / every overlap matching match); ``model-verifiedNN`` (after the
 search, adjacency's matches between entities still free that the model scores at least NN / 100
-are kept, and the search goes on); ``model-overlap-verified70`` (both).
+are kept, and the search goes on); ``model-overlap-verified70`` (both); ``model-both-sides``
+(seeded as the default, the static candidates also from each original's nearest updated
+entities).
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-adjacency": model_variant(start="adjacency"),
     "model-overlap": model_variant(start="overlap"),
     "model-exact": model_variant(start="exact"),
+    "model-both-sides": model_variant(start="overlap-unique", both_sides=True),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-verified70": model_variant(verify=0.7),
     "model-verified50": model_variant(verify=0.5),

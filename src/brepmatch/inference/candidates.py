@@ -50,8 +50,10 @@ def candidates(
     emb_b: np.ndarray,
     k_space: int = K_SPACE,
     k_embed: int = K_EMBED,
+    both_sides: bool = False,
 ) -> np.ndarray:
-    """(k, 2) unique (original, updated) candidate pairs, sorted."""
+    """(k, 2) unique (original, updated) candidate pairs, sorted. ``both_sides``: also, for
+    every original entity, the ``k_space`` updated entities nearest to it."""
     na, nb = pos_a.shape[0], pos_b.shape[0]
     if na == 0 or nb == 0:
         return np.zeros((0, 2), dtype=np.int64)
@@ -59,6 +61,10 @@ def candidates(
     near = _nearest(pos_b, pos_a, ks)
     rows = [near.reshape(-1)]
     cols = [np.repeat(np.arange(nb), ks)]
+    if both_sides:
+        kb = min(k_space, nb)
+        rows.append(np.repeat(np.arange(na), kb))
+        cols.append(_nearest(pos_a, pos_b, kb).reshape(-1))
     if ke:
         sim = normalised(emb_b) @ normalised(emb_a).T
         rows.append(_smallest(-sim, ke).reshape(-1))

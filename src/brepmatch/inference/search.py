@@ -123,13 +123,24 @@ class _Search:
     :meth:`select` the pairs a round may accept, :meth:`accept` them, :meth:`rescore` what the
     new matches can change, :meth:`grow` the shift-predicted candidates."""
 
-    def __init__(self, net: Network, original: Part, updated: Part, base: Matches, threshold: float, condition: bool):
+    def __init__(
+        self,
+        net: Network,
+        original: Part,
+        updated: Part,
+        base: Matches,
+        threshold: float,
+        condition: bool,
+        both_sides: bool = False,
+    ):
         self.net, self.condition = net, condition
         self.pair = pair = pair_arrays(original, updated)
         self.nbrs = net.neighbours(pair) if net.uses_shift else {}
         self.enc = enc = net.encode(pair)
         self.counts = {k: (pair.a.counts()[k], pair.b.counts()[k]) for k in KINDS}
-        self.cand = {k: candidates(pair.a.pos[k], pair.b.pos[k], enc.ha[k], enc.hb[k]) for k in KINDS}
+        self.cand = {
+            k: candidates(pair.a.pos[k], pair.b.pos[k], enc.ha[k], enc.hb[k], both_sides=both_sides) for k in KINDS
+        }
         self.static = {k: net.static(k, pair, c[:, 0], c[:, 1]) for k, c in self.cand.items()}
         self.out = Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=threshold)
         self.used_a = {k: np.zeros(self.counts[k][0], dtype=bool) for k in KINDS}
@@ -265,6 +276,7 @@ def model_match(
     lazy: float = DEFAULT_LAZY,
     shifted: bool = True,
     trace: dict[Kind, tuple[np.ndarray, np.ndarray]] | None = None,
+    both_sides: bool = False,
 ) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
@@ -276,9 +288,10 @@ def model_match(
     the matches around them have settled the ambiguity); ``lazy`` > 0 keeps the last score of a
     candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
     Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
-    entity type, the final candidate pairs (k, 2) and their last scores (k,).
+    entity type, the final candidate pairs (k, 2) and their last scores (k,). ``both_sides``:
+    the static candidates also hold each original's nearest updated entities.
     """
-    search = _Search(net, original, updated, base, threshold, condition)
+    search = _Search(net, original, updated, base, threshold, condition, both_sides)
     if search.shifts is not None and condition and shifted:
         for k in KINDS:
             search.grow(k, search.shifts[k].has_a > 0, search.shifts[k].has_b > 0)
