@@ -72,3 +72,17 @@ def test_no_candidates_without_entities():
     assert candidates(
         z, np.ones((2, 3), np.float32), np.zeros((0, 4), np.float32), np.ones((2, 4), np.float32)
     ).shape == (0, 2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(na=st.integers(1, 30), nb=st.integers(1, 30), seed=st.integers(0, 1000))
+def test_candidates_from_both_sides_add_each_originals_nearest_updated(na, nb, seed):
+    rng = np.random.default_rng(seed)
+    pos_a, pos_b = rng.random((na, 3)).astype(np.float32), rng.random((nb, 3)).astype(np.float32)
+    emb_a, emb_b = rng.standard_normal((na, 8)).astype(np.float32), rng.standard_normal((nb, 8)).astype(np.float32)
+    one = candidates(pos_a, pos_b, emb_a, emb_b, k_space=3, k_embed=2)
+    both = candidates(pos_a, pos_b, emb_a, emb_b, k_space=3, k_embed=2, both_sides=True)
+    dist = np.linalg.norm(pos_a[:, None, :].astype(np.float64) - pos_b[None, :, :], axis=2)
+    near = np.argsort(dist, axis=1)[:, : min(3, nb)]
+    want = {tuple(p) for p in one.tolist()} | {(i, int(j)) for i in range(na) for j in near[i]}
+    assert both.tolist() == sorted(map(list, want))
