@@ -46,6 +46,18 @@ def _outward_plane_normals(part: Part) -> np.ndarray:
     return np.where(part.graph.face_reversed[:, None], -n, n)
 
 
+def _face_edges(part: Part, f: int) -> np.ndarray:
+    """The edges bounding face f, sorted, each once."""
+    g = part.graph
+    return np.unique(g.coedge_edge[g.coedge_face == f])
+
+
+def _unit_normal(part: Part, f: int) -> np.ndarray:
+    """The outward unit normal of planar face f."""
+    n = _outward_plane_normals(part)[f]
+    return n / np.linalg.norm(n)
+
+
 def _planar_faces(part: Part, min_share: float = 0.002) -> np.ndarray:
     area = part.features.face[:, F["area"]][:, 0]
     inside = part.features.face_grid[..., 6].reshape(len(area), -1).sum(axis=1)
@@ -81,7 +93,7 @@ def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable) -
     face = part.index.faces[f]
     hist.alias("faces", face, top(face))
     g = part.graph
-    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    edges = _face_edges(part, f)
     for e in edges:
         hist.alias("edges", part.index.edges[e], top(part.index.edges[e]))
     for v in np.unique(g.edge_vertices[edges].reshape(-1)):
@@ -148,7 +160,7 @@ def _replace_hole(shape, part: Part, hist: History, f: int, new_base, radius: fl
     base, axis, r, h = _hole_params(part, f)
     g = part.graph
     face = part.index.faces[f]
-    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    edges = _face_edges(part, f)
     owners = {"face": hist.owners("faces", face)}
     ends = {}
     for e in edges:
@@ -267,8 +279,7 @@ def _sketch_site(part: Part, rng, f: int):
     g = part.features.face_grid[f]
     inside = g[..., 6].reshape(-1) > 0.5
     pts = g[..., :3].reshape(-1, 3)[inside]
-    gr = part.graph
-    edges = np.unique(gr.coedge_edge[gr.coedge_face == f])
+    edges = _face_edges(part, f)
     bound = part.features.edge_samples[edges, :, :3].reshape(-1, 3)
     if len(pts) == 0 or len(bound) == 0:
         raise EditFailed("no room on face")
@@ -284,8 +295,7 @@ def _pick_site(part: Part, rng):
         raise EditFailed("no planar face")
     f = int(rng.choice(cands))
     centre, room = _sketch_site(part, rng, f)
-    n = _outward_plane_normals(part)[f]
-    return f, centre, room, n / np.linalg.norm(n)
+    return f, centre, room, _unit_normal(part, f)
 
 
 def _sketch_on_face(part: Part, rng):
@@ -358,13 +368,11 @@ def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict]:
     if len(cands) == 0:
         raise EditFailed("no planar face")
     f = int(rng.choice(cands))
-    g = part.graph
-    edges = np.unique(g.coedge_edge[g.coedge_face == f])
+    edges = _face_edges(part, f)
     samples = part.features.edge_samples[edges]  # (k, S, 6): points, tangents
     e, s = int(rng.integers(len(edges))), int(rng.integers(1, samples.shape[1] - 1))
     centre, tangent = samples[e, s, :3].astype(float), samples[e, s, 3:6].astype(float)
-    n = _outward_plane_normals(part)[f]
-    n = n / np.linalg.norm(n)
+    n = _unit_normal(part, f)
     bbox = part.features.face[f, F["bbox"]]
     size = float(rng.uniform(*ACROSS_SIZE) * np.linalg.norm(bbox[3:] - bbox[:3]))
     aspect = float(np.exp(rng.uniform(*np.log(ACROSS_ASPECT))))
@@ -575,7 +583,7 @@ CONSTRUCTIVE: dict[str, Callable] = {
     "chamfer": chamfer,
     "defeature": defeature,
 }
-#: the constructive edits of the direct recipe: those above plus sketches across a face's
+#: the constructive edits of the across recipe: those above plus sketches across a face's
 #: boundary, which split faces and change their areas many-fold as the released variations do
 CONSTRUCTIVE_ACROSS: dict[str, Callable] = {**CONSTRUCTIVE, "notch": notch, "ledge": ledge}
 #: direct editing as in the released variations: groups of faces moved by large amounts
