@@ -98,12 +98,14 @@ def model_variant(
     verify: float | None = None,
     propose: SeedSource = "adjacency",
     both_sides: bool = False,
+    closure: bool = False,
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
     the search (exact matching by default). ``verify``: after the search, ``propose``'s
     matches between entities still free are proposed, those the model then scores at least
-    ``verify`` are kept, and the search goes on from them."""
+    ``verify`` are kept, and the search goes on from them. ``closure``: the search also matches
+    the edge between two matched faces (:mod:`brepmatch.matching.closure`)."""
 
     def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
         # loaded only when this method runs: the registry itself loads no method
@@ -120,7 +122,8 @@ def model_variant(
 
         net = loaded_model("model")
         m = DEFAULT_MARGIN if margin is None else margin
-        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m, both_sides=both_sides)
+        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
+        opts.update(both_sides=both_sides, closure=closure)
         got = model_match(net, original, updated, base, **opts)
         if verify is None:
             return got

@@ -46,7 +46,10 @@ from brepmatch.inference.network import Network  # noqa: E402
 from brepmatch.inference.search import model_match  # noqa: E402
 from brepmatch.learning.weights import as_network  # noqa: E402
 from brepmatch.matching.exact import exact_match  # noqa: E402
-from brepmatch.matching.result import Match  # noqa: E402
+from brepmatch.matching.result import Match, Matches  # noqa: E402
+from brepmatch.features.layout import FACE  # noqa: E402
+from brepmatch.kernel import ops  # noqa: E402
+from brepmatch.loading.part import from_shape  # noqa: E402
 from models import KINDS, small_model, variation_pair  # noqa: E402
 
 
@@ -139,3 +142,22 @@ def test_verified_keeps_the_proposals_the_model_vouches_for_and_only_between_fre
     assert all(m in everything.faces for m in got.faces)
     nothing = verified(net, src, up, got, proposals, 1.01)
     assert [(m.original, m.updated) for m in nothing.faces] == [(m.original, m.updated) for m in got.faces]
+
+
+def test_closure_matches_the_sole_edge_between_matched_faces_and_only_with_closure_on(pair):
+    """Seeded with a box's faces matched to a longer box's (and nothing the model may accept),
+    the search closes all 12 edges, each between the partners of its faces."""
+    net = pair[2]
+    a = from_shape(ops.box((0, 0, 0), (30, 20, 10)))
+    b = from_shape(ops.box((0, 0, 0), (45, 20, 10)))
+    ca = a.features.face[:, FACE["centroid"]] * np.array([1.5, 1, 1])
+    cb = b.features.face[:, FACE["centroid"]]
+    faces = [Match(i, int(np.argmin(np.linalg.norm(cb - c, axis=1))), 1.0, "seed") for i, c in enumerate(ca)]
+    r = model_match(net, a, b, Matches(faces, [], []), threshold=1.01, closure=True)
+    r.check_one_to_one()
+    assert len(r.edges) == 12 and {m.source for m in r.edges} == {"closure"}
+    partner = {m.original: m.updated for m in r.faces}
+    fa, fb = a.graph.edge_faces(), b.graph.edge_faces()
+    for m in r.edges:
+        assert sorted(partner[int(f)] for f in fa[m.original]) == sorted(fb[m.updated].tolist())
+    assert model_match(net, a, b, Matches(faces, [], []), threshold=1.01).edges == []

@@ -37,6 +37,7 @@ from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 from brepmatch.inference.network import Network
 from brepmatch.inference.ops import scatter_max, scatter_sum
 from brepmatch.inference.scorer import Shift
+from brepmatch.matching.closure import edge_closure
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS, Kind
 
@@ -134,6 +135,7 @@ class _Search:
         both_sides: bool = False,
     ):
         self.net, self.condition = net, condition
+        self.parts = (original, updated)
         self.pair = pair = pair_arrays(original, updated)
         self.nbrs = net.neighbours(pair) if net.uses_shift else {}
         self.enc = enc = net.encode(pair)
@@ -230,6 +232,19 @@ class _Search:
             accepted += 1
         return new
 
+    def close(self) -> list[Match]:
+        """Accept the edges that are the only edge between two matched faces on both sides
+        (:func:`~brepmatch.matching.closure.edge_closure`), source ``closure``."""
+        new = []
+        for i, j, s in edge_closure(*self.parts, self.out):
+            if self.used_a["edges"][i] or self.used_b["edges"][j]:
+                continue  # taken by a match the closure cannot see (an ``also`` piece)
+            m = Match(i, j, round(s, 6), "closure")
+            self.out.edges.append(m)
+            new.append(m)
+            self.used_a["edges"][i] = self.used_b["edges"][j] = True
+        return new
+
     def rescore(self, new: dict[Kind, list[Match]], lazy: float, shifted: bool) -> None:
         """Condition on the ``new`` matches and rescore the free candidates whose inputs they
         changed (below ``lazy`` only within LAZY_HOPS of them); then grow the candidates of the
@@ -277,6 +292,7 @@ def model_match(
     shifted: bool = True,
     trace: dict[Kind, tuple[np.ndarray, np.ndarray]] | None = None,
     both_sides: bool = False,
+    closure: bool = False,
 ) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
@@ -289,7 +305,10 @@ def model_match(
     candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
     Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
     entity type, the final candidate pairs (k, 2) and their last scores (k,). ``both_sides``:
-    the static candidates also hold each original's nearest updated entities.
+    the static candidates also hold each original's nearest updated entities. ``closure``: after
+    every round, the edges that are the only edge between two matched faces on both sides are
+    matched too (source ``closure``, scored as the lower of the two face matches), and the
+    search goes on while a round or its closure adds a match.
     """
     search = _Search(net, original, updated, base, threshold, condition, both_sides)
     if search.shifts is not None and condition and shifted:
@@ -297,10 +316,10 @@ def model_match(
             search.grow(k, search.shifts[k].has_a > 0, search.shifts[k].has_b > 0)
     for _ in range(MAX_ROUNDS):
         rows, free_total = search.select(threshold, margin, iterate)
-        if not rows:
-            break
         cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
         new = search.accept(rows, cap)
+        if closure:
+            new["edges"] += search.close()
         if not iterate or not any(new.values()):
             break
         if search.state is None or not condition:

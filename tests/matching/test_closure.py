@@ -1,0 +1,68 @@
+"""The edge between two matched faces, by construction."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from brepmatch.features.layout import EDGE, FACE
+from brepmatch.kernel import ops
+from brepmatch.loading.part import from_shape
+from brepmatch.matching.closure import edge_closure
+from brepmatch.matching.result import Match, Matches
+
+
+def _by_centroid(a, b, scale) -> list[Match]:
+    """Faces of a box paired with a stretched box's: centroids scaled by the stretch coincide."""
+    ca = a.features.face[:, FACE["centroid"]] * scale
+    cb = b.features.face[:, FACE["centroid"]]
+    return [Match(i, int(np.argmin(np.linalg.norm(cb - c, axis=1))), 0.9, "model") for i, c in enumerate(ca)]
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    size=st.tuples(st.floats(5, 60), st.floats(5, 60), st.floats(5, 60)),
+    stretch=st.tuples(st.floats(0.3, 3), st.floats(0.3, 3), st.floats(0.3, 3)),
+)
+def test_every_edge_of_a_stretched_box_follows_its_two_faces(size, stretch):
+    a = from_shape(ops.box((0, 0, 0), size))
+    new = tuple(s * k for s, k in zip(size, stretch))
+    b = from_shape(ops.box((0, 0, 0), new))
+    scale = np.array(stretch)
+    closed = edge_closure(a, b, Matches(faces=_by_centroid(a, b, scale)))
+    assert len(closed) == 12 and len({x for x, _, _ in closed}) == 12 and len({y for _, y, _ in closed}) == 12
+    ea, eb = a.features.edge[:, EDGE["centroid"]] * scale, b.features.edge[:, EDGE["centroid"]]
+    for i, j, s in closed:
+        assert np.allclose(ea[i], eb[j], atol=1e-6 * max(new)) and s == 0.9
+
+
+def test_matched_edges_stay_and_unmatched_faces_close_nothing():
+    a = from_shape(ops.box((0, 0, 0), (30, 20, 10)))
+    b = from_shape(ops.box((0, 0, 0), (40, 20, 10)))
+    faces = _by_centroid(a, b, np.array([40 / 30, 1, 1]))
+    full = edge_closure(a, b, Matches(faces=faces))
+    taken = Match(full[0][0], full[0][1], 1.0, "exact")
+    rest = edge_closure(a, b, Matches(faces=faces, edges=[taken]))
+    assert sorted(rest) == sorted(full[1:])
+    # one face unmatched: its four edges are not closed, the other eight are
+    assert len(edge_closure(a, b, Matches(faces=faces[1:]))) == 8
+
+
+def test_two_edges_between_the_same_faces_are_left_alone():
+    """A notch across the middle of a box's top front edge splits it in two: both pieces lie
+    between the top and the front face, so neither is closed; every other edge is."""
+    a = from_shape(ops.box((0, 0, 0), (30, 20, 10)))
+    shape, _ = ops.cut(a.shape, ops.box((12, -1, 6), (6, 6, 5)))
+    b = from_shape(shape)
+    ca, cb = a.features.face[:, FACE["centroid"]], b.features.face[:, FACE["centroid"]]
+    na, nb = a.features.face[:, FACE["axis"]], b.features.face[:, FACE["axis"]]
+    # each box face keeps its plane: pair faces whose planes (normal, offset) agree
+    faces = []
+    for i in range(len(ca)):
+        same = [j for j in range(len(cb)) if abs(abs(na[i] @ nb[j]) - 1) < 1e-9 and abs(na[i] @ (cb[j] - ca[i])) < 1e-6]
+        assert len(same) == 1
+        faces.append(Match(i, same[0], 1.0, "overlap"))
+    closed = edge_closure(a, b, Matches(faces=faces))
+    assert len(closed) == 11
+    mid = a.features.edge[:, EDGE["centroid"]]
+    top_front = [e for e in range(len(mid)) if np.allclose(mid[e], (15, 0, 10))]
+    assert len(top_front) == 1 and top_front[0] not in {i for i, _, _ in closed}
