@@ -25,6 +25,7 @@ import os
 
 if TYPE_CHECKING:
     from brepmatch.inference.network import Network
+    from brepmatch.inference.search import Closure
     from brepmatch.loading.part import Part
 
 __all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "model_variant", "register"]
@@ -98,13 +99,13 @@ def model_variant(
     verify: float | None = None,
     propose: SeedSource = "adjacency",
     both_sides: bool = False,
-    closure: bool = False,
+    closure: Closure = "off",
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
     the search (exact matching by default). ``verify``: after the search, ``propose``'s
     matches between entities still free are proposed, those the model then scores at least
-    ``verify`` are kept, and the search goes on from them. ``closure``: the search also matches
+    ``verify`` are kept, and the search goes on from them. ``closure``: when the search also matches
     the edge between two matched faces (:mod:`brepmatch.matching.closure`)."""
 
     def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:

@@ -153,7 +153,7 @@ def test_closure_matches_the_sole_edge_between_matched_faces_and_only_with_closu
     ca = a.features.face[:, FACE["centroid"]] * np.array([1.5, 1, 1])
     cb = b.features.face[:, FACE["centroid"]]
     faces = [Match(i, int(np.argmin(np.linalg.norm(cb - c, axis=1))), 1.0, "seed") for i, c in enumerate(ca)]
-    r = model_match(net, a, b, Matches(faces, [], []), threshold=1.01, closure=True)
+    r = model_match(net, a, b, Matches(faces, [], []), threshold=1.01, closure="rounds")
     r.check_one_to_one()
     assert len(r.edges) == 12 and {m.source for m in r.edges} == {"closure"}
     partner = {m.original: m.updated for m in r.faces}
@@ -161,3 +161,16 @@ def test_closure_matches_the_sole_edge_between_matched_faces_and_only_with_closu
     for m in r.edges:
         assert sorted(partner[int(f)] for f in fa[m.original]) == sorted(fb[m.updated].tolist())
     assert model_match(net, a, b, Matches(faces, [], []), threshold=1.01).edges == []
+    at_end = model_match(net, a, b, Matches(faces, [], []), threshold=1.01, closure="end")
+    assert [(m.original, m.updated) for m in at_end.edges] == [(m.original, m.updated) for m in r.edges]
+
+
+def test_closing_at_the_end_adds_only_closed_edges_to_the_search_result(pair):
+    src, up, net, base = pair
+    plain = model_match(net, src, up, base, threshold=0.3)
+    end = model_match(net, src, up, base, threshold=0.3, closure="end")
+    end.check_one_to_one()
+    for k in ("faces", "vertices"):
+        assert end.of(k) == plain.of(k)
+    assert end.edges[: len(plain.edges)] == plain.edges
+    assert {m.source for m in end.edges[len(plain.edges) :]} <= {"closure"}

@@ -12,7 +12,8 @@ adjacency propagation's / every overlap matching match); ``model-verifiedNN`` (a
 search, adjacency's matches between entities still free that the model scores at least NN / 100
 are kept, and the search goes on); ``model-overlap-verified70`` (both); ``model-both-sides``
 (seeded as the default, the static candidates also from each original's nearest updated
-entities); ``model-closure`` (as the default, and the edge between two matched faces is matched:
+entities); ``model-closure`` / ``model-closure-end`` (as the default, and the sole edge between two matched
+faces is matched after every round of the search / once when it stops:
 :mod:`brepmatch.matching.closure`).
 """
 
@@ -35,7 +36,8 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-overlap": model_variant(start="overlap"),
     "model-exact": model_variant(start="exact"),
     "model-both-sides": model_variant(start="overlap-unique", both_sides=True),
-    "model-closure": model_variant(start="overlap-unique", closure=True),
+    "model-closure": model_variant(start="overlap-unique", closure="rounds"),
+    "model-closure-end": model_variant(start="overlap-unique", closure="end"),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-verified70": model_variant(verify=0.7),
     "model-verified50": model_variant(verify=0.5),

@@ -26,7 +26,7 @@ entity. ``batch=1`` gives the one-pair-per-round greedy of the paper;
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -43,6 +43,9 @@ from brepmatch.vocabulary import KINDS, Kind
 
 #: a pair a round may accept: (score, kind, original, updated)
 Row = tuple[float, Kind, int, int]
+#: when the search matches the sole edge between two matched faces (:mod:`brepmatch.matching.closure`):
+#: never, after every round (closed edges condition the later rounds), or once when it stops
+Closure = Literal["off", "rounds", "end"]
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -292,7 +295,7 @@ def model_match(
     shifted: bool = True,
     trace: dict[Kind, tuple[np.ndarray, np.ndarray]] | None = None,
     both_sides: bool = False,
-    closure: bool = False,
+    closure: Closure = "off",
 ) -> Matches:
     """Grow ``base`` (exact + seeds) one-to-one with model-scored matches down to ``threshold``.
 
@@ -305,10 +308,11 @@ def model_match(
     candidate below ``lazy`` until a new match comes within ``LAZY_HOPS`` of it (0: exact).
     Scores are the model's probabilities, in [threshold, 1]. A ``trace`` dict receives, per
     entity type, the final candidate pairs (k, 2) and their last scores (k,). ``both_sides``:
-    the static candidates also hold each original's nearest updated entities. ``closure``: after
-    every round, the edges that are the only edge between two matched faces on both sides are
-    matched too (source ``closure``, scored as the lower of the two face matches), and the
-    search goes on while a round or its closure adds a match.
+    the static candidates also hold each original's nearest updated entities. ``closure``: the edges
+    that are the only edge between two matched faces on both sides are matched too (source
+    ``closure``, scored as the lower of the two face matches): after every round (``"rounds"``:
+    the search goes on while a round or its closure adds a match) or once at the end (``"end"``:
+    nothing else changes).
     """
     search = _Search(net, original, updated, base, threshold, condition, both_sides)
     if search.shifts is not None and condition and shifted:
@@ -318,13 +322,15 @@ def model_match(
         rows, free_total = search.select(threshold, margin, iterate)
         cap = len(rows) if not iterate else (batch or max(MIN_BATCH, math.ceil(ROUND_FRACTION * free_total)))
         new = search.accept(rows, cap)
-        if closure:
+        if closure == "rounds":
             new["edges"] += search.close()
         if not iterate or not any(new.values()):
             break
         if search.state is None or not condition:
             continue  # nothing the model reads depends on the matches
         search.rescore(new, lazy, shifted)
+    if closure == "end":
+        search.close()
     if trace is not None:
         trace.update({k: (search.cand[k], search.prob[k]) for k in KINDS})
     return search.out
