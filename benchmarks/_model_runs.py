@@ -46,7 +46,8 @@ class Run:
 def model_runs(args: argparse.Namespace) -> Iterator[Run]:
     """The model (one thread) on each pair of ``args.split``, seeded as ``--method model`` seeds it
     (exact matches, faces that overlap one face and no other, translated matches; without the
-    overlaps with ``--exact-seeds``)."""
+    overlaps with ``--exact-seeds``), closing the sole edge between two matched faces as the
+    default does (not with ``--exact-seeds``)."""
     from tqdm import tqdm
 
     model = Network.load(args.model)
@@ -55,5 +56,8 @@ def model_runs(args: argparse.Namespace) -> Iterator[Run]:
         truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
         trace: dict = {}
         seeds = model_seeds(orig, upd, overlaps=not args.exact_seeds)
-        pred = model_match(model, orig, upd, seeds, threshold=args.threshold, margin=args.margin, trace=trace)
+        closure = "off" if args.exact_seeds else "end"  # the old default closed no edges
+        pred = model_match(
+            model, orig, upd, seeds, threshold=args.threshold, margin=args.margin, trace=trace, closure=closure
+        )
         yield Run(d, orig, upd, truth, raw, pred, trace)

@@ -137,8 +137,9 @@ def model_variant(
 
 
 #: the default: exact matches plus the faces that overlap one face of the other part and no other
-#: are fixed seeds (chosen on validation data in issue 16's fifth round, docs/released-pairs.md)
-_model = model_variant(start="overlap-unique")
+#: are fixed seeds (chosen on validation data in issue 16's fifth round), and when the search
+#: stops the sole edge between two matched faces is matched (sixth round; docs/released-pairs.md)
+_model = model_variant(start="overlap-unique", closure="end")
 
 
 def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:

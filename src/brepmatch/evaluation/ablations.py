@@ -12,9 +12,11 @@ adjacency propagation's / every overlap matching match); ``model-verifiedNN`` (a
 search, adjacency's matches between entities still free that the model scores at least NN / 100
 are kept, and the search goes on); ``model-overlap-verified70`` (both); ``model-both-sides``
 (seeded as the default, the static candidates also from each original's nearest updated
-entities); ``model-closure`` / ``model-closure-end`` (as the default, and the sole edge between two matched
-faces is matched after every round of the search / once when it stops:
-:mod:`brepmatch.matching.closure`).
+entities); ``model-closure`` (as the default, but the sole edge between two matched faces is matched after
+every round of the search, not once when it stops: :mod:`brepmatch.matching.closure`);
+``model-unclosed`` (the default of issue 16's fifth round: no such edges are matched);
+``model-vetNN`` (the default, then adjacency's proposals vetted at NN / 100 as in
+``model-verifiedNN``, the edges closed after both searches).
 """
 
 from __future__ import annotations
@@ -37,8 +39,11 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-exact": model_variant(start="exact"),
     "model-both-sides": model_variant(start="overlap-unique", both_sides=True),
     "model-closure": model_variant(start="overlap-unique", closure="rounds"),
-    "model-closure-end": model_variant(start="overlap-unique", closure="end"),
+    "model-unclosed": model_variant(start="overlap-unique"),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
+    "model-vet50": model_variant(start="overlap-unique", closure="end", verify=0.5),
+    "model-vet30": model_variant(start="overlap-unique", closure="end", verify=0.3),
+    "model-vet10": model_variant(start="overlap-unique", closure="end", verify=0.1),
     "model-verified70": model_variant(verify=0.7),
     "model-verified50": model_variant(verify=0.5),
     "model-verified30": model_variant(verify=0.3),
