@@ -1,6 +1,7 @@
 """Train with the released Onshape pairs, k-fold by source model (issue 16, item 4).
 
-    python scripts/released_kfold.py [--folds 4] [--epochs 2] [--repeat 4] [--out runs/kfold]
+    python scripts/released_kfold.py [--folds 4] [--epochs 2] [--repeat 4] [--out runs/kfold] \
+        [--recipe ft3a|ft7] [--lr LR]
 
 The released pairs (``data/xt-all``: every Vi↔Vj of 16 source models, ``data/xt-onshape``: their
 V0→Vk) are split by source model into ``--folds`` folds (model i → fold i mod k, models sorted by
@@ -9,9 +10,11 @@ id). For each fold, the shipped model is fine-tuned on the ft3a recipe (``data/d
 epoch) plus every pair of the other folds' models, ``--repeat`` times; it is then evaluated at
 threshold 0.7 on the held-out models' V0→Vk pairs and all their pairs. No released pair of a
 fold's own models is trained on or chooses anything for that fold, so the pooled figures are a
-held-out estimate. ``--all`` then trains the same recipe on every released model (the model to
-ship if it passes the validation rule of ``docs/released-pairs.md``; it has no held-out released
-figures of its own).
+held-out estimate. ``--recipe ft7`` fine-tunes on the shipped ft7's recipe instead (``data/across``
+with ``direct3:train`` once and ``complete:train`` three times, negatives weighted 3, lr 3e-4
+unless ``--lr`` says otherwise; ``across`` val loss picks the epoch). ``--all`` then trains the
+same recipe on every released model (the model to ship if it passes the validation rule of
+``docs/released-pairs.md``; it has no held-out released figures of its own).
 
 Resumable: a fold whose model or metrics exist is not redone. Prints per fold and pooled correct /
 wrong %, and the shipped model's on the same pairs.
@@ -31,6 +34,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "src" / "brepmatch" / "learning" / "weights" / "model.safetensors"
 KINDS = ("faces", "edges", "vertices")
+#: fine-tuning recipes: (dataset, mixed-in splits, training config) of the shipped models
+RECIPES = {
+    "ft3a": ("data/direct3", ["data/direct2:train"] + ["data/complete:train"] * 2, {"seed_priors": 0.5, "lr": 2e-4}),
+    "ft7": (
+        "data/across",
+        ["data/direct3:train"] + ["data/complete:train"] * 3,
+        {"seed_priors": 0.5, "lr": 3e-4, "neg_weight": 3.0},
+    ),
+}
 
 
 def model_of(pair: str) -> str:
@@ -63,10 +75,11 @@ def train(out: Path, mix_released: Path | None, args: argparse.Namespace) -> Pat
     model, done = out / "model.safetensors", out / "trained"
     if done.exists():  # (the model file appears at the start: training resumes from its own folder)
         return model
-    cfg = json.dumps({"seed_priors": 0.5, "lr": args.lr})
-    argv = [sys.executable, "-m", "brepmatch.cli.main", "train", "data/direct3", "--out", str(model)]
+    data, mixes, cfg = RECIPES[args.recipe]
+    cfg = json.dumps({**cfg, "lr": args.lr or cfg["lr"]})
+    argv = [sys.executable, "-m", "brepmatch.cli.main", "train", data, "--out", str(model)]
     argv += ["--init", str(SHIPPED), "--epochs", str(args.epochs), "--workers", "2", "--config", cfg, "--quiet"]
-    argv += ["--mix", "data/direct2:train", "--mix", "data/complete:train", "--mix", "data/complete:train"]
+    argv += [x for m in mixes for x in ("--mix", m)]
     if mix_released is not None:
         argv += ["--mix", f"{mix_released}:train"] * args.repeat
     _run(argv)
@@ -105,7 +118,8 @@ def main() -> None:
     ap.add_argument("--folds", type=int, default=4)
     ap.add_argument("--epochs", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=4, help="times the released training pairs are mixed in")
-    ap.add_argument("--lr", type=float, default=0.0002)
+    ap.add_argument("--lr", type=float, default=None, help="peak learning rate (default: the recipe's)")
+    ap.add_argument("--recipe", choices=sorted(RECIPES), default="ft3a")
     ap.add_argument("--out", default="runs/kfold")
     ap.add_argument("--all", action="store_true", help="also train on every released model (to ship)")
     args = ap.parse_args()
