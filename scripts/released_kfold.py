@@ -1,7 +1,7 @@
 """Train with the released Onshape pairs, k-fold by source model (issue 16, item 4).
 
     python scripts/released_kfold.py [--folds 4] [--epochs 2] [--repeat 4] [--out runs/kfold] \
-        [--recipe ft3a|ft7] [--lr LR]
+        [--recipe ft3a|ft7] [--lr LR] [--keep best|last]
 
 The released pairs (``data/xt-all``: every Vi↔Vj of 16 source models, ``data/xt-onshape``: their
 V0→Vk) are split by source model into ``--folds`` folds (model i → fold i mod k, models sorted by
@@ -12,8 +12,9 @@ threshold 0.7 on the held-out models' V0→Vk pairs and all their pairs. No rele
 fold's own models is trained on or chooses anything for that fold, so the pooled figures are a
 held-out estimate. ``--recipe ft7`` fine-tunes on the shipped ft7's recipe instead (``data/across``
 with ``direct3:train`` once and ``complete:train`` three times, negatives weighted 3, lr 3e-4
-unless ``--lr`` says otherwise; ``across`` val loss picks the epoch). ``--all`` then trains the
-same recipe on every released model (the model to ship if it passes the validation rule of
+unless ``--lr`` says otherwise; ``across`` val loss picks the epoch). ``--keep last`` keeps the
+last epoch instead of the one with the lowest val loss (a fixed recipe, nothing chosen on val).
+``--all`` then trains the same recipe on every released model (the model to ship if it passes the validation rule of
 ``docs/released-pairs.md``; it has no held-out released figures of its own).
 
 Resumable: a fold whose model or metrics exist is not redone. Prints per fold and pooled correct /
@@ -79,7 +80,7 @@ def train(out: Path, mix_released: Path | None, args: argparse.Namespace) -> Pat
     cfg = json.dumps({**cfg, "lr": args.lr or cfg["lr"]})
     argv = [sys.executable, "-m", "brepmatch.cli.main", "train", data, "--out", str(model)]
     argv += ["--init", str(SHIPPED), "--epochs", str(args.epochs), "--workers", "2", "--config", cfg, "--quiet"]
-    argv += [x for m in mixes for x in ("--mix", m)]
+    argv += [x for m in mixes for x in ("--mix", m)] + ["--keep", args.keep]
     if mix_released is not None:
         argv += ["--mix", f"{mix_released}:train"] * args.repeat
     _run(argv)
@@ -120,6 +121,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=4, help="times the released training pairs are mixed in")
     ap.add_argument("--lr", type=float, default=None, help="peak learning rate (default: the recipe's)")
     ap.add_argument("--recipe", choices=sorted(RECIPES), default="ft3a")
+    ap.add_argument("--keep", choices=("best", "last"), default="best", help="which epoch the fine-tune keeps")
     ap.add_argument("--out", default="runs/kfold")
     ap.add_argument("--all", action="store_true", help="also train on every released model (to ship)")
     args = ap.parse_args()

@@ -200,3 +200,21 @@ def test_a_pair_with_inputs_out_of_range_is_not_cached(dataset, tmp_path, monkey
     name, msg = tr._cache_one((pair_dir, tmp_path, None))
     assert name == pair_dir.name and msg and "out of range" in msg
     assert not list(tmp_path.glob("*.safetensors"))
+
+
+def test_keep_last_writes_the_last_epoch_whatever_its_val_loss(dataset, tmp_path):
+    out = tmp_path / "m.safetensors"
+    cfg = json.loads(SMALL)
+    assert _train(dataset, out, "--epochs", "1", "--config", json.dumps(cfg)) == 0
+    # a learning rate this large makes the fine-tune worse on val: kept with --keep last only
+    wild = json.dumps(cfg | {"lr": 5.0})
+    best, last = tmp_path / "b.safetensors", tmp_path / "l.safetensors"
+    assert _train(dataset, best, "--epochs", "1", "--init", str(out), "--config", wild) == 0
+    assert _train(dataset, last, "--epochs", "1", "--init", str(out), "--config", wild, "--keep", "last") == 0
+    rows = list(csv.DictReader((tmp_path / "l.training" / "log.csv").open()))
+    assert float(rows[1]["val_loss"]) > float(rows[0]["val_loss"])  # the epoch was worse on val
+    a, b = load_file(str(out)), load_file(str(best))
+    assert all(torch.equal(a[k], b[k]) for k in a)  # best: the start is kept
+    c, d = load_file(str(last)), load_file(str(tmp_path / "l.training" / "last.safetensors"))
+    assert all(torch.equal(c[k], d[k]) for k in d)  # last: the epoch's own weights
+    assert json.loads(last.with_suffix(".json").read_text())["card"]["keep"] == "last"

@@ -38,6 +38,13 @@ def add_parser(sub):
         help="also train on this dataset's split (default train), at most N pairs; repeatable",
     )
     p.add_argument(
+        "--keep",
+        choices=("best", "last"),
+        default="best",
+        help="write the epoch with the lowest val loss (default; fine-tuning then never returns worse on val "
+        "than its start) or every epoch's weights (a fixed recipe that val does not choose)",
+    )
+    p.add_argument(
         "--reencode",
         default=None,
         metavar="ENC=SHARE[,...]",
@@ -97,6 +104,7 @@ def run(args) -> int:
             init=args.init,
             mix=[Mix.parse(m) for m in args.mix],
             reencode=reencode,
+            keep=args.keep,
         )
     if not args.quiet:
         print(

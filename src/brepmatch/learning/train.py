@@ -22,6 +22,7 @@ import time
 import zlib
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -395,6 +396,7 @@ def train(
     init: str | None = None,
     mix: list[Mix] | None = None,
     reencode: dict[str, float] | None = None,
+    keep: Literal["best", "last"] = "best",
 ) -> dict:
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
@@ -402,7 +404,9 @@ def train(
     (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
     training pairs from other datasets (validation stays on ``dataset``'s val split).
     ``reencode``: per encoding of :mod:`.reencode`, the share of training pairs that also
-    train re-encoded so (validation stays as generated)."""
+    train re-encoded so (validation stays as generated). ``keep="last"`` writes every epoch's
+    weights instead of only those that lower the val loss (a fixed recipe: the val split then
+    chooses nothing)."""
 
     root = Path(dataset)
     torch.manual_seed(seed)
@@ -428,9 +432,9 @@ def train(
         elapsed = time.perf_counter() - t_start
         card = {**base_card, "epochs": epoch + 1, "val_loss": val, "best_val_loss": min(best, val)}
         card.update({"seconds": round(elapsed, 1), **({"init": str(init)} if init else {})})
-        if val < best:
-            best = val
-            save_model(model, outp, {**card, "dataset_card": _card(root)})
+        if val < best or keep == "last":
+            best = min(best, val)
+            save_model(model, outp, {**card, "keep": keep, "dataset_card": _card(root)})
         _checkpoint(
             model, state_dir, [epoch + 1, f"{train_loss:.5f}", f"{val:.5f}", f"{elapsed:.1f}"], epoch + 1, best, cfg
         )
