@@ -9,7 +9,8 @@ to the local geometry so that edits stay plausible. An edit that cannot be done 
 Geometric deformations keep topology mostly: ``push_pull`` (one face or all coplanar faces,
 along the normal), ``hole_resize``, ``hole_move``, ``stretch`` (the part cut by a section plane
 and one side moved away, the gap filled). The ``direct`` family adds ``offset_group``: a group
-of faces moved along their normals by up to the part's extent, its neighbours following.
+of faces moved along their normals by up to the part's extent, its neighbours following; the
+``grow`` family draws most of its moves outwards as shares of the part's largest extent instead.
 Constructive operations add or remove material:
 ``boss``, ``pocket``, ``through_hole`` (sketch a circle or polygon on a planar face and extrude
 it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
@@ -115,14 +116,21 @@ def _unified(shape, hist: History):
 
 
 def push_pull(
-    shape, part, rng: np.random.Generator, hist: History, reach: tuple[float, float] = (0.05, 0.3)
+    shape,
+    part,
+    rng: np.random.Generator,
+    hist: History,
+    reach: tuple[float, float] = (0.05, 0.3),
+    size_share: float = 0.0,
 ) -> tuple[object, dict]:
     """Move one planar face, or all faces coplanar with it, along its normal by a share drawn
-    from ``reach`` of the part's extent that way (at most twice the face's own size)."""
+    from ``reach`` of the part's extent that way (at most twice the face's own size); with
+    ``size_share``, that often outwards by :data:`SIZE_REACH` of the part's largest extent."""
     cands = _planar_faces(part)
     if len(cands) == 0:
         raise EditFailed("no planar face")
-    f = int(rng.choice(cands))
+    by_size = _by_size(rng, size_share)  # draws nothing without size_share: direct's stream is unchanged
+    f = _thin_first(part, cands, rng) if by_size else int(rng.choice(cands))
     normals = _outward_plane_normals(part)
     n = normals[f] / np.linalg.norm(normals[f])
     group = [f]
@@ -134,8 +142,11 @@ def push_pull(
         group = [int(c) for c in cands[same]]
     ext = _extent_along(part, n)
     local = np.sqrt(part.features.face[f, F["area"]][0])
-    out = bool(rng.random() < 0.5)
-    d = float(rng.uniform(*reach) * min(ext if ext > 0 else local, 2 * local))
+    if by_size:
+        out, d = True, _size_distance(part, rng)
+    else:
+        out = bool(rng.random() < 0.5)
+        d = float(rng.uniform(*reach) * min(ext if ext > 0 else local, 2 * local))
     if d <= 0:
         raise EditFailed("no room")
     vec = n * (d if out else -d)
@@ -223,20 +234,38 @@ def hole_move(shape, part: Part, rng, hist):
     return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
 
 
-def stretch(shape, part: Part, rng, hist, reach: tuple[float, float] = (0.05, 0.25), log: bool = False):
+def _thin_axis(box: np.ndarray, rng) -> int:
+    """A box axis, drawn with odds inverse to the box's extent along it."""
+    ext = np.maximum(box[3:] - box[:3], 1e-3 * max(float(np.max(box[3:] - box[:3])), 1e-9))
+    return int(rng.choice(3, p=(1 / ext) / (1 / ext).sum()))
+
+
+def stretch(
+    shape,
+    part: Part,
+    rng,
+    hist,
+    reach: tuple[float, float] = (0.05, 0.25),
+    log: bool = False,
+    size_share: float = 0.0,
+):
     """Cut the part by a plane across one box axis and move the far side along the axis:
     away from the plane (the gap filled by sweeping the section) by a share drawn from
     ``reach`` of the part's extent (uniformly, or log-uniformly with ``log``), or towards it
     (the band in between removed, at most half as far and, with ``log``, at most 90 % of the
-    near side). Everything beyond the plane moves; faces across it stretch."""
+    near side). Everything beyond the plane moves; faces across it stretch. With
+    ``size_share``, that often away by :data:`SIZE_REACH` of the part's largest extent."""
     box = part.features.bbox()
-    axis = int(rng.integers(3))
+    by_size = _by_size(rng, size_share)  # draws nothing without size_share: direct's stream is unchanged
+    axis = _thin_axis(box, rng) if by_size else int(rng.integers(3))
     lo, hi = float(box[axis]), float(box[axis + 3])
     if hi - lo <= 1e-6:
         raise EditFailed("flat part")
     at = float(lo + rng.uniform(0.3, 0.7) * (hi - lo))
     grow = bool(rng.random() < 0.7)
-    if log:
+    if by_size:
+        grow, d = True, _size_distance(part, rng)
+    elif log:
         top = reach[1] if grow else min(0.48 * reach[1], 0.9 * (at - lo) / (hi - lo))
         d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(max(top, reach[0])))) * (hi - lo))
     elif grow:
@@ -483,6 +512,13 @@ OFFSET_REACH = (0.05, 2.0, 0.6)
 #: outwards, most inwards: below the walls' height)
 LOCAL_SHARE = 0.5
 LOCAL_REACH = (0.2, 5.0, 0.85)
+#: the ``grow`` family's outward moves as shares of the part's largest box extent, whatever its
+#: extent along the move (a 5 mm plate pulled 400 mm thick, as in released variations whose
+#: changed faces grow 2.7-fold at the median): the least and the most, drawn log-uniformly
+SIZE_REACH = (0.2, 1.0)
+#: how often a ``grow`` move is drawn that way (else as its ``direct`` counterpart; half as
+#: often, with reach (0.1, 1.0), the generated face area changes stayed near direct's)
+SIZE_SHARE = 0.8
 
 
 def face_group(part: Part, f: int, mode: str, rng: np.random.Generator) -> list[int]:
@@ -515,33 +551,72 @@ def face_group(part: Part, f: int, mode: str, rng: np.random.Generator) -> list[
     return group
 
 
-def offset_group(shape, part: Part, rng, hist):
-    """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
-    distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
-    stretching or shrinking to meet them. A result whose faces cut through each other is
-    refused."""
-    area = part.features.face[:, F["area"]][:, 0]
-    cands = np.flatnonzero(area > 1e-3 * area.sum())
-    if len(cands) == 0:
-        raise EditFailed("no face")
-    f = int(rng.choice(cands))
-    modes = sorted(GROUP_MODES)
-    w = np.array([GROUP_MODES[m] for m in modes])
-    mode = str(rng.choice(modes, p=w / w.sum()))
-    group = face_group(part, f, mode, rng)
-    if len(group) > MAX_GROUP_SHARE * part.graph.n_faces + 1:
-        raise EditFailed("group too large")
-    out = bool(rng.random() < 0.5)
-    plane = part.features.surfaces.code[f] == surfaces.PLANE
-    n = _outward_plane_normals(part)[f] if plane else None
-    n = n / np.linalg.norm(n) if n is not None else None
+def _largest_extent(part: Part) -> float:
+    """The part's largest box extent, mm."""
+    box = part.features.bbox()
+    return float(np.max(box[3:] - box[:3]))
+
+
+def _by_size(rng, size_share: float) -> bool:
+    """Whether an outward move is drawn as a share of the part's largest extent (``grow``)."""
+    return size_share > 0 and bool(rng.random() < size_share)
+
+
+def _thin_first(part: Part, faces: np.ndarray, rng) -> int:
+    """One of the plane ``faces``, drawn with odds inverse to the part's extent along its
+    normal: a plate's broad faces (pulled, they make it a block) far more often than its rims."""
+    normals = _outward_plane_normals(part)[faces]
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    ext = np.array([_extent_along(part, n) for n in normals])
+    w = 1.0 / np.maximum(ext, 1e-3 * max(float(ext.max()), 1e-9))
+    return int(rng.choice(faces, p=w / w.sum()))
+
+
+def _size_distance(part: Part, rng) -> float:
+    """An outward distance, mm: :data:`SIZE_REACH` of the largest extent, log-uniformly."""
+    lo, hi = SIZE_REACH
+    return float(np.exp(rng.uniform(np.log(lo), np.log(hi))) * _largest_extent(part))
+
+
+def _offset_distance(part: Part, group: list[int], n: np.ndarray | None, rng, out: bool) -> tuple[float, str]:
+    """An offset distance (mm, positive) for :func:`offset_group` and the scale it was drawn on:
+    the walls next to the group, or the part's extent along ``n``."""
     ext = _wall_extent(part, group, n) if n is not None else 0.0
     if ext > 0 and rng.random() < LOCAL_SHARE:  # a dimension of the feature itself changes
         scale, reach = "walls", LOCAL_REACH
     else:
         scale, reach = "part", OFFSET_REACH
         ext = _extent_along(part, n) if n is not None else 0.5 * _size(part)
-    d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(ext, 1e-6))
+    return float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(ext, 1e-6)), scale
+
+
+def offset_group(shape, part: Part, rng, hist, size_share: float = 0.0):
+    """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
+    distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
+    stretching or shrinking to meet them; with ``size_share``, that often outwards by
+    :data:`SIZE_REACH` of the part's largest extent instead. A result whose faces cut through
+    each other is refused."""
+    area = part.features.face[:, F["area"]][:, 0]
+    cands = np.flatnonzero(area > 1e-3 * area.sum())
+    if len(cands) == 0:
+        raise EditFailed("no face")
+    by_size = _by_size(rng, size_share)  # draws nothing without size_share: direct's stream is unchanged
+    planes = cands[part.features.surfaces.code[cands] == surfaces.PLANE]
+    f = _thin_first(part, planes, rng) if by_size and len(planes) else int(rng.choice(cands))
+    modes = sorted(GROUP_MODES)
+    w = np.array([GROUP_MODES[m] for m in modes])
+    mode = str(rng.choice(modes, p=w / w.sum()))
+    group = face_group(part, f, mode, rng)
+    if len(group) > MAX_GROUP_SHARE * part.graph.n_faces + 1:
+        raise EditFailed("group too large")
+    plane = part.features.surfaces.code[f] == surfaces.PLANE
+    n = _outward_plane_normals(part)[f] if plane else None
+    n = n / np.linalg.norm(n) if n is not None else None
+    if by_size:
+        out, scale, d = True, "size", _size_distance(part, rng)
+    else:
+        out = bool(rng.random() < 0.5)
+        d, scale = _offset_distance(part, group, n, rng, out)
     d = d if out else -d
     faces = [part.index.faces[i] for i in group]
     new, modified = ops.offset_faces(shape, faces, [d] * len(group))
@@ -594,15 +669,25 @@ DIRECT: dict[str, Callable] = {
     "hole_move": hole_move,
     "hole_resize": partial(hole_resize, log_factor=(0.2, 1.1)),
 }
+#: direct editing whose moves are mostly outwards and as large as the part whatever its
+#: thickness that way (the released variations' many-fold face growth)
+GROW: dict[str, Callable] = {
+    **DIRECT,
+    "offset_group": partial(offset_group, size_share=SIZE_SHARE),
+    "push_pull": partial(push_pull, reach=(0.2, 1.5), size_share=SIZE_SHARE),
+    "stretch": partial(stretch, reach=(0.1, 3.0), log=True, size_share=SIZE_SHARE),
+}
 FAMILIES: dict[str, dict[str, Callable]] = {
     "geometric": GEOMETRIC,
     "constructive": CONSTRUCTIVE,
     "direct": DIRECT,
+    "grow": GROW,
     "across": CONSTRUCTIVE_ACROSS,
 }
 #: how often each edit is drawn within its family (relative weights; default 1)
 WEIGHTS: dict[str, dict[str, float]] = {
     "geometric": {"stretch": 2.0, "push_pull": 1.5},
     "direct": {"offset_group": 5.0, "stretch": 2.0},
+    "grow": {"offset_group": 5.0, "stretch": 2.0},
     "across": {"notch": 3.0, "ledge": 2.0},
 }

@@ -21,8 +21,9 @@ ROUND_TRIP_DELTA_FLOOR = 1e-3
 
 #: volume may change by at most this fraction of the original's (per dataset recipe: direct
 #: edits move faces and stretch the part by up to a few times its extent, as the released
-#: variations do: their total face area changes by up to 39 times)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0}
+#: variations do: their total face area changes by up to 39 times; grow pulls a thin plate as
+#: thick as the part is long, a volume 80 times the plate's)
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0, "grow": 100.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -52,6 +53,8 @@ def plan(recipe: str, rng: np.random.Generator) -> list[str]:
         return ["direct"] * int(rng.integers(1, 5)) + ["constructive"] * int(rng.integers(0, 3))
     if recipe == "across":  # direct, then sketches that may reach past a face (split it, remove corners)
         return ["direct"] * int(rng.integers(1, 5)) + ["across"] * int(rng.integers(1, 4))
+    if recipe == "grow":  # as across, the direct moves as large as the part (a thin plate made a block)
+        return ["grow"] * int(rng.integers(1, 5)) + ["across"] * int(rng.integers(0, 3))
     raise ValueError(f"unknown dataset recipe {recipe!r}")
 
 
