@@ -1,7 +1,7 @@
 """Train with the released Onshape pairs, k-fold by source model (issue 16, item 4).
 
     python scripts/released_kfold.py [--folds 4] [--epochs 2] [--repeat 4] [--out runs/kfold] \
-        [--recipe ft3a|ft7] [--lr LR] [--keep best|last]
+        [--recipe ft3a|ft7|ft8] [--lr LR] [--keep best|last]
 
 The released pairs (``data/xt-all``: every Vi↔Vj of 16 source models, ``data/xt-onshape``: their
 V0→Vk) are split by source model into ``--folds`` folds (model i → fold i mod k, models sorted by
@@ -12,7 +12,8 @@ threshold 0.7 on the held-out models' V0→Vk pairs and all their pairs. No rele
 fold's own models is trained on or chooses anything for that fold, so the pooled figures are a
 held-out estimate. ``--recipe ft7`` fine-tunes on the shipped ft7's recipe instead (``data/across``
 with ``direct3:train`` once and ``complete:train`` three times, negatives weighted 3, lr 3e-4
-unless ``--lr`` says otherwise; ``across`` val loss picks the epoch). ``--keep last`` keeps the
+unless ``--lr`` says otherwise; ``across`` val loss picks the epoch); ``--recipe ft8`` on ft8's
+(``data/grow`` with ``across:train``, ``direct3:train`` and ``complete:train`` three times). ``--keep last`` keeps the
 last epoch instead of the one with the lowest val loss (a fixed recipe, nothing chosen on val).
 ``--all`` then trains the same recipe on every released model (the model to ship if it passes the validation rule of
 ``docs/released-pairs.md``; it has no held-out released figures of its own).
@@ -41,6 +42,11 @@ RECIPES = {
     "ft7": (
         "data/across",
         ["data/direct3:train"] + ["data/complete:train"] * 3,
+        {"seed_priors": 0.5, "lr": 3e-4, "neg_weight": 3.0},
+    ),
+    "ft8": (
+        "data/grow",
+        ["data/across:train", "data/direct3:train"] + ["data/complete:train"] * 3,
         {"seed_priors": 0.5, "lr": 3e-4, "neg_weight": 3.0},
     ),
 }
