@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from OCP.BRep import BRep_Builder
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
@@ -11,6 +12,9 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Compound
+
+from brepmatch.loading.part import from_shape
+from brepmatch.synthesis.variation import truth
 
 
 def box(x=30.0, y=20.0, z=10.0):
@@ -113,3 +117,14 @@ def top_faces(part, z: float = 20.0) -> list[int]:
     f = part.features.face
     up = f[:, layout.FACE["axis"]][:, 2] > 0.99
     return [i for i in range(len(f)) if up[i] and abs(f[i, layout.FACE["centroid"]][2] - z) < 1e-6]
+
+
+def history_truth(src, hist, shape):
+    """(updated part, {kind: {original: truth row}}) of ``shape`` made from part ``src`` with
+    history ``hist``, both parts indexed as built (no STEP round trip)."""
+    kinds = ("faces", "edges", "vertices")
+    up = from_shape(shape)
+    ident = {k: np.arange(src.counts()[k]) for k in kinds}
+    identu = {k: np.arange(up.counts()[k]) for k in kinds}
+    rows = truth(src, up, hist, ident, identu)
+    return up, {k: {r["original"]: r for r in rows[k]} for k in kinds}

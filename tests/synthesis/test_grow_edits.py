@@ -11,7 +11,7 @@ from brepmatch.kernel import ops
 from brepmatch.kernel.history import History
 from brepmatch.loading.part import from_shape
 from brepmatch.synthesis import edits as ed
-from brepmatch.synthesis.variation import MAX_VOLUME_CHANGE, plan, truth
+from brepmatch.synthesis.variation import MAX_VOLUME_CHANGE, plan
 
 KINDS = ("faces", "edges", "vertices")
 PLATE = (60.0, 40.0, 3.0)  # mm: the largest extent 60, the thin one 3
@@ -21,12 +21,7 @@ def _plate():
     return from_shape(parts.box(*PLATE))
 
 
-def _truth(src, hist, shape):
-    up = from_shape(shape)
-    ident = {k: np.arange(src.counts()[k]) for k in KINDS}
-    identu = {k: np.arange(up.counts()[k]) for k in KINDS}
-    rows = truth(src, up, hist, ident, identu)
-    return up, {k: {r["original"]: r for r in rows[k]} for k in KINDS}
+_truth = parts.history_truth
 
 
 def _in_size_reach(d: float) -> bool:

@@ -12,17 +12,11 @@ from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape
 from brepmatch.synthesis import edits as ed
 from brepmatch.kernel.history import History
-from brepmatch.synthesis.variation import truth
 
 KINDS = ("faces", "edges", "vertices")
 
 
-def _truth(src, hist, shape):
-    up = from_shape(shape)
-    ident = {k: np.arange(src.counts()[k]) for k in KINDS}
-    identu = {k: np.arange(up.counts()[k]) for k in KINDS}
-    rows = truth(src, up, hist, ident, identu)
-    return up, {k: {r["original"]: r for r in rows[k]} for k in KINDS}
+_truth = parts.history_truth
 
 
 def test_fillet_one_box_edge():
