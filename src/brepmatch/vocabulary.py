@@ -20,7 +20,7 @@ CHANGES: tuple[Change, ...] = get_args(Change)
 
 #: the recipes ``generate`` makes datasets by (which edits a variation applies); "kind" is the
 #: entity type only
-DatasetRecipe = Literal["complete", "geometric", "constructive", "direct", "across", "grow"]
+DatasetRecipe = Literal["complete", "geometric", "constructive", "direct", "across", "grow", "flush"]
 DATASET_RECIPES: tuple[DatasetRecipe, ...] = get_args(DatasetRecipe)
 
 #: the matching methods a user picks from (the registry in :mod:`brepmatch.methods`

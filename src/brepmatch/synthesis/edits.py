@@ -10,7 +10,8 @@ Geometric deformations keep topology mostly: ``push_pull`` (one face or all copl
 along the normal), ``hole_resize``, ``hole_move``, ``stretch`` (the part cut by a section plane
 and one side moved away, the gap filled). The ``direct`` family adds ``offset_group``: a group
 of faces moved along their normals by up to the part's extent, its neighbours following; the
-``grow`` family draws most of its moves outwards as shares of the part's largest extent instead.
+``grow`` family draws most of its moves outwards as shares of the part's largest extent instead,
+and ``flush`` sweeps a plane face up to the plane of another facing the same way.
 Constructive operations add or remove material:
 ``boss``, ``pocket``, ``through_hole`` (sketch a circle or polygon on a planar face and extrude
 it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
@@ -149,13 +150,47 @@ def push_pull(
         d = float(rng.uniform(*reach) * min(ext if ext > 0 else local, 2 * local))
     if d <= 0:
         raise EditFailed("no room")
-    vec = n * (d if out else -d)
+    shape = _swept(shape, part, hist, group, n * (d if out else -d), out)
+    return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
+
+
+def _swept(shape, part: Part, hist: History, group: list[int], vec: np.ndarray, out: bool):
+    """``shape`` with each face of ``group`` swept by ``vec`` (mm) into a prism fused to it
+    (``out``) or cut from it, each face's identity passed to its prism's far face; unified."""
     for g in group:
         tool, top = ops.prism(part.index.faces[g], vec)
         _alias_face_and_boundary(hist, part, g, top)
         shape = _finish(shape, hist, (ops.fuse if out else ops.cut)(shape, tool))
-    shape = _unified(shape, hist)
-    return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
+    return _unified(shape, hist)
+
+
+def parallel_planes(part: Part, faces: np.ndarray) -> list[tuple[int, int, float]]:
+    """``(f, g, d)`` for plane faces f, g of ``faces`` facing the same way whose planes lie
+    ``d`` mm apart along f's outward normal (``d`` ≠ 0: g's plane is that far out from f's)."""
+    normals = _outward_plane_normals(part)[faces]
+    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    centres = part.features.face[faces][:, F["centroid"]]
+    tol = 1e-6 * _size(part)
+    out = []
+    for i, f in enumerate(faces.tolist()):
+        for j, g in enumerate(faces.tolist()):
+            d = float((centres[j] - centres[i]) @ normals[i])
+            if i != j and normals[i] @ normals[j] > 1 - 1e-9 and abs(d) > tol:
+                out.append((f, g, d))
+    return out
+
+
+def flush(shape, part: Part, rng, hist):
+    """Direct editing's "up to face": a plane face swept along its normal until it lies on the
+    plane of another plane face facing the same way (a step made flush, a boss cut down to the
+    level beside it): faces between the two planes vanish and faces meeting on one plane merge."""
+    pairs = parallel_planes(part, _planar_faces(part))
+    if not pairs:
+        raise EditFailed("no parallel plane face")
+    f, g, d = pairs[int(rng.integers(len(pairs)))]
+    n = _unit_normal(part, f)
+    shape = _swept(shape, part, hist, [f], n * d, d > 0)
+    return shape, {"faces": [f], "to": g, "distance": d, "normal": n.round(6).tolist()}
 
 
 def _hole_params(part: Part, f: int):
@@ -677,11 +712,15 @@ GROW: dict[str, Callable] = {
     "push_pull": partial(push_pull, reach=(0.2, 1.5), size_share=SIZE_SHARE),
     "stretch": partial(stretch, reach=(0.1, 3.0), log=True, size_share=SIZE_SHARE),
 }
+#: moves "up to" another face: faces between vanish, faces on one plane merge (the released
+#: variations lose and merge faces several times as often as the other recipes)
+FLUSH: dict[str, Callable] = {"flush": flush}
 FAMILIES: dict[str, dict[str, Callable]] = {
     "geometric": GEOMETRIC,
     "constructive": CONSTRUCTIVE,
     "direct": DIRECT,
     "grow": GROW,
+    "flush": FLUSH,
     "across": CONSTRUCTIVE_ACROSS,
 }
 #: how often each edit is drawn within its family (relative weights; default 1)

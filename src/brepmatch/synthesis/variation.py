@@ -23,7 +23,7 @@ ROUND_TRIP_DELTA_FLOOR = 1e-3
 #: edits move faces and stretch the part by up to a few times its extent, as the released
 #: variations do: their total face area changes by up to 39 times; grow pulls a thin plate as
 #: thick as the part is long, a volume 80 times the plate's)
-MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0, "grow": 100.0}
+MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0, "grow": 100.0, "flush": 100.0}
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
@@ -55,6 +55,12 @@ def plan(recipe: str, rng: np.random.Generator) -> list[str]:
         return ["direct"] * int(rng.integers(1, 5)) + ["across"] * int(rng.integers(1, 4))
     if recipe == "grow":  # as across, the direct moves as large as the part (a thin plate made a block)
         return ["grow"] * int(rng.integers(1, 5)) + ["across"] * int(rng.integers(0, 3))
+    if recipe == "flush":  # grow's moves, then faces made flush with others (faces lost and merged)
+        return (
+            ["grow"] * int(rng.integers(1, 4))
+            + ["flush"] * int(rng.integers(1, 3))
+            + ["across"] * int(rng.integers(0, 3))
+        )
     raise ValueError(f"unknown dataset recipe {recipe!r}")
 
 
