@@ -275,6 +275,17 @@ def _thin_axis(box: np.ndarray, rng) -> int:
     return int(rng.choice(3, p=(1 / ext) / (1 / ext).sum()))
 
 
+def _stretch_distance(rng, reach: tuple[float, float], log: bool, grow: bool, at: float, lo: float, hi: float) -> float:
+    """A stretch's distance, mm, for a section at ``at`` of the extent [``lo``, ``hi``] (see
+    :func:`stretch`)."""
+    if log:
+        top = reach[1] if grow else min(0.48 * reach[1], 0.9 * (at - lo) / (hi - lo))
+        return float(np.exp(rng.uniform(np.log(reach[0]), np.log(max(top, reach[0])))) * (hi - lo))
+    if grow:
+        return float(rng.uniform(*reach) * (hi - lo))
+    return float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
+
+
 def stretch(
     shape,
     part: Part,
@@ -300,13 +311,8 @@ def stretch(
     grow = bool(rng.random() < 0.7)
     if by_size:
         grow, d = True, _size_distance(part, rng)
-    elif log:
-        top = reach[1] if grow else min(0.48 * reach[1], 0.9 * (at - lo) / (hi - lo))
-        d = float(np.exp(rng.uniform(np.log(reach[0]), np.log(max(top, reach[0])))) * (hi - lo))
-    elif grow:
-        d = float(rng.uniform(*reach) * (hi - lo))
     else:
-        d = float(rng.uniform(0.6 * reach[0], 0.48 * reach[1]) * (hi - lo))
+        d = _stretch_distance(rng, reach, log, grow, at, lo, hi)
     n = np.zeros(3)
     n[axis] = 1.0
     big = 4.0 * _size(part) + 1.0
