@@ -60,6 +60,12 @@ def _unit_normal(part: Part, f: int) -> np.ndarray:
     return n / np.linalg.norm(n)
 
 
+def _unit_normals(part: Part, faces: np.ndarray) -> np.ndarray:
+    """(k, 3) outward unit normals of the planar ``faces``."""
+    normals = _outward_plane_normals(part)[faces]
+    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
 def _planar_faces(part: Part, min_share: float = 0.002) -> np.ndarray:
     area = part.features.face[:, F["area"]][:, 0]
     inside = part.features.face_grid[..., 6].reshape(len(area), -1).sum(axis=1)
@@ -167,8 +173,7 @@ def _swept(shape, part: Part, hist: History, group: list[int], vec: np.ndarray, 
 def parallel_planes(part: Part, faces: np.ndarray) -> list[tuple[int, int, float]]:
     """``(f, g, d)`` for plane faces f, g of ``faces`` facing the same way whose planes lie
     ``d`` mm apart along f's outward normal (``d`` ≠ 0: g's plane is that far out from f's)."""
-    normals = _outward_plane_normals(part)[faces]
-    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = _unit_normals(part, faces)
     centres = part.features.face[faces][:, F["centroid"]]
     tol = 1e-6 * _size(part)
     out = []
@@ -606,9 +611,7 @@ def _by_size(rng, size_share: float) -> bool:
 def _thin_first(part: Part, faces: np.ndarray, rng) -> int:
     """One of the plane ``faces``, drawn with odds inverse to the part's extent along its
     normal: a plate's broad faces (pulled, they make it a block) far more often than its rims."""
-    normals = _outward_plane_normals(part)[faces]
-    normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    ext = np.array([_extent_along(part, n) for n in normals])
+    ext = np.array([_extent_along(part, n) for n in _unit_normals(part, faces)])
     w = 1.0 / np.maximum(ext, 1e-3 * max(float(ext.max()), 1e-9))
     return int(rng.choice(faces, p=w / w.sum()))
 
