@@ -1,6 +1,7 @@
 """Why the learned matcher misses true pairs: for every updated entity whose true partner it
 did not match, the reason at the end of inference, counted per entity type, and the pairs with
-the most misses, and the share of faces missed in the pairs each edit took part in.
+the most misses, and the share of faces missed in the pairs each edit took part in; and its
+wrong face labels, by whether the original it matched is one the truth calls lost.
 
 Reasons: ``taken`` (the true original went to another updated entity), ``no candidate`` (the
 true pair never entered the candidate set), ``below threshold`` (its last score is under the
@@ -64,6 +65,20 @@ def reasons(pred, truth, trace: dict, threshold: float, margin: float) -> dict[s
     return out
 
 
+def wrong_faces(pred, truth) -> Counter:
+    """The wrong face labels by what the truth says of the updated face (a partner: incorrect;
+    none: false positive) and of the original it was matched to (lost: no partner, e.g. the
+    other of two faces an edit merged; or another partner)."""
+    partner = {m.updated: m.original for m in truth.faces} | {x: m.original for m in truth.faces for x in m.also}
+    kept = {m.original for m in truth.faces}
+    out: Counter = Counter()
+    for m in pred.faces:
+        if partner.get(m.updated) != m.original:
+            label = "incorrect" if m.updated in partner else "false positive"
+            out[f"{label}, the original {'has another partner' if m.original in kept else 'is lost'}"] += 1
+    return out
+
+
 def main() -> None:
     ap = arguments(__doc__, split="test", threshold=0.7)
     ap.add_argument("--top", type=int, default=10, help="list the pairs with the most missed faces")
@@ -72,8 +87,10 @@ def main() -> None:
     n_upd = Counter()
     per_pair = []
     by_edit: dict[str, list[int]] = {}  # edit -> [missed faces, updated faces, pairs]
+    wrong: Counter = Counter()
     for run in model_runs(args):
         d, upd = run.pair, run.updated
+        wrong += wrong_faces(run.pred, run.truth)
         r = reasons(run.pred, run.truth, run.trace, args.threshold, args.margin)
         skip = run.raw.get("unlabelled", {}).get("updated", {})  # released pairs: entities without an id
         for k in KINDS:
@@ -102,6 +119,7 @@ def main() -> None:
         print("\nfaces missed in the pairs with each edit (a pair has one to four edits):")
         for e, (miss, nf, npairs) in sorted(by_edit.items(), key=lambda x: -x[1][0] / max(x[1][1], 1)):
             print(f"  {e:<14} {100 * miss / max(nf, 1):>5.2f}% of {nf:>6} faces in {npairs:>3} pairs")
+    print("\nwrong face labels:", ", ".join(f"{w} {n}" for w, n in sorted(wrong.items())) or "none")
     print("\npairs with the most missed faces:")
     for n, name, nf, r in sorted(per_pair, reverse=True)[: args.top]:
         print(f"  {name:<40} {n:>4} of {nf:>4} faces  " + ", ".join(f"{x} {r[x]}" for x in REASONS if r[x]))
