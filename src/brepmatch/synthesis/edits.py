@@ -176,12 +176,12 @@ def parallel_planes(part: Part, faces: np.ndarray) -> list[tuple[int, int, float
     normals = _unit_normals(part, faces)
     centres = part.features.face[faces][:, F["centroid"]]
     tol = 1e-6 * _size(part)
+    facing = (normals @ normals.T > 1 - 1e-9) & ~np.eye(len(faces), dtype=bool)
     out = []
-    for i, f in enumerate(faces.tolist()):
-        for j, g in enumerate(faces.tolist()):
-            d = float((centres[j] - centres[i]) @ normals[i])
-            if i != j and normals[i] @ normals[j] > 1 - 1e-9 and abs(d) > tol:
-                out.append((f, g, d))
+    for i, j in zip(*np.nonzero(facing)):  # row-major: the pairs in the loops' order
+        d = float((centres[j] - centres[i]) @ normals[i])
+        if abs(d) > tol:
+            out.append((int(faces[i]), int(faces[j]), d))
     return out
 
 
