@@ -67,15 +67,21 @@ def reasons(pred, truth, trace: dict, threshold: float, margin: float) -> dict[s
 
 def wrong_faces(pred, truth) -> Counter:
     """The wrong face labels by what the truth says of the updated face (a partner: incorrect;
-    none: false positive) and of the original it was matched to (lost: no partner, e.g. the
-    other of two faces an edit merged; or another partner)."""
+    none: false positive) and of the original it was matched to: merged into it (the truth row
+    of the face lists it in ``merged``: two originals became this face and the truth named the
+    other), lost (no partner at all), or another partner."""
     partner = {m.updated: m.original for m in truth.faces} | {x: m.original for m in truth.faces for x in m.also}
+    merged = {m.updated: set(m.merged) for m in truth.faces}
     kept = {m.original for m in truth.faces}
     out: Counter = Counter()
     for m in pred.faces:
         if partner.get(m.updated) != m.original:
             label = "incorrect" if m.updated in partner else "false positive"
-            out[f"{label}, the original {'has another partner' if m.original in kept else 'is lost'}"] += 1
+            if m.original in merged.get(m.updated, ()):
+                what = "was merged into it"
+            else:
+                what = "has another partner" if m.original in kept else "is lost"
+            out[f"{label}, the original {what}"] += 1
     return out
 
 

@@ -120,6 +120,26 @@ def test_touching_coplanar_faces_are_not_a_split():
     assert not any(m.also or m.merged for k in ("faces", "edges") for m in got.of(k))
 
 
+def test_faces_written_in_two_then_unified_are_a_merge():
+    """The other way round: an original whose faces were written as two touching coplanar
+    halves, an update that has each as one face. Each whole names both halves (the kernel
+    unifies such faces after any edit; the generator's history says so)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+
+    whole = parts.box(60.0, 40.0, 20.0)
+    halves = BRepAlgoAPI_Fuse(
+        parts.box(30.0, 40.0, 20.0), BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 30.0, 40.0, 20.0).Shape()
+    )
+    p, q = from_shape(halves.Shape()), from_shape(whole)
+    got = match(p, q, "exact")
+    merges = [m for m in got.faces if m.merged]
+    assert len(merges) == 4 and all(len(m.merged) == 1 for m in merges)
+    assert all(_same_place(q, p, m.updated, {m.original, *m.merged}) for m in merges)
+    got.check_one_to_one()
+
+
 def test_predicted_merge_is_right_when_it_names_the_true_partner():
     n = {"faces": 2, "edges": 0, "vertices": 0}
     truth = Matches(faces=[Match(3, 0), Match(1, 1)], method="truth")

@@ -71,8 +71,9 @@ def _untouched(part) -> list[int]:
 def test_a_flush_makes_a_box_merging_the_two_faces_and_losing_the_step(moved, to, volume):
     """The moved face sweeps to the other's plane: the result is a box (6 faces) of the expected
     volume; the face on that plane is the two faces merged, so exactly one of them keeps a
-    partner, that face; the four faces the step does not reach keep theirs; the faces between
-    the two planes vanish (6 truth rows in all, one-to-one)."""
+    partner, that face, and its truth row lists the other as merged into it; the four faces
+    the step does not reach keep theirs; the faces between the two planes vanish (6 truth rows
+    in all, one-to-one)."""
     src = _stepped()
     f, g = _face(src, STEPPED[moved]), _face(src, STEPPED[to])
     d = next(d for a, b, d in ed.parallel_planes(src, ed._planar_faces(src)) if (a, b) == (f, g))
@@ -87,6 +88,7 @@ def test_a_flush_makes_a_box_merging_the_two_faces_and_losing_the_step(moved, to
     assert len(on_plane) == 1
     owners = [o for o in (f, g) if o in t["faces"]]
     assert len(owners) == 1 and t["faces"][owners[0]]["updated"] == on_plane[0]
+    assert t["faces"][owners[0]]["merged"] == [({f, g} - set(owners)).pop()]  # the other is named, not lost
     assert all(o in t["faces"] for o in _untouched(src))
     assert len(t["faces"]) == 6 and len({r["updated"] for r in t["faces"].values()}) == 6
 

@@ -373,17 +373,32 @@ def common_area(face_a, face_b) -> float:
     return max(0.0, props.Mass())
 
 
+def _into_range(x: float, lo: float, hi: float, period: float | None) -> float:
+    """``x`` moved by whole periods to within half a period of the middle of [lo, hi] (a
+    periodic parameter: the projection may return it one period away from the face's range;
+    a face spans at most one period, so a point in its range stays there)."""
+    if not period:
+        return x
+    return x + period * round((0.5 * (lo + hi) - x) / period)
+
+
 def inside_face(face, points: np.ndarray, tol: float) -> np.ndarray:
     """(m,) bool: does each point (m, 3, mm) lie on the *bounded* ``face``, within ``tol`` mm of
     its surface and inside (or on) its boundary? The point is projected onto the surface and
-    classified in parameter space against the face's trimming loops."""
+    classified in parameter space against the face's trimming loops, its parameters first
+    moved by whole periods into the face's range on a periodic surface."""
 
-    sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
+    surface = BRep_Tool.Surface_s(face)
+    sas = ShapeAnalysis_Surface(surface)
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    pu = surface.UPeriod() if surface.IsUPeriodic() else None
+    pv = surface.VPeriod() if surface.IsVPeriodic() else None
     out = np.zeros(len(points), dtype=bool)
     for k, p in enumerate(points):
         uv = sas.ValueOfUV(gp_Pnt(float(p[0]), float(p[1]), float(p[2])), 1e-9)
         if sas.Gap() > tol:
             continue
+        uv = gp_Pnt2d(_into_range(uv.X(), u0, u1, pu), _into_range(uv.Y(), v0, v1, pv))
         state = BRepClass_FaceClassifier(face, uv, tol).State()
         out[k] = state in (TopAbs_IN, TopAbs_ON)
     return out

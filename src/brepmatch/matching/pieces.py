@@ -98,9 +98,13 @@ def _candidates(kind: str, a: Part, b: Part, free_b: np.ndarray, tol: Tolerances
     return i[keep], j[keep]
 
 
-def groups(kind: str, a: Part, b: Part, partner: dict[int, int], taken_b: set[int], tol: Tolerances) -> list[Group]:
+def groups(
+    kind: str, a: Part, b: Part, partner: dict[int, int], taken_b: set[int], tol: Tolerances, touching: bool = False
+) -> list[Group]:
     """Wholes of ``a`` with their pieces in ``b`` (see the module). ``partner``: the whole's
-    current match in ``b``; ``taken_b``: entities of ``b`` already matched (not pieces)."""
+    current match in ``b``; ``taken_b``: entities of ``b`` already matched (not pieces);
+    ``touching``: pieces inside the whole may share an edge or vertex (merges: see
+    :func:`_merges`)."""
     free_b = np.array([u for u in range(len(_rows(b, kind))) if u not in taken_b], dtype=np.int64)
     if len(free_b) == 0:
         return []
@@ -126,7 +130,7 @@ def groups(kind: str, a: Part, b: Part, partner: dict[int, int], taken_b: set[in
             continue
         inside = [u for u in free if _within(kind, a, b, o, u, tol)]
         pieces = ([main] if main is not None else []) + inside
-        if len(pieces) >= 2 and not _touching(kind, b, pieces):
+        if len(pieces) >= 2 and (touching or not _touching(kind, b, pieces)):
             out.append(Group(o, tuple(pieces), "inside"))
     return out
 
@@ -169,10 +173,13 @@ def _splits(kind: str, original: Part, updated: Part, rows: list[Match], tol: To
 
 
 def _merges(kind: str, original: Part, updated: Part, rows: list[Match], tol: Tolerances) -> list[Match]:
+    """Original pieces inside one updated whole become its ``merged``, touching or not: two
+    original faces on one surface that share an edge and that one updated face covers are one
+    face the original's writer left in two (the kernel unifies them after an edit)."""
     partner = {m.updated: m.original for m in rows}
     index = {m.updated: k for k, m in enumerate(rows)}
     rows = list(rows)
-    for g in groups(kind, updated, original, partner, _claimed(rows, "original"), tol):
+    for g in groups(kind, updated, original, partner, _claimed(rows, "original"), tol, touching=True):
         change: Change | None = "modified" if g.rule == "inside" else None  # closed: written in pieces
         if g.whole in index:
             m = rows[index[g.whole]]

@@ -169,8 +169,8 @@ def truth(source: Part, updated: Part, hist: History, map_orig: dict, map_upd: d
     kernel sometimes rebuilds an entity identically). Otherwise an original entity with
     several images gets the largest (area, length; then lowest index) as its scored match and
     the rest in ``also``. When originals merge into one updated entity, the exact partner wins,
-    then the one the kernel kept, then the largest, then the lowest index; the others are left
-    without a match.
+    then the one the kernel kept, then the largest, then the lowest index; the others have no
+    match of their own and are listed in the winner's ``merged``.
     """
     images = hist.to_indices(updated.index)
     kept = hist.kept()
@@ -210,6 +210,9 @@ def truth(source: Part, updated: Part, hist: History, map_orig: dict, map_upd: d
             }
             if also:
                 row["also"] = [int(x) for x in also]
+            merged = sorted(int(map_orig[kind][k]) for k in claims[j] if k != i)
+            if merged:
+                row["merged"] = merged
             rows.append(row)
         rows.sort(key=lambda r: r["updated"])
         out[kind] = rows
