@@ -138,6 +138,10 @@ def test_faces_written_in_two_then_unified_are_a_merge():
     assert len(merges) == 4 and all(len(m.merged) == 1 for m in merges)
     assert all(_same_place(q, p, m.updated, {m.original, *m.merged}) for m in merges)
     got.check_one_to_one()
+    # touching halves that make up only part of a longer face are not named: the rest of it
+    # may be another original's (a stretched face), so nothing says they are all its sources
+    longer = from_shape(parts.box(90.0, 40.0, 20.0))
+    assert not any(m.merged for m in match(p, longer, "exact").faces)
 
 
 def test_predicted_merge_is_right_when_it_names_the_true_partner():
