@@ -4,10 +4,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from brepmatch.features.layout import EDGE, FACE
+from brepmatch.features.layout import EDGE, FACE, VERTEX
 from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.closure import edge_closure
+from brepmatch.matching.closure import edge_closure, vertex_closure
 from brepmatch.matching.result import Match, Matches
 
 
@@ -66,3 +66,40 @@ def test_two_edges_between_the_same_faces_are_left_alone():
     mid = a.features.edge[:, EDGE["centroid"]]
     top_front = [e for e in range(len(mid)) if np.allclose(mid[e], (15, 0, 10))]
     assert len(top_front) == 1 and top_front[0] not in {i for i, _, _ in closed}
+
+
+def _box_pair(stretch):
+    a = from_shape(ops.box((0, 0, 0), (30, 20, 10)))
+    b = from_shape(ops.box((0, 0, 0), tuple(s * k for s, k in zip((30, 20, 10), stretch))))
+    faces = _by_centroid(a, b, np.array(stretch))
+    edges = [Match(i, j, s, "closure") for i, j, s in edge_closure(a, b, Matches(faces=faces))]
+    return a, b, faces, edges
+
+
+def test_every_corner_of_a_stretched_box_follows_its_edges():
+    stretch = (1.5, 0.7, 2.0)
+    a, b, faces, edges = _box_pair(stretch)
+    closed = vertex_closure(a, b, Matches(faces=faces, edges=edges))
+    assert len(closed) == 8 and len({x for x, _, _ in closed}) == 8 and len({y for _, y, _ in closed}) == 8
+    pa, pb = a.features.vertex[:, VERTEX["point"]] * np.array(stretch), b.features.vertex[:, VERTEX["point"]]
+    for i, j, s in closed:
+        assert np.allclose(pa[i], pb[j], atol=1e-6) and s == 0.9
+
+
+def test_a_corner_with_one_matched_edge_or_a_disagreeing_face_is_left_alone():
+    a, b, faces, edges = _box_pair((1.5, 0.7, 2.0))
+    full = vertex_closure(a, b, Matches(faces=faces, edges=edges))
+    i, j, _ = full[0]
+    at = {int(e) for v, e in b.graph.vertex_edges().tolist() if v == j}
+    keep = [m for m in edges if m.updated not in at or m.updated == min(at)]
+    assert all(x != i for x, _, _ in vertex_closure(a, b, Matches(faces=faces, edges=keep)))
+    # a face around the corner matched to a face elsewhere: the corner is not closed
+    around = {int(f) for e in at for f in b.graph.edge_faces()[e]}
+    far = next(m for m in faces if m.updated not in around)
+    near = next(m for m in faces if m.updated in around)
+    swapped = [m for m in faces if m not in (far, near)]
+    swapped += [Match(near.original, far.updated, 0.9), Match(far.original, near.updated, 0.9)]
+    assert all(x != i for x, _, _ in vertex_closure(a, b, Matches(faces=swapped, edges=edges)))
+    # a vertex already matched stays as it is and is claimed by nothing else
+    taken = Matches(faces=faces, edges=edges, vertices=[Match(i, j, 1.0, "exact")])
+    assert sorted(vertex_closure(a, b, taken)) == sorted(full[1:])

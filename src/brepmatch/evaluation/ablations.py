@@ -15,6 +15,8 @@ are kept, and the search goes on); ``model-overlap-verified70`` (both); ``model-
 entities); ``model-closure`` (as the default, but the sole edge between two matched faces is matched after
 every round of the search, not once when it stops: :mod:`brepmatch.matching.closure`);
 ``model-unclosed`` (the default of issue 16's fifth round: no such edges are matched);
+``model-vclosure`` (the default, then the free vertices two or more matched edges meet, paired
+as :func:`~brepmatch.matching.closure.vertex_closure` says);
 ``model-vetNN`` (the default, then adjacency's proposals vetted at NN / 100 as in
 ``model-verifiedNN``, the edges closed after both searches).
 """
@@ -39,6 +41,7 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-exact": model_variant(start="exact"),
     "model-both-sides": model_variant(start="overlap-unique", both_sides=True),
     "model-closure": model_variant(start="overlap-unique", closure="rounds"),
+    "model-vclosure": model_variant(start="overlap-unique", closure="end-vertices"),
     "model-unclosed": model_variant(start="overlap-unique"),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-vet50": model_variant(start="overlap-unique", closure="end", verify=0.5),

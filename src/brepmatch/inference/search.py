@@ -37,7 +37,7 @@ from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 from brepmatch.inference.network import Network
 from brepmatch.inference.ops import scatter_max, scatter_sum
 from brepmatch.inference.scorer import Shift
-from brepmatch.matching.closure import edge_closure
+from brepmatch.matching.closure import edge_closure, vertex_closure
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS, Kind
 
@@ -45,7 +45,7 @@ from brepmatch.vocabulary import KINDS, Kind
 Row = tuple[float, Kind, int, int]
 #: when the search matches the sole edge between two matched faces (:mod:`brepmatch.matching.closure`):
 #: never, after every round (closed edges condition the later rounds), or once when it stops
-Closure = Literal["off", "rounds", "end"]
+Closure = Literal["off", "rounds", "end", "end-vertices"]
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -248,6 +248,17 @@ class _Search:
             self.used_a["edges"][i] = self.used_b["edges"][j] = True
         return new
 
+    def close_vertices(self) -> list[Match]:
+        """Accept the free vertices matched edges meet whose partners meet at one free vertex
+        (:func:`~brepmatch.matching.closure.vertex_closure`), source ``closure``."""
+        new = []
+        for i, j, s in vertex_closure(*self.parts, self.out):
+            m = Match(i, j, round(s, 6), "closure")
+            self.out.vertices.append(m)
+            new.append(m)
+            self.used_a["vertices"][i] = self.used_b["vertices"][j] = True
+        return new
+
     def rescore(self, new: dict[Kind, list[Match]], lazy: float, shifted: bool) -> None:
         """Condition on the ``new`` matches and rescore the free candidates whose inputs they
         changed (below ``lazy`` only within LAZY_HOPS of them); then grow the candidates of the
@@ -312,7 +323,8 @@ def model_match(
     that are the only edge between two matched faces on both sides are matched too (source
     ``closure``, scored as the lower of the two face matches): after every round (``"rounds"``:
     the search goes on while a round or its closure adds a match) or once at the end (``"end"``:
-    nothing else changes).
+    nothing else changes; ``"end-vertices"``: then the vertices that matched edges meet,
+    :func:`~brepmatch.matching.closure.vertex_closure`).
     """
     search = _Search(net, original, updated, base, threshold, condition, both_sides)
     if search.shifts is not None and condition and shifted:
@@ -329,8 +341,10 @@ def model_match(
         if search.state is None or not condition:
             continue  # nothing the model reads depends on the matches
         search.rescore(new, lazy, shifted)
-    if closure == "end":
+    if closure in ("end", "end-vertices"):
         search.close()
+    if closure == "end-vertices":
+        search.close_vertices()
     if trace is not None:
         trace.update({k: (search.cand[k], search.prob[k]) for k in KINDS})
     return search.out

@@ -15,6 +15,8 @@ from __future__ import annotations
 from collections import defaultdict
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from brepmatch.matching.result import Matches
 
 if TYPE_CHECKING:
@@ -58,3 +60,60 @@ def edge_closure(original: Part, updated: Part, found: Matches) -> list[tuple[in
             continue
         out.append((a, b, float(min(mx.score, my.score))))
     return out
+
+
+def _incidence(pairs: np.ndarray, n: int) -> list[set[int]]:
+    """For each of ``n`` vertices, the set of entities paired with it in (vertex, entity) rows."""
+    out: list[set[int]] = [set() for _ in range(n)]
+    for v, x in pairs.tolist():
+        out[v].add(x)
+    return out
+
+
+def _vertex_faces(part: Part) -> list[set[int]]:
+    """The faces around each vertex (those of its edges' uses)."""
+    g = part.graph
+    faces = g.edge_faces()
+    out: list[set[int]] = [set() for _ in range(g.n_vertices)]
+    for v, e in g.vertex_edges().tolist():
+        out[v].update(int(f) for f in faces[e] if f >= 0)
+    return out
+
+
+def _agrees(mine: set[int], theirs: set[int], partner: dict[int, int]) -> bool:
+    """Every entity of ``mine`` with a partner has it in ``theirs``."""
+    return all(partner[x] in theirs for x in mine if x in partner)
+
+
+def vertex_closure(original: Part, updated: Part, found: Matches) -> list[tuple[int, int, float]]:
+    """(original vertex, updated vertex, score) for free vertices that at least two matched edges
+    meet, where their partners meet at exactly one free vertex and every matched edge and face
+    around either vertex has its partner around the other; score = the lowest of those edge
+    matches' scores. Pairs two vertices claim one of are left out: one-to-one, disjoint from
+    ``found``'s vertices."""
+    ga, gb = original.graph, updated.graph
+    e_ab = {m.original: m.updated for m in found.edges}
+    e_ba = {m.updated: m.original for m in found.edges}
+    f_ab = {m.original: m.updated for m in found.faces}
+    f_ba = {m.updated: m.original for m in found.faces}
+    score = {m.updated: m.score for m in found.edges}
+    ea, eb = _incidence(ga.vertex_edges(), ga.n_vertices), _incidence(gb.vertex_edges(), gb.n_vertices)
+    fa, fb = _vertex_faces(original), _vertex_faces(updated)
+    taken_a = {m.original for m in found.vertices}
+    taken_b = {m.updated for m in found.vertices}
+    ends_a = [{int(v) for v in vs if v >= 0} for vs in ga.edge_vertices.tolist()]
+    ends_b = [{int(v) for v in vs if v >= 0} for vs in gb.edge_vertices.tolist()]
+    proposed: dict[int, list[tuple[int, float]]] = defaultdict(list)
+    for b in range(gb.n_vertices):
+        matched = [e for e in eb[b] if e in e_ba]
+        if b in taken_b or len(matched) < 2 or len(set.intersection(*(ends_b[e] for e in matched))) != 1:
+            continue
+        common = set.intersection(*(ends_a[e_ba[e]] for e in matched))
+        if len(common) != 1:
+            continue
+        a = common.pop()
+        if a in taken_a or not (_agrees(ea[a], eb[b], e_ab) and _agrees(eb[b], ea[a], e_ba)):
+            continue
+        if _agrees(fa[a], fb[b], f_ab) and _agrees(fb[b], fa[a], f_ba):
+            proposed[a].append((b, float(min(score[e] for e in matched))))
+    return [(a, bs[0][0], bs[0][1]) for a, bs in sorted(proposed.items()) if len(bs) == 1]
