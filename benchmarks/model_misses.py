@@ -1,7 +1,8 @@
 """Why the learned matcher misses true pairs: for every updated entity whose true partner it
 did not match, the reason at the end of inference, counted per entity type, and the pairs with
 the most misses, and the share of faces missed in the pairs each edit took part in; and its
-wrong face labels, by whether the original it matched is one the truth calls lost.
+wrong face labels, by whether the original it matched is one the truth calls lost or merged
+into the face, as the search leaves them and after ``match``'s pieces step (splits, merges).
 
 Reasons: ``taken`` (the true original went to another updated entity), ``no candidate`` (the
 true pair never entered the candidate set), ``below threshold`` (its last score is under the
@@ -21,6 +22,7 @@ import numpy as np
 
 
 from _model_runs import arguments, model_runs
+from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.result import KINDS
 
 REASONS = ("taken", "no candidate", "below threshold", "outscored", "margin")
@@ -75,7 +77,7 @@ def wrong_faces(pred, truth) -> Counter:
     kept = {m.original for m in truth.faces}
     out: Counter = Counter()
     for m in pred.faces:
-        if partner.get(m.updated) != m.original:
+        if partner.get(m.updated) not in (m.original, *m.merged):  # a merge naming the partner is right
             label = "incorrect" if m.updated in partner else "false positive"
             if m.original in merged.get(m.updated, ()):
                 what = "was merged into it"
@@ -94,9 +96,11 @@ def main() -> None:
     per_pair = []
     by_edit: dict[str, list[int]] = {}  # edit -> [missed faces, updated faces, pairs]
     wrong: Counter = Counter()
+    wrong_p: Counter = Counter()  # after match's pieces step (splits and merges), as evaluate scores
     for run in model_runs(args):
         d, upd = run.pair, run.updated
         wrong += wrong_faces(run.pred, run.truth)
+        wrong_p += wrong_faces(with_pieces(run.original, run.updated, run.pred), run.truth)
         r = reasons(run.pred, run.truth, run.trace, args.threshold, args.margin)
         skip = run.raw.get("unlabelled", {}).get("updated", {})  # released pairs: entities without an id
         for k in KINDS:
@@ -126,6 +130,7 @@ def main() -> None:
         for e, (miss, nf, npairs) in sorted(by_edit.items(), key=lambda x: -x[1][0] / max(x[1][1], 1)):
             print(f"  {e:<14} {100 * miss / max(nf, 1):>5.2f}% of {nf:>6} faces in {npairs:>3} pairs")
     print("\nwrong face labels:", ", ".join(f"{w} {n}" for w, n in sorted(wrong.items())) or "none")
+    print("  after the pieces step:", ", ".join(f"{w} {n}" for w, n in sorted(wrong_p.items())) or "none")
     print("\npairs with the most missed faces:")
     for n, name, nf, r in sorted(per_pair, reverse=True)[: args.top]:
         print(f"  {name:<40} {n:>4} of {nf:>4} faces  " + ", ".join(f"{x} {r[x]}" for x in REASONS if r[x]))
