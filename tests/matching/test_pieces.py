@@ -103,18 +103,21 @@ def test_slot_filled_is_a_merge():
     got.check_one_to_one()
 
 
-def test_touching_coplanar_faces_are_not_a_split():
-    """A face left as two touching coplanar faces (a stretch's slab) is not taken for a split:
-    the pieces of an edit's cut do not touch."""
+def _halves():
+    """A 60 x 40 x 20 mm box fused from two 30 mm halves without unifying: its top, bottom,
+    front and back are each two touching coplanar faces (10 faces in all)."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
     from OCP.gp import gp_Pnt
 
-    whole = parts.box(60.0, 40.0, 20.0)
-    halves = BRepAlgoAPI_Fuse(
-        parts.box(30.0, 40.0, 20.0), BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 30.0, 40.0, 20.0).Shape()
-    )
-    p, q = from_shape(whole), from_shape(halves.Shape())  # a fuse without unifying: four faces in two
+    second = BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 30.0, 40.0, 20.0).Shape()
+    return BRepAlgoAPI_Fuse(parts.box(30.0, 40.0, 20.0), second).Shape()
+
+
+def test_touching_coplanar_faces_are_not_a_split():
+    """A face left as two touching coplanar faces (a stretch's slab) is not taken for a split:
+    the pieces of an edit's cut do not touch."""
+    p, q = from_shape(parts.box(60.0, 40.0, 20.0)), from_shape(_halves())
     assert q.counts()["faces"] == 10
     got = match(p, q, "exact")
     assert not any(m.also or m.merged for k in ("faces", "edges") for m in got.of(k))
@@ -124,15 +127,7 @@ def test_faces_written_in_two_then_unified_are_a_merge():
     """The other way round: an original whose faces were written as two touching coplanar
     halves, an update that has each as one face. Each whole names both halves (the kernel
     unifies such faces after any edit; the generator's history says so)."""
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
-    from OCP.gp import gp_Pnt
-
-    whole = parts.box(60.0, 40.0, 20.0)
-    halves = BRepAlgoAPI_Fuse(
-        parts.box(30.0, 40.0, 20.0), BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 30.0, 40.0, 20.0).Shape()
-    )
-    p, q = from_shape(halves.Shape()), from_shape(whole)
+    p, q = from_shape(_halves()), from_shape(parts.box(60.0, 40.0, 20.0))
     got = match(p, q, "exact")
     merges = [m for m in got.faces if m.merged]
     assert len(merges) == 4 and all(len(m.merged) == 1 for m in merges)
@@ -142,6 +137,26 @@ def test_faces_written_in_two_then_unified_are_a_merge():
     # may be another original's (a stretched face), so nothing says they are all its sources
     longer = from_shape(parts.box(90.0, 40.0, 20.0))
     assert not any(m.merged for m in match(p, longer, "exact").faces)
+
+
+def test_touching_piece_beside_the_partner_joins_it_in_a_longer_face():
+    """The halves again, the update a longer box: with one front half already the partner of
+    the longer front face (a method's match), the other half, inside it and touching, is named
+    too, though the two make up only two thirds of it."""
+    from brepmatch.features.layout import FACE
+
+    p, longer = from_shape(_halves()), from_shape(parts.box(90.0, 40.0, 20.0))
+
+    def at_front(part) -> list[int]:
+        c = part.features.face[:, FACE["centroid"]]
+        return [i for i in range(len(c)) if abs(c[i][1]) < 1e-9]
+
+    front, (whole,) = at_front(p), at_front(longer)
+    assert len(front) == 2
+    got = match(p, longer, "exact", seeds=Matches(faces=[Match(front[0], whole, 1.0, "seed")]))
+    m = next(m for m in got.faces if m.updated == whole)
+    assert {m.original, *m.merged} == set(front)
+    got.check_one_to_one()
 
 
 def test_predicted_merge_is_right_when_it_names_the_true_partner():

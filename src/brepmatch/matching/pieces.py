@@ -104,8 +104,8 @@ def groups(
     """Wholes of ``a`` with their pieces in ``b`` (see the module). ``partner``: the whole's
     current match in ``b``; ``taken_b``: entities of ``b`` already matched (not pieces);
     ``touching`` (merges, :func:`_merges`): pieces inside the whole may share an edge or vertex
-    when together they make it up (their sizes add up to its size within the closed rule's
-    slack)."""
+    when the whole already has its partner among them, or when together they make it up (their
+    sizes add up to its size within the closed rule's slack)."""
     free_b = np.array([u for u in range(len(_rows(b, kind))) if u not in taken_b], dtype=np.int64)
     if len(free_b) == 0:
         return []
@@ -131,7 +131,7 @@ def groups(
             continue
         inside = [u for u in free if _within(kind, a, b, o, u, tol)]
         pieces = ([main] if main is not None else []) + inside
-        made = touching and abs(rows_b[pieces, lay[size]][:, 0].sum() - whole) <= slack
+        made = touching and (main is not None or abs(rows_b[pieces, lay[size]][:, 0].sum() - whole) <= slack)
         if len(pieces) >= 2 and (made or not _touching(kind, b, pieces)):
             out.append(Group(o, tuple(pieces), "inside"))
     return out
@@ -176,9 +176,9 @@ def _splits(kind: str, original: Part, updated: Part, rows: list[Match], tol: To
 
 def _merges(kind: str, original: Part, updated: Part, rows: list[Match], tol: Tolerances) -> list[Match]:
     """Original pieces inside one updated whole become its ``merged``: apart (a slot filled),
-    or touching and together the whole (two original faces on one surface that share an edge
-    and make up one updated face: one face the original's writer left in two, which the kernel
-    unifies after an edit)."""
+    or touching and either beside the whole's partner or together the whole (two original faces
+    on one surface that share an edge and make up one updated face: one face the original's
+    writer left in two, which the kernel unifies after an edit)."""
     partner = {m.updated: m.original for m in rows}
     index = {m.updated: k for k, m in enumerate(rows)}
     rows = list(rows)
