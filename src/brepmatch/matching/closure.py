@@ -8,6 +8,11 @@ own geometry often misses them (docs/released-pairs.md, sixth round).
 
 The rule is conservative: faces that share two or more edges (a face split across another, a
 slot) are left alone, as are seams, degenerate edges and pairs whose curves differ in type.
+
+:func:`vertex_closure` does the same one level down (the vertex where matched edges meet): a
+stricter form of adjacency propagation's vertex step (``matching.adjacency``), which takes the
+first free common vertex greedily and checks nothing around it; it backs the evaluation method
+``model-vclosure`` only (docs/released-pairs.md, eighth round).
 """
 
 from __future__ import annotations
