@@ -10,8 +10,8 @@ The rule is conservative: faces that share two or more edges (a face split acros
 slot) are left alone, as are seams, degenerate edges and pairs whose curves differ in type.
 
 :func:`vertex_closure` does the same one level down (the vertex where matched edges meet): a
-stricter form of adjacency propagation's vertex step (``matching.adjacency``), which takes the
-first free common vertex greedily and checks nothing around it; it backs the evaluation method
+stricter form of adjacency propagation's vertex step (``matching.adjacency``), which pairs, in index
+order, the one free common vertex and checks nothing around it; it backs the evaluation method
 ``model-vclosure`` only (docs/released-pairs.md, eighth round).
 """
 
