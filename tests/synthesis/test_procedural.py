@@ -2,6 +2,8 @@
 
 from collections import Counter
 
+import numpy as np
+
 import pytest
 
 from brepmatch.cli.main import main
@@ -53,3 +55,25 @@ def test_the_default_draw_is_the_classic_kinds():
 def test_generate_refuses_unknown_shapes(tmp_path, shapes, capsys):
     code = main(["generate", "--procedural", "1", "--shapes", shapes, "--out", str(tmp_path / "d"), "--quiet"])
     assert code == 2 and "--shapes" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("which", procedural.THIN_SHAPES)
+def test_thin_stock_is_many_times_longer_than_thick(which):
+    """Sheets and bars: one valid solid of planes and cylinders whose largest box extent is at
+    least 5 times its smallest (the released models' thin plates and bars)."""
+    for seed in SEEDS:
+        shape = procedural.make_part(seed, which)
+        assert ops.is_valid(shape) and ops.solid_count(shape) == 1
+        part = from_shape(shape)
+        box = part.features.bbox()
+        extent = np.sort(box[3:] - box[:3])
+        assert extent[2] >= 5 * extent[0]
+        assert set(part.features.surfaces.code.tolist()) <= {surfaces.PLANE, surfaces.CYLINDER}
+
+
+def test_shapes_names_expand_all_and_thin_once_each():
+    from brepmatch.cli.generate_cmd import _shapes
+
+    assert _shapes("all") == procedural.ALL_SHAPES  # as before thin stock existed
+    assert _shapes("thin,bar,plate") == ("sheet", "bar", "plate")
+    assert _shapes("all,thin") == procedural.KNOWN_SHAPES

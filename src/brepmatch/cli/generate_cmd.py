@@ -60,7 +60,8 @@ def add_parser(sub):
         "--shapes",
         default="plate,bracket,housing",
         help="procedural kinds to draw the --procedural parts from: plate, bracket, housing, shaft, flange, "
-        "rounded, or all (default plate,bracket,housing)",
+        "rounded, sheet, bar, all (the first six) or thin (sheet and bar), comma-separated "
+        "(default plate,bracket,housing)",
     )
     p.add_argument("--part-timeout", type=float, default=600.0, help="seconds allowed per source part")
     return p
@@ -112,9 +113,10 @@ def run(args) -> int:
 
 
 def _shapes(text: str) -> tuple[str, ...]:
-    if text == "all":
-        # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-        from brepmatch.synthesis.procedural import ALL_SHAPES
+    """The names of ``--shapes``, ``all`` and ``thin`` expanded (each name once, in order)."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.synthesis.procedural import ALL_SHAPES, THIN_SHAPES
 
-        return ALL_SHAPES
-    return tuple(x for x in text.split(",") if x)
+    groups = {"all": ALL_SHAPES, "thin": THIN_SHAPES}
+    names = [y for x in text.split(",") if x for y in groups.get(x, (x,))]
+    return tuple(dict.fromkeys(names))

@@ -299,9 +299,9 @@ def _planned(
     lo, hi = variations
     if not 1 <= lo <= hi:
         raise BadInputError(f"bad --variations {lo}-{hi}")
-    bad = sorted(set(shapes) - set(procedural.ALL_SHAPES))
+    bad = sorted(set(shapes) - set(procedural.KNOWN_SHAPES))
     if bad or not shapes:
-        raise BadInputError(f"--shapes takes {', '.join(procedural.ALL_SHAPES)}, got {','.join(bad) or 'nothing'}")
+        raise BadInputError(f"--shapes takes {', '.join(procedural.KNOWN_SHAPES)}, got {','.join(bad) or 'nothing'}")
     sources = list_sources(corpus, procedural_count, tuple(shapes))[:: max(1, every)]
     if limit is not None:
         sources = sources[:limit]

@@ -5,7 +5,11 @@
 lacks and the released Onshape models have (``generate --shapes``): ``shaft`` (turned: steps,
 chamfers as cones, fillets as tori, a bore), ``flange`` (a disc with a hub, a bolt circle, a
 filleted hub root, a chamfered rim) and ``rounded`` (a plate, bracket or housing with some edges
-filleted or chamfered: cylinders, planes and tangent chains)."""
+filleted or chamfered: cylinders, planes and tangent chains). :data:`THIN_SHAPES` are stock far
+longer than thick, as many released models are (their largest box extent is over 12 times the
+smallest for a quarter of them, ours under 11 for nine in ten): ``sheet`` (a plate 1.5-6 mm
+thick, holes, a slot from one edge, sometimes a flange) and ``bar`` (square, flat or round bar,
+cross holes, chamfered or rounded ends); ``--shapes thin`` draws them, ``all`` stays as it was."""
 
 from __future__ import annotations
 
@@ -19,6 +23,10 @@ from brepmatch.loading.part import from_shape
 SHAPES = ("plate", "bracket", "housing")
 #: every shape :func:`make_part` builds (``generate --shapes``)
 ALL_SHAPES = SHAPES + ("shaft", "flange", "rounded")
+#: stock 8 to 300 times as long as thick (kept out of ``all`` so its datasets regenerate as before)
+THIN_SHAPES = ("sheet", "bar")
+#: every name ``generate --shapes`` takes
+KNOWN_SHAPES = ALL_SHAPES + THIN_SHAPES
 
 
 def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
@@ -88,13 +96,53 @@ def _flange(rng):
     return ops.unify(shape)[0]
 
 
+def _log_uniform(rng, lo: float, hi: float) -> float:
+    return float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
+
+
+def _sheet(rng):
+    """A plate 1.5-6 mm thick and 40-450 mm long: holes, often a slot cut in from one long edge,
+    sometimes a flange standing along the other (an angle)."""
+    w, t = _log_uniform(rng, 40, 450), float(rng.uniform(1.5, 6))
+    d = max(float(rng.uniform(0.12, 0.6)) * w, 15.0)
+    shape = ops.box((0, 0, 0), (w, d, t))
+    if rng.random() < 0.35:
+        shape, _ = ops.fuse(shape, ops.box((0, d - t, 0), (w, t, float(rng.uniform(0.1, 0.4)) * d)))
+    if rng.random() < 0.5:
+        sw, sl = float(rng.uniform(0.04, 0.12)) * w, float(rng.uniform(0.2, 0.5)) * d
+        x = float(rng.uniform(0.1, 0.9 - 0.12)) * w
+        shape, _ = ops.cut(shape, ops.box((x, -1.0, -1.0), (sw, sl + 1.0, t + 2.0)))
+    return _holes(shape, rng, 0, w, 0, d - t, 0, t, int(rng.integers(1, 7)), min(w, d) / 10)
+
+
+def _bar(rng):
+    """Bar stock 60-400 mm long along x with a 4-15 mm section (square, flat or round): up to
+    three cross holes, the ends of a square or flat bar often chamfered or rounded."""
+    length, a = _log_uniform(rng, 60, 400), float(rng.uniform(4, 15))
+    n = int(rng.integers(0, 4))
+    if rng.random() < 0.35:
+        shape = ops.cylinder((0, 0, 0), (1, 0, 0), a / 2, length)
+        for x in rng.uniform(0.1, 0.9, size=n) * length:
+            hole = ops.cylinder((float(x), 0, -a), (0, 0, 1), float(rng.uniform(0.1, 0.3)) * a, 2 * a)
+            shape, _ = ops.cut(shape, hole)
+        return shape
+    b = a * float(rng.uniform(0.3, 1.0))
+    shape = _holes(ops.box((0, 0, 0), (length, a, b)), rng, 0, length, 0, a, 0, b, n, a / 4)
+    if rng.random() < 0.6:
+        chamfer = bool(rng.random() < 0.5)
+        shape = _round_some(shape, rng, surfaces.LINE, CONVEX, int(rng.integers(1, 5)), (0.05, 0.25), chamfer)
+    return shape
+
+
 def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAPES):
-    """A valid single solid (mm) for ``seed``; ``which`` one of :data:`ALL_SHAPES` (drawn from
+    """A valid single solid (mm) for ``seed``; ``which`` one of :data:`KNOWN_SHAPES` (drawn from
     ``among`` if None; the default draw is what it always was)."""
     rng = np.random.default_rng(seed)
     which = which or str(rng.choice(among))
     if which in ("shaft", "flange"):
         return _checked((_shaft if which == "shaft" else _flange)(rng), which, seed)
+    if which in THIN_SHAPES:
+        return _checked(ops.unify((_sheet if which == "sheet" else _bar)(rng))[0], which, seed)
     if which == "rounded":
         shape = make_part(seed, str(rng.choice(SHAPES)))
         chamfer = bool(rng.random() < 0.4)
