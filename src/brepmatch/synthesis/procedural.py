@@ -23,7 +23,7 @@ from brepmatch.loading.part import from_shape
 SHAPES = ("plate", "bracket", "housing")
 #: every shape :func:`make_part` builds (``generate --shapes``)
 ALL_SHAPES = SHAPES + ("shaft", "flange", "rounded")
-#: stock 8 to 300 times as long as thick (kept out of ``all`` so its datasets regenerate as before)
+#: stock 5 to 150 times as long as thick (kept out of ``all`` so its datasets regenerate as before)
 THIN_SHAPES = ("sheet", "bar")
 #: every name ``generate --shapes`` takes
 KNOWN_SHAPES = ALL_SHAPES + THIN_SHAPES
