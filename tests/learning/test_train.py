@@ -218,3 +218,48 @@ def test_keep_last_writes_the_last_epoch_whatever_its_val_loss(dataset, tmp_path
     c, d = load_file(str(last)), load_file(str(tmp_path / "l.training" / "last.safetensors"))
     assert all(torch.equal(c[k], d[k]) for k in d)  # last: the epoch's own weights
     assert json.loads(last.with_suffix(".json").read_text())["card"]["keep"] == "last"
+
+
+def _grads(model, pair, prior, teacher, hold):
+    from brepmatch.learning.train import pair_loss
+
+    model.zero_grad()
+    loss, _ = pair_loss(model, pair, prior, 3.0, teacher, hold)
+    loss.backward()
+    return [q.grad.clone() for q in model.parameters() if q.grad is not None]
+
+
+def test_hold_pulls_only_where_the_student_left_the_teacher(dataset, tmp_path):
+    """The hold term's gradient is zero where the student scores as the teacher does (a copy of
+    itself) and not zero once the teacher differs; ``hold`` without ``--init`` is refused."""
+    import copy
+
+    from brepmatch.learning.train import DEFAULT_CONFIG, MatchModel
+    from brepmatch.learning.inputs import input_dims
+
+    torch.manual_seed(0)
+    model = MatchModel({**DEFAULT_CONFIG, **json.loads(SMALL), "dims": input_dims()})
+    pair = load_pair(next(iter(sorted((dataset / ".cache").glob("*-*.safetensors")))))
+    prior = sample_prior(pair.truth, pair.a.counts(), pair.b.counts(), np.random.default_rng(0), frac=0.3, wrong=False)
+    plain = _grads(model, pair, prior, None, 0.0)
+    same = _grads(model, pair, prior, copy.deepcopy(model), 5.0)
+    assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(plain, same))
+    other = copy.deepcopy(model)
+    with torch.no_grad():
+        for q in other.parameters():
+            q.add_(0.3 * torch.randn_like(q))
+    moved = _grads(model, pair, prior, other, 5.0)
+    assert any(not torch.allclose(a, b, atol=1e-4) for a, b in zip(plain, moved))
+    held = json.dumps(json.loads(SMALL) | {"hold": 1.0})
+    assert _train(dataset, tmp_path / "h.safetensors", "--epochs", "1", "--config", held) == 2
+
+
+def test_hold_trains_end_to_end_on_replayed_pairs(dataset, tmp_path):
+    out = tmp_path / "m.safetensors"
+    assert _train(dataset, out, "--epochs", "1", "--config", SMALL) == 0
+    held = json.dumps(json.loads(SMALL) | {"hold": 1.0})
+    tuned = tmp_path / "t.safetensors"
+    mix = ("--mix", f"{dataset}:val:2")
+    assert _train(dataset, tuned, "--epochs", "1", "--init", str(out), "--config", held, *mix) == 0
+    meta = json.loads(tuned.with_suffix(".json").read_text())
+    assert meta["config"]["hold"] == 1.0 and meta["card"]["mix"] == [f"{dataset}:val:2"]

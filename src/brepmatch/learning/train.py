@@ -60,6 +60,7 @@ class TrainConfig:
     wrong_priors: float | None = None  # share of wrong pairs mixed into the prior
     shift: bool = True  # the scorer reads neighbour-shift agreement
     seed_priors: float = 0.0  # share of steps whose prior starts from inference's seeds
+    hold: float = 0.0  # weight of holding the --init model's scores on the replayed (--mix) pairs
 
     @classmethod
     def of(cls, config: dict) -> "TrainConfig":
@@ -185,12 +186,21 @@ def sample_prior(
     return out
 
 
-def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tensor], neg_weight: float):
+def pair_loss(
+    model: MatchModel,
+    pair: PairTensors,
+    prior: dict[str, torch.Tensor],
+    neg_weight: float,
+    teacher: MatchModel | None = None,
+    hold: float = 0.0,
+):
     """Weighted BCE over candidate pairs of the entities the prior leaves free (true pairs are
-    always included, so the model sees every positive)."""
+    always included, so the model sees every positive). With a ``teacher``, ``hold`` times the
+    same weighted BCE toward the teacher's probabilities on the same candidates is added."""
     enc = model.encode(pair)
     za, zb = model.condition(enc, prior)
     shifts = model.shifts(pair, prior)
+    held = _Held.of(teacher, pair, prior) if teacher is not None and hold > 0 else None
     ha, hb = enc[0], enc[1]
     losses, stats = [], {}
     for k in KINDS:
@@ -216,11 +226,37 @@ def pair_loss(model: MatchModel, pair: PairTensors, prior: dict[str, torch.Tenso
         y = torch.isin(key, pos_key).float()
         logit = model.score(k, za, zb, pair, c[:, 0], c[:, 1], shifts)
         w = torch.where(y > 0, torch.ones_like(y), torch.full_like(y, neg_weight))
-        losses.append(torch.nn.functional.binary_cross_entropy_with_logits(logit, y, weight=w))
+        loss = torch.nn.functional.binary_cross_entropy_with_logits(logit, y, weight=w)
+        if held is not None:
+            target = torch.sigmoid(held.logits(k, pair, c))
+            loss = loss + hold * torch.nn.functional.binary_cross_entropy_with_logits(logit, target, weight=w)
+        losses.append(loss)
         stats[k] = (int(y.sum()), int(c.shape[0]))
     if not losses:
         return None, stats
     return torch.stack(losses).mean(), stats
+
+
+@dataclass(frozen=True)
+class _Held:
+    """A frozen teacher's view of one pair under one prior (what ``hold`` pulls scores toward)."""
+
+    teacher: MatchModel
+    za: dict
+    zb: dict
+    shifts: object
+
+    @classmethod
+    @torch.no_grad()
+    def of(cls, teacher: MatchModel, pair: PairTensors, prior: dict[str, torch.Tensor]) -> "_Held":
+        enc = teacher.encode(pair)
+        za, zb = teacher.condition(enc, prior)
+        return cls(teacher, za, zb, teacher.shifts(pair, prior))
+
+    @torch.no_grad()
+    def logits(self, kind: str, pair: PairTensors, c: torch.Tensor) -> torch.Tensor:
+        """The teacher's logits of the candidate pairs ``c`` (k, 2) of ``kind``."""
+        return self.teacher.score(kind, self.za, self.zb, pair, c[:, 0], c[:, 1], self.shifts)
 
 
 def judged(c: torch.Tensor, pair: PairTensors, kind: str) -> torch.Tensor:
@@ -293,16 +329,16 @@ def _split_ids(root: Path, max_pairs: int | None) -> tuple[list[str], list[str]]
 
 def _cached_files(
     root: Path, max_pairs: int | None, mix: list[Mix], workers: int, progress: bool, reencode: dict[str, float]
-) -> tuple[list[Path], list[Path]]:
+) -> tuple[list[Path], list[Path], int]:
     """The cached tensor files of the training pairs (the dataset's, then ``mix``'s, each with
-    its re-encoded copies) and of the validation pairs (as generated), caching what is not
-    cached yet."""
+    its re-encoded copies), of the validation pairs (as generated), and how many of the
+    training files are the dataset's own, caching what is not cached yet."""
     train_ids, val_ids = _split_ids(root, max_pairs)
     train_ids = train_ids + reencoded_ids(train_ids, reencode)
     files = build_cache(root, train_ids + val_ids, workers, progress)
     fset = {f.stem: f for f in files}
-    tr = [fset[i] for i in train_ids if i in fset] + _mixed_files(mix, workers, progress, reencode)
-    return tr, [fset[i] for i in val_ids if i in fset]
+    own = [fset[i] for i in train_ids if i in fset]
+    return own + _mixed_files(mix, workers, progress, reencode), [fset[i] for i in val_ids if i in fset], len(own)
 
 
 def _resumed(model: MatchModel, state_dir: Path, cfg: dict) -> tuple[int, float]:
@@ -333,7 +369,34 @@ def _started_from(init: str, model: MatchModel, cfg: dict, card: dict, outp: Pat
     return best
 
 
-def _epoch(model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, epochs: int, progress: bool) -> float:
+@dataclass(frozen=True)
+class Replay:
+    """The training pairs from index ``start`` on are replayed (``--mix``); with ``hold`` in the
+    config their steps also pull the scores toward ``teacher``'s (the ``--init`` model)."""
+
+    start: int
+    teacher: MatchModel | None = None
+
+    def teacher_of(self, idx: int) -> MatchModel | None:
+        return self.teacher if idx >= self.start else None
+
+
+def _teacher(init: str | None, cfg: dict) -> MatchModel | None:
+    """The frozen ``--init`` model when the config holds scores to it (``hold`` > 0)."""
+    if not cfg.get("hold"):
+        return None
+    if not init:
+        raise BadInputError("the config's hold needs --init (the model whose scores to hold)")
+    teacher, _ = load_model(init, network=cfg["network"])
+    teacher.eval()
+    for q in teacher.parameters():
+        q.requires_grad_(False)
+    return teacher
+
+
+def _epoch(
+    model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, epochs: int, progress: bool, replay: Replay
+) -> float:
     """One pass over the training pairs in a random order; returns the mean loss."""
 
     model.train()
@@ -344,7 +407,7 @@ def _epoch(model: MatchModel, opt, pairs_tr: list, rng, cfg: dict, epoch: int, e
     for step, idx in enumerate(bar, start=epoch * len(pairs_tr)):
         for group in opt.param_groups:  # cosine decay to 5 % of the rate over the run
             group["lr"] = cfg["lr"] * (0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * step / total_steps)))
-        loss = step_loss(model, pairs_tr[idx], rng, cfg)
+        loss = step_loss(model, pairs_tr[idx], rng, cfg, teacher=replay.teacher_of(int(idx)))
         if loss is None:
             continue
         opt.zero_grad()
@@ -403,17 +466,17 @@ def train(
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
     (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
     training pairs from other datasets (validation stays on ``dataset``'s val split).
-    ``reencode``: per encoding of :mod:`.reencode`, the share of training pairs that also
-    train re-encoded so (validation stays as generated). ``keep="last"`` writes every epoch's
-    weights instead of only those that lower the val loss (a fixed recipe: the val split then
-    chooses nothing)."""
+    ``reencode``: per encoding of :mod:`.reencode`, the share of training pairs that also train
+    re-encoded so. ``keep="last"`` writes every epoch's weights, not only those that lower the
+    val loss (a fixed recipe: the val split then chooses nothing). Validation stays as generated."""
 
     root = Path(dataset)
     torch.manual_seed(seed)
     torch.set_num_threads(max(1, workers))
-    tr, va = _cached_files(root, max_pairs, mix or [], workers, progress, reencode or {})
+    tr, va, n_own = _cached_files(root, max_pairs, mix or [], workers, progress, reencode or {})
     cfg = {**DEFAULT_CONFIG, **(config or {}), "dims": input_dims()}
     model = MatchModel(cfg)
+    replay = Replay(n_own, _teacher(init, cfg))
     opt = torch.optim.AdamW(model.parameters(), lr=cfg["lr"], weight_decay=1e-4)
     outp = Path(out)
     (state_dir := outp.with_suffix(".training")).mkdir(parents=True, exist_ok=True)
@@ -427,7 +490,7 @@ def train(
     rng = np.random.default_rng(seed + start_epoch)
     card = {}
     for epoch in range(start_epoch, epochs):
-        train_loss = _epoch(model, opt, pairs_tr, rng, cfg, epoch, epochs, progress)
+        train_loss = _epoch(model, opt, pairs_tr, rng, cfg, epoch, epochs, progress, replay)
         val = validate(model, pairs_va, cfg)
         elapsed = time.perf_counter() - t_start
         card = {**base_card, "epochs": epoch + 1, "val_loss": val, "best_val_loss": min(best, val)}
@@ -452,13 +515,15 @@ def step_loss(
     cfg: dict,
     fixed: bool = False,
     seeded: bool | None = None,
+    teacher: MatchModel | None = None,
 ):
     """The training loss of one pair: contrastive for a CLR model, else prior-conditioned BCE.
 
     With ``seed_priors`` = q in the config, a share q of the steps (``seeded``) starts the prior
     from the cached seeds of inference (exact + translated) plus 0–70 % of the true matches they
     leave free; the others take a random subset of the true matches. ``fixed``: the validation
-    prior (50 % of the true matches, or the seeds and 30 % of the rest, and no wrong ones)."""
+    prior (50 % of the true matches, or the seeds and 30 % of the rest, and no wrong ones).
+    ``teacher``: the model whose scores ``hold`` pulls toward on this pair (replayed pairs)."""
     tc = TrainConfig.of(cfg)
     if tc.contrastive:
         return contrastive_loss(model, p)
@@ -477,7 +542,7 @@ def step_loss(
         wrong=False if fixed else tc.wrong_priors,
         seeds=p.seeds if seeded else None,
     )
-    return pair_loss(model, p, prior, tc.neg_weight)[0]
+    return pair_loss(model, p, prior, tc.neg_weight, teacher, tc.hold)[0]
 
 
 @torch.no_grad()
