@@ -42,10 +42,12 @@ def dask_client(cluster: str | None, workers: int) -> Iterator[Any]:
         finally:
             client.close()
         return
+    # workers log only CRITICAL: on a starved machine a worker's missed heartbeat is logged as an
+    # ERROR with a traceback though the run goes on; a task that fails still raises in the client
     with dask.config.set({"distributed.worker.daemon": False, "distributed.admin.tick.limit": "60s"}):
         with (
             LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=50
             ) as local,
             Client(local) as client,
         ):
