@@ -1,3 +1,14 @@
+"""Splits and merges found by geometry: one original face or edge, several updated ones.
+
+After a method, a free updated face (edge) that lies on an original's surface (line or circle)
+inside its box, and near no other original, is a candidate piece of it. Two rules name pieces:
+``closed``, a closed original written in pieces whose sizes add up to it (a cylinder as two
+halves), and ``inside``, an original an edit cut apart: every piece lies inside it and no two
+touch (unless the whole's partner is among them or together they make it up: merges). The main
+piece is the method's partner or the largest; the rest go in ``also``. Merges are the same
+rules with the parts swapped (:func:`_merges`).
+"""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
