@@ -464,8 +464,8 @@ def train(
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
-    (widths, layers, heads, inputs) must equal this run's. Ignored when resuming. ``mix``: more
-    training pairs from other datasets (validation stays on ``dataset``'s val split).
+    (widths, layers, heads, inputs) must equal this run's; ignored when resuming but as ``hold``'s
+    teacher. ``mix``: more training pairs from other datasets (validation: ``dataset``'s val split).
     ``reencode``: per encoding of :mod:`.reencode`, the share of training pairs that also train
     re-encoded so. ``keep="last"`` writes every epoch's weights, not only those that lower the
     val loss (a fixed recipe: the val split then chooses nothing). Validation stays as generated."""
