@@ -68,6 +68,6 @@ def compare(
         for measure in ("wrong", "correct"):
             da, db = getattr(a[k], measure), getattr(b[k], measure)
             sums = (db - da)[pick].sum(axis=1)
-            lo, hi = np.quantile(sums, [(1 - level) / 2, (1 + level) / 2]) if n else (0.0, 0.0)
+            lo, hi = np.quantile(sums, [(1 - level) / 2, (1 + level) / 2])
             out.append(Difference(k, measure, int(da.sum()), int(db.sum()), float(lo), float(hi)))
     return out

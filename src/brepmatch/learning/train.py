@@ -387,10 +387,7 @@ def _teacher(init: str | None, cfg: dict) -> MatchModel | None:
         return None
     if not init:
         raise BadInputError("the config's hold needs --init (the model whose scores to hold)")
-    teacher, _ = load_model(init, network=cfg["network"])
-    teacher.eval()
-    for q in teacher.parameters():
-        q.requires_grad_(False)
+    teacher, _ = load_model(init, network=cfg["network"])  # in eval mode; scored under no_grad (_Held)
     return teacher
 
 
