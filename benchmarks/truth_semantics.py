@@ -10,6 +10,12 @@ truth's own face pairs (a diagnosis: it reads the truth; no model runs).
   new one in another.
 * Vertices by their faces: an updated vertex whose faces are the true partners of exactly one
   original vertex's faces (all of them, no other), and whether the truth pairs the two.
+* How far the truth of one type follows from the truth of the types below it, scored as
+  ``evaluate`` scores a method: edges = exact matching's edges plus the edge closure
+  (``matching.closure.edge_closure``) on the truth's own faces; vertices = exact matching's
+  vertices plus the vertex closure (``vertex_closure``) on the truth's own faces and edges. A
+  method that derives edges from faces and vertices from edges cannot do better than this
+  with perfect faces (edges) or perfect faces and edges (vertices), unless it breaks those rules.
 
     python benchmarks/truth_semantics.py data/xt-onshape:all data/complete:val [--limit N]
 """
@@ -22,8 +28,9 @@ from collections import Counter, defaultdict
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import Part, load
+from brepmatch.matching.closure import edge_closure, vertex_closure
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.result import Matches, read_json
+from brepmatch.matching.result import Match, Matches, read_json
 from brepmatch.vocabulary import KINDS
 
 
@@ -80,6 +87,15 @@ def vertex_rows(orig: Part, upd: Part, truth: Matches, skip: set[int]) -> Counte
     return out
 
 
+def from_below(orig: Part, upd: Part, truth: Matches, exact: Matches) -> Matches:
+    """Edges from the truth's faces and vertices from the truth's faces and edges (module)."""
+    on_faces = Matches(faces=list(truth.faces), edges=list(exact.edges))
+    edges = on_faces.edges + [Match(a, b, s, "closure") for a, b, s in edge_closure(orig, upd, on_faces)]
+    on_edges = Matches(faces=list(truth.faces), edges=list(truth.edges), vertices=list(exact.vertices))
+    vertices = on_edges.vertices + [Match(a, b, s, "closure") for a, b, s in vertex_closure(orig, upd, on_edges)]
+    return Matches(faces=list(truth.faces), edges=edges, vertices=vertices)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("datasets", nargs="+", help="DATASET:SPLIT")
@@ -90,6 +106,7 @@ def main() -> None:
         counts = {k: Counts() for k in KINDS}
         edges: Counter = Counter()
         vertices: Counter = Counter()
+        below = {k: Counts() for k in KINDS}
         for d in dataset_pairs(ds, split or "all")[: args.limit]:
             orig, upd = load(d / "original.step", isolate=False), load(d / "updated.step", isolate=False)
             truth, raw = read_json(d / "truth.json", counts=(orig.counts(), upd.counts()))
@@ -97,11 +114,15 @@ def main() -> None:
             kw = dict(unlabelled=raw.get("unlabelled"), split_original=raw.get("split_original"))
             c = classify(exact, truth, upd.counts(), **kw)
             counts = {k: counts[k] + c[k] for k in KINDS}
+            c = classify(from_below(orig, upd, truth, exact), truth, upd.counts(), **kw)
+            below = {k: below[k] + c[k] for k in KINDS}
             skip = {k: set((raw.get("unlabelled") or {}).get("updated", {}).get(k, ())) for k in KINDS}
             edges += edge_rows(orig, upd, truth, exact, raw.get("split_original") or {}, skip["edges"])
             vertices += vertex_rows(orig, upd, truth, skip["vertices"])
         print(f"\n{spec}: exact matching, correct / wrong %")
         print("  " + "  ".join(f"{k} {100 * counts[k].correct():.2f} / {100 * counts[k].wrong():.2f}" for k in KINDS))
+        print("  from the truth's types below (edges on its faces, vertices on its faces and edges):")
+        print("  " + "  ".join(f"{k} {100 * below[k].correct():.2f} / {100 * below[k].wrong():.2f}" for k in KINDS[1:]))
         print("  exact edge matches: faces / truth pairs them: count")
         for (faces, same), n in sorted(edges.items()):
             print(f"    {faces:<15} {'yes' if same else 'no':<4} {n:>6}")

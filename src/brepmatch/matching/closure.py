@@ -122,3 +122,53 @@ def vertex_closure(original: Part, updated: Part, found: Matches) -> list[tuple[
         if _agrees(fa[a], fb[b], f_ab) and _agrees(fb[b], fa[a], f_ba):
             proposed[a].append((b, float(min(score[e] for e in matched))))
     return [(a, bs[0][0], bs[0][1]) for a, bs in sorted(proposed.items()) if len(bs) == 1]
+
+
+def _links(found: Matches, kind: str) -> tuple[dict[int, set[int]], dict[int, set[int]]]:
+    """original -> its updated partners and updated -> its original partners, for ``kind``,
+    with the pieces of splits (``also``) and merges (``merged``)."""
+    ab: dict[int, set[int]] = defaultdict(set)
+    ba: dict[int, set[int]] = defaultdict(set)
+    for m in found.of(kind):
+        for a in (m.original, *m.merged):
+            for b in (m.updated, *m.also):
+                ab[a].add(b)
+                ba[b].add(a)
+    return ab, ba
+
+
+def _around_agrees(mine: set[int], theirs: set[int], partners: dict[int, set[int]]) -> bool:
+    """Every matched entity of ``mine`` has a partner in ``theirs``."""
+    return all(partners[x] & theirs for x in mine if x in partners)
+
+
+def discordant(original: Part, updated: Part, found: Matches, kind: str = "vertices") -> list[int]:
+    """Indices into ``found.of(kind)`` (``"vertices"`` or ``"edges"``) of the matches that their
+    surroundings contradict: a matched face or edge around one entity (a vertex's edges and
+    faces; an edge's faces) whose partners are all away from the other. Exact matches are never
+    named (their geometry is unchanged). A check, not a search: it only names matches to drop."""
+    faces_ab, faces_ba = _links(found, "faces")
+    if kind == "vertices":
+        edges_ab, edges_ba = _links(found, "edges")
+        ea, eb = _incidence(original.graph.vertex_edges(), original.graph.n_vertices), _incidence(
+            updated.graph.vertex_edges(), updated.graph.n_vertices
+        )
+        fa, fb = _vertex_faces(original), _vertex_faces(updated)
+        rings = ((ea, eb, edges_ab, edges_ba), (fa, fb, faces_ab, faces_ba))
+    else:
+        fa = [{int(f) for f in fs if f >= 0} for fs in original.graph.edge_faces().tolist()]
+        fb = [{int(f) for f in fs if f >= 0} for fs in updated.graph.edge_faces().tolist()]
+        rings = ((fa, fb, faces_ab, faces_ba),)
+    out = []
+    for i, m in enumerate(found.of(kind)):
+        if m.source == "exact":
+            continue
+        a_sides = [m.original, *m.merged]
+        b_sides = [m.updated, *m.also]
+        for ra, rb, ab, ba in rings:
+            near_a = set().union(*(ra[a] for a in a_sides))
+            near_b = set().union(*(rb[b] for b in b_sides))
+            if not (_around_agrees(near_b, near_a, ba) and _around_agrees(near_a, near_b, ab)):
+                out.append(i)
+                break
+    return out
