@@ -14,6 +14,7 @@ from typing import Callable, Literal, Protocol, TYPE_CHECKING
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.changes import with_changes
+from brepmatch.matching.closure import without_discordant
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
@@ -100,13 +101,16 @@ def model_variant(
     propose: SeedSource = "adjacency",
     both_sides: bool = False,
     closure: Closure = "off",
+    vet: Literal["off", "vertices", "edges-vertices"] = "off",
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
     the search (exact matching by default). ``verify``: after the search, ``propose``'s
     matches between entities still free are proposed, those the model then scores at least
     ``verify`` are kept, and the search goes on from them. ``closure``: when the search also matches
-    the edge between two matched faces (:mod:`brepmatch.matching.closure`)."""
+    the edge between two matched faces (:mod:`brepmatch.matching.closure`). ``vet``: the vertex
+    (and edge) matches their surroundings contradict are dropped at the end
+    (:func:`~brepmatch.matching.closure.without_discordant`)."""
 
     def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
         # loaded only when this method runs: the registry itself loads no method
@@ -126,12 +130,11 @@ def model_variant(
         opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
         opts.update(both_sides=both_sides, closure=closure)
         got = model_match(net, original, updated, base, **opts)
-        if verify is None:
-            return got
-        vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
-        if sum(len(vetted.of(k)) for k in KINDS) == sum(len(got.of(k)) for k in KINDS):
-            return got
-        return model_match(net, original, updated, vetted, **opts)
+        if verify is not None:
+            vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
+            if sum(len(vetted.of(k)) for k in KINDS) != sum(len(got.of(k)) for k in KINDS):
+                got = model_match(net, original, updated, vetted, **opts)
+        return got if vet == "off" else without_discordant(original, updated, got, edges=vet == "edges-vertices")
 
     return run
 

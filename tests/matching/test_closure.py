@@ -1,5 +1,7 @@
 """The edge between two matched faces, by construction."""
 
+from dataclasses import replace
+
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -7,7 +9,7 @@ from hypothesis import strategies as st
 from brepmatch.features.layout import EDGE, FACE, VERTEX
 from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.closure import edge_closure, vertex_closure
+from brepmatch.matching.closure import discordant, edge_closure, vertex_closure, without_discordant
 from brepmatch.matching.result import Match, Matches
 
 
@@ -103,3 +105,46 @@ def test_a_corner_with_one_matched_edge_or_a_disagreeing_face_is_left_alone():
     # a vertex already matched stays as it is and is claimed by nothing else
     taken = Matches(faces=faces, edges=edges, vertices=[Match(i, j, 1.0, "exact")])
     assert sorted(vertex_closure(a, b, taken)) == sorted(full[1:])
+
+
+def _corners(a, b, faces, edges):
+    return [Match(i, j, s, "model") for i, j, s in vertex_closure(a, b, Matches(faces=faces, edges=edges))]
+
+
+@settings(max_examples=10, deadline=None)
+@given(stretch=st.tuples(st.floats(0.3, 3), st.floats(0.3, 3), st.floats(0.3, 3)))
+def test_a_stretched_box_s_own_matches_agree_with_their_surroundings(stretch):
+    a, b, faces, edges = _box_pair(stretch)
+    found = Matches(faces=faces, edges=edges, vertices=_corners(a, b, faces, edges))
+    assert discordant(a, b, found, "vertices") == [] and discordant(a, b, found, "edges") == []
+    assert without_discordant(a, b, found, edges=True) == found
+
+
+def test_a_corner_matched_to_the_wrong_corner_is_named_and_dropped_but_an_exact_one_is_not():
+    a, b, faces, edges = _box_pair((1.5, 0.7, 2.0))
+    corners = _corners(a, b, faces, edges)
+    (x, y) = corners[0], corners[1]
+    swapped = corners[2:] + [Match(x.original, y.updated, 0.9, "model"), Match(y.original, x.updated, 0.9, "model")]
+    found = Matches(faces=faces, edges=edges, vertices=swapped)
+    assert sorted(discordant(a, b, found, "vertices")) == [len(swapped) - 2, len(swapped) - 1]
+    assert without_discordant(a, b, found).vertices == corners[2:]
+    exact = Matches(faces=faces, edges=edges, vertices=[replace(m, source="exact") for m in swapped])
+    assert discordant(a, b, exact, "vertices") == []
+
+
+def test_an_edge_whose_faces_went_elsewhere_is_named_and_its_corners_follow_it_out():
+    a, b, faces, edges = _box_pair((1.5, 0.7, 2.0))
+    corners = _corners(a, b, faces, edges)
+    e, fb = edges[0], b.graph.edge_faces()
+    # edge e's original paired with an updated edge between two other faces
+    far = next(m for m in edges if not {int(x) for x in fb[m.updated]} & {int(x) for x in fb[e.updated]})
+    wrong = [m for m in edges if m not in (e, far)] + [Match(e.original, far.updated, 0.9, "model")]
+    found = Matches(faces=faces, edges=wrong, vertices=corners)
+    assert discordant(a, b, found, "edges") == [len(wrong) - 1]
+    kept = without_discordant(a, b, found, edges=True)
+    assert kept.edges == wrong[:-1] and kept.vertices == corners
+    # left in, the wrong edge contradicts the corners at both ends of either of its edges
+    ends_a = {int(v) for v in a.graph.edge_vertices[e.original]}
+    ends_b = {int(v) for v in b.graph.edge_vertices[far.updated]}
+    dropped = [m for m in corners if m not in without_discordant(a, b, found).vertices]
+    assert len(dropped) == 4 and all(m.original in ends_a or m.updated in ends_b for m in dropped)

@@ -18,6 +18,7 @@ order, the one free common vertex and checks nothing around it; it backs the eva
 from __future__ import annotations
 
 from collections import defaultdict
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -150,8 +151,9 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
     faces_ab, faces_ba = _links(found, "faces")
     if kind == "vertices":
         edges_ab, edges_ba = _links(found, "edges")
-        ea, eb = _incidence(original.graph.vertex_edges(), original.graph.n_vertices), _incidence(
-            updated.graph.vertex_edges(), updated.graph.n_vertices
+        ea, eb = (
+            _incidence(original.graph.vertex_edges(), original.graph.n_vertices),
+            _incidence(updated.graph.vertex_edges(), updated.graph.n_vertices),
         )
         fa, fb = _vertex_faces(original), _vertex_faces(updated)
         rings = ((ea, eb, edges_ab, edges_ba), (fa, fb, faces_ab, faces_ba))
@@ -171,4 +173,14 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
             if not (_around_agrees(near_b, near_a, ba) and _around_agrees(near_a, near_b, ab)):
                 out.append(i)
                 break
+    return out
+
+
+def without_discordant(original: Part, updated: Part, found: Matches, edges: bool = False) -> Matches:
+    """``found`` less the vertex matches :func:`discordant` names (with ``edges``: first the
+    edge matches it names, then the vertex matches it names on what is left)."""
+    out = replace(found, edges=list(found.edges), vertices=list(found.vertices))
+    for kind in ("edges", "vertices") if edges else ("vertices",):
+        drop = set(discordant(original, updated, out, kind))
+        setattr(out, kind, [m for i, m in enumerate(out.of(kind)) if i not in drop])
     return out
