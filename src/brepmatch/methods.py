@@ -101,7 +101,7 @@ def model_variant(
     propose: SeedSource = "adjacency",
     both_sides: bool = False,
     closure: Closure = "off",
-    vet: Literal["off", "vertices", "edges-vertices"] = "off",
+    vet: Literal["off", "vertices", "edges-vertices", "all-edges-vertices"] = "off",
 ):
     """The learned matcher; with other than the defaults, its ablations (same model, inference
     changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
@@ -109,7 +109,7 @@ def model_variant(
     matches between entities still free are proposed, those the model then scores at least
     ``verify`` are kept, and the search goes on from them. ``closure``: when the search also matches
     the edge between two matched faces (:mod:`brepmatch.matching.closure`). ``vet``: the vertex
-    (and edge) matches their surroundings contradict are dropped at the end
+    (and edge, and with ``all-…`` exact edge) matches their surroundings contradict are dropped at the end
     (:func:`~brepmatch.matching.closure.without_discordant`)."""
 
     def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
@@ -134,7 +134,11 @@ def model_variant(
             vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
             if sum(len(vetted.of(k)) for k in KINDS) != sum(len(got.of(k)) for k in KINDS):
                 got = model_match(net, original, updated, vetted, **opts)
-        return got if vet == "off" else without_discordant(original, updated, got, edges=vet == "edges-vertices")
+        if vet == "off":
+            return got
+        return without_discordant(
+            original, updated, got, edges=vet != "vertices", exact_edges=vet == "all-edges-vertices"
+        )
 
     return run
 

@@ -18,7 +18,8 @@ every round of the search, not once when it stops: :mod:`brepmatch.matching.clos
 ``model-vclosure`` (the default, then the free vertices two or more matched edges meet, paired
 as :func:`~brepmatch.matching.closure.vertex_closure` says); ``model-vetV`` / ``model-vetEV`` (the
 default less the vertex matches, or the edge and then the vertex matches, that their
-surroundings contradict: :func:`~brepmatch.matching.closure.discordant`);
+surroundings contradict: :func:`~brepmatch.matching.closure.discordant`); ``model-vetX`` (as
+``model-vetEV``, exact edge matches included);
 ``model-vetNN`` (the default, then adjacency's proposals vetted at NN / 100 as in
 ``model-verifiedNN``, the edges closed after both searches).
 """
@@ -47,6 +48,7 @@ ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-unclosed": model_variant(start="overlap-unique"),
     "model-vetV": model_variant(start="overlap-unique", closure="end", vet="vertices"),
     "model-vetEV": model_variant(start="overlap-unique", closure="end", vet="edges-vertices"),
+    "model-vetX": model_variant(start="overlap-unique", closure="end", vet="all-edges-vertices"),
     "model-overlap-verified70": model_variant(start="overlap", verify=0.7),
     "model-vet50": model_variant(start="overlap-unique", closure="end", verify=0.5),
     "model-vet30": model_variant(start="overlap-unique", closure="end", verify=0.3),

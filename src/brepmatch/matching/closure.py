@@ -143,7 +143,7 @@ def _around_agrees(mine: set[int], theirs: set[int], partners: dict[int, set[int
     return all(partners[x] & theirs for x in mine if x in partners)
 
 
-def discordant(original: Part, updated: Part, found: Matches, kind: str = "vertices") -> list[int]:
+def discordant(original: Part, updated: Part, found: Matches, kind: str = "vertices", exact: bool = False) -> list[int]:
     """Indices into ``found.of(kind)`` (``"vertices"`` or ``"edges"``) of the matches that their
     surroundings contradict: a matched face or edge around one entity (a vertex's edges and
     faces; an edge's faces) whose partners are all away from the other. Exact matches are never
@@ -163,7 +163,7 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
         rings = ((fa, fb, faces_ab, faces_ba),)
     out = []
     for i, m in enumerate(found.of(kind)):
-        if m.source == "exact":
+        if m.source == "exact" and not exact:
             continue
         a_sides = [m.original, *m.merged]
         b_sides = [m.updated, *m.also]
@@ -176,11 +176,14 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
     return out
 
 
-def without_discordant(original: Part, updated: Part, found: Matches, edges: bool = False) -> Matches:
+def without_discordant(
+    original: Part, updated: Part, found: Matches, edges: bool = False, exact_edges: bool = False
+) -> Matches:
     """``found`` less the vertex matches :func:`discordant` names (with ``edges``: first the
-    edge matches it names, then the vertex matches it names on what is left)."""
+    edge matches it names, exact ones too with ``exact_edges``, then the vertex matches it
+    names on what is left)."""
     out = replace(found, edges=list(found.edges), vertices=list(found.vertices))
     for kind in ("edges", "vertices") if edges else ("vertices",):
-        drop = set(discordant(original, updated, out, kind))
+        drop = set(discordant(original, updated, out, kind, exact=exact_edges and kind == "edges"))
         setattr(out, kind, [m for i, m in enumerate(out.of(kind)) if i not in drop])
     return out
