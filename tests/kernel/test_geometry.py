@@ -5,13 +5,19 @@ one period away, the test must not be fooled by it."""
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from OCP.BRep import BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+from OCP.BRepGProp import BRepGProp
+from OCP.GProp import GProp_GProps
 from OCP.Geom import Geom_CylindricalSurface, Geom_ToroidalSurface
 from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
 
-from brepmatch.kernel.geometry import inside_face
+from brepmatch.kernel import ops
+from brepmatch.kernel.geometry import common_area, inside_face
+from brepmatch.kernel.topology import entity_lists
 
 R = 5.0
 
@@ -65,3 +71,34 @@ def test_points_of_a_torus_patch_across_both_seams_are_inside(u, v):
 @given(u=st.floats(-0.95, 0.95), v=st.floats(1.1, 2 * math.pi - 1.1))
 def test_points_of_the_torus_beyond_the_patch_are_outside(u, v):
     assert not inside_face(_torus_patch(), _on_torus(u, v), 1e-4).any()
+
+
+def _top_face(origin, size):
+    """The face of a box at its top, z = origin z + size z."""
+    faces, _, _ = entity_lists(ops.box(origin, size))
+    top = origin[2] + size[2]
+    return next(f for f in faces if abs(_face_z(f) - top) < 1e-9)
+
+
+def _face_z(face) -> float:
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, props)
+    return props.CentreOfMass().Z()
+
+
+def _tolerances(face) -> list[float]:
+    _, edges, vertices = entity_lists(face)
+    return [BRep_Tool.Tolerance_s(e) for e in edges] + [BRep_Tool.Tolerance_s(v) for v in vertices]
+
+
+@pytest.mark.parametrize("gap", [0.0, 5e-8, 2e-7])
+def test_common_area_leaves_both_faces_as_they_were(gap):
+    """A boolean may raise its arguments' tolerances (two faces 5e-8 mm apart: the second's edges
+    went from 1e-7 to 1.5e-7 mm), and a second call on the same faces then answers differently:
+    the overlap seeds of one pair changed between two runs of ``match`` on the same parts."""
+    a = _top_face((0, 0, 0), (10, 10, 10))
+    b = _top_face((3, 2.5, 0), (10, 5, 10 + gap))
+    before = (_tolerances(a), _tolerances(b))
+    first = common_area(a, b)
+    assert (_tolerances(a), _tolerances(b)) == before
+    assert common_area(a, b) == first and first == pytest.approx(35.0)

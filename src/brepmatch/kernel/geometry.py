@@ -35,6 +35,7 @@ from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 from OCP.TopExp import TopExp
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
+from OCP.collections import List_TopoDS_Shape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.TopAbs import TopAbs_IN, TopAbs_ON
 
@@ -363,9 +364,18 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
 
 
 def common_area(face_a, face_b) -> float:
-    """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none)."""
-
-    op = BRepAlgoAPI_Common(face_a, face_b)
+    """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none).
+    Neither face is touched: a boolean may otherwise raise its arguments' tolerances and add
+    curves to them, and the next call on the same faces would answer differently."""
+    op = BRepAlgoAPI_Common()
+    args, tools = List_TopoDS_Shape(), List_TopoDS_Shape()
+    args.Append(face_a)
+    tools.Append(face_b)
+    op.SetArguments(args)
+    op.SetTools(tools)
+    op.SetNonDestructive(True)
+    op.SetRunParallel(False)
+    op.Build()
     if not op.IsDone() or op.Shape().IsNull():
         return 0.0
     props = GProp_GProps()
