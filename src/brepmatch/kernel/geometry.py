@@ -363,10 +363,12 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
     return out
 
 
-def common_area(face_a, face_b) -> float:
+def common_area(face_a, face_b, fuzzy: float = 0.0) -> float:
     """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none).
-    Neither face is touched: a boolean may otherwise raise its arguments' tolerances and add
-    curves to them, and the next call on the same faces would answer differently."""
+    ``fuzzy`` (mm): faces that far apart count as on one surface (without it, two faces 10⁻⁶ mm
+    apart, as two files round one plane, share nothing). Neither face is touched: a boolean may
+    otherwise raise its arguments' tolerances and add curves to them, and the next call on the
+    same faces would answer differently."""
     op = BRepAlgoAPI_Common()
     args, tools = List_TopoDS_Shape(), List_TopoDS_Shape()
     args.Append(face_a)
@@ -375,6 +377,8 @@ def common_area(face_a, face_b) -> float:
     op.SetTools(tools)
     op.SetNonDestructive(True)
     op.SetRunParallel(False)
+    if fuzzy > 0:
+        op.SetFuzzyValue(fuzzy)
     op.Build()
     if not op.IsDone() or op.Shape().IsNull():
         return 0.0

@@ -95,7 +95,7 @@ def match_faces(
         small = min(area_a[i], area_b[j])
         if small <= 0:
             continue
-        ratio = common_area(a.index.faces[i], b.index.faces[j]) / small
+        ratio = common_area(a.index.faces[i], b.index.faces[j], tol.delta) / small
         if ratio >= MIN_OVERLAP:
             scored.append((int(i), int(j), float(min(ratio, 1.0))))
         if ratio >= ANY_OVERLAP:
