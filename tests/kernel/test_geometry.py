@@ -102,3 +102,11 @@ def test_common_area_leaves_both_faces_as_they_were(gap):
     first = common_area(a, b)
     assert (_tolerances(a), _tolerances(b)) == before
     assert common_area(a, b) == first and first == pytest.approx(35.0)
+
+
+@pytest.mark.parametrize("gap", [1e-6, 1e-5, 1e-4])
+def test_common_area_within_the_fuzzy_distance_counts_the_overlap(gap):
+    a = _top_face((0, 0, 0), (10, 10, 10))
+    b = _top_face((3, 2.5, 0), (10, 5, 10 + gap))
+    assert common_area(a, b) == 0.0  # the kernel's confusion distance is 1e-7 mm
+    assert common_area(a, b, fuzzy=1e-3) == pytest.approx(35.0, rel=1e-6)
