@@ -35,10 +35,10 @@ from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 from OCP.TopExp import TopExp
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
-from OCP.collections import List_TopoDS_Shape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.TopAbs import TopAbs_IN, TopAbs_ON
 
+from brepmatch.kernel.ops import built_boolean
 from brepmatch.kernel.samples import CurveData, SurfaceData
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
@@ -369,17 +369,7 @@ def common_area(face_a, face_b, fuzzy: float = 0.0) -> float:
     apart, as two files round one plane, share nothing). Neither face is touched: a boolean may
     otherwise raise its arguments' tolerances and add curves to them, and the next call on the
     same faces would answer differently."""
-    op = BRepAlgoAPI_Common()
-    args, tools = List_TopoDS_Shape(), List_TopoDS_Shape()
-    args.Append(face_a)
-    tools.Append(face_b)
-    op.SetArguments(args)
-    op.SetTools(tools)
-    op.SetNonDestructive(True)
-    op.SetRunParallel(False)
-    if fuzzy > 0:
-        op.SetFuzzyValue(fuzzy)
-    op.Build()
+    op = built_boolean(BRepAlgoAPI_Common, face_a, face_b, fuzzy)
     if not op.IsDone() or op.Shape().IsNull():
         return 0.0
     props = GProp_GProps()

@@ -67,18 +67,28 @@ def _listed(fn):
     return modified
 
 
-def _boolean(cls, a, b):
+def built_boolean(cls, a, b, fuzzy: float = FUZZY):
+    """The boolean ``cls`` (a ``BRepAlgoAPI_*`` class) of ``a`` and ``b``, built on one thread,
+    gaps under ``fuzzy`` mm treated as contact (0: the kernel's own 1e-7 mm), and never touching
+    its arguments: a destructive boolean raises their tolerances, and the next operation on the
+    same shapes then answers differently."""
     op = cls()
     args, tools = List_TopoDS_Shape(), List_TopoDS_Shape()
     args.Append(a)
     tools.Append(b)
     op.SetArguments(args)
     op.SetTools(tools)
-    op.SetFuzzyValue(FUZZY)
+    if fuzzy > 0:
+        op.SetFuzzyValue(fuzzy)
     op.SetGlue(BOPAlgo_GlueOff)
-    op.SetNonDestructive(True)  # never touch the arguments' tolerances: sources are reused
+    op.SetNonDestructive(True)
     op.SetRunParallel(False)
     op.Build()
+    return op
+
+
+def _boolean(cls, a, b):
+    op = built_boolean(cls, a, b)
     if not op.IsDone() or op.Shape().IsNull():
         raise OpFailed(f"{cls.__name__.removeprefix('BRepAlgoAPI_').lower()} failed")
     return op.Shape(), _listed(op.Modified)

@@ -156,11 +156,12 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
             _incidence(updated.graph.vertex_edges(), updated.graph.n_vertices),
         )
         fa, fb = _vertex_faces(original), _vertex_faces(updated)
-        rings = ((ea, eb, edges_ab, edges_ba), (fa, fb, faces_ab, faces_ba))
+        rings: list[tuple[list[set[int]], list[set[int]], dict[int, set[int]], dict[int, set[int]]]]
+        rings = [(ea, eb, edges_ab, edges_ba), (fa, fb, faces_ab, faces_ba)]
     else:
         fa = [{int(f) for f in fs if f >= 0} for fs in original.graph.edge_faces().tolist()]
         fb = [{int(f) for f in fs if f >= 0} for fs in updated.graph.edge_faces().tolist()]
-        rings = ((fa, fb, faces_ab, faces_ba),)
+        rings = [(fa, fb, faces_ab, faces_ba)]
     out = []
     for i, m in enumerate(found.of(kind)):
         if m.source == "exact" and not exact:
