@@ -73,6 +73,10 @@ def _same_surface_pairs(a: Part, b: Part, tol: Tolerances, fa_idx: np.ndarray, f
 #: two faces on one surface "overlap at all" when they share this share of the smaller one's area
 ANY_OVERLAP = 0.01
 
+#: the kernel's common area treats faces δ apart as on one surface (False: its own 1e-7 mm, the
+#: code before issue 16's eleventh round; ``benchmarks/overlap_fuzzy.py`` compares the two)
+FUZZY = True
+
 
 def match_faces(
     a: Part, b: Part, tol: Tolerances, done_a: set[int], done_b: set[int], unique: bool = False
@@ -95,7 +99,7 @@ def match_faces(
         small = min(area_a[i], area_b[j])
         if small <= 0:
             continue
-        ratio = common_area(a.index.faces[i], b.index.faces[j], tol.delta) / small
+        ratio = common_area(a.index.faces[i], b.index.faces[j], tol.delta if FUZZY else 0.0) / small
         if ratio >= MIN_OVERLAP:
             scored.append((int(i), int(j), float(min(ratio, 1.0))))
         if ratio >= ANY_OVERLAP:
