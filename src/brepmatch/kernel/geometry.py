@@ -365,10 +365,16 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
 
 def common_area(face_a, face_b, fuzzy: float = 0.0) -> float:
     """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none).
-    ``fuzzy`` (mm): faces that far apart count as on one surface (without it, two faces 10⁻⁶ mm
-    apart, as two files round one plane, share nothing). Neither face is touched: a boolean may
-    otherwise raise its arguments' tolerances and add curves to them, and the next call on the
-    same faces would answer differently."""
+    ``fuzzy`` (mm): when the kernel finds none, ask again with faces that far apart counted as
+    on one surface (two faces 10⁻⁶ mm apart, as two files round one plane, share nothing at the
+    kernel's own 10⁻⁷ mm; asked first, the fuzzy boolean also lost some exact overlaps). Neither
+    face is touched: a boolean may otherwise raise its arguments' tolerances and add curves to
+    them, and the next call on the same faces would answer differently."""
+    area = _common_area(face_a, face_b, 0.0)
+    return area if area > 0 or fuzzy <= 0 else _common_area(face_a, face_b, fuzzy)
+
+
+def _common_area(face_a, face_b, fuzzy: float) -> float:
     op = built_boolean(BRepAlgoAPI_Common, face_a, face_b, fuzzy)
     if not op.IsDone() or op.Shape().IsNull():
         return 0.0
