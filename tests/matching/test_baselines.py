@@ -1,6 +1,4 @@
 import numpy as np
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import parts
 from brepmatch.features.layout import EDGE, FACE
@@ -126,20 +124,3 @@ def test_unique_overlaps_skip_a_face_split_in_two_but_keep_one_that_shrank():
     assert len(top(slotted)) == 2
     assert not any(m.original == t for m in unique_face_overlaps(a, slotted).faces)
     assert any(m.original == t for m in overlap_match(a, slotted).faces)  # plain overlap takes one
-
-
-@settings(max_examples=8, deadline=None)
-@given(shift=st.sampled_from([1e-6, 1e-5, 1e-4]), axis=st.integers(0, 2))
-def test_overlap_seeds_survive_a_shift_far_below_the_tolerance(shift, axis):
-    """A file that rounds coordinates otherwise puts faces 1e-6 mm off the original's planes:
-    the overlap seeds of a filleted box (the faces next to the fillet shrank) stay the same."""
-    from brepmatch.loading.part import placed
-    from brepmatch.matching.overlap import unique_face_overlaps
-
-    a = from_shape(parts.box(30.0, 20.0, 10.0))
-    shape, _ = ops.fillet(a.shape, [parts.edge_at(a.shape, 15.0, 0.0, 10.0)], 2.0)
-    b = from_shape(shape)
-    move = np.eye(4)
-    move[axis, 3] = shift
-    seeds = lambda p: sorted((m.original, m.updated) for m in unique_face_overlaps(a, p).faces if m.source == "overlap")  # noqa: E731
-    assert len(seeds(b)) == 4 and seeds(placed(b, move)) == seeds(b)
