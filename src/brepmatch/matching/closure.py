@@ -146,8 +146,10 @@ def _around_agrees(mine: set[int], theirs: set[int], partners: dict[int, set[int
 def discordant(original: Part, updated: Part, found: Matches, kind: str = "vertices", exact: bool = False) -> list[int]:
     """Indices into ``found.of(kind)`` (``"vertices"`` or ``"edges"``) of the matches that their
     surroundings contradict: a matched face or edge around one entity (a vertex's edges and
-    faces; an edge's faces) whose partners are all away from the other. Exact matches are never
-    named (their geometry is unchanged). A check, not a search: it only names matches to drop."""
+    faces; an edge's faces) whose partners are all away from the other. Exact matches are named
+    only with ``exact`` (an edge left in place while one of its faces became another is the same
+    edge for one truth and a new one for another: docs/released-pairs.md, seventh round). A
+    check, not a search: it only names matches to drop."""
     faces_ab, faces_ba = _links(found, "faces")
     if kind == "vertices":
         edges_ab, edges_ba = _links(found, "edges")
