@@ -37,3 +37,4 @@ nav:
   - Speed, service, clusters: speed.md
   - Benchmarks: benchmarks.md
   - Dependencies: dependencies.md
+  - Environment variables: reference/environment.md

@@ -11,6 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "brepmatch"
 #: from the bottom up; a module may import modules of lower layers, and of its own package
 LAYERS = (
     ("brepmatch.vocabulary", "brepmatch.errors"),
+    ("brepmatch.settings",),
     ("brepmatch.threads", "brepmatch.child", "brepmatch.locking"),
     ("brepmatch.distributed", "brepmatch.kernel"),
     ("brepmatch.loading.reader", "brepmatch.loading.graph", "brepmatch.loading.xt"),
@@ -20,6 +21,7 @@ LAYERS = (
     ("brepmatch.inference",),
     ("brepmatch.learning",),
     ("brepmatch.methods",),
+    ("brepmatch.pipeline",),
     ("brepmatch.synthesis", "brepmatch.transfer", "brepmatch.viewing"),
     ("brepmatch.evaluation", "brepmatch.integrations", "brepmatch.service", "brepmatch.batch", "brepmatch.api"),
     ("brepmatch.cli",),

@@ -2,6 +2,8 @@
 original's.
 
     >>> import brepmatch
+    >>> got = brepmatch.match_pair("old.step", "new.step", output="matches.json")  # load, match, write
+    >>> got.matches.mapping("faces")                              # original face -> updated face
     >>> old, new = brepmatch.load("old.step"), brepmatch.load("new.step")
     >>> result = brepmatch.match(old, new)
     >>> brepmatch.save_matches(result, old, new, "matches.json")
@@ -22,6 +24,10 @@ _LAZY = {
     "BadInputError": "brepmatch.errors",
     "BrepmatchError": "brepmatch.errors",
     "METHODS": "brepmatch.methods",
+    "MatchOptions": "brepmatch.pipeline",
+    "PairResult": "brepmatch.pipeline",
+    "ReadLimits": "brepmatch.settings",
+    "match_pair": "brepmatch.pipeline",
     "Match": "brepmatch.matching.result",
     "Matches": "brepmatch.matching.result",
     "Part": "brepmatch.loading.part",
@@ -42,12 +48,16 @@ __all__ = [
     "BrepmatchError",
     "METHODS",
     "Match",
+    "MatchOptions",
+    "PairResult",
+    "ReadLimits",
     "Matches",
     "Part",
     "example_pair",
     "from_shape",
     "load",
     "match",
+    "match_pair",
     "read_json",
     "read_matches",
     "resolve",
@@ -61,6 +71,8 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
     from brepmatch.errors import BadInputError, BrepmatchError
     from brepmatch.loading.part import Part, example_pair, from_shape, load
     from brepmatch.methods import METHODS, match
+    from brepmatch.pipeline import MatchOptions, PairResult, match_pair
+    from brepmatch.settings import ReadLimits
     from brepmatch.matching.result import Match, Matches, read_json, to_json
 
 

@@ -15,24 +15,28 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from brepmatch.errors import BadInputError
-from brepmatch.loading.part import load
-from brepmatch.methods import match
-from brepmatch.matching.result import to_json, write_json_atomic
-from brepmatch.threads import configure
 from tqdm import tqdm
+
 from brepmatch.distributed import dask_client, run_ordered
+from brepmatch.errors import BadInputError
 from brepmatch.matching.result import write_bytes_atomic
+from brepmatch.methods import use_weights
+from brepmatch.pipeline import MatchOptions, match_pair
+from brepmatch.threads import configure
 
 
 @dataclass(frozen=True)
 class PairJob:
+    """One row of the CSV as a worker runs it: its name, both paths, the matches file to write,
+    the options, and the weights files of the learned matcher and the contrastive baseline
+    (None: the shipped ones)."""
+
     name: str
     original: str
     updated: str
     out: str
-    method: str
-    threshold: float | None
+    options: MatchOptions
+    weights: tuple[str | None, str | None] = (None, None)
 
 
 def read_pairs(path: str) -> list[tuple[str, str, str]]:
@@ -62,9 +66,9 @@ def _one(job: PairJob) -> str | None:
     """Match one pair and write its file; the one-line reason when it could not be matched."""
 
     configure(1)
+    use_weights(*job.weights)
     try:
-        a, b = load(job.original), load(job.updated)
-        write_json_atomic(to_json(match(a, b, job.method, threshold=job.threshold), a, b), job.out)
+        match_pair(job.original, job.updated, job.options, output=job.out)
     except BadInputError as exc:
         return str(exc)
     return None
@@ -73,19 +77,21 @@ def _one(job: PairJob) -> str | None:
 def match_pairs(
     pairs_csv: str,
     out_dir: str,
-    method: str,
-    threshold: float | None = None,
+    options: MatchOptions = MatchOptions(),
     workers: int = 1,
     cluster: str | None = None,
     progress: bool = True,
+    weights: tuple[str | None, str | None] = (None, None),
 ) -> dict[str, str]:
-    """Match every pair of ``pairs_csv`` into ``out_dir``; returns name -> reason for the pairs
-    that failed (also written to ``errors.csv``)."""
+    """Match every pair of ``pairs_csv`` into ``out_dir`` with ``options`` (each pair through
+    :func:`~brepmatch.pipeline.match_pair`); returns name -> reason for the pairs that failed
+    (also written to ``errors.csv``). ``weights``: the weights files of the learned matcher and the
+    contrastive baseline for every worker (None: the shipped ones)."""
 
     rows = read_pairs(pairs_csv)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [PairJob(n, a, b, str(out / f"{n}.json"), method, threshold) for n, a, b in rows]
+    jobs = [PairJob(n, a, b, str(out / f"{n}.json"), options, weights) for n, a, b in rows]
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="match")
     with dask_client(cluster, workers) as client:
         reasons = run_ordered(client, _one, jobs, lambda: bar.update(1))

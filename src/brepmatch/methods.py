@@ -9,27 +9,23 @@ of its methods), so neither of them imports the other's callers.
 
 from __future__ import annotations
 
-from typing import Callable, Literal, Protocol, TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable, Protocol
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.changes import with_changes
-from brepmatch.matching.closure import without_discordant
-from brepmatch.matching.exact import exact_match
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
 from brepmatch.matching.result import Matches
-from brepmatch.matching.seeds import merge_seeds, seed_subset, seeded_base, settled, with_translated
-from brepmatch.vocabulary import DEFAULT_METHOD, KINDS
-import os
+from brepmatch.matching.seeds import merge_seeds, seeded_base, settled, with_translated
+from brepmatch.vocabulary import DEFAULT_METHOD
 
 if TYPE_CHECKING:
     from brepmatch.inference.network import Network
-    from brepmatch.inference.search import Closure
     from brepmatch.loading.part import Part
 
-__all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "model_variant", "register"]
+__all__ = ["DEFAULT_METHOD", "METHODS", "THRESHOLDED", "Matcher", "aligned", "match", "register", "use_weights"]
 
 
 class Matcher(Protocol):
@@ -59,94 +55,58 @@ def _adjacency(original: Part, updated: Part, *, seeds=None, threshold=None, del
     return adjacency_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
-_MODELS: dict[str, Network] = {}
+#: the learned matchers' weights files; None: the ones shipped in the package
+_WEIGHTS: dict[str, str | None] = {"model": None, "clr": None}
+_MODELS: dict[tuple[str, str | None], Network] = {}
+
+
+def use_weights(model: str | None = None, clr: str | None = None) -> None:
+    """Which weights files the learned matcher (``model``) and the contrastive baseline
+    (``clr``) load in this process from now on; None: the shipped ones. Front ends call it
+    once, with what the user chose (``BREPMATCH_MODEL``, ``BREPMATCH_CLR_MODEL``)."""
+    _WEIGHTS.update(model=model, clr=clr)
 
 
 def loaded_model(network: str) -> Network:
-    """The shipped model of ``network`` (``"model"`` or ``"clr"``), loaded once as a NumPy
-    :class:`~brepmatch.inference.network.Network` (no PyTorch); ``BREPMATCH_MODEL`` /
-    ``BREPMATCH_CLR_MODEL`` name other files."""
-    if network not in _MODELS:
+    """The model of ``network`` (``"model"`` or ``"clr"``) from the file :func:`use_weights`
+    chose, loaded once per file as a NumPy :class:`~brepmatch.inference.network.Network` (no
+    PyTorch)."""
+    key = (network, _WEIGHTS[network])
+    if key not in _MODELS:
         # loaded only when a learned method runs: the registry itself loads no method
         from brepmatch.inference.network import Network
         from brepmatch.inference.weights import SHIPPED
 
-        env = "BREPMATCH_MODEL" if network == "model" else "BREPMATCH_CLR_MODEL"
-        path = os.environ.get(env) or (SHIPPED if network == "model" else SHIPPED.with_name("clr.safetensors"))
-        _MODELS[network] = Network.load(path, network=network)
-    return _MODELS[network]
+        path = key[1] or (SHIPPED if network == "model" else SHIPPED.with_name("clr.safetensors"))
+        _MODELS[key] = Network.load(path, network=network)
+    return _MODELS[key]
 
 
-#: where the learned matcher's fixed seeds (or, verified, its proposals) come from
-SeedSource = Literal["exact", "overlap", "overlap-unique", "adjacency"]
+def _model(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+    """The default: the learned matcher's search, seeded.
 
+    1. Fixed seeds: the user's, then exact matches and the faces that overlap one face of the
+       other part and no other (:func:`~brepmatch.matching.overlap.unique_face_overlaps`), then
+       the matches of regions that moved rigidly (:func:`~brepmatch.matching.seeds.with_translated`).
+    2. Nothing left free: done, without loading the model.
+    3. Else the model grows the seeds one-to-one, down to ``threshold`` (default 0.7), leaving
+       pairs with a close rival unmatched (:func:`~brepmatch.inference.search.model_match`);
+       when it stops, the sole edge between two matched faces is matched too.
+    """
+    # loaded only when this method runs: the registry itself loads no method
+    from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
 
-def _start(source: SeedSource, original: Part, updated: Part, delta: float | None) -> Matches:
-    if source == "exact":
-        return exact_match(original, updated, delta=delta)
-    if source == "overlap-unique":
-        return unique_face_overlaps(original, updated, delta=delta)
-    return (_overlap if source == "overlap" else _adjacency)(original, updated, delta=delta)
+    base = merge_seeds(seeds, unique_face_overlaps(original, updated, delta=delta))
+    base = with_translated(original, updated, base, delta)
+    t = DEFAULT_THRESHOLD if threshold is None else threshold
+    if settled(original, updated, base):
+        return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
+    # loaded only when this method runs: the registry itself loads no method
+    from brepmatch.inference.search import model_match
 
-
-def model_variant(
-    iterate: bool = True,
-    condition: bool = True,
-    seed_fraction: float = 1.0,
-    margin: float | None = None,
-    shifted: bool = True,
-    translated: bool = True,
-    start: SeedSource = "exact",
-    verify: float | None = None,
-    propose: SeedSource = "adjacency",
-    both_sides: bool = False,
-    closure: Closure = "off",
-    vet: Literal["off", "vertices", "edges-vertices", "all-edges-vertices"] = "off",
-):
-    """The learned matcher; with other than the defaults, its ablations (same model, inference
-    changed; :mod:`brepmatch.evaluation.ablations`). ``start``: the method whose matches seed
-    the search (exact matching by default). ``verify``: after the search, ``propose``'s
-    matches between entities still free are proposed, those the model then scores at least
-    ``verify`` are kept, and the search goes on from them. ``closure``: when the search also matches
-    the edge between two matched faces (:mod:`brepmatch.matching.closure`). ``vet``: the vertex
-    (and edge, and with ``all-…`` exact edge) matches their surroundings contradict are dropped at the end
-    (:func:`~brepmatch.matching.closure.without_discordant`)."""
-
-    def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
-        # loaded only when this method runs: the registry itself loads no method
-        from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
-
-        base = merge_seeds(seeds, seed_subset(_start(start, original, updated, delta), seed_fraction))
-        if translated:
-            base = with_translated(original, updated, base, delta)
-        t = DEFAULT_THRESHOLD if threshold is None else threshold
-        if settled(original, updated, base):  # nothing left to score: the model is not loaded
-            return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
-        # loaded only when this method runs: the registry itself loads no method
-        from brepmatch.inference.search import model_match, verified
-
-        net = loaded_model("model")
-        m = DEFAULT_MARGIN if margin is None else margin
-        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
-        opts.update(both_sides=both_sides, closure=closure)
-        got = model_match(net, original, updated, base, **opts)
-        if verify is not None:
-            vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
-            if sum(len(vetted.of(k)) for k in KINDS) != sum(len(got.of(k)) for k in KINDS):
-                got = model_match(net, original, updated, vetted, **opts)
-        if vet == "off":
-            return got
-        return without_discordant(
-            original, updated, got, edges=vet != "vertices", exact_edges=vet == "all-edges-vertices"
-        )
-
-    return run
-
-
-#: the default: exact matches plus the faces that overlap one face of the other part and no other
-#: are fixed seeds (chosen on validation data in issue 16's fifth round), and when the search
-#: stops the sole edge between two matched faces is matched (sixth round; docs/released-pairs.md)
-_model = model_variant(start="overlap-unique", closure="end")
+    return model_match(
+        loaded_model("model"), original, updated, base, threshold=t, margin=DEFAULT_MARGIN, closure="end"
+    )
 
 
 def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
@@ -170,7 +130,7 @@ THRESHOLDED: set[str] = {"model", "clr"}
 
 
 def register(name: str, fn: Callable[..., Matches]) -> None:
-    """Add a method to the registry (later issues add overlap, adjacency, clr, model)."""
+    """Add a method to the registry under ``name`` (for plug-ins; ``match --method NAME`` runs it)."""
     METHODS[name] = fn
 
 

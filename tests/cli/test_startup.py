@@ -51,7 +51,8 @@ def test_a_file_matched_against_itself_never_loads_the_model(tmp_path):
 
     from brepmatch.loading.part import load
     from brepmatch.inference.search import model_match
-    from brepmatch.methods import exact_match, loaded_model, match
+    from brepmatch.matching.exact import exact_match
+    from brepmatch.methods import loaded_model, match
 
     p = load(old)
     got = json.loads((tmp_path / "m.json").read_text())

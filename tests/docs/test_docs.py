@@ -39,3 +39,13 @@ def test_mkdocs_builds_strict(tmp_path):
     assert run.returncode == 0, run.stderr[-2000:]
     assert (tmp_path / "site" / "index.html").exists()
     assert (tmp_path / "site" / "registration.html").exists()  # the offline plugin: plain file URLs
+
+
+def test_the_readme_caption_names_the_colours_the_render_draws():
+    from brepmatch.viewing.colours import SPOKEN, UNMATCHED_ORIGINAL, UNMATCHED_UPDATED
+
+    caption = re.search(r"!\[([^\]]*)\]\(docs/figures/render_bracket.png\)", (ROOT / "README.md").read_text())
+    assert caption is not None
+    text = caption.group(1)
+    assert f"unmatched updated faces are {SPOKEN[UNMATCHED_UPDATED]}" in text
+    assert f"unmatched original faces {SPOKEN[UNMATCHED_ORIGINAL]}" in text

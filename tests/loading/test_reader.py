@@ -6,6 +6,7 @@ import pytest
 
 import parts
 from brepmatch.errors import BadInputError
+from brepmatch.settings import ReadLimits
 from brepmatch.loading import reader
 from brepmatch.kernel.io import write_brep
 from brepmatch.loading.part import load
@@ -53,11 +54,13 @@ def test_no_geometry(tmp_path):
         load(p)
 
 
-def test_too_large(tmp_path, step_file, monkeypatch):
+def test_too_large_says_both_sizes_in_real_units(tmp_path, step_file):
     p = step_file(parts.box())
-    monkeypatch.setenv("BREPMATCH_MAX_FILE_MB", "0.001")
-    with pytest.raises(BadInputError, match="limit"):
-        load(p)
+    kib = p.stat().st_size / 1024
+    with pytest.raises(
+        BadInputError, match=rf"file is {kib:.3g} KiB, over the 1 KiB limit \(set BREPMATCH_MAX_FILE_MB"
+    ):
+        load(p, limits=ReadLimits(max_file_mb=1 / 1024))
 
 
 def test_kernel_crash_becomes_bad_input(step_file, monkeypatch):

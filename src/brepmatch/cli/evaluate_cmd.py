@@ -18,7 +18,9 @@ def add_parser(sub):
         description="Run each method on each pair of a dataset split and print the "
         "paper-style table (all updated entities, then those exact matching leaves unsettled).",
     )
-    p.add_argument("dataset", nargs="?", help="dataset folder (SPEC layout); optional with --review")
+    p.add_argument(
+        "dataset", nargs="?", help="dataset folder (pairs/, splits.json: docs/datasets.md); optional with --review"
+    )
     p.add_argument("--split", default="test", help="train, val, test or all (default test)")
     p.add_argument("--methods", default="exact,overlap,adjacency,model", help="comma-separated method names")
     p.add_argument("--thresholds", default=DEFAULT_THRESHOLDS, help="swept for methods that take a threshold")
@@ -104,6 +106,7 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
         progress=not args.quiet,
         limit=args.limit,
         cluster=args.cluster,
+        weights=(args.env.model, args.env.clr_model),
     )
     pool = pooled(records)
     print(report.table(pool, "all", methods))

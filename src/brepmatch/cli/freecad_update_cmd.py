@@ -28,12 +28,13 @@ def add_parser(sub):
 
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.integrations.freecad_update import update
+    from brepmatch.integrations.freecad_update import FreeCAD, update
     from brepmatch.matching.result import write_json_atomic
 
     if not args.output.endswith(".FCStd"):
         raise BadInputError(f"-o must name a .FCStd file, got {args.output}")
-    done = update(args.document, args.object, args.new, args.output, args.method)
+    freecad = FreeCAD(args.env.freecadcmd, args.env.freecad_timeout_s)
+    done = update(args.document, args.object, args.new, args.output, args.method, args.limits, freecad)
     if args.report:
         write_json_atomic({"references": done.references, "errors": done.errors}, args.report)
     if not args.quiet:

@@ -21,8 +21,8 @@ def add_parser(sub):
         "generate",
         help="make a dataset of part variations with ground-truth matches",
         description="Edit every source part in the kernel (geometric deformations and/or "
-        "constructive operations) and write (original, updated, truth) pairs in the SPEC "
-        "dataset layout. Resumable: rerun the same command to continue.",
+        "constructive operations) and write (original, updated, truth) pairs in the dataset "
+        "layout (docs/datasets.md). Resumable: rerun the same command to continue.",
     )
     p.add_argument("--corpus", default=None, help="folder of source STEP files (e.g. ../shared/corpus)")
     p.add_argument("--out", required=True, help="dataset folder to write (or resume)")

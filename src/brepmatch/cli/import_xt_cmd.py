@@ -8,7 +8,7 @@ def add_parser(sub):
         "import-xt-pairs",
         help="import XT variation pairs with BTI/ExportId truth as a dataset",
         description="Turn a folder in the released layout (BrepsWithReference/*.x_t, "
-        "Matches/*.json) into the SPEC dataset layout: STEP copies of both parts and "
+        "Matches/*.json) into the dataset layout (docs/datasets.md): STEP copies of both parts and "
         "truth.json from the id correspondences. Every pair goes to the test split.",
     )
     p.add_argument("dir", help="folder with BrepsWithReference/ and Matches/")

@@ -12,10 +12,10 @@ def add_parser(sub):
         "inspect",
         help="list a part's entities with their indices and geometry",
         description="List every face, edge and vertex of a part with its index and "
-        "geometry (SPEC form with --json; a readable table otherwise).",
+        "geometry (JSON with --json, docs/formats.md; a readable table otherwise).",
     )
     p.add_argument("file", help="STEP, IGES, BREP or Parasolid (.x_t, .x_b) file")
-    p.add_argument("--json", action="store_true", help="print the SPEC JSON form")
+    p.add_argument("--json", action="store_true", help="print every entity as JSON (docs/formats.md)")
     p.add_argument("--all", action="store_true", help="list every entity in the table (default: 20 per type)")
     return p
 
@@ -68,7 +68,7 @@ def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
 
-    part = load(args.file)
+    part = load(args.file, limits=args.limits)
     d = part.describe()
     if args.json:
         json.dump(d, sys.stdout, indent=1)

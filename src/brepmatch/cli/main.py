@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Mapping
+from dataclasses import replace
 
 from brepmatch import __version__
 from brepmatch.cli import (
@@ -21,6 +23,7 @@ from brepmatch.cli import (
     view_cmd,
 )
 from brepmatch.errors import BadInputError
+from brepmatch.settings import from_environment
 from brepmatch.threads import configure
 
 COMMANDS = (
@@ -37,6 +40,9 @@ COMMANDS = (
     import_xt_cmd,
 )
 
+#: the commands that run the learned matcher or train it: the ones ``--threads`` changes
+RUN_A_MODEL = (match_cmd, transfer_cmd, freecad_update_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, serve_cmd)
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2
@@ -52,13 +58,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for cmd in COMMANDS:
         p = cmd.add_parser(sub)
-        p.add_argument("--quiet", action="store_true", help="print nothing but errors")
-        p.add_argument(
-            "--threads",
-            type=int,
-            metavar="N",
-            help="threads for the learned matcher (default: half the CPUs this process may use; BREPMATCH_THREADS)",
-        )
+        p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+        if cmd in RUN_A_MODEL:
+            p.add_argument(
+                "--threads",
+                type=int,
+                metavar="N",
+                help="threads for the learned matcher (default: half the CPUs this process may use; BREPMATCH_THREADS)",
+            )
         p.add_argument(
             "--strict",
             action="store_true",
@@ -68,30 +75,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, environ: Mapping[str, str] | None = None) -> int:
+    """Run one command line; returns its exit code. ``environ`` (default: ``os.environ``) is read
+    here, once (:func:`~brepmatch.settings.from_environment`), and what it sets is passed down."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
         return 2
-
+    try:
+        env = from_environment(environ)
+    except BadInputError as exc:
+        sys.stderr.write(f"brepmatch: error: {exc}\n")
+        return 2
     if getattr(args, "threads", None) is not None and args.threads < 1:
         sys.stderr.write("brepmatch: error: --threads must be at least 1\n")
         return 2
-    configure(getattr(args, "threads", None))
-    before = os.environ.get("BREPMATCH_STRICT")
-    if getattr(args, "strict", False):
-        os.environ["BREPMATCH_STRICT"] = "1"  # every load() of this run, child processes included
-    try:
-        return _run(args)
-    finally:
-        if before is None:
-            os.environ.pop("BREPMATCH_STRICT", None)
-        else:
-            os.environ["BREPMATCH_STRICT"] = before
+    configure(getattr(args, "threads", None) or env.threads)
+    if env.model or env.clr_model or "brepmatch.methods" in sys.modules:
+        # loaded only when other weights are asked for (or an earlier run in this process chose
+        # some): start-up loads no numerical library
+        from brepmatch.methods import use_weights
+
+        use_weights(env.model, env.clr_model)
+    args.env = env
+    args.limits = replace(env.limits, strict=env.limits.strict or bool(getattr(args, "strict", False)))
+    return _run(args, env.debug)
 
 
-def _run(args) -> int:
+def _run(args, debug: bool) -> int:
     """Run the chosen command, turning errors into the exit codes of the contract."""
     try:
         return int(args.run(args) or 0)
@@ -104,7 +116,7 @@ def _run(args) -> int:
     except BrokenPipeError:
         return 0
     except Exception as exc:  # noqa: BLE001 - the one place internal errors are reported
-        if os.environ.get("BREPMATCH_DEBUG"):
+        if debug:
             raise
         sys.stderr.write(
             f"brepmatch: internal error: {type(exc).__name__}: {exc} (set BREPMATCH_DEBUG=1 for the traceback)\n"

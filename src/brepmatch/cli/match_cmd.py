@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-import json
 import sys
-import time
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
+from brepmatch.inference.defaults import DEFAULT_CLR_THRESHOLD, DEFAULT_THRESHOLD
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
+
+if TYPE_CHECKING:
+    from brepmatch.pipeline import MatchOptions, PairResult
 
 
 def add_parser(sub):
@@ -15,7 +18,8 @@ def add_parser(sub):
         "match",
         help="match the entities of an updated part to the original's",
         description="Match the faces, edges and vertices of NEW (the updated part) to "
-        "those of OLD (the original) and print a summary; -o writes the SPEC matches file.",
+        "those of OLD (the original) and print a summary; -o writes the matches file (JSON, docs/formats.md). "
+        "Exit codes: 0 done, 2 bad input or usage (one line on stderr), 1 internal error.",
     )
     p.add_argument("old", nargs="?", help="original part (STEP, IGES, BREP or Parasolid .x_t / .x_b)")
     p.add_argument("new", nargs="?", help="updated part")
@@ -33,7 +37,13 @@ def add_parser(sub):
         help=f"matching method: {', '.join(METHOD_NAMES)} (default {DEFAULT_METHOD}; the learned matcher's "
         "ablations are for 'evaluate')",
     )
-    p.add_argument("--threshold", type=float, default=None, help="score threshold for scoring methods, in [0, 1]")
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=None,
+        help="the score a learned match needs, in [0, 1] "
+        f"(default {DEFAULT_THRESHOLD:g} for model, {DEFAULT_CLR_THRESHOLD:g} for clr)",
+    )
     p.add_argument("--seeds", help="matches file of pairs you assert; kept as given")
     p.add_argument(
         "--delta",
@@ -68,41 +78,34 @@ def _align(args):
     return not args.no_align
 
 
+def options(args) -> MatchOptions:
+    """The pipeline's options from the parsed arguments (refused in one line when out of range)."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.pipeline import MatchOptions
+
+    return MatchOptions(
+        method=args.method,
+        threshold=args.threshold,
+        delta=args.delta,
+        align=_align(args),
+        limits=args.limits,
+        check_schema=args.env.check_schema,
+    )
+
+
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.loading.part import load
-    from brepmatch.methods import METHODS, match
-    from brepmatch.matching.result import read_for_parts, to_json, write_json_atomic
+    from brepmatch.pipeline import match_pair
 
-    if args.threshold is not None and not 0.0 <= args.threshold <= 1.0:
-        raise BadInputError(f"--threshold must be in [0, 1], got {args.threshold}")
-    if args.delta is not None and not args.delta > 0:
-        raise BadInputError(f"--delta must be positive, got {args.delta}")
-    if args.method not in METHODS:
-        raise BadInputError(f"unknown method {args.method!r} (available: {', '.join(sorted(METHODS))})")
     if args.pairs:
         return _batch(args)
     if not args.old or not args.new:
         raise BadInputError("give OLD and NEW, or --pairs PAIRS.csv -o DIR")
-    align = _align(args)
-    t0 = time.perf_counter()
-    old, new = load(args.old), load(args.new)
-    seeds = None
-    if args.seeds:
-        seeds, _, notes = read_for_parts(args.seeds, old, new)
-        if not args.quiet:
-            for note in notes:
-                sys.stderr.write(f"brepmatch: warning: {args.seeds}: {note}\n")
-    t1 = time.perf_counter()
-    result = match(old, new, args.method, seeds=seeds, threshold=args.threshold, delta=args.delta, align=align)
-    t2 = time.perf_counter()
-    data = to_json(result, old, new)
     to_stdout = args.output == "-"
+    got = match_pair(args.old, args.new, options(args), output=None if to_stdout else args.output, seeds=args.seeds)
     if to_stdout:
-        sys.stdout.write(json.dumps(data, indent=1) + "\n")
-    elif args.output:
-        write_json_atomic(data, args.output)
-    report(args, old, new, result, t1 - t0, t2 - t1, sys.stderr if to_stdout else sys.stdout)
+        sys.stdout.write(got.text)
+    report(args, got, sys.stderr if to_stdout else sys.stdout)
     return 0
 
 
@@ -115,26 +118,36 @@ def _batch(args) -> int:
     if not args.output or args.output == "-":
         raise BadInputError("--pairs needs -o DIR, the folder for the matches files")
     failed = match_pairs(
-        args.pairs, args.output, args.method, args.threshold, args.workers, args.cluster, progress=not args.quiet
+        args.pairs,
+        args.output,
+        options(args),
+        args.workers,
+        args.cluster,
+        progress=not args.quiet,
+        weights=(args.env.model, args.env.clr_model),
     )
     for name, why in failed.items():
         sys.stderr.write(f"brepmatch: error: pair {name}: {why}\n")
     return 2 if failed else 0
 
 
-def report(args, old, new, result, read_s: float, match_s: float, out) -> None:
+def report(args, got: PairResult, out) -> None:
     """The warnings (stderr) and the summary (``out``) of one match."""
-    if not args.quiet:
-        for part in (old, new):
-            for w in part.warnings:
-                sys.stderr.write(f"brepmatch: warning: {part.path}: {w}\n")
-        warn = result.alignment is not None and result.alignment.how in ("ambiguous", "scaled")
-        if warn:
-            sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
-        lines = [f"{args.method} matching of {new.path} against {old.path}"]
-        if result.alignment is not None and not warn:
-            lines.append("  " + result.alignment.describe())
-        lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
-        wrote = f"; wrote {args.output}" if args.output and args.output != "-" else ""
-        lines.append(f"  read {read_s:.2f} s, match {match_s:.2f} s{wrote}")
-        out.write("\n".join(lines) + "\n")
+    if args.quiet:
+        return
+    old, new, result = got.original, got.updated, got.matches
+    for part in (old, new):
+        for w in part.warnings:
+            sys.stderr.write(f"brepmatch: warning: {part.path}: {w}\n")
+    for w in got.warnings:
+        sys.stderr.write(f"brepmatch: warning: {w}\n")
+    warn = result.alignment is not None and result.alignment.how in ("ambiguous", "scaled")
+    if warn:
+        sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
+    lines = [f"{args.method} matching of {new.path} against {old.path}"]
+    if result.alignment is not None and not warn:
+        lines.append("  " + result.alignment.describe())
+    lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
+    wrote = f"; wrote {got.written}" if got.written is not None else ""
+    lines.append(f"  read {got.read_s:.2f} s, match {got.match_s:.2f} s{wrote}")
+    out.write("\n".join(lines) + "\n")

@@ -1,20 +1,36 @@
-"""The inputs ``view`` and ``render`` share: two parts and their matches (a file, or a method to run)."""
+"""The inputs ``view``, ``render`` and ``transfer`` share: two parts and their matches (a file,
+or a method to run), through the one pipeline (:func:`~brepmatch.pipeline.match_pair`)."""
 
 from __future__ import annotations
+
+import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+    from brepmatch.pipeline import PairResult
 
 
 def add_pair_arguments(p) -> None:
     p.add_argument("old", help="original part")
     p.add_argument("new", help="updated part")
     p.add_argument("--matches", help="matches file (default: run 'match' first)")
-    p.add_argument("--method", default=None, help="method to run when no --matches is given")
+    p.add_argument("--method", default=None, help="method to run when no --matches is given (default: model)")
 
 
-def load_pair_and_matches(args):
-    """(original, updated, matches) from the parsed arguments."""
+def paired(args, old: str | Part | None = None, new: str | Part | None = None) -> PairResult:
+    """The two parts (``old``/``new``: already loaded, else read from ``args``) and their matches:
+    ``--matches`` when given (checked to be made for these parts), else the result of
+    ``--method``, announced on stderr. Warnings go to stderr unless ``--quiet``."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.loading.part import load
-    from brepmatch.viewing.inputs import matches_for
+    from brepmatch.pipeline import MatchOptions, match_pair
+    from brepmatch.vocabulary import DEFAULT_METHOD
 
-    old, new = load(args.old), load(args.new)
-    return old, new, matches_for(old, new, args.matches, args.method, args.quiet)
+    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits)
+    if not args.matches and not args.quiet:
+        sys.stderr.write(f"brepmatch: no --matches given; matching with '{options.method}'…\n")
+    got = match_pair(old or args.old, new or args.new, options, matches_file=args.matches)
+    if not args.quiet:
+        for w in got.warnings:
+            sys.stderr.write(f"brepmatch: warning: {w}\n")
+    return got

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
+from brepmatch.cli.pair_args import add_pair_arguments, paired
 
 
 def add_parser(sub):
@@ -41,7 +41,8 @@ def run(args) -> int:
         raise BadInputError(f"bad --size {args.size!r} (WxH, 100–8000 pixels each)") from None
     if not args.output.lower().endswith(".png"):
         raise BadInputError(f"-o must name a .png file, got {args.output!r}")
-    old, new, matches = load_pair_and_matches(args)
+    got = paired(args)
+    old, new, matches = got.original, got.updated, got.matches
     out = render(
         old,
         new,

@@ -36,7 +36,15 @@ def run(args) -> int:
     workers = default_workers() if args.workers is None else args.workers
     if workers < 1 or args.max_upload_mb <= 0 or args.timeout <= 0:
         raise BadInputError("--workers, --max-upload-mb and --timeout must be positive")
-    app = make_app(Settings(root=root, max_upload_mb=args.max_upload_mb, timeout_s=args.timeout, workers=workers))
+    settings = Settings(
+        root=root,
+        max_upload_mb=args.max_upload_mb,
+        timeout_s=args.timeout,
+        workers=workers,
+        limits=args.limits,
+        weights=(args.env.model, args.env.clr_model),
+    )
+    app = make_app(settings)
     if not args.quiet:
         print(f"brepmatch serve: http://{args.host}:{args.port} ({workers} workers; API description at /docs)")
     uvicorn.run(app, host=args.host, port=args.port, log_level="warning" if args.quiet else "info")

@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
+from brepmatch.cli.pair_args import paired
 from brepmatch.errors import BadInputError
-
-REFS_FORMAT = "brepmatch.refs"
-REFS_VERSION = 1
 
 
 def add_parser(sub):
@@ -39,25 +37,28 @@ def add_parser(sub):
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
-    from brepmatch.viewing.inputs import matches_for
+    from brepmatch.matching.result import check_writable
 
     if not args.output and not args.refs:
         raise BadInputError("nothing to do: give -o NEW_OUT.step, --refs REFS.json, or both")
     if args.output and not args.output.lower().endswith((".step", ".stp", ".brep")):
         raise BadInputError(f"-o must name a .step, .stp or .brep file, got {args.output}")
+    for out in (args.output, args.answers if args.answers != "-" else None):
+        if out:
+            check_writable(out)  # before the work whose result goes there
     refs = None
     if args.refs:
         # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.refs import read_refs
 
         refs = read_refs(args.refs)
-    old, new = load(args.old), load(args.new)
+    old, new = load(args.old, limits=args.limits), load(args.new, limits=args.limits)
     if refs is not None:
         # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.refs import check_refs
 
         check_refs(refs, old)  # a bad reference is refused before the matching work
-    matches = matches_for(old, new, args.matches, args.method, args.quiet)
+    matches = paired(args, old, new).matches
     if args.output and args.output.lower().endswith(".brep"):
         # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
         from brepmatch.transfer.write import write_brep_atomic
@@ -78,18 +79,11 @@ def run(args) -> int:
 
 def _answer(args, refs: list, old, new, matches) -> None:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.matching.result import part_header, write_json_atomic
-    from brepmatch.transfer.refs import resolve
+    from brepmatch.matching.result import write_json_atomic
+    from brepmatch.transfer.refs import answers_document, resolve
 
     answers = resolve(refs, old, new, matches)
-    data = {
-        "format": REFS_FORMAT,
-        "version": REFS_VERSION,
-        "original": part_header(old),
-        "updated": part_header(new),
-        "method": matches.method,
-        "answers": [a.to_json() for a in answers],
-    }
+    data = answers_document(answers, old, new, matches.method)
     if args.answers and args.answers != "-":
         write_json_atomic(data, args.answers)
     else:

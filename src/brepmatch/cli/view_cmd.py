@@ -6,7 +6,7 @@ import sys
 import time
 from pathlib import Path
 
-from brepmatch.cli.pair_args import add_pair_arguments, load_pair_and_matches
+from brepmatch.cli.pair_args import add_pair_arguments, paired
 
 
 def add_parser(sub):
@@ -38,7 +38,8 @@ def run(args) -> int:
     if not 0 <= args.port <= 65535:
         raise BadInputError(f"--port must be in 0–65535, got {args.port}")
     t0 = time.perf_counter()
-    old, new, matches = load_pair_and_matches(args)
+    got = paired(args)
+    old, new, matches = got.original, got.updated, got.matches
     review = None
     if args.review:
         review = (

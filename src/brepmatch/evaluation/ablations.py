@@ -2,8 +2,8 @@
 (same model, inference changed), for ``brepmatch evaluate --methods``.
 
 Ablations, all seeded by exact matching alone unless they say otherwise (``model-exact``: the
-default before issue 16's fifth round, which also fixes the faces that overlap one face of the
-other part and no other): ``model-untranslated`` (no translated seeds either), and from there
+default less its seeds of faces that overlap one face of the other part and no other):
+``model-untranslated`` (no translated seeds either), and from there
 ``model-static`` (without the shift-predicted candidates), ``model-nomargin`` (without the
 ambiguity margin), and without the margin ``model-single`` (single-shot scoring),
 ``model-nocond`` (matches hidden from the model), ``model-seed30`` / ``model-seed0`` (only 30 % /
@@ -14,7 +14,7 @@ are kept, and the search goes on); ``model-overlap-verified70`` (both); ``model-
 (seeded as the default, the static candidates also from each original's nearest updated
 entities); ``model-closure`` (as the default, but the sole edge between two matched faces is matched after
 every round of the search, not once when it stops: :mod:`brepmatch.matching.closure`);
-``model-unclosed`` (the default of issue 16's fifth round: no such edges are matched);
+``model-unclosed`` (the default with no such edges matched);
 ``model-vclosure`` (the default, then the free vertices two or more matched edges meet, paired
 as :func:`~brepmatch.matching.closure.vertex_closure` says); ``model-vetV`` / ``model-vetEV`` (the
 default less the vertex matches, or the edge and then the vertex matches, that their
@@ -26,10 +26,83 @@ surroundings contradict: :func:`~brepmatch.matching.closure.discordant`); ``mode
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Literal
 
+from brepmatch.matching.closure import without_discordant
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.overlap import unique_face_overlaps
 from brepmatch.matching.result import Matches
-from brepmatch.methods import METHODS, THRESHOLDED, model_variant
+from brepmatch.matching.seeds import merge_seeds, seed_subset, settled, with_translated
+from brepmatch.methods import METHODS, THRESHOLDED, loaded_model
+from brepmatch.vocabulary import KINDS
+
+if TYPE_CHECKING:
+    from brepmatch.inference.search import Closure
+    from brepmatch.loading.part import Part
+
+#: where the learned matcher's fixed seeds (or, verified, its proposals) come from
+SeedSource = Literal["exact", "overlap", "overlap-unique", "adjacency"]
+
+
+def _start(source: SeedSource, original: Part, updated: Part, delta: float | None) -> Matches:
+    if source == "exact":
+        return exact_match(original, updated, delta=delta)
+    if source == "overlap-unique":
+        return unique_face_overlaps(original, updated, delta=delta)
+    return METHODS[source](original, updated, delta=delta)
+
+
+def model_variant(
+    iterate: bool = True,
+    condition: bool = True,
+    seed_fraction: float = 1.0,
+    margin: float | None = None,
+    shifted: bool = True,
+    translated: bool = True,
+    start: SeedSource = "exact",
+    verify: float | None = None,
+    propose: SeedSource = "adjacency",
+    both_sides: bool = False,
+    closure: Closure = "off",
+    vet: Literal["off", "vertices", "edges-vertices", "all-edges-vertices"] = "off",
+) -> Callable[..., Matches]:
+    """The learned matcher with its inference changed (same model). ``start``: the method whose
+    matches seed the search. ``verify``: after the search, ``propose``'s matches between
+    entities still free are proposed, those the model then scores at least ``verify`` are kept,
+    and the search goes on from them. ``closure``: when the search also matches the edge between
+    two matched faces (:mod:`brepmatch.matching.closure`). ``vet``: the vertex (and edge, and
+    with ``all-…`` exact edge) matches their surroundings contradict are dropped at the end
+    (:func:`~brepmatch.matching.closure.without_discordant`). With ``start="overlap-unique",
+    closure="end"`` and the rest as given, it is the default method (a test checks)."""
+
+    def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+        # loaded only when this method runs
+        from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
+        from brepmatch.inference.search import model_match, verified
+
+        base = merge_seeds(seeds, seed_subset(_start(start, original, updated, delta), seed_fraction))
+        if translated:
+            base = with_translated(original, updated, base, delta)
+        t = DEFAULT_THRESHOLD if threshold is None else threshold
+        if settled(original, updated, base):  # nothing left to score: the model is not loaded
+            return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
+        net = loaded_model("model")
+        m = DEFAULT_MARGIN if margin is None else margin
+        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
+        opts.update(both_sides=both_sides, closure=closure)
+        got = model_match(net, original, updated, base, **opts)
+        if verify is not None:
+            vetted = verified(net, original, updated, got, _start(propose, original, updated, delta), verify)
+            if sum(len(vetted.of(k)) for k in KINDS) != sum(len(got.of(k)) for k in KINDS):
+                got = model_match(net, original, updated, vetted, **opts)
+        if vet == "off":
+            return got
+        return without_discordant(
+            original, updated, got, edges=vet != "vertices", exact_edges=vet == "all-edges-vertices"
+        )
+
+    return run
+
 
 ABLATIONS: dict[str, Callable[..., Matches]] = {
     "model-untranslated": model_variant(translated=False),

@@ -22,7 +22,7 @@ from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.prepare import aligned
 from brepmatch.evaluation.ablations import EVALUATED, EVALUATED_THRESHOLDED
-from brepmatch.methods import match
+from brepmatch.methods import match, use_weights
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
 from brepmatch.threads import configure
@@ -82,14 +82,16 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
 
 
 def _run_one_thread(args) -> list[Record] | str:
-    """:func:`_run` in a worker process: one thread for the model (no oversubscription)."""
+    """:func:`_run` in a worker process: one thread for the model (no oversubscription), and
+    the weights files the caller chose."""
 
     configure(1)
+    use_weights(*args[3])
     return _run(args)
 
 
 def _run(args) -> list[Record] | str:
-    pair, methods, thresholds = args
+    pair, methods, thresholds, _ = args
     try:
         return evaluate_pair(pair, methods, thresholds)
     except BadInputError as exc:
@@ -105,12 +107,15 @@ def evaluate(
     progress: bool = True,
     limit: int | None = None,
     cluster: str | None = None,
+    weights: tuple[str | None, str | None] = (None, None),
 ) -> tuple[list[Record], list[str]]:
     """Records for every pair × method × threshold × subset × entity type, and skipped pairs.
 
     ``cluster`` (a Dask scheduler address) or ``workers`` > 1 (a local Dask cluster) spread the
     pairs over processes (:mod:`brepmatch.distributed`); the records are the same and in the
-    same order either way."""
+    same order either way. ``weights``: the weights files of the learned matcher and the
+    contrastive baseline in worker processes (None: the shipped ones; this process keeps its
+    own, :func:`~brepmatch.methods.use_weights`)."""
     unknown = [m for m in methods if m not in EVALUATED]
     if unknown:
         raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(EVALUATED))})")
@@ -118,7 +123,7 @@ def evaluate(
     if not pairs:
         raise BadInputError(f"no pairs in split {split!r}", dataset)
 
-    jobs = [(p, methods, thresholds) for p in pairs]
+    jobs = [(p, methods, thresholds, weights) for p in pairs]
     records: list[Record] = []
     failed: list[str] = []
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="evaluate")

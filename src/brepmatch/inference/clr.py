@@ -12,13 +12,14 @@ import numpy as np
 from brepmatch.inference.arrays import pair_arrays
 from brepmatch.inference.candidates import normalised
 from brepmatch.inference.network import Network
+from brepmatch.inference.defaults import DEFAULT_CLR_THRESHOLD
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS, Kind
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
-DEFAULT_THRESHOLD = 0.9
+DEFAULT_THRESHOLD = DEFAULT_CLR_THRESHOLD
 
 
 def _greedy(out: Matches, kind: Kind, sim: np.ndarray, threshold: float) -> None:

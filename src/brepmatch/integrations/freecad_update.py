@@ -20,10 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from brepmatch.errors import BadInputError
+from brepmatch.settings import DEFAULT_FREECAD_TIMEOUT_S, ReadLimits
 
 SCRIPT = Path(__file__).with_name("freecad") / "brepmatch_freecad.py"
-#: seconds one freecadcmd step may take (override: BREPMATCH_FREECAD_TIMEOUT)
-DEFAULT_TIMEOUT_S = 300
 
 
 @dataclass(frozen=True)
@@ -40,22 +39,33 @@ class Updated:
         return [r for r in self.references if not r["now"]]
 
 
-def freecadcmd() -> str:
-    """The FreeCAD command-line executable (``BREPMATCH_FREECADCMD``, else on PATH)."""
-    for name in (os.environ.get("BREPMATCH_FREECADCMD"), "freecadcmd", "FreeCADCmd"):
+@dataclass(frozen=True)
+class FreeCAD:
+    """How FreeCAD is run: its command-line executable (None: ``freecadcmd`` on the PATH) and
+    the seconds one step may take."""
+
+    command: str | None = None
+    timeout_s: float = DEFAULT_FREECAD_TIMEOUT_S
+
+
+def freecadcmd(command: str | None = None) -> str:
+    """The FreeCAD command-line executable: ``command``, else ``freecadcmd`` on the PATH."""
+    for name in (command, "freecadcmd", "FreeCADCmd"):
         if name and shutil.which(name):
             return str(shutil.which(name))
     raise BadInputError("FreeCAD's freecadcmd was not found (install FreeCAD, or set BREPMATCH_FREECADCMD)")
 
 
-def _job(tmp: Path, name: str, **job) -> dict:
+def _job(freecad: FreeCAD, tmp: Path, name: str, **job) -> dict:
     """Run one step of the FreeCAD side; its result, or BadInputError with its one line."""
     path, result = tmp / f"{name}.json", tmp / f"{name}.result.json"
     path.write_text(json.dumps({**job, "result": str(result)}))
     env = {**os.environ, "BREPMATCH_FREECAD_JOB": str(path)}
-    limit = float(os.environ.get("BREPMATCH_FREECAD_TIMEOUT", DEFAULT_TIMEOUT_S))
+    limit = freecad.timeout_s
     try:
-        done = subprocess.run([freecadcmd(), str(SCRIPT)], env=env, capture_output=True, text=True, timeout=limit)
+        done = subprocess.run(
+            [freecadcmd(freecad.command), str(SCRIPT)], env=env, capture_output=True, text=True, timeout=limit
+        )
     except subprocess.TimeoutExpired:
         raise BadInputError(f"FreeCAD took longer than {limit:g} s ({name})") from None
     if not result.exists():
@@ -67,25 +77,42 @@ def _job(tmp: Path, name: str, **job) -> dict:
     return out
 
 
-def update(document: str, part: str, new_file: str, output: str, method: str | None = None) -> Updated:
-    """Update ``part`` of ``document`` to ``new_file`` and save as ``output`` (see the module)."""
+def update(
+    document: str,
+    part: str,
+    new_file: str,
+    output: str,
+    method: str | None = None,
+    limits: ReadLimits = ReadLimits(),
+    freecad: FreeCAD = FreeCAD(),
+) -> Updated:
+    """Update ``part`` of ``document`` to ``new_file`` and save as ``output`` (see the module);
+    ``limits``: how ``new_file`` is read."""
     from brepmatch.kernel.io import write_brep
     from brepmatch.loading.part import load
-    from brepmatch.methods import DEFAULT_METHOD, match
+    from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.transfer.refs import resolve
+    from brepmatch.vocabulary import DEFAULT_METHOD
 
     doc = Path(document)
     if not doc.is_file():
         raise BadInputError("no such FreeCAD document", document)
-    new = load(new_file)  # bad input refused before FreeCAD starts
+    options = MatchOptions(method=method or DEFAULT_METHOD, limits=limits)
+    new = load(new_file, limits=limits)  # bad input refused before FreeCAD starts
     with tempfile.TemporaryDirectory(prefix="brepmatch-freecad-") as tmp_name:
         tmp = Path(tmp_name)
         exported = _job(
-            tmp, "export", action="export", document=str(doc.resolve()), object=part, brep=str(tmp / "old.brep")
+            freecad,
+            tmp,
+            "export",
+            action="export",
+            document=str(doc.resolve()),
+            object=part,
+            brep=str(tmp / "old.brep"),
         )
-        old = load(tmp / "old.brep")
+        got = match_pair(tmp / "old.brep", new, options)
         refs = [{"element": e} for e in sorted({r["element"] for r in exported["references"]})]
-        answers = resolve(refs, old, new, match(old, new, method or DEFAULT_METHOD))
+        answers = resolve(refs, got.original, new, got.matches)
         (tmp / "answers.json").write_text(json.dumps({"answers": [a.to_json() for a in answers]}))
         write_brep(new.shape, tmp / "new.brep")
         out = Path(output).resolve()
@@ -93,6 +120,7 @@ def update(document: str, part: str, new_file: str, output: str, method: str | N
         staged = out.with_name(f".{out.stem}.{os.getpid()}.partial.FCStd")  # saved whole, then moved
         try:
             applied = _job(
+                freecad,
                 tmp,
                 "apply",
                 action="apply",

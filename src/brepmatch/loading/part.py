@@ -7,7 +7,7 @@ from typing import Any, Callable
 import hashlib
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +21,7 @@ from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
 from brepmatch.loading.reader import read
 from brepmatch.kernel.placement import moved_index
+from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:
@@ -146,19 +147,10 @@ def _edge_items(part: Part) -> list[dict[str, Any]]:
     ]
 
 
-#: parts larger than this (mm, largest box side) are refused as damaged; override with
-#: BREPMATCH_MAX_EXTENT_MM
-DEFAULT_MAX_EXTENT_MM = 1e6
-
-
-def check_in_range(feats: Features, path: str | None) -> None:
+def check_in_range(feats: Features, path: str | None, limit: float = DEFAULT_MAX_EXTENT_MM) -> None:
     """Refuse (:class:`BadInputError`) geometry that is not finite or reaches further than
-    ``DEFAULT_MAX_EXTENT_MM``: a garbled coordinate (``9e99``) would otherwise load as a
-    quietly different part. Names the first entity out of range."""
-    try:
-        limit = float(os.environ.get("BREPMATCH_MAX_EXTENT_MM", DEFAULT_MAX_EXTENT_MM))
-    except ValueError:
-        limit = DEFAULT_MAX_EXTENT_MM
+    ``limit`` (mm) from the origin or across: a garbled coordinate (``9e99``) would otherwise
+    load as a quietly different part. Names the first entity out of range."""
     for name, m in (
         ("face", feats.face),
         ("edge", feats.edge),
@@ -181,20 +173,25 @@ def check_in_range(feats: Features, path: str | None) -> None:
         )
 
 
-def graph_and_features(shape: Any, path: str | None = None) -> tuple[EntityGraph, Features]:
+def graph_and_features(
+    shape: Any, path: str | None = None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM
+) -> tuple[EntityGraph, Features]:
     """(entity graph, features) of a shape: the kernel pass over every entity. Refuses a shape
-    with no faces, or with geometry out of range, in one line (:class:`BadInputError`)."""
-    return _analysed(shape, path)[1:]
+    with no faces, or with geometry out of range (``max_extent_mm``, :func:`check_in_range`),
+    in one line (:class:`BadInputError`)."""
+    return _analysed(shape, path, max_extent_mm)[1:]
 
 
-def _analysed(shape: Any, path: str | None) -> tuple[ShapeIndex, EntityGraph, Features]:
+def _analysed(
+    shape: Any, path: str | None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM
+) -> tuple[ShapeIndex, EntityGraph, Features]:
     index, raw = extract(shape)
     if len(index.faces) == 0:
         what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
         graph, feats = _kernel_pass(index, raw)
-    check_in_range(feats, path)
+    check_in_range(feats, path, max_extent_mm)
     return index, graph, feats
 
 
@@ -206,14 +203,14 @@ def _kernel_pass(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Feat
     return compute(desc, samples, raw, lambda which: sampling.tight_boxes(index.faces, which))
 
 
-def _in_child(path: str) -> Callable[[Any], tuple[Any, ...]]:
+def _in_child(path: str, max_extent_mm: float) -> Callable[[Any], tuple[Any, ...]]:
     """What the reading child computes after the read: ("ok", graph, features, seconds) or
     ("bad", message) for a shape refused as such."""
 
     def run(shape: Any) -> tuple[Any, ...]:
         t = time.perf_counter()
         try:
-            graph, feats = graph_and_features(shape)
+            graph, feats = graph_and_features(shape, None, max_extent_mm)
         except BadInputError as exc:
             return ("bad", str(exc))  # named without the path: the caller adds it
         return ("ok", graph, feats, time.perf_counter() - t)
@@ -255,19 +252,32 @@ def from_shape(
 
 
 def load(
-    path: str | os.PathLike[str], *, isolate: bool = True, timeout: float | None = None, strict: bool | None = None
+    path: str | os.PathLike[str],
+    *,
+    isolate: bool = True,
+    limits: ReadLimits = ReadLimits(),
+    timeout: float | None = None,
+    strict: bool | None = None,
 ) -> Part:
     """Read a STEP/IGES/BREP/Parasolid text file (mm) and build its entity graph and features.
 
     ``isolate`` reads in a child process, and builds the graph and features there too (the
-    kernel's whole pass over an untrusted shape), so a kernel crash or hang is a clear error;
-    ``timeout`` limits that (seconds). ``strict`` (default: the ``BREPMATCH_STRICT=1``
-    environment, which ``--strict`` sets) refuses a file the reader reports losses or repairs
-    for, instead of warning. Raises :class:`BadInputError` for bad input.
+    kernel's whole pass over an untrusted shape), so a kernel crash or hang is a clear error.
+    ``limits``: the largest file, the longest read, the farthest geometry, and whether a file
+    the reader reports losses or repairs for is refused (``strict``) instead of warned about;
+    ``timeout`` (seconds) and ``strict`` override those two fields. Raises
+    :class:`BadInputError` for bad input.
     """
+    if timeout is not None or strict is not None:
+        limits = replace(
+            limits,
+            timeout_s=limits.timeout_s if timeout is None else timeout,
+            strict=limits.strict if strict is None else strict,
+        )
     t0 = time.perf_counter()
-    res = read(path, isolate=isolate, timeout=timeout, then=_in_child(str(path)))
-    if res.warnings and (strict if strict is not None else os.environ.get("BREPMATCH_STRICT") == "1"):
+    then = _in_child(str(path), limits.max_extent_mm)
+    res = read(path, isolate=isolate, timeout=limits.timeout_s, max_mb=limits.max_file_mb, then=then)
+    if res.warnings and limits.strict:
         raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))
     if res.derived[0] != "ok":
         raise BadInputError(res.derived[1], str(path))

@@ -18,11 +18,8 @@ from pathlib import Path
 
 from brepmatch.child import call_in_child
 from brepmatch.errors import BadInputError
+from brepmatch.settings import DEFAULT_MAX_FILE_MB, DEFAULT_READ_TIMEOUT_S
 
-#: refuse files larger than this (MiB); override with BREPMATCH_MAX_FILE_MB
-DEFAULT_MAX_MB = 512.0
-#: give up reading after this many seconds; override with BREPMATCH_READ_TIMEOUT
-DEFAULT_TIMEOUT_S = 300.0
 
 EXTENSIONS = {
     ".step": "step",
@@ -51,11 +48,12 @@ class ReadResult:
     derived: Any = None
 
 
-def _env_float(name: str, default: float) -> float:
-    try:
-        return float(os.environ.get(name, default))
-    except ValueError:
-        return default
+def _size(n_bytes: float) -> str:
+    """A size in the unit that shows it: bytes, KiB, MiB or GiB, three significant figures."""
+    for unit, scale in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes:.0f} bytes"
 
 
 def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tuple[Path, str]:
@@ -77,10 +75,10 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
     size = p.stat().st_size
     if size == 0:
         raise BadInputError("empty file", name)
-    limit = max_mb if max_mb is not None else _env_float("BREPMATCH_MAX_FILE_MB", DEFAULT_MAX_MB)
+    limit = DEFAULT_MAX_FILE_MB if max_mb is None else max_mb
     if size > limit * 2**20:
         raise BadInputError(
-            f"file is {size / 2**20:.0f} MiB, over the {limit:.0f} MiB limit (set BREPMATCH_MAX_FILE_MB to raise it)",
+            f"file is {_size(size)}, over the {_size(limit * 2**20)} limit (set BREPMATCH_MAX_FILE_MB to raise it)",
             name,
         )
     try:
@@ -167,7 +165,7 @@ def read(
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 
-    limit = timeout if timeout is not None else _env_float("BREPMATCH_READ_TIMEOUT", DEFAULT_TIMEOUT_S)
+    limit = DEFAULT_READ_TIMEOUT_S if timeout is None else timeout
     tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
     out = os.path.join(tmp, "shape.bin")
     try:

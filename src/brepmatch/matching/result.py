@@ -190,15 +190,13 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
         out[kind] = [_entry(x) for x in m.of(kind)]
     out["added"] = {k: m.unmatched(k, "updated", cu[k]) for k in KINDS}
     out["removed"] = {k: m.unmatched(k, "original", co[k]) for k in KINDS}
-    if os.environ.get("BREPMATCH_CHECK_SCHEMA") == "1":  # the test suite checks every file written
-        validate(out)
     return out
 
 
 def validate(data: dict[str, Any]) -> None:
     """Check a matches dict against the JSON Schema (``SCHEMA_PATH``); ValueError names the
     first violation. Needs the ``jsonschema`` package (a test dependency)."""
-    # a test dependency: the schema is checked only under BREPMATCH_CHECK_SCHEMA
+    # a test dependency: only checking a file needs it
     import jsonschema
 
     schema = json.loads(SCHEMA_PATH.read_text())
@@ -219,13 +217,33 @@ def write_bytes_atomic(data: bytes, path: str | os.PathLike[str]) -> None:
     write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
+def check_writable(path: str | os.PathLike[str]) -> Path:
+    """``path`` as a :class:`Path` when a file can be written there: not a folder, and in a
+    folder that exists (or can be made) and is writable; :class:`BadInputError` otherwise.
+    Checked before the work whose result goes there, not after."""
+    p = Path(path)
+    if p.is_dir():
+        raise BadInputError("is a folder: name a file to write", str(path))
+    folder = p.parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    if not folder.is_dir():
+        raise BadInputError(f"cannot write here: {folder} is not a folder", str(path))
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise BadInputError(f"cannot write here: no permission to write in {folder}", str(path))
+    return p
+
+
 def write_atomic(path: str | os.PathLike[str], write: Callable[[str], object], suffix: str = "") -> None:
     """Call ``write(tmp)`` for a temporary file beside ``path`` (ending in ``suffix``, for
     writers that choose the format by it), then put it in ``path``'s place: ``path`` keeps its
     old content unless ``write`` finished."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent)
+    p = check_writable(path)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=suffix, dir=p.parent)
+    except OSError as exc:
+        raise BadInputError(f"cannot write here: {exc.strerror or exc}", str(path)) from None
     os.close(fd)
     try:
         write(tmp)

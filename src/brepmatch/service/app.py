@@ -28,6 +28,7 @@ from fastapi.responses import FileResponse
 
 from brepmatch import __version__
 from brepmatch.service import jobs
+from brepmatch.settings import ReadLimits
 from brepmatch.threads import cpus
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
 import multiprocessing as mp
@@ -37,13 +38,16 @@ from starlette.background import BackgroundTask
 @dataclass(frozen=True)
 class Settings:
     """How a service runs: the folder paths may name (None: uploads only), the largest
-    upload (MB), the time one request may take (s), and the worker processes (0: in the
-    serving process, for tests)."""
+    upload (MB), the time one request may take (s), the worker processes (0: in the serving
+    process, for tests), how each file is read, and the weights files of the learned matcher
+    and the contrastive baseline (None: the shipped ones)."""
 
     root: Path | None = None
     max_upload_mb: float = 64.0
     timeout_s: float = 300.0
     workers: int = 0
+    limits: ReadLimits = ReadLimits()
+    weights: tuple[str | None, str | None] = (None, None)
 
 
 class _Inputs:
@@ -53,6 +57,10 @@ class _Inputs:
         self.settings = settings
         self.tmp = Path(tempfile.mkdtemp(prefix="brepmatch-serve-"))
         self.shown: dict[str, str] = {}  # saved path -> the name the client gave
+
+    def name(self, saved: str) -> str | None:
+        """The name the client gave an upload saved at ``saved`` (None for a path it named)."""
+        return self.shown.get(saved)
 
     def explain(self, message: str) -> str:
         """A worker's message with saved uploads named as the client named them."""
@@ -101,7 +109,9 @@ async def _lifespan(app: FastAPI):
     settings, pool = app.state.settings, app.state.pool
     if settings.workers > 0:
         ctx = mp.get_context("forkserver")
-        pool["p"] = ProcessPoolExecutor(settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1,))
+        pool["p"] = ProcessPoolExecutor(
+            settings.workers, mp_context=ctx, initializer=jobs.warm, initargs=(1, settings.weights)
+        )
         await asyncio.gather(*(asyncio.wrap_future(pool["p"].submit(sum, ())) for _ in range(settings.workers)))
     yield
     if "p" in pool:
@@ -147,7 +157,9 @@ async def match(
     try:
         a = await files.file("original", original, original_path)
         b = await files.file("updated", updated, updated_path)
-        return await _run(request, files, jobs.match_job, a, b, method, threshold, align)
+        settings = request.app.state.settings
+        names = (files.name(a), files.name(b))
+        return await _run(request, files, jobs.match_job, a, b, method, threshold, align, settings.limits, names)
     finally:
         files.close()
 
@@ -161,7 +173,9 @@ async def inspect(
     """Every face, edge and vertex of one part (``inspect --json``)."""
     files = _Inputs(request.app.state.settings)
     try:
-        return await _run(request, files, jobs.inspect_job, await files.file("file", file, file_path))
+        path = await files.file("file", file, file_path)
+        limits = request.app.state.settings.limits
+        return await _run(request, files, jobs.inspect_job, path, limits, files.name(path))
     finally:
         files.close()
 
@@ -188,7 +202,9 @@ async def transfer(
         a = await files.file("original", original, original_path)
         b = await files.file("updated", updated, updated_path)
         out = str(files.tmp / "transferred.step") if step else None
-        result = await _run(request, files, jobs.transfer_job, a, b, ref_list, out, method)
+        settings = request.app.state.settings
+        names = (files.name(a), files.name(b))
+        result = await _run(request, files, jobs.transfer_job, a, b, ref_list, out, method, settings.limits, names)
         if not step:
             return result
         kept = Path(tempfile.mkdtemp(prefix="brepmatch-serve-out-")) / "transferred.step"

@@ -10,18 +10,22 @@ from __future__ import annotations
 import os
 from typing import Any
 
+from brepmatch.settings import ReadLimits
+
 Outcome = tuple[str, Any]  # ("ok", result) or ("bad", one-line message)
 
 
-def warm(threads: int) -> None:
-    """Worker start: one thread count for PyTorch, and the shipped model in memory."""
+def warm(threads: int, weights: tuple[str | None, str | None] = (None, None)) -> None:
+    """Worker start: one thread count, the weights files chosen (None: the shipped ones), and
+    the learned matcher in memory."""
     # imported in the worker process that runs the job: the service's parent stays light
     from brepmatch.threads import configure
 
     configure(threads)
     # imported in the worker process that runs the job: the service's parent stays light
-    from brepmatch.methods import loaded_model
+    from brepmatch.methods import loaded_model, use_weights
 
+    use_weights(*weights)
     loaded_model("model")
 
 
@@ -35,54 +39,71 @@ def _guarded(fn, *args) -> Outcome:
         return "bad", str(exc)
 
 
-def match_job(original: str, updated: str, method: str, threshold: float | None, align: bool) -> Outcome:
-    """The matches file (version 2) for two files."""
+def match_job(
+    original: str,
+    updated: str,
+    method: str,
+    threshold: float | None,
+    align: bool,
+    limits: ReadLimits,
+    names: tuple[str | None, str | None],
+) -> Outcome:
+    """The matches file for two files (:func:`~brepmatch.pipeline.match_pair`), each part
+    called by ``names`` where the client named an upload."""
 
     def run() -> dict:
         # imported in the worker process that runs the job: the service's parent stays light
-        from brepmatch.loading.part import load
+        from brepmatch.pipeline import MatchOptions, match_pair
 
-        # imported in the worker process that runs the job: the service's parent stays light
-        from brepmatch.methods import match
-        from brepmatch.matching.result import to_json
-
-        a, b = load(original), load(updated)
-        return to_json(match(a, b, method, threshold=threshold, align=align), a, b)
+        options = MatchOptions(method=method, threshold=threshold, align=align, limits=limits)
+        return match_pair(original, updated, options, names=names).document
 
     return _guarded(run)
 
 
-def inspect_job(path: str) -> Outcome:
+def inspect_job(path: str, limits: ReadLimits, name: str | None) -> Outcome:
     """``inspect --json`` of one file."""
 
     def run() -> dict:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
 
-        return load(path).describe()
+        described = load(path, limits=limits).describe()
+        if name is not None:
+            described["path"] = name
+        return described
 
     return _guarded(run)
 
 
-def transfer_job(original: str, updated: str, refs: list | None, out: str | None, method: str) -> Outcome:
-    """Answers for ``refs`` and/or the updated part written to ``out`` with attributes carried."""
+def transfer_job(
+    original: str,
+    updated: str,
+    refs: list | None,
+    out: str | None,
+    method: str,
+    limits: ReadLimits,
+    names: tuple[str | None, str | None],
+) -> Outcome:
+    """Answers for ``refs`` (the CLI's ``--refs`` answers file) and/or the updated part written
+    to ``out`` with attributes carried."""
 
     def run() -> dict:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
-
-        # imported in the worker process that runs the job: the service's parent stays light
-        from brepmatch.methods import match
-        from brepmatch.transfer.refs import check_refs, resolve
+        from brepmatch.pipeline import MatchOptions, match_pair
+        from brepmatch.transfer.refs import answers_document, check_refs, resolve
         from brepmatch.transfer.write import write_transferred
 
-        a, b = load(original), load(updated)
+        a, b = load(original, limits=limits), load(updated, limits=limits)
+        for part, name in zip((a, b), names):
+            part.path = name or part.path
         if refs is not None:
-            check_refs(refs, a)
-        m = match(a, b, method)
+            check_refs(refs, a)  # a bad reference is refused before the matching work
+        m = match_pair(a, b, MatchOptions(method=method, limits=limits)).matches
         result: dict = {"method": method}
         if refs is not None:
-            result["answers"] = [x.to_json() for x in resolve(refs, a, b, m)]
+            result = answers_document(resolve(refs, a, b, m), a, b, m.method)
         if out:
             result["carried"] = write_transferred(a, b, m, out).carried
             result["size"] = os.path.getsize(out)

@@ -29,14 +29,14 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
-from typing import Literal, TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.registration import look_alikes
-from brepmatch.matching.result import Matches
+from brepmatch.matching.result import Matches, part_header
 from brepmatch.vocabulary import KINDS, Kind
 
 if TYPE_CHECKING:
@@ -203,3 +203,21 @@ def read_refs(path: str) -> list:
     if not isinstance(refs, list):
         raise BadInputError('expected a list of references, or {"refs": [...]}', path)
     return refs
+
+
+#: the answers file (``transfer --refs``, the service's ``/transfer``): its format and version
+REFS_FORMAT = "brepmatch.refs"
+REFS_VERSION = 1
+
+
+def answers_document(answers: list[Resolved], original: Part, updated: Part, method: str) -> dict[str, Any]:
+    """The answers file for ``answers``: the format and version, both parts' headers (as a
+    matches file has them), the method, and one entry per answer."""
+    return {
+        "format": REFS_FORMAT,
+        "version": REFS_VERSION,
+        "original": part_header(original),
+        "updated": part_header(updated),
+        "method": method,
+        "answers": [a.to_json() for a in answers],
+    }

@@ -13,6 +13,8 @@ import numpy as np
 
 UNMATCHED_UPDATED = "#e5322d"
 UNMATCHED_ORIGINAL = "#f2a900"
+#: what the warning colours are called in text that describes a picture (captions, legends)
+SPOKEN = {UNMATCHED_UPDATED: "red", UNMATCHED_ORIGINAL: "amber"}
 CLASS_NAMES = {
     "matched": "matched (same colour on both parts)",
     "unmatched_updated": "unmatched updated (new)",
