@@ -56,3 +56,30 @@ def test_huge_coordinate_is_refused(step_file, capsys):
     assert main(["inspect", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def _with_unset_names(step_file):
+    """A clean file as many exporters write it: ``$`` where a name or description is required."""
+    path = step_file(parts.box_with_holes())
+    text = path.read_text()
+    text, n = re.subn(r"PRODUCT_DEFINITION_SHAPE\('[^']*','[^']*',", "PRODUCT_DEFINITION_SHAPE('',$,", text)
+    text, m = re.subn(r"SHAPE_REPRESENTATION\('[^']*',", "SHAPE_REPRESENTATION($,", text)
+    assert n and m
+    path.write_text(text)
+    return path
+
+
+def test_an_unset_name_is_not_damage(step_file, capsys):
+    path = _with_unset_names(step_file)
+    assert load(path).warnings == []
+    assert main(["match", str(path), str(path), "--method", "exact", "--strict"]) == 0
+    assert "damaged" not in capsys.readouterr().err
+
+
+def test_the_warning_names_the_entities_that_failed(step_file):
+    path = step_file(parts.box_with_holes())
+    text, n = re.subn(r"(ADVANCED_FACE\('[^']*',\(#\d+\),#\d+),\.T\.\)", r"\1,.Q.)", path.read_text(), count=1)
+    assert n == 1  # a face's orientation flag garbled: the parser fails on that face
+    path.write_text(text)
+    note = next(w for w in load(path).warnings if "failures parsing" in w)
+    assert re.search(r"1 failures parsing the file and 0 turning it into a shape \(on #\d+ AdvancedFace\)", note), note

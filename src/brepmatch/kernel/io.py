@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from OCP.BinTools import BinTools
@@ -72,14 +73,44 @@ def check_step_complete(path: Path) -> None:
         raise KernelReadError("truncated STEP file (no END-ISO-10303-21 trailer)")
 
 
-def count_fails(checks) -> int:
-    """Failures in an ``Interface_CheckIterator``."""
-    n = 0
+#: a failure on a parameter that names or describes an entity, not its geometry: many
+#: exporters write ``$`` (unset) where the standard requires a string there
+_BENIGN_FAIL = re.compile(r"\((?:\w+\.)*(?:name|description|id)\) not a quoted String")
+
+
+@dataclass(frozen=True)
+class Fails:
+    """What a reader's checks counted: ``count`` failures that may touch geometry or topology,
+    ``benign`` ones on a name or description only (not damage), and ``where`` (up to three
+    ``#N TYPE`` of the entities the counted failures are on)."""
+
+    count: int = 0
+    benign: int = 0
+    where: tuple[str, ...] = ()
+
+    def __add__(self, other: Fails) -> Fails:
+        return Fails(self.count + other.count, self.benign + other.benign, (self.where + other.where)[:3])
+
+
+def read_fails(checks, model=None) -> Fails:
+    """The failures in an ``Interface_CheckIterator`` (entities named from ``model`` when given)."""
+    count = benign = 0
+    where: list[str] = []
     checks.Start()
     while checks.More():
-        n += checks.Value().NbFails()
+        check = checks.Value()
+        for i in range(1, check.NbFails() + 1):
+            text = check.CFail(i)
+            text = text if isinstance(text, str) else text.ToCString()
+            if _BENIGN_FAIL.search(text):
+                benign += 1
+                continue
+            count += 1
+            number = checks.Number()
+            if len(where) < 3 and model is not None and 0 < number <= model.NbEntities():
+                where.append(f"#{number} {model.Value(number).DynamicType().Name().partition('_')[2]}")
         checks.Next()
-    return n
+    return Fails(count, benign, tuple(where))
 
 
 def read_shape(path: str | os.PathLike[str], fmt: str) -> TopoDS_Shape:
@@ -98,7 +129,7 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
         check_step_complete(p)
         reader = STEPControl_Reader()
         check_step_read(reader.ReadFile(str(p)), reader)
-        parsed = count_fails(reader.WS().ModelCheckList(True))
+        parsed = read_fails(reader.WS().ModelCheckList(True), reader.WS().Model())
         reader.TransferRoots()
         return one_shape(reader), step_loss_notes(reader, parsed) + step_number_notes(p)
     if fmt == "iges":
@@ -106,9 +137,9 @@ def read_shape_noting(path: str | os.PathLike[str], fmt: str) -> tuple[TopoDS_Sh
         status = reader.ReadFile(str(p))
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise KernelReadError(f"not a readable IGES file ({status.name.removeprefix('IFSelect_')})")
-        parsed = count_fails(reader.WS().ModelCheckList(True))
+        parsed = read_fails(reader.WS().ModelCheckList(True), reader.WS().Model())
         reader.TransferRoots()
-        transferred = count_fails(reader.WS().TransferReader().LastCheckList())
+        transferred = read_fails(reader.WS().TransferReader().LastCheckList(), reader.WS().Model())
         return one_shape(reader), _loss_notes(parsed, transferred)
     if fmt == "brep":
         shape = TopoDS_Shape()
@@ -161,10 +192,10 @@ def check_step_read(status, reader) -> None:
         raise KernelReadError("STEP file has no shape to transfer")
 
 
-def step_loss_notes(reader, parsed: int) -> list[str]:
+def step_loss_notes(reader, parsed: Fails) -> list[str]:
     """The loss note for a STEP read: ``parsed`` failures (counted before the transfer) and the
     transfer's own."""
-    return _loss_notes(parsed, count_fails(reader.WS().TransferReader().LastCheckList()))
+    return _loss_notes(parsed, read_fails(reader.WS().TransferReader().LastCheckList(), reader.WS().Model()))
 
 
 def one_shape(reader) -> TopoDS_Shape:
@@ -174,12 +205,16 @@ def one_shape(reader) -> TopoDS_Shape:
     return shape
 
 
-def _loss_notes(parsed: int, transferred: int) -> list[str]:
-    if not parsed and not transferred:
+def _loss_notes(parsed: Fails, transferred: Fails) -> list[str]:
+    """One note when the checks counted failures that may touch geometry or topology (a ``$``
+    where a name is required is not one), naming the first entities they are on."""
+    if not parsed.count and not transferred.count:
         return []
+    where = (parsed + transferred).where
+    on = f" (on {', '.join(where)}{', ...' if parsed.count + transferred.count > len(where) else ''})" if where else ""
     return [
-        f"the reader counted {parsed} failures parsing the file and {transferred} turning it into a "
-        "shape: entities may be missing or wrong (the file is probably damaged)"
+        f"the reader counted {parsed.count} failures parsing the file and {transferred.count} turning it into a "
+        f"shape{on}: entities may be missing or wrong (the file is probably damaged)"
     ]
 
 

@@ -32,10 +32,10 @@ from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTo
 
 from brepmatch.kernel.io import (
     KernelReadError,
-    count_fails,
     check_step_complete,
     check_step_read,
     quiet_kernel,
+    read_fails,
     step_loss_notes,
     step_number_notes,
 )
@@ -108,7 +108,7 @@ def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shap
         mode(True)
     plain = reader.Reader()
     check_step_read(reader.ReadFile(str(path)), plain)
-    parsed = count_fails(plain.WS().ModelCheckList(True))
+    parsed = read_fails(plain.WS().ModelCheckList(True), plain.WS().Model())
     if not reader.Transfer(doc):
         raise KernelReadError("the STEP file's shapes could not be transferred")
     shape = _free_shape(doc)
