@@ -38,6 +38,14 @@ def table(d: dict, limit: int | None) -> str:
     lines.append("  surfaces: " + ", ".join(f"{k} {v}" for k, v in surf.most_common()))
     lines.append("  curves:   " + ", ".join(f"{k} {v}" for k, v in curv.most_common()))
     lines.append("  edges:    " + ", ".join(f"{k} {v}" for k, v in conv.most_common()))
+    bodies = d.get("bodies", [])
+    if len(bodies) > 1 or any(b["instance"] for b in bodies):
+        lines += ["", f"{'body':>6}  {'faces':>6} {'edges':>6} {'vertices':>8}  name (instance path)  at"]
+        for k, b in enumerate(bodies):
+            where = f"  ({'/'.join(b['instance'])})" if b["instance"] else ""
+            at = _fmt(b["placement"][3:12:4])  # the placement's translation
+            n = b["counts"]
+            lines.append(f"{k:>6}  {n['faces']:>6} {n['edges']:>6} {n['vertices']:>8}  {b['name']}{where}  {at}")
     sections = [
         (
             "faces",

@@ -15,6 +15,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
+
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Interface import Interface_Static
 from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
@@ -27,6 +29,7 @@ from OCP.TDocStd import TDocStd_Document
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID, TopAbs_VERTEX
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.collections import Sequence_TDF_Label
+from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
 
@@ -39,7 +42,9 @@ from brepmatch.kernel.io import (
     step_loss_notes,
     step_number_notes,
 )
+from brepmatch.kernel.assembly import BodyRecord, product_tree
 from brepmatch.kernel.ops import compound
+from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists
 
 Attributes = dict[str, list[dict]]
@@ -100,6 +105,14 @@ def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shap
     """Read a STEP file through XDE: (the shape, exactly as :func:`~brepmatch.kernel.io.read_shape`
     gives it, what the reader lost as in :func:`~brepmatch.kernel.io.read_shape_noting`, the
     attributes). Raises :class:`~brepmatch.kernel.io.KernelReadError` when it cannot be read."""
+    return read_step_assembly(path)[:3]
+
+
+def read_step_assembly(
+    path: str | os.PathLike[str],
+) -> tuple[TopoDS_Shape, list[str], Attributes, list[BodyRecord]]:
+    """:func:`read_step_with_attributes` and the file's bodies, one per solid, from its product
+    tree (:func:`~brepmatch.kernel.assembly.product_tree`)."""
     check_step_complete(Path(path))
     _init()
     doc = _document()
@@ -112,7 +125,8 @@ def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shap
     if not reader.Transfer(doc):
         raise KernelReadError("the STEP file's shapes could not be transferred")
     shape = _free_shape(doc)
-    return shape, step_loss_notes(plain, parsed) + step_number_notes(path), _attributes_of(doc, shape)
+    notes = step_loss_notes(plain, parsed) + step_number_notes(path)
+    return shape, notes, _attributes_of(doc, shape), product_tree(doc, shape)
 
 
 def _free_shape(doc) -> TopoDS_Shape:
@@ -212,4 +226,47 @@ def write_step_with_attributes(shape: TopoDS_Shape, attrs: Attributes, path: str
         raise OSError(f"could not write STEP file {path}")
 
 
-__all__ = ["ATTRIBUTE_KINDS", "Attributes", "read_step_with_attributes", "write_step_with_attributes"]
+def write_step_assembly(
+    name: str,
+    parts: list[tuple[str, TopoDS_Shape]],
+    instances: list[tuple[int, str, np.ndarray]],
+    path: str | os.PathLike[str],
+) -> None:
+    """Write an AP214 STEP assembly (mm) named ``name``: each part ``(product name, shape)``
+    once, and each instance ``(part index, instance name, placement)`` as a component placed by
+    its 4×4 rigid motion (row-major, mm). Raises OSError on failure."""
+    _init()
+    quiet_kernel()
+    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    doc = _document()
+    shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+    root = shapes.NewShape()
+    TDataStd_Name.Set_s(root, TCollection_ExtendedString(name))
+    labels = []
+    for product, shape in parts:
+        label = shapes.AddShape(shape, False)
+        TDataStd_Name.Set_s(label, TCollection_ExtendedString(product))
+        labels.append(label)
+    for k, instance, matrix in instances:
+        component = shapes.AddComponent(root, labels[k], TopLoc_Location(rigid_trsf(matrix)))
+        if component.IsNull():
+            raise OSError(f"could not add instance {instance!r} for {path}")
+        TDataStd_Name.Set_s(component, TCollection_ExtendedString(instance))
+    shapes.UpdateAssemblies()
+    writer = STEPCAFControl_Writer()
+    writer.SetNameMode(True)
+    if not writer.Transfer(doc, STEPControl_AsIs):
+        raise OSError(f"could not translate the assembly for {path}")
+    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"could not write STEP file {path}")
+
+
+__all__ = [
+    "ATTRIBUTE_KINDS",
+    "Attributes",
+    "read_step_assembly",
+    "read_step_with_attributes",
+    "write_step_assembly",
+    "write_step_with_attributes",
+]

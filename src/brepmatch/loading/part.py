@@ -18,6 +18,7 @@ from brepmatch.features.compute import Features, compute, moved_features, plan
 from brepmatch.kernel import sampling
 from brepmatch.kernel import geometry as kg
 from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract
+from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
 from brepmatch.loading.reader import read
 from brepmatch.kernel.placement import moved_index
@@ -51,6 +52,9 @@ class Part:
     timings: dict[str, float] = field(default_factory=dict)
     #: per entity type, one dict of file attributes per entity (XT ``BTI/ExportId`` ...), or None
     attributes: dict[str, list[dict[str, Any]]] | None = None
+    #: the bodies: one per solid (named and placed by the file's product tree where it has one),
+    #: and one for faces outside every solid (:mod:`brepmatch.loading.bodies`)
+    bodies: list[Body] = field(default_factory=list)
 
     @property
     def solids(self) -> int:
@@ -96,6 +100,7 @@ class Part:
             "format": self.fmt,
             "warnings": self.warnings,
             "counts": self.counts(),
+            "bodies": [b.describe() for b in self.bodies],
             "faces": faces,
             "edges": edges,
             "vertices": vertices,
@@ -225,9 +230,11 @@ def from_shape(
     fmt: str = "shape",
     warnings: list[str] | None = None,
     derived: tuple[Any, ...] | None = None,
+    records: list[Record] | None = None,
 ) -> Part:
     """Build a :class:`Part` from a kernel shape already in memory (tests, the generator).
-    ``derived``: its graph and features already computed (by :func:`load`'s reading child)."""
+    ``derived``: its graph and features already computed (by :func:`load`'s reading child);
+    ``records``: its bodies as the reader named and placed them (default: one per solid)."""
     t0 = time.perf_counter()
     if derived is None:
         index, graph, feats = _analysed(shape, path)
@@ -245,6 +252,7 @@ def from_shape(
         features=feats,
         warnings=list(warnings or []),
         timings=timings,
+        bodies=bodies_of(graph, records if records is not None else solid_records(index.solids)),
     )
     if index.solids == 0:
         part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
@@ -283,7 +291,13 @@ def load(
         raise BadInputError(res.derived[1], str(path))
     t1 = time.perf_counter()
     part = from_shape(
-        res.shape, path=str(path), sha256=sha256_of(path), fmt=res.fmt, warnings=res.warnings, derived=res.derived[1:]
+        res.shape,
+        path=str(path),
+        sha256=sha256_of(path),
+        fmt=res.fmt,
+        warnings=res.warnings,
+        derived=res.derived[1:],
+        records=list(res.bodies) or None,
     )
     part.attributes = res.attributes
     part.timings = {"read": t1 - t0, **part.timings}
@@ -309,6 +323,7 @@ def placed(part: Part, matrix: np.ndarray) -> Part:
         warnings=list(part.warnings),
         timings={"placed": time.perf_counter() - t0},
         attributes=part.attributes,
+        bodies=[replace(b, placement=np.asarray(matrix, dtype=float) @ b.placement) for b in part.bodies],
     )
 
 

@@ -13,12 +13,15 @@ import shutil
 import signal
 import tempfile
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 from pathlib import Path
 
 from brepmatch.child import call_in_child
 from brepmatch.errors import BadInputError
 from brepmatch.settings import DEFAULT_MAX_FILE_MB, DEFAULT_READ_TIMEOUT_S
+
+if TYPE_CHECKING:
+    from brepmatch.kernel.assembly import BodyRecord
 
 
 EXTENSIONS = {
@@ -46,6 +49,8 @@ class ReadResult:
     attributes: dict[str, list[dict[str, Any]]] | None = None
     #: what ``then`` returned for the shape, computed in the reading child (None without it)
     derived: Any = None
+    #: the file's bodies, one per solid in the shape's solid order (product tree and placements)
+    bodies: list[BodyRecord] = field(default_factory=list)
 
 
 def _size(n_bytes: float) -> str:
@@ -100,13 +105,18 @@ def _read_xt(path: str) -> tuple[object, dict[str, Any], list[str]]:
             got = read_xt(fh.read())
     except XtReadError as exc:
         raise KernelReadError(f"XT: {exc}") from None
-    return got.shape, got.attributes, got.notes
-
-
-def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[str]]:
-    """(shape, attributes or None, notes) in this process: STEP through XDE (names, colours and
-    layers), XT through our reader (its attributes), the rest through the plain readers."""
     # the kernel loads only for a file that passed the checks above
+    from brepmatch.kernel.assembly import plain_bodies
+
+    return got.shape, got.attributes, got.notes, plain_bodies(got.shape, got.placements)
+
+
+def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[str], list[BodyRecord]]:
+    """(shape, attributes or None, notes, bodies) in this process: STEP through XDE (names,
+    colours, layers and the product tree), XT through our reader (its attributes and instance
+    placements), the rest through the plain readers (one body per solid)."""
+    # the kernel loads only for a file that passed the checks above
+    from brepmatch.kernel.assembly import plain_bodies
     from brepmatch.kernel.io import quiet_kernel, read_shape_noting
 
     quiet_kernel()
@@ -114,12 +124,12 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[
         return _read_xt(path)
     if fmt == "step":
         # the kernel loads only for a file that passed the checks above
-        from brepmatch.kernel.xde import read_step_with_attributes
+        from brepmatch.kernel.xde import read_step_assembly
 
-        shape, notes, attrs = read_step_with_attributes(path)
-        return shape, attrs, notes
+        shape, notes, attrs, bodies = read_step_assembly(path)
+        return shape, attrs, notes, bodies
     shape, notes = read_shape_noting(path, fmt)
-    return shape, None, notes
+    return shape, None, notes, plain_bodies(shape)
 
 
 def _child(path: str, fmt: str, out: str, then: Callable[[object], object] | None = None) -> tuple[Any, ...]:
@@ -127,10 +137,10 @@ def _child(path: str, fmt: str, out: str, then: Callable[[object], object] | Non
     from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
-        shape, attrs, notes = _read_any(path, fmt)
+        shape, attrs, notes, bodies = _read_any(path, fmt)
         write_bin(shape, out)
         derived = then(shape) if then is not None else None  # a crash here is the child's too
-        return ("ok", "", attrs, notes, derived)
+        return ("ok", "", attrs, notes, bodies, derived)
     except KernelReadError as exc:
         return ("bad", str(exc))
     except Exception as exc:  # noqa: BLE001 - report anything, the parent decides
@@ -160,8 +170,8 @@ def read(
     name = str(path)
     if not isolate:
         try:
-            shape, attrs, notes = _read_any(str(p), fmt)
-            return ReadResult(shape, fmt, notes, attrs, then(shape) if then is not None else None)
+            shape, attrs, notes, bodies = _read_any(str(p), fmt)
+            return ReadResult(shape, fmt, notes, attrs, then(shape) if then is not None else None, bodies)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 
@@ -181,11 +191,11 @@ def read(
         status, text, *extra = res.value
         if status != "ok":
             raise BadInputError(text, name)
-        attrs, notes, derived = extra
+        attrs, notes, bodies, derived = extra
         try:
             shape = read_shape(out, "bin")
         except KernelReadError as exc:
             raise BadInputError(f"could not take the shape over from the reader ({exc})", name) from None
-        return ReadResult(shape, fmt, list(notes), attrs, derived)
+        return ReadResult(shape, fmt, list(notes), attrs, derived, bodies)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -33,6 +33,8 @@ class XtRead:
     #: XT node index of each entity (None where the kernel added it: seams, ring vertices;
     #: the pieces of an XT edge that a repair split all carry its node)
     nodes: dict[str, list[int | None]] = field(default_factory=dict)
+    #: where each solid was placed by the file's instances (4×4, mm; None: one body, unmoved)
+    placements: list[np.ndarray] | None = None
 
 
 def _match_by_edges(xb: Any, col: list[Any], faces: list[Any], edges: list[Any], edge_nodes: list[Any]) -> None:
@@ -144,7 +146,7 @@ def _assembled(pieces: list[tuple[XtRead, np.ndarray]]) -> XtRead:
     moved_n = sum(not np.allclose(m, np.eye(4)) for _, m in pieces)
     notes = [f"{len(pieces)} bodies read as one part, one solid each ({moved_n} placed by instance transforms)"]
     notes += [f"body {i + 1}: {n}" for i, (r, _) in enumerate(pieces) for n in r.notes]
-    return XtRead(shape, attrs, counts, notes, nodes)
+    return XtRead(shape, attrs, counts, notes, nodes, [np.asarray(m, dtype=float) for _, m in pieces])
 
 
 def read_xt(data: bytes | str) -> XtRead:

@@ -1,0 +1,98 @@
+"""A part's bodies: one per solid, named and placed by the file's product tree where it has one,
+holding disjoint entities that cover the part, in the whole part's index order."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import parts
+from brepmatch.cli.main import main
+from brepmatch.kernel.xde import write_step_assembly
+from brepmatch.loading.part import from_shape, load, placed
+from brepmatch.vocabulary import KINDS
+
+
+def _moved(x: float, y: float = 0.0, z: float = 0.0, turn: float = 0.0) -> np.ndarray:
+    c, s = np.cos(turn), np.sin(turn)
+    return np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, z], [0, 0, 0, 1.0]])
+
+
+def _cover(part) -> None:
+    """Every entity in exactly one body."""
+    for kind in KINDS:
+        held = np.concatenate([b.of(kind) for b in part.bodies])
+        assert sorted(held.tolist()) == list(range(part.counts()[kind])), kind
+
+
+def test_one_body_per_solid_without_a_product_tree():
+    part = from_shape(parts.multi_solid())
+    assert [b.name for b in part.bodies] == ["solid 1", "solid 2", "solid 3"]
+    assert [len(b.faces) for b in part.bodies] == [6, 6, 3]
+    assert all(b.instance == () and np.allclose(b.placement, np.eye(4)) for b in part.bodies)
+    _cover(part)
+
+
+def test_a_single_solid_is_one_body():
+    part = from_shape(parts.box_with_holes())
+    assert len(part.bodies) == 1 and part.bodies[0].solid == 0
+    _cover(part)
+
+
+def test_a_sheet_is_a_body_of_its_own():
+    part = from_shape(parts.single_face_sheet())
+    assert [(b.name, b.solid) for b in part.bodies] == [("sheet", -1)]
+    _cover(part)
+
+
+@pytest.fixture(scope="module")
+def assembly(tmp_path_factory):
+    """Two instances of one bracket and one of a pin, each placed: a STEP assembly."""
+    path = tmp_path_factory.mktemp("asm") / "asm.step"
+    places = [_moved(0, 0, 0), _moved(100, 0, 0, np.pi / 2), _moved(0, 50, 10)]
+    write_step_assembly(
+        "Rig",
+        [("Bracket", parts.box_with_holes()), ("Pin", parts.cylinder())],
+        [(0, "left bracket", places[0]), (0, "right bracket", places[1]), (1, "pin", places[2])],
+        path,
+    )
+    return path, places
+
+
+def test_the_product_tree_names_and_places_every_body(assembly):
+    path, places = assembly
+    part = load(path)
+    assert part.warnings == []
+    got = {b.instance: b for b in part.bodies}
+    assert set(got) == {("Rig", "left bracket"), ("Rig", "right bracket"), ("Rig", "pin")}
+    for (name, instance), at in zip(
+        [("Bracket", "left bracket"), ("Bracket", "right bracket"), ("Pin", "pin")], places
+    ):
+        body = got[("Rig", instance)]
+        assert body.name == name and body.label == f"Rig/{instance}"
+        assert np.allclose(body.placement, at, atol=1e-9)
+    _cover(part)
+    # the two brackets hold the same geometry, moved: same counts, centroids a placement apart
+    left, right = got[("Rig", "left bracket")], got[("Rig", "right bracket")]
+    assert [len(left.of(k)) for k in KINDS] == [len(right.of(k)) for k in KINDS]
+
+
+def test_moving_a_part_moves_its_bodies(assembly):
+    path, _ = assembly
+    part = load(path)
+    turn = _moved(5, 6, 7, 0.3)
+    for before, after in zip(part.bodies, placed(part, turn).bodies):
+        assert np.allclose(after.placement, turn @ before.placement)
+        assert all(np.array_equal(before.of(k), after.of(k)) for k in KINDS)
+
+
+def test_inspect_lists_the_bodies(assembly, capsys):
+    path, _ = assembly
+    assert main(["inspect", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "Bracket  (Rig/left bracket)" in out and "Pin  (Rig/pin)" in out
+    assert main(["inspect", str(path), "--json"]) == 0
+    import json
+
+    bodies = json.loads(capsys.readouterr().out)["bodies"]
+    assert [b["instance"] for b in bodies] == [["Rig", "left bracket"], ["Rig", "right bracket"], ["Rig", "pin"]]
