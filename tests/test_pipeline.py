@@ -93,11 +93,13 @@ def test_the_same_file_twice_is_said(pair, capsys):
     assert capsys.readouterr().err == ""
 
 
-def test_several_solids_are_said_until_bodies_are_matched_apart():
-    many, one = from_shape(multi_solid(), path="many"), from_shape(box(), path="one")
-    got = match_pair(many, one, MatchOptions(method="exact"))
-    assert got.warnings == ["many holds 3 solids: they are matched as one part"]
-    assert match_pair(one, from_shape(box(), path="two"), MatchOptions(method="exact")).warnings == []
+def test_several_solids_are_matched_body_by_body(tmp_path):
+    many = from_shape(multi_solid(), path="many")
+    got = match_pair(many, from_shape(multi_solid(), path="again"), MatchOptions(method="exact"))
+    assert got.warnings == []
+    assert [row["change"] for row in got.document["bodies"]] == ["unchanged"] * 3
+    assert {entry["body"] for entry in got.document["faces"]} == {0, 1, 2}
+    assert match_pair(from_shape(box(), path="one"), from_shape(box(), path="two")).document["version"] == 3
 
 
 def test_a_given_matches_file_is_used_instead_of_matching(pair, tmp_path):

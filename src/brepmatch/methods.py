@@ -9,17 +9,23 @@ of its methods), so neither of them imports the other's callers.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Callable, Protocol
 
+import numpy as np
+
 from brepmatch.errors import BadInputError
+from brepmatch.loading.part import BodyView, body_part
 from brepmatch.matching.alignment import Alignment
+from brepmatch.matching.bodies import BodyPair, pair_bodies
 from brepmatch.matching.changes import with_changes
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
-from brepmatch.matching.result import Matches
+from brepmatch.matching.registration import register as registered
+from brepmatch.matching.result import Match, Matches
 from brepmatch.matching.seeds import merge_seeds, seeded_base, settled, with_translated
-from brepmatch.vocabulary import DEFAULT_METHOD
+from brepmatch.vocabulary import DEFAULT_METHOD, KINDS, BodyChange
 
 if TYPE_CHECKING:
     from brepmatch.inference.network import Network
@@ -149,17 +155,123 @@ def match(
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
     split by an edit are then added as ``also``, merged ones as ``merged``
     (:mod:`brepmatch.matching.pieces`), and each match says how it changed
-    (:mod:`brepmatch.matching.changes`). Indices refer to the parts as loaded. ``matcher``
-    runs instead of the registry's ``method`` (recorded under that name: an evaluation
-    ablation)."""
+    (:mod:`brepmatch.matching.changes`). A part of several bodies is matched body by body: the
+    bodies are paired first (:func:`~brepmatch.matching.bodies.pair_bodies`), then each pair's
+    entities, under that pair's own motion when ``align`` is True. Indices refer to the parts as
+    loaded; ``Matches.bodies`` holds the body correspondence. ``matcher`` runs instead of the
+    registry's ``method`` (recorded under that name: an evaluation ablation)."""
     fn = matcher or METHODS.get(method)
     if fn is None:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
+    if len(original.bodies) > 1 or len(updated.bodies) > 1:
+        result = _by_body(original, updated, fn, seeds, threshold, delta, align)
+    else:
+        result = _one_body(original, updated, fn, seeds, threshold, delta, align)
+        result.bodies = [_settled_pair(0, 0, result, original.counts(), updated.counts())]
+    result.method = method
+    result.check_one_to_one()
+    return result
+
+
+def _one_body(
+    original: Part,
+    updated: Part,
+    fn: Callable[..., Matches],
+    seeds: Matches | None,
+    threshold: float | None,
+    delta: float | None,
+    align: bool | Alignment,
+) -> Matches:
+    """The entity matching of one pair of single bodies (see :func:`match`)."""
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
     result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta), delta)
     result = with_changes(original, updated, result, alignment, delta)
-    result.method = method
     result.alignment = alignment
-    result.check_one_to_one()
     return result
+
+
+def _settled_pair(i: int, j: int, found: Matches, counts_a: dict[str, int], counts_b: dict[str, int]) -> BodyPair:
+    """The row of a body pair once its entities are matched: ``unchanged`` or ``moved`` when
+    every entity of both is matched and none modified, else ``modified``."""
+    whole = all(not found.unmatched(k, "original", counts_a[k]) for k in KINDS) and all(
+        not found.unmatched(k, "updated", counts_b[k]) for k in KINDS
+    )
+    changes = {m.change for k in KINDS for m in found.of(k)}
+    moved = found.alignment is not None and found.alignment.applied
+    if not whole or "modified" in changes:
+        change: BodyChange = "modified"
+    else:
+        change = "moved" if moved or "moved" in changes else "unchanged"
+    transform = found.alignment.matrix if moved and found.alignment is not None else np.eye(4)
+    return BodyPair(i, j, change, transform=transform)
+
+
+def _within(seeds: Matches | None, a: BodyView, b: BodyView) -> Matches | None:
+    """The seeds that fall inside one body pair, in the body parts' indices."""
+    if seeds is None:
+        return None
+    out = Matches(method=seeds.method)
+    for kind in KINDS:
+        ia = {int(w): n for n, w in enumerate(a.of(kind))}
+        ib = {int(w): n for n, w in enumerate(b.of(kind))}
+        setattr(
+            out,
+            kind,
+            [
+                Match(ia[m.original], ib[m.updated], m.score, m.source)
+                for m in seeds.of(kind)
+                if m.original in ia and m.updated in ib
+            ],
+        )
+    return out
+
+
+def _lifted(found: Matches, a: BodyView, b: BodyView) -> dict[str, list[Match]]:
+    """A body pair's matches in the whole parts' indices."""
+    out = {}
+    for kind in KINDS:
+        oa, ob = a.of(kind), b.of(kind)
+        out[kind] = [
+            replace(
+                m,
+                original=int(oa[m.original]),
+                updated=int(ob[m.updated]),
+                also=tuple(int(ob[x]) for x in m.also),
+                merged=tuple(int(oa[x]) for x in m.merged),
+            )
+            for m in found.of(kind)
+        ]
+    return out
+
+
+def _by_body(
+    original: Part,
+    updated: Part,
+    fn: Callable[..., Matches],
+    seeds: Matches | None,
+    threshold: float | None,
+    delta: float | None,
+    align: bool | Alignment,
+) -> Matches:
+    """Match two parts of several bodies body by body (see :func:`match`)."""
+    if isinstance(align, Alignment):
+        whole = align
+    else:
+        whole = registered(original, updated) if align else Alignment.identity("off")
+    rows = pair_bodies(original, updated, whole.matrix if whole.applied else None)
+    out = Matches(alignment=whole)
+    settled: list[BodyPair] = []
+    for row in rows:
+        if row.original is None or row.updated is None:
+            settled.append(row)
+            continue
+        a, b = body_part(original, row.original), body_part(updated, row.updated)
+        found = _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, align)
+        for kind, ms in _lifted(found, a, b).items():
+            getattr(out, kind).extend(ms)
+        settled.append(_settled_pair(row.original, row.updated, found, a.part.counts(), b.part.counts()))
+        if out.threshold is None:
+            out.threshold = found.threshold
+    out.bodies = settled
+    return out

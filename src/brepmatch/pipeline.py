@@ -80,15 +80,11 @@ def _part(given: PathLike | Part, limits: ReadLimits) -> Part:
 
 def pair_warnings(original: Part, updated: Part) -> list[str]:
     """What the user should know about a pair before trusting its matches: the same file given
-    twice; a file of several solids, which is matched as one part."""
-    out = []
+    twice."""
     same_bytes = original.sha256 and original.sha256 == updated.sha256
     if same_bytes or (original.path == updated.path and original.path != "<shape>"):
-        out.append(f"{original.path} and {updated.path} are the same file: every entity matches itself")
-    for part in (original, updated):
-        if part.solids > 1:
-            out.append(f"{part.path} holds {part.solids} solids: they are matched as one part")
-    return out
+        return [f"{original.path} and {updated.path} are the same file: every entity matches itself"]
+    return []
 
 
 def match_pair(

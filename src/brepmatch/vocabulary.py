@@ -18,6 +18,12 @@ KINDS: tuple[Kind, ...] = get_args(Kind)
 Change = Literal["unchanged", "moved", "modified"]
 CHANGES: tuple[Change, ...] = get_args(Change)
 
+#: what happened to a body (:mod:`brepmatch.matching.bodies`): ``unchanged`` and ``moved`` as an
+#: entity (every entity of both matched, none modified), ``modified`` (paired, something in it
+#: changed), ``added`` / ``removed`` (no partner), ``ambiguous`` (several look alike: not guessed)
+BodyChange = Literal["unchanged", "moved", "modified", "added", "removed", "ambiguous"]
+BODY_CHANGES: tuple[BodyChange, ...] = get_args(BodyChange)
+
 #: the recipes ``generate`` makes datasets by (which edits a variation applies); "kind" is the
 #: entity type only
 DatasetRecipe = Literal["complete", "geometric", "constructive", "direct", "across", "grow", "flush"]

@@ -131,6 +131,22 @@ def _batch(args) -> int:
     return 2 if failed else 0
 
 
+def body_lines(got: PairResult) -> list[str]:
+    """One line per body pair: its change, the bodies' labels and its matched faces."""
+    out = [f"bodies   {len(got.matches.bodies)} rows"]
+    for row in got.document["bodies"]:
+        a, b = row["original"], row["updated"]
+        name = lambda side: "/".join(side["instance"]) or side["name"] if side else "-"  # noqa: E731
+        faces = row["summary"]["faces"]
+        what = f"{row['change']:<10} {name(a)} -> {name(b)}"
+        if a and b:
+            what += f"  faces {faces['matched']}/{faces['updated']} matched"
+        elif row["change"] == "ambiguous":
+            what += f"  (candidates {', '.join(str(c) for c in row['candidates'])})"
+        out.append("  " + what)
+    return out
+
+
 def report(args, got: PairResult, out) -> None:
     """The warnings (stderr) and the summary (``out``) of one match."""
     if args.quiet:
@@ -148,6 +164,8 @@ def report(args, got: PairResult, out) -> None:
     if result.alignment is not None and not warn:
         lines.append("  " + result.alignment.describe())
     lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
+    if len(result.bodies) > 1:
+        lines += ["  " + line for line in body_lines(got)]
     wrote = f"; wrote {got.written}" if got.written is not None else ""
     lines.append(f"  read {got.read_s:.2f} s, match {got.match_s:.2f} s{wrote}")
     out.write("\n".join(lines) + "\n")

@@ -42,7 +42,7 @@ from brepmatch.kernel.io import (
     step_loss_notes,
     step_number_notes,
 )
-from brepmatch.kernel.assembly import BodyRecord, product_tree
+from brepmatch.kernel.assembly import BodyRecord, product_tree, solids_of
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists
@@ -70,11 +70,6 @@ def _init() -> None:
 
 def _document() -> TDocStd_Document:
     return TDocStd_Document(TCollection_ExtendedString("BinXCAF"))
-
-
-def solids_of(shape: TopoDS_Shape) -> list:
-    m = _map(shape, TopAbs_SOLID)
-    return [m.FindKey(i) for i in range(1, m.Extent() + 1)]
 
 
 def _entities(shape: TopoDS_Shape) -> dict[str, list]:

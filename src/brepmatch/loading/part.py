@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import hashlib
 import os
@@ -17,10 +17,12 @@ from brepmatch.features import layout
 from brepmatch.features.compute import Features, compute, moved_features, plan
 from brepmatch.kernel import sampling
 from brepmatch.kernel import geometry as kg
-from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract
+from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract, positions_in
 from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
 from brepmatch.loading.reader import read
+from brepmatch.kernel.assembly import solids_of
+from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import moved_index
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 
@@ -55,6 +57,8 @@ class Part:
     #: the bodies: one per solid (named and placed by the file's product tree where it has one),
     #: and one for faces outside every solid (:mod:`brepmatch.loading.bodies`)
     bodies: list[Body] = field(default_factory=list)
+    #: bodies as parts of their own, made when first asked for (:func:`body_part`)
+    body_parts: dict[int, BodyView] = field(default_factory=dict, repr=False)
 
     @property
     def solids(self) -> int:
@@ -331,3 +335,54 @@ def example_pair() -> tuple[Path, Path]:
     """Paths of the bundled example pair (a bracket before and after an edit)."""
     here = Path(__file__).resolve().parent.parent / "examples"
     return here / "bracket_v1.step", here / "bracket_v2.step"
+
+
+class BodyView(NamedTuple):
+    """One body of a part as a part of its own (:func:`body_part`): ``part``, and per entity
+    type the index in the whole part of each of its entities (``faces[i]``: whole-part index
+    of the body part's face ``i``)."""
+
+    part: Part
+    faces: np.ndarray
+    edges: np.ndarray
+    vertices: np.ndarray
+
+    def of(self, kind: str) -> np.ndarray:
+        """The whole-part indices of one entity type."""
+        return {"faces": self.faces, "edges": self.edges, "vertices": self.vertices}[kind]
+
+
+def body_part(part: Part, k: int) -> BodyView:
+    """Body ``k`` of ``part`` (its solid, or its sheet faces) as a part of its own, for matching
+    body by body, with where each of its entities sits in ``part``. Path, hash and format kept;
+    the body's placement and name kept as its one body. Cached on ``part``."""
+    if k in part.body_parts:
+        return part.body_parts[k]
+    body = part.bodies[k]
+    if body.solid >= 0:
+        shape = solids_of(part.index.shape)[body.solid]
+    else:
+        shape = compound(*(part.index.faces[i] for i in body.faces))
+    record: Record = (body.name, body.instance, body.placement, 0)
+    sub = from_shape(
+        shape, path=part.path, sha256=part.sha256, fmt=part.fmt, records=[record] if body.solid >= 0 else []
+    )
+    sub.bodies = [replace(b, name=body.name, instance=body.instance, placement=body.placement) for b in sub.bodies]
+    maps = []
+    for kind, whole, mine in (
+        ("faces", part.index.faces, sub.index.faces),
+        ("edges", part.index.edges, sub.index.edges),
+        ("vertices", part.index.vertices, sub.index.vertices),
+    ):
+        at = np.asarray(positions_in(whole)(mine), dtype=np.int64)
+        if len(at) != len(mine):
+            raise BadInputError(
+                f"body {body.label}: {len(mine) - len(at)} of its {kind} are not in the part", part.path
+            )
+        maps.append(at)
+    if part.attributes:
+        kinds = ("faces", "edges", "vertices")
+        sub.attributes = {k: [part.attributes[k][i] for i in at] for k, at in zip(kinds, maps) if k in part.attributes}
+    view = BodyView(sub, *maps)
+    part.body_parts[k] = view
+    return view

@@ -1,7 +1,8 @@
 """Matches between two parts, and the matches file (read, validate, write atomically).
 
 The file format is versioned (``docs/formats.md``; JSON Schema ``matches.schema.json`` beside this
-module). Version 2 is written; version 1 files (and hand-written seeds) are still read.
+module). Version 3 is written (version 2 and a ``bodies`` section); versions 1 and 2 (and
+hand-written seeds) are still read.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
+from brepmatch.matching.bodies import BodyPair
 from brepmatch.vocabulary import CHANGES, KINDS, Change, Kind
 from brepmatch.matching.alignment import from_json as alignment_from_json
 
@@ -27,7 +29,7 @@ if TYPE_CHECKING:
 Counts = tuple[dict[str, int], dict[str, int]]
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
-VERSION = 2
+VERSION = 3
 #: truth files (datasets) keep the version-1 form: the lists and headers, no summary
 TRUTH_VERSION = 1
 SCHEMA_PATH = Path(__file__).with_name("matches.schema.json")
@@ -62,6 +64,8 @@ class Matches:
     threshold: float | None = None
     #: the motion put on the original before matching (None: not registered)
     alignment: Alignment | None = None
+    #: the body correspondence the entities were matched within (one row per body)
+    bodies: list[BodyPair] = field(default_factory=list)
 
     def of(self, kind: str) -> list[Match]:
         return getattr(self, kind)
@@ -99,7 +103,7 @@ class Matches:
 
     def sorted(self) -> "Matches":
         """A copy with each list sorted by updated index (the order files are written in)."""
-        out = Matches(method=self.method, threshold=self.threshold, alignment=self.alignment)
+        out = Matches(method=self.method, threshold=self.threshold, alignment=self.alignment, bodies=list(self.bodies))
         for kind in KINDS:
             setattr(out, kind, sorted(self.of(kind), key=lambda m: (m.updated, m.original)))
         return out
@@ -190,7 +194,54 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
         out[kind] = [_entry(x) for x in m.of(kind)]
     out["added"] = {k: m.unmatched(k, "updated", cu[k]) for k in KINDS}
     out["removed"] = {k: m.unmatched(k, "original", co[k]) for k in KINDS}
+    out["bodies"] = [_body_entry(row, original, updated, m) for row in m.bodies]
+    if len(m.bodies) > 1:  # several bodies: each match says which row of ``bodies`` it is in
+        row_of = {row.original: k for k, row in enumerate(m.bodies) if row.original is not None}
+        for kind in KINDS:
+            body_of = _body_index(original, kind)
+            for entry in out[kind]:
+                entry["body"] = row_of[int(body_of[entry["original"]])]
     return out
+
+
+def _body_index(part: Part, kind: Kind) -> np.ndarray:
+    """For each entity of ``kind``, the index of the body that holds it."""
+    at = np.full(part.counts()[kind], -1, dtype=np.int64)
+    for k, body in enumerate(part.bodies):
+        at[body.of(kind)] = k
+    return at
+
+
+def _body_side(part: Part, k: int | None) -> dict[str, Any] | None:
+    if k is None:
+        return None
+    b = part.bodies[k]
+    return {"index": k, "name": b.name, "instance": list(b.instance)}
+
+
+def _body_entry(row: BodyPair, original: Part, updated: Part, m: Matches) -> dict[str, Any]:
+    """One row of the ``bodies`` section: both sides, the change, the motion between them, the
+    candidates of an ambiguous body, and per entity type the matches inside the pair."""
+    entry: dict[str, Any] = {
+        "original": _body_side(original, row.original),
+        "updated": _body_side(updated, row.updated),
+        "change": row.change,
+    }
+    if row.transform is not None:
+        entry["transform"] = [[round(float(x), 12) for x in r] for r in row.transform]
+    if row.change == "ambiguous":
+        entry["candidates"] = list(row.candidates)
+    counts: dict[str, dict[str, int]] = {}
+    for kind in KINDS:
+        mine = set(original.bodies[row.original].of(kind).tolist()) if row.original is not None else set()
+        theirs = updated.bodies[row.updated].of(kind) if row.updated is not None else np.zeros(0, dtype=np.int64)
+        counts[kind] = {
+            "matched": sum(x.original in mine for x in m.of(kind)),
+            "original": len(mine),
+            "updated": int(len(theirs)),
+        }
+    entry["summary"] = counts
+    return entry
 
 
 def validate(data: dict[str, Any]) -> None:

@@ -1,0 +1,194 @@
+"""Which body of the updated part each body of the original became, before any entity is matched.
+
+Bodies are compared by frame-free shape descriptors (entity counts, area, the surface types'
+areas, the principal second moments of the face centroids weighted by area) and by where they
+lie once the whole file's motion is put on the original (:func:`pair_bodies`):
+
+1. bodies whose descriptors agree (``SAME_RTOL``) are the *same shape*; among them, those that
+   lie where the other does are paired first, nearest first: instances of one part swapped in
+   place stay paired by placement;
+2. a same-shape group left with one original and one updated body is a pair (the body moved);
+   left with more on either side, its bodies are ``ambiguous`` (listed with their candidates),
+   never guessed;
+3. the other bodies pair by descriptor distance and placement, best first, while the distance
+   is under ``MODIFIED_MAX`` and the next candidate of either is clearly worse; a body whose two
+   best are alike is ``ambiguous``;
+4. the rest are ``removed`` (original) or ``added`` (updated).
+
+Names are a hint only: between two otherwise equal candidates, the one with the same name wins.
+Pure numpy over the parts' features.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.vocabulary import BodyChange
+
+if TYPE_CHECKING:
+    from brepmatch.loading.bodies import Body
+    from brepmatch.loading.part import Part
+
+#: descriptors this close (relative) are one shape
+SAME_RTOL = 1e-4
+#: a centroid this close (of the part's size) after the whole file's motion lies in place
+IN_PLACE = 1e-4
+#: bodies further apart than this in descriptor distance are not partners
+MODIFIED_MAX = 0.35
+#: a partner is clear when the next candidate's cost is at least this much higher
+CLEAR_MARGIN = 0.05
+#: surface type codes (:data:`brepmatch.kernel.geometry.SURFACE_TYPES` has fewer)
+SURFACE_CODES = 32
+#: the weight of placement (centroid distance over the part's size) against shape
+PLACE_WEIGHT = 0.5
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A body's frame-free descriptors and its area-weighted centroid (mm)."""
+
+    counts: np.ndarray  # (3,) faces, edges, vertices
+    area: float  # mm²
+    by_type: np.ndarray  # (surface types,) share of the area on each surface type
+    moments: np.ndarray  # (3,) sqrt of the principal second moments, ascending (mm)
+    centroid: np.ndarray  # (3,)
+
+
+@dataclass(frozen=True)
+class BodyPair:
+    """One row of the body correspondence: indices into the parts' ``bodies`` (None where the
+    side has none), the change, and for an ambiguous body the candidates on the other side.
+    ``transform`` (4×4, mm) carries the original body onto the updated one once known."""
+
+    original: int | None
+    updated: int | None
+    change: BodyChange
+    candidates: tuple[int, ...] = ()
+    transform: np.ndarray | None = None
+
+
+def describe(part: Part, body: Body) -> Shape:
+    """The descriptors of one body of ``part``."""
+    f = part.features.face
+    faces = body.faces
+    area = f[faces, layout.FACE["area"]][:, 0] if len(faces) else np.zeros(0)
+    total = float(area.sum())
+    centres = f[faces, layout.FACE["centroid"]] if len(faces) else np.zeros((0, 3))
+    weights = area / total if total > 0 else np.full(len(faces), 1.0 / max(len(faces), 1))
+    centroid = weights @ centres if len(faces) else np.zeros(3)
+    d = centres - centroid
+    tensor = (d * weights[:, None]).T @ d if len(faces) else np.zeros((3, 3))
+    moments = np.sqrt(np.clip(np.linalg.eigvalsh(tensor), 0.0, None))
+    by_type = np.bincount(part.features.surfaces.code[faces], weights=weights, minlength=SURFACE_CODES)
+    counts = np.array([len(body.faces), len(body.edges), len(body.vertices)], dtype=float)
+    return Shape(counts, total, by_type, moments, centroid)
+
+
+def shape_distance(a: Shape, b: Shape) -> float:
+    """How far two bodies' shapes are apart, 0 for the same shape: the largest relative
+    difference of their counts, area and moments, and half the L1 distance of their surface
+    types' area shares. In [0, 1]-ish; frame-free."""
+
+    def rel(x: np.ndarray, y: np.ndarray) -> float:
+        x, y = np.atleast_1d(x), np.atleast_1d(y)
+        scale = np.maximum(np.maximum(np.abs(x), np.abs(y)), 1e-12)
+        return float(np.max(np.abs(x - y) / scale))
+
+    size = max(float(a.moments.max(initial=0.0)), float(b.moments.max(initial=0.0)), 1e-12)
+    moments = float(np.max(np.abs(a.moments - b.moments))) / size
+    return max(rel(a.counts, b.counts), rel(np.array(a.area), np.array(b.area)), moments) + 0.5 * float(
+        np.abs(a.by_type - b.by_type).sum()
+    )
+
+
+def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None) -> list[BodyPair]:
+    """The body correspondence of two parts (see the module). ``motion`` (4×4, mm): the whole
+    file's, carrying the original onto the updated part (default: none). Every body of either
+    part appears in exactly one row; rows come in the original's body order, then the added."""
+    a = [describe(original, b) for b in original.bodies]
+    b = [describe(updated, x) for x in updated.bodies]
+    m = np.eye(4) if motion is None else np.asarray(motion, dtype=float)
+    where_a = np.array([m[:3, :3] @ s.centroid + m[:3, 3] for s in a]).reshape(-1, 3)
+    where_b = np.array([s.centroid for s in b]).reshape(-1, 3)
+    size = max(original.size(), updated.size(), 1e-9)
+    shape = np.array([[shape_distance(x, y) for y in b] for x in a]).reshape(len(a), len(b))
+    apart = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2) / size if len(a) and len(b) else shape
+    same_name = np.array(
+        [[x.label == y.label or x.name == y.name for y in updated.bodies] for x in original.bodies], dtype=bool
+    ).reshape(len(a), len(b))
+
+    pairs: dict[int, int] = {}
+    ambiguous: dict[int, tuple[int, ...]] = {}
+    ambiguous_updated: set[int] = set()
+    free_a, free_b = set(range(len(a))), set(range(len(b)))
+    same = shape <= SAME_RTOL
+
+    # 1. the same shape, in place: nearest first
+    for i, j in sorted(zip(*np.nonzero(same & (apart <= IN_PLACE))), key=lambda ij: apart[ij]):
+        if i in free_a and j in free_b:
+            pairs[int(i)] = int(j)
+            free_a.discard(i)
+            free_b.discard(j)
+
+    # 2. the same shape, moved: one to one per group, else ambiguous
+    for i in sorted(free_a):
+        if i not in free_a:
+            continue
+        group_b = {int(j) for j in np.flatnonzero(same[i]) if j in free_b}
+        if not group_b:
+            continue
+        group_a = {int(k) for k in free_a if any(same[k, j] for j in group_b)}
+        if len(group_a) == 1 and len(group_b) == 1:
+            j = group_b.pop()
+            pairs[i] = j
+            free_a.discard(i)
+            free_b.discard(j)
+            continue
+        for k in group_a:
+            ambiguous[k] = tuple(sorted(j for j in group_b if same[k, j]))
+            free_a.discard(k)
+        ambiguous_updated |= group_b
+        free_b -= group_b
+
+    # 3. changed shapes: descriptor distance and placement, best first, while clear
+    cost = shape + PLACE_WEIGHT * np.minimum(apart, 1.0) - CLEAR_MARGIN / 2 * same_name
+    while free_a and free_b:
+        rows, cols = sorted(free_a), sorted(free_b)
+        sub = np.where(shape[np.ix_(rows, cols)] <= MODIFIED_MAX, cost[np.ix_(rows, cols)], np.inf)
+        r, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
+        best = sub[r, c]
+        if not np.isfinite(best):
+            break
+        row_close = [cols[k] for k in np.flatnonzero(sub[r] < best + CLEAR_MARGIN)]
+        col_close = [rows[k] for k in np.flatnonzero(sub[:, c] < best + CLEAR_MARGIN)]
+        if len(row_close) == 1 and len(col_close) == 1:
+            pairs[rows[r]] = cols[c]
+            free_a.discard(rows[r])
+            free_b.discard(cols[c])
+            continue
+        # the best pair has a rival: every body of the tie is ambiguous, none is guessed
+        for i in col_close:
+            ambiguous[i] = tuple(j for j in row_close if cost[i, j] < best + 2 * CLEAR_MARGIN) or (cols[c],)
+            free_a.discard(i)
+        ambiguous_updated.update(row_close)
+        free_b -= set(row_close)
+
+    out: list[BodyPair] = []
+    for i in range(len(a)):
+        if i in pairs:
+            out.append(BodyPair(i, pairs[i], "modified"))  # the entity matching refines it
+        elif i in ambiguous:
+            out.append(BodyPair(i, None, "ambiguous", ambiguous[i]))
+        else:
+            out.append(BodyPair(i, None, "removed"))
+    taken = set(pairs.values()) | ambiguous_updated | {j for c in ambiguous.values() for j in c}
+    for j in range(len(b)):
+        if j not in taken:
+            out.append(BodyPair(None, j, "added"))
+        elif j in ambiguous_updated or (j not in pairs.values()):
+            out.append(BodyPair(None, j, "ambiguous", tuple(sorted(i for i, c in ambiguous.items() if j in c))))
+    return out
