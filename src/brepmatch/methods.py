@@ -157,8 +157,9 @@ def match(
     (:mod:`brepmatch.matching.pieces`), and each match says how it changed
     (:mod:`brepmatch.matching.changes`). A part of several bodies is matched body by body: the
     bodies are paired first (:func:`~brepmatch.matching.bodies.pair_bodies`), then each pair's
-    entities, under that pair's own motion when ``align`` is True. Indices refer to the parts as
-    loaded; ``Matches.bodies`` holds the body correspondence. ``matcher`` runs instead of the
+    entities: a body in place under the file's motion (found, or given as ``align``) under that
+    motion, the others under their own, registered pair by pair (unless ``align`` is False).
+    Indices refer to the parts as loaded; ``Matches.bodies`` holds the body correspondence. ``matcher`` runs instead of the
     registry's ``method`` (recorded under that name: an evaluation ablation)."""
     fn = matcher or METHODS.get(method)
     if fn is None:
@@ -267,7 +268,9 @@ def _by_body(
             settled.append(row)
             continue
         a, b = body_part(original, row.original), body_part(updated, row.updated)
-        found = _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, align)
+        # a body in place under the file's motion follows it; the others are registered alone
+        own: bool | Alignment = whole if row.transform is not None or align is False else True
+        found = _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own)
         for kind, ms in _lifted(found, a, b).items():
             getattr(out, kind).extend(ms)
         settled.append(_settled_pair(row.original, row.updated, found, a.part.counts(), b.part.counts()))

@@ -3,7 +3,8 @@ import json
 import pytest
 
 from brepmatch.errors import BadInputError
-from brepmatch.matching.result import Match, Matches, from_json, read_json, write_json_atomic
+from brepmatch.matching.result import KINDS, Match, Matches, from_json, read_json, write_json_atomic
+from brepmatch.methods import match
 
 
 def test_round_trip_and_one_to_one(tmp_path):
@@ -97,7 +98,7 @@ def test_version_2_file_lists_changes_added_removed_and_a_summary(example_parts)
     original, updated = example_parts
     data = to_json(match(original, updated, "model"), original, updated)
     validate(data)
-    assert data["version"] == 2
+    assert data["version"] == 3
     for kind in KINDS:
         rows = data[kind]
         assert all(r["change"] in ("unchanged", "moved", "modified") for r in rows)
@@ -139,8 +140,8 @@ def test_version_1_files_still_read_and_newer_ones_are_refused():
     }
     got = from_json(v1)
     assert got.faces == [Match(0, 1, 0.9, "model", (2,))] and got.faces[0].change is None
-    with pytest.raises(BadInputError, match="reads versions up to 2"):
-        from_json({**v1, "version": 3})
+    with pytest.raises(BadInputError, match="reads versions up to 3"):
+        from_json({**v1, "version": 4})
     with pytest.raises(BadInputError, match="unknown change"):
         from_json({**v1, "faces": [{"original": 0, "updated": 1, "change": "renamed"}]})
     with pytest.raises(BadInputError, match="twice"):  # merged counts on the original side
@@ -163,3 +164,29 @@ def test_index_is_the_freecad_element_number_minus_one(example_parts):
         assert element_name("faces", i) == f"Face{i + 1}" and element_index(f"Face{i + 1}") == ("faces", i)
     with pytest.raises(ValueError):
         element_index("Face0")
+
+
+def test_version_3_bodies_are_written_validated_and_read_back():
+    import parts
+    from brepmatch.loading.part import from_shape
+    from brepmatch.matching.result import to_json, validate
+
+    a, b = from_shape(parts.multi_solid()), from_shape(parts.multi_solid())
+    found = match(a, b, "exact")
+    data = to_json(found, a, b)
+    validate(data)
+    assert [row["change"] for row in data["bodies"]] == ["unchanged"] * 3
+    assert [row["original"]["name"] for row in data["bodies"]] == ["solid 1", "solid 2", "solid 3"]
+    back = from_json(data, counts=(a.counts(), b.counts()))
+    assert [(r.original, r.updated, r.change) for r in back.bodies] == [
+        (r.original, r.updated, r.change) for r in found.bodies
+    ]
+    with pytest.raises(ValueError, match="schema"):  # version 3 carries its bodies
+        validate({k: v for k, v in data.items() if k != "bodies"})
+    v2 = {k: v for k, v in data.items() if k != "bodies"} | {"version": 2}
+    for kind in KINDS:
+        v2[kind] = [{k: v for k, v in m.items() if k != "body"} for m in data[kind]]
+    validate(v2)
+    assert from_json(v2).bodies == [] and len(from_json(v2).faces) == len(found.faces)
+    with pytest.raises(BadInputError, match="bad entry in 'bodies'"):
+        from_json({**data, "bodies": [{"original": None, "updated": None, "change": "renamed", "summary": {}}]})

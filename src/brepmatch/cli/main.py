@@ -12,6 +12,7 @@ from brepmatch import __version__
 from brepmatch.cli import (
     evaluate_cmd,
     freecad_update_cmd,
+    generate_bodies_cmd,
     generate_cmd,
     import_xt_cmd,
     inspect_cmd,
@@ -32,6 +33,7 @@ COMMANDS = (
     transfer_cmd,
     freecad_update_cmd,
     generate_cmd,
+    generate_bodies_cmd,
     train_cmd,
     evaluate_cmd,
     view_cmd,

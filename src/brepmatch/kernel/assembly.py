@@ -5,6 +5,7 @@ solid of the shape, in the shape's solid order (``TopExp::MapShapes``, as its en
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import NamedTuple
 
 import numpy as np
@@ -68,48 +69,64 @@ def _find(solids: list[TopoDS_Shape], placed: TopoDS_Shape, taken: set[int]) -> 
     return -1
 
 
+class Leaf(NamedTuple):
+    """A part label of an XDE document where the product tree places it: the label, its
+    composed ``location``, the instance names from the top, and the product's name."""
+
+    label: TDF_Label
+    location: TopLoc_Location
+    path: tuple[str, ...]
+    product: str
+
+
+def leaves(doc) -> Iterator[Leaf]:
+    """Every placed part of an XDE document, depth first in the file's order (free shapes, then
+    each assembly's components). A leaf's label lives only until the next one is asked for."""
+
+    def walk(label: TDF_Label, location: TopLoc_Location, path: tuple[str, ...]) -> Iterator[Leaf]:
+        if not XCAFDoc_ShapeTool.IsAssembly_s(label):
+            yield Leaf(label, location, path, _name(label))
+            return
+        components = Sequence_TDF_Label()  # its labels live as long as this sequence
+        XCAFDoc_ShapeTool.GetComponents_s(label, components, False)
+        seen: dict[str, int] = {}
+        for i in range(1, components.Length() + 1):
+            component = components.Value(i)
+            referred = TDF_Label()
+            if not XCAFDoc_ShapeTool.GetReferredShape_s(component, referred):
+                continue
+            product = _name(referred) or f"part {i}"
+            name = _name(component)
+            if not name:  # no instance name: the product's, numbered among its siblings
+                seen[product] = seen.get(product, 0) + 1
+                name = f"{product}:{seen[product]}"
+            yield from walk(referred, location * XCAFDoc_ShapeTool.GetLocation_s(component), (*path, name))
+
+    free = Sequence_TDF_Label()
+    XCAFDoc_DocumentTool.ShapeTool_s(doc.Main()).GetFreeShapes(free)
+    for i in range(1, free.Length() + 1):
+        top = free.Value(i)
+        path = (_name(top) or f"shape {i}",) if XCAFDoc_ShapeTool.IsAssembly_s(top) else ()
+        yield from walk(top, TopLoc_Location(), path)
+
+
 def product_tree(doc, shape: TopoDS_Shape) -> list[BodyRecord]:
     """The bodies of an XDE document whose free shapes make ``shape``: one record per solid of
     ``shape``, in its solid order; solids the tree does not reach are named ``solid N``."""
     solids = solids_of(shape)
     records: dict[int, BodyRecord] = {}
-    tool = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-
-    def walk(label: TDF_Label, location: TopLoc_Location, path: tuple[str, ...]) -> None:
-        if XCAFDoc_ShapeTool.IsAssembly_s(label):
-            components = Sequence_TDF_Label()  # its labels live as long as this sequence
-            XCAFDoc_ShapeTool.GetComponents_s(label, components, False)
-            seen: dict[str, int] = {}
-            for i in range(1, components.Length() + 1):
-                component = components.Value(i)
-                referred = TDF_Label()
-                if not XCAFDoc_ShapeTool.GetReferredShape_s(component, referred):
-                    continue
-                product = _name(referred) or f"part {i}"
-                name = _name(component)
-                if not name:  # no instance name: the product's, numbered among its siblings
-                    seen[product] = seen.get(product, 0) + 1
-                    name = f"{product}:{seen[product]}"
-                walk(referred, location * XCAFDoc_ShapeTool.GetLocation_s(component), (*path, name))
-            return
-        part = XCAFDoc_ShapeTool.GetShape_s(label)
+    for leaf in leaves(doc):
+        part = XCAFDoc_ShapeTool.GetShape_s(leaf.label)
         if part.IsNull():
-            return
-        product = _name(label)
-        inner = solids_of(part.Moved(location))
+            continue
+        inner = solids_of(part.Moved(leaf.location))
         for k, placed in enumerate(inner):
             at = _find(solids, placed, set(records))
             if at < 0:
                 continue
-            name = product or f"solid {at + 1}"
-            where = (*path, f"solid {k + 1}") if len(inner) > 1 and path else path
-            records[at] = BodyRecord(name, where, matrix_of(location), at)
-
-    free = Sequence_TDF_Label()
-    tool.GetFreeShapes(free)
-    for i in range(1, free.Length() + 1):
-        top = free.Value(i)
-        walk(top, TopLoc_Location(), (_name(top) or f"shape {i}",) if XCAFDoc_ShapeTool.IsAssembly_s(top) else ())
+            name = leaf.product or f"solid {at + 1}"
+            where = (*leaf.path, f"solid {k + 1}") if len(inner) > 1 and leaf.path else leaf.path
+            records[at] = BodyRecord(name, where, matrix_of(leaf.location), at)
     return [records.get(i) or BodyRecord(f"solid {i + 1}", (), np.eye(4), i) for i in range(len(solids))]
 
 

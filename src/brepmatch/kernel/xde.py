@@ -42,7 +42,7 @@ from brepmatch.kernel.io import (
     step_loss_notes,
     step_number_notes,
 )
-from brepmatch.kernel.assembly import BodyRecord, product_tree, solids_of
+from brepmatch.kernel.assembly import BodyRecord, leaves, product_tree, solids_of
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists
@@ -175,6 +175,19 @@ def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
         at = maps[kind].FindIndex(labelled) if kind else 0
         if at > 0:
             attrs[kind][at - 1] = {**attrs[kind][at - 1], **_label_attributes(doc, label, kind)}
+    for leaf in leaves(doc):  # a part placed by an assembly: its sub-shapes' labels, placed
+        if leaf.location.IsIdentity():
+            continue  # found by identity above
+        subs = Sequence_TDF_Label()  # its labels live as long as this sequence
+        if not XCAFDoc_ShapeTool.GetSubShapes_s(leaf.label, subs):
+            continue
+        for j in range(1, subs.Length() + 1):
+            label = subs.Value(j)
+            labelled = XCAFDoc_ShapeTool.GetShape_s(label)
+            kind = _KIND_OF.get(labelled.ShapeType()) if not labelled.IsNull() else None
+            at = maps[kind].FindIndex(labelled.Moved(leaf.location)) if kind else 0
+            if at > 0:
+                attrs[kind][at - 1] = {**attrs[kind][at - 1], **_label_attributes(doc, label, kind)}
     return attrs
 
 
@@ -221,6 +234,56 @@ def write_step_with_attributes(shape: TopoDS_Shape, attrs: Attributes, path: str
         raise OSError(f"could not write STEP file {path}")
 
 
+def write_step_keeping_tree(source: str | os.PathLike[str], attrs: Attributes, path: str | os.PathLike[str]) -> None:
+    """Write the STEP file ``source`` again to ``path`` (AP214, mm) with its product tree,
+    product and instance names and its own colours kept, and ``attrs`` (indexed as the shape
+    :func:`read_step_assembly` gives for ``source``) put on its parts' faces, edges and vertices.
+    A part placed by several instances holds one set of names: the first instance's. Raises
+    :class:`~brepmatch.kernel.io.KernelReadError` when ``source`` cannot be read, OSError when
+    the file cannot be written."""
+    _init()
+    doc = _document()
+    reader = STEPCAFControl_Reader()
+    for mode in (reader.SetNameMode, reader.SetColorMode, reader.SetLayerMode):
+        mode(True)
+    check_step_read(reader.ReadFile(str(source)), reader.Reader())
+    if not reader.Transfer(doc):
+        raise KernelReadError("the STEP file's shapes could not be transferred")
+    shape = _free_shape(doc)
+    whole = _entities(shape)
+    maps = {kind: ShapeMap() for kind in ("faces", "edges", "vertices")}
+    for kind, m in maps.items():
+        for item in whole[kind]:
+            m.Add(item)
+    shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
+    done: set[tuple[str, int]] = set()
+
+    for leaf in leaves(doc):
+        part = XCAFDoc_ShapeTool.GetShape_s(leaf.label)
+        if part.IsNull():
+            continue
+        mine, placed = _entities(part), _entities(part.Moved(leaf.location))
+        for kind in ("faces", "edges", "vertices"):
+            for sub, there in zip(mine[kind], placed[kind]):
+                at = maps[kind].FindIndex(there) - 1
+                if at < 0 or (kind, at) in done or not attrs.get(kind) or not attrs[kind][at]:
+                    continue
+                done.add((kind, at))
+                sub_label = shapes.AddSubShape(leaf.label, sub)
+                if sub_label.IsNull():
+                    raise OSError(f"could not label a sub-shape of {kind} for {path}")
+                _set(doc, sub_label, attrs[kind][at], kind)
+    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    writer = STEPCAFControl_Writer()
+    for mode in (writer.SetNameMode, writer.SetColorMode, writer.SetLayerMode):
+        mode(True)
+    if not writer.Transfer(doc, STEPControl_AsIs):
+        raise OSError(f"could not translate the assembly for {path}")
+    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"could not write STEP file {path}")
+
+
 def write_step_assembly(
     name: str,
     parts: list[tuple[str, TopoDS_Shape]],
@@ -263,5 +326,6 @@ __all__ = [
     "read_step_assembly",
     "read_step_with_attributes",
     "write_step_assembly",
+    "write_step_keeping_tree",
     "write_step_with_attributes",
 ]

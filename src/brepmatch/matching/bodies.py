@@ -105,10 +105,103 @@ def shape_distance(a: Shape, b: Shape) -> float:
     )
 
 
+class _Pairing:
+    """The state of one body correspondence while it is built (see :func:`pair_bodies`)."""
+
+    def __init__(self, shape: np.ndarray, apart: np.ndarray, same_name: np.ndarray, motion: np.ndarray) -> None:
+        self.shape, self.apart, self.motion = shape, apart, motion
+        self.cost = shape + PLACE_WEIGHT * np.minimum(apart, 1.0) - CLEAR_MARGIN / 2 * same_name
+        self.pairs: dict[int, int] = {}
+        self.ambiguous: dict[int, tuple[int, ...]] = {}
+        self.ambiguous_updated: set[int] = set()
+        self.free_a, self.free_b = set(range(shape.shape[0])), set(range(shape.shape[1]))
+        self.placed: set[int] = set()  # originals paired in place: they follow the file's motion
+
+    def pair(self, i: int, j: int) -> None:
+        self.pairs[i] = j
+        self.free_a.discard(i)
+        self.free_b.discard(j)
+
+    def in_place(self) -> None:
+        """1. The same shape where the other lies: nearest first."""
+        same = self.shape <= SAME_RTOL
+        for i, j in sorted(zip(*np.nonzero(same & (self.apart <= IN_PLACE))), key=lambda ij: self.apart[ij]):
+            if i in self.free_a and j in self.free_b:
+                self.pair(int(i), int(j))
+                self.placed.add(int(i))
+
+    def same_shapes(self) -> None:
+        """2. The same shape, moved: one to one per group of look-alikes, else all ambiguous."""
+        same = self.shape <= SAME_RTOL
+        for i in sorted(self.free_a):
+            if i not in self.free_a:
+                continue
+            group_b = {int(j) for j in np.flatnonzero(same[i]) if j in self.free_b}
+            if not group_b:
+                continue
+            group_a = {int(k) for k in self.free_a if any(same[k, j] for j in group_b)}
+            if len(group_a) == 1 and len(group_b) == 1:
+                self.pair(i, group_b.pop())
+                continue
+            for k in group_a:
+                self.ambiguous[k] = tuple(sorted(j for j in group_b if same[k, j]))
+                self.free_a.discard(k)
+            self.ambiguous_updated |= group_b
+            self.free_b -= group_b
+
+    def changed(self) -> None:
+        """3. Changed shapes: descriptor distance and placement, best first, while clear."""
+        while self.free_a and self.free_b:
+            rows, cols = sorted(self.free_a), sorted(self.free_b)
+            ok = self.shape[np.ix_(rows, cols)] <= MODIFIED_MAX
+            sub = np.where(ok, self.cost[np.ix_(rows, cols)], np.inf)
+            r, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
+            best = sub[r, c]
+            if not np.isfinite(best):
+                return
+            row_close = [cols[k] for k in np.flatnonzero(sub[r] < best + CLEAR_MARGIN)]
+            col_close = [rows[k] for k in np.flatnonzero(sub[:, c] < best + CLEAR_MARGIN)]
+            if len(row_close) == 1 and len(col_close) == 1:
+                self.pair(rows[r], cols[c])
+                continue
+            # the best pair has a rival: every body of the tie is ambiguous, none is guessed
+            for i in col_close:
+                close = tuple(j for j in row_close if self.cost[i, j] < best + 2 * CLEAR_MARGIN)
+                self.ambiguous[i] = close or (cols[c],)
+                self.free_a.discard(i)
+            self.ambiguous_updated.update(row_close)
+            self.free_b -= set(row_close)
+
+    def rows(self) -> list[BodyPair]:
+        """4. Every body in one row: pairs, ambiguous, removed, then the updated left over."""
+        out: list[BodyPair] = []
+        for i in range(self.shape.shape[0]):
+            if i in self.pairs:  # the entity matching refines the change
+                follows = self.motion if i in self.placed else None
+                out.append(BodyPair(i, self.pairs[i], "modified", transform=follows))
+            elif i in self.ambiguous:
+                out.append(BodyPair(i, None, "ambiguous", self.ambiguous[i]))
+            else:
+                out.append(BodyPair(i, None, "removed"))
+        paired = set(self.pairs.values())
+        named = self.ambiguous_updated | {j for c in self.ambiguous.values() for j in c}
+        for j in range(self.shape.shape[1]):
+            if j in paired:
+                continue
+            if j in named:
+                rivals = tuple(sorted(i for i, c in self.ambiguous.items() if j in c))
+                out.append(BodyPair(None, j, "ambiguous", rivals))
+            else:
+                out.append(BodyPair(None, j, "added"))
+        return out
+
+
 def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None) -> list[BodyPair]:
     """The body correspondence of two parts (see the module). ``motion`` (4×4, mm): the whole
     file's, carrying the original onto the updated part (default: none). Every body of either
-    part appears in exactly one row; rows come in the original's body order, then the added."""
+    part appears in exactly one row; rows come in the original's body order, then the added. A
+    pair found in place under ``motion`` carries it as its ``transform`` (the body follows the
+    file); the other pairs' ``transform`` is None until their own motion is found."""
     a = [describe(original, b) for b in original.bodies]
     b = [describe(updated, x) for x in updated.bodies]
     m = np.eye(4) if motion is None else np.asarray(motion, dtype=float)
@@ -116,79 +209,12 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     where_b = np.array([s.centroid for s in b]).reshape(-1, 3)
     size = max(original.size(), updated.size(), 1e-9)
     shape = np.array([[shape_distance(x, y) for y in b] for x in a]).reshape(len(a), len(b))
-    apart = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2) / size if len(a) and len(b) else shape
+    apart = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2).reshape(len(a), len(b)) / size
     same_name = np.array(
         [[x.label == y.label or x.name == y.name for y in updated.bodies] for x in original.bodies], dtype=bool
     ).reshape(len(a), len(b))
-
-    pairs: dict[int, int] = {}
-    ambiguous: dict[int, tuple[int, ...]] = {}
-    ambiguous_updated: set[int] = set()
-    free_a, free_b = set(range(len(a))), set(range(len(b)))
-    same = shape <= SAME_RTOL
-
-    # 1. the same shape, in place: nearest first
-    for i, j in sorted(zip(*np.nonzero(same & (apart <= IN_PLACE))), key=lambda ij: apart[ij]):
-        if i in free_a and j in free_b:
-            pairs[int(i)] = int(j)
-            free_a.discard(i)
-            free_b.discard(j)
-
-    # 2. the same shape, moved: one to one per group, else ambiguous
-    for i in sorted(free_a):
-        if i not in free_a:
-            continue
-        group_b = {int(j) for j in np.flatnonzero(same[i]) if j in free_b}
-        if not group_b:
-            continue
-        group_a = {int(k) for k in free_a if any(same[k, j] for j in group_b)}
-        if len(group_a) == 1 and len(group_b) == 1:
-            j = group_b.pop()
-            pairs[i] = j
-            free_a.discard(i)
-            free_b.discard(j)
-            continue
-        for k in group_a:
-            ambiguous[k] = tuple(sorted(j for j in group_b if same[k, j]))
-            free_a.discard(k)
-        ambiguous_updated |= group_b
-        free_b -= group_b
-
-    # 3. changed shapes: descriptor distance and placement, best first, while clear
-    cost = shape + PLACE_WEIGHT * np.minimum(apart, 1.0) - CLEAR_MARGIN / 2 * same_name
-    while free_a and free_b:
-        rows, cols = sorted(free_a), sorted(free_b)
-        sub = np.where(shape[np.ix_(rows, cols)] <= MODIFIED_MAX, cost[np.ix_(rows, cols)], np.inf)
-        r, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
-        best = sub[r, c]
-        if not np.isfinite(best):
-            break
-        row_close = [cols[k] for k in np.flatnonzero(sub[r] < best + CLEAR_MARGIN)]
-        col_close = [rows[k] for k in np.flatnonzero(sub[:, c] < best + CLEAR_MARGIN)]
-        if len(row_close) == 1 and len(col_close) == 1:
-            pairs[rows[r]] = cols[c]
-            free_a.discard(rows[r])
-            free_b.discard(cols[c])
-            continue
-        # the best pair has a rival: every body of the tie is ambiguous, none is guessed
-        for i in col_close:
-            ambiguous[i] = tuple(j for j in row_close if cost[i, j] < best + 2 * CLEAR_MARGIN) or (cols[c],)
-            free_a.discard(i)
-        ambiguous_updated.update(row_close)
-        free_b -= set(row_close)
-
-    out: list[BodyPair] = []
-    for i in range(len(a)):
-        if i in pairs:
-            out.append(BodyPair(i, pairs[i], "modified"))  # the entity matching refines it
-        elif i in ambiguous:
-            out.append(BodyPair(i, None, "ambiguous", ambiguous[i]))
-        else:
-            out.append(BodyPair(i, None, "removed"))
-    taken = set(pairs.values()) | ambiguous_updated | {j for c in ambiguous.values() for j in c}
-    for j in range(len(b)):
-        if j not in taken:
-            out.append(BodyPair(None, j, "added"))
-        elif j in ambiguous_updated or (j not in pairs.values()):
-            out.append(BodyPair(None, j, "ambiguous", tuple(sorted(i for i, c in ambiguous.items() if j in c))))
-    return out
+    state = _Pairing(shape, apart, same_name, m)
+    state.in_place()
+    state.same_shapes()
+    state.changed()
+    return state.rows()

@@ -19,7 +19,7 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.bodies import BodyPair
-from brepmatch.vocabulary import CHANGES, KINDS, Change, Kind
+from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, Change, Kind
 from brepmatch.matching.alignment import from_json as alignment_from_json
 
 if TYPE_CHECKING:
@@ -334,10 +334,32 @@ def from_json(data: dict[str, Any], name: str = "matches", counts: Counts | None
                 raise BadInputError(f"index out of range in '{kind}': {m.original} -> {m.updated}", name)
             ms.append(m)
         setattr(out, kind, ms)
+    out.bodies = _parse_bodies(data.get("bodies", []), name)
     try:
         out.check_one_to_one(pieces=out.method != "truth")
     except ValueError as exc:
         raise BadInputError(str(exc), name) from None
+    return out
+
+
+def _parse_bodies(rows: Any, name: str) -> list[BodyPair]:
+    """The ``bodies`` section (version 3); :class:`BadInputError` names what is wrong."""
+    if not isinstance(rows, list):
+        raise BadInputError("'bodies' must be a list", name)
+    out = []
+    for r in rows:
+        try:
+            sides = [None if r[k] is None else int(r[k]["index"]) for k in ("original", "updated")]
+            change = r["change"]
+            transform = np.asarray(r["transform"], dtype=float) if "transform" in r else None
+            candidates = tuple(int(x) for x in r.get("candidates", ()))
+        except (KeyError, TypeError, ValueError):
+            raise BadInputError(f"bad entry in 'bodies': {json.dumps(r)[:80]}", name) from None
+        if change not in BODY_CHANGES or (transform is not None and transform.shape != (4, 4)):
+            raise BadInputError(f"bad entry in 'bodies': {json.dumps(r)[:80]}", name)
+        if any(x is not None and x < 0 for x in sides):
+            raise BadInputError(f"body index out of range in 'bodies': {json.dumps(r)[:80]}", name)
+        out.append(BodyPair(sides[0], sides[1], change, candidates, transform))
     return out
 
 
@@ -384,7 +406,11 @@ def read_for_parts(
                 )
         if not sha or not part.sha256:
             notes.append(f"no sha256 to check against {side} {part.path}: checked only that its indices fit")
-    return from_json(data, name, (original.counts(), updated.counts())), data, notes
+    found = from_json(data, name, (original.counts(), updated.counts()))
+    for row in found.bodies:
+        if (row.original or 0) >= len(original.bodies) or (row.updated or 0) >= len(updated.bodies):
+            raise BadInputError("made for other parts (a body index in 'bodies' is out of range)", name)
+    return found, data, notes
 
 
 def _load_json(path: str | os.PathLike[str]) -> dict[str, Any]:

@@ -96,14 +96,14 @@ def transfer_job(
         from brepmatch.transfer.write import write_transferred
 
         a, b = load(original, limits=limits), load(updated, limits=limits)
-        for part, name in zip((a, b), names):
-            part.path = name or part.path
         if refs is not None:
             check_refs(refs, a)  # a bad reference is refused before the matching work
         m = match_pair(a, b, MatchOptions(method=method, limits=limits)).matches
         result: dict = {"method": method}
         if refs is not None:
             result = answers_document(resolve(refs, a, b, m), a, b, m.method)
+            for side, name in zip(("original", "updated"), names):
+                result[side]["path"] = name or result[side]["path"]
         if out:
             result["carried"] = write_transferred(a, b, m, out).carried
             result["size"] = os.path.getsize(out)

@@ -9,7 +9,7 @@ Rules (per entity type):
 * an unmatched updated entity keeps only what its own file gave it (a new face carries none
   of the original's);
 * the solids keep their own name and colour; a solid with none takes the original's solid's
-  when both parts have one solid.
+  when their bodies are paired (or both parts have one solid).
 
 Names, colours and layers come from STEP (through XDE) or Parasolid (``SDL/TYSA_NAME``,
 ``SDL/TYSA_COLOUR``, ``SDL/TYSA_LAYER``) alike: :func:`portable`.
@@ -93,8 +93,17 @@ def carried(original: Part, updated: Part, matches: Matches) -> tuple[Attributes
                 out[kind][u] = dict(given)
                 n += 1
         counts[kind] = n
-    if len(out["solids"]) == 1 and len(src["solids"]) == 1:
-        out["solids"][0] = {**src["solids"][0], **out["solids"][0]}
+    if matches.bodies:
+        pairs = [
+            (original.bodies[r.original].solid, updated.bodies[r.updated].solid)
+            for r in matches.bodies
+            if r.original is not None and r.updated is not None
+        ]
+    else:  # matches read from a file without bodies
+        pairs = [(0, 0)] if len(out["solids"]) == 1 and len(src["solids"]) == 1 else []
+    for i, j in pairs:  # a paired body's solid keeps its own name and colour, else takes the original's
+        if 0 <= i < len(src["solids"]) and 0 <= j < len(out["solids"]):
+            out["solids"][j] = {**src["solids"][i], **out["solids"][j]}
     return out, counts
 
 

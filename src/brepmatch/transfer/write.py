@@ -4,7 +4,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from brepmatch.kernel.xde import write_step_with_attributes
+from brepmatch.kernel.xde import write_step_keeping_tree, write_step_with_attributes
 from brepmatch.matching.result import Matches, write_atomic
 from brepmatch.transfer.attributes import carried
 from brepmatch.kernel.io import write_brep
@@ -31,7 +31,12 @@ def write_brep_atomic(shape, path: str | os.PathLike[str]) -> None:
 def write_transferred(original: Part, updated: Part, matches: Matches, path: str | os.PathLike[str]) -> Transferred:
     """Write ``updated`` (as its file places it) to ``path`` as AP214 STEP, its solids, faces,
     edges and vertices named, coloured and layered as :func:`~brepmatch.transfer.attributes.carried`
-    says. Atomic: ``path`` keeps its old content unless the whole file was written."""
+    says. An updated STEP file with a product tree keeps it: its assemblies, products, instance
+    names and placements are written again as they were, the carried attributes on its parts.
+    Atomic: ``path`` keeps its old content unless the whole file was written."""
     attrs, counts = carried(original, updated, matches)
-    write_atomic(path, lambda tmp: write_step_with_attributes(updated.shape, attrs, tmp), ".step")
+    if updated.fmt == "step" and any(b.instance for b in updated.bodies):
+        write_atomic(path, lambda tmp: write_step_keeping_tree(updated.path, attrs, tmp), ".step")
+    else:
+        write_atomic(path, lambda tmp: write_step_with_attributes(updated.shape, attrs, tmp), ".step")
     return Transferred(str(path), counts)
