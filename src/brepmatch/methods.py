@@ -159,8 +159,9 @@ def match(
     bodies are paired first (:func:`~brepmatch.matching.bodies.pair_bodies`), then each pair's
     entities: a body in place under the file's motion (found, or given as ``align``) under that
     motion, the others under their own, registered pair by pair (unless ``align`` is False).
-    Indices refer to the parts as loaded; ``Matches.bodies`` holds the body correspondence. ``matcher`` runs instead of the
-    registry's ``method`` (recorded under that name: an evaluation ablation)."""
+    Indices refer to the parts as loaded; ``Matches.bodies`` holds the body correspondence.
+    ``matcher`` runs instead of the registry's ``method`` (recorded under that name: an
+    evaluation ablation)."""
     fn = matcher or METHODS.get(method)
     if fn is None:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
