@@ -128,3 +128,16 @@ def test_bad_object_is_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "no object named 'NoSuchPart'" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o.FCStd").exists()
+
+
+def test_dropped_references_save_the_document_and_exit_3(tmp_path, capsys, step_file):
+    import parts
+
+    old_path, _ = example_pair()
+    doc, out = tmp_path / "bracket.FCStd", tmp_path / "o.FCStd"
+    _freecad(BUILD.format(old=str(old_path), face="Face1", edges=["Edge1"], hole="Edge2", doc=str(doc)), tmp_path, "b")
+    other = step_file(parts.sphere(), "ball.step")  # nothing of the bracket is in it
+    code = main(["freecad-update", str(doc), "Bracket", str(other), "-o", str(out)])
+    printed = capsys.readouterr()
+    assert code == 3, printed.err
+    assert out.exists() and "not re-pointed (dropped)" in printed.err

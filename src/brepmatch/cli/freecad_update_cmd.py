@@ -15,7 +15,9 @@ def add_parser(sub):
         "re-point every reference to its faces, edges and vertices (sketch supports, fillets, "
         "PartDesign and FEM references) to the matched ones, recompute and save as OUT.FCStd. "
         "References brepmatch cannot re-point are dropped (never left naming another element) "
-        "and listed. Needs FreeCAD's freecadcmd.",
+        "and listed. Needs FreeCAD's freecadcmd. Exit codes: 0 every reference re-pointed and every "
+        "object recomputed; 3 the document was saved, but a reference was dropped or an object fails "
+        "to recompute (listed on stderr and in --report); 2 bad input (nothing saved); 1 internal error.",
     )
     p.add_argument("document", help="FreeCAD document (.FCStd)")
     p.add_argument("object", help="the imported part: object name or label")
@@ -48,4 +50,4 @@ def run(args) -> int:
             )
         for e in done.errors:
             sys.stderr.write(f"brepmatch: warning: {e['object']} does not recompute ({', '.join(e['state'])})\n")
-    return 0
+    return 3 if done.not_repointed or done.errors else 0

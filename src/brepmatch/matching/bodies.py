@@ -11,8 +11,10 @@ lie once the whole file's motion is put on the original (:func:`pair_bodies`):
    left with more on either side, its bodies are ``ambiguous`` (listed with their candidates),
    never guessed;
 3. the other bodies pair by descriptor distance and placement, best first, while the distance
-   is under ``MODIFIED_MAX`` and the next candidate of either is clearly worse; a body whose two
-   best are alike is ``ambiguous``;
+   is under ``MODIFIED_MAX``, the two lie near each other (``NEAR``: an edited body stays about
+   where it was; one edited *and* moved is left removed and added, never guessed from
+   descriptors alone) and the next candidate of either is clearly worse; a body whose two best
+   are alike is ``ambiguous``;
 4. the rest are ``removed`` (original) or ``added`` (updated).
 
 Names are a hint only: between two otherwise equal candidates, the one with the same name wins.
@@ -41,6 +43,9 @@ IN_PLACE = 1e-4
 MODIFIED_MAX = 0.35
 #: a partner is clear when the next candidate's cost is at least this much higher
 CLEAR_MARGIN = 0.05
+#: a changed body stays about where it was: its centroid within this share of its box diagonal
+#: (of the larger of the two), once the file's motion is applied
+NEAR = 0.25
 #: surface type codes (:data:`brepmatch.kernel.geometry.SURFACE_TYPES` has fewer)
 SURFACE_CODES = 32
 #: the weight of placement (centroid distance over the part's size) against shape
@@ -56,6 +61,7 @@ class Shape:
     by_type: np.ndarray  # (surface types,) share of the area on each surface type
     moments: np.ndarray  # (3,) sqrt of the principal second moments, ascending (mm)
     centroid: np.ndarray  # (3,)
+    size: float  # box diagonal (mm)
 
 
 @dataclass(frozen=True)
@@ -85,7 +91,9 @@ def describe(part: Part, body: Body) -> Shape:
     moments = np.sqrt(np.clip(np.linalg.eigvalsh(tensor), 0.0, None))
     by_type = np.bincount(part.features.surfaces.code[faces], weights=weights, minlength=SURFACE_CODES)
     counts = np.array([len(body.faces), len(body.edges), len(body.vertices)], dtype=float)
-    return Shape(counts, total, by_type, moments, centroid)
+    boxes = f[faces, layout.FACE["bbox"]] if len(faces) else np.zeros((1, 6))
+    size = float(np.linalg.norm(boxes[:, 3:].max(axis=0) - boxes[:, :3].min(axis=0)))
+    return Shape(counts, total, by_type, moments, centroid, size)
 
 
 def shape_distance(a: Shape, b: Shape) -> float:
@@ -108,8 +116,10 @@ def shape_distance(a: Shape, b: Shape) -> float:
 class _Pairing:
     """The state of one body correspondence while it is built (see :func:`pair_bodies`)."""
 
-    def __init__(self, shape: np.ndarray, apart: np.ndarray, same_name: np.ndarray, motion: np.ndarray) -> None:
-        self.shape, self.apart, self.motion = shape, apart, motion
+    def __init__(
+        self, shape: np.ndarray, apart: np.ndarray, near: np.ndarray, same_name: np.ndarray, motion: np.ndarray
+    ) -> None:
+        self.shape, self.apart, self.near, self.motion = shape, apart, near, motion
         self.cost = shape + PLACE_WEIGHT * np.minimum(apart, 1.0) - CLEAR_MARGIN / 2 * same_name
         self.pairs: dict[int, int] = {}
         self.ambiguous: dict[int, tuple[int, ...]] = {}
@@ -153,7 +163,7 @@ class _Pairing:
         """3. Changed shapes: descriptor distance and placement, best first, while clear."""
         while self.free_a and self.free_b:
             rows, cols = sorted(self.free_a), sorted(self.free_b)
-            ok = self.shape[np.ix_(rows, cols)] <= MODIFIED_MAX
+            ok = (self.shape[np.ix_(rows, cols)] <= MODIFIED_MAX) & self.near[np.ix_(rows, cols)]
             sub = np.where(ok, self.cost[np.ix_(rows, cols)], np.inf)
             r, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
             best = sub[r, c]
@@ -209,11 +219,14 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     where_b = np.array([s.centroid for s in b]).reshape(-1, 3)
     size = max(original.size(), updated.size(), 1e-9)
     shape = np.array([[shape_distance(x, y) for y in b] for x in a]).reshape(len(a), len(b))
-    apart = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2).reshape(len(a), len(b)) / size
+    gap = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2).reshape(len(a), len(b))
+    apart = gap / size
+    reach = NEAR * np.maximum(np.array([s.size for s in a])[:, None], np.array([s.size for s in b])[None, :])
+    near = gap <= reach.reshape(gap.shape)
     same_name = np.array(
         [[x.label == y.label or x.name == y.name for y in updated.bodies] for x in original.bodies], dtype=bool
     ).reshape(len(a), len(b))
-    state = _Pairing(shape, apart, same_name, m)
+    state = _Pairing(shape, apart, near, same_name, m)
     state.in_place()
     state.same_shapes()
     state.changed()
