@@ -95,7 +95,7 @@ def check_path(path: str | os.PathLike[str], max_mb: float | None = None) -> tup
     return p, fmt
 
 
-def _read_xt(path: str) -> tuple[object, dict[str, Any], list[str]]:
+def _read_xt(path: str) -> tuple[object, dict[str, Any] | None, list[str], list[BodyRecord]]:
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError
     from brepmatch.loading.xt.read import XtReadError, read_xt

@@ -178,7 +178,7 @@ def part_header(part: Part) -> dict[str, Any]:
 def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
     """The matches file (version :data:`VERSION`) for two loaded parts."""
     m = matches.sorted()
-    out = {
+    out: dict[str, Any] = {
         "format": FORMAT,
         "version": VERSION,
         "original": part_header(original),
@@ -199,7 +199,8 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
         row_of = {row.original: k for k, row in enumerate(m.bodies) if row.original is not None}
         for kind in KINDS:
             body_of = _body_index(original, kind)
-            for entry in out[kind]:
+            entries: list[dict[str, Any]] = out[kind]
+            for entry in entries:
                 entry["body"] = row_of[int(body_of[entry["original"]])]
     return out
 
