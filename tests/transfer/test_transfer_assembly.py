@@ -53,3 +53,33 @@ def test_an_assembly_keeps_its_tree_and_takes_the_names_per_body(tmp_path):
         assert names[m.updated] == f"f{m.original}"
     pin = set(new.bodies[2].faces.tolist())
     assert all(names[i] is None for i in pin)
+
+
+def test_references_name_a_body_and_an_element_in_its_own_numbering(tmp_path):
+    import pytest
+
+    from brepmatch.errors import BadInputError
+    from brepmatch.transfer.refs import resolve
+
+    bracket, block = parts.box_with_holes(), parts.filleted_chamfered_block()
+    paths = []
+    for k, block_at in enumerate((_at(80), _at(80, 10, 5))):
+        path = tmp_path / f"rig{k}.step"
+        write_step_assembly(
+            "Rig", [("Bracket", bracket), ("Block", block)], [(0, "bracket", _at(0)), (1, "block", block_at)], path
+        )
+        paths.append(path)
+    old, new = load(paths[0]), load(paths[1])
+    found = match(old, new)
+    answers = resolve([{"body": "Rig/block", "element": "Face1"}, {"body": 0, "element": "Edge2"}], old, new, found)
+    block_answer, bracket_answer = (a.to_json() for a in answers)
+    # the block's first face, in the whole file's numbering after the bracket's faces
+    assert block_answer["original"] == int(old.bodies[1].faces[0]) and block_answer["answer"] == "matched"
+    assert block_answer["updated_body"]["instance"] == ["Rig", "block"]
+    assert block_answer["updated_body_element"] == "Face1"  # the same part, only moved
+    assert bracket_answer["updated_body"]["name"] == "Bracket" and bracket_answer["updated_body_element"] == "Edge2"
+    for bad in ({"body": "Rig/nothing", "element": "Face1"}, {"body": 7, "element": "Face1"}):
+        with pytest.raises(BadInputError, match="names no body"):
+            resolve([bad], old, new, found)
+    with pytest.raises(BadInputError, match="names no entity"):
+        resolve([{"body": "Rig/block", "element": f"Face{len(old.bodies[1].faces) + 1}"}], old, new, found)

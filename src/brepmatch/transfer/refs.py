@@ -7,7 +7,12 @@ A reference names one entity of the original, or several that share a name:
   ``Edge{index+1}``, ``Vertex{index+1}``);
 * ``{"name": "mount face"}``: by the name the original's file gives it (STEP, through XDE);
   optional ``"kind"`` narrows it; every entity with that name is answered;
-* ``{"xt_id": 4711}``: by Parasolid export id (``.x_t`` files).
+* ``{"xt_id": 4711}``: by Parasolid export id (``.x_t`` files);
+* any of these with ``"body"``: the body's instance path (``"Rig/left bracket"``), its name
+  when no other body has it, or its index (as ``inspect`` lists them); ``element`` and
+  ``index`` then count within that body, as FreeCAD numbers each object of an imported
+  assembly, and ``name`` / ``xt_id`` look only there. Its answers also name the updated body
+  and the element in that body's numbering (``updated_body``, ``updated_body_element``).
 
 Each may carry an ``"id"`` of the caller's, repeated in its answers. Answers fail closed:
 
@@ -28,12 +33,13 @@ from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
+from brepmatch.loading.part import body_part
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.registration import look_alikes
 from brepmatch.matching.result import Matches, part_header
@@ -83,6 +89,10 @@ class Resolved:
     pieces: tuple[int, ...] = ()
     merged_with: tuple[int, ...] = ()
     candidates: tuple[Candidate, ...] = field(default=())
+    #: with a reference that names a body: the updated body the answer lies in and the
+    #: answer's index in that body's own numbering
+    updated_body: dict | None = None
+    updated_in_body: int | None = None
 
     def to_json(self) -> dict:
         out: dict = {"ref": self.ref, "kind": self.kind, "original": self.original}
@@ -102,6 +112,9 @@ class Resolved:
             out["with"] = list(self.merged_with)
         if self.candidates:
             out["candidates"] = [{"updated": c.updated, "score": round(c.score, 6)} for c in self.candidates]
+        if self.updated_body is not None and self.updated_in_body is not None:
+            out["updated_body"] = self.updated_body
+            out["updated_body_element"] = element_name(self.kind, self.updated_in_body)
         return out
 
 
@@ -110,10 +123,36 @@ def _by_attribute(part: Part, key: str, value, kinds: tuple[Kind, ...]) -> list[
     return [(k, i) for k in kinds for i, a in enumerate(attrs.get(k, ())) if a and a.get(key) == value]
 
 
+def body_of_ref(ref: dict, part: Part) -> int | None:
+    """The index of the body a reference names (``"body"``), None when it names none;
+    :class:`BadInputError` when it names no body of ``part``, or several."""
+    if "body" not in ref:
+        return None
+    want = ref["body"]
+    if isinstance(want, int) and not isinstance(want, bool):
+        if 0 <= want < len(part.bodies):
+            return want
+    elif isinstance(want, str):
+        by_path = [k for k, b in enumerate(part.bodies) if b.instance and "/".join(b.instance) == want]
+        by_name = [k for k, b in enumerate(part.bodies) if b.name == want]
+        for found in (by_path, by_name):
+            if len(found) == 1:
+                return found[0]
+        if len(by_name) > 1:
+            raise BadInputError(f"body {want!r} names {len(by_name)} bodies of {part.path}: give its instance path")
+    raise BadInputError(f"reference {json.dumps(ref)[:60]} names no body of {part.path}")
+
+
 def targets(ref: object, original: Part) -> list[tuple[Kind, int]]:
-    """The original entities one reference names; :class:`BadInputError` when it names none."""
+    """The original entities one reference names (whole-part indices); :class:`BadInputError`
+    when it names none."""
     if not isinstance(ref, dict):
         raise BadInputError(f"a reference must be an object, got {json.dumps(ref)[:60]}")
+    body = body_of_ref(ref, original)
+    if body is not None and len(original.bodies) > 1:
+        view = body_part(original, body)
+        local = targets({k: v for k, v in ref.items() if k != "body"}, view.part)
+        return [(k, int(view.of(k)[i])) for k, i in local]
     kind = ref.get("kind")
     if kind is not None and kind not in KINDS:
         raise BadInputError(f"unknown kind {kind!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(KINDS)})")
@@ -183,11 +222,32 @@ def check_refs(refs: list, original: Part) -> None:
         targets(ref, original)
 
 
+def _in_body(answer: Resolved, updated: Part) -> Resolved:
+    """``answer`` with the updated body it lies in, and its index in that body's numbering."""
+    if answer.updated is None:
+        return answer
+    for k, body in enumerate(updated.bodies):
+        if answer.updated in set(body.of(answer.kind).tolist()):
+            local = (
+                body_part(updated, k).of(answer.kind).tolist().index(answer.updated)
+                if len(updated.bodies) > 1
+                else answer.updated
+            )
+            side = {"index": k, "name": body.name, "instance": list(body.instance)}
+            return replace(answer, updated_body=side, updated_in_body=local)
+    return answer
+
+
 def resolve(refs: list, original: Part, updated: Part, matches: Matches) -> list[Resolved]:
     """Answers for a list of references (see the module), in order; a reference naming several
     entities gets one answer each."""
     check_refs(refs, original)
-    return [resolve_one(ref, kind, o, original, updated, matches) for ref in refs for kind, o in targets(ref, original)]
+    out = []
+    for ref in refs:
+        for kind, o in targets(ref, original):
+            got = resolve_one(ref, kind, o, original, updated, matches)
+            out.append(_in_body(got, updated) if "body" in ref else got)
+    return out
 
 
 def read_refs(path: str) -> list:
