@@ -11,7 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "brepmatch"
 #: from the bottom up; a module may import modules of lower layers, and of its own package
 LAYERS = (
     ("brepmatch.vocabulary", "brepmatch.errors"),
-    ("brepmatch.settings",),
+    ("brepmatch.settings", "brepmatch.extras"),
     ("brepmatch.threads", "brepmatch.child", "brepmatch.locking"),
     ("brepmatch.distributed", "brepmatch.kernel"),
     ("brepmatch.loading.reader", "brepmatch.loading.graph", "brepmatch.loading.xt"),

@@ -19,6 +19,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from brepmatch.errors import BadInputError
+from brepmatch.extras import need
 
 
 @contextmanager
@@ -28,6 +29,7 @@ def dask_client(cluster: str | None, workers: int) -> Iterator[Any]:
     if not cluster and workers <= 1:
         yield None
         return
+    need("cluster", "spreading work (--workers above 1, --cluster)")
     # Dask loads only when work is spread (--workers > 1 or --cluster)
     import dask
     from distributed import Client, LocalCluster

@@ -25,6 +25,10 @@ def add_parser(sub):
 
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.extras import need
+
+    need("serve", "serve")
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     import uvicorn
 
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)

@@ -77,6 +77,10 @@ def parse_reencode(spec: str | None) -> dict[str, float]:
 
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.extras import need
+
+    need("train", "train")
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, Mix, TrainConfig, train
 
     try:
