@@ -24,6 +24,7 @@ markdown_extensions:
 nav:
   - Home: index.md
   - How it works: how-it-works.md
+  - Assemblies and multi-body parts: bodies.md
   - File formats: formats.md
   - FreeCAD: freecad.md
   - Architecture: architecture.md

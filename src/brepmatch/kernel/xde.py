@@ -202,13 +202,24 @@ def _set(doc, label: TDF_Label, attrs: dict, kind: str) -> None:
         XCAFDoc_DocumentTool.LayerTool_s(doc.Main()).SetLayer(label, TCollection_ExtendedString(str(layer)))
 
 
+def _write_doc(doc, path: str | os.PathLike[str], what: str) -> None:
+    """Write an XDE document as AP214 STEP (mm) with names, colours and layers; OSError on failure."""
+    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
+    Interface_Static.SetCVal_s("write.step.unit", "MM")
+    writer = STEPCAFControl_Writer()
+    for mode in (writer.SetNameMode, writer.SetColorMode, writer.SetLayerMode):
+        mode(True)
+    if not writer.Transfer(doc, STEPControl_AsIs):
+        raise OSError(f"could not translate {what} for {path}")
+    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise OSError(f"could not write STEP file {path}")
+
+
 def write_step_with_attributes(shape: TopoDS_Shape, attrs: Attributes, path: str | os.PathLike[str]) -> None:
     """Write ``shape`` as AP214 STEP (mm) with ``attrs`` on its solids, faces, edges and
     vertices (indexed as :data:`Attributes`). Raises OSError on failure."""
     _init()
     quiet_kernel()
-    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
-    Interface_Static.SetCVal_s("write.step.unit", "MM")
     doc = _document()
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
     entities = _entities(shape)  # the indices ``attrs`` refers to
@@ -225,13 +236,7 @@ def write_step_with_attributes(shape: TopoDS_Shape, attrs: Attributes, path: str
             if label.IsNull():
                 raise OSError(f"could not label a sub-shape of {kind} for {path}")
             _set(doc, label, a, kind)
-    writer = STEPCAFControl_Writer()
-    for mode in (writer.SetNameMode, writer.SetColorMode, writer.SetLayerMode):
-        mode(True)
-    if not writer.Transfer(doc, STEPControl_AsIs):
-        raise OSError(f"could not translate the shape for {path}")
-    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise OSError(f"could not write STEP file {path}")
+    _write_doc(doc, path, "the shape")
 
 
 def write_step_keeping_tree(source: str | os.PathLike[str], attrs: Attributes, path: str | os.PathLike[str]) -> None:
@@ -273,15 +278,7 @@ def write_step_keeping_tree(source: str | os.PathLike[str], attrs: Attributes, p
                 if sub_label.IsNull():
                     raise OSError(f"could not label a sub-shape of {kind} for {path}")
                 _set(doc, sub_label, attrs[kind][at], kind)
-    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
-    Interface_Static.SetCVal_s("write.step.unit", "MM")
-    writer = STEPCAFControl_Writer()
-    for mode in (writer.SetNameMode, writer.SetColorMode, writer.SetLayerMode):
-        mode(True)
-    if not writer.Transfer(doc, STEPControl_AsIs):
-        raise OSError(f"could not translate the assembly for {path}")
-    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise OSError(f"could not write STEP file {path}")
+    _write_doc(doc, path, "the assembly")
 
 
 def write_step_assembly(
@@ -295,8 +292,6 @@ def write_step_assembly(
     its 4×4 rigid motion (row-major, mm). Raises OSError on failure."""
     _init()
     quiet_kernel()
-    Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
-    Interface_Static.SetCVal_s("write.step.unit", "MM")
     doc = _document()
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
     root = shapes.NewShape()
@@ -312,12 +307,7 @@ def write_step_assembly(
             raise OSError(f"could not add instance {instance!r} for {path}")
         TDataStd_Name.Set_s(component, TCollection_ExtendedString(instance))
     shapes.UpdateAssemblies()
-    writer = STEPCAFControl_Writer()
-    writer.SetNameMode(True)
-    if not writer.Transfer(doc, STEPControl_AsIs):
-        raise OSError(f"could not translate the assembly for {path}")
-    if writer.Write(str(Path(path))) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise OSError(f"could not write STEP file {path}")
+    _write_doc(doc, path, "the assembly")
 
 
 __all__ = [

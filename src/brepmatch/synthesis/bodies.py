@@ -38,7 +38,8 @@ from brepmatch.kernel.xde import write_step_assembly
 from brepmatch.loading.part import Part, body_part, load, placed
 from brepmatch.matching.alignment import random_motion
 from brepmatch.matching.exact import exact_match
-from brepmatch.matching.result import FORMAT, TRUTH_VERSION, read_json, write_json_atomic
+from brepmatch.matching.result import read_json, write_json_atomic
+from brepmatch.synthesis.dataset import truth_document
 from brepmatch.vocabulary import KINDS
 
 Role = Literal["edited", "unchanged", "moved", "removed", "added", "twice"]
@@ -200,17 +201,7 @@ def _write_pair(
     if rows is None:
         shutil.rmtree(tmp, ignore_errors=True)
         return 0
-    head = lambda p, n: {"path": n, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
-    truth = {
-        "format": FORMAT,
-        "version": TRUTH_VERSION,
-        "original": head(orig, "original.step"),
-        "updated": head(upd, "updated.step"),
-        "method": "truth",
-        "threshold": None,
-        **rows,
-    }
-    write_json_atomic(truth, tmp / "truth.json")
+    write_json_atomic(truth_document(rows, orig, upd), tmp / "truth.json")
     shutil.rmtree(final, ignore_errors=True)
     tmp.rename(final)
     return 1

@@ -103,7 +103,9 @@ def _pair_stats(orig_disk, upd_disk, rows: dict) -> dict:
     return out
 
 
-def _truth_json(rows: dict, orig, upd) -> dict:
+def truth_document(rows: dict, orig, upd) -> dict:
+    """A truth file (version 1) for a pair written as ``original.step`` / ``updated.step``:
+    both headers, the method ``truth``, and ``rows`` (the lists per entity type, and any more keys)."""
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
     return {
         "format": FORMAT,
@@ -228,7 +230,7 @@ def _make_pair(
     shutil.copyfile(orig_file, tmp / "original.step")
     rows = truth(source, upd_mem, var.history, map_orig, map_upd)
     stats = _pair_stats(orig_disk, upd_disk, rows)
-    write_json_atomic(_truth_json(rows, orig_disk, upd_disk), tmp / "truth.json")
+    write_json_atomic(truth_document(rows, orig_disk, upd_disk), tmp / "truth.json")
     write_json_atomic(
         {
             "pair": pid,
