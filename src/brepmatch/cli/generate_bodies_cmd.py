@@ -16,7 +16,7 @@ def add_parser(sub):
     p.add_argument("--out", required=True, help="folder to write the two datasets in (or resume)")
     p.add_argument("--split", default="test", help="the split whose pairs are composed (default test)")
     p.add_argument("--pairs", type=int, default=40, help="pairs to compose (default 40)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="random seed of the roles and placements (default 0)")
     return p
 
 

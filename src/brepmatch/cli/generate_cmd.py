@@ -35,7 +35,12 @@ def add_parser(sub):
         help="which edits the variations apply (default complete)",
     )
     p.add_argument("--variations", default="4-18", help="variations per part, MIN-MAX (default 4-18)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="random seed of the edits and of the split (default 0; another seed, another dataset)",
+    )
     p.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="worker processes (a local Dask cluster when > 1)"
     )

@@ -15,15 +15,15 @@ def add_parser(sub):
         description="Train on the dataset's train split, validate on val, keep the best "
         "checkpoint; resumable (rerun the same command to continue).",
     )
-    p.add_argument("dataset")
-    p.add_argument("--out", default="model.safetensors")
-    p.add_argument("--epochs", type=int, default=12)
+    p.add_argument("dataset", help="a dataset made by 'generate' (its train and val splits)")
+    p.add_argument("--out", default="model.safetensors", help="the weights file to write (default model.safetensors)")
+    p.add_argument("--epochs", type=int, default=12, help="passes over the training pairs (default 12)")
     p.add_argument("--workers", type=int, default=2, help="processes for caching, threads for training")
     p.add_argument("--clr", action="store_true", help="train the contrastive (CLR) baseline instead")
     p.add_argument("--max-pairs", type=int, default=None, help="use at most N training pairs")
     p.add_argument("--time-limit", type=float, default=None, help="stop after the epoch that passes N seconds")
     p.add_argument("--config", default=None, help="JSON overrides, e.g. '{\"neg_weight\": 1.0}'")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="random seed of the weights and pair order (default 0)")
     p.add_argument(
         "--init",
         default=None,
