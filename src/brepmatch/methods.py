@@ -17,13 +17,13 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import BodyView, body_part
 from brepmatch.matching.alignment import Alignment
-from brepmatch.matching.bodies import BodyPair, pair_bodies
+from brepmatch.matching.bodies import pair_bodies
 from brepmatch.matching.changes import with_changes
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
 from brepmatch.matching.registration import register as registered
-from brepmatch.matching.result import Match, Matches
+from brepmatch.matching.result import BodyPair, Match, Matches
 from brepmatch.matching.seeds import merge_seeds, seeded_base, settled, with_translated
 from brepmatch.vocabulary import DEFAULT_METHOD, KINDS, BodyChange
 

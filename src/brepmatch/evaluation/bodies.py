@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from brepmatch.matching.bodies import BodyPair
+from brepmatch.matching.result import BodyPair
 
 
 @dataclass

@@ -10,26 +10,31 @@ lie once the whole file's motion is put on the original (:func:`pair_bodies`):
 2. a same-shape group left with one original and one updated body is a pair (the body moved);
    left with more on either side, its bodies are ``ambiguous`` (listed with their candidates),
    never guessed;
-3. the other bodies pair by descriptor distance and placement, best first, while the distance
-   is under ``MODIFIED_MAX``, the two lie near each other (``NEAR``: an edited body stays about
-   where it was; one edited *and* moved is left removed and added, never guessed from
-   descriptors alone) and the next candidate of either is clearly worse; a body whose two best
-   are alike is ``ambiguous``;
+3. the other bodies pair by descriptor distance (or, where descriptors differ more, by the
+   share of faces exact matching finds unchanged, at least ``SHARED_MIN``) and placement, best
+   first, while the distance is under ``MODIFIED_MAX``, the two lie near each other
+   (``NEAR``: an edited body stays about where it was; one edited *and* moved is left removed
+   and added, never guessed from descriptors alone) and the next candidate of either is
+   clearly worse; a body whose two best are alike is ``ambiguous``; then a body left alone
+   where it was (no other free body near it on either side) pairs with its one neighbour within
+   ``ALONE_MAX``;
 4. the rest are ``removed`` (original) or ``added`` (updated).
 
 Names are a hint only: between two otherwise equal candidates, the one with the same name wins.
-Pure numpy over the parts' features.
+Numpy over the parts' features, and exact matching between bodies near each other.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from brepmatch.features import layout
-from brepmatch.vocabulary import BodyChange
+from brepmatch.loading.part import body_part, placed
+from brepmatch.matching.exact import exact_match
+from brepmatch.matching.result import BodyPair
 
 if TYPE_CHECKING:
     from brepmatch.loading.bodies import Body
@@ -46,6 +51,11 @@ CLEAR_MARGIN = 0.05
 #: a changed body stays about where it was: its centroid within this share of its box diagonal
 #: (of the larger of the two), once the file's motion is applied
 NEAR = 0.25
+#: a body alone where it was (no other free body near it on either side) pairs within this
+#: descriptor distance (chosen on the composed validation pairs: heavy edits reach 0.65)
+ALONE_MAX = 0.7
+#: bodies near each other that share this share of their faces exactly are an edited body
+SHARED_MIN = 0.3
 #: surface type codes (:data:`brepmatch.kernel.geometry.SURFACE_TYPES` has fewer)
 SURFACE_CODES = 32
 #: the weight of placement (centroid distance over the part's size) against shape
@@ -62,19 +72,6 @@ class Shape:
     moments: np.ndarray  # (3,) sqrt of the principal second moments, ascending (mm)
     centroid: np.ndarray  # (3,)
     size: float  # box diagonal (mm)
-
-
-@dataclass(frozen=True)
-class BodyPair:
-    """One row of the body correspondence: indices into the parts' ``bodies`` (None where the
-    side has none), the change, and for an ambiguous body the candidates on the other side.
-    ``transform`` (4×4, mm) carries the original body onto the updated one once known."""
-
-    original: int | None
-    updated: int | None
-    change: BodyChange
-    candidates: tuple[int, ...] = ()
-    transform: np.ndarray | None = None
 
 
 def describe(part: Part, body: Body) -> Shape:
@@ -159,8 +156,17 @@ class _Pairing:
             self.ambiguous_updated |= group_b
             self.free_b -= group_b
 
-    def changed(self) -> None:
-        """3. Changed shapes: descriptor distance and placement, best first, while clear."""
+    def changed(self, shared: Callable[[int, int], float]) -> None:
+        """3. Changed shapes, near where they were: by descriptor distance, or by the share of
+        faces that stayed exactly as they were (``shared``), and placement, best first, while
+        clear."""
+        for i in sorted(self.free_a):
+            for j in sorted(self.free_b):
+                if self.near[i, j] and self.shape[i, j] > MODIFIED_MAX:
+                    kept = shared(i, j)
+                    if kept >= SHARED_MIN:  # an edit keeps much of a body as it was
+                        self.cost[i, j] += (1.0 - kept) - self.shape[i, j]
+                        self.shape[i, j] = 1.0 - kept
         while self.free_a and self.free_b:
             rows, cols = sorted(self.free_a), sorted(self.free_b)
             ok = (self.shape[np.ix_(rows, cols)] <= MODIFIED_MAX) & self.near[np.ix_(rows, cols)]
@@ -181,6 +187,19 @@ class _Pairing:
                 self.free_a.discard(i)
             self.ambiguous_updated.update(row_close)
             self.free_b -= set(row_close)
+
+    def alone(self) -> None:
+        """3b. A body left where it was, with no other body left near it on either side, is its
+        own edited self when their descriptors are within ``ALONE_MAX``: a heavy edit (twice the
+        faces) changes the descriptors past ``MODIFIED_MAX`` but not where the body stands."""
+        near = self.near & (self.shape <= ALONE_MAX)
+        for i in sorted(self.free_a):
+            cols = [j for j in self.free_b if near[i, j]]
+            if len(cols) != 1:
+                continue
+            rows = [k for k in self.free_a if near[k, cols[0]]]
+            if rows == [i]:
+                self.pair(i, cols[0])
 
     def rows(self) -> list[BodyPair]:
         """4. Every body in one row: pairs, ambiguous, removed, then the updated left over."""
@@ -221,6 +240,10 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     shape = np.array([[shape_distance(x, y) for y in b] for x in a]).reshape(len(a), len(b))
     gap = np.linalg.norm(where_a[:, None, :] - where_b[None, :, :], axis=2).reshape(len(a), len(b))
     apart = gap / size
+    # near where it was as the files place it, or under the file's motion (which may be one
+    # body's alone)
+    unmoved = np.array([s.centroid for s in a]).reshape(-1, 3)
+    gap = np.minimum(gap, np.linalg.norm(unmoved[:, None, :] - where_b[None, :, :], axis=2).reshape(gap.shape))
     reach = NEAR * np.maximum(np.array([s.size for s in a])[:, None], np.array([s.size for s in b])[None, :])
     near = gap <= reach.reshape(gap.shape)
     same_name = np.array(
@@ -229,5 +252,18 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     state = _Pairing(shape, apart, near, same_name, m)
     state.in_place()
     state.same_shapes()
-    state.changed()
+    state.changed(lambda i, j: kept_share(original, updated, i, j, None if motion is None else m))
+    state.alone()
     return state.rows()
+
+
+def kept_share(original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None) -> float:
+    """The share of the faces of body ``i`` of ``original`` and body ``j`` of ``updated`` that
+    exact matching pairs (as the files place them, or under ``motion``, whichever pairs more):
+    what an edit left as it was. In [0, 1], over the larger body's face count."""
+    a, b = body_part(original, i).part, body_part(updated, j).part
+    larger = max(a.counts()["faces"], b.counts()["faces"], 1)
+    best = len(exact_match(a, b).faces)
+    if motion is not None and not np.allclose(motion, np.eye(4)):
+        best = max(best, len(exact_match(placed(a, motion), b).faces))
+    return best / larger

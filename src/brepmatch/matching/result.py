@@ -18,8 +18,7 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
-from brepmatch.matching.bodies import BodyPair
-from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, Change, Kind
+from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, BodyChange, Change, Kind
 from brepmatch.matching.alignment import from_json as alignment_from_json
 
 if TYPE_CHECKING:
@@ -51,6 +50,19 @@ class Match:
     also: tuple[int, ...] = ()
     merged: tuple[int, ...] = ()
     change: Change | None = None
+
+
+@dataclass(frozen=True)
+class BodyPair:
+    """One row of the body correspondence: indices into the parts' ``bodies`` (None where the
+    side has none), the change, and for an ambiguous body the candidates on the other side.
+    ``transform`` (4×4, mm) carries the original body onto the updated one once known."""
+
+    original: int | None
+    updated: int | None
+    change: BodyChange
+    candidates: tuple[int, ...] = ()
+    transform: np.ndarray | None = None
 
 
 @dataclass
