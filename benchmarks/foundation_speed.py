@@ -37,7 +37,7 @@ def stages(shape: object, repeat: int) -> str:
         t = [time.perf_counter()]
         index, raw = extract(shape)
         t.append(time.perf_counter())
-        desc = sampling.describe(index, raw.edge_degenerate)
+        desc = sampling.describe(index, raw)
         t.append(time.perf_counter())
         todo = plan(desc, raw)
         t.append(time.perf_counter())

@@ -91,6 +91,44 @@ def multi_solid():
     return comp
 
 
+def placed_solids():
+    """A filleted block, two placed instances of one holed box (one shape, two locations) and
+    a sphere, in one compound."""
+    from OCP.gp import gp_Ax1, gp_Trsf, gp_Vec  # only this part places shapes
+    from OCP.TopLoc import TopLoc_Location
+
+    comp = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(comp)
+    b.Add(comp, filleted_chamfered_block())
+    holed = box_with_holes()
+    for x, turn in ((60.0, 0.0), (120.0, 0.7)):
+        t = gp_Trsf()
+        t.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), turn)
+        t.SetTranslationPart(gp_Vec(x, 5.0, 2.0))
+        b.Add(comp, holed.Moved(TopLoc_Location(t)))
+    b.Add(comp, BRepPrimAPI_MakeSphere(gp_Pnt(0.0, 80.0, 0.0), 4.0).Shape())
+    return comp
+
+
+def freeform_beside_a_far_box():
+    """A cylinder stretched by 2e-4 along x (free-form, 1 µm off a circular one: recognised
+    as a cylinder only within a tolerance far above its own size's) and a box 500 mm away."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_GTransform  # only this part stretches a shape
+    from OCP.gp import gp_GTrsf, gp_Mat, gp_XYZ
+
+    g = gp_GTrsf()
+    g.SetVectorialPart(gp_Mat(1.0002, 0, 0, 0, 1, 0, 0, 0, 1))
+    g.SetTranslationPart(gp_XYZ(0, 0, 0))
+    stretched = BRepBuilderAPI_GTransform(cylinder(), g, True).Shape()
+    comp = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(comp)
+    b.Add(comp, stretched)
+    b.Add(comp, BRepPrimAPI_MakeBox(gp_Pnt(500.0, 0.0, 0.0), 10.0, 10.0, 10.0).Shape())
+    return comp
+
+
 def single_face_sheet():
     return faces_of(box(10.0, 10.0, 10.0))[0]
 

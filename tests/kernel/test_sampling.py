@@ -19,7 +19,7 @@ from brepmatch.loading.part import from_shape
 
 def _pass(shape):
     index, raw = extract(shape)
-    desc = sampling.describe(index, raw.edge_degenerate)
+    desc = sampling.describe(index, raw)
     todo = plan(desc, raw)
     return index, raw, desc, todo, sampling.sample(index, desc.curves, todo)
 

@@ -9,7 +9,7 @@ import pytest
 import parts
 from brepmatch.cli.main import main
 from brepmatch.kernel.xde import write_step_assembly
-from brepmatch.loading.part import from_shape, load, placed
+from brepmatch.loading.part import body_part, from_shape, load, placed
 from brepmatch.vocabulary import KINDS
 
 
@@ -96,3 +96,33 @@ def test_inspect_lists_the_bodies(assembly, capsys):
 
     bodies = json.loads(capsys.readouterr().out)["bodies"]
     assert [b["instance"] for b in bodies] == [["Rig", "left bracket"], ["Rig", "right bracket"], ["Rig", "pin"]]
+
+
+def _same_arrays(cut, alone, what: str) -> None:
+    for name, value in vars(cut).items():
+        other = getattr(alone, name)
+        if isinstance(value, np.ndarray):
+            assert value.shape == other.shape, f"{what}.{name}"
+            assert np.allclose(value, other, atol=1e-9, equal_nan=True), f"{what}.{name}"
+        elif hasattr(value, "__dataclass_fields__"):
+            _same_arrays(value, other, f"{what}.{name}")
+
+
+@pytest.mark.parametrize("shape", [parts.multi_solid, parts.placed_solids, parts.freeform_beside_a_far_box])
+def test_a_body_cut_from_the_part_is_the_body_read_alone(shape):
+    """The fast path (graph and features cut from the whole part's) against the reference (the
+    body's solid read by the kernel again): the same graph and the same features, free-form
+    geometry recognised within its own body's tolerance, not the whole file's."""
+    from brepmatch.kernel.assembly import solids_of  # the reference reads the solid alone
+
+    whole = from_shape(shape())
+    assert len(whole.bodies) > 1
+    for k, body in enumerate(whole.bodies):
+        view = body_part(whole, k)
+        alone = from_shape(solids_of(whole.shape)[body.solid])
+        _same_arrays(view.part.graph, alone.graph, "graph")
+        _same_arrays(view.part.features, alone.features, "features")
+        assert [b.name for b in view.part.bodies] == [body.name]
+        for kind in KINDS:
+            assert view.of(kind).tolist() == body.of(kind).tolist()
+            assert view.part.counts()[kind] == len(body.of(kind))

@@ -6,7 +6,8 @@ The kernel is read in one pass (:mod:`brepmatch.kernel.sampling`): ``describe``,
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -24,8 +25,8 @@ from brepmatch.features.edges import (
 )
 from brepmatch.features.frame import Frame
 from brepmatch.features.loops import loop_matrix, vertex_matrix
-from brepmatch.kernel.samples import Description, RawTopology, SamplePlan, Samples, SurfaceData
-from brepmatch.loading.graph import EntityGraph, build_graph
+from brepmatch.kernel.samples import CurveData, Description, RawTopology, SamplePlan, Samples, SurfaceData
+from brepmatch.loading.graph import EntityGraph, SubGraph, build_graph
 
 
 @dataclass
@@ -205,3 +206,29 @@ def moved_features(f: Features, graph: EntityGraph, kernel_boxes: ff.KernelBoxes
     grid[..., :3] = pt(grid[..., :3].astype(float))
     grid[..., 3:6] = dr(grid[..., 3:6].astype(float))
     return assemble(graph, surf, geo, grid, pt(f.vertex[:, layout.VERTEX["point"]]), kernel_boxes)
+
+
+_Rows = TypeVar("_Rows", SurfaceData, CurveData)
+
+
+def _rows(data: _Rows, keep: np.ndarray) -> _Rows:
+    """The rows ``keep`` of every per-entity array of ``data``."""
+    return replace(data, **{f.name: getattr(data, f.name)[keep] for f in fields(data)})
+
+
+def sub_features(f: Features, sub: SubGraph, kernel_boxes: ff.KernelBoxes) -> Features:
+    """The features of part of a part (``sub``, :func:`~brepmatch.loading.graph.sub_graph`),
+    from the whole part's in numpy: what :func:`compute` gives for those entities read alone
+    (``kernel_boxes``: of the kept kernel faces), the reference point that of the kept faces'
+    box. Free-form geometry stays recognised as it was in the whole part."""
+    g = f.edges
+    geo = replace(
+        g,
+        curves=_rows(g.curves, sub.edges),
+        points=g.points[sub.edges],
+        tangents=g.tangents[sub.edges],
+        params=g.params[sub.edges],
+        bbox=g.bbox[sub.edges],
+    )
+    vxyz = f.vertex[sub.vertices][:, layout.VERTEX["point"]]
+    return assemble(sub.graph, _rows(f.surfaces, sub.faces), geo, f.face_grid[sub.faces], vxyz, kernel_boxes)

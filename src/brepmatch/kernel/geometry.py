@@ -130,9 +130,10 @@ def recognise_surface(face, tol: float) -> tuple[int, object] | None:
     )
 
 
-def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
-    """Read surface descriptors, area, centroid and inertia of every face; with ``tol`` (mm),
-    free-form faces that lie within it of an analytic surface are described as that surface."""
+def surface_data(faces: list, tol: float | np.ndarray | None = None) -> SurfaceData:
+    """Read surface descriptors, area, centroid and inertia of every face; with ``tol`` (mm, one
+    for all or one per face), free-form faces that lie within it of an analytic surface are
+    described as that surface."""
     n = len(faces)
     code = np.full(n, 10, dtype=np.int64)
     frame = np.zeros((n, 4, 3))
@@ -160,13 +161,14 @@ def surface_data(faces: list, tol: float | None = None) -> SurfaceData:
         m = props.MatrixOfInertia()
         inertia[i] = [[m.Value(r, k) for k in (1, 2, 3)] for r in (1, 2, 3)]
     native = code.copy()
-    for i in np.flatnonzero(code > 4) if tol else ():
-        got = recognise_surface(faces[i], tol)
+    tols = np.broadcast_to(np.asarray(tol if tol is not None else 0.0, dtype=float), n)
+    for i in np.flatnonzero((code > 4) & (tols > 0)):
+        got = recognise_surface(faces[i], float(tols[i]))
         if got is None:
             continue
         rows, r, a_ = _analytic_surface(got[1], got[0])
         # (a cone's reference radius is no curvature: recognised cones are kept as they are)
-        if got[0] in (0, 2) or well_determined(float(np.sqrt(area[i])), r[0], tol):
+        if got[0] in (0, 2) or well_determined(float(np.sqrt(area[i])), r[0], float(tols[i])):
             code[i] = got[0]
             frame[i], radii[i], angle[i] = rows, r, a_
     norm = np.linalg.norm(probe[:, 1], axis=1, keepdims=True)
@@ -208,9 +210,10 @@ def _analytic_curve(c, code: int) -> tuple[np.ndarray, tuple[float, float]]:
     return frame, ((s.Radius(), 0.0) if code == 1 else (s.MajorRadius(), s.MinorRadius()))
 
 
-def curve_data(edges: list, degenerate: np.ndarray, tol: float | None = None) -> CurveData:
+def curve_data(edges: list, degenerate: np.ndarray, tol: float | np.ndarray | None = None) -> CurveData:
     """Read curve descriptors, parameter range, length and centroid of every edge; with ``tol``
-    (mm), free-form curves within it of a line, circle or ellipse are described as that curve."""
+    (mm, one for all or one per edge), free-form curves within it of a line, circle or ellipse
+    are described as that curve."""
     n = len(edges)
     code = np.full(n, 8, dtype=np.int64)
     frame = np.zeros((n, 4, 3))
@@ -233,12 +236,13 @@ def curve_data(edges: list, degenerate: np.ndarray, tol: float | None = None) ->
         length[i] = props.Mass()
         centroid[i] = _xyz(props.CentreOfMass())
     native = code.copy()
-    for i in np.flatnonzero((code >= 5) & (code <= 7) & ~degenerate) if tol else ():
-        got = recognise_curve(edges[i], tol)
+    tols = np.broadcast_to(np.asarray(tol if tol is not None else 0.0, dtype=float), n)
+    for i in np.flatnonzero((code >= 5) & (code <= 7) & ~degenerate & (tols > 0)):
+        got = recognise_curve(edges[i], float(tols[i]))
         if got is None:
             continue
         rows, r = _analytic_curve(got[1], got[0])
-        if got[0] == 0 or well_determined(float(length[i]), r[0], tol):
+        if got[0] == 0 or well_determined(float(length[i]), r[0], float(tols[i])):
             code[i] = got[0]
             frame[i], radii[i] = rows, r
     return CurveData(code, frame, radii, trange, length, centroid, native)

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from brepmatch.kernel import geometry as kg
-from brepmatch.kernel.samples import CurveData, Description, SamplePlan, Samples
+from brepmatch.kernel.samples import CurveData, Description, RawTopology, SamplePlan, Samples
 from brepmatch.kernel.topology import ShapeIndex
 
 #: free-form faces and edges within this share of the part's size (vertex box diagonal) of a
@@ -28,13 +28,36 @@ def recognition_tolerance(vertex_xyz: np.ndarray) -> float:
     return max(RECOGNITION_FRACTION * diag, 1e-7)
 
 
-def describe(index: ShapeIndex, degenerate: np.ndarray) -> Description:
+def body_tolerances(vertex_xyz: np.ndarray, raw: RawTopology) -> tuple[np.ndarray, np.ndarray] | None:
+    """Per face and per edge, the recognition tolerance of the body holding it (each solid, and
+    the faces outside every solid together), so that a body is described in a file of several
+    as it is in a file of its own; None for a part of one body (one tolerance for all)."""
+    n_solids = int(raw.face_solid.max()) + 1 if len(raw.face_solid) else 0
+    face_body = np.where(raw.face_solid >= 0, raw.face_solid, n_solids)
+    if len(np.unique(face_body)) < 2:
+        return None
+    edge_body = np.full(len(raw.edge_vertices), n_solids + 1, dtype=np.int64)
+    np.minimum.at(edge_body, raw.coedge_edge, face_body[raw.loop_face[raw.coedge_loop]])
+    vertex_body = np.full(len(vertex_xyz), n_solids + 1, dtype=np.int64)
+    for side in (0, 1):
+        ok = raw.edge_vertices[:, side] >= 0
+        np.minimum.at(vertex_body, raw.edge_vertices[ok, side], edge_body[ok])
+    tol = np.full(n_solids + 2, recognition_tolerance(vertex_xyz))  # edges on no face: the whole's
+    for b in np.unique(face_body):
+        tol[b] = recognition_tolerance(vertex_xyz[vertex_body == b])
+    return tol[face_body], tol[edge_body]
+
+
+def describe(index: ShapeIndex, raw: RawTopology) -> Description:
     """Vertex points, curve and surface descriptors and mass properties of every entity,
-    free-form geometry recognised as analytic within :func:`recognition_tolerance`."""
+    free-form geometry recognised as analytic within :func:`recognition_tolerance` of its
+    body (:func:`body_tolerances`)."""
     vxyz = kg.vertex_points(index.vertices)
     tol = recognition_tolerance(vxyz)
-    curves = kg.curve_data(index.edges, degenerate, tol)
-    return Description(vxyz, curves, kg.surface_data(index.faces, tol), tol)
+    per_body = body_tolerances(vxyz, raw)
+    face_tol, edge_tol = per_body if per_body is not None else (tol, tol)
+    curves = kg.curve_data(index.edges, raw.edge_degenerate, edge_tol)
+    return Description(vxyz, curves, kg.surface_data(index.faces, face_tol), tol)
 
 
 def _normals(index: ShapeIndex, plan: SamplePlan, mid: dict[int, float]) -> np.ndarray:

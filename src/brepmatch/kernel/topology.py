@@ -188,3 +188,14 @@ def positions_in(entities: list):
         return [i - 1 for i in (m.FindIndex(s) for s in shapes) if i > 0]
 
     return find
+
+
+def sub_index(index: ShapeIndex, shape: TopoDS_Shape, picks: dict[str, np.ndarray]) -> ShapeIndex:
+    """The index of ``shape``, a part of ``index.shape``, from the whole index without walking
+    the topology again: ``picks`` gives, per list (``faces``, ``edges``, ``vertices``, ``loops``,
+    ``coedges``), the whole-index positions of the entities ``shape`` holds, in their order."""
+    sub = ShapeIndex(shape=shape, solids=_map(shape, TopAbs_SOLID).Extent(), shells=_map(shape, TopAbs_SHELL).Extent())
+    for name, at in picks.items():
+        whole = getattr(index, name)
+        setattr(sub, name, [whole[i] for i in at.tolist()])
+    return sub

@@ -218,3 +218,55 @@ def build_graph(
         face_adjacency=adj,
         n_vertices=n_vertices,
     )
+
+
+class SubGraph(NamedTuple):
+    """Part of a graph as a graph of its own (:func:`sub_graph`) and, per entity type, the
+    index in the whole graph of each of its entities."""
+
+    graph: EntityGraph
+    faces: np.ndarray
+    loops: np.ndarray
+    coedges: np.ndarray
+    edges: np.ndarray
+    vertices: np.ndarray
+
+
+def _renumbered(keep: np.ndarray, n: int) -> np.ndarray:
+    """(n + 1,) new index of each old one (-1 where dropped); entry ``n`` maps -1 to -1."""
+    out = np.full(n + 1, -1, dtype=np.int64)
+    out[keep] = np.arange(len(keep))
+    return out
+
+
+def sub_graph(g: EntityGraph, faces: np.ndarray, edges: np.ndarray, vertices: np.ndarray, solid: int) -> SubGraph:
+    """The graph of ``faces`` with their loops and coedges, ``edges`` and ``vertices`` (sorted
+    whole-graph indices; every edge a kept coedge uses and every vertex a kept edge ends at
+    must be kept), renumbered in whole-graph order, as :func:`build_graph` makes it from
+    those entities alone; ``solid``: the new ``face_solid`` of every face (0, or -1 for a sheet).
+    Convexity is kept (it depends only on an edge's two faces)."""
+    faces, edges, vertices = (np.asarray(x, dtype=np.int64) for x in (faces, edges, vertices))
+    fmap = _renumbered(faces, g.n_faces)
+    loops = np.flatnonzero(fmap[g.loop_face] >= 0)
+    lmap = _renumbered(loops, g.n_loops)
+    coedges = np.flatnonzero(lmap[g.coedge_loop] >= 0)
+    emap, vmap = _renumbered(edges, g.n_edges), _renumbered(vertices, g.n_vertices)
+    coedge_edge = emap[g.coedge_edge[coedges]]
+    edge_vertices = vmap[g.edge_vertices[edges]]
+    missing = (coedge_edge < 0).any() or (edge_vertices[g.edge_vertices[edges] >= 0] < 0).any()
+    if missing:
+        raise ValueError("a kept coedge or edge uses an entity that is not kept")
+    sub = build_graph(
+        fmap[g.loop_face[loops]],
+        g.loop_outer[loops],
+        lmap[g.coedge_loop[coedges]],
+        coedge_edge,
+        g.coedge_reversed[coedges],
+        edge_vertices,
+        g.edge_degenerate[edges],
+        g.face_reversed[faces],
+        np.full(len(faces), solid, dtype=np.int64),
+        len(vertices),
+        g.edge_convexity[edges],
+    )
+    return SubGraph(sub, faces, loops, coedges, edges, vertices)

@@ -14,12 +14,12 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.features import layout
-from brepmatch.features.compute import Features, compute, moved_features, plan
+from brepmatch.features.compute import Features, compute, moved_features, plan, sub_features
 from brepmatch.kernel import sampling
 from brepmatch.kernel import geometry as kg
-from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract, positions_in
+from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract, sub_index
 from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
-from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph
+from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.reader import read
 from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.ops import compound
@@ -207,7 +207,7 @@ def _analysed(
 def _kernel_pass(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]:
     """The graph and features from one pass through the kernel: describe every entity, plan
     what else only the kernel can give, read it, then numpy (:mod:`brepmatch.features.compute`)."""
-    desc = sampling.describe(index, raw.edge_degenerate)
+    desc = sampling.describe(index, raw)
     samples = sampling.sample(index, desc.curves, plan(desc, raw))
     return compute(desc, samples, raw, lambda which: sampling.tight_boxes(index.faces, which))
 
@@ -354,35 +354,47 @@ class BodyView(NamedTuple):
 
 def body_part(part: Part, k: int) -> BodyView:
     """Body ``k`` of ``part`` (its solid, or its sheet faces) as a part of its own, for matching
-    body by body, with where each of its entities sits in ``part``. Path, hash and format kept;
-    the body's placement and name kept as its one body. Cached on ``part``."""
+    body by body, with where each of its entities sits in ``part``: its graph and features are
+    cut from the whole part's (:func:`~brepmatch.loading.graph.sub_graph`,
+    :func:`~brepmatch.features.compute.sub_features`), in the whole part's order, without
+    reading the kernel again. Path, hash, format and attributes kept; the body's placement and
+    name kept as its one body. Cached on ``part``."""
     if k in part.body_parts:
         return part.body_parts[k]
+    t0 = time.perf_counter()
     body = part.bodies[k]
     if body.solid >= 0:
         shape = solids_of(part.index.shape)[body.solid]
     else:
         shape = compound(*(part.index.faces[i] for i in body.faces))
+    cut = sub_graph(part.graph, body.faces, body.edges, body.vertices, 0 if body.solid >= 0 else -1)
+    picks = {
+        "faces": cut.faces,
+        "edges": cut.edges,
+        "vertices": cut.vertices,
+        "loops": cut.loops,
+        "coedges": cut.coedges,
+    }
+    index = sub_index(part.index, shape, picks)
+    feats = sub_features(part.features, cut, lambda which: sampling.tight_boxes(index.faces, which))
     record: Record = (body.name, body.instance, body.placement, 0)
-    sub = from_shape(
-        shape, path=part.path, sha256=part.sha256, fmt=part.fmt, records=[record] if body.solid >= 0 else []
+    sub = Part(
+        path=part.path,
+        sha256=part.sha256,
+        fmt=part.fmt,
+        index=index,
+        graph=cut.graph,
+        features=feats,
+        timings={"cut": time.perf_counter() - t0},
+        bodies=bodies_of(cut.graph, [record] if body.solid >= 0 else []),
     )
-    sub.bodies = [replace(b, name=body.name, instance=body.instance, placement=body.placement) for b in sub.bodies]
-    maps = []
-    for kind, whole, mine in (
-        ("faces", part.index.faces, sub.index.faces),
-        ("edges", part.index.edges, sub.index.edges),
-        ("vertices", part.index.vertices, sub.index.vertices),
-    ):
-        at = np.asarray(positions_in(whole)(mine), dtype=np.int64)
-        if len(at) != len(mine):
-            raise BadInputError(
-                f"body {body.label}: {len(mine) - len(at)} of its {kind} are not in the part", part.path
-            )
-        maps.append(at)
     if part.attributes:
         kinds = ("faces", "edges", "vertices")
-        sub.attributes = {k: [part.attributes[k][i] for i in at] for k, at in zip(kinds, maps) if k in part.attributes}
-    view = BodyView(sub, *maps)
+        sub.attributes = {
+            kind: [part.attributes[kind][i] for i in at.tolist()]
+            for kind, at in zip(kinds, (cut.faces, cut.edges, cut.vertices))
+            if kind in part.attributes
+        }
+    view = BodyView(sub, cut.faces, cut.edges, cut.vertices)
     part.body_parts[k] = view
     return view

@@ -83,13 +83,34 @@ def _ref(obj, prop: str, element: str) -> dict:
     return {"object": obj.Name, "property": prop, "element": element}
 
 
-def export(doc_path: str, part_name: str, brep_out: str) -> dict:
-    """Write the part's shape as BREP and return its references (``{"references": [...]}``)."""
+def _global_shape(obj):
+    """The object's shape where the document shows it: its own placement and its containers'."""
+    shape = obj.Shape.copy()
+    shape.Placement = obj.getGlobalPlacement()
+    return shape
+
+
+def imported_parts(doc) -> list:
+    """Every imported part of the document (plain ``Part::Feature`` objects with faces), in
+    document order: what ``--all`` updates."""
+    return [o for o in doc.Objects if o.TypeId == "Part::Feature" and o.Shape.Faces]
+
+
+def export(doc_path: str, names: list, brep_out: str) -> dict:
+    """Write the shapes of the named parts (every imported part for ``["*"]``), placed where the
+    document shows them, as one BREP compound in that order, and return per part its name,
+    label, entity counts and the references to its sub-elements."""
     doc = FreeCAD.openDocument(doc_path)
     try:
-        part = _part(doc, part_name)
-        part.Shape.exportBrep(brep_out)
-        return {"references": references(doc, part), "label": part.Label}
+        objs = imported_parts(doc) if names == ["*"] else [_part(doc, n) for n in names]
+        if not objs:
+            raise LookupError(f"no imported part (Part::Feature) in {doc.FileName}")
+        Part.makeCompound([_global_shape(o) for o in objs]).exportBrep(brep_out)
+        rows = []
+        for o in objs:
+            counts = {"faces": len(o.Shape.Faces), "edges": len(o.Shape.Edges), "vertices": len(o.Shape.Vertexes)}
+            rows.append({"name": o.Name, "label": o.Label, "counts": counts, "references": references(doc, o)})
+        return {"objects": rows}
     finally:
         FreeCAD.closeDocument(doc.Name)
 
@@ -166,16 +187,33 @@ def _repoint_links(obj, prop: str, part, moves: dict, report: list) -> None:
         setattr(obj, prop, [(t, subs) for t, subs in new if subs or t is not part])
 
 
-def apply(doc_path: str, part_name: str, new_brep: str, answers: list[dict], out_doc: str) -> dict:
-    """Put the shape in ``new_brep`` in the part's place, re-point references, recompute, save
-    as ``out_doc``. Returns ``{"references": rows, "errors": [objects that failed]}``."""
+def _put(obj, brep: str) -> None:
+    """Give ``obj`` the shape in ``brep`` (placed where the document is to show it)."""
+    shape = Part.Shape()
+    shape.importBrep(brep)
+    inside = obj.getGlobalPlacement().multiply(obj.Placement.inverse())  # the containers' placement
+    shape.Placement = inside.inverse().multiply(shape.Placement)
+    obj.Shape = shape
+
+
+def apply(doc_path: str, updates: list, added: list, out_doc: str) -> dict:
+    """Put each update's new shape (``{"object", "brep", "answers"}``) in its part's place and
+    re-point the references to that part by its answers; add a part per ``added`` entry
+    (``{"label", "brep"}``); recompute; save as ``out_doc``. Returns ``{"references": rows,
+    "errors": [objects that failed], "added": [names]}``."""
     doc = FreeCAD.openDocument(doc_path)
     try:
-        part = _part(doc, part_name)
-        shape = Part.Shape()
-        shape.importBrep(new_brep)
-        part.Shape = shape
-        rows = repoint(doc, part, mapping(answers))
+        rows = []
+        for job in updates:
+            part = _part(doc, job["object"])
+            _put(part, job["brep"])
+            rows += repoint(doc, part, mapping(job["answers"]))
+        names = []
+        for job in added:
+            obj = doc.addObject("Part::Feature", "Added")
+            obj.Label = job["label"]
+            _put(obj, job["brep"])
+            names.append(obj.Name)
         doc.recompute()
         errors = [
             {"object": o.Name, "state": list(o.State)}
@@ -183,7 +221,7 @@ def apply(doc_path: str, part_name: str, new_brep: str, answers: list[dict], out
             if "Invalid" in o.State or "Error" in o.State
         ]
         doc.saveAs(out_doc)
-        return {"references": rows, "errors": errors}
+        return {"references": rows, "errors": errors, "added": names}
     finally:
         FreeCAD.closeDocument(doc.Name)
 
@@ -194,11 +232,9 @@ def run_job(path: str) -> None:
         job = json.load(fh)
     try:
         if job["action"] == "export":
-            result = export(job["document"], job["object"], job["brep"])
+            result = export(job["document"], job["objects"], job["brep"])
         else:
-            with open(job["answers"]) as fh:
-                answers = json.load(fh)["answers"]
-            result = apply(job["document"], job["object"], job["brep"], answers, job["output"])
+            result = apply(job["document"], job["updates"], job["added"], job["output"])
     except Exception as exc:  # noqa: BLE001 - reported to brepmatch, which prints one line
         result = {"error": f"{type(exc).__name__}: {exc}"}
     with open(job["result"], "w") as fh:
