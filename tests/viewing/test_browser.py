@@ -29,8 +29,8 @@ def page_for(bracket, tmp_path):
     servers, browsers = [], []
     pw = playwright.sync_playwright().start()
 
-    def open_page(review_path=None):
-        a, b, m = bracket
+    def open_page(review_path=None, pair=None):
+        a, b, m = pair or bracket
         review = rv.new_review(a, b, None, "adjacency") if review_path else None
         srv = serve(
             make_server(scene(a, b, m), port=0, review=review, review_path=str(review_path) if review_path else None)
@@ -124,3 +124,78 @@ def test_diff_view_unmatched_list_and_zoom(page_for, bracket):
     assert page.evaluate("window.brepmatch.state.diff") is True
     page.keyboard.press("f")  # fit all again
     assert page.evaluate("window.brepmatch.target()") == pytest.approx(before, abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def rig(tmp_path_factory):
+    """Three bodies, then the pin moved on its own, the block gone and a ball added."""
+    import numpy as np
+
+    import parts
+    from brepmatch.kernel.xde import write_step_assembly
+    from brepmatch.loading.part import load
+    from brepmatch.methods import match
+
+    def at(x, y=0.0, z=0.0):
+        m = np.eye(4)
+        m[:3, 3] = (x, y, z)
+        return m
+
+    tmp = tmp_path_factory.mktemp("rig")
+    old, new = tmp / "old.step", tmp / "new.step"
+    bracket, pin = ("Bracket", parts.box_with_holes()), ("Pin", parts.cylinder())
+    write_step_assembly(
+        "Rig",
+        [bracket, pin, ("Block", parts.box())],
+        [(0, "bracket", at(0)), (1, "pin", at(0, 60)), (2, "block", at(80))],
+        old,
+    )
+    write_step_assembly(
+        "Rig",
+        [bracket, pin, ("Ball", parts.sphere())],
+        [(0, "bracket", at(0)), (1, "pin", at(7, 66, 3)), (2, "ball", at(0, -50))],
+        new,
+    )
+    a, b = load(old), load(new)
+    return a, b, match(a, b)  # the default: the pin is told moved
+
+
+def test_bodies_are_listed_hidden_and_selected_with_their_partner(page_for, rig):
+    a, b, m = rig
+    page = page_for(pair=rig)
+    rows = page.locator("#body-list tbody tr")
+    assert not page.locator("#bodies").is_hidden()
+    assert rows.count() == len(m.bodies) == 4  # bracket, pin, block removed, ball added
+    changes = sorted(page.locator("#body-list tbody tr td:nth-child(3)").all_text_contents())
+    assert changes == sorted(r.change for r in m.bodies)
+
+    # hide the original pin: its faces, edges and vertices leave the drawing; show it again
+    k = next(n for n, r in enumerate(m.bodies) if r.change == "moved")
+    pin = a.bodies[m.bodies[k].original]
+    full = page.evaluate("window.brepmatch.shown('original')")
+    rows.nth(k).locator("input.show-original").uncheck()
+    less = page.evaluate("window.brepmatch.shown('original')")
+    assert less["vertices"] == full["vertices"] - len(pin.vertices)
+    assert 0 < less["triangles"] < full["triangles"] and less["segments"] < full["segments"]
+    rows.nth(k).locator("input.show-original").check()
+    assert page.evaluate("window.brepmatch.shown('original')") == full
+
+    # select the pin's pair: the other bodies step aside, the list holds only the pair's matches
+    rows.nth(k).locator("td:nth-child(2)").click()
+    assert page.evaluate("window.brepmatch.state.bodyRow") == k
+    assert "moved" in page.text_content("#info")
+    other = int(a.bodies[next(r.original for r in m.bodies if r.change == "unchanged")].faces[0])
+    inside = int(pin.faces[0])
+    grey = page.evaluate(f"window.brepmatch.colourOf('original', 'faces', {other})")
+    assert grey != page.evaluate(f"window.brepmatch.colourOf('original', 'faces', {inside})")
+    mine = set(b.bodies[m.bodies[k].updated].faces.tolist()) | set(b.bodies[m.bodies[k].updated].edges.tolist())
+    listed = page.locator("#match-list li").count()
+    want = sum(
+        1
+        for kind in ("faces", "edges", "vertices")
+        for x in m.of(kind)
+        if x.updated in set(b.bodies[m.bodies[k].updated].of(kind).tolist())
+    )
+    assert listed == want and mine
+    page.click("#all-bodies")
+    assert page.evaluate("window.brepmatch.state.bodyRow") is None

@@ -68,3 +68,20 @@ def test_hidden_edges_are_hidden():
     assert len(r) == 0
     r, _ = raster.visible_edge_pixels(cam, depth, [outer], tolerance=2.5 / cam.scale)
     assert len(r) > 0
+
+
+def test_a_picture_of_several_bodies_draws_every_body(tmp_path):
+    """render draws every body of a multi-body pair: each body's faces are tessellated."""
+    import parts
+    from brepmatch.kernel.mesh import tessellate
+    from brepmatch.loading.part import from_shape
+    from brepmatch.methods import match
+    from brepmatch.viewing.render import render
+
+    part = from_shape(parts.multi_solid())
+    mesh = tessellate(part.shape, part.size())
+    drawn = set(mesh.triangle_face.tolist())
+    assert all(set(b.faces.tolist()) <= drawn for b in part.bodies) and len(part.bodies) == 3
+    out = tmp_path / "bodies.png"
+    render(part, part, match(part, part, "exact"), out)
+    assert out.stat().st_size > 1000

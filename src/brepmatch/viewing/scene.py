@@ -42,7 +42,16 @@ def part_json(part: Part, name: str) -> dict:
         "surface": [SURFACE_TYPES[c] for c in part.features.surfaces.code.tolist()],
         "curve": [CURVE_TYPES[c] for c in part.features.edges.curves.code.tolist()],
         "mesh": mesh_json(mesh),
+        "bodies": bodies_json(part),
     }
+
+
+def bodies_json(part: Part) -> list[dict]:
+    """Per body its label and the indices of its faces, edges and vertices."""
+    return [
+        {"label": b.label, **{k: b.of(k).tolist() for k in KINDS}}  # type: ignore[arg-type]
+        for b in part.bodies
+    ]
 
 
 def matches_json(matches: Matches) -> dict:
@@ -57,11 +66,19 @@ def matches_json(matches: Matches) -> dict:
     }
 
 
+def body_pairs_json(matches: Matches) -> list[list]:
+    """The body correspondence: rows of [original, updated, change, candidates] (indices into
+    each part's ``bodies``, None where a side has none)."""
+    return [[r.original, r.updated, r.change, list(r.candidates)] for r in matches.bodies]
+
+
 def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict:
+    """Everything the viewer page draws: both parts, the matches and the body pairs."""
     return {
         "original": part_json(original, "original"),
         "updated": part_json(updated, "updated"),
         "matches": matches_json(matches),
+        "body_pairs": body_pairs_json(matches),
         "method": method or matches.method,
         "threshold": matches.threshold,
     }

@@ -29,6 +29,7 @@ const state = {
   data: null, threshold: 0, sources: new Set(), layers: { faces: true, edges: true, vertices: false },
   overlay: false, diff: false, hover: null, selected: null, partner: null, eff: null,
   review: null, reviewKind: "faces", reviewIndex: -1, pickingPartner: false,
+  hidden: { original: new Set(), updated: new Set() }, bodyRow: null,
 };
 const parts = {};
 let renderer, camera, controls;
@@ -68,10 +69,22 @@ function diffClass(side, kind, idx) {
   return m.change || "modified";
 }
 
+const ASIDE = hex("#e3e5e8");
+
+// the body row's body on one side (-1: none), when a body pair is selected
+function pairBody(side) {
+  if (state.bodyRow === null) return null;
+  const row = state.data.body_pairs[state.bodyRow];
+  const b = row[side === "original" ? 0 : 1];
+  return b === null ? -1 : b;
+}
+
 function colourOf(side, kind, idx, dim) {
   const ent = { side, kind, index: idx };
   if (same(ent, state.selected) || same(ent, state.hover)) return HILITE;
   if (same(ent, state.partner)) return PARTNER;
+  const mine = pairBody(side);
+  if (mine !== null && parts[side].bodyOf[kind][idx] !== mine) return ASIDE;
   let c;
   if (state.diff) c = DIFF[diffClass(side, kind, idx)];
   else {
@@ -130,7 +143,100 @@ function buildPart(side, pj) {
   const group = new THREE.Group();
   group.add(faces, edges, verts);
   scene.add(group);
-  return { side, pj, scene, group, faces, edges, verts, nodeFace, pos, tri, triFace, ep, off, vp };
+  const bodyOf = {};
+  for (const k of KINDS) {
+    bodyOf[k] = new Int32Array(pj.counts[k]).fill(-1);
+    (pj.bodies || []).forEach((b, n) => { for (const i of b[k]) bodyOf[k][i] = n; });
+  }
+  const visTri = Int32Array.from(triFace.keys()), visVert = Int32Array.from({ length: vp.length / 3 }, (_, i) => i);
+  return { side, pj, scene, group, faces, edges, verts, nodeFace, pos, tri, triFace, ep, off, vp,
+           seg: Float32Array.from(seg), segEdgeAll: Int32Array.from(segEdge), bodyOf, visTri, visVert };
+}
+
+// ---------- showing and hiding bodies ----------
+function applyVisibility(side) {
+  const p = parts[side], hidden = state.hidden[side];
+  const shown = (kind, i) => !hidden.has(p.bodyOf[kind][i]);
+  const keepTri = [];
+  for (let t = 0; t < p.triFace.length; t++) if (shown("faces", p.triFace[t])) keepTri.push(t);
+  p.visTri = Int32Array.from(keepTri);
+  const index = new Uint32Array(3 * keepTri.length);
+  keepTri.forEach((t, n) => { index[3 * n] = p.tri[3 * t]; index[3 * n + 1] = p.tri[3 * t + 1]; index[3 * n + 2] = p.tri[3 * t + 2]; });
+  p.faces.geometry.setIndex(new THREE.BufferAttribute(index, 1));
+  const seg = [], segEdge = [];
+  for (let s = 0; s < p.segEdgeAll.length; s += 2) {
+    if (!shown("edges", p.segEdgeAll[s])) continue;
+    for (let c = 0; c < 6; c++) seg.push(p.seg[3 * s + c]);
+    segEdge.push(p.segEdgeAll[s], p.segEdgeAll[s]);
+  }
+  p.edges.geometry.setAttribute("position", new THREE.BufferAttribute(new Float32Array(seg), 3));
+  p.edges.geometry.setAttribute("color", new THREE.BufferAttribute(new Float32Array(seg.length), 3));
+  p.edges.userData.segEdge = Int32Array.from(segEdge);
+  const keepVert = [];
+  for (let v = 0; v < p.vp.length / 3; v++) if (shown("vertices", v)) keepVert.push(v);
+  p.visVert = Int32Array.from(keepVert);
+  const vpos = new Float32Array(3 * keepVert.length);
+  keepVert.forEach((v, n) => { for (let c = 0; c < 3; c++) vpos[3 * n + c] = p.vp[3 * v + c]; });
+  p.verts.geometry.setAttribute("position", new THREE.BufferAttribute(vpos, 3));
+  p.verts.geometry.setAttribute("color", new THREE.BufferAttribute(new Float32Array(vpos.length), 3));
+  for (const g of [p.faces.geometry, p.edges.geometry, p.verts.geometry]) { g.computeBoundingSphere(); g.computeBoundingBox(); }
+}
+
+function bodyLabel(side, b) {
+  return b === null ? "—" : state.data[side].bodies[b].label;
+}
+
+function bodyCounts(row) {
+  // matched entities of the pair, per kind: "faces 12/14"
+  const [o, u] = row;
+  return KINDS.map((k) => {
+    const inside = o === null ? 0 : state.data.original.bodies[o][k].filter((i) => {
+      const m = matchOf("original", k, i);
+      return m && u !== null && parts.updated.bodyOf[k][m.u] === u;
+    }).length;
+    const total = o === null ? 0 : state.data.original.bodies[o][k].length;
+    return `${k} ${inside}/${total}`;
+  }).join(", ");
+}
+
+function bodyList() {
+  const rows = state.data.body_pairs || [];
+  const many = state.data.original.bodies.length > 1 || state.data.updated.bodies.length > 1;
+  document.getElementById("bodies").hidden = !many;
+  if (!many) return;
+  document.getElementById("body-count").textContent = `${rows.length}`;
+  const tbody = document.querySelector("#body-list tbody");
+  tbody.replaceChildren(...rows.map((row, n) => {
+    const tr = document.createElement("tr");
+    tr.dataset.row = n;
+    tr.className = `change-${row[2]}` + (state.bodyRow === n ? " selected" : "");
+    const eye = (side, b) => {
+      const td = document.createElement("td");
+      if (b === null) return td;
+      const box = document.createElement("input");
+      box.type = "checkbox"; box.checked = !state.hidden[side].has(b); box.className = `show-${side}`;
+      box.title = `show ${bodyLabel(side, b)}`;
+      box.onchange = () => { if (box.checked) state.hidden[side].delete(b); else state.hidden[side].add(b); applyVisibility(side); recolour(); };
+      td.append(box);
+      return td;
+    };
+    const cell = (text) => { const td = document.createElement("td"); td.textContent = text; return td; };
+    const change = row[2] === "ambiguous" && row[3].length ? `ambiguous (${row[3].length} candidates)` : row[2];
+    tr.append(eye("original", row[0]), cell(bodyLabel("original", row[0])), cell(change), cell(bodyLabel("updated", row[1])), eye("updated", row[1]));
+    for (const td of [...tr.children].slice(1, 4)) td.onclick = () => selectBody(n);
+    return tr;
+  }));
+}
+
+function selectBody(n) {
+  state.bodyRow = n;
+  const row = n === null ? null : state.data.body_pairs[n];
+  if (row) {
+    document.getElementById("info").innerHTML = `<b>body ${bodyLabel("original", row[0])}</b> → <b>${bodyLabel("updated", row[1])}</b>: ` +
+      `${row[2]}<br>matched within the pair: ${bodyCounts(row)}`;
+  }
+  bodyList();
+  recolour();
 }
 
 // ---------- zooming to an entity ----------
@@ -204,7 +310,7 @@ function recolour() {
     ec.needsUpdate = true;
     const vc = p.verts.geometry.attributes.color;
     for (let v = 0; v < vc.count; v++) {
-      const c = colourOf(side, "vertices", v, 0.8);
+      const c = colourOf(side, "vertices", p.visVert[v], 0.8);
       vc.setXYZ(v, c[0], c[1], c[2]);
     }
     vc.needsUpdate = true;
@@ -309,13 +415,13 @@ function pick(ev) {
     let hit = null;
     if (state.layers.vertices) {
       const h = raycaster.intersectObject(p.verts).filter((x) => x.distance <= limit)[0];
-      if (h) hit = { side, kind: "vertices", index: h.index, distance: h.distance };
+      if (h) hit = { side, kind: "vertices", index: p.visVert[h.index], distance: h.distance };
     }
     if (!hit && state.layers.edges) {
       const h = raycaster.intersectObject(p.edges).filter((x) => x.distance <= limit)[0];
       if (h) hit = { side, kind: "edges", index: p.edges.userData.segEdge[h.index], distance: h.distance };
     }
-    if (!hit && faceHit) hit = { side, kind: "faces", index: p.faces.userData.triFace[faceHit.faceIndex], distance: faceHit.distance };
+    if (!hit && faceHit) hit = { side, kind: "faces", index: p.triFace[p.visTri[faceHit.faceIndex]], distance: faceHit.distance };
     if (hit && (!best || hit.distance < best.distance)) best = hit;
   }
   return best ? { side: best.side, kind: best.kind, index: best.index } : null;
@@ -369,7 +475,8 @@ function matchList() {
   const ol = document.getElementById("match-list");
   const items = [];
   for (const k of KINDS) {
-    for (const m of state.eff[k].u2o.values()) {
+    for (const m of new Set(state.eff[k].u2o.values())) {
+      if (state.bodyRow !== null && parts.updated.bodyOf[k][m.u] !== pairBody("updated")) continue;
       const text = `${k.slice(0, -1)} ${m.o} ↔ ${m.u}  ${m.score.toFixed(2)} ${m.source}`;
       if (q && !text.toLowerCase().includes(q)) continue;
       items.push([k, m, text]);
@@ -464,6 +571,11 @@ function bindUi() {
     box.append(label);
   }
   document.getElementById("search").oninput = matchList;
+  document.getElementById("all-bodies").onclick = () => {
+    for (const side of SIDES) { state.hidden[side].clear(); applyVisibility(side); }
+    selectBody(null);
+    document.getElementById("info").innerHTML = describe(state.selected);
+  };
   for (const b of document.querySelectorAll("#review button[data-verdict]")) b.onclick = () => judge(b.dataset.verdict);
   document.getElementById("should-match").onclick = startShouldMatch;
   document.getElementById("next").onclick = () => step(1);
@@ -512,7 +624,11 @@ async function main() {
   bindUi();
   await loadReview();
   document.getElementById("loading").remove();
+  bodyList();
   recolour();
 }
 
-window.brepmatch = { state, select, zoomTo, legend: () => legend(), pick, target: () => controls.target.toArray(), ready: main() };
+window.brepmatch = { state, select, selectBody, zoomTo, legend: () => legend(), pick, target: () => controls.target.toArray(),
+  shown: (side) => ({ triangles: parts[side].visTri.length, segments: parts[side].edges.userData.segEdge.length / 2,
+                      vertices: parts[side].visVert.length }),
+  colourOf: (side, kind, i) => colourOf(side, kind, i), ready: main() };
