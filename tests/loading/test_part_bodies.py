@@ -9,7 +9,8 @@ import pytest
 import parts
 from brepmatch.cli.main import main
 from brepmatch.kernel.xde import write_step_assembly
-from brepmatch.loading.part import body_part, from_shape, load, placed
+from brepmatch.kernel.topology import extract
+from brepmatch.loading.part import body_part, from_shape, graph_and_features, load, placed
 from brepmatch.vocabulary import KINDS
 
 
@@ -126,3 +127,28 @@ def test_a_body_cut_from_the_part_is_the_body_read_alone(shape):
         for kind in KINDS:
             assert view.of(kind).tolist() == body.of(kind).tolist()
             assert view.part.counts()[kind] == len(body.of(kind))
+
+
+@pytest.mark.parametrize("shape", [parts.multi_solid, parts.placed_solids, parts.freeform_beside_a_far_box])
+def test_the_kernel_pass_body_by_body_in_workers_is_the_one_pass(shape, monkeypatch):
+    """The fast path (each solid read in a forked worker, joined) against the reference (one
+    pass over the whole part): the same graph and the same features."""
+    from brepmatch.loading import kernel_pass  # the threshold is lowered for small parts
+
+    monkeypatch.setattr(kernel_pass, "PARALLEL_MIN_FACES", 1)
+    one = from_shape(shape())
+    graph, feats = graph_and_features(one.shape, workers=2)
+    assert kernel_pass.body_runs(extract(one.shape)[1]) is not None  # the workers did run
+    _same_arrays(graph, one.graph, "graph")
+    _same_arrays(feats, one.features, "features")
+
+
+def test_parts_whose_solids_share_entities_are_read_in_one_pass():
+    """A face outside every solid: no runs, the one-process pass."""
+    from brepmatch.loading import kernel_pass  # the rule that picks the pass
+
+    comp = parts.multi_solid()
+    from OCP.BRep import BRep_Builder  # a loose face added to the compound
+
+    BRep_Builder().Add(comp, parts.single_face_sheet())
+    assert kernel_pass.body_runs(extract(comp)[1]) is None

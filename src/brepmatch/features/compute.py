@@ -232,3 +232,24 @@ def sub_features(f: Features, sub: SubGraph, kernel_boxes: ff.KernelBoxes) -> Fe
     )
     vxyz = f.vertex[sub.vertices][:, layout.VERTEX["point"]]
     return assemble(sub.graph, _rows(f.surfaces, sub.faces), geo, f.face_grid[sub.faces], vxyz, kernel_boxes)
+
+
+def _joined(items: list[_Rows]) -> _Rows:
+    """Rows of several per-entity data, one after another."""
+    first = items[0]
+    return replace(first, **{f.name: np.concatenate([getattr(x, f.name) for x in items]) for f in fields(first)})
+
+
+def joined_features(pieces: list[Features], graph: EntityGraph, kernel_boxes: ff.KernelBoxes) -> Features:
+    """The features of a part from those of its pieces (disjoint, each read alone, whose
+    entities follow one another in the part's order; ``graph``: the part's, with the pieces'
+    convexity): what :func:`compute` gives for the whole part, its reference point the whole's."""
+    geo = [p.edges for p in pieces]
+    edges = replace(
+        geo[0],
+        curves=_joined([g.curves for g in geo]),
+        **{k: np.concatenate([getattr(g, k) for g in geo]) for k in ("points", "tangents", "params", "bbox")},
+    )
+    vxyz = np.concatenate([p.vertex[:, layout.VERTEX["point"]] for p in pieces])
+    grid = np.concatenate([p.face_grid for p in pieces])
+    return assemble(graph, _joined([p.surfaces for p in pieces]), edges, grid, vxyz, kernel_boxes)

@@ -14,11 +14,13 @@ import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.features import layout
-from brepmatch.features.compute import Features, compute, moved_features, plan, sub_features
+from brepmatch.features.compute import Features, moved_features, sub_features
 from brepmatch.kernel import sampling
 from brepmatch.kernel import geometry as kg
-from brepmatch.kernel.topology import RawTopology, ShapeIndex, extract, sub_index
+from brepmatch.kernel.topology import ShapeIndex, extract, sub_index
 from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
+from brepmatch.loading.kernel_pass import kernel_pass_by_body
+from brepmatch.threads import cpus
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.reader import read
 from brepmatch.kernel.assembly import solids_of
@@ -183,43 +185,36 @@ def check_in_range(feats: Features, path: str | None, limit: float = DEFAULT_MAX
 
 
 def graph_and_features(
-    shape: Any, path: str | None = None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM
+    shape: Any, path: str | None = None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM, workers: int = 1
 ) -> tuple[EntityGraph, Features]:
-    """(entity graph, features) of a shape: the kernel pass over every entity. Refuses a shape
-    with no faces, or with geometry out of range (``max_extent_mm``, :func:`check_in_range`),
-    in one line (:class:`BadInputError`)."""
-    return _analysed(shape, path, max_extent_mm)[1:]
+    """(entity graph, features) of a shape: the kernel pass over every entity (body by body in
+    ``workers`` processes where that pays: :mod:`brepmatch.loading.kernel_pass`). Refuses a
+    shape with no faces, or with geometry out of range (``max_extent_mm``,
+    :func:`check_in_range`), in one line (:class:`BadInputError`)."""
+    return _analysed(shape, path, max_extent_mm, workers)[1:]
 
 
 def _analysed(
-    shape: Any, path: str | None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM
+    shape: Any, path: str | None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM, workers: int = 1
 ) -> tuple[ShapeIndex, EntityGraph, Features]:
     index, raw = extract(shape)
     if len(index.faces) == 0:
         what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
-        graph, feats = _kernel_pass(index, raw)
+        graph, feats = kernel_pass_by_body(index, raw, solids_of(shape), workers)
     check_in_range(feats, path, max_extent_mm)
     return index, graph, feats
 
 
-def _kernel_pass(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Features]:
-    """The graph and features from one pass through the kernel: describe every entity, plan
-    what else only the kernel can give, read it, then numpy (:mod:`brepmatch.features.compute`)."""
-    desc = sampling.describe(index, raw)
-    samples = sampling.sample(index, desc.curves, plan(desc, raw))
-    return compute(desc, samples, raw, lambda which: sampling.tight_boxes(index.faces, which))
-
-
-def _in_child(path: str, max_extent_mm: float) -> Callable[[Any], tuple[Any, ...]]:
+def _in_child(path: str, max_extent_mm: float, workers: int) -> Callable[[Any], tuple[Any, ...]]:
     """What the reading child computes after the read: ("ok", graph, features, seconds) or
     ("bad", message) for a shape refused as such."""
 
     def run(shape: Any) -> tuple[Any, ...]:
         t = time.perf_counter()
         try:
-            graph, feats = graph_and_features(shape, None, max_extent_mm)
+            graph, feats = graph_and_features(shape, None, max_extent_mm, workers)
         except BadInputError as exc:
             return ("bad", str(exc))  # named without the path: the caller adds it
         return ("ok", graph, feats, time.perf_counter() - t)
@@ -270,6 +265,7 @@ def load(
     limits: ReadLimits = ReadLimits(),
     timeout: float | None = None,
     strict: bool | None = None,
+    workers: int | None = None,
 ) -> Part:
     """Read a STEP/IGES/BREP/Parasolid text file (mm) and build its entity graph and features.
 
@@ -278,7 +274,8 @@ def load(
     ``limits``: the largest file, the longest read, the farthest geometry, and whether a file
     the reader reports losses or repairs for is refused (``strict``) instead of warned about;
     ``timeout`` (seconds) and ``strict`` override those two fields. Raises
-    :class:`BadInputError` for bad input.
+    :class:`BadInputError` for bad input. ``workers``: processes for the kernel pass of a part
+    of several solids (default: every CPU this process may use; 1 reads in one process).
     """
     if timeout is not None or strict is not None:
         limits = replace(
@@ -287,7 +284,7 @@ def load(
             strict=limits.strict if strict is None else strict,
         )
     t0 = time.perf_counter()
-    then = _in_child(str(path), limits.max_extent_mm)
+    then = _in_child(str(path), limits.max_extent_mm, cpus() if workers is None else max(1, workers))
     res = read(path, isolate=isolate, timeout=limits.timeout_s, max_mb=limits.max_file_mb, then=then)
     if res.warnings and limits.strict:
         raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))

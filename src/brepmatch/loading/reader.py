@@ -179,7 +179,7 @@ def read(
     tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
     out = os.path.join(tmp, "shape.bin")
     try:
-        res = call_in_child(_child, str(p), fmt, out, then, timeout=limit)
+        res = call_in_child(_child, str(p), fmt, out, then, timeout=limit, daemon=False)  # may fork its own workers
         if res.timed_out:
             raise BadInputError(
                 f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
