@@ -12,7 +12,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "brepmatch"
 LAYERS = (
     ("brepmatch.vocabulary", "brepmatch.errors"),
     ("brepmatch.settings", "brepmatch.extras"),
-    ("brepmatch.threads", "brepmatch.child", "brepmatch.locking"),
+    ("brepmatch.threads", "brepmatch.child", "brepmatch.forked", "brepmatch.locking"),
     ("brepmatch.distributed", "brepmatch.kernel"),
     ("brepmatch.loading.reader", "brepmatch.loading.graph", "brepmatch.loading.xt"),
     ("brepmatch.features",),

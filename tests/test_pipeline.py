@@ -110,3 +110,34 @@ def test_a_given_matches_file_is_used_instead_of_matching(pair, tmp_path):
     other = load(old)
     with pytest.raises(BadInputError, match="made for another"):
         match_pair(other, other, matches_file=tmp_path / "m.json")
+
+
+def test_body_pairs_matched_in_workers_give_the_same_matches(tmp_path, monkeypatch):
+    """The fast path (body pairs matched in forked workers, parts read body by body) against the
+    reference (one process): byte-identical matches files."""
+    import numpy as np
+
+    import parts
+    from brepmatch import methods
+    from brepmatch.kernel.xde import write_step_assembly
+    from brepmatch.loading import kernel_pass
+
+    monkeypatch.setattr(kernel_pass, "PARALLEL_MIN_FACES", 1)
+    monkeypatch.setattr(methods, "PARALLEL_MIN_FACES", 1)
+
+    def at(x, y=0.0):
+        m = np.eye(4)
+        m[:3, 3] = (x, y, 0.0)
+        return m
+
+    old, new = tmp_path / "old.step", tmp_path / "new.step"
+    shapes = [
+        ("Bracket", parts.box_with_holes()),
+        ("Pin", parts.cylinder()),
+        ("Block", parts.filleted_chamfered_block()),
+    ]
+    write_step_assembly("Rig", shapes, [(0, "b", at(0)), (1, "p", at(0, 60)), (2, "k", at(80))], old)
+    write_step_assembly("Rig", shapes, [(0, "b", at(0)), (1, "p", at(9, 64)), (2, "k", at(80))], new)
+    one = match_pair(old, new, MatchOptions(method="adjacency", workers=1))
+    two = match_pair(old, new, MatchOptions(method="adjacency", workers=2))
+    assert one.text == two.text and len(one.matches.bodies) == 3

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import csv
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from tqdm import tqdm
@@ -91,7 +91,8 @@ def match_pairs(
     rows = read_pairs(pairs_csv)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = [PairJob(n, a, b, str(out / f"{n}.json"), options, weights) for n, a, b in rows]
+    one = replace(options, workers=1)  # the pairs run side by side: each in one process
+    jobs = [PairJob(n, a, b, str(out / f"{n}.json"), one, weights) for n, a, b in rows]
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="match")
     with dask_client(cluster, workers) as client:
         reasons = run_ordered(client, _one, jobs, lambda: bar.update(1))

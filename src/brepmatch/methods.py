@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING, Callable, Protocol
 import numpy as np
 
 from brepmatch.errors import BadInputError
+from brepmatch.forked import fork_map
+from brepmatch.loading.kernel_pass import PARALLEL_MIN_FACES
 from brepmatch.loading.part import BodyView, body_part
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.bodies import pair_bodies
@@ -150,6 +152,7 @@ def match(
     delta: float | None = None,
     align: bool | Alignment = True,
     matcher: Matcher | None = None,
+    workers: int = 1,
 ) -> Matches:
     """Match two loaded parts with the named method, after putting the original where the
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
@@ -161,12 +164,13 @@ def match(
     motion, the others under their own, registered pair by pair (unless ``align`` is False).
     Indices refer to the parts as loaded; ``Matches.bodies`` holds the body correspondence.
     ``matcher`` runs instead of the registry's ``method`` (recorded under that name: an
-    evaluation ablation)."""
+    evaluation ablation). ``workers``: forked processes the body pairs are matched in (where
+    there are several and they are large enough to pay for it); the same matches either way."""
     fn = matcher or METHODS.get(method)
     if fn is None:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
     if len(original.bodies) > 1 or len(updated.bodies) > 1:
-        result = _by_body(original, updated, fn, seeds, threshold, delta, align)
+        result = _by_body(original, updated, fn, seeds, threshold, delta, align, workers)
     else:
         result = _one_body(original, updated, fn, seeds, threshold, delta, align)
         result.bodies = [_settled_pair(0, 0, result, original.counts(), updated.counts())]
@@ -255,6 +259,7 @@ def _by_body(
     threshold: float | None,
     delta: float | None,
     align: bool | Alignment,
+    workers: int = 1,
 ) -> Matches:
     """Match two parts of several bodies body by body (see :func:`match`)."""
     if isinstance(align, Alignment):
@@ -262,6 +267,17 @@ def _by_body(
     else:
         whole = registered(original, updated) if align else Alignment.identity("off")
     rows = pair_bodies(original, updated, whole.matrix if whole.applied else None)
+    paired = [row for row in rows if row.original is not None and row.updated is not None]
+
+    def one(n: int) -> Matches:
+        row = paired[n]
+        a, b = body_part(original, row.original), body_part(updated, row.updated)  # type: ignore[arg-type]
+        # a body in place under the file's motion follows it; the others are registered alone
+        own: bool | Alignment = whole if row.transform is not None or align is False else True
+        return _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own)
+
+    big = sum(len(original.bodies[r.original].faces) for r in paired) >= PARALLEL_MIN_FACES  # type: ignore[index]
+    found_each = iter(fork_map(one, len(paired), workers if big else 1))
     out = Matches(alignment=whole)
     settled: list[BodyPair] = []
     for row in rows:
@@ -269,9 +285,7 @@ def _by_body(
             settled.append(row)
             continue
         a, b = body_part(original, row.original), body_part(updated, row.updated)
-        # a body in place under the file's motion follows it; the others are registered alone
-        own: bool | Alignment = whole if row.transform is not None or align is False else True
-        found = _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own)
+        found = next(found_each)
         for kind, ms in _lifted(found, a, b).items():
             getattr(out, kind).extend(ms)
         settled.append(_settled_pair(row.original, row.updated, found, a.part.counts(), b.part.counts()))

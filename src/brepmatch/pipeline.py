@@ -18,6 +18,7 @@ from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.result import Matches, check_writable, read_for_parts, to_json, validate, write_bytes_atomic
 from brepmatch.methods import METHODS, match
 from brepmatch.settings import ReadLimits
+from brepmatch.threads import cpus
 from brepmatch.vocabulary import DEFAULT_METHOD
 
 if TYPE_CHECKING:
@@ -40,6 +41,7 @@ class MatchOptions:
     align: bool | Alignment = True
     limits: ReadLimits = ReadLimits()
     check_schema: bool = False
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -74,8 +76,8 @@ class PairResult:
         return json.dumps(self.document, indent=1) + "\n"
 
 
-def _part(given: PathLike | Part, limits: ReadLimits) -> Part:
-    return given if isinstance(given, Part) else load(given, limits=limits)
+def _part(given: PathLike | Part, limits: ReadLimits, workers: int) -> Part:
+    return given if isinstance(given, Part) else load(given, limits=limits, workers=workers)
 
 
 def pair_warnings(original: Part, updated: Part) -> list[str]:
@@ -108,7 +110,8 @@ def match_pair(
     if output is not None:
         check_writable(output)
     t0 = time.perf_counter()
-    a, b = _part(original, options.limits), _part(updated, options.limits)
+    workers = cpus() if options.workers is None else max(1, options.workers)
+    a, b = _part(original, options.limits, workers), _part(updated, options.limits, workers)
     warnings = pair_warnings(a, b)
     given: Matches | None = None
     if isinstance(seeds, Matches):
@@ -123,7 +126,14 @@ def match_pair(
         warnings += [f"{matches_file}: {note}" for note in notes]
     else:
         found = match(
-            a, b, options.method, seeds=given, threshold=options.threshold, delta=options.delta, align=options.align
+            a,
+            b,
+            options.method,
+            seeds=given,
+            threshold=options.threshold,
+            delta=options.delta,
+            align=options.align,
+            workers=workers,
         )
     t2 = time.perf_counter()
     document = to_json(found, a, b)

@@ -28,7 +28,13 @@ def add_parser(sub):
         metavar="PAIRS.csv",
         help="match every pair of this CSV (columns original,updated[,name]) into the folder -o names",
     )
-    p.add_argument("--workers", type=int, default=1, help="with --pairs: worker processes (a local Dask cluster)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="processes: with --pairs, pairs matched at once (a local Dask cluster; default 1); for one pair, "
+        "processes reading a file of several solids and matching its body pairs (default: every CPU allowed)",
+    )
     p.add_argument("--cluster", metavar="tcp://HOST:8786", help="with --pairs: run on this Dask scheduler's workers")
     p.add_argument("-o", "--output", help="write the matches file here (JSON; '-': to stdout, the summary to stderr)")
     p.add_argument(
@@ -90,6 +96,7 @@ def options(args) -> MatchOptions:
         align=_align(args),
         limits=args.limits,
         check_schema=args.env.check_schema,
+        workers=args.workers,
     )
 
 
@@ -121,7 +128,7 @@ def _batch(args) -> int:
         args.pairs,
         args.output,
         options(args),
-        args.workers,
+        args.workers or 1,
         args.cluster,
         progress=not args.quiet,
         weights=(args.env.model, args.env.clr_model),

@@ -60,8 +60,8 @@ def dataset_pairs(dataset: str, split: str | None) -> list[Path]:
 
 def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> list[Record]:
     """Score every method on one pair."""
-    orig = load(pair / "original.step", isolate=False)
-    upd = load(pair / "updated.step", isolate=False)
+    orig = load(pair / "original.step", isolate=False, workers=1)
+    upd = load(pair / "updated.step", isolate=False, workers=1)
     truth, raw, _ = read_for_parts(pair / "truth.json", orig, upd)
     alignment = register(orig, upd)  # once per pair; every method is given it (and its regions)
     _, placed_upd, _ = aligned(orig, upd, alignment)

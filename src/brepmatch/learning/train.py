@@ -89,8 +89,8 @@ def _cache_one(args) -> tuple[str, str | None]:
     pair_dir, cache, encoding = args
     name = pair_dir.name + (f"~{encoding}" if encoding else "")
     try:
-        a = load(pair_dir / "original.step", isolate=False)
-        b = load(pair_dir / "updated.step", isolate=False)
+        a = load(pair_dir / "original.step", isolate=False, workers=1)
+        b = load(pair_dir / "updated.step", isolate=False, workers=1)
         truth, raw, _ = read_for_parts(pair_dir / "truth.json", a, b)
         if encoding:
             got = reencoded(a, b, truth, raw, encoding, zlib.crc32(name.encode()))

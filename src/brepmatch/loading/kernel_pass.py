@@ -9,11 +9,11 @@ and the whole part's reference point and boxes are taken again over the joined a
 
 from __future__ import annotations
 
-import multiprocessing as mp
 from typing import NamedTuple
 
 import numpy as np
 
+from brepmatch.forked import fork_map
 from brepmatch.features.compute import Features, compute, joined_features, plan
 from brepmatch.kernel import sampling
 from brepmatch.kernel.samples import RawTopology
@@ -96,32 +96,16 @@ def _cut(index: ShapeIndex, raw: RawTopology, run: Run, solid: object) -> tuple[
     return sub_index(index, solid, picks), sub
 
 
-#: what the forked workers read (set just before the pool starts, inherited by the fork)
-_WORK: tuple[ShapeIndex, RawTopology, list[Run], list[object]] | None = None
-
-
-def _one(b: int) -> tuple[EntityGraph, Features]:
-    assert _WORK is not None
-    index, raw, runs, solids = _WORK
-    return kernel_pass(*_cut(index, raw, runs[b], solids[b]))
-
-
 def kernel_pass_by_body(
     index: ShapeIndex, raw: RawTopology, solids: list[object], workers: int
 ) -> tuple[EntityGraph, Features]:
     """:func:`kernel_pass`, body by body in ``workers`` forked processes where the part has
     several solids laid out one after another (:func:`body_runs`) and at least
     :data:`PARALLEL_MIN_FACES` faces; in this process otherwise. The same result either way."""
-    global _WORK
     runs = body_runs(raw) if workers > 1 and len(solids) > 1 and len(index.faces) >= PARALLEL_MIN_FACES else None
-    if runs is None or len(runs) != len(solids) or "fork" not in mp.get_all_start_methods():
+    if runs is None or len(runs) != len(solids):
         return kernel_pass(index, raw)
-    _WORK = (index, raw, runs, solids)
-    try:
-        with mp.get_context("fork").Pool(min(workers, len(runs))) as pool:
-            pieces = pool.map(_one, range(len(runs)))
-    finally:
-        _WORK = None
+    pieces = fork_map(lambda b: kernel_pass(*_cut(index, raw, runs[b], solids[b])), len(runs), workers)
     convexity = np.concatenate([g.edge_convexity for g, _ in pieces])
     graph = build_graph(
         raw.loop_face,

@@ -55,7 +55,7 @@ def match_job(
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.pipeline import MatchOptions, match_pair
 
-        options = MatchOptions(method=method, threshold=threshold, align=align, limits=limits)
+        options = MatchOptions(method=method, threshold=threshold, align=align, limits=limits, workers=1)
         return match_pair(original, updated, options, names=names).document
 
     return _guarded(run)
@@ -98,7 +98,7 @@ def transfer_job(
         a, b = load(original, limits=limits), load(updated, limits=limits)
         if refs is not None:
             check_refs(refs, a)  # a bad reference is refused before the matching work
-        m = match_pair(a, b, MatchOptions(method=method, limits=limits)).matches
+        m = match_pair(a, b, MatchOptions(method=method, limits=limits, workers=1)).matches
         result: dict = {"method": method}
         if refs is not None:
             result = answers_document(resolve(refs, a, b, m), a, b, m.method)

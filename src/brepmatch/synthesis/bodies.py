@@ -176,8 +176,8 @@ def _truth(
 def _frame(src: Path, loaded: dict[Path, tuple[Part, Part, dict[str, Any]]]) -> tuple[np.ndarray, float]:
     """A source pair loaded once (kept in ``loaded``): its original's box centre and diagonal."""
     if src not in loaded:
-        a = load(src / "original.step", isolate=False)
-        b = load(src / "updated.step", isolate=False)
+        a = load(src / "original.step", isolate=False, workers=1)
+        b = load(src / "updated.step", isolate=False, workers=1)
         loaded[src] = (a, b, read_json(src / "truth.json")[1])
     box = loaded[src][0].features.bbox()
     return (box[:3] + box[3:]) / 2, loaded[src][0].size()
@@ -195,8 +195,8 @@ def _write_pair(
     tmp.mkdir(parents=True)
     for side, name in (("original", "original.step"), ("updated", "updated.step")):
         _write(_side_shapes(slots, side), encoding, tmp / name, title)
-    orig = load(tmp / "original.step", isolate=False)
-    upd = load(tmp / "updated.step", isolate=False)
+    orig = load(tmp / "original.step", isolate=False, workers=1)
+    upd = load(tmp / "updated.step", isolate=False, workers=1)
     rows = _truth(slots, orig, upd, loaded)
     if rows is None:
         shutil.rmtree(tmp, ignore_errors=True)

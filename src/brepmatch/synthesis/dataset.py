@@ -122,7 +122,7 @@ def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str |
     """The loaded source part, or None and why it is skipped."""
     try:
         if src.path:
-            source = load(src.path, isolate=False)
+            source = load(src.path, isolate=False, workers=1)
         else:
             source = from_shape(procedural.make_part(src.seed, among=src.shapes), path=src.id)
     except (BadInputError, ops.OpFailed) as exc:
@@ -179,7 +179,7 @@ def run_part(
         return res
     orig_file = work / "original.step"
     write_step(source.shape, orig_file, fixed_time=True)
-    orig_disk = load(orig_file, isolate=False)
+    orig_disk = load(orig_file, isolate=False, workers=1)
     try:
         map_orig = round_trip_map(source, orig_disk)
     except Rejected as exc:
@@ -222,7 +222,7 @@ def _make_pair(
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
         write_step(var.shape, tmp / "updated.step", fixed_time=True)
-        upd_disk = load(tmp / "updated.step", isolate=False)
+        upd_disk = load(tmp / "updated.step", isolate=False, workers=1)
         map_upd = round_trip_map(upd_mem, upd_disk)
     except Rejected as exc:
         shutil.rmtree(tmp, ignore_errors=True)

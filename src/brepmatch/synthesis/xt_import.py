@@ -177,7 +177,7 @@ def _pairs(folder: Path, all_pairs: bool = False) -> list[PairSource]:
 
 def _step_copy(part: Part, path: Path) -> tuple[Part, dict]:
     write_step(part.shape, path, fixed_time=True)
-    disk = load(path, isolate=False)
+    disk = load(path, isolate=False, workers=1)
     return disk, round_trip_map(part, disk)
 
 
