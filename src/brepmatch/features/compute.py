@@ -26,7 +26,7 @@ from brepmatch.features.edges import (
 from brepmatch.features.frame import Frame
 from brepmatch.features.loops import loop_matrix, vertex_matrix
 from brepmatch.kernel.samples import CurveData, Description, RawTopology, SamplePlan, Samples, SurfaceData
-from brepmatch.loading.graph import EntityGraph, SubGraph, build_graph
+from brepmatch.loading.graph import EntityGraph, SubGraph, raw_graph
 
 
 @dataclass
@@ -127,19 +127,7 @@ def compute(
         raw.edge_degenerate,
         samples.normals,
     )
-    graph = build_graph(
-        raw.loop_face,
-        raw.loop_outer,
-        raw.coedge_loop,
-        raw.coedge_edge,
-        raw.coedge_reversed,
-        raw.edge_vertices,
-        raw.edge_degenerate,
-        raw.face_reversed,
-        raw.face_solid,
-        len(vxyz),
-        convexity,
-    )
+    graph = raw_graph(raw, len(vxyz), convexity)
     straight = (geo.curves.code == surfaces.LINE) | raw.edge_degenerate
     grid = ff.uv_grid(surf, raw.face_reversed, graph.coedge_face, graph.coedge_edge, geo.points, straight, samples)
     return graph, assemble(graph, surf, geo, grid, vxyz, kernel_boxes)

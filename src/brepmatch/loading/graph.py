@@ -20,6 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from brepmatch.kernel.samples import RawTopology
+
 CONVEX, CONCAVE, SMOOTH, UNDEFINED = 0, 1, 2, -1
 CONVEXITY_NAMES = {CONVEX: "convex", CONCAVE: "concave", SMOOTH: "smooth", UNDEFINED: "undefined"}
 
@@ -217,6 +219,23 @@ def build_graph(
         edge_convexity=edge_convexity,
         face_adjacency=adj,
         n_vertices=n_vertices,
+    )
+
+
+def raw_graph(raw: RawTopology, n_vertices: int, edge_convexity: np.ndarray | None = None) -> EntityGraph:
+    """:func:`build_graph` from the kernel's topology walk (:class:`~brepmatch.kernel.samples.RawTopology`)."""
+    return build_graph(
+        raw.loop_face,
+        raw.loop_outer,
+        raw.coedge_loop,
+        raw.coedge_edge,
+        raw.coedge_reversed,
+        raw.edge_vertices,
+        raw.edge_degenerate,
+        raw.face_reversed,
+        raw.face_solid,
+        n_vertices,
+        edge_convexity,
     )
 
 

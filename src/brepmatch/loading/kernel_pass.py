@@ -18,7 +18,7 @@ from brepmatch.features.compute import Features, compute, joined_features, plan
 from brepmatch.kernel import sampling
 from brepmatch.kernel.samples import RawTopology
 from brepmatch.kernel.topology import ShapeIndex, sub_index
-from brepmatch.loading.graph import EntityGraph, build_graph
+from brepmatch.loading.graph import EntityGraph, raw_graph
 
 #: the fewest faces for which reading body by body in several processes pays for the forks
 PARALLEL_MIN_FACES = 300
@@ -107,18 +107,6 @@ def kernel_pass_by_body(
         return kernel_pass(index, raw)
     pieces = fork_map(lambda b: kernel_pass(*_cut(index, raw, runs[b], solids[b])), len(runs), workers)
     convexity = np.concatenate([g.edge_convexity for g, _ in pieces])
-    graph = build_graph(
-        raw.loop_face,
-        raw.loop_outer,
-        raw.coedge_loop,
-        raw.coedge_edge,
-        raw.coedge_reversed,
-        raw.edge_vertices,
-        raw.edge_degenerate,
-        raw.face_reversed,
-        raw.face_solid,
-        len(index.vertices),
-        convexity,
-    )
+    graph = raw_graph(raw, len(index.vertices), convexity)
     feats = joined_features([f for _, f in pieces], graph, lambda which: sampling.tight_boxes(index.faces, which))
     return graph, feats
