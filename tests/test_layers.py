@@ -22,8 +22,16 @@ LAYERS = (
     ("brepmatch.learning",),
     ("brepmatch.methods",),
     ("brepmatch.pipeline",),
+    ("brepmatch.reporting.changes", "brepmatch.reporting.text"),
     ("brepmatch.synthesis", "brepmatch.transfer", "brepmatch.viewing"),
-    ("brepmatch.evaluation", "brepmatch.integrations", "brepmatch.service", "brepmatch.batch", "brepmatch.api"),
+    (
+        "brepmatch.evaluation",
+        "brepmatch.integrations",
+        "brepmatch.service",
+        "brepmatch.batch",
+        "brepmatch.api",
+        "brepmatch.reporting",
+    ),
     ("brepmatch.cli",),
 )
 

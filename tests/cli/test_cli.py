@@ -21,7 +21,7 @@ def test_match_example_pair_writes_spec_file(tmp_path, capsys):
     out = tmp_path / "m.json"
     code, stdout, _ = run(capsys, "match", str(old), str(new), "-o", str(out))
     assert code == 0
-    assert "faces" in stdout and "matched" in stdout
+    assert "faces 12: " in stdout and " unchanged, " in stdout and "matched" not in stdout
     data = json.loads(out.read_text())
     assert data["format"] == "brepmatch.matches" and data["version"] == 3
     assert data["method"] == "model" and data["threshold"] == 0.7  # the shipped model is the default
@@ -151,7 +151,7 @@ def test_match_aligns_a_turned_part_and_takes_a_given_transform(tmp_path, capsys
     assert code == 0 and "alignment given" in stdout
     assert json.loads(given.read_text())["faces"] == data["faces"]
     code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--no-align")
-    assert code == 0 and "alignment off" in stdout and "0/12" in stdout
+    assert code == 0 and "alignment off" in stdout and "faces 12: 0 unchanged, 0 modified, 0 moved, 12 added, 11 removed" in stdout
     code, _, err = run(capsys, "match", str(old), str(turned), "--transform", str(out), "--no-align")
     assert code == 2 and "exclude each other" in err
 

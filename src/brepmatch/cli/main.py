@@ -10,6 +10,7 @@ from dataclasses import replace
 
 from brepmatch import __version__
 from brepmatch.cli import (
+    diff_cmd,
     evaluate_cmd,
     freecad_update_cmd,
     generate_bodies_cmd,
@@ -30,6 +31,7 @@ from brepmatch.threads import configure
 COMMANDS = (
     inspect_cmd,
     match_cmd,
+    diff_cmd,
     transfer_cmd,
     freecad_update_cmd,
     generate_cmd,
@@ -43,7 +45,7 @@ COMMANDS = (
 )
 
 #: the commands that run the learned matcher or train it: the ones ``--threads`` changes
-RUN_A_MODEL = (match_cmd, transfer_cmd, freecad_update_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, serve_cmd)
+RUN_A_MODEL = (match_cmd, diff_cmd, transfer_cmd, freecad_update_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, serve_cmd)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -123,7 +125,7 @@ def _run(args, debug: bool) -> int:
         sys.stderr.write(
             f"brepmatch: internal error: {type(exc).__name__}: {exc} (set BREPMATCH_DEBUG=1 for the traceback)\n"
         )
-        return 1
+        return int(getattr(args, "internal_error_code", 1))  # diff: 1 means "changed"
 
 
 def entry() -> None:

@@ -69,6 +69,9 @@ def add_parser(sub):
         help="move OLD by this rigid motion before matching "
         'instead of finding one: {"matrix": 4x4 row-major, mm}, or a matches file\'s transform',
     )
+    p.add_argument(
+        "-v", "--verbose", action="store_true", help="also count the matches by the method that found them"
+    )
     return p
 
 
@@ -170,7 +173,12 @@ def report(args, got: PairResult, out) -> None:
     lines = [f"{args.method} matching of {new.path} against {old.path}"]
     if result.alignment is not None and not warn:
         lines.append("  " + result.alignment.describe())
-    lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.reporting.changes import difference
+
+    lines += ["  " + line for line in difference(old, new, result).summary()]
+    if getattr(args, "verbose", False):
+        lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
     if len(result.bodies) > 1:
         lines += ["  " + line for line in body_lines(got)]
     wrote = f"; wrote {got.written}" if got.written is not None else ""

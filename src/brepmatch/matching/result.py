@@ -210,14 +210,14 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
     if len(m.bodies) > 1:  # several bodies: each match says which row of ``bodies`` it is in
         row_of = {row.original: k for k, row in enumerate(m.bodies) if row.original is not None}
         for kind in KINDS:
-            body_of = _body_index(original, kind)
+            body_of = body_index(original, kind)
             entries: list[dict[str, Any]] = out[kind]
             for entry in entries:
                 entry["body"] = row_of[int(body_of[entry["original"]])]
     return out
 
 
-def _body_index(part: Part, kind: Kind) -> np.ndarray:
+def body_index(part: Part, kind: Kind) -> np.ndarray:
     """For each entity of ``kind``, the index of the body that holds it."""
     at = np.full(part.counts()[kind], -1, dtype=np.int64)
     for k, body in enumerate(part.bodies):
