@@ -151,7 +151,11 @@ def test_match_aligns_a_turned_part_and_takes_a_given_transform(tmp_path, capsys
     assert code == 0 and "alignment given" in stdout
     assert json.loads(given.read_text())["faces"] == data["faces"]
     code, stdout, _ = run(capsys, "match", str(old), str(turned), "--method", "exact", "--no-align")
-    assert code == 0 and "alignment off" in stdout and "faces 12: 0 unchanged, 0 modified, 0 moved, 12 added, 11 removed" in stdout
+    assert (
+        code == 0
+        and "alignment off" in stdout
+        and "faces 12: 0 unchanged, 0 modified, 0 moved, 12 added, 11 removed" in stdout
+    )
     code, _, err = run(capsys, "match", str(old), str(turned), "--transform", str(out), "--no-align")
     assert code == 2 and "exclude each other" in err
 

@@ -45,7 +45,17 @@ COMMANDS = (
 )
 
 #: the commands that run the learned matcher or train it: the ones ``--threads`` changes
-RUN_A_MODEL = (match_cmd, diff_cmd, transfer_cmd, freecad_update_cmd, train_cmd, evaluate_cmd, view_cmd, render_cmd, serve_cmd)
+RUN_A_MODEL = (
+    match_cmd,
+    diff_cmd,
+    transfer_cmd,
+    freecad_update_cmd,
+    train_cmd,
+    evaluate_cmd,
+    view_cmd,
+    render_cmd,
+    serve_cmd,
+)
 
 
 class _Parser(argparse.ArgumentParser):

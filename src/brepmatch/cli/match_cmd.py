@@ -69,9 +69,7 @@ def add_parser(sub):
         help="move OLD by this rigid motion before matching "
         'instead of finding one: {"matrix": 4x4 row-major, mm}, or a matches file\'s transform',
     )
-    p.add_argument(
-        "-v", "--verbose", action="store_true", help="also count the matches by the method that found them"
-    )
+    p.add_argument("-v", "--verbose", action="store_true", help="also count the matches by the method that found them")
     return p
 
 
