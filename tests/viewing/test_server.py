@@ -160,11 +160,12 @@ def test_render_writes_a_png_of_the_pair(bracket, matches_file, tmp_path):
     import matplotlib.image as mpimg
 
     img = mpimg.imread(out)
-    assert img.shape[:2] == (300, 600)
+    assert img.shape[1] == 600 and img.shape[0] >= 300  # insets add rows under the 600 x 300 picture
+    img = img[:300]
     from brepmatch.viewing.colours import UNMATCHED_UPDATED, hex_to_rgb
 
     red = np.array(hex_to_rgb(UNMATCHED_UPDATED))
-    # the right half shows the updated part; unmatched updated faces (shaded red) appear there only
+    # the right half shows the updated part; added faces (shaded red) appear there only
     reddish = (img[..., 0] > 0.45) & (img[..., 1] < 0.3 * img[..., 0] + 0.05) & (img[..., 2] < 0.3 * img[..., 0] + 0.05)
     n_unmatched = b.counts()["faces"] - len(m.faces)
     assert red[0] > 0.8

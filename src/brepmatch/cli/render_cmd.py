@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from brepmatch.cli.pair_args import add_pair_arguments, paired
 
 
@@ -13,8 +11,12 @@ def add_parser(sub):
 
     p = sub.add_parser(
         "render",
-        help="write a picture of two parts coloured by their matches",
-        description="Headless PNG of OLD (left) and NEW (right), matched faces in the same colour.",
+        help="write a picture of two parts coloured by what changed",
+        description=(
+            "Headless PNG of OLD (left) and NEW (right), NEW drawn in OLD's frame where a motion was found: "
+            "unchanged faces light grey, modified purple, moved blue, added red, removed amber; numbered "
+            "insets for changes too small to see whole. Exit codes: 0 written, 2 bad input, 1 internal error."
+        ),
     )
     add_pair_arguments(p)
     p.add_argument("-o", "--output", required=True, help="PNG file to write")
@@ -24,7 +26,16 @@ def add_parser(sub):
         choices=["auto", *sorted(VIEWS)],
         help="camera direction (default auto: the one that shows most of what changed)",
     )
-    p.add_argument("--size", default="1400x700", help="picture size in pixels, WxH (default 1400x700)")
+    p.add_argument(
+        "--size", default="1400x700", help="main picture size in pixels, WxH (default 1400x700; insets add rows)"
+    )
+    p.add_argument("--title", help="title above both panels (default: 'original: OLD | updated: NEW')")
+    p.add_argument(
+        "--colour",
+        default="changes",
+        choices=["changes", "pairs"],
+        help="colour faces by change (default) or each matched pair in its own colour",
+    )
     return p
 
 
@@ -43,15 +54,7 @@ def run(args) -> int:
         raise BadInputError(f"-o must name a .png file, got {args.output!r}")
     got = paired(args)
     old, new, matches = got.original, got.updated, got.matches
-    out = render(
-        old,
-        new,
-        matches,
-        args.output,
-        args.view,
-        (w, h),
-        title=f"{Path(new.path).name} vs {Path(old.path).name} ({matches.method or 'matches'})",
-    )
+    out = render(old, new, matches, args.output, args.view, (w, h), title=args.title, scheme=args.colour)
     if not args.quiet:
         print(f"wrote {out}")
     return 0

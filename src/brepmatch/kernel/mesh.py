@@ -33,6 +33,15 @@ class Mesh:
     vertices: np.ndarray  # (V, 3) float32
 
 
+def _rotation(loc: TopLoc_Location) -> np.ndarray:
+    t = loc.Transformation()
+    return np.array([[t.Value(r, c) for c in (1, 2, 3)] for r in (1, 2, 3)])
+
+
+def _translation(loc: TopLoc_Location) -> np.ndarray:
+    return np.array(loc.Transformation().TranslationPart().Coord())
+
+
 def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
     """Mesh ``shape`` with a linear deflection of ``size / 1000 / quality`` (``size``: the part's
     diagonal, mm) and 0.3 rad angular deflection. Faces the mesher cannot handle get no triangles."""
@@ -47,16 +56,12 @@ def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
         tri = BRep_Tool.Triangulation_s(face, loc)
         if tri is None:
             continue
-        trsf = loc.Transformation()
         n = tri.NbNodes()
-        pts = np.empty((n, 3))
-        for k in range(n):
-            p = tri.Node(k + 1).Transformed(trsf)
-            pts[k] = (p.X(), p.Y(), p.Z())
-        t = np.empty((tri.NbTriangles(), 3), dtype=np.int64)
-        for k in range(t.shape[0]):
-            t[k] = tri.Triangle(k + 1).Get()
-        t -= 1
+        pts = np.array([tri.Node(k).Coord() for k in range(1, n + 1)], dtype=float).reshape(-1, 3)
+        if not loc.IsIdentity():
+            pts = pts @ _rotation(loc).T + _translation(loc)
+        t = np.array([tri.Triangle(k).Get() for k in range(1, tri.NbTriangles() + 1)], dtype=np.int64)
+        t = t.reshape(-1, 3) - 1
         if face.Orientation() == TopAbs_REVERSED:
             t = t[:, ::-1]
         pos.append(pts)
@@ -70,12 +75,12 @@ def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
             try:
                 curve = BRepAdaptor_Curve(edge)
                 d = GCPnts_TangentialDeflection(curve, 0.3, lin, 2)
-                pts = np.array([[d.Value(k).X(), d.Value(k).Y(), d.Value(k).Z()] for k in range(1, d.NbPoints() + 1)])
+                pts = np.array([d.Value(k).Coord() for k in range(1, d.NbPoints() + 1)], dtype=float)
             except Exception:  # noqa: BLE001 - an edge without a 3D curve is drawn as nothing
                 pts = np.zeros((0, 3))
         epts.append(pts.reshape(-1, 3))
         offs.append(offs[-1] + len(epts[-1]))
-    verts = np.array([[p.X(), p.Y(), p.Z()] for p in (BRep_Tool.Pnt_s(v) for v in vertices)]).reshape(-1, 3)
+    verts = np.array([BRep_Tool.Pnt_s(v).Coord() for v in vertices], dtype=float).reshape(-1, 3)
     cat = lambda xs, w: np.concatenate(xs) if xs else np.zeros((0, w))  # noqa: E731
     return Mesh(
         positions=cat(pos, 3).astype(np.float32),

@@ -37,6 +37,7 @@ REPORT_FRACTION = 1e-4
 #: second moments of area that differ by more than this share are another shape
 INERTIA_RTOL = 1e-4
 F, E, V = layout.FACE, layout.EDGE, layout.VERTEX
+Side = Literal["original", "updated"]
 SINGULAR = {"faces": "face", "edges": "edge", "vertices": "vertex"}
 
 
@@ -122,6 +123,19 @@ class Difference:
                 out[e.change] += 1
         return out
 
+    def classes(self, kind: Kind, side: Side) -> list[ReportClass]:
+        """The class of every entity of one side (a split's pieces and a merge's originals
+        share their match's class); ``unchanged`` for any entity no row names."""
+        n = (self.original if side == "original" else self.updated).counts[kind]
+        out: list[ReportClass] = ["unchanged"] * n
+        for e in self.entities:
+            if e.kind != kind:
+                continue
+            main, more = (e.original, e.merged) if side == "original" else (e.updated, e.also)
+            for k in (main, *more) if main is not None else ():
+                out[k] = e.change
+        return out
+
     def summary(self) -> list[str]:
         """One line per entity type: ``faces 193: 165 unchanged, 14 modified, 3 moved, 11 added, 2 removed``."""
         lines = []
@@ -178,16 +192,19 @@ def motion_words(matrix: np.ndarray | None) -> str:
     return ", ".join(words) or "in place"
 
 
-def _motions(original: Part, matches: Matches, kind: Kind) -> np.ndarray:
-    """(n, 4, 4): for each original entity, the motion its body made onto the updated part."""
-    n = original.counts()[kind]
+def motions(part: Part, matches: Matches, kind: Kind, side: Side = "original") -> np.ndarray:
+    """(n, 4, 4): for each entity of ``kind`` of ``part`` (the ``side`` of the pair it is), the
+    rigid motion (mm) that carries its original body onto its updated body: the body pair's own,
+    else the whole part's when registration applied one, else the identity."""
+    n = part.counts()[kind]
     al = matches.alignment
     out = np.tile(al.matrix if al is not None and al.applied else np.eye(4), (n, 1, 1))
-    if original.bodies and matches.bodies:
-        at = body_index(original, kind)
+    if part.bodies and matches.bodies:
+        at = body_index(part, kind)
         for row in matches.bodies:
-            if row.original is not None and row.transform is not None:
-                out[at == row.original] = row.transform
+            k = row.original if side == "original" else row.updated
+            if k is not None and row.transform is not None:
+                out[at == k] = row.transform
     return out
 
 
@@ -396,11 +413,11 @@ def difference(original: Part, updated: Part, matches: Matches) -> Difference:
     tol = REPORT_FRACTION * Tolerances.for_pair(original, updated).delta / DEFAULT_DELTA_FRACTION
     entities: list[EntityChange] = []
     for kind in KINDS:
-        motions = _motions(original, matches, kind)
+        motions_o = motions(original, matches, kind)
         names_o, names_u = _names(original, kind), _names(updated, kind)
         bodies, types, sizes = _body_labels(original, kind), _type_names(original, kind), _sizes(original, kind)
         for m in matches.of(kind):
-            got = COMPARE[kind](original, updated, m.original, m.updated, motions[m.original], tol)
+            got = COMPARE[kind](original, updated, m.original, m.updated, motions_o[m.original], tol)
             change, words = _classed(m, got, tol)
             shift = float(np.linalg.norm(got.shift)) if change == "moved" else 0.0
             name = names_o[m.original] or names_u[m.updated]

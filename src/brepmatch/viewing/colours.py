@@ -1,8 +1,9 @@
 """The one colour scheme of the viewer and the renders.
 
-Matched pairs get the same colour on both parts, drawn from greens, blues and purples (hues
-kept away from the two warning colours); unmatched updated entities are red, unmatched
-original entities amber.
+By change (the default of ``render`` and the report): unchanged faces light grey, modified
+purple, moved blue, added (unmatched updated) red, removed (unmatched original) amber. By pair:
+matched pairs get the same colour on both parts, drawn from greens, blues and purples (hues
+kept away from the two warning colours), with the same red and amber for the unmatched.
 """
 
 from __future__ import annotations
@@ -20,6 +21,19 @@ CLASS_NAMES = {
     "unmatched_updated": "unmatched updated (new)",
     "unmatched_original": "unmatched original (gone)",
 }
+
+
+#: the change classes' colours (``render``, the report): what changed stands out of a light grey
+CLASS_COLOURS = {
+    "unchanged": "#d5d8dc",
+    "modified": "#8e44ad",
+    "moved": "#1f77d0",
+    "added": UNMATCHED_UPDATED,
+    "removed": UNMATCHED_ORIGINAL,
+}
+SPOKEN.update(
+    {CLASS_COLOURS["unchanged"]: "light grey", CLASS_COLOURS["modified"]: "purple", CLASS_COLOURS["moved"]: "blue"}
+)
 
 
 def pair_colours(n: int) -> np.ndarray:

@@ -14,8 +14,10 @@ import numpy as np
 
 #: share of the smaller image side kept free around the framed part
 MARGIN = 0.06
-#: triangles with a pixel box at most this wide go through the vectorised path
-SMALL = 8
+#: the smallest pixel box side triangles are grouped by
+SMALL = 2
+#: candidate pixels covered in one vectorised step
+CHUNK = 1 << 20
 
 
 class Camera(NamedTuple):
@@ -94,8 +96,38 @@ def _splat(depth, ids, rows, cols, z, tid) -> None:
     i[flat[nearer]] = tid[nearer]
 
 
-def rasterise(cam: Camera, positions: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(depth (h, w), triangle id (h, w), -1 where empty) of the triangles seen by ``cam``."""
+def _pow2(n: np.ndarray) -> np.ndarray:
+    """The smallest power of two at least ``n`` (and at least :data:`SMALL`), element-wise."""
+    return np.maximum(SMALL, 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(np.int64))
+
+
+def unproject(cam: Camera, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """(n, 3) points (mm) at pixel coordinates ``x``, ``y`` and depth ``z``: :func:`project`'s inverse."""
+    sx, sy = (x - cam.offset[0]) / cam.scale, (y - cam.offset[1]) / cam.scale
+    return sx[:, None] * cam.axes[0] + sy[:, None] * cam.axes[1] + z[:, None] * cam.axes[2]
+
+
+def _inside(points: np.ndarray, clip: np.ndarray | None) -> np.ndarray:
+    if clip is None:
+        return np.ones(len(points), dtype=bool)
+    return ((points >= clip[0]) & (points <= clip[1])).all(axis=1)
+
+
+def rasterise(
+    cam: Camera,
+    positions: np.ndarray,
+    triangles: np.ndarray,
+    clip: np.ndarray | None = None,
+    near: float = np.inf,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(depth (h, w), triangle id (h, w), -1 where empty) of the triangles seen by ``cam``.
+
+    Triangles are grouped by the size of their pixel box, rounded up to powers of two in x and
+    y; each group is covered at once over its boxes (at most :data:`CHUNK` candidate pixels per
+    step), so a thin sliver costs its own box and not a square one. Equal to testing every
+    pixel centre against every triangle (``tests/viewing/test_raster.py``). ``clip``: (2, 3)
+    lower and upper corner of a box (mm): only surface inside it is drawn (a section view);
+    ``near``: nothing nearer the eye than this depth (mm) is drawn."""
     w, h = cam.size
     depth = np.full((h, w), -np.inf)
     ids = np.full((h, w), -1, dtype=np.int64)
@@ -104,52 +136,67 @@ def rasterise(cam: Camera, positions: np.ndarray, triangles: np.ndarray) -> tupl
     tri = project(cam, positions.astype(float))[triangles]  # (T, 3, 3)
     lo = np.clip(np.floor(tri[:, :, :2].min(axis=1) - 0.5).astype(int), 0, [w - 1, h - 1])
     hi = np.clip(np.ceil(tri[:, :, :2].max(axis=1) + 0.5).astype(int), 0, [w - 1, h - 1])
-    span = (hi - lo + 1).max(axis=1)
-    small = np.flatnonzero(span <= SMALL)
-    if len(small):
-        gx, gy = np.meshgrid(np.arange(SMALL), np.arange(SMALL))
-        cols = lo[small, 0][:, None] + gx.reshape(-1)[None]
-        rows = lo[small, 1][:, None] + gy.reshape(-1)[None]
-        inside, z = _cover(tri[small], cols + 0.5, rows + 0.5)
-        inside &= (cols <= hi[small, 0][:, None]) & (rows <= hi[small, 1][:, None])
-        k, m = np.nonzero(inside)
-        _splat(depth, ids, rows[k, m], cols[k, m], z[k, m], small[k])
-    for t in np.flatnonzero(span > SMALL):
-        xs, ys = np.arange(lo[t, 0], hi[t, 0] + 1), np.arange(lo[t, 1], hi[t, 1] + 1)
-        gx, gy = np.meshgrid(xs, ys)
-        inside, z = _cover(tri[t : t + 1], gx.reshape(1, -1) + 0.5, gy.reshape(1, -1) + 0.5)
-        m = np.flatnonzero(inside[0])
-        _splat(depth, ids, gy.reshape(-1)[m], gx.reshape(-1)[m], z[0, m], np.full(len(m), t))
+    box = _pow2(hi - lo + 1)  # (T, 2)
+    key = box[:, 0] * (1 << 32) + box[:, 1]
+    rows_all, cols_all, z_all, t_all = [], [], [], []
+    for k in np.unique(key):
+        members = np.flatnonzero(key == k)
+        bw, bh = int(box[members[0], 0]), int(box[members[0], 1])
+        gx, gy = np.meshgrid(np.arange(bw), np.arange(bh))
+        gx, gy = gx.reshape(-1), gy.reshape(-1)
+        step = max(1, CHUNK // (bw * bh))
+        for at in range(0, len(members), step):
+            sel = members[at : at + step]
+            cols = lo[sel, 0][:, None] + gx[None]
+            rows = lo[sel, 1][:, None] + gy[None]
+            inside, z = _cover(tri[sel], cols + 0.5, rows + 0.5)
+            inside &= (cols <= hi[sel, 0][:, None]) & (rows <= hi[sel, 1][:, None])
+            a, b = np.nonzero(inside)
+            rows_all.append(rows[a, b])
+            cols_all.append(cols[a, b])
+            z_all.append(z[a, b])
+            t_all.append(sel[a])
+    rows, cols, z, t = (np.concatenate(x) for x in (rows_all, cols_all, z_all, t_all))
+    if clip is not None or near < np.inf:
+        keep = _inside(unproject(cam, cols + 0.5, rows + 0.5, z), clip) & (z <= near)
+        rows, cols, z, t = rows[keep], cols[keep], z[keep], t[keep]
+    _splat(depth, ids, rows, cols, z, t)
     return depth, ids
 
 
 def visible_edge_pixels(
-    cam: Camera, depth: np.ndarray, polylines: list[np.ndarray], tolerance: float
+    cam: Camera,
+    depth: np.ndarray,
+    polylines: list[np.ndarray],
+    tolerance: float,
+    clip: np.ndarray | None = None,
+    near: float = np.inf,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(rows, cols) of the edge polylines' pixels that nothing nearer hides: each polyline is
     sampled every half pixel and a sample is kept when its depth is within ``tolerance`` (mm)
-    of the z-buffer's (or the pixel is empty)."""
+    of the z-buffer's (or the pixel is empty), and inside ``clip`` and beyond ``near`` (as
+    :func:`rasterise`)."""
     h, w = depth.shape
     padded = np.pad(depth, 1, constant_values=-np.inf)
     # the farthest surface in each pixel's 3 x 3 neighbourhood: an edge on a face's boundary
     # lies on it; one behind a face is hidden by every neighbour
     far = np.min([padded[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w] for dr in (-1, 0, 1) for dc in (-1, 0, 1)], axis=0)
-    rows, cols = [], []
-    for pts in polylines:
-        if len(pts) < 2:
-            continue
-        p = project(cam, pts.astype(float))
-        seg = np.linalg.norm(np.diff(p[:, :2], axis=0), axis=1)
-        n = np.maximum(np.ceil(seg / 0.5).astype(int), 1)
-        t = np.concatenate([np.arange(k) / k for k in n])
-        start = np.repeat(np.arange(len(seg)), n)
-        s = p[start] + (p[start + 1] - p[start]) * t[:, None]
-        c, r = np.floor(s[:, 0]).astype(int), np.floor(s[:, 1]).astype(int)
-        ok = (c >= 0) & (c < w) & (r >= 0) & (r < h)
-        c, r, z = c[ok], r[ok], s[ok, 2]
-        seen = z >= far[r, c] - tolerance
-        rows.append(r[seen])
-        cols.append(c[seen])
-    if not rows:
+    lines = [q for q in polylines if len(q) >= 2]
+    if not lines:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    return np.concatenate(rows), np.concatenate(cols)
+    pts = np.concatenate(lines).astype(float)
+    last = np.cumsum([len(q) for q in lines]) - 1  # a polyline's last point starts no segment
+    first = np.setdiff1d(np.arange(len(pts) - 1), last)
+    p = project(cam, pts)
+    seg = np.linalg.norm(p[first + 1, :2] - p[first, :2], axis=1)
+    n = np.clip(np.ceil(seg / 0.5).astype(int), 1, 8 * (w + h))  # a close-up's long edges: bounded
+    start = np.repeat(first, n)
+    t = np.arange(len(start)) - np.repeat(np.cumsum(n) - n, n)  # 0 .. n-1 within each segment
+    s = p[start] + (p[start + 1] - p[start]) * (t / np.repeat(n, n))[:, None]
+    s = np.concatenate([s, p[last]])  # every polyline's end point too
+    c, r = np.floor(s[:, 0]).astype(int), np.floor(s[:, 1]).astype(int)
+    ok = (c >= 0) & (c < w) & (r >= 0) & (r < h)
+    ok &= _inside(unproject(cam, s[:, 0], s[:, 1], s[:, 2]), clip) & (s[:, 2] <= near)
+    c, r, z = c[ok], r[ok], s[ok, 2]
+    seen = z >= far[r, c] - tolerance
+    return r[seen], c[seen]

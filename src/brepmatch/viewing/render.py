@@ -1,85 +1,96 @@
 """Static pictures of a matched pair (headless: numpy's z-buffer and matplotlib's Agg backend,
-no display, no GPU), in the viewer's colours: both parts side by side at one scale,
-flat-shaded faces, dark visible edges."""
+no display, no GPU): both parts side by side at one scale in the original's frame, faces
+coloured by change (:mod:`~brepmatch.viewing.picture`), numbered insets with zoom boxes and
+leaders for the changes too small to see whole, a legend with counts."""
 
 from __future__ import annotations
 
+import io
+from math import ceil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
-from brepmatch.kernel.mesh import tessellate
 from brepmatch.matching.result import Matches, write_bytes_atomic
-from brepmatch.viewing.colours import UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
-from brepmatch.viewing import raster
-from brepmatch.viewing.views import AUTO_CANDIDATES, VIEWS
-import io
+from brepmatch.reporting.changes import Difference, difference
+from brepmatch.viewing import picture, raster
+from brepmatch.viewing.colours import CLASS_COLOURS, UNMATCHED_ORIGINAL, UNMATCHED_UPDATED, hex_to_rgb, pair_colours
+from brepmatch.viewing.views import VIEWS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
-
-def face_colours(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
-    """(n, 3) RGB per face of each part: pair colours for matched faces, warning colours for the rest."""
-    co = np.tile(hex_to_rgb(UNMATCHED_ORIGINAL), (n_original, 1))
-    cu = np.tile(hex_to_rgb(UNMATCHED_UPDATED), (n_updated, 1))
-    pal = pair_colours(len(matches.faces))
-    for row, m in enumerate(matches.faces):
-        co[m.original] = pal[row]
-        cu[m.updated] = pal[row]
-    return co, cu
+#: insets per row under each panel
+PER_ROW = 3
+#: pixels under an inset for its number
+INSET_LABEL = 22
+TOP, BOTTOM = 0.9, 0.08  # the panels' band in the main picture's height
 
 
-def _shaded(cam: raster.Camera, mesh, colours: np.ndarray, edge_width: int) -> np.ndarray:
-    """(h, w, 3) picture of one part: flat-shaded faces by the z-buffer, white background,
-    dark edges where nothing hides them."""
-    w, h = cam.size
-    depth, ids = raster.rasterise(cam, mesh.positions, mesh.triangles)
-    tri = mesh.positions[mesh.triangles].astype(float)
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-    light = cam.eye + np.array([0.3, -0.2, 0.6])
-    light /= np.linalg.norm(light)
-    shade = 0.45 + 0.55 * np.abs(n @ light)
-    img = np.ones((h, w, 3))
-    hit = ids >= 0
-    img[hit] = np.clip(colours[mesh.triangle_face[ids[hit]]] * shade[ids[hit], None], 0, 1)
-    off = mesh.edge_offsets
-    lines = [mesh.edge_points[off[k] : off[k + 1]] for k in range(len(off) - 1)]
-    r, c = raster.visible_edge_pixels(cam, depth, lines, tolerance=2.5 / cam.scale)
-    for dr in range(edge_width):
-        for dc in range(edge_width):
-            img[np.clip(r + dr, 0, h - 1), np.clip(c + dc, 0, w - 1)] = (0.1, 0.1, 0.12)
-    return img
+def default_title(original: Part, updated: Part) -> str:
+    """``original: a.step | updated: b.step``: the panels' order, left to right."""
+    return f"original: {Path(original.path).name} | updated: {Path(updated.path).name}"
 
 
-def changed_faces(matches: Matches, n_original: int, n_updated: int) -> tuple[np.ndarray, np.ndarray]:
-    """Masks of the faces a picture should show: the original's removed ones, and the updated
-    part's added and modified ones."""
-    removed = np.ones(n_original, dtype=bool)
-    added = np.ones(n_updated, dtype=bool)
-    for m in matches.faces:
-        removed[[m.original, *m.merged]] = False
-        added[[m.updated, *m.also]] = m.change == "modified"
-    return removed, added
+def picture_png(
+    original: Part,
+    updated: Part,
+    matches: Matches,
+    view: str = "auto",
+    size: tuple[int, int] = (1400, 700),
+    title: str | None = None,
+    scheme: picture.Scheme = "changes",
+    diff: Difference | None = None,
+) -> tuple[bytes, picture.Drawing]:
+    """The PNG bytes of a pair's picture and the drawing it shows (see :func:`render`)."""
+    if view not in VIEWS and view != "auto":
+        raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
+    import matplotlib
 
+    matplotlib.use("Agg")
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
+    import matplotlib.pyplot as plt
 
-def best_view(meshes: tuple, masks: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> tuple[float, float]:
-    """The candidate view (:data:`~brepmatch.viewing.views.AUTO_CANDIDATES`) in which the most
-    pixels show a changed face of either part (the isometric view when nothing changed)."""
-    best, score = VIEWS["iso"], 0
-    for view in AUTO_CANDIDATES:
-        cam = raster.frame(points, *view, (160, 160))
-        seen = 0
-        for mesh, mask in zip(meshes, masks):
-            _, ids = raster.rasterise(cam, mesh.positions, mesh.triangles)
-            hit = ids[ids >= 0]
-            seen += int(mask[mesh.triangle_face[hit]].sum()) if len(hit) else 0
-        if seen > score:
-            best, score = view, seen
-    return best
+    diff = diff or difference(original, updated, matches)
+    w, h = size
+    panel = (w // 2, max(50, int(h * (TOP - BOTTOM))))
+    drawing = picture.draw(
+        original, updated, matches, diff, panel, None if view == "auto" else VIEWS[view], scheme, 2 if w >= 1200 else 1
+    )
+    rows = [ceil(sum(i.side == s for i in drawing.insets) / PER_ROW) for s in picture.SIDES]
+    strip = max(rows) * (picture.INSET_SIZE[1] + INSET_LABEL)
+    total = h + strip
+    fs = float(np.clip(w / 130.0, 6.0, 11.0))  # font size that fits the picture
+    fig = plt.figure(figsize=(w / 100, total / 100), dpi=100)
+    mains = []
+    for k, (side, part) in enumerate(zip(picture.SIDES, (original, updated))):
+        ax = fig.add_axes((k / 2, (strip + BOTTOM * h) / total, 0.5, (TOP - BOTTOM) * h / total))
+        ax.imshow(drawing.images[k], interpolation="nearest")
+        ax.set_axis_off()
+        ax.set_title(_panel_title(diff, side, part, matches), fontsize=fs, y=0.98)
+        mains.append(ax)
+    _insets(fig, drawing, mains, (w, h, total), fs)
+    _legend(fig, diff, scheme, fs, (strip + 0.005 * h) / total)
+    if size[1] >= 400:
+        fig.suptitle(title or default_title(original, updated), fontsize=fs * 1.1)
+    hidden = sum(len(drawing.hidden(s)) for s in picture.SIDES)
+    if hidden:
+        fig.text(
+            0.5,
+            0.002,
+            f"{hidden} changed faces too small or hidden to show",
+            ha="center",
+            va="bottom",
+            fontsize=fs * 0.9,
+            color="#7a1f1f",
+        )
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue(), drawing
 
 
 def render(
@@ -90,67 +101,93 @@ def render(
     view: str = "auto",
     size: tuple[int, int] = (1400, 700),
     title: str | None = None,
+    scheme: picture.Scheme = "changes",
 ) -> Path:
-    """Write a PNG of both parts (original left, updated right) coloured by ``matches``, drawn
-    by a z-buffer (:mod:`~brepmatch.viewing.raster`: hidden faces and edges hidden), framed
-    whole with a margin. ``view``: a name of :data:`~brepmatch.viewing.views.VIEWS`, or
-    ``auto``: the view that shows most of the changed faces."""
-    if view not in VIEWS and view != "auto":
-        raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
-
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    import matplotlib
-
-    matplotlib.use("Agg")
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    import matplotlib.pyplot as plt
-
-    mo = tessellate(original.shape, original.size(), quality=0.5)
-    mu = tessellate(updated.shape, updated.size(), quality=0.5)
-    co, cu = face_colours(matches, original.counts()["faces"], updated.counts()["faces"])
-    points = np.concatenate([mo.positions, mu.positions, mo.edge_points, mu.edge_points]).astype(float)
-    if view == "auto":
-        masks = changed_faces(matches, original.counts()["faces"], updated.counts()["faces"])
-        elev, azim = best_view((mo, mu), masks, points)
-    else:
-        elev, azim = VIEWS[view]
-    dpi = 100
-    fs = float(np.clip(size[0] / 130.0, 6.0, 11.0))  # font size that fits the picture
-    fig = plt.figure(figsize=(size[0] / dpi, size[1] / dpi), dpi=dpi)
-    top, bottom = 0.9, 0.08
-    panel = (size[0] // 2, max(50, int(size[1] * (top - bottom))))
-    # both parts framed by one camera (the same scale), each panel showing its own part whole
-    cam = raster.frame(points, elev, azim, panel)
-    width = 2 if size[0] >= 1200 else 1
-    sides = ((mo, co, "original", original.counts()["faces"]), (mu, cu, "updated", updated.counts()["faces"]))
-    for k, (mesh, col, name, total) in enumerate(sides):
-        ax = fig.add_axes((k / 2, bottom, 0.5, top - bottom))
-        ax.imshow(_shaded(cam, mesh, col, width), interpolation="nearest")
-        ax.set_axis_off()
-        ax.set_title(f"{name}: {len(matches.faces)} of {total} faces matched", fontsize=fs, y=0.98)
-    _legend(fig, fs)
-    if title and size[1] >= 400:
-        fig.suptitle(title, fontsize=fs)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    write_bytes_atomic(buf.getvalue(), out)
+    """Write a PNG of both parts (original left, updated right, in the original's frame),
+    coloured by change (``scheme="pairs"``: matched pairs in one colour each), drawn by a
+    z-buffer (hidden faces and edges hidden), framed whole with a margin. ``view``: a name of
+    :data:`~brepmatch.viewing.views.VIEWS`, or ``auto``: the view that shows most of the
+    changed faces. ``size``: the main picture (w, h pixels); insets add rows below it.
+    ``title``: above both panels (default :func:`default_title`)."""
+    data, _ = picture_png(original, updated, matches, view, size, title, scheme)
+    write_bytes_atomic(data, out)
     return Path(out)
 
 
-def _legend(fig, fontsize: float) -> None:
-    """The colour key under both panels."""
+def _panel_title(diff: Difference, side: str, part: Part, matches: Matches) -> str:
+    counts = diff.counts("faces")
+    n = part.counts()["faces"]
+    if side == "original":
+        what = f"{counts['removed']} removed, {counts['modified']} modified, {counts['moved']} moved"
+        return f"original: {n} faces, {what}"
+    moved = (matches.alignment is not None and matches.alignment.applied) or any(
+        r.transform is not None and not np.allclose(r.transform, np.eye(4)) for r in matches.bodies
+    )
+    frame = " (drawn in the original's frame)" if moved else ""
+    return f"updated: {n} faces, {counts['added']} added{frame}"
+
+
+def _insets(fig, drawing: picture.Drawing, mains: list, dims: tuple[int, int, int], fs: float) -> None:
+    """Each inset in the rows under its panel, its zoom box on the panel and a leader between."""
+    # matplotlib (about 0.3 s) loads only when a picture is drawn
+    from matplotlib.patches import ConnectionPatch, Rectangle
+
+    w, h, total = dims
+    iw, ih = picture.INSET_SIZE
+    for k, side in enumerate(picture.SIDES):
+        mine = [i for i in drawing.insets if i.side == side]
+        for n, inset in enumerate(mine):
+            row, col = divmod(n, PER_ROW)
+            x0 = k * w / 2 + (col + 0.5) * (w / 2) / PER_ROW - iw / 2
+            y0 = total - h - (row + 1) * (ih + INSET_LABEL) + INSET_LABEL
+            ax = fig.add_axes((x0 / w, y0 / total, iw / w, ih / total))
+            ax.imshow(inset.image, interpolation="nearest")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            for spine in ax.spines.values():
+                spine.set_color("#555a60")
+            ax.set_xlabel(str(inset.number), fontsize=fs, labelpad=2)
+            corners = np.array(
+                [[inset.box[i, 0], inset.box[j, 1], inset.box[m, 2]] for i in (0, 1) for j in (0, 1) for m in (0, 1)]
+            )
+            xy = raster.project(drawing.camera, corners)[:, :2]
+            lo, hi = xy.min(axis=0), xy.max(axis=0)
+            mains[k].add_patch(Rectangle(tuple(lo), *(hi - lo), fill=False, edgecolor="#222", linewidth=0.8))
+            mains[k].text(hi[0] + 2, lo[1], str(inset.number), fontsize=fs * 0.8, color="#222", va="top")
+            fig.add_artist(
+                ConnectionPatch(
+                    ((lo[0] + hi[0]) / 2, hi[1]),
+                    (0.5, 1.0),
+                    coordsA=mains[k].transData,
+                    coordsB=ax.transAxes,
+                    color="#888",
+                    linewidth=0.6,
+                )
+            )
+
+
+def _legend(fig, diff: Difference, scheme: picture.Scheme, fontsize: float, bottom: float) -> None:
+    """The colour key under both panels, with the face counts of each class."""
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     from matplotlib.patches import Patch
 
-    fig.legend(
-        handles=[
+    if scheme == "pairs":
+        handles = [
             Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
             Patch(color=hex_to_rgb(UNMATCHED_UPDATED), label="unmatched updated"),
             Patch(color=hex_to_rgb(UNMATCHED_ORIGINAL), label="unmatched original"),
-        ],
+        ]
+    else:
+        counts = diff.counts("faces")
+        handles = [
+            Patch(color=hex_to_rgb(CLASS_COLOURS[c]), label=f"{c} ({counts[c]})")
+            for c in ("unchanged", "modified", "moved", "added", "removed")
+        ]
+    fig.legend(
+        handles=handles,
         loc="lower center",
-        ncol=3,
+        ncol=len(handles),
         frameon=False,
         fontsize=fontsize,
+        bbox_to_anchor=(0.5, bottom),
     )
