@@ -199,3 +199,44 @@ def test_bodies_are_listed_hidden_and_selected_with_their_partner(page_for, rig)
     assert listed == want and mine
     page.click("#all-bodies")
     assert page.evaluate("window.brepmatch.state.bodyRow") is None
+
+
+def test_the_change_report_opens_from_disk_with_working_links_and_filters(tmp_path):
+    """The report opens in Chromium from a file (no server), with no console errors; every link
+    lands on an element of the page; the filters and the sort change what the list shows."""
+    from brepmatch.cli.main import main
+    from brepmatch.loading.part import example_pair
+
+    old, new = example_pair()
+    out = tmp_path / "report.html"
+    assert main(["report", str(old), str(new), "-o", str(out), "--quiet"]) == 0
+    with playwright.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        page = browser.new_page(viewport={"width": 1300, "height": 900})
+        errors = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        page.goto(out.as_uri())
+        assert page.text_content("#shown") == "7"  # the faces that changed (5 modified, 1 moved, 1 added)
+        hrefs = page.eval_on_selector_all("a[href]", "els => els.map(e => e.getAttribute('href'))")
+        assert hrefs
+        for href in hrefs:
+            assert page.evaluate("h => !!document.getElementById(h.slice(1))", href), href
+        page.click(f'a[href="{hrefs[0]}"]')
+        assert page.evaluate("location.hash") == hrefs[0]
+        page.select_option("#kind", "edges")
+        assert page.text_content("#shown") == "12"
+        page.uncheck('input[data-change="added"]')
+        assert page.text_content("#shown") == "8"
+        page.fill("#filter", "circle")
+        shown = page.eval_on_selector_all("#changes tbody tr:not([hidden])", "rs => rs.map(r => r.textContent)")
+        assert shown and all("circle" in row for row in shown)
+        page.fill("#filter", "")
+        page.select_option("#kind", "")
+        page.click("#changes th:nth-child(9)")  # by size
+        sizes = page.eval_on_selector_all(
+            "#changes tbody tr:not([hidden]) td:nth-child(9)", "cs => cs.map(c => parseFloat(c.dataset.v))"
+        )
+        assert sizes == sorted(sizes)
+        browser.close()
+    assert errors == []

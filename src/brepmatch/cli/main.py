@@ -19,6 +19,7 @@ from brepmatch.cli import (
     inspect_cmd,
     match_cmd,
     render_cmd,
+    report_cmd,
     serve_cmd,
     train_cmd,
     transfer_cmd,
@@ -40,6 +41,7 @@ COMMANDS = (
     evaluate_cmd,
     view_cmd,
     render_cmd,
+    report_cmd,
     serve_cmd,
     import_xt_cmd,
 )
@@ -54,6 +56,7 @@ RUN_A_MODEL = (
     evaluate_cmd,
     view_cmd,
     render_cmd,
+    report_cmd,
     serve_cmd,
 )
 

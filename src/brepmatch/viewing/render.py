@@ -26,7 +26,9 @@ if TYPE_CHECKING:
 PER_ROW = 3
 #: pixels under an inset for its number
 INSET_LABEL = 22
-TOP, BOTTOM = 0.9, 0.08  # the panels' band in the main picture's height
+TOP, BOTTOM = 0.9, 0.08
+#: a zoom box wider than this share of the panel marks nothing: left out, with its leader
+ZOOM_BOX_SHARE = 0.6  # the panels' band in the main picture's height
 
 
 def default_title(original: Part, updated: Part) -> str:
@@ -43,8 +45,11 @@ def picture_png(
     title: str | None = None,
     scheme: picture.Scheme = "changes",
     diff: Difference | None = None,
+    most_insets: int = picture.MAX_INSETS,
 ) -> tuple[bytes, picture.Drawing]:
-    """The PNG bytes of a pair's picture and the drawing it shows (see :func:`render`)."""
+    """The PNG bytes of a pair's picture and the drawing it shows (see :func:`render`); the
+    drawing holds up to ``most_insets`` insets per side, the picture the first
+    :data:`~brepmatch.viewing.picture.MAX_INSETS` of them."""
     if view not in VIEWS and view != "auto":
         raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
     # matplotlib (about 0.3 s) loads only when a picture is drawn
@@ -58,9 +63,18 @@ def picture_png(
     w, h = size
     panel = (w // 2, max(50, int(h * (TOP - BOTTOM))))
     drawing = picture.draw(
-        original, updated, matches, diff, panel, None if view == "auto" else VIEWS[view], scheme, 2 if w >= 1200 else 1
+        original,
+        updated,
+        matches,
+        diff,
+        panel,
+        None if view == "auto" else VIEWS[view],
+        scheme,
+        2 if w >= 1200 else 1,
+        most_insets,
     )
-    rows = [ceil(sum(i.side == s for i in drawing.insets) / PER_ROW) for s in picture.SIDES]
+    shown = [i for s in picture.SIDES for i in [j for j in drawing.insets if j.side == s][: picture.MAX_INSETS]]
+    rows = [ceil(sum(i.side == s for i in shown) / PER_ROW) for s in picture.SIDES]
     strip = max(rows) * (picture.INSET_SIZE[1] + INSET_LABEL)
     total = h + strip
     fs = float(np.clip(w / 130.0, 6.0, 11.0))  # font size that fits the picture
@@ -72,18 +86,25 @@ def picture_png(
         ax.set_axis_off()
         ax.set_title(_panel_title(diff, side, part, matches), fontsize=fs, y=0.98)
         mains.append(ax)
-    _insets(fig, drawing, mains, (w, h, total), fs)
+    _insets(fig, drawing, shown, mains, (w, h, total), fs)
     _legend(fig, diff, scheme, fs, (strip + 0.005 * h) / total)
     if size[1] >= 400:
         fig.suptitle(title or default_title(original, updated), fontsize=fs * 1.1)
-    hidden = sum(len(drawing.hidden(s)) for s in picture.SIDES)
+    hidden = sum(
+        len(
+            picture.Drawing(drawing.view, drawing.camera, drawing.images, drawing.seen, drawing.changed, shown).hidden(
+                s
+            )
+        )
+        for s in picture.SIDES
+    )
     if hidden:
         fig.text(
-            0.5,
-            0.002,
-            f"{hidden} changed faces too small or hidden to show",
-            ha="center",
-            va="bottom",
+            0.01,
+            1 - 0.05 * h / total,
+            f"{hidden} changed faces too small to see here\n('brepmatch report' shows each)",
+            ha="left",
+            va="top",
             fontsize=fs * 0.9,
             color="#7a1f1f",
         )
@@ -127,7 +148,7 @@ def _panel_title(diff: Difference, side: str, part: Part, matches: Matches) -> s
     return f"updated: {n} faces, {counts['added']} added{frame}"
 
 
-def _insets(fig, drawing: picture.Drawing, mains: list, dims: tuple[int, int, int], fs: float) -> None:
+def _insets(fig, drawing: picture.Drawing, shown: list, mains: list, dims: tuple[int, int, int], fs: float) -> None:
     """Each inset in the rows under its panel, its zoom box on the panel and a leader between."""
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     from matplotlib.patches import ConnectionPatch, Rectangle
@@ -135,7 +156,7 @@ def _insets(fig, drawing: picture.Drawing, mains: list, dims: tuple[int, int, in
     w, h, total = dims
     iw, ih = picture.INSET_SIZE
     for k, side in enumerate(picture.SIDES):
-        mine = [i for i in drawing.insets if i.side == side]
+        mine = [i for i in shown if i.side == side]
         for n, inset in enumerate(mine):
             row, col = divmod(n, PER_ROW)
             x0 = k * w / 2 + (col + 0.5) * (w / 2) / PER_ROW - iw / 2
@@ -152,6 +173,8 @@ def _insets(fig, drawing: picture.Drawing, mains: list, dims: tuple[int, int, in
             )
             xy = raster.project(drawing.camera, corners)[:, :2]
             lo, hi = xy.min(axis=0), xy.max(axis=0)
+            if (hi - lo).max() > ZOOM_BOX_SHARE * min(drawing.camera.size):
+                continue  # a section of most of the part (a face seen from behind): no zoom box
             mains[k].add_patch(Rectangle(tuple(lo), *(hi - lo), fill=False, edgecolor="#222", linewidth=0.8))
             mains[k].text(hi[0] + 2, lo[1], str(inset.number), fontsize=fs * 0.8, color="#222", va="top")
             fig.add_artist(

@@ -1,0 +1,81 @@
+"""``brepmatch report OLD NEW -o report.html``: what changed, for a reviewer."""
+
+from __future__ import annotations
+
+import sys
+
+#: the formats a report is written in, by -o's suffix unless --format says
+FORMATS = ("html", "md", "json", "csv")
+
+
+def add_parser(sub):
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.viewing.views import VIEWS
+
+    p = sub.add_parser(
+        "report",
+        help="write a change report (HTML page with pictures, or Markdown, JSON, CSV)",
+        description=(
+            "Match NEW to OLD and write what changed: both files, the alignment, a summary by change class, "
+            "pictures (HTML) and the change list. The HTML page is one self-contained file. Exit codes: "
+            "0 written, 2 bad input, 1 internal error."
+        ),
+    )
+    p.add_argument("old", help="original part")
+    p.add_argument("new", help="updated part")
+    p.add_argument("-o", "--output", required=True, help="file to write (.html, .md, .json or .csv)")
+    p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
+    p.add_argument("--matches", help="matches file for the pair (default: match first)")
+    p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
+    p.add_argument("--title", help="the report's title (default: 'original: OLD | updated: NEW')")
+    p.add_argument(
+        "--view",
+        default="auto",
+        choices=["auto", *sorted(VIEWS)],
+        help="camera direction of the picture (default auto)",
+    )
+    return p
+
+
+def run(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from pathlib import Path
+    from brepmatch.errors import BadInputError
+    from brepmatch.matching.result import check_writable, write_bytes_atomic
+    from brepmatch.pipeline import MatchOptions, match_pair
+    from brepmatch.reporting import document
+    from brepmatch.reporting.changes import difference
+    from brepmatch.vocabulary import DEFAULT_METHOD
+
+    fmt = args.format or Path(args.output).suffix.lower().lstrip(".")
+    fmt = "md" if fmt == "markdown" else "html" if fmt == "htm" else fmt
+    if fmt not in FORMATS:
+        raise BadInputError(f"cannot tell the report format from {args.output!r}: give --format ({', '.join(FORMATS)})")
+    check_writable(args.output)
+    got = match_pair(
+        args.old,
+        args.new,
+        MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits),
+        matches_file=args.matches,
+    )
+    if not args.quiet:
+        for w in [*got.original.warnings, *got.updated.warnings, *got.warnings]:
+            sys.stderr.write(f"brepmatch: warning: {w}\n")
+    diff = difference(got.original, got.updated, got.matches)
+    title = args.title or f"original: {Path(args.old).name} | updated: {Path(args.new).name}"
+    if fmt == "html":
+        # the HTML report draws pictures (matplotlib): loaded only for it
+        from brepmatch.reporting.html import report_html
+
+        text, _ = report_html(got.original, got.updated, got.matches, diff, title, args.view, args.matches)
+    elif fmt == "md":
+        text = document.to_markdown(diff, title)
+    elif fmt == "json":
+        text = document.to_text_json(diff)
+    else:
+        text = document.to_csv(diff)
+    write_bytes_atomic(text.encode(), args.output)
+    if not args.quiet:
+        print("\n".join(diff.summary()))
+        print(f"wrote {args.output}")
+    return 0

@@ -1,0 +1,81 @@
+"""The change report in each format: complete, self-contained, valid against its schema."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+
+import jsonschema
+import pytest
+
+from brepmatch.cli.main import main
+from brepmatch.loading.part import example_pair
+from brepmatch.pipeline import match_pair
+from brepmatch.reporting import document
+from brepmatch.reporting.changes import difference
+from brepmatch.reporting.html import report_html
+
+
+@pytest.fixture(scope="module")
+def bracket_diff():
+    got = match_pair(*example_pair())
+    return got, difference(got.original, got.updated, got.matches)
+
+
+def test_the_json_report_follows_its_schema_and_counts(bracket_diff):
+    _, diff = bracket_diff
+    data = document.to_json(diff)
+    jsonschema.validate(data, json.loads(document.SCHEMA_PATH.read_text()))
+    assert data["summary"]["faces"] == diff.counts("faces")
+    changed = sum(
+        c for kind in ("faces", "edges", "vertices") for k, c in diff.counts(kind).items() if k != "unchanged"
+    )
+    assert len(data["changes"]) == changed
+
+
+def test_csv_and_markdown_list_every_change(bracket_diff):
+    _, diff = bracket_diff
+    rows = list(csv.DictReader(io.StringIO(document.to_csv(diff))))
+    assert tuple(rows[0]) == document.COLUMNS and len(rows) == len(document.changed(diff))
+    assert {r["change"] for r in rows} == {"added", "removed", "modified", "moved"}
+    md = document.to_markdown(diff, "bracket")
+    assert md.startswith("# bracket\n") and "| faces | 0 | 1 | 5 | 1 | 5 |" in md
+    assert md.count("\n| face |") == len(diff.of("faces"))
+
+
+def test_the_html_report_is_self_contained_and_its_links_resolve(bracket_diff):
+    got, diff = bracket_diff
+    page, drawing = report_html(got.original, got.updated, got.matches, diff, "bracket")
+    ids = set(re.findall(r'id="([^"]+)"', page))
+    links = re.findall(r'href="([^"]*)"', page)
+    assert links and all(href.startswith("#") and href[1:] in ids for href in links)
+    assert not re.search(r'(src|href)="(https?:)?//', page) and "<link" not in page  # nothing from the network
+    assert page.count('<tr id="face-') == len(diff.of("faces")) and page.count("<tr id=") == len(document.changed(diff))
+    # every changed face is shown somewhere: the picture or a close-up
+    assert all(drawing.hidden(side) == [] for side in ("original", "updated"))
+    assert "too small to show" not in page
+
+
+@pytest.mark.parametrize("fmt", ["html", "md", "json", "csv"])
+def test_report_writes_each_format_by_its_suffix(tmp_path, capsys, fmt):
+    old, new = example_pair()
+    out = tmp_path / f"r.{fmt}"
+    assert main(["report", str(old), str(new), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert {
+        "html": "<!doctype html>",
+        "md": "# original: bracket_v1.step",
+        "json": '"brepmatch.report"',
+        "csv": "kind,change",
+    }[fmt] in text
+    assert "faces 12: 5 unchanged" in capsys.readouterr().out
+
+
+def test_report_refuses_an_unknown_format_and_a_folder(tmp_path, capsys):
+    old, new = example_pair()
+    assert main(["report", str(old), str(new), "-o", str(tmp_path / "r.pdf")]) == 2
+    assert "--format" in capsys.readouterr().err
+    assert main(["report", str(old), str(new), "-o", str(tmp_path)]) == 2
+    assert not list(tmp_path.iterdir())
