@@ -24,13 +24,13 @@ LAYERS = (
     ("brepmatch.pipeline",),
     ("brepmatch.reporting.changes", "brepmatch.reporting.text"),
     ("brepmatch.synthesis", "brepmatch.transfer", "brepmatch.viewing"),
+    ("brepmatch.reporting",),
     (
         "brepmatch.evaluation",
         "brepmatch.integrations",
         "brepmatch.service",
         "brepmatch.batch",
         "brepmatch.api",
-        "brepmatch.reporting",
     ),
     ("brepmatch.cli",),
 )

@@ -21,9 +21,18 @@ def add_parser(sub):
             "0 written, 2 bad input, 1 internal error."
         ),
     )
-    p.add_argument("old", help="original part")
-    p.add_argument("new", help="updated part")
-    p.add_argument("-o", "--output", required=True, help="file to write (.html, .md, .json or .csv)")
+    p.add_argument("old", nargs="?", help="original part")
+    p.add_argument("new", nargs="?", help="updated part")
+    p.add_argument(
+        "-o", "--output", required=True, help="file to write (.html, .md, .json or .csv); with --pairs, a folder"
+    )
+    p.add_argument(
+        "--pairs",
+        metavar="PAIRS.csv",
+        help="report every pair of this CSV (columns original,updated[,name]) into the folder -o names: "
+        "NAME.html, NAME.json and index.html",
+    )
+    p.add_argument("--workers", type=int, default=1, help="with --pairs: pairs reported at once (default 1)")
     p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
@@ -47,6 +56,10 @@ def run(args) -> int:
     from brepmatch.reporting.changes import difference
     from brepmatch.vocabulary import DEFAULT_METHOD
 
+    if args.pairs:
+        return _batch(args)
+    if not (args.old and args.new):
+        raise BadInputError("give OLD and NEW, or --pairs PAIRS.csv -o DIR")
     fmt = args.format or Path(args.output).suffix.lower().lstrip(".")
     fmt = "md" if fmt == "markdown" else "html" if fmt == "htm" else fmt
     if fmt not in FORMATS:
@@ -79,3 +92,27 @@ def run(args) -> int:
         print("\n".join(diff.summary()))
         print(f"wrote {args.output}")
     return 0
+
+
+def _batch(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.batch import match_pairs
+    from brepmatch.errors import BadInputError
+    from brepmatch.pipeline import MatchOptions
+    from brepmatch.vocabulary import DEFAULT_METHOD
+
+    if args.old or args.new or args.matches or (args.format not in (None, "html")):
+        raise BadInputError("--pairs takes no OLD NEW or --matches, and writes HTML")
+    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits)
+    failed = match_pairs(
+        args.pairs,
+        args.output,
+        options,
+        max(1, args.workers),
+        progress=not args.quiet,
+        report=True,
+        weights=(args.env.model, args.env.clr_model),
+    )
+    for name, why in failed.items():
+        sys.stderr.write(f"brepmatch: error: pair {name}: {why}\n")
+    return 2 if failed else 0

@@ -241,3 +241,9 @@ def report_html(
         f"<script>{SCRIPT}</script></body></html>\n",
     ]
     return "".join(parts), drawing
+
+
+def thumbnail(drawing: picture.Drawing, step: int = 3) -> str:
+    """Both main panels side by side, every ``step``-th pixel, as a PNG data: URL."""
+    both = np.concatenate(drawing.images, axis=1)
+    return _png(both[::step, ::step])

@@ -174,6 +174,45 @@ def _moved_back(mesh: Mesh, face_m: np.ndarray, edge_m: np.ndarray) -> Mesh:
     )
 
 
+def with_grid_faces(mesh: Mesh, part: Part) -> Mesh:
+    """``mesh`` with a stand-in for every face the mesher gave no triangles: the face's UV
+    sample grid (:mod:`brepmatch.features.faces`, sample centres, so a little inside its
+    boundary), two triangles per cell whose corners are all inside, wound to face the
+    grid's material normals."""
+    n = part.counts()["faces"]
+    empty = np.setdiff1d(np.arange(n), mesh.triangle_face)
+    grid = part.features.face_grid
+    pos, tris, owner = [mesh.positions], [mesh.triangles], [mesh.triangle_face]
+    base = len(mesh.positions)
+    for f in empty:
+        g = grid[f].reshape(-1, 7).astype(float)
+        side = grid.shape[1]
+        at = np.arange(side * side).reshape(side, side)
+        a, b, c, d = at[:-1, :-1].ravel(), at[1:, :-1].ravel(), at[:-1, 1:].ravel(), at[1:, 1:].ravel()
+        cells = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)])
+        cells = cells[(g[cells, 6] > 0.5).all(axis=1)]
+        if len(cells) == 0:
+            continue
+        p = g[:, :3]
+        normal = np.cross(p[cells[:, 1]] - p[cells[:, 0]], p[cells[:, 2]] - p[cells[:, 0]])
+        flip = np.einsum("ij,ij->i", normal, g[cells, 3:6].mean(axis=1)) < 0
+        cells[flip] = cells[flip][:, ::-1]
+        pos.append(p.astype(np.float32))
+        tris.append((cells + base).astype(np.int32))
+        owner.append(np.full(len(cells), f, dtype=np.int32))
+        base += len(p)
+    if len(pos) == 1:
+        return mesh
+    return Mesh(
+        np.concatenate(pos),
+        np.concatenate(tris),
+        np.concatenate(owner),
+        mesh.edge_points,
+        mesh.edge_offsets,
+        mesh.vertices,
+    )
+
+
 def _colours(diff: Difference, matches: Matches, side: Side, n: int, scheme: Scheme) -> np.ndarray:
     if scheme == "changes":
         rgb = {c: hex_to_rgb(h) for c, h in CLASS_COLOURS.items()}
@@ -189,7 +228,7 @@ def panels(original: Part, updated: Part, matches: Matches, diff: Difference, sc
     """Both sides tessellated, the updated one moved into the original's frame, coloured."""
     out = []
     for side, part in zip(SIDES, (original, updated)):
-        mesh = tessellate(part.shape, part.size(), quality=MESH_QUALITY)
+        mesh = with_grid_faces(tessellate(part.shape, part.size(), quality=MESH_QUALITY), part)
         if side == "updated":
             fm, em = (motions(part, matches, kind, "updated") for kind in ("faces", "edges"))
             mesh = _moved_back(mesh, fm, em)

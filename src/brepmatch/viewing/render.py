@@ -6,6 +6,7 @@ leaders for the changes too small to see whole, a legend with counts."""
 from __future__ import annotations
 
 import io
+from dataclasses import replace
 from math import ceil
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -52,6 +53,26 @@ def picture_png(
     :data:`~brepmatch.viewing.picture.MAX_INSETS` of them."""
     if view not in VIEWS and view != "auto":
         raise BadInputError(f"unknown view {view!r} (auto, or one of {', '.join(VIEWS)})")
+    diff = diff or difference(original, updated, matches)
+    w, h = size
+    panel = (w // 2, max(50, int(h * (TOP - BOTTOM))))
+    chosen = None if view == "auto" else VIEWS[view]
+    drawing = picture.draw(original, updated, matches, diff, panel, chosen, scheme, 2 if w >= 1200 else 1, most_insets)
+    png = _figure(drawing, diff, (original, updated), matches, size, title or default_title(original, updated), scheme)
+    return png, drawing
+
+
+def _figure(
+    drawing: picture.Drawing,
+    diff: Difference,
+    parts: tuple[Part, Part],
+    matches: Matches,
+    size: tuple[int, int],
+    title: str,
+    scheme: picture.Scheme,
+) -> bytes:
+    """The PNG: both panels with their titles, the first insets of each side under its panel
+    (zoom boxes and leaders), the legend, the title, and a word on what is still not seen."""
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib
 
@@ -59,20 +80,7 @@ def picture_png(
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib.pyplot as plt
 
-    diff = diff or difference(original, updated, matches)
     w, h = size
-    panel = (w // 2, max(50, int(h * (TOP - BOTTOM))))
-    drawing = picture.draw(
-        original,
-        updated,
-        matches,
-        diff,
-        panel,
-        None if view == "auto" else VIEWS[view],
-        scheme,
-        2 if w >= 1200 else 1,
-        most_insets,
-    )
     shown = [i for s in picture.SIDES for i in [j for j in drawing.insets if j.side == s][: picture.MAX_INSETS]]
     rows = [ceil(sum(i.side == s for i in shown) / PER_ROW) for s in picture.SIDES]
     strip = max(rows) * (picture.INSET_SIZE[1] + INSET_LABEL)
@@ -80,7 +88,7 @@ def picture_png(
     fs = float(np.clip(w / 130.0, 6.0, 11.0))  # font size that fits the picture
     fig = plt.figure(figsize=(w / 100, total / 100), dpi=100)
     mains = []
-    for k, (side, part) in enumerate(zip(picture.SIDES, (original, updated))):
+    for k, (side, part) in enumerate(zip(picture.SIDES, parts)):
         ax = fig.add_axes((k / 2, (strip + BOTTOM * h) / total, 0.5, (TOP - BOTTOM) * h / total))
         ax.imshow(drawing.images[k], interpolation="nearest")
         ax.set_axis_off()
@@ -88,30 +96,17 @@ def picture_png(
         mains.append(ax)
     _insets(fig, drawing, shown, mains, (w, h, total), fs)
     _legend(fig, diff, scheme, fs, (strip + 0.005 * h) / total)
-    if size[1] >= 400:
-        fig.suptitle(title or default_title(original, updated), fontsize=fs * 1.1)
-    hidden = sum(
-        len(
-            picture.Drawing(drawing.view, drawing.camera, drawing.images, drawing.seen, drawing.changed, shown).hidden(
-                s
-            )
-        )
-        for s in picture.SIDES
-    )
+    if h >= 400:
+        fig.suptitle(title, fontsize=fs * 1.1)
+    here = replace(drawing, insets=shown)
+    hidden = sum(len(here.hidden(s)) for s in picture.SIDES)
     if hidden:
-        fig.text(
-            0.01,
-            1 - 0.05 * h / total,
-            f"{hidden} changed faces too small to see here\n('brepmatch report' shows each)",
-            ha="left",
-            va="top",
-            fontsize=fs * 0.9,
-            color="#7a1f1f",
-        )
+        words = f"{hidden} changed faces too small to see here\n('brepmatch report' shows each)"
+        fig.text(0.01, 1 - 0.05 * h / total, words, ha="left", va="top", fontsize=fs * 0.9, color="#7a1f1f")
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
-    return buf.getvalue(), drawing
+    return buf.getvalue()
 
 
 def render(
