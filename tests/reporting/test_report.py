@@ -79,3 +79,19 @@ def test_report_refuses_an_unknown_format_and_a_folder(tmp_path, capsys):
     assert "--format" in capsys.readouterr().err
     assert main(["report", str(old), str(new), "-o", str(tmp_path)]) == 2
     assert not list(tmp_path.iterdir())
+
+
+def test_report_pairs_writes_each_report_and_an_index(tmp_path, capsys):
+    old, new = example_pair()
+    csv_path = tmp_path / "pairs.csv"
+    csv_path.write_text(f"original,updated,name\n{old},{new},bracket\n{old},{tmp_path / 'gone.step'},broken\n")
+    out = tmp_path / "out"
+    assert main(["report", "--pairs", str(csv_path), "-o", str(out), "--quiet"]) == 2  # one pair failed
+    assert "pair broken" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["bracket.html", "bracket.json", "errors.csv", "index.html"]
+    index = (out / "index.html").read_text()
+    assert 'href="bracket.html"' in index and 'href="bracket.json"' in index and "data:image/png;base64," in index
+    assert "failed: " in index and "gone.step" in index
+    assert "modified o7 → u6 plane: area 2143.5 → 1983.5 mm² (-7.5 %)" in index  # among the largest changes
+    assert main(["match", "--pairs", str(csv_path), "-o", str(tmp_path / "m"), "--quiet"]) == 2
+    assert "data:image" not in (tmp_path / "m" / "index.html").read_text()  # matching alone draws no pictures

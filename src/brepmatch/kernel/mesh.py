@@ -42,12 +42,13 @@ def _translation(loc: TopLoc_Location) -> np.ndarray:
     return np.array(loc.Transformation().TranslationPart().Coord())
 
 
-def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
+def tessellate(shape, size: float, quality: float = 1.0, angle: float = 0.3) -> Mesh:
     """Mesh ``shape`` with a linear deflection of ``size / 1000 / quality`` (``size``: the part's
-    diagonal, mm) and 0.3 rad angular deflection. Faces the mesher cannot handle get no triangles."""
+    diagonal, mm) and an angular deflection of ``angle`` (radians). Faces the mesher cannot
+    handle get no triangles."""
     work = BRepBuilderAPI_Copy(shape, True, False).Shape()
     lin = max(size, 1e-6) / 1000.0 / max(quality, 1e-3)
-    BRepMesh_IncrementalMesh(work, lin, False, 0.3, True)
+    BRepMesh_IncrementalMesh(work, lin, False, angle, True)
     faces, edges, vertices = entity_lists(work)
     pos, tris, owner = [], [], []
     base = 0
@@ -74,7 +75,7 @@ def tessellate(shape, size: float, quality: float = 1.0) -> Mesh:
         if not BRep_Tool.Degenerated_s(edge):
             try:
                 curve = BRepAdaptor_Curve(edge)
-                d = GCPnts_TangentialDeflection(curve, 0.3, lin, 2)
+                d = GCPnts_TangentialDeflection(curve, angle, lin, 2)
                 pts = np.array([d.Value(k).Coord() for k in range(1, d.NbPoints() + 1)], dtype=float)
             except Exception:  # noqa: BLE001 - an edge without a 3D curve is drawn as nothing
                 pts = np.zeros((0, 3))

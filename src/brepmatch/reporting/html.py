@@ -11,6 +11,7 @@ import io
 from typing import TYPE_CHECKING
 
 import numpy as np
+from PIL import Image
 
 from brepmatch import __version__
 from brepmatch.reporting.changes import REPORT_CLASSES, SINGULAR, Difference, EntityChange, number
@@ -65,11 +66,10 @@ SCRIPT = """
 
 def _png(image: np.ndarray) -> str:
     """A picture ((h, w, 3) in [0, 1]) as a data: URL."""
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    import matplotlib.image as mpimg
-
     buf = io.BytesIO()
-    mpimg.imsave(buf, np.clip(image, 0, 1), format="png")
+    Image.fromarray((np.clip(image, 0, 1) * 255 + 0.5).astype(np.uint8), "RGB").save(
+        buf, format="PNG", compress_level=3
+    )
     return "data:image/png;base64," + _b64(buf.getvalue())
 
 
@@ -201,7 +201,7 @@ def report_html(
 ) -> tuple[str, picture.Drawing]:
     """The page and the drawing its pictures come from (every inset the changes need, up to
     :data:`~brepmatch.viewing.picture.REPORT_INSETS` per side)."""
-    # the picture module loads matplotlib: only a report with pictures needs it
+    # the tessellation and drawing load the kernel's mesher: only a page with pictures needs them
     from brepmatch.viewing.render import picture_png
 
     png, drawing = picture_png(

@@ -27,6 +27,8 @@ if TYPE_CHECKING:
 
 #: :func:`~brepmatch.kernel.mesh.tessellate`'s quality for pictures (deflection 1/250 of the diagonal)
 MESH_QUALITY = 0.25
+#: and its angular deflection, radians (a small hole still gets 13 sides)
+MESH_ANGLE = 0.5
 #: how many pixels of its colour a changed face needs to count as seen
 MIN_PIXELS = 30
 #: an inset's picture, pixels
@@ -101,16 +103,17 @@ class Panel:
         n = len(changed)
         self.lo = np.full((n, 3), np.inf)
         self.hi = np.full((n, 3), -np.inf)
-        np.minimum.at(self.lo, mesh.triangle_face, tri.min(axis=1))
-        np.maximum.at(self.hi, mesh.triangle_face, tri.max(axis=1))
+        order = np.argsort(mesh.triangle_face, kind="stable")
+        faces, start = np.unique(mesh.triangle_face[order], return_index=True)
+        if len(faces):
+            self.lo[faces] = np.minimum.reduceat(tri.min(axis=1)[order], start)
+            self.hi[faces] = np.maximum.reduceat(tri.max(axis=1)[order], start)
         normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
         area2 = np.linalg.norm(normal, axis=1, keepdims=True)
         self.normal = normal / np.maximum(area2, 1e-12)
         #: per face: area-weighted outward normal over its area (length 1 when flat, less when curved)
-        self.face_normal = np.zeros((n, 3))
-        np.add.at(self.face_normal, mesh.triangle_face, normal)
-        area = np.zeros(n)
-        np.add.at(area, mesh.triangle_face, area2[:, 0])
+        self.face_normal = np.stack([np.bincount(mesh.triangle_face, normal[:, k], n) for k in range(3)], axis=1)
+        area = np.bincount(mesh.triangle_face, area2[:, 0], n)
         self.face_normal /= np.maximum(area, 1e-300)[:, None]
         self.face_area = area / 2
         #: per face: the centre of its largest triangle (a point on the face)
@@ -228,7 +231,7 @@ def panels(original: Part, updated: Part, matches: Matches, diff: Difference, sc
     """Both sides tessellated, the updated one moved into the original's frame, coloured."""
     out = []
     for side, part in zip(SIDES, (original, updated)):
-        mesh = with_grid_faces(tessellate(part.shape, part.size(), quality=MESH_QUALITY), part)
+        mesh = with_grid_faces(tessellate(part.shape, part.size(), MESH_QUALITY, MESH_ANGLE), part)
         if side == "updated":
             fm, em = (motions(part, matches, kind, "updated") for kind in ("faces", "edges"))
             mesh = _moved_back(mesh, fm, em)

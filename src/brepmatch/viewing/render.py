@@ -1,5 +1,5 @@
-"""Static pictures of a matched pair (headless: numpy's z-buffer and matplotlib's Agg backend,
-no display, no GPU): both parts side by side at one scale in the original's frame, faces
+"""Static pictures of a matched pair (headless: numpy's z-buffer, composed and written with
+Pillow; no display, no GPU): both parts side by side at one scale in the original's frame, faces
 coloured by change (:mod:`~brepmatch.viewing.picture`), numbered insets with zoom boxes and
 leaders for the changes too small to see whole, a legend with counts."""
 
@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import io
 from dataclasses import replace
+from functools import lru_cache
 from math import ceil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.result import Matches, write_bytes_atomic
@@ -23,6 +25,7 @@ from brepmatch.viewing.views import VIEWS
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
 
+INK, FRAME, LEADER, WARN = (34, 34, 34), (85, 90, 96), (140, 140, 140), (122, 31, 31)
 #: insets per row under each panel
 PER_ROW = 3
 #: pixels under an inset for its number
@@ -71,42 +74,47 @@ def _figure(
     title: str,
     scheme: picture.Scheme,
 ) -> bytes:
-    """The PNG: both panels with their titles, the first insets of each side under its panel
-    (zoom boxes and leaders), the legend, the title, and a word on what is still not seen."""
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    import matplotlib
-
-    matplotlib.use("Agg")
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    import matplotlib.pyplot as plt
-
+    """The PNG: the title, both panels with their titles, the legend, the first insets of each
+    side under its panel (zoom boxes and leaders), and a word on what is still not seen."""
     w, h = size
     shown = [i for s in picture.SIDES for i in [j for j in drawing.insets if j.side == s][: picture.MAX_INSETS]]
     rows = [ceil(sum(i.side == s for i in shown) / PER_ROW) for s in picture.SIDES]
-    strip = max(rows) * (picture.INSET_SIZE[1] + INSET_LABEL)
-    total = h + strip
-    fs = float(np.clip(w / 130.0, 6.0, 11.0))  # font size that fits the picture
-    fig = plt.figure(figsize=(w / 100, total / 100), dpi=100)
-    mains = []
+    total = h + max(rows) * (picture.INSET_SIZE[1] + INSET_LABEL)
+    px = float(np.clip(w / 130.0, 6.0, 11.0)) * 100 / 72  # the text size that fits the picture, pixels
+    canvas = Image.new("RGB", (w, total), "white")
+    pen = ImageDraw.Draw(canvas)
+    top = int((1 - TOP) * h)
     for k, (side, part) in enumerate(zip(picture.SIDES, parts)):
-        ax = fig.add_axes((k / 2, (strip + BOTTOM * h) / total, 0.5, (TOP - BOTTOM) * h / total))
-        ax.imshow(drawing.images[k], interpolation="nearest")
-        ax.set_axis_off()
-        ax.set_title(_panel_title(diff, side, part, matches), fontsize=fs, y=0.98)
-        mains.append(ax)
-    _insets(fig, drawing, shown, mains, (w, h, total), fs)
-    _legend(fig, diff, scheme, fs, (strip + 0.005 * h) / total)
+        canvas.paste(_image(drawing.images[k]), (k * (w // 2), top))
+        pen.text(
+            (k * (w // 2) + w // 4, top - 2),
+            _panel_title(diff, side, part, matches),
+            fill=INK,
+            font=_font(px),
+            anchor="md",
+        )
     if h >= 400:
-        fig.suptitle(title, fontsize=fs * 1.1)
+        pen.text((w // 2, int(0.012 * h)), title, fill=INK, font=_font(px * 1.1), anchor="ma")
+    _legend(pen, diff, scheme, _font(px), (w // 2, h - int(0.02 * h)))
+    _insets(canvas, pen, drawing, shown, (w, h, top), _font(px))
     here = replace(drawing, insets=shown)
     hidden = sum(len(here.hidden(s)) for s in picture.SIDES)
     if hidden:
         words = f"{hidden} changed faces too small to see here\n('brepmatch report' shows each)"
-        fig.text(0.01, 1 - 0.05 * h / total, words, ha="left", va="top", fontsize=fs * 0.9, color="#7a1f1f")
+        pen.multiline_text((6, h - int(0.005 * h)), words, fill=WARN, font=_font(px * 0.8), anchor="ld")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
+    canvas.save(buf, format="PNG", compress_level=3)
     return buf.getvalue()
+
+
+def _image(rgb: np.ndarray) -> Image.Image:
+    return Image.fromarray((np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8), "RGB")
+
+
+@lru_cache(maxsize=8)
+def _font(px: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    """Pillow's own scalable font at ``px`` pixels (no font files to find)."""
+    return ImageFont.load_default(max(6, round(px)))
 
 
 def render(
@@ -143,26 +151,19 @@ def _panel_title(diff: Difference, side: str, part: Part, matches: Matches) -> s
     return f"updated: {n} faces, {counts['added']} added{frame}"
 
 
-def _insets(fig, drawing: picture.Drawing, shown: list, mains: list, dims: tuple[int, int, int], fs: float) -> None:
+def _insets(canvas, pen, drawing: picture.Drawing, shown: list, dims: tuple[int, int, int], font) -> None:
     """Each inset in the rows under its panel, its zoom box on the panel and a leader between."""
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    from matplotlib.patches import ConnectionPatch, Rectangle
-
-    w, h, total = dims
+    w, h, top = dims
     iw, ih = picture.INSET_SIZE
     for k, side in enumerate(picture.SIDES):
         mine = [i for i in shown if i.side == side]
         for n, inset in enumerate(mine):
             row, col = divmod(n, PER_ROW)
-            x0 = k * w / 2 + (col + 0.5) * (w / 2) / PER_ROW - iw / 2
-            y0 = total - h - (row + 1) * (ih + INSET_LABEL) + INSET_LABEL
-            ax = fig.add_axes((x0 / w, y0 / total, iw / w, ih / total))
-            ax.imshow(inset.image, interpolation="nearest")
-            ax.set_xticks([])
-            ax.set_yticks([])
-            for spine in ax.spines.values():
-                spine.set_color("#555a60")
-            ax.set_xlabel(str(inset.number), fontsize=fs, labelpad=2)
+            x0 = int(k * w / 2 + (col + 0.5) * (w / 2) / PER_ROW - iw / 2)
+            y0 = h + row * (ih + INSET_LABEL)
+            canvas.paste(_image(inset.image), (x0, y0))
+            pen.rectangle((x0 - 1, y0 - 1, x0 + iw, y0 + ih), outline=FRAME)
+            pen.text((x0 + iw // 2, y0 + ih + 2), str(inset.number), fill=INK, font=font, anchor="ma")
             corners = np.array(
                 [[inset.box[i, 0], inset.box[j, 1], inset.box[m, 2]] for i in (0, 1) for j in (0, 1) for m in (0, 1)]
             )
@@ -170,42 +171,33 @@ def _insets(fig, drawing: picture.Drawing, shown: list, mains: list, dims: tuple
             lo, hi = xy.min(axis=0), xy.max(axis=0)
             if (hi - lo).max() > ZOOM_BOX_SHARE * min(drawing.camera.size):
                 continue  # a section of most of the part (a face seen from behind): no zoom box
-            mains[k].add_patch(Rectangle(tuple(lo), *(hi - lo), fill=False, edgecolor="#222", linewidth=0.8))
-            mains[k].text(hi[0] + 2, lo[1], str(inset.number), fontsize=fs * 0.8, color="#222", va="top")
-            fig.add_artist(
-                ConnectionPatch(
-                    ((lo[0] + hi[0]) / 2, hi[1]),
-                    (0.5, 1.0),
-                    coordsA=mains[k].transData,
-                    coordsB=ax.transAxes,
-                    color="#888",
-                    linewidth=0.6,
-                )
-            )
+            ox = k * (w // 2)
+            box = (ox + lo[0], top + lo[1], ox + hi[0], top + hi[1])
+            pen.line((ox + (lo[0] + hi[0]) / 2, top + hi[1], x0 + iw / 2, y0 - 1), fill=LEADER, width=1)
+            pen.rectangle(box, outline=INK, width=1)
+            pen.text((box[2] + 2, box[1]), str(inset.number), fill=INK, font=font)
 
 
-def _legend(fig, diff: Difference, scheme: picture.Scheme, fontsize: float, bottom: float) -> None:
-    """The colour key under both panels, with the face counts of each class."""
-    # matplotlib (about 0.3 s) loads only when a picture is drawn
-    from matplotlib.patches import Patch
-
+def _legend(pen, diff: Difference, scheme: picture.Scheme, font, at: tuple[int, int]) -> None:
+    """The colour key under both panels, with the face counts of each class, centred at ``at``."""
     if scheme == "pairs":
-        handles = [
-            Patch(color=pair_colours(3)[1], label="matched (same colour on both)"),
-            Patch(color=hex_to_rgb(UNMATCHED_UPDATED), label="unmatched updated"),
-            Patch(color=hex_to_rgb(UNMATCHED_ORIGINAL), label="unmatched original"),
+        keys = [
+            (tuple(pair_colours(3)[1]), "matched (same colour on both)"),
+            (hex_to_rgb(UNMATCHED_UPDATED), "unmatched updated"),
+            (hex_to_rgb(UNMATCHED_ORIGINAL), "unmatched original"),
         ]
     else:
         counts = diff.counts("faces")
-        handles = [
-            Patch(color=hex_to_rgb(CLASS_COLOURS[c]), label=f"{c} ({counts[c]})")
+        keys = [
+            (hex_to_rgb(CLASS_COLOURS[c]), f"{c} ({counts[c]})")
             for c in ("unchanged", "modified", "moved", "added", "removed")
         ]
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        ncol=len(handles),
-        frameon=False,
-        fontsize=fontsize,
-        bbox_to_anchor=(0.5, bottom),
-    )
+    size = font.size if hasattr(font, "size") else 12
+    gap, chip = size * 1.6, size * 1.4
+    widths = [chip + 6 + pen.textlength(label, font=font) for _, label in keys]
+    x = at[0] - (sum(widths) + gap * (len(keys) - 1)) / 2
+    for (rgb, label), width in zip(keys, widths):
+        fill = tuple(int(round(c * 255)) for c in rgb)
+        pen.rectangle((x, at[1] - size * 0.8, x + chip, at[1] + size * 0.1), fill=fill)
+        pen.text((x + chip + 6, at[1]), label, fill=INK, font=font, anchor="ls")
+        x += width + gap
