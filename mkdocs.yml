@@ -25,6 +25,7 @@ nav:
   - Home: index.md
   - How it works: how-it-works.md
   - Assemblies and multi-body parts: bodies.md
+  - "What changed: diff, report, CI": changes.md
   - File formats: formats.md
   - FreeCAD: freecad.md
   - Architecture: architecture.md

@@ -28,20 +28,29 @@ def main() -> None:
     from brepmatch.reporting.changes import difference
     from brepmatch.viewing import picture
 
-    total_hidden = 0
+    total_hidden = total_changed = total_insets = 0
     for pair in sorted(p for p in REVISIONS.iterdir() if (p / "old.step").exists()):
         given = Path(args.matches_dir) / f"{pair.name}.json"
-        got = match_pair(pair / "old.step", pair / "new.step", MatchOptions(method=args.method),
-                         matches_file=given if given.exists() else None)
+        got = match_pair(
+            pair / "old.step",
+            pair / "new.step",
+            MatchOptions(method=args.method),
+            matches_file=given if given.exists() else None,
+        )
         diff = difference(got.original, got.updated, got.matches)
         t = time.perf_counter()
         d = picture.draw(got.original, got.updated, got.matches, diff, (700, 574), most_insets=picture.REPORT_INSETS)
         hidden = [d.hidden(s) for s in picture.SIDES]
         total_hidden += sum(map(len, hidden))
-        print(f"{pair.name:<52} changed {int(d.changed[0].sum()):>4} / {int(d.changed[1].sum()):>4}  "
-              f"close-ups {len(d.insets):>3}  not shown {len(hidden[0])} / {len(hidden[1])}  "
-              f"{time.perf_counter() - t:.1f} s", flush=True)
-    print(f"{total_hidden} changed faces not shown")
+        total_changed += int(d.changed[0].sum() + d.changed[1].sum())
+        total_insets += len(d.insets)
+        print(
+            f"{pair.name:<52} changed {int(d.changed[0].sum()):>4} / {int(d.changed[1].sum()):>4}  "
+            f"close-ups {len(d.insets):>3}  not shown {len(hidden[0])} / {len(hidden[1])}  "
+            f"{time.perf_counter() - t:.1f} s",
+            flush=True,
+        )
+    print(f"{total_changed} changed faces (both sides), {total_insets} close-ups, {total_hidden} not shown")
 
 
 if __name__ == "__main__":

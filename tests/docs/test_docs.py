@@ -42,10 +42,25 @@ def test_mkdocs_builds_strict(tmp_path):
 
 
 def test_the_readme_caption_names_the_colours_the_render_draws():
-    from brepmatch.viewing.colours import SPOKEN, UNMATCHED_ORIGINAL, UNMATCHED_UPDATED
+    from brepmatch.viewing.colours import CLASS_COLOURS, SPOKEN
 
     caption = re.search(r"!\[([^\]]*)\]\(docs/figures/render_bracket.png\)", (ROOT / "README.md").read_text())
     assert caption is not None
     text = caption.group(1)
-    assert f"unmatched updated faces are {SPOKEN[UNMATCHED_UPDATED]}" in text
-    assert f"unmatched original faces {SPOKEN[UNMATCHED_ORIGINAL]}" in text
+    for change, colour in CLASS_COLOURS.items():
+        assert f"{change} {SPOKEN[colour]}" in text.replace("unchanged faces", "unchanged")
+
+
+def test_the_diff_shown_in_the_readme_and_the_docs_is_what_diff_prints(capsys, monkeypatch):
+    """The README's excerpt and docs/changes.md's full listing are the command's own output."""
+    from brepmatch.cli.main import main
+
+    monkeypatch.chdir(ROOT)  # the pages show the paths relative to the checkout
+    assert main(["diff", "src/brepmatch/examples/bracket_v1.step", "src/brepmatch/examples/bracket_v2.step"]) == 1
+    printed = capsys.readouterr().out.splitlines()
+    for page in ("README.md", "docs/changes.md"):
+        text = (ROOT / page).read_text()
+        block = text[text.index("$ brepmatch diff src/brepmatch/examples/") :].split("```")[0].splitlines()[1:]
+        assert block and all(line in printed for line in block), page
+    full = (ROOT / "docs/changes.md").read_text()
+    assert [x for x in printed if x in full] == printed

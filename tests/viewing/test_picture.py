@@ -71,3 +71,17 @@ def test_every_change_of_the_revision_pairs_is_shown():
         if hidden:
             missing[pair.name] = hidden
     assert missing == {}
+
+
+def test_the_viewer_and_the_pictures_share_one_colour_per_change_class():
+    import re
+
+    from brepmatch.viewing.colours import CLASS_COLOURS
+
+    static = Path(picture.__file__).with_name("static")
+    js = (static / "viewer.js").read_text()
+    diff = dict(re.findall(r'(\w+): hex\("(#[0-9a-f]{6})"\)', js[js.index("const DIFF") :].split(";")[0]))
+    assert diff == CLASS_COLOURS
+    key = (static / "index.html").read_text()
+    for change, colour in CLASS_COLOURS.items():
+        assert f'background:{colour}"></span>{change}' in key

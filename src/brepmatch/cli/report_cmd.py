@@ -77,7 +77,7 @@ def run(args) -> int:
     diff = difference(got.original, got.updated, got.matches)
     title = args.title or f"original: {Path(args.old).name} | updated: {Path(args.new).name}"
     if fmt == "html":
-        # the HTML report draws pictures (matplotlib): loaded only for it
+        # the HTML report draws pictures (the mesher, the rasteriser, Pillow): loaded only for it
         from brepmatch.reporting.html import report_html
 
         text, _ = report_html(got.original, got.updated, got.matches, diff, title, args.view, args.matches)

@@ -1,5 +1,5 @@
 """The named camera directions of ``render``: (elevation, azimuth) in degrees. No imports, so
-the command line can offer them without loading matplotlib."""
+the command line can offer them without loading numpy or the kernel."""
 
 VIEWS: dict[str, tuple[int, int]] = {
     "iso": (28, -58),

@@ -59,9 +59,9 @@ function matchOf(side, kind, idx) {
 
 function same(a, b) { return a && b && a.side === b.side && a.kind === b.kind && a.index === b.index; }
 
-// the diff view's colours: what happened to each entity
-const DIFF = { unchanged: hex("#c9ccd1"), moved: hex("#7f9cc9"), modified: hex("#f0a830"),
-               added: hex("#2fa84f"), removed: hex("#d63a3a") };
+// the diff view's colours: what happened to each entity (brepmatch.viewing.colours.CLASS_COLOURS)
+const DIFF = { unchanged: hex("#d5d8dc"), moved: hex("#1f77d0"), modified: hex("#8e44ad"),
+               added: hex("#e5322d"), removed: hex("#f2a900") };
 
 function diffClass(side, kind, idx) {
   const m = matchOf(side, kind, idx);
