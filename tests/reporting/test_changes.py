@@ -93,3 +93,32 @@ def test_numbers_read_as_a_person_writes_them(x, words):
 def test_directions_name_an_axis_only_when_they_are_one():
     assert direction(np.array([0.0, 0.0, -3.0])) == "-Z" and direction(np.array([1.0, 0.01, 0.0])) == "+X"
     assert direction(np.array([1.0, 1.0, 0.0])) == "(0.71, 0.71, 0.00)"
+
+
+def _bodies(x: float, r: float):
+    """A holed plate and a filleted block beside it, one compound (two bodies); the plate's
+    hole at ``x``, the block moved by ``r`` along +Y."""
+    from OCP.BRep import BRep_Builder
+    from OCP.gp import gp_Trsf, gp_Vec
+    from OCP.TopLoc import TopLoc_Location
+    from OCP.TopoDS import TopoDS_Compound
+
+    comp = TopoDS_Compound()
+    b = BRep_Builder()
+    b.MakeCompound(comp)
+    b.Add(comp, _holed(x))
+    t = gp_Trsf()
+    t.SetTranslationPart(gp_Vec(80.0, r, 0.0))
+    b.Add(comp, parts.filleted_chamfered_block().Moved(TopLoc_Location(t)))
+    return comp
+
+
+def test_a_body_moved_on_its_own_is_one_line_and_its_faces_stay_unchanged():
+    diff = _changes(from_shape(_bodies(10.0, 0.0)), from_shape(_bodies(15.0, 12.0)))
+    lines = {b.change: b for b in diff.bodies}
+    assert set(lines) == {"moved", "modified"}
+    assert lines["moved"].motion == "moved 12.0 mm along +Y" and lines["moved"].faces["unchanged"] > 0
+    assert sum(v for k, v in lines["moved"].faces.items() if k != "unchanged") == 0
+    assert lines["modified"].faces["moved"] == 1 and lines["modified"].faces["modified"] == 2
+    hole = _only(diff, change="moved", type_="cylinder")
+    assert hole.details == ("moved 5.0 mm along +X",) and hole.body

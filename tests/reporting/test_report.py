@@ -16,6 +16,7 @@ from brepmatch.pipeline import match_pair
 from brepmatch.reporting import document
 from brepmatch.reporting.changes import difference
 from brepmatch.reporting.html import report_html
+from brepmatch.reporting.pdf import browser
 
 
 @pytest.fixture(scope="module")
@@ -95,3 +96,13 @@ def test_report_pairs_writes_each_report_and_an_index(tmp_path, capsys):
     assert "modified o7 → u6 plane: area 2143.5 → 1983.5 mm² (-7.5 %)" in index  # among the largest changes
     assert main(["match", "--pairs", str(csv_path), "-o", str(tmp_path / "m"), "--quiet"]) == 2
     assert "data:image" not in (tmp_path / "m" / "index.html").read_text()  # matching alone draws no pictures
+
+
+@pytest.mark.skipif(browser() is None, reason="no Chromium")
+def test_report_prints_a_pdf_with_chromium(tmp_path, capsys):
+    old, new = example_pair()
+    out = tmp_path / "r.html"
+    assert main(["report", str(old), str(new), "-o", str(out), "--pdf", "--quiet"]) == 0
+    pdf = (tmp_path / "r.pdf").read_bytes()
+    assert pdf.startswith(b"%PDF-") and len(pdf) > 20_000
+    assert main(["report", str(old), str(new), "-o", str(tmp_path / "r.md"), "--pdf"]) == 2

@@ -33,6 +33,9 @@ def add_parser(sub):
         "NAME.html, NAME.json and index.html",
     )
     p.add_argument("--workers", type=int, default=1, help="with --pairs: pairs reported at once (default 1)")
+    p.add_argument(
+        "--pdf", action="store_true", help="also print the HTML report to a PDF beside it (needs Chromium installed)"
+    )
     p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
@@ -64,6 +67,8 @@ def run(args) -> int:
     fmt = "md" if fmt == "markdown" else "html" if fmt == "htm" else fmt
     if fmt not in FORMATS:
         raise BadInputError(f"cannot tell the report format from {args.output!r}: give --format ({', '.join(FORMATS)})")
+    if args.pdf and fmt != "html":
+        raise BadInputError("--pdf prints the HTML report: name an .html file or give --format html")
     check_writable(args.output)
     got = match_pair(
         args.old,
@@ -88,6 +93,13 @@ def run(args) -> int:
     else:
         text = document.to_csv(diff)
     write_bytes_atomic(text.encode(), args.output)
+    if args.pdf:
+        # Chromium prints the page: loaded only when asked
+        from brepmatch.reporting.pdf import html_to_pdf
+
+        pdf = html_to_pdf(args.output, Path(args.output).with_suffix(".pdf"))
+        if not args.quiet:
+            print(f"wrote {pdf}")
     if not args.quiet:
         print("\n".join(diff.summary()))
         print(f"wrote {args.output}")

@@ -13,7 +13,7 @@ the original's frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal, get_args
 
@@ -88,12 +88,14 @@ class FileFacts:
 
 @dataclass(frozen=True)
 class BodyLine:
-    """One row of the body correspondence, for people: labels ('-' for none), change, motion."""
+    """One row of the body correspondence, for people: labels ('-' for none), change, motion,
+    and how many of the pair's faces fall in each class."""
 
     original: str
     updated: str
     change: BodyChange
     motion: str
+    faces: dict[str, int] = field(default_factory=dict)
 
 
 @dataclass
@@ -184,10 +186,10 @@ def motion_words(matrix: np.ndarray | None) -> str:
 
     words = []
     angle = rotation_angle_deg(matrix[:3, :3])
-    if angle > 1e-6:
+    if angle >= 0.05:  # what "turned 0.1°" shows; the motions registration finds carry noise below it
         words.append(f"turned {angle:.1f}° about {direction(rotation_axis(matrix[:3, :3]))}")
     t = matrix[:3, 3]
-    if np.linalg.norm(t) > 1e-9:
+    if np.linalg.norm(t) >= 5e-4:
         words.append(f"moved {number(float(np.linalg.norm(t)))} mm along {direction(t)}")
     return ", ".join(words) or "in place"
 
@@ -391,19 +393,8 @@ def _unmatched(part: Part, kind: Kind, change: ReportClass, idx: list[int]) -> l
             words = f"{number(float(sizes[k]))} mm long"
         else:
             words = "at (" + ", ".join(number(float(c)) for c in part.features.vertex[k, V["point"]]) + ")"
-        side = {"original": k, "updated": None} if change == "removed" else {"original": None, "updated": k}
-        out.append(
-            EntityChange(
-                kind,
-                change,
-                body=bodies[k],
-                type=types[k],
-                name=names[k],
-                details=(words,),
-                size=float(sizes[k]),
-                **side,
-            )
-        )
+        o, u = (k, None) if change == "removed" else (None, k)
+        out.append(EntityChange(kind, change, o, u, bodies[k], types[k], names[k], (words,), float(sizes[k])))
     return out
 
 
@@ -445,21 +436,33 @@ def difference(original: Part, updated: Part, matches: Matches) -> Difference:
         facts(updated),
         matches.method,
         al.describe() if al else "not registered",
-        _body_lines(original, updated, matches),
+        _body_lines(original, updated, matches, entities),
         entities,
     )
 
 
-def _body_lines(original: Part, updated: Part, matches: Matches) -> list[BodyLine]:
+def _body_lines(original: Part, updated: Part, matches: Matches, entities: list[EntityChange]) -> list[BodyLine]:
+    """One line per body pair, with its faces counted by class (a part of one body: none)."""
     if len(original.bodies) < 2 and len(updated.bodies) < 2:
         return []
     label = lambda part, k: part.bodies[k].label if k is not None else "-"  # noqa: E731
-    return [
-        BodyLine(
-            label(original, r.original),
-            label(updated, r.updated),
-            r.change,
-            motion_words(r.transform) if r.original is not None and r.updated is not None else "",
+    at_o, at_u = body_index(original, "faces"), body_index(updated, "faces")
+    out = []
+    for r in matches.bodies:
+        counts = dict.fromkeys(REPORT_CLASSES, 0)
+        for e in (e for e in entities if e.kind == "faces"):
+            mine = (e.original is not None and at_o[e.original] == r.original) or (
+                e.original is None and e.updated is not None and at_u[e.updated] == r.updated
+            )
+            counts[e.change] += int(mine)
+        paired = r.original is not None and r.updated is not None
+        out.append(
+            BodyLine(
+                label(original, r.original),
+                label(updated, r.updated),
+                r.change,
+                motion_words(r.transform) if paired else "",
+                {str(k): v for k, v in counts.items()},
+            )
         )
-        for r in matches.bodies
-    ]
+    return out

@@ -36,6 +36,7 @@ img.main{max-width:100%;border:1px solid #e3e5e8}
 .closeups{display:flex;flex-wrap:wrap;gap:10px}.closeups figure{margin:0;width:220px}
 .closeups figcaption{font-size:12px}.closeups img{border:1px solid #ccc;width:210px;height:210px}
 tr:target{background:#fff6cc}figure:target{outline:3px solid #f2a900}
+@media print{.controls{display:none}tr[hidden]{display:table-row}body{max-width:none}}
 """
 
 SCRIPT = """
@@ -156,21 +157,25 @@ def _summary(diff: Difference) -> str:
 def _bodies(diff: Difference) -> str:
     if not diff.bodies:
         return ""
+    classes = [c for c in REPORT_CLASSES]
     rows = "".join(
-        f"<tr><td>{html.escape(b.original)}</td><td>{html.escape(b.updated)}</td><td>{b.change}</td><td>{html.escape(b.motion)}</td></tr>"
+        f"<tr><td>{html.escape(b.original)}</td><td>{html.escape(b.updated)}</td><td>{b.change}</td>"
+        f"<td>{html.escape(b.motion)}</td>"
+        + "".join(f'<td class="n">{b.faces.get(c, 0)}</td>' for c in classes)
+        + "</tr>"
         for b in diff.bodies
     )
+    head = "".join(f"<th>faces {c}</th>" for c in classes)
     return (
-        "<h2>Bodies</h2><table><tr><th>original</th><th>updated</th><th>change</th><th>motion</th></tr>"
-        + rows
-        + "</table>"
+        "<h2>Bodies</h2><table><tr><th>original</th><th>updated</th><th>change</th><th>motion</th>"
+        f"{head}</tr>{rows}</table>"
     )
 
 
 def _closeups(drawing: picture.Drawing, diff: Difference) -> str:
     if not drawing.insets:
         return ""
-    ids = {}
+    ids: dict[tuple[str, int], str] = {}
     for e in changed(diff):
         if e.kind == "faces":
             for side, k in (("original", e.original), ("updated", e.updated)):

@@ -35,7 +35,15 @@ def pair_row(name: str, diff: Difference, links: tuple[str, ...], thumbnail: str
     """The index row of a pair that was matched: the faces that changed most (by area)."""
     faces = sorted(diff.of("faces"), key=lambda e: -e.size)[:LARGEST]
     words = tuple(f"{e.change} {e.label} {e.type}: " + "; ".join(e.details) for e in faces)
-    return PairRow(name, diff.original.path, diff.updated.path, dict(diff.counts("faces")), words, links, thumbnail)
+    return PairRow(
+        name,
+        diff.original.path,
+        diff.updated.path,
+        {str(k): v for k, v in diff.counts("faces").items()},
+        words,
+        links,
+        thumbnail,
+    )
 
 
 def index_html(rows: list[PairRow], title: str) -> str:

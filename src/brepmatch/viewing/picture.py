@@ -112,9 +112,9 @@ class Panel:
         area2 = np.linalg.norm(normal, axis=1, keepdims=True)
         self.normal = normal / np.maximum(area2, 1e-12)
         #: per face: area-weighted outward normal over its area (length 1 when flat, less when curved)
-        self.face_normal = np.stack([np.bincount(mesh.triangle_face, normal[:, k], n) for k in range(3)], axis=1)
-        area = np.bincount(mesh.triangle_face, area2[:, 0], n)
-        self.face_normal /= np.maximum(area, 1e-300)[:, None]
+        area = np.bincount(mesh.triangle_face, area2[:, 0], n).astype(float)
+        summed = np.stack([np.bincount(mesh.triangle_face, normal[:, k], n) for k in range(3)], axis=1)
+        self.face_normal = summed / np.maximum(area, 1e-300)[:, None]
         self.face_area = area / 2
         #: per face: the centre of its largest triangle (a point on the face)
         self.face_point = np.full((n, 3), np.nan)
@@ -142,8 +142,8 @@ class Panel:
         cam: raster.Camera,
         clip: np.ndarray | None = None,
         near: float = np.inf,
-        within: tuple[np.ndarray, list] | None = None,
-    ) -> tuple[np.ndarray, np.ndarray, list]:
+        within: tuple[np.ndarray, list[np.ndarray]] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
         """(depth, triangle index into the whole mesh or -1, the polylines in the box); ``clip``,
         ``near``: as :func:`~brepmatch.viewing.raster.rasterise`; ``within``: :meth:`within` of
         ``clip``, when already known."""
@@ -267,7 +267,11 @@ def shade(
 
 
 def _face_pixels(
-    cam: raster.Camera, panel: Panel, clip: np.ndarray | None = None, near: float = np.inf, within=None
+    cam: raster.Camera,
+    panel: Panel,
+    clip: np.ndarray | None = None,
+    near: float = np.inf,
+    within: tuple[np.ndarray, list[np.ndarray]] | None = None,
 ) -> np.ndarray:
     """Pixels per face in ``cam``'s z-buffer (no shading, no edges): for choosing views."""
     _, ids, _ = panel.zbuffer(cam, clip, near, within)
@@ -302,7 +306,8 @@ def choose_view(pair: tuple[Panel, Panel], points: np.ndarray) -> tuple[float, f
     most are rasterised and compared. Isometric when nothing changed."""
     if not any(p.changed.any() for p in pair):
         return VIEWS["iso"]
-    best, score = VIEWS["iso"], (-1, -1.0)
+    best: tuple[float, float] = VIEWS["iso"]
+    score = (-1, -1.0)
     for view in _ranked([(p, np.flatnonzero(p.changed)) for p in pair], list(AUTO_CANDIDATES), RANKED):
         cam = raster.frame(points, *view, CHOICE_SIZE)
         got = [_score(_face_pixels(cam, p), np.flatnonzero(p.changed), 1.0) for p in pair]

@@ -62,7 +62,9 @@ def project(cam: Camera, points: np.ndarray) -> np.ndarray:
     return np.c_[p[:, :2] * cam.scale + cam.offset, p[:, 2]]
 
 
-def _edge_fn(ax, ay, bx, by, px, py):
+def _edge_fn(
+    ax: np.ndarray, ay: np.ndarray, bx: np.ndarray, by: np.ndarray, px: np.ndarray, py: np.ndarray
+) -> np.ndarray:
     return (bx - ax) * (py - ay) - (by - ay) * (px - ax)
 
 
@@ -80,7 +82,9 @@ def _cover(tri: np.ndarray, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray,
     return inside, w0 * z0 + w1 * z1 + w2 * z2
 
 
-def _splat(depth, ids, rows, cols, z, tid) -> None:
+def _splat(
+    depth: np.ndarray, ids: np.ndarray, rows: np.ndarray, cols: np.ndarray, z: np.ndarray, tid: np.ndarray
+) -> None:
     """Keep, per pixel, the nearest of the given samples (ties: the later triangle)."""
     if len(rows) == 0:
         return
@@ -138,12 +142,15 @@ def rasterise(
     hi = np.clip(np.ceil(tri[:, :, :2].max(axis=1) + 0.5).astype(int), 0, [w - 1, h - 1])
     box = _pow2(hi - lo + 1)  # (T, 2)
     key = box[:, 0] * (1 << 32) + box[:, 1]
-    rows_all, cols_all, z_all, t_all = [], [], [], []
+    rows_all: list[np.ndarray] = []
+    cols_all: list[np.ndarray] = []
+    z_all: list[np.ndarray] = []
+    t_all: list[np.ndarray] = []
     for k in np.unique(key):
         members = np.flatnonzero(key == k)
         bw, bh = int(box[members[0], 0]), int(box[members[0], 1])
-        gx, gy = np.meshgrid(np.arange(bw), np.arange(bh))
-        gx, gy = gx.reshape(-1), gy.reshape(-1)
+        mx, my = np.meshgrid(np.arange(bw), np.arange(bh))
+        gx, gy = mx.reshape(-1), my.reshape(-1)
         step = max(1, CHUNK // (bw * bh))
         for at in range(0, len(members), step):
             sel = members[at : at + step]
