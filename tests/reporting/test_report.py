@@ -51,8 +51,16 @@ def test_the_html_report_is_self_contained_and_its_links_resolve(bracket_diff):
     page, drawing = report_html(got.original, got.updated, got.matches, diff, "bracket")
     ids = set(re.findall(r'id="([^"]+)"', page))
     links = re.findall(r'href="([^"]*)"', page)
-    assert links and all(href.startswith("#") and href[1:] in ids for href in links)
-    assert not re.search(r'(src|href)="(https?:)?//', page) and "<link" not in page  # nothing from the network
+    inside = [h for h in links if h.startswith("#")]
+    viewer = [h for h in links if not h.startswith("#")]
+    assert inside and all(href[1:] in ids for href in inside)
+    # the rest open the local viewer on one changed entity each
+    assert len(viewer) == len(document.changed(diff))
+    assert all(
+        re.fullmatch(r"http://127\.0\.0\.1:8765/#(original|updated):(faces|edges|vertices):\d+", h) for h in viewer
+    )
+    # nothing loads from the network: no external source, stylesheet or script
+    assert not re.search(r'src="(https?:)?//', page) and "<link" not in page and "<script src" not in page
     assert page.count('<tr id="face-') == len(diff.of("faces")) and page.count("<tr id=") == len(document.changed(diff))
     # every changed face is shown somewhere: the picture or a close-up
     assert all(drawing.hidden(side) == [] for side in ("original", "updated"))

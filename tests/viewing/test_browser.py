@@ -2,6 +2,7 @@
 the matches file, a clicked face highlights its partner, and a review judgement is saved."""
 
 import json
+import re
 import shutil
 
 import pytest
@@ -218,7 +219,7 @@ def test_the_change_report_opens_from_disk_with_working_links_and_filters(tmp_pa
         page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
         page.goto(out.as_uri())
         assert page.text_content("#shown") == "7"  # the faces that changed (5 modified, 1 moved, 1 added)
-        hrefs = page.eval_on_selector_all("a[href]", "els => els.map(e => e.getAttribute('href'))")
+        hrefs = page.eval_on_selector_all('a[href^="#"]', "els => els.map(e => e.getAttribute('href'))")
         assert hrefs
         for href in hrefs:
             assert page.evaluate("h => !!document.getElementById(h.slice(1))", href), href
@@ -240,3 +241,30 @@ def test_the_change_report_opens_from_disk_with_working_links_and_filters(tmp_pa
         assert sizes == sorted(sizes)
         browser.close()
     assert errors == []
+
+
+def test_a_reports_3d_link_opens_the_viewer_on_that_entity(bracket, tmp_path):
+    """The change list's 3-D links: with the viewer running on the port the report was made for,
+    each link opens it with that entity selected (its partner shown)."""
+    from brepmatch.reporting.changes import difference
+    from brepmatch.reporting.html import report_html
+
+    a, b, m = bracket
+    srv = serve(make_server(scene(a, b, m), port=0))
+    port = srv.server_address[1]
+    page_text, _ = report_html(a, b, m, difference(a, b, m), "bracket", viewer_port=port)
+    links = re.findall(r'href="(http://127[^"]+)"', page_text)
+    try:
+        with playwright.sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            page = browser.new_page(viewport={"width": 1200, "height": 700})
+            for link in (links[0], links[-1]):
+                page.goto(link)
+                page.wait_for_function("window.brepmatch && window.brepmatch.state.selected !== null", timeout=30_000)
+                side, kind, index = link.split("#")[1].split(":")
+                got = page.evaluate("window.brepmatch.state.selected")
+                assert (got["side"], got["kind"], got["index"]) == (side, kind, int(index))
+            browser.close()
+    finally:
+        srv.shutdown()
+        srv.server_close()

@@ -34,6 +34,12 @@ def add_parser(sub):
     )
     p.add_argument("--workers", type=int, default=1, help="with --pairs: pairs reported at once (default 1)")
     p.add_argument(
+        "--viewer-port",
+        type=int,
+        default=8765,
+        help="the port the change list's 3-D links open 'brepmatch view' on (default 8765, view's own)",
+    )
+    p.add_argument(
         "--pdf", action="store_true", help="also print the HTML report to a PDF beside it (needs Chromium installed)"
     )
     p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
@@ -85,7 +91,9 @@ def run(args) -> int:
         # the HTML report draws pictures (the mesher, the rasteriser, Pillow): loaded only for it
         from brepmatch.reporting.html import report_html
 
-        text, _ = report_html(got.original, got.updated, got.matches, diff, title, args.view, args.matches)
+        text, _ = report_html(
+            got.original, got.updated, got.matches, diff, title, args.view, args.matches, args.viewer_port
+        )
     elif fmt == "md":
         text = document.to_markdown(diff, title)
     elif fmt == "json":

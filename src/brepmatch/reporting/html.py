@@ -24,6 +24,8 @@ if TYPE_CHECKING:
     from brepmatch.loading.part import Part
     from brepmatch.matching.result import Matches
 
+#: the port the report's 3-D links point at (``brepmatch view``'s default)
+VIEWER_PORT = 8765
 STYLE = """
 body{font:14px/1.45 system-ui,sans-serif;margin:0 auto;max-width:1440px;padding:0 16px 40px;color:#1d1f22}
 h1{font-size:22px;margin:18px 0 4px}h2{font-size:17px;margin:26px 0 8px}
@@ -94,7 +96,13 @@ def _row_id(e: EntityChange) -> str:
     return f"{SINGULAR[e.kind]}-{side}{k}"
 
 
-def _change_rows(diff: Difference, drawing: picture.Drawing) -> list[str]:
+def _viewer_link(e: EntityChange, port: int) -> str:
+    """The viewer's address for an entity (``brepmatch view`` must be running on ``port``)."""
+    side, k = ("updated", e.updated) if e.updated is not None else ("original", e.original)
+    return f'<a class="viewer" href="http://127.0.0.1:{port}/#{side}:{e.kind}:{k}">3-D</a>'
+
+
+def _change_rows(diff: Difference, drawing: picture.Drawing, port: int) -> list[str]:
     rows = []
     for e in changed(diff):
         where = _where(drawing, e) if e.kind == "faces" else ""
@@ -119,6 +127,7 @@ def _change_rows(diff: Difference, drawing: picture.Drawing) -> list[str]:
         tds += [f'<td class="n" data-v="{-1 if v is None else v}">{t}</td>' for v, t in nums]
         tds += [f"<td>{c}</td>" for c in cells[4:]]
         tds += [f'<td class="n" data-v="{e.size:.9g}">{number(e.size)}</td>', f"<td>{seen}</td>"]
+        tds.append(f"<td>{_viewer_link(e, port)}</td>")
         rows.append(f'<tr id="{_row_id(e)}" data-kind="{e.kind}" data-change="{e.change}">' + "".join(tds) + "</tr>")
     return rows
 
@@ -203,9 +212,11 @@ def report_html(
     title: str,
     view: str = "auto",
     matches_path: str | None = None,
+    viewer_port: int = VIEWER_PORT,
 ) -> tuple[str, picture.Drawing]:
     """The page and the drawing its pictures come from (every inset the changes need, up to
-    :data:`~brepmatch.viewing.picture.REPORT_INSETS` per side)."""
+    :data:`~brepmatch.viewing.picture.REPORT_INSETS` per side). Each change links to the 3-D
+    viewer on ``viewer_port`` (``brepmatch view ... --port``), which selects it."""
     # the tessellation and drawing load the kernel's mesher: only a page with pictures needs them
     from brepmatch.viewing.render import picture_png
 
@@ -213,7 +224,7 @@ def report_html(
         original, updated, matches, view, title=title, diff=diff, most_insets=picture.REPORT_INSETS
     )
     hidden = sum(len(drawing.hidden(s)) for s in picture.SIDES)
-    rows = _change_rows(diff, drawing)
+    rows = _change_rows(diff, drawing, viewer_port)
     boxes = "".join(
         f'<label><input type="checkbox" data-change="{c}" checked> {c}</label>'
         for c in REPORT_CLASSES
@@ -223,6 +234,7 @@ def report_html(
         f'<option value="{k}"{" selected" if k == "faces" else ""}>{k}</option>' for k in KINDS
     )
     view_cmd = f"brepmatch view {original.path} {updated.path}" + (f" --matches {matches_path}" if matches_path else "")
+    view_cmd += f" --port {viewer_port}"
     parts = [
         f'<!doctype html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>',
         f"<style>{STYLE}</style></head><body>",
@@ -240,9 +252,10 @@ def report_html(
         '<th class="sort">type</th>'
         '<th class="sort">name</th><th class="sort">body</th><th>what changed</th>'
         '<th class="sort" data-type="n">size</th>'
-        f"<th>seen in</th></tr></thead><tbody>{''.join(rows)}</tbody></table>",
+        f"<th>seen in</th><th>viewer</th></tr></thead><tbody>{''.join(rows)}</tbody></table>",
         _closeups(drawing, diff),
-        f"<h2>In 3-D</h2><p>Open the pair in the viewer: <code>{html.escape(view_cmd)}</code></p>",
+        f'<h2 id="viewer">In 3-D</h2><p>Start the viewer: <code>{html.escape(view_cmd)}</code>; then each '
+        "change's <i>3-D</i> link opens it there, selected and zoomed to.</p>",
         f"<script>{SCRIPT}</script></body></html>\n",
     ]
     return "".join(parts), drawing

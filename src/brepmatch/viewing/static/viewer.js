@@ -239,6 +239,16 @@ function selectBody(n) {
   recolour();
 }
 
+// a link such as #updated:faces:12 (the change report's "3-D" links) selects that entity and zooms to it
+function applyHash() {
+  const m = /^#(original|updated):(faces|edges|vertices):(\d+)$/.exec(window.location.hash);
+  if (!m) return;
+  const ent = { side: m[1], kind: m[2], index: Number(m[3]) };
+  if (ent.index >= state.data[ent.side].counts[ent.kind]) return;
+  select(ent);
+  zoomTo(ent);
+}
+
 // ---------- zooming to an entity ----------
 function entityBox(ent) {
   const p = parts[ent.side];
@@ -626,6 +636,8 @@ async function main() {
   document.getElementById("loading").remove();
   bodyList();
   recolour();
+  applyHash();
+  window.addEventListener("hashchange", applyHash);
 }
 
 window.brepmatch = { state, select, selectBody, zoomTo, legend: () => legend(), pick, target: () => controls.target.toArray(),
