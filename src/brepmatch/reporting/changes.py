@@ -354,11 +354,25 @@ def _names(part: Part, kind: Kind) -> list[str | None]:
     return out
 
 
+def short_labels(part: Part) -> list[str]:
+    """Per body, the shortest end of its instance path (``a/b/c`` → ``c``, else ``b/c``, ...)
+    that no other body of the part ends with: how a person tells the bodies apart."""
+    paths = [b.instance or (b.name,) for b in part.bodies]
+    out = []
+    for k, path in enumerate(paths):
+        for n in range(1, len(path) + 1):
+            end = path[-n:]
+            if all(other[-n:] != end for j, other in enumerate(paths) if j != k):
+                break
+        out.append("/".join(end))
+    return out
+
+
 def _body_labels(part: Part, kind: Kind) -> list[str]:
     if len(part.bodies) < 2:
         return [""] * part.counts()[kind]
-    at = body_index(part, kind)
-    return [part.bodies[k].label if k >= 0 else "" for k in at.tolist()]
+    at, names = body_index(part, kind), short_labels(part)
+    return [names[k] if k >= 0 else "" for k in at.tolist()]
 
 
 def _type_names(part: Part, kind: Kind) -> list[str]:
@@ -445,7 +459,8 @@ def _body_lines(original: Part, updated: Part, matches: Matches, entities: list[
     """One line per body pair, with its faces counted by class (a part of one body: none)."""
     if len(original.bodies) < 2 and len(updated.bodies) < 2:
         return []
-    label = lambda part, k: part.bodies[k].label if k is not None else "-"  # noqa: E731
+    names = (short_labels(original), short_labels(updated))
+    label = lambda part, k: names[part is updated][k] if k is not None else "-"  # noqa: E731
     at_o, at_u = body_index(original, "faces"), body_index(updated, "faces")
     out = []
     for r in matches.bodies:

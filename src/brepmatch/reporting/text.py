@@ -40,7 +40,7 @@ def lines(
     for b in diff.bodies:
         out.append(
             f"body {b.change} {b.original} → {b.updated}"
-            + (f": {b.motion}" if b.motion and b.change != "unchanged" else "")
+            + (f": {b.motion}" if b.motion not in ("", "in place") else "")
         )
     out += diff.summary()
     for kind in kinds:
