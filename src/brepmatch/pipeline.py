@@ -10,11 +10,12 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from brepmatch.errors import BadInputError
-from brepmatch.loading.part import Part, load
+from brepmatch.loading.part import Part, load, rescaled
 from brepmatch.matching.alignment import Alignment
+from brepmatch.matching.registration import unit_scale
 from brepmatch.matching.result import Matches, check_writable, read_for_parts, to_json, validate, write_bytes_atomic
 from brepmatch.methods import METHODS, match
 from brepmatch.settings import ReadLimits
@@ -33,7 +34,8 @@ class MatchOptions:
     bounding-box diagonal); ``align``: find the rigid motion first (True), match as placed
     (False), or use this :class:`~brepmatch.matching.alignment.Alignment`; ``limits``: how the
     files are read; ``check_schema``: validate the matches file against its JSON Schema before
-    it is written. Refused with :class:`BadInputError` when out of range."""
+    it is written; ``workers``: processes for reading and for body pairs (None: the CPUs
+    allowed); ``scale``: see the field. Refused with :class:`BadInputError` when out of range."""
 
     method: str = DEFAULT_METHOD
     threshold: float | None = None
@@ -42,6 +44,9 @@ class MatchOptions:
     limits: ReadLimits = ReadLimits()
     check_schema: bool = False
     workers: int | None = None
+    #: scale the original by this factor before matching (a unit mix-up); ``"auto"``: by the unit
+    #: factor (25.4, 1/25.4, 10, ...) the parts' sizes differ by, when one does; None: as read
+    scale: float | Literal["auto"] | None = None
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -52,6 +57,9 @@ class MatchOptions:
         d = self.delta
         if d is not None and not (isinstance(d, int | float) and d > 0 and d != float("inf")):
             raise BadInputError(f"delta must be a positive distance in mm, got {d}")
+        k = self.scale
+        if k is not None and k != "auto" and not (isinstance(k, int | float) and 0 < k < float("inf")):
+            raise BadInputError(f"scale must be 'auto' or a positive factor, got {k}")
 
 
 @dataclass
@@ -113,6 +121,10 @@ def match_pair(
     workers = cpus() if options.workers is None else max(1, options.workers)
     a, b = _part(original, options.limits, workers), _part(updated, options.limits, workers)
     warnings = pair_warnings(a, b)
+    factor = unit_scale(a, b) if options.scale == "auto" else options.scale
+    if factor is not None and factor != 1.0:
+        a = rescaled(a, float(factor))
+        warnings.append(f"the original was scaled by {factor:g} before matching (a unit mix-up put right)")
     given: Matches | None = None
     if isinstance(seeds, Matches):
         given = seeds
@@ -137,6 +149,8 @@ def match_pair(
         )
     t2 = time.perf_counter()
     document = to_json(found, a, b)
+    if factor is not None and factor != 1.0:
+        document["scale"] = float(factor)
     for side, name in zip(("original", "updated"), names):
         if name is not None:
             document[side]["path"] = name

@@ -26,6 +26,11 @@ def add_parser(sub):
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
     p.add_argument(
+        "--scale",
+        metavar="auto|FACTOR",
+        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor its size is off by (default: as read)",
+    )
+    p.add_argument(
         "--kinds",
         default="faces",
         help="entity types listed one per line and counted by --fail-on, comma separated (default: faces)",
@@ -67,6 +72,7 @@ def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from fnmatch import fnmatchcase
     from brepmatch.errors import BadInputError
+    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting.changes import difference
     from brepmatch.reporting.text import lines
@@ -86,7 +92,7 @@ def run(args) -> int:
             return 0
     elif not (old and new):
         raise BadInputError("diff needs OLD and NEW (or --git-driver)")
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits)
+    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale))
     got = match_pair(old, new, options, matches_file=args.matches)
     if not args.quiet:
         for w in [*got.original.warnings, *got.updated.warnings, *got.warnings]:

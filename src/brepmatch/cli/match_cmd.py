@@ -69,6 +69,12 @@ def add_parser(sub):
         help="move OLD by this rigid motion before matching "
         'instead of finding one: {"matrix": 4x4 row-major, mm}, or a matches file\'s transform',
     )
+    p.add_argument(
+        "--scale",
+        metavar="auto|FACTOR",
+        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor (25.4, 1/25.4, 10, ...) "
+        "the parts' sizes differ by (a file read in the wrong unit); default: as read",
+    )
     p.add_argument("-v", "--verbose", action="store_true", help="also count the matches by the method that found them")
     return p
 
@@ -98,7 +104,18 @@ def options(args) -> MatchOptions:
         limits=args.limits,
         check_schema=args.env.check_schema,
         workers=args.workers,
+        scale=scale_option(args.scale),
     )
+
+
+def scale_option(text: str | None) -> float | str | None:
+    """``--scale``: None, 'auto' or a positive factor (refused in one line otherwise)."""
+    if text is None or text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise BadInputError(f"--scale takes 'auto' or a factor (25.4, 0.03937, ...), got {text!r}") from None
 
 
 def run(args) -> int:

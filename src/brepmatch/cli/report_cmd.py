@@ -45,6 +45,11 @@ def add_parser(sub):
     p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
+    p.add_argument(
+        "--scale",
+        metavar="auto|FACTOR",
+        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor its size is off by (default: as read)",
+    )
     p.add_argument("--title", help="the report's title (default: 'original: OLD | updated: NEW')")
     p.add_argument(
         "--view",
@@ -60,6 +65,7 @@ def run(args) -> int:
     from pathlib import Path
     from brepmatch.errors import BadInputError
     from brepmatch.matching.result import check_writable, write_bytes_atomic
+    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting import document
     from brepmatch.reporting.changes import difference
@@ -79,7 +85,7 @@ def run(args) -> int:
     got = match_pair(
         args.old,
         args.new,
-        MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits),
+        MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale)),
         matches_file=args.matches,
     )
     if not args.quiet:
@@ -117,13 +123,14 @@ def run(args) -> int:
 def _batch(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
+    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.errors import BadInputError
     from brepmatch.pipeline import MatchOptions
     from brepmatch.vocabulary import DEFAULT_METHOD
 
     if args.old or args.new or args.matches or (args.format not in (None, "html")):
         raise BadInputError("--pairs takes no OLD NEW or --matches, and writes HTML")
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits)
+    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale))
     failed = match_pairs(
         args.pairs,
         args.output,

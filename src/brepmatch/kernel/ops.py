@@ -326,6 +326,14 @@ def translate(shape, vector):
     return mk.Shape(), _listed(mk.Modified)
 
 
+def scale(shape, factor: float):
+    """``shape`` scaled by ``factor`` about the origin, as a new shape with the same topology
+    in the same order (every sub-shape copied); returns the shape."""
+    t = gp_Trsf()
+    t.SetScale(gp_Pnt(0.0, 0.0, 0.0), float(factor))
+    return BRepBuilderAPI_Transform(shape, t, True).Shape()
+
+
 def copy(shape):
     """A deep copy (new sub-shapes, copied geometry), so edits can never alter ``shape``;
     returns (copy, modified)."""

@@ -328,6 +328,22 @@ def placed(part: Part, matrix: np.ndarray) -> Part:
     )
 
 
+def rescaled(part: Part, factor: float) -> Part:
+    """``part`` scaled by ``factor`` about the origin (a file read in the wrong unit, put
+    right): the same entities in the same order, its features computed anew; path, hash,
+    format, attributes and bodies kept (the bodies' placements scaled)."""
+    # the kernel's scaling: only a rescale needs it
+    from brepmatch.kernel.ops import scale
+
+    out = from_shape(scale(part.shape, factor), part.path, part.sha256, part.fmt, list(part.warnings))
+    if out.counts() != part.counts():
+        raise BadInputError(f"scaling by {factor:g} changed the part's topology", part.path)
+    out.attributes = part.attributes
+    grow = np.diag([factor, factor, factor, 1.0])
+    out.bodies = [replace(b, placement=grow @ b.placement) for b in part.bodies]
+    return out
+
+
 def example_pair() -> tuple[Path, Path]:
     """Paths of the bundled example pair (a bracket before and after an edit)."""
     here = Path(__file__).resolve().parent.parent / "examples"

@@ -95,7 +95,7 @@ class Alignment:
         if self.how == "scaled":
             return (
                 f"alignment: the updated part is {self.scale:g} times the original (a unit mix-up, "
-                "inch and mm?); matched as the files lie: rescale one of them"
+                "inch and mm?); matched as the files lie: match with --scale auto, or rescale one of them"
             )
         if self.how == "ambiguous" and not self.candidates:
             return (

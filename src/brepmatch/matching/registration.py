@@ -518,8 +518,8 @@ def register(original: Part, updated: Part) -> Alignment:
     """The motion to put on ``original`` before matching it to ``updated`` (see the module).
     When look-alikes support no motion and little lies in place, the whole shapes are
     fitted (:func:`by_shape`). When still nothing is found, but the parts differ
-    in size by a unit factor and a motion explains them once the original is scaled by it,
-    the scale is reported (``how`` = ``scaled``) and nothing is moved."""
+    in size by a unit factor and the original, scaled by it, lies in place or is explained by a
+    motion, the scale is reported (``how`` = ``scaled``) and nothing is moved."""
     lk = look_alikes(original, updated)
     got = _decide(lk, updated)
     if got.how == "identity" and got.identity_explained * CLEAR_GAIN < max(MIN_EXPLAINED, got.entities / 10):
@@ -528,6 +528,9 @@ def register(original: Part, updated: Part) -> Alignment:
         s = unit_scale(original, updated)
         if s is not None:
             scaled = _decide(look_alikes(original, updated, s), updated)
-            if scaled.how in ("found", "ambiguous"):
-                return replace(got, how="scaled", scale=s, explained=scaled.explained)
+            # a motion explains the scaled original, or it lies in place once scaled (a file
+            # read in the wrong unit and not moved: the commonest mix-up)
+            if scaled.how in ("found", "ambiguous") or scaled.identity_explained >= MIN_EXPLAINED:
+                told = max(scaled.explained, scaled.identity_explained)
+                return replace(got, how="scaled", scale=s, explained=told)
     return got
