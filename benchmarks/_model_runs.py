@@ -4,19 +4,18 @@ a given) model on each pair of a dataset split."""
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
-
 
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.inference.defaults import DEFAULT_MARGIN
-from brepmatch.inference.search import model_match
 from brepmatch.inference.network import Network
+from brepmatch.inference.search import model_match
 from brepmatch.inference.weights import SHIPPED
 from brepmatch.loading.part import load
-from brepmatch.matching.seeds import model_seeds
 from brepmatch.matching.result import Matches, read_json
+from brepmatch.matching.seeds import model_seeds
 
 
 def arguments(doc: str, split: str, threshold: float) -> argparse.ArgumentParser:

@@ -9,8 +9,8 @@ calibrated score of 0.75 is right three times in four), with the expected calibr
 from __future__ import annotations
 
 import numpy as np
-
 from _model_runs import arguments, model_runs
+
 from brepmatch.matching.result import KINDS
 
 EDGES = np.array([0.0, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0001])

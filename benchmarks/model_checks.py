@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 from brepmatch.inference.arrays import PairArrays
 from brepmatch.inference.candidates import candidates
 from brepmatch.inference.network import Network

@@ -19,9 +19,8 @@ import json
 from collections import Counter
 
 import numpy as np
-
-
 from _model_runs import arguments, model_runs
+
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.result import KINDS
 

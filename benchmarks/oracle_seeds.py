@@ -18,8 +18,8 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
-
 from _model_runs import arguments
+
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.inference.network import Network

@@ -48,20 +48,24 @@ import numpy as np
 
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import Counts, classify
+from brepmatch.features import layout
 from brepmatch.kernel.placement import moved, write_iges
 from brepmatch.learning.reencode import carried, reencoded
 from brepmatch.loading.part import from_shape, load, placed
 from brepmatch.matching.alignment import random_motion
 from brepmatch.matching.exact import _greedy_one_to_one, boundary_centroids
 from brepmatch.matching.grid import grid_pairs
-from brepmatch.methods import DEFAULT_METHOD, match
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, Matches, read_json
-from brepmatch.features import layout
+from brepmatch.methods import DEFAULT_METHOD, match
 
 ROOT = Path(__file__).resolve().parent.parent
 IGES_TIMEOUT_S = 120
 VARIANTS = ("as is", "turned", "turned, no align", "B-spline", "split", "IGES")
+
+
+def _pair_text(pair: tuple[float, float]) -> str:
+    return f"{pair[0]:.1f} / {pair[1]:.1f}"
 
 
 def _points(part, kind: str) -> np.ndarray:
@@ -210,11 +214,11 @@ def table(records: list[dict], title: str) -> None:
         if not kept:
             continue
         per = _pooled([r[v] for r in kept])
-        cells = "".join(f"{'%.1f / %.1f' % _share(per[k]):>20}" for k in (*KINDS, "all"))
+        cells = "".join(f"{_pair_text(_share(per[k])):>20}" for k in (*KINDS, "all"))
         secs = np.mean([r[v]["seconds"] for r in kept])
         same = ""
         if len(kept) != len(records):
-            same = f"{'%.1f / %.1f' % _share(_pooled([r['as is'] for r in kept])['all']):>20}"
+            same = f"{_pair_text(_share(_pooled([r['as is'] for r in kept])['all'])):>20}"
         print(f"{v + (f' ({len(kept)})' if len(kept) != len(records) else ''):<18}{cells}{secs:>8.2f}{same}")
 
 

@@ -60,8 +60,8 @@ def _in_process(names: list[str]) -> dict[str, tuple[float, list]]:
 
     configure(1)
     from brepmatch.loading.part import load
-    from brepmatch.methods import match
     from brepmatch.matching.result import to_json
+    from brepmatch.methods import match
 
     out = {}
     for name in names:

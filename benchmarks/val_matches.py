@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from brepmatch import match  # the top-level name: this script also runs against older checkouts
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.evaluation.metrics import classify
 from brepmatch.loading.part import load
-from brepmatch import match  # the top-level name: this script also runs against older checkouts
 from brepmatch.matching.result import KINDS, from_json, read_json, to_json
 
 

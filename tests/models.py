@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import parts
 import torch
 
-import parts
 from brepmatch.learning.inputs import input_dims, pair_tensors
 from brepmatch.learning.model import MatchModel
 from brepmatch.learning.train import DEFAULT_CONFIG

@@ -145,8 +145,10 @@ def test_every_import_inside_a_function_says_why():
         lines = path.read_text().split("\n")
         for s in _function_imports(ast.parse("\n".join(lines))):
             k = s.lineno - 1
-            while k > 0 and lines[k - 1].lstrip().startswith(("import ", "from ")):
-                k -= 1  # the first import of its block
+            is_import = lambda n: lines[n].lstrip().startswith(("import ", "from "))  # noqa: E731
+            # the first import of its block (isort's blank line between sections inside it)
+            while k > 0 and (is_import(k - 1) or (not lines[k - 1].strip() and k > 1 and is_import(k - 2))):
+                k -= 1
             if "#" not in lines[s.lineno - 1] and not lines[k - 1].lstrip().startswith("#"):
                 silent.append(f"{_module(path)}:{s.lineno}")
     assert silent == []

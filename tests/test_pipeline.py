@@ -8,13 +8,13 @@ import shutil
 
 import pytest
 from fastapi.testclient import TestClient
+from parts import box, multi_solid
 
 from brepmatch.cli.main import main
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import example_pair, from_shape, load
 from brepmatch.pipeline import MatchOptions, match_pair
 from brepmatch.service.app import Settings, make_app
-from parts import box, multi_solid
 
 
 @pytest.fixture(scope="module")
@@ -116,8 +116,8 @@ def test_body_pairs_matched_in_workers_give_the_same_matches(tmp_path, monkeypat
     """The fast path (body pairs matched in forked workers, parts read body by body) against the
     reference (one process): byte-identical matches files."""
     import numpy as np
-
     import parts
+
     from brepmatch import methods
     from brepmatch.kernel.xde import write_step_assembly
     from brepmatch.loading import kernel_pass

@@ -70,10 +70,10 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
     from brepmatch.api import read_matches, resolve, save_matches, transfer
     from brepmatch.errors import BadInputError, BrepmatchError
     from brepmatch.loading.part import Part, example_pair, from_shape, load
+    from brepmatch.matching.result import Match, Matches, read_json, to_json
     from brepmatch.methods import METHODS, match
     from brepmatch.pipeline import MatchOptions, PairResult, match_pair
     from brepmatch.settings import ReadLimits
-    from brepmatch.matching.result import Match, Matches, read_json, to_json
 
 
 def __getattr__(name: str):

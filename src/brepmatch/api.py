@@ -4,8 +4,8 @@ over. ``import brepmatch`` exposes these names lazily (:mod:`brepmatch`)."""
 from __future__ import annotations
 
 from brepmatch.loading.part import Part
-from brepmatch.methods import match
 from brepmatch.matching.result import Matches, read_for_parts, to_json, write_json_atomic
+from brepmatch.methods import match
 
 
 def save_matches(matches: Matches, original: Part, updated: Part, path) -> None:

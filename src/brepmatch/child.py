@@ -3,10 +3,11 @@ becomes a result the caller can report instead of a dead or stuck brepmatch."""
 
 from __future__ import annotations
 
-import multiprocessing as mp
-from dataclasses import dataclass
-from typing import Any, Callable
 import faulthandler
+import multiprocessing as mp
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass

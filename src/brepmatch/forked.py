@@ -6,7 +6,8 @@ results crosses a pipe. Used where work splits into independent pieces that take
 from __future__ import annotations
 
 import multiprocessing as mp
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 T = TypeVar("T")
 

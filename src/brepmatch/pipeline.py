@@ -97,6 +97,37 @@ def pair_warnings(original: Part, updated: Part) -> list[str]:
     return []
 
 
+def _rescaled(
+    original: Part, updated: Part, scale: float | Literal["auto"] | None, warnings: list[str]
+) -> tuple[Part, float | None]:
+    """The original scaled as :attr:`MatchOptions.scale` asks, and the factor (None: as read);
+    a warning says so."""
+    factor = unit_scale(original, updated) if scale == "auto" else scale
+    if factor is None or factor == 1.0:
+        return original, None
+    warnings.append(f"the original was scaled by {factor:g} before matching (a unit mix-up put right)")
+    return rescaled(original, float(factor)), float(factor)
+
+
+def _found(
+    a: Part,
+    b: Part,
+    options: MatchOptions,
+    seeds: Matches | None,
+    workers: int,
+    matches_file: PathLike | None,
+    warnings: list[str],
+) -> Matches:
+    """The matches: read from ``matches_file`` (made for these parts) when given, else found."""
+    if matches_file is None:
+        o = options
+        return match(a, b, o.method, seeds=seeds, threshold=o.threshold, delta=o.delta, align=o.align, workers=workers)
+    found, raw, notes = read_for_parts(matches_file, a, b)
+    found.method = raw.get("method") or found.method
+    warnings += [f"{matches_file}: {note}" for note in notes]
+    return found
+
+
 def match_pair(
     original: PathLike | Part,
     updated: PathLike | Part,
@@ -121,10 +152,7 @@ def match_pair(
     workers = cpus() if options.workers is None else max(1, options.workers)
     a, b = _part(original, options.limits, workers), _part(updated, options.limits, workers)
     warnings = pair_warnings(a, b)
-    factor = unit_scale(a, b) if options.scale == "auto" else options.scale
-    if factor is not None and factor != 1.0:
-        a = rescaled(a, float(factor))
-        warnings.append(f"the original was scaled by {factor:g} before matching (a unit mix-up put right)")
+    a, factor = _rescaled(a, b, options.scale, warnings)
     given: Matches | None = None
     if isinstance(seeds, Matches):
         given = seeds
@@ -132,25 +160,11 @@ def match_pair(
         given, _, notes = read_for_parts(seeds, a, b)
         warnings += [f"{seeds}: {note}" for note in notes]
     t1 = time.perf_counter()
-    if matches_file is not None:
-        found, raw, notes = read_for_parts(matches_file, a, b)
-        found.method = raw.get("method") or found.method
-        warnings += [f"{matches_file}: {note}" for note in notes]
-    else:
-        found = match(
-            a,
-            b,
-            options.method,
-            seeds=given,
-            threshold=options.threshold,
-            delta=options.delta,
-            align=options.align,
-            workers=workers,
-        )
+    found = _found(a, b, options, given, workers, matches_file, warnings)
     t2 = time.perf_counter()
     document = to_json(found, a, b)
-    if factor is not None and factor != 1.0:
-        document["scale"] = float(factor)
+    if factor is not None:
+        document["scale"] = factor
     for side, name in zip(("original", "updated"), names):
         if name is not None:
             document[side]["path"] = name

@@ -3,9 +3,9 @@ import subprocess
 import sys
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.cli.main import main
 from brepmatch.loading.part import example_pair
 

@@ -49,8 +49,8 @@ def test_a_file_matched_against_itself_never_loads_the_model(tmp_path):
     assert "torch" not in _loaded_after(code)
     import json
 
-    from brepmatch.loading.part import load
     from brepmatch.inference.search import model_match
+    from brepmatch.loading.part import load
     from brepmatch.matching.exact import exact_match
     from brepmatch.methods import loaded_model, match
 

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import parts
 import pytest
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone
 from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt
 from OCP.TopoDS import TopoDS
 
-import parts
 from brepmatch.features import layout
 from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES, curve_data, well_determined
 from brepmatch.kernel.placement import iges_round_trip, nurbs_converted

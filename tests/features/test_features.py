@@ -1,8 +1,8 @@
 import numpy as np
+import parts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import parts
 from brepmatch.features import layout, surfaces
 from brepmatch.features.faces import GRID
 from brepmatch.features.frame import Frame

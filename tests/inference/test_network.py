@@ -10,6 +10,7 @@ import pytest
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from models import KINDS, small_model, variation_pair
 
 from brepmatch.errors import BadInputError
 from brepmatch.inference import ops
@@ -21,7 +22,6 @@ from brepmatch.inference.weights import EDGE_TYPES, expected_shapes, read_weight
 from brepmatch.learning import model as tm
 from brepmatch.learning.ops import scatter, softmax
 from brepmatch.learning.weights import as_network, save_model
-from models import KINDS, small_model, variation_pair
 
 ATOL = 2e-5
 

@@ -40,17 +40,17 @@ def test_runner_up_scores():
 # --- the search on a real pair, with a small random model -------------------------------------
 
 import pytest  # noqa: E402
+from models import KINDS, small_model, variation_pair  # noqa: E402
 
+from brepmatch.features.layout import FACE  # noqa: E402
 from brepmatch.inference import conditioner  # noqa: E402
 from brepmatch.inference.network import Network  # noqa: E402
 from brepmatch.inference.search import model_match  # noqa: E402
+from brepmatch.kernel import ops  # noqa: E402
 from brepmatch.learning.weights import as_network  # noqa: E402
+from brepmatch.loading.part import from_shape  # noqa: E402
 from brepmatch.matching.exact import exact_match  # noqa: E402
 from brepmatch.matching.result import Match, Matches  # noqa: E402
-from brepmatch.features.layout import FACE  # noqa: E402
-from brepmatch.kernel import ops  # noqa: E402
-from brepmatch.loading.part import from_shape  # noqa: E402
-from models import KINDS, small_model, variation_pair  # noqa: E402
 
 
 @pytest.fixture(scope="module")

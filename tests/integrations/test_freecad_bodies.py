@@ -11,9 +11,9 @@ import subprocess
 import textwrap
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.cli.main import main
 from brepmatch.features import layout, surfaces
 from brepmatch.kernel.xde import write_step_assembly

@@ -8,8 +8,8 @@ from OCP.BRep import BRep_Builder
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
-from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex
 from OCP.gp import gp_Pnt
+from OCP.TopoDS import TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex
 
 from brepmatch.kernel import xt_build
 from brepmatch.kernel import xt_records as R

@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 from OCP.BRep import BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 from OCP.BRepGProp import BRepGProp
-from OCP.GProp import GProp_GProps
 from OCP.Geom import Geom_CylindricalSurface, Geom_ToroidalSurface
 from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
+from OCP.GProp import GProp_GProps
 
 from brepmatch.kernel import ops
 from brepmatch.kernel.geometry import common_area, inside_face

@@ -4,9 +4,9 @@ samples answer it row for row."""
 from __future__ import annotations
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.features import faces as ff
 from brepmatch.features.compute import compute, plan
 from brepmatch.features.edges import EDGE_SAMPLES

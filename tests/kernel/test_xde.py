@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-
 import parts
+
 from brepmatch.kernel.geometry import vertex_points
 from brepmatch.kernel.io import read_shape, write_step
 from brepmatch.kernel.topology import entity_lists

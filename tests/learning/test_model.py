@@ -1,20 +1,19 @@
 import numpy as np
+import parts
 import pytest
 import torch
+from models import KINDS, small_model, variation_pair
 
-import parts
 from brepmatch.errors import BadInputError
 from brepmatch.inference.clr import clr_match
 from brepmatch.learning.clr import contrastive_loss
-from brepmatch.learning.weights import as_network
 from brepmatch.learning.inputs import PartTensors, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import MatchModel
 from brepmatch.learning.train import CLR_CONFIG, DEFAULT_CONFIG, pair_loss, sample_prior
-from brepmatch.learning.weights import load_model, save_model
+from brepmatch.learning.weights import as_network, load_model, save_model
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import Match, Matches
-from models import KINDS, small_model, variation_pair
 
 
 @pytest.fixture(scope="module")
@@ -104,6 +103,7 @@ def test_model_files(tmp_path):
     other = MatchModel({**DEFAULT_CONFIG, "dims": input_dims(), "hidden": 16})
     save_model(other, tmp_path / "o.safetensors")
     import json
+
     from safetensors.torch import load_file, save_file
 
     st = load_file(str(tmp_path / "o.safetensors"))

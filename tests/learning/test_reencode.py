@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.features import layout
-from brepmatch.loading.part import from_shape
 from brepmatch.learning.reencode import by_exact_match, carried, reencoded
+from brepmatch.loading.part import from_shape
 from brepmatch.matching.result import KINDS, Match, Matches
 
 

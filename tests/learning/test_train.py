@@ -234,8 +234,8 @@ def test_hold_pulls_only_where_the_student_left_the_teacher(dataset, tmp_path):
     itself) and not zero once the teacher differs; ``hold`` without ``--init`` is refused."""
     import copy
 
-    from brepmatch.learning.train import DEFAULT_CONFIG, MatchModel
     from brepmatch.learning.inputs import input_dims
+    from brepmatch.learning.train import DEFAULT_CONFIG, MatchModel
 
     torch.manual_seed(0)
     model = MatchModel({**DEFAULT_CONFIG, **json.loads(SMALL), "dims": input_dims()})

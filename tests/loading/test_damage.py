@@ -6,9 +6,9 @@ from __future__ import annotations
 import json
 import re
 
+import parts
 import pytest
 
-import parts
 from brepmatch.cli.main import main
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import load

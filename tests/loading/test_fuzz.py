@@ -11,10 +11,9 @@ import random
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
-
-from pathlib import Path
 
 from brepmatch.loading.part import example_pair
 

@@ -1,10 +1,10 @@
 import numpy as np
+import parts
 import pytest
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 from OCP.gp import gp_Pnt
 
-import parts
 from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH
 from brepmatch.loading.part import from_shape, load
 

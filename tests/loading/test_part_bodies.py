@@ -4,12 +4,12 @@ holding disjoint entities that cover the part, in the whole part's index order."
 from __future__ import annotations
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.cli.main import main
-from brepmatch.kernel.xde import write_step_assembly
 from brepmatch.kernel.topology import extract
+from brepmatch.kernel.xde import write_step_assembly
 from brepmatch.loading.part import body_part, from_shape, graph_and_features, load, placed
 from brepmatch.vocabulary import KINDS
 

@@ -2,14 +2,14 @@ import os
 import signal
 import time
 
+import parts
 import pytest
 
-import parts
 from brepmatch.errors import BadInputError
-from brepmatch.settings import ReadLimits
-from brepmatch.loading import reader
 from brepmatch.kernel.io import write_brep
+from brepmatch.loading import reader
 from brepmatch.loading.part import load
+from brepmatch.settings import ReadLimits
 
 
 def test_missing_file(tmp_path):

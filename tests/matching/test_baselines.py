@@ -1,13 +1,13 @@
 import numpy as np
-
 import parts
+
 from brepmatch.features.layout import EDGE, FACE
 from brepmatch.kernel import ops
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.adjacency import adjacency_match
 from brepmatch.matching.exact import exact_match
-from brepmatch.methods import METHODS, match
 from brepmatch.matching.overlap import overlap_match
+from brepmatch.methods import METHODS, match
 
 
 def test_overlap_matches_the_shrunk_faces_of_a_filleted_box():
@@ -56,8 +56,8 @@ def test_methods_are_pluggable_and_respect_seeds():
 
 def test_seed_subsets_for_the_ablations_are_fixed_fractions():
     from brepmatch.evaluation.ablations import EVALUATED_THRESHOLDED
-    from brepmatch.matching.seeds import seed_subset
     from brepmatch.matching.result import Match, Matches
+    from brepmatch.matching.seeds import seed_subset
 
     base = Matches(faces=[Match(i, i + 1) for i in range(20)], edges=[Match(i, i) for i in range(7)])
     half = seed_subset(base, 0.3)

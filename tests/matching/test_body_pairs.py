@@ -5,8 +5,8 @@ identical instances that both moved are ambiguous, never guessed."""
 from __future__ import annotations
 
 import numpy as np
-
 import parts
+
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-
 import parts
+
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.alignment import rotation_about
-from brepmatch.methods import match
 from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.methods import match
 
 
 def _changes(got: Matches) -> set:
@@ -33,8 +33,8 @@ def test_a_turned_part_is_moved():
 
 def test_seeds_and_model_matches_are_judged_by_geometry():
     """A seed pairing two different faces is modified; the seeded face pair that coincides is not."""
-    from brepmatch.matching.changes import with_changes
     from brepmatch.matching.alignment import Alignment
+    from brepmatch.matching.changes import with_changes
 
     p = from_shape(parts.box())
     found = Matches(faces=[Match(0, 0, source="seed"), Match(1, 2, source="model")])

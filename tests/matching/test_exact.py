@@ -2,6 +2,7 @@
 result still holds the very same sub-shape."""
 
 import numpy as np
+import parts
 import pytest
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeFillet
@@ -9,7 +10,6 @@ from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.gp import gp_Pnt
 
-import parts
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.exact import exact_match
 

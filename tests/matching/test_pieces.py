@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
+import parts
 import pytest
 
-import parts
 from brepmatch.evaluation.metrics import classify
 from brepmatch.kernel.placement import closed_faces_split
 from brepmatch.loading.part import from_shape
-from brepmatch.methods import match
 from brepmatch.matching.result import Match, Matches
+from brepmatch.methods import match
 
 
 def _groups(matches: Matches, kind: str) -> dict[int, set[int]]:

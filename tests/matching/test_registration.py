@@ -5,19 +5,19 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import parts
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import parts
 from brepmatch.errors import BadInputError
 from brepmatch.features import layout
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape, placed
 from brepmatch.matching.alignment import Alignment, random_motion, read_transform, rotation_about, rotation_angle_deg
-from brepmatch.methods import match
 from brepmatch.matching.registration import kabsch, register
 from brepmatch.matching.result import from_json, to_json
+from brepmatch.methods import match
 
 KINDS = ("faces", "edges", "vertices")
 

@@ -64,11 +64,12 @@ def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path
     import json as _json
 
     import parts as _parts
+
     from brepmatch import read_matches
     from brepmatch.errors import BadInputError as _Bad
     from brepmatch.loading.part import from_shape
-    from brepmatch.methods import match
     from brepmatch.matching.result import read_for_parts, to_json
+    from brepmatch.methods import match
 
     original, updated = example_parts
     data = to_json(match(original, updated, "exact"), original, updated)
@@ -92,8 +93,8 @@ def test_files_for_other_parts_are_refused_by_hash_first(example_parts, tmp_path
 def test_version_2_file_lists_changes_added_removed_and_a_summary(example_parts):
     """What a program needs without joining two inspect outputs: each match's change, the
     unmatched entities of both sides, and counts; the whole file follows the JSON Schema."""
-    from brepmatch.methods import match
     from brepmatch.matching.result import KINDS, to_json, validate
+    from brepmatch.methods import match
 
     original, updated = example_parts
     data = to_json(match(original, updated, "model"), original, updated)
@@ -150,9 +151,9 @@ def test_version_1_files_still_read_and_newer_ones_are_refused():
 
 def test_index_is_the_freecad_element_number_minus_one(example_parts):
     """Index N is FreeCAD's / OpenCASCADE's ``Face{N+1}``: the same TopExp map order."""
+    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
     from OCP.TopAbs import TopAbs_FACE
     from OCP.TopExp import TopExp
-    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 
     from brepmatch.transfer.refs import element_index, element_name
 
@@ -168,6 +169,7 @@ def test_index_is_the_freecad_element_number_minus_one(example_parts):
 
 def test_version_3_bodies_are_written_validated_and_read_back():
     import parts
+
     from brepmatch.loading.part import from_shape
     from brepmatch.matching.result import to_json, validate
 

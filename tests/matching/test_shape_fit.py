@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import parts
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import parts
 from brepmatch.errors import BadInputError
 from brepmatch.kernel.ops import fuse
 from brepmatch.loading.part import from_shape, placed

@@ -1,6 +1,7 @@
 """Exact matching under a common translation (rigidly moved regions)."""
 
 import numpy as np
+import parts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
@@ -8,7 +9,6 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
 
-import parts
 from brepmatch.features.layout import FACE
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.exact import exact_match

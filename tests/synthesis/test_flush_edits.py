@@ -2,9 +2,9 @@
 block whose half x > 20 is cut 5 mm down from the top. Every flush makes it a box again."""
 
 import numpy as np
+import parts
 import pytest
 
-import parts
 from brepmatch.features.layout import FACE
 from brepmatch.kernel import ops
 from brepmatch.kernel.history import History

@@ -2,10 +2,10 @@
 first (a thin plate pulled as thick as it is long), checked by construction on plates."""
 
 import numpy as np
+import parts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import parts
 from brepmatch.features.layout import FACE
 from brepmatch.kernel import ops
 from brepmatch.kernel.history import History

@@ -3,15 +3,15 @@
 import json
 
 import numpy as np
+import parts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import parts
 from brepmatch.features.layout import EDGE, FACE
 from brepmatch.kernel import ops
+from brepmatch.kernel.history import History
 from brepmatch.loading.part import from_shape
 from brepmatch.synthesis import edits as ed
-from brepmatch.kernel.history import History
 
 KINDS = ("faces", "edges", "vertices")
 

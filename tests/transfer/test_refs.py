@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import parts
 import pytest
 
-import parts
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import from_shape
 from brepmatch.methods import match

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import parts
 import pytest
 
-import parts
 from brepmatch.features import layout
 from brepmatch.kernel.io import write_step
 from brepmatch.kernel.topology import entity_lists

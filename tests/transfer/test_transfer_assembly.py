@@ -4,9 +4,9 @@ back as they were, and the original's face names are carried body by body."""
 from __future__ import annotations
 
 import numpy as np
+import parts
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 
-import parts
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import entity_lists

@@ -3,8 +3,8 @@ import threading
 import pytest
 
 from brepmatch.loading.part import example_pair, load
-from brepmatch.methods import match
 from brepmatch.matching.result import to_json, write_json_atomic
+from brepmatch.methods import match
 
 
 @pytest.fixture(scope="session")

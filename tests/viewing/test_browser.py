@@ -131,8 +131,8 @@ def test_diff_view_unmatched_list_and_zoom(page_for, bracket):
 def rig(tmp_path_factory):
     """Three bodies, then the pin moved on its own, the block gone and a ball added."""
     import numpy as np
-
     import parts
+
     from brepmatch.kernel.xde import write_step_assembly
     from brepmatch.loading.part import load
     from brepmatch.methods import match

@@ -73,6 +73,7 @@ def test_hidden_edges_are_hidden():
 def test_a_picture_of_several_bodies_draws_every_body(tmp_path):
     """render draws every body of a multi-body pair: each body's faces are tessellated."""
     import parts
+
     from brepmatch.kernel.mesh import tessellate
     from brepmatch.loading.part import from_shape
     from brepmatch.methods import match

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from brepmatch.cli.pair_args import add_scale_argument
+
 #: what ``--fail-on`` may name: the classes of a change
 FAIL_CLASSES = ("added", "removed", "modified", "moved")
 KIND_WORDS = ("faces", "edges", "vertices")
@@ -25,11 +27,7 @@ def add_parser(sub):
     p.add_argument("new", nargs="?", help="updated part")
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
-    p.add_argument(
-        "--scale",
-        metavar="auto|FACTOR",
-        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor its size is off by (default: as read)",
-    )
+    add_scale_argument(p)
     p.add_argument(
         "--kinds",
         default="faces",
@@ -71,8 +69,9 @@ def _listed(text: str, allowed: tuple[str, ...], what: str, empty_ok: bool = Fal
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from fnmatch import fnmatchcase
+
+    from brepmatch.cli.pair_args import scale_option
     from brepmatch.errors import BadInputError
-    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting.changes import difference
     from brepmatch.reporting.text import lines

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import os
+from contextlib import nullcontext
 from pathlib import Path
 
 from brepmatch.errors import BadInputError
-from contextlib import nullcontext
 
 DEFAULT_THRESHOLDS = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9"
 
@@ -122,8 +122,8 @@ def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> i
         written = report.plots(pool, out, "all") + report.plots(pool, out, "unsettled")
         if args.renders > 0 and methods:
             # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-            from brepmatch.evaluation.gallery import render_worst
             from brepmatch.evaluation.ablations import EVALUATED_THRESHOLDED
+            from brepmatch.evaluation.gallery import render_worst
 
             last = methods[-1]
             t = (0.7 if 0.7 in thresholds else thresholds[-1]) if last in EVALUATED_THRESHOLDED else None

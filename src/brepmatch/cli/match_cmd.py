@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING
 
+from brepmatch.cli.pair_args import add_scale_argument, scale_option
 from brepmatch.errors import BadInputError
 from brepmatch.inference.defaults import DEFAULT_CLR_THRESHOLD, DEFAULT_THRESHOLD
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
@@ -57,6 +58,13 @@ def add_parser(sub):
         default=None,
         help="exact-match distance δ in mm (default: 1e-5 of the pair's bounding-box diagonal)",
     )
+    _add_frame_arguments(p)
+    p.add_argument("-v", "--verbose", action="store_true", help="also count the matches by the method that found them")
+    return p
+
+
+def _add_frame_arguments(p) -> None:
+    """Where OLD is put before matching: found, as read, a given motion; scaled or not."""
     p.add_argument(
         "--no-align",
         action="store_true",
@@ -69,14 +77,7 @@ def add_parser(sub):
         help="move OLD by this rigid motion before matching "
         'instead of finding one: {"matrix": 4x4 row-major, mm}, or a matches file\'s transform',
     )
-    p.add_argument(
-        "--scale",
-        metavar="auto|FACTOR",
-        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor (25.4, 1/25.4, 10, ...) "
-        "the parts' sizes differ by (a file read in the wrong unit); default: as read",
-    )
-    p.add_argument("-v", "--verbose", action="store_true", help="also count the matches by the method that found them")
-    return p
+    add_scale_argument(p)
 
 
 def _align(args):
@@ -106,16 +107,6 @@ def options(args) -> MatchOptions:
         workers=args.workers,
         scale=scale_option(args.scale),
     )
-
-
-def scale_option(text: str | None) -> float | str | None:
-    """``--scale``: None, 'auto' or a positive factor (refused in one line otherwise)."""
-    if text is None or text == "auto":
-        return text
-    try:
-        return float(text)
-    except ValueError:
-        raise BadInputError(f"--scale takes 'auto' or a factor (25.4, 0.03937, ...), got {text!r}") from None
 
 
 def run(args) -> int:

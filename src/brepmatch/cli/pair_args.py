@@ -16,11 +16,30 @@ def add_pair_arguments(p) -> None:
     p.add_argument("new", help="updated part")
     p.add_argument("--matches", help="matches file (default: run 'match' first)")
     p.add_argument("--method", default=None, help="method to run when no --matches is given (default: model)")
+    add_scale_argument(p)
+
+
+def add_scale_argument(p) -> None:
+    """``--scale auto|FACTOR``: the unit mix-up put right before matching."""
     p.add_argument(
         "--scale",
         metavar="auto|FACTOR",
-        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor its size is off by (default: as read)",
+        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor (25.4, 1/25.4, 10, ...) "
+        "the parts' sizes differ by (a file read in the wrong unit); default: as read",
     )
+
+
+def scale_option(text: str | None) -> float | str | None:
+    """``--scale``'s value: None, 'auto' or a positive factor (refused in one line otherwise)."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.errors import BadInputError
+
+    if text is None or text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise BadInputError(f"--scale takes 'auto' or a factor (25.4, 0.03937, ...), got {text!r}") from None
 
 
 def paired(args, old: str | Part | None = None, new: str | Part | None = None) -> PairResult:
@@ -28,11 +47,11 @@ def paired(args, old: str | Part | None = None, new: str | Part | None = None) -
     ``--matches`` when given (checked to be made for these parts), else the result of
     ``--method``, announced on stderr. Warnings go to stderr unless ``--quiet``."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.vocabulary import DEFAULT_METHOD
 
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale))
+    scale = scale_option(getattr(args, "scale", None))
+    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale)
     if not args.matches and not args.quiet:
         sys.stderr.write(f"brepmatch: no --matches given; matching with '{options.method}'…\n")
     got = match_pair(old or args.old, new or args.new, options, matches_file=args.matches)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from brepmatch.cli.pair_args import add_scale_argument
+
 #: the formats a report is written in, by -o's suffix unless --format says
 FORMATS = ("html", "md", "json", "csv")
 
@@ -45,11 +47,7 @@ def add_parser(sub):
     p.add_argument("--format", choices=FORMATS, help="report format (default: by -o's suffix)")
     p.add_argument("--matches", help="matches file for the pair (default: match first)")
     p.add_argument("--method", default=None, help="matching method when no --matches is given (default: model)")
-    p.add_argument(
-        "--scale",
-        metavar="auto|FACTOR",
-        help="scale OLD by FACTOR before matching, or 'auto': by the unit factor its size is off by (default: as read)",
-    )
+    add_scale_argument(p)
     p.add_argument("--title", help="the report's title (default: 'original: OLD | updated: NEW')")
     p.add_argument(
         "--view",
@@ -63,9 +61,10 @@ def add_parser(sub):
 def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from pathlib import Path
+
+    from brepmatch.cli.pair_args import scale_option
     from brepmatch.errors import BadInputError
     from brepmatch.matching.result import check_writable, write_bytes_atomic
-    from brepmatch.cli.match_cmd import scale_option
     from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting import document
     from brepmatch.reporting.changes import difference
@@ -123,7 +122,7 @@ def run(args) -> int:
 def _batch(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
-    from brepmatch.cli.match_cmd import scale_option
+    from brepmatch.cli.pair_args import scale_option
     from brepmatch.errors import BadInputError
     from brepmatch.pipeline import MatchOptions
     from brepmatch.vocabulary import DEFAULT_METHOD

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from brepmatch.errors import BadInputError
-from pathlib import Path
 
 
 def add_parser(sub):

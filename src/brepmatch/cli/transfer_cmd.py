@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import sys
 
-from brepmatch.cli.pair_args import paired
+from brepmatch.cli.pair_args import add_scale_argument, paired
 from brepmatch.errors import BadInputError
 
 
@@ -31,6 +31,7 @@ def add_parser(sub):
     p.add_argument("--answers", metavar="A.json", help="write the answers here (default: stdout; '-': stdout)")
     p.add_argument("--matches", help="use this matches file instead of matching")
     p.add_argument("--method", default=None, help="matching method when no --matches is given")
+    add_scale_argument(p)
     return p
 
 

@@ -26,7 +26,8 @@ surroundings contradict: :func:`~brepmatch.matching.closure.discordant`); ``mode
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable, Literal
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Literal
 
 from brepmatch.matching.closure import without_discordant
 from brepmatch.matching.exact import exact_match

@@ -14,19 +14,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from brepmatch.distributed import dask_client, run_ordered
 from brepmatch.errors import BadInputError
+from brepmatch.evaluation.ablations import EVALUATED, EVALUATED_THRESHOLDED
 from brepmatch.evaluation.metrics import Counts, classify
 from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.prepare import aligned
-from brepmatch.evaluation.ablations import EVALUATED, EVALUATED_THRESHOLDED
-from brepmatch.methods import match, use_weights
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import KINDS, read_for_parts
+from brepmatch.methods import match, use_weights
 from brepmatch.threads import configure
-from tqdm import tqdm
 
 
 @dataclass(frozen=True)

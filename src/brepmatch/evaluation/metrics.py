@@ -32,7 +32,7 @@ class Counts:
 
     values: np.ndarray = field(default_factory=lambda: np.zeros(5, dtype=np.int64))
 
-    def __add__(self, other: "Counts") -> "Counts":
+    def __add__(self, other: Counts) -> Counts:
         return Counts(self.values + other.values)
 
     @property

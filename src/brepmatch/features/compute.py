@@ -56,7 +56,7 @@ class Features:
             return np.zeros(6)
         return np.r_[b[:, :3].min(axis=0), b[:, 3:].max(axis=0)]
 
-    def in_frame(self, frame: Frame) -> "Features":
+    def in_frame(self, frame: Frame) -> Features:
         """These features in a pair's common frame, canonical points re-referenced to its centre."""
         s, c = self.surfaces, self.edges.curves
         face = self.face.copy()

@@ -22,7 +22,7 @@ class Frame:
     scale: float  # mm
 
     @classmethod
-    def of_boxes(cls, *boxes: np.ndarray) -> "Frame":
+    def of_boxes(cls, *boxes: np.ndarray) -> Frame:
         """The frame of the union of boxes (6,) [xmin, ymin, zmin, xmax, ymax, zmax]."""
         b = np.asarray(boxes, dtype=float).reshape(-1, 6)
         lo, hi = b[:, :3].min(axis=0), b[:, 3:].max(axis=0)

@@ -11,8 +11,8 @@ import numpy as np
 
 from brepmatch.inference.arrays import pair_arrays
 from brepmatch.inference.candidates import normalised
-from brepmatch.inference.network import Network
 from brepmatch.inference.defaults import DEFAULT_CLR_THRESHOLD
+from brepmatch.inference.network import Network
 from brepmatch.matching.result import Match, Matches
 from brepmatch.vocabulary import KINDS, Kind
 

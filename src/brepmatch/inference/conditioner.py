@@ -90,7 +90,7 @@ class Gat:
     negative_slope: float = 0.2
 
     @classmethod
-    def of(cls, p: Params, k: int, heads: int) -> "Gat":
+    def of(cls, p: Params, k: int, heads: int) -> Gat:
         c = f"conditioner.convs.{k}"
         ch = p[f"{c}.lin.weight"].shape[0] // heads
         lin = p[f"{c}.lin.weight"]
@@ -150,7 +150,7 @@ class Conditioner:
     norms: tuple[tuple[np.ndarray, np.ndarray], ...]
 
     @classmethod
-    def of(cls, p: Params, layers: int, heads: int) -> "Conditioner":
+    def of(cls, p: Params, layers: int, heads: int) -> Conditioner:
         convs = tuple(Gat.of(p, k, heads) for k in range(layers))
         norms = tuple((p[f"conditioner.norms.{k}.weight"], p[f"conditioner.norms.{k}.bias"]) for k in range(layers))
         return cls(p["conditioner.type_emb.weight"], p["conditioner.side_emb.weight"], convs, norms)

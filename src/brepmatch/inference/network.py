@@ -45,13 +45,13 @@ class Network:
     scorer: Scorer
 
     @classmethod
-    def of(cls, params: Params, config: Config) -> "Network":
+    def of(cls, params: Params, config: Config) -> Network:
         h = int(config["hidden"])
         cond = Conditioner.of(params, int(config.get("gat_layers", 4)), int(config.get("heads", 8)))
         return cls(params, dict(config), cond, Scorer.of(params, h))
 
     @classmethod
-    def load(cls, path: str | Path | None = None, network: str | None = None) -> "Network":
+    def load(cls, path: str | Path | None = None, network: str | None = None) -> Network:
         """The network of a model file (the shipped one by default); see :func:`read_weights`."""
         params, config, _ = read_weights(path, network)
         return cls.of(params, config)

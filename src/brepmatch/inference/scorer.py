@@ -131,7 +131,7 @@ class Scorer:
     hidden: int
 
     @classmethod
-    def of(cls, p: Params, hidden: int) -> "Scorer":
+    def of(cls, p: Params, hidden: int) -> Scorer:
         lay = {
             k: tuple((p[f"scorer.mlps.{k}.{n}.weight"], p[f"scorer.mlps.{k}.{n}.bias"]) for n in (0, 2, 4))
             for k in KINDS

@@ -8,9 +8,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from safetensors import safe_open
 
 from brepmatch.errors import BadInputError
-from safetensors import safe_open
 
 #: the model shipped in the package
 SHIPPED = Path(__file__).resolve().parents[1] / "learning" / "weights" / "model.safetensors"

@@ -12,12 +12,12 @@ import numpy as np
 from OCP.collections import Sequence_TDF_Label
 from OCP.TDataStd import TDataStd_Name
 from OCP.TDF import TDF_Label
+from OCP.TopAbs import TopAbs_SOLID
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
 
 from brepmatch.kernel.topology import _map
-from OCP.TopAbs import TopAbs_SOLID
 
 
 class BodyRecord(NamedTuple):

@@ -12,12 +12,13 @@ import numpy as np
 from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 from OCP.BRepBndLib import BRepBndLib
+from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
 from OCP.GCPnts import GCPnts_UniformAbscissa
 from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
-from OCP.GProp import GProp_GProps
 from OCP.gp import (
     gp_Circ,
     gp_Cone,
@@ -31,12 +32,10 @@ from OCP.gp import (
     gp_Vec,
     gp_Vec2d,
 )
-from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
-from OCP.TopExp import TopExp
-from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
-from OCP.BRepClass import BRepClass_FaceClassifier
+from OCP.GProp import GProp_GProps
+from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition, ShapeAnalysis_Surface
 from OCP.TopAbs import TopAbs_IN, TopAbs_ON
+from OCP.TopExp import TopExp
 
 from brepmatch.kernel.ops import built_boolean
 from brepmatch.kernel.samples import CurveData, SurfaceData

@@ -40,7 +40,7 @@ class History:
         self.changed: dict[str, list[bool]] = {k: [False] * len(v) for k, v in self.images.items()}
         self.pending: list[tuple[str, object, object]] = []  # (kind, alias, shape it stands in for)
 
-    def copy(self) -> "History":
+    def copy(self) -> History:
         out = History.__new__(History)
         out.images = {k: [list(v) for v in lists] for k, lists in self.images.items()}
         out.changed = {k: list(v) for k, v in self.changed.items()}

@@ -12,15 +12,15 @@ import os
 import tempfile
 
 import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
 from OCP.gp import gp_Trsf
+from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
+from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS
 
-from brepmatch.kernel.topology import ShapeIndex
 from brepmatch.kernel.io import quiet_kernel, read_shape
-from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
-from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
-from OCP.ShapeUpgrade import ShapeUpgrade_ShapeDivideClosed
+from brepmatch.kernel.topology import ShapeIndex
 
 
 def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:

@@ -16,7 +16,8 @@ import os
 from pathlib import Path
 
 import numpy as np
-
+from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
+from OCP.collections import Sequence_TDF_Label
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Interface import Interface_Static
 from OCP.Quantity import Quantity_Color, Quantity_TypeOfColor
@@ -27,12 +28,11 @@ from OCP.TDataStd import TDataStd_Name
 from OCP.TDF import TDF_Label
 from OCP.TDocStd import TDocStd_Document
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID, TopAbs_VERTEX
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
-from OCP.collections import Sequence_TDF_Label
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Shape
 from OCP.XCAFDoc import XCAFDoc_ColorTool, XCAFDoc_ColorType, XCAFDoc_DocumentTool, XCAFDoc_ShapeTool
 
+from brepmatch.kernel.assembly import BodyRecord, leaves, product_tree, solids_of
 from brepmatch.kernel.io import (
     KernelReadError,
     check_step_complete,
@@ -42,7 +42,6 @@ from brepmatch.kernel.io import (
     step_loss_notes,
     step_number_notes,
 )
-from brepmatch.kernel.assembly import BodyRecord, leaves, product_tree, solids_of
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists

@@ -16,11 +16,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from OCP.BRep import BRep_Builder, BRep_Tool
-from OCP.BRepTools import BRepTools
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
 from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepGProp import BRepGProp
 from OCP.BRepLib import BRepLib
 from OCP.BRepOffsetAPI import BRepOffsetAPI_MakeFilling
+from OCP.BRepTools import BRepTools
 from OCP.collections import (
     Array1_double,
     Array1_gp_Pnt,
@@ -30,8 +31,6 @@ from OCP.collections import (
     Array2_gp_Pnt,
     HArray1_gp_Pnt,
 )
-from OCP.GeomAbs import GeomAbs_C0
-from OCP.GeomFill import GeomFill_Pipe
 from OCP.Geom import (
     Geom_BSplineCurve,
     Geom_BSplineSurface,
@@ -40,6 +39,7 @@ from OCP.Geom import (
     Geom_CylindricalSurface,
     Geom_Ellipse,
     Geom_Line,
+    Geom_OffsetCurve,
     Geom_OffsetSurface,
     Geom_Plane,
     Geom_RectangularTrimmedSurface,
@@ -49,24 +49,23 @@ from OCP.Geom import (
     Geom_ToroidalSurface,
 )
 from OCP.Geom2d import Geom2d_BSplineCurve
+from OCP.GeomAbs import GeomAbs_C0, GeomAbs_C2
 from OCP.GeomAPI import GeomAPI_Interpolate, GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
+from OCP.GeomConvert import GeomConvert_ApproxCurve
+from OCP.GeomFill import GeomFill_Pipe
 from OCP.GeomLProp import GeomLProp_SLProps
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Ax3, gp_Circ, gp_Dir, gp_Elips, gp_Pnt, gp_Pnt2d
+from OCP.GProp import GProp_GProps
+from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.ShapeFix import ShapeFix_Edge, ShapeFix_Shape
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_VERTEX
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Edge, TopoDS_Face, TopoDS_Shell, TopoDS_Solid, TopoDS_Vertex, TopoDS_Wire
 
-from brepmatch.kernel.topology import entity_positions
 from brepmatch.kernel import xt_records as R
 from brepmatch.kernel.check import free_edges, invalid_report
 from brepmatch.kernel.geometry import tight_bbox
-from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-from OCP.Geom import Geom_OffsetCurve
-from OCP.GeomAbs import GeomAbs_C2
-from OCP.GeomConvert import GeomConvert_ApproxCurve
-from OCP.BRepGProp import BRepGProp
-from OCP.GProp import GProp_GProps
+from brepmatch.kernel.topology import entity_positions
 
 MM = 1000.0  # mm per metre: XT lengths (and length parameters) are in metres
 TOL = 1e-4  # mm; XT's default linear resolution is 1e-8 m

@@ -6,15 +6,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import torch
+from safetensors import safe_open
+from safetensors.torch import load_file, save_file
 
 from brepmatch.features import layout
+from brepmatch.features.edges import EDGE_SAMPLES
 from brepmatch.features.frame import Frame
 from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
 from brepmatch.matching.result import KINDS
-from brepmatch.features.edges import EDGE_SAMPLES
-from safetensors.torch import save_file
-from safetensors import safe_open
-from safetensors.torch import load_file
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -63,7 +62,7 @@ class PartTensors:
         return {k: v.contiguous() for k, v in d.items()}
 
     @classmethod
-    def from_dict(cls, d: dict[str, torch.Tensor], prefix: str) -> "PartTensors":
+    def from_dict(cls, d: dict[str, torch.Tensor], prefix: str) -> PartTensors:
         def group(name):
             return {k[len(prefix) + len(name) + 1 :]: v for k, v in d.items() if k.startswith(f"{prefix}{name}.")}
 

@@ -21,9 +21,9 @@ from torch import nn
 
 from brepmatch.features import layout
 from brepmatch.inference import conditioner as np_graph
+from brepmatch.inference.conditioner import offsets
 from brepmatch.inference.encoder import edge_vertex_incidences as np_edge_vertex_incidences
 from brepmatch.inference.scorer import same_kind_neighbours as np_same_kind_neighbours
-from brepmatch.inference.conditioner import offsets
 from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
 from brepmatch.learning.ops import GATParameters, scatter, softmax

@@ -26,20 +26,19 @@ from typing import Literal
 
 import numpy as np
 import torch
+from safetensors.torch import load_file, save_file
+from tqdm import tqdm
 
 from brepmatch.errors import BadInputError
 from brepmatch.inference.candidates import candidates
+from brepmatch.learning.clr import contrastive_loss
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
 from brepmatch.learning.model import KINDS, MatchModel
 from brepmatch.learning.reencode import reencoded
 from brepmatch.learning.weights import load_model, save_model
 from brepmatch.loading.part import load
-from brepmatch.matching.seeds import model_seeds
 from brepmatch.matching.result import read_for_parts
-from brepmatch.learning.clr import contrastive_loss
-from tqdm import tqdm
-from safetensors.torch import load_file
-from safetensors.torch import save_file
+from brepmatch.matching.seeds import model_seeds
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,7 @@ class TrainConfig:
     hold: float = 0.0  # weight of holding the --init model's scores on the replayed (--mix) pairs
 
     @classmethod
-    def of(cls, config: dict) -> "TrainConfig":
+    def of(cls, config: dict) -> TrainConfig:
         """The settings of a stored or given config dict (``dims`` aside; unknown keys refused)."""
         known = {f.name for f in fields(cls)}
         if "kind" in config and "network" not in config:  # the name before the rename
@@ -248,7 +247,7 @@ class _Held:
 
     @classmethod
     @torch.no_grad()
-    def of(cls, teacher: MatchModel, pair: PairTensors, prior: dict[str, torch.Tensor]) -> "_Held":
+    def of(cls, teacher: MatchModel, pair: PairTensors, prior: dict[str, torch.Tensor]) -> _Held:
         enc = teacher.encode(pair)
         za, zb = teacher.condition(enc, prior)
         return cls(teacher, za, zb, teacher.shifts(pair, prior))
@@ -288,7 +287,7 @@ class Mix:
         return f"{self.dataset}:{self.split}" + (f":{self.limit}" if self.limit else "")
 
     @classmethod
-    def parse(cls, spec: str) -> "Mix":
+    def parse(cls, spec: str) -> Mix:
         """``DATASET[:SPLIT[:N]]``."""
         path, _, rest = spec.partition(":")
         split, _, n = rest.partition(":")

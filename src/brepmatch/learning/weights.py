@@ -6,11 +6,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import torch
+from safetensors.torch import save_file
 
 from brepmatch.inference.network import Network
 from brepmatch.inference.weights import FORMAT, SHIPPED, read_weights
-from safetensors.torch import save_file
-import torch
 from brepmatch.learning.model import MatchModel
 
 __all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]

@@ -13,8 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from brepmatch.forked import fork_map
 from brepmatch.features.compute import Features, compute, joined_features, plan
+from brepmatch.forked import fork_map
 from brepmatch.kernel import sampling
 from brepmatch.kernel.samples import RawTopology
 from brepmatch.kernel.topology import ShapeIndex, sub_index

@@ -2,31 +2,31 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
-
 import hashlib
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.features import layout
 from brepmatch.features.compute import Features, moved_features, sub_features
-from brepmatch.kernel import sampling
 from brepmatch.kernel import geometry as kg
-from brepmatch.kernel.topology import ShapeIndex, extract, sub_index
-from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
-from brepmatch.loading.kernel_pass import kernel_pass_by_body
-from brepmatch.threads import cpus
-from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
-from brepmatch.loading.reader import read
+from brepmatch.kernel import sampling
 from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import moved_index
+from brepmatch.kernel.topology import ShapeIndex, extract, sub_index
+from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
+from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
+from brepmatch.loading.kernel_pass import kernel_pass_by_body
+from brepmatch.loading.reader import read
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
+from brepmatch.threads import cpus
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:

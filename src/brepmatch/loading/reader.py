@@ -12,9 +12,10 @@ import os
 import shutil
 import signal
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.child import call_in_child
 from brepmatch.errors import BadInputError

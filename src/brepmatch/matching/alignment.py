@@ -66,7 +66,7 @@ class Alignment:
         identity_explained: int = 0,
         entities: int = 0,
         candidates: tuple[Candidate, ...] = (),
-    ) -> "Alignment":
+    ) -> Alignment:
         """No motion applied, with the counts that led there."""
         return cls(np.eye(4), how, explained, identity_explained, entities, candidates)
 

@@ -26,8 +26,9 @@ Numpy over the parts' features, and exact matching between bodies near each othe
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 

@@ -30,9 +30,9 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from brepmatch.features import layout, surfaces
+from brepmatch.kernel.geometry import distance_to_surface
 from brepmatch.matching.grid import grid_pairs
 from brepmatch.matching.result import Match, Matches
-from brepmatch.kernel.geometry import distance_to_surface
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features
@@ -72,7 +72,7 @@ class Tolerances:
     angle: float  # rad: directions within this coincide
 
     @classmethod
-    def for_pair(cls, original: Part, updated: Part, delta: float | None = None) -> "Tolerances":
+    def for_pair(cls, original: Part, updated: Part, delta: float | None = None) -> Tolerances:
         """δ from the pair's size unless given; the angle tolerance follows δ / size."""
         b1, b2 = original.features.bbox(), updated.features.bbox()
         lo, hi = np.minimum(b1[:3], b2[:3]), np.maximum(b1[3:], b2[3:])

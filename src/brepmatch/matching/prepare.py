@@ -7,13 +7,12 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from brepmatch.loading.part import placed
 from brepmatch.matching.alignment import Alignment
-from brepmatch.matching.exact import exact_match
+from brepmatch.matching.exact import Tolerances, exact_match
+from brepmatch.matching.registration import register
 from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import joined, merge_seeds
-from brepmatch.loading.part import placed
-from brepmatch.matching.registration import register
-from brepmatch.matching.exact import Tolerances
 from brepmatch.matching.translated import confirmed_under
 
 if TYPE_CHECKING:

@@ -29,7 +29,7 @@ up under its own translation. Deterministic (fixed seed).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import NamedTuple, TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 

@@ -10,16 +10,17 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
-from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, BodyChange, Change, Kind
 from brepmatch.matching.alignment import from_json as alignment_from_json
+from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, BodyChange, Change, Kind
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -113,7 +114,7 @@ class Matches:
                 if len(set(idx)) != len(idx):
                     raise ValueError(f"{kind}: an {name} index is matched twice")
 
-    def sorted(self) -> "Matches":
+    def sorted(self) -> Matches:
         """A copy with each list sorted by updated index (the order files are written in)."""
         out = Matches(method=self.method, threshold=self.threshold, alignment=self.alignment, bodies=list(self.bodies))
         for kind in KINDS:

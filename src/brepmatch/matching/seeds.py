@@ -10,8 +10,8 @@ import numpy as np
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.overlap import unique_face_overlaps
 from brepmatch.matching.result import Match, Matches
-from brepmatch.vocabulary import KINDS
 from brepmatch.matching.translated import translated_match
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

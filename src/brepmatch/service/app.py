@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import multiprocessing as mp
 import shutil
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
@@ -25,14 +26,13 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, FastAPI, File, Form, HTTPException, Request, UploadFile
 from fastapi.responses import FileResponse
+from starlette.background import BackgroundTask
 
 from brepmatch import __version__
 from brepmatch.service import jobs
 from brepmatch.settings import ReadLimits
 from brepmatch.threads import cpus
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
-import multiprocessing as mp
-from starlette.background import BackgroundTask
 
 
 @dataclass(frozen=True)
@@ -127,7 +127,7 @@ async def _run(request: Request, files: _Inputs, fn, *args) -> Any:
         future = asyncio.get_running_loop().run_in_executor(None, fn, *args)
     try:
         status, value = await asyncio.wait_for(future, settings.timeout_s)
-    except asyncio.TimeoutError:
+    except TimeoutError:
         raise HTTPException(504, f"the request took longer than {settings.timeout_s:g} s") from None
     if status != "ok":
         raise HTTPException(400, files.explain(value))

@@ -9,6 +9,7 @@ the rest identically. Pairs appear atomically (written in a scratch folder, then
 
 from __future__ import annotations
 
+import faulthandler
 import json
 import os
 import shutil
@@ -18,23 +19,20 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from brepmatch import __version__
 from brepmatch.child import call_in_child
 from brepmatch.distributed import dask_client, run_ordered
 from brepmatch.errors import BadInputError
 from brepmatch.kernel import ops
-from brepmatch.kernel.io import write_step
+from brepmatch.kernel.io import quiet_kernel, write_step
 from brepmatch.loading.part import Part, from_shape, load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
-from brepmatch.vocabulary import DATASET_RECIPES
 from brepmatch.synthesis import procedural
-from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
-from brepmatch.kernel.io import quiet_kernel
-import faulthandler
-from tqdm import tqdm
+from brepmatch.vocabulary import DATASET_RECIPES, KINDS
 
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0

@@ -19,8 +19,9 @@ it), ``fillet``, ``chamfer`` and ``defeature`` (remove a hole or a fillet).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 

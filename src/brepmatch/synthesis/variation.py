@@ -3,18 +3,18 @@ composed history into ground truth on the indices of the written STEP files."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from brepmatch.features import layout
 from brepmatch.kernel import ops
+from brepmatch.kernel.history import History
 from brepmatch.loading.part import Part, from_shape
 from brepmatch.matching.exact import Tolerances, exact_match
 from brepmatch.synthesis import edits as ed
 from brepmatch.vocabulary import KINDS
-from brepmatch.kernel.history import History
-import re
 
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3

@@ -19,15 +19,16 @@ from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 
+from tqdm import tqdm
+
 from brepmatch import __version__
 from brepmatch.errors import BadInputError
 from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import Part, load
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
-from brepmatch.vocabulary import KINDS
 from brepmatch.synthesis.variation import Rejected, round_trip_map
-from tqdm import tqdm
+from brepmatch.vocabulary import KINDS
 
 
 def _ids(part: Part) -> dict[str, dict[str, list[int]]]:

@@ -4,10 +4,10 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from brepmatch.kernel.io import write_brep
 from brepmatch.kernel.xde import write_step_keeping_tree, write_step_with_attributes
 from brepmatch.matching.result import Matches, write_atomic
 from brepmatch.transfer.attributes import carried
-from brepmatch.kernel.io import write_brep
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

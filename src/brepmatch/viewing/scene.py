@@ -5,9 +5,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 from brepmatch.kernel.mesh import Mesh, tessellate
 from brepmatch.matching.result import KINDS, Matches
-from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

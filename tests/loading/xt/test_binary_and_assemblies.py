@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import xt_files
+
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import load
 from brepmatch.loading.xt.parser import XtFormatError, parse, parse_binary, parse_bytes

@@ -9,8 +9,9 @@ XT lengths are metres; every length here is converted to millimetres.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 

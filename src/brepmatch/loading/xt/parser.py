@@ -31,11 +31,10 @@ check, in one line, rather than loading.
 
 from __future__ import annotations
 
-from typing import Any, NoReturn, Protocol
-
 import re
 import struct
 from dataclasses import dataclass, field
+from typing import Any, NoReturn, Protocol
 
 from brepmatch.loading.xt.schema import BASE, BASE_SCHEMA, CHARS, NUMBERS, Field, Layout
 

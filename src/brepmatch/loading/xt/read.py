@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
-from dataclasses import dataclass, field
+import numpy as np
 
 from brepmatch.kernel import xt_build
-from brepmatch.loading.xt import model
-from brepmatch.loading.xt.parser import XtFormatError, parse, parse_bytes
-from brepmatch.kernel.topology import face_edge_shapes, positions_in
-from brepmatch.kernel.xt_build import centre
-from brepmatch.kernel.topology import entity_lists, entity_positions
-from brepmatch.kernel.xt_build import XtBuildError, build
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import moved
-import numpy as np
+from brepmatch.kernel.topology import entity_lists, entity_positions, face_edge_shapes, positions_in
+from brepmatch.kernel.xt_build import XtBuildError, build, centre
+from brepmatch.loading.xt import model
+from brepmatch.loading.xt.parser import XtFormatError, parse, parse_bytes
 
 
 class XtReadError(Exception):
