@@ -135,6 +135,10 @@ def _function_imports(tree: ast.AST) -> list[ast.stmt]:
     return sorted(set(out), key=lambda s: s.lineno)
 
 
+def _is_import(lines: list[str], n: int) -> bool:
+    return lines[n].lstrip().startswith(("import ", "from "))
+
+
 def test_every_import_inside_a_function_says_why():
     """An import inside a function (to keep start-up light, or a heavy library to the one call
     that needs it) carries its reason: a comment on its line or above its block of imports."""
@@ -145,9 +149,10 @@ def test_every_import_inside_a_function_says_why():
         lines = path.read_text().split("\n")
         for s in _function_imports(ast.parse("\n".join(lines))):
             k = s.lineno - 1
-            is_import = lambda n: lines[n].lstrip().startswith(("import ", "from "))  # noqa: E731
             # the first import of its block (isort's blank line between sections inside it)
-            while k > 0 and (is_import(k - 1) or (not lines[k - 1].strip() and k > 1 and is_import(k - 2))):
+            while k > 0 and (
+                _is_import(lines, k - 1) or (not lines[k - 1].strip() and k > 1 and _is_import(lines, k - 2))
+            ):
                 k -= 1
             if "#" not in lines[s.lineno - 1] and not lines[k - 1].lstrip().startswith("#"):
                 silent.append(f"{_module(path)}:{s.lineno}")

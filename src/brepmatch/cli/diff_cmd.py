@@ -100,7 +100,10 @@ def run(args) -> int:
     if args.only_named:
         diff.entities = [e for e in diff.entities if e.name is not None and fnmatchcase(e.name, args.only_named)]
     if not args.quiet:
-        sys.stdout.write("\n".join(lines(diff, kinds, labels)) + "\n")
+        text = lines(diff, kinds, labels)
+        if args.only_named:
+            text.insert(3 + len(diff.bodies), f"only the entities named {args.only_named!r}:")
+        sys.stdout.write("\n".join(text) + "\n")
     if args.git_driver:
         return 0  # git stops at a driver that exits non-zero
     failing = [e for kind in kinds for e in diff.of(kind) if e.change in fail_on]

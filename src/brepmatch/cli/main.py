@@ -10,6 +10,7 @@ from dataclasses import replace
 
 from brepmatch import __version__
 from brepmatch.cli import (
+    annotate_cmd,
     diff_cmd,
     evaluate_cmd,
     freecad_update_cmd,
@@ -34,6 +35,7 @@ COMMANDS = (
     match_cmd,
     diff_cmd,
     transfer_cmd,
+    annotate_cmd,
     freecad_update_cmd,
     generate_cmd,
     generate_bodies_cmd,

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from brepmatch.kernel.io import write_brep
-from brepmatch.kernel.xde import write_step_keeping_tree, write_step_with_attributes
+from brepmatch.kernel.xde import Attributes, write_step_keeping_tree, write_step_with_attributes
 from brepmatch.matching.result import Matches, write_atomic
 from brepmatch.transfer.attributes import carried
 
@@ -35,8 +35,14 @@ def write_transferred(original: Part, updated: Part, matches: Matches, path: str
     names and placements are written again as they were, the carried attributes on its parts.
     Atomic: ``path`` keeps its old content unless the whole file was written."""
     attrs, counts = carried(original, updated, matches)
-    if updated.fmt == "step" and any(b.instance for b in updated.bodies):
-        write_atomic(path, lambda tmp: write_step_keeping_tree(updated.path, attrs, tmp), ".step")
-    else:
-        write_atomic(path, lambda tmp: write_step_with_attributes(updated.shape, attrs, tmp), ".step")
+    write_with_attributes(updated, attrs, path)
     return Transferred(str(path), counts)
+
+
+def write_with_attributes(part: Part, attrs: Attributes, path: str | os.PathLike[str]) -> None:
+    """Write ``part`` (as its file places it) to ``path`` as AP214 STEP with ``attrs`` on its
+    entities; a STEP file with a product tree keeps it. Atomic."""
+    if part.fmt == "step" and any(b.instance for b in part.bodies):
+        write_atomic(path, lambda tmp: write_step_keeping_tree(part.path, attrs, tmp), ".step")
+    else:
+        write_atomic(path, lambda tmp: write_step_with_attributes(part.shape, attrs, tmp), ".step")
