@@ -5,14 +5,10 @@ from __future__ import annotations
 
 import json
 
+from clirun import run
+
 from brepmatch.cli.main import main
 from brepmatch.loading.part import example_pair
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_names_and_colours_are_written_and_read_back(tmp_path, capsys):

@@ -5,15 +5,10 @@ import sys
 import numpy as np
 import parts
 import pytest
+from clirun import run
 
 from brepmatch.cli.main import main
 from brepmatch.loading.part import example_pair
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def test_match_example_pair_writes_spec_file(tmp_path, capsys):

@@ -11,19 +11,13 @@ from pathlib import Path
 import numpy as np
 import parts
 import pytest
+from clirun import run
 
-from brepmatch.cli.main import main
 from brepmatch.kernel.io import write_step
 from brepmatch.kernel.xde import write_step_with_attributes
 from brepmatch.loading.part import example_pair, from_shape
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def _plate(x: float):

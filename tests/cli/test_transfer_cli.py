@@ -4,16 +4,11 @@ from __future__ import annotations
 
 import json
 
-from brepmatch.cli.main import main
+from clirun import run
+
 from brepmatch.kernel.topology import entity_lists
 from brepmatch.kernel.xde import write_step_with_attributes
 from brepmatch.loading.part import example_pair, load
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def _named_example(tmp_path):
