@@ -11,6 +11,19 @@ theme:
 plugins:
   - search
   - offline
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [src]
+          options:
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: false
+            heading_level: 3
+            members_order: source
+            docstring_style: null
+            show_signature_annotations: true
+            separate_signature: true
 validation:
   links:
     not_found: warn
@@ -23,20 +36,27 @@ markdown_extensions:
   - pymdownx.superfences
 nav:
   - Home: index.md
-  - How it works: how-it-works.md
-  - Assemblies and multi-body parts: bodies.md
-  - "What changed: diff, report, CI": changes.md
-  - File formats: formats.md
-  - FreeCAD: freecad.md
-  - Architecture: architecture.md
-  - Other frames and encodings: registration.md
-  - Datasets: datasets.md
-  - Evaluation: evaluation.md
-  - Learned matcher: learned-matcher.md
-  - Released Onshape pairs: released-pairs.md
-  - Parasolid XT: xt.md
-  - Viewer and renders: viewer.md
-  - Speed, service, clusters: speed.md
-  - Benchmarks: benchmarks.md
-  - Dependencies: dependencies.md
-  - Environment variables: reference/environment.md
+  - Getting started: getting-started.md
+  - How-to guides:
+      - "What changed: diff, report, CI": changes.md
+      - Assemblies and multi-body parts: bodies.md
+      - FreeCAD: freecad.md
+      - Viewer and renders: viewer.md
+      - Speed, service, clusters: speed.md
+  - Reference:
+      - Command line: reference/cli.md
+      - Python API: reference/api.md
+      - File formats: formats.md
+      - Environment variables: reference/environment.md
+      - Dependencies: dependencies.md
+  - Explanation:
+      - How it works: how-it-works.md
+      - Other frames and encodings: registration.md
+      - Architecture: architecture.md
+  - Research:
+      - Datasets: datasets.md
+      - Evaluation: evaluation.md
+      - Learned matcher: learned-matcher.md
+      - Released Onshape pairs: released-pairs.md
+      - Parasolid XT: xt.md
+      - Benchmarks: benchmarks.md

@@ -140,10 +140,10 @@ def match_pair(
 ) -> PairResult:
     """Match ``updated`` (a path, or a loaded part) to ``original`` and return the result.
 
-        ``output``: write the matches file there, atomically (checked to be writable before any
-        work is done). ``seeds``: a matches file (or :class:`Matches`) of pairs asserted true, kept
-        as given. ``names``: what the matches file calls each part, where its path on disk is not
-        what the user knows it by (an upload). ``matches_file``: take the matches from this file (made
+    ``output``: write the matches file there, atomically (checked to be writable before any
+    work is done). ``seeds``: a matches file (or :class:`Matches`) of pairs asserted true, kept
+    as given. ``names``: what the matches file calls each part, where its path on disk is not
+    what the user knows it by (an upload). ``matches_file``: take the matches from this file (made
     for these two parts: checked by hash, counts and indices) instead of matching. Raises
     :class:`BadInputError` for bad input."""
     if output is not None:

@@ -64,3 +64,14 @@ def test_the_diff_shown_in_the_readme_and_the_docs_is_what_diff_prints(capsys, m
         assert block and all(line in printed for line in block), page
     full = (ROOT / "docs/changes.md").read_text()
     assert [x for x in printed if x in full] == printed
+
+
+def test_the_command_line_reference_is_what_the_parser_says():
+    """docs/reference/cli.md is generated from the argparse definitions; regenerate it with
+    ``python scripts/cli_reference.py`` after changing an option."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("cli_reference", ROOT / "scripts" / "cli_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.PAGE.read_text() == mod.page()
