@@ -30,7 +30,7 @@ and `--strict` (refuse a file the reader reports losses or repairs for).
 | --- | --- |
 | 0 | done (`diff`: no change of the `--fail-on` classes) |
 | 1 | internal error, with one line naming it (`BREPMATCH_DEBUG=1` shows the traceback); `diff`: something changed |
-| 2 | bad usage or bad input: one line on stderr naming the file and the problem, no output file left behind; `diff`: any trouble |
+| 2 | bad usage or input: one line on stderr naming the file and the problem, no output left; `diff`: any trouble |
 | 3 | `freecad-update`: written, but an object failed to recompute or a reference was dropped (see its `--help`) |
 | 130 | interrupted |
 """
