@@ -167,3 +167,16 @@ def test_no_function_is_longer_than_sixty_lines():
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno >= 60:
                 long.append(f"{_module(path)}.{node.name}: {node.end_lineno - node.lineno + 1} lines")
     assert long == []
+
+
+def test_code_cites_no_issue_numbers():
+    """Comments and docstrings explain the code, not the history of its issues."""
+    import re
+
+    found = [
+        f"{_module(p)}:{k + 1}"
+        for p in SRC.rglob("*.py")
+        for k, line in enumerate(p.read_text().splitlines())
+        if re.search(r"\bissue \d+|\bissues? #\d+", line, re.IGNORECASE)
+    ]
+    assert found == []

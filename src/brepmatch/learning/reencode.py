@@ -1,7 +1,7 @@
 """The updated part as another exporter might hand it back, with the pair's truth carried over
-(training pairs for issue 17, and the registration benchmark's variants).
+(training pairs for parts handed back in another encoding, and the registration benchmark's variants).
 
-Training and the registration benchmark use the same re-encodings (issue 17):
+Training and the registration benchmark use the same re-encodings:
 
 * ``bspline``: every curve and surface rewritten by ``BRepBuilderAPI_NurbsConvert``; entities
   keep their order (checked through the conversion's history), so the truth holds as it is;

@@ -4,7 +4,7 @@ When faces A1 and A2 of the original share exactly one edge, and their partners 
 share exactly one edge, those two edges are one edge that the edit moved, stretched or
 shortened with its faces (the history-based tracking of CAD systems says so too). Released
 Onshape pairs change such edges as much as their faces, so a scorer that looks at the edges'
-own geometry often misses them (docs/released-pairs.md, sixth round).
+own geometry often misses them (research/released-pairs-log.md: edges between matched faces).
 
 The rule is conservative: faces that share two or more edges (a face split across another, a
 slot) are left alone, as are seams, degenerate edges and pairs whose curves differ in type.
@@ -12,7 +12,7 @@ slot) are left alone, as are seams, degenerate edges and pairs whose curves diff
 :func:`vertex_closure` does the same one level down (the vertex where matched edges meet): a
 stricter form of adjacency propagation's vertex step (``matching.adjacency``), which pairs, in index
 order, the one free common vertex and checks nothing around it; it backs the evaluation method
-``model-vclosure`` only (docs/released-pairs.md, eighth round).
+``model-vclosure`` only (research/released-pairs-log.md: vertices where matched edges meet).
 """
 
 from __future__ import annotations
@@ -148,7 +148,7 @@ def discordant(original: Part, updated: Part, found: Matches, kind: str = "verti
     surroundings contradict: a matched face or edge around one entity (a vertex's edges and
     faces; an edge's faces) whose partners are all away from the other. Exact matches are named
     only with ``exact`` (an edge left in place while one of its faces became another is the same
-    edge for one truth and a new one for another: docs/released-pairs.md, seventh round). A
+    edge for one truth and a new one for another: research/released-pairs-log.md: what the truths call the same). A
     check, not a search: it only names matches to drop."""
     faces_ab, faces_ba = _links(found, "faces")
     if kind == "vertices":

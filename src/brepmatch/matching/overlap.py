@@ -74,7 +74,7 @@ def _same_surface_pairs(a: Part, b: Part, tol: Tolerances, fa_idx: np.ndarray, f
 ANY_OVERLAP = 0.01
 
 #: whether the kernel's common area is asked again with faces δ apart counted as on one surface
-#: where it finds none at its own 1e-7 mm (issue 16's eleventh round: it keeps the seeds of a
+#: where it finds none at its own 1e-7 mm (tried: it keeps the seeds of a
 #: part moved 1e-6 mm, but plain overlap then labels more `complete` val faces wrongly, 0.32
 #: against 0.25 %, so it is off; ``benchmarks/overlap_fuzzy.py`` compares the two)
 FUZZY = False
