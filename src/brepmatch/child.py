@@ -18,13 +18,13 @@ class ChildResult:
     exitcode: int | None  # the child's exit code (negative: killed by that signal)
 
 
-def call_in_child(fn: Callable[..., Any], *args, timeout: float, daemon: bool = True) -> ChildResult:
+def call_in_child(fn: Callable[..., Any], *args: Any, timeout: float, daemon: bool = True) -> ChildResult:
     """``fn(*args)`` in a forked child (spawned where fork is missing); exceptions in the child
     are the function's business: let it return what should be reported. ``daemon=False`` lets
     the child start children of its own (the generator's part workers read files in children)."""
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     parent, child = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_run, args=(fn, args, child), daemon=daemon)
+    proc = ctx.Process(target=_run, args=(fn, args, child), daemon=daemon)  # type: ignore[attr-defined]
     proc.start()
     child.close()
     value, done = None, False
@@ -42,7 +42,7 @@ def call_in_child(fn: Callable[..., Any], *args, timeout: float, daemon: bool = 
     return ChildResult(value, done, timed_out, proc.exitcode)
 
 
-def _run(fn, args, conn) -> None:
+def _run(fn: Callable[..., Any], args: tuple[Any, ...], conn: Any) -> None:
 
     faulthandler.disable()  # a crash is reported by the parent, in one line
     try:

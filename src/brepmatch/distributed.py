@@ -56,7 +56,9 @@ def dask_client(cluster: str | None, workers: int) -> Iterator[Any]:
             yield client
 
 
-def run_ordered(client: Any, fn: Callable, jobs: Iterable, on_done: Callable[[], None] | None = None) -> list:
+def run_ordered(
+    client: Any, fn: Callable[[Any], Any], jobs: Iterable[Any], on_done: Callable[[], None] | None = None
+) -> list[Any]:
     """``[fn(job) for job in jobs]``, on the Dask ``client`` when given; ``on_done`` is called
     as each job finishes (a progress bar), the results are in job order."""
     jobs = list(jobs)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 from collections.abc import Callable
-from typing import TypeVar
+from typing import TypeVar, cast
 
 T = TypeVar("T")
 
@@ -30,6 +30,6 @@ def fork_map(fn: Callable[[int], T], n: int, workers: int) -> list[T]:
     _FN = fn
     try:
         with mp.get_context("fork").Pool(min(workers, n)) as pool:
-            return pool.map(_call, range(n), chunksize=1)  # type: ignore[return-value]
+            return cast(list[T], pool.map(_call, range(n), chunksize=1))
     finally:
         _FN = None

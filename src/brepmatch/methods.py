@@ -49,15 +49,36 @@ class Matcher(Protocol):
     ) -> Matches: ...
 
 
-def _exact(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _exact(
+    original: Part,
+    updated: Part,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+) -> Matches:
     return seeded_base(original, updated, seeds, delta)
 
 
-def _overlap(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _overlap(
+    original: Part,
+    updated: Part,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+) -> Matches:
     return overlap_match(original, updated, delta=delta, base=seeded_base(original, updated, seeds, delta))
 
 
-def _adjacency(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _adjacency(
+    original: Part,
+    updated: Part,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+) -> Matches:
     # loaded only when this method runs: the registry itself loads no method
     from brepmatch.matching.adjacency import adjacency_match
 
@@ -91,7 +112,14 @@ def loaded_model(network: str) -> Network:
     return _MODELS[key]
 
 
-def _model(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _model(
+    original: Part,
+    updated: Part,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+) -> Matches:
     """The default: the learned matcher's search, seeded.
 
     1. Fixed seeds: the user's, then exact matches and the faces that overlap one face of the
@@ -118,7 +146,14 @@ def _model(original: Part, updated: Part, *, seeds=None, threshold=None, delta=N
     )
 
 
-def _clr(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+def _clr(
+    original: Part,
+    updated: Part,
+    *,
+    seeds: Matches | None = None,
+    threshold: float | None = None,
+    delta: float | None = None,
+) -> Matches:
     # loaded only when this method runs: the registry itself loads no method
     from brepmatch.inference.clr import DEFAULT_THRESHOLD, clr_match
 
@@ -239,7 +274,7 @@ def _lifted(found: Matches, a: BodyView, b: BodyView) -> dict[str, list[Match]]:
     out = {}
     for kind in KINDS:
         oa, ob = a.of(kind), b.of(kind)
-        out[kind] = [
+        out[str(kind)] = [
             replace(
                 m,
                 original=int(oa[m.original]),
@@ -277,7 +312,7 @@ def _by_body(
         own: bool | Alignment = whole if row.transform is not None or align is False else True
         return _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own)
 
-    big = sum(len(original.bodies[r.original].faces) for r in paired) >= PARALLEL_MIN_FACES  # type: ignore[index]
+    big = sum(len(original.bodies[r.original].faces) for r in paired if r.original is not None) >= PARALLEL_MIN_FACES
     found_each = iter(fork_map(one, len(paired), workers if big else 1))
     out = Matches(alignment=whole)
     settled: list[BodyPair] = []

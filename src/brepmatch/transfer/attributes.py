@@ -17,11 +17,12 @@ Names, colours and layers come from STEP (through XDE) or Parasolid (``SDL/TYSA_
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.features import layout
 from brepmatch.kernel.xde import ATTRIBUTE_KINDS, Attributes
-from brepmatch.matching.result import KINDS, Match, Matches
+from brepmatch.matching.result import Match, Matches
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -31,7 +32,7 @@ if TYPE_CHECKING:
 XT_KEYS = {"name": "SDL/TYSA_NAME", "colour": "SDL/TYSA_COLOUR", "layers": "SDL/TYSA_LAYER"}
 
 
-def portable(attrs: dict) -> dict:
+def portable(attrs: dict[str, Any]) -> dict[str, Any]:
     """The name, colour and layers of one entity's attributes, whichever format gave them
     (STEP through XDE: ``name``, ``colour``, ``layers``; Parasolid: ``SDL/TYSA_*``)."""
     out = {}
@@ -82,7 +83,7 @@ def carried(original: Part, updated: Part, matches: Matches) -> tuple[Attributes
     """(the updated part's attributes after carrying, how many entities of each type took the
     original's). Indices as the parts are loaded; see the module for the rules."""
     src, out = attributes_of(original), attributes_of(updated)
-    counts = {}
+    counts: dict[str, int] = {}
     for kind in KINDS:
         n = 0
         for m in matches.of(kind):

@@ -79,7 +79,7 @@ class Candidate:
 class Resolved:
     """The answer for one original entity a reference names."""
 
-    ref: dict
+    ref: dict[str, Any]
     kind: Kind
     original: int
     answer: Answer
@@ -91,11 +91,11 @@ class Resolved:
     candidates: tuple[Candidate, ...] = field(default=())
     #: with a reference that names a body: the updated body the answer lies in and the
     #: answer's index in that body's own numbering
-    updated_body: dict | None = None
+    updated_body: dict[str, Any] | None = None
     updated_in_body: int | None = None
 
-    def to_json(self) -> dict:
-        out: dict = {"ref": self.ref, "kind": self.kind, "original": self.original}
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"ref": self.ref, "kind": self.kind, "original": self.original}
         out["element"] = element_name(self.kind, self.original)
         out["answer"] = self.answer
         if self.updated is not None:
@@ -118,12 +118,12 @@ class Resolved:
         return out
 
 
-def _by_attribute(part: Part, key: str, value, kinds: tuple[Kind, ...]) -> list[tuple[Kind, int]]:
+def _by_attribute(part: Part, key: str, value: Any, kinds: tuple[Kind, ...]) -> list[tuple[Kind, int]]:
     attrs = part.attributes or {}
     return [(k, i) for k in kinds for i, a in enumerate(attrs.get(k, ())) if a and a.get(key) == value]
 
 
-def body_of_ref(ref: dict, part: Part) -> int | None:
+def body_of_ref(ref: dict[str, Any], part: Part) -> int | None:
     """The index of the body a reference names (``"body"``), None when it names none;
     :class:`BadInputError` when it names no body of ``part``, or several."""
     if "body" not in ref:
@@ -200,7 +200,7 @@ def _look_alike_candidates(
     return tuple(sorted(out, key=lambda c: (-c.score, c.updated)))
 
 
-def resolve_one(ref: dict, kind: Kind, o: int, original: Part, updated: Part, matches: Matches) -> Resolved:
+def resolve_one(ref: dict[str, Any], kind: Kind, o: int, original: Part, updated: Part, matches: Matches) -> Resolved:
     """The answer for original entity ``o`` of ``kind`` (see the module)."""
     for m in matches.of(kind):
         if m.original == o or o in m.merged:
@@ -214,7 +214,7 @@ def resolve_one(ref: dict, kind: Kind, o: int, original: Part, updated: Part, ma
     return Resolved(ref, kind, o, "ambiguous", candidates=cands) if cands else Resolved(ref, kind, o, "lost")
 
 
-def check_refs(refs: list, original: Part) -> None:
+def check_refs(refs: list[Any], original: Part) -> None:
     """Raise :class:`BadInputError` for the first reference that names no entity of ``original``."""
     if not isinstance(refs, list):
         raise BadInputError('references must be a list (or {"refs": [...]})')
@@ -238,7 +238,7 @@ def _in_body(answer: Resolved, updated: Part) -> Resolved:
     return answer
 
 
-def resolve(refs: list, original: Part, updated: Part, matches: Matches) -> list[Resolved]:
+def resolve(refs: list[Any], original: Part, updated: Part, matches: Matches) -> list[Resolved]:
     """Answers for a list of references (see the module), in order; a reference naming several
     entities gets one answer each."""
     check_refs(refs, original)
@@ -250,7 +250,7 @@ def resolve(refs: list, original: Part, updated: Part, matches: Matches) -> list
     return out
 
 
-def read_refs(path: str) -> list:
+def read_refs(path: str) -> list[Any]:
     """The references in a JSON file: a list, or an object with a ``refs`` list."""
     try:
         with open(path) as fh:

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.kernel.io import write_brep
 from brepmatch.kernel.xde import Attributes, write_step_keeping_tree, write_step_with_attributes
@@ -22,7 +22,7 @@ class Transferred:
     carried: dict[str, int]
 
 
-def write_brep_atomic(shape, path: str | os.PathLike[str]) -> None:
+def write_brep_atomic(shape: Any, path: str | os.PathLike[str]) -> None:
     """Write ``shape`` as OpenCASCADE BREP (exact; the same element order when read back)."""
 
     write_atomic(path, lambda tmp: write_brep(shape, tmp), ".brep")
