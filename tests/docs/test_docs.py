@@ -75,3 +75,22 @@ def test_the_command_line_reference_is_what_the_parser_says():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     assert mod.PAGE.read_text() == mod.page()
+
+
+def test_the_readme_and_the_research_summary_quote_the_same_figures():
+    """The shipped model's figures appear in the README's table (rounded to 0.1) and in
+    docs/released-pairs.md (to 0.01): the same numbers."""
+    readme = (ROOT / "README.md").read_text()
+    row = next(line for line in readme.splitlines() if line.startswith("| **model (default)**"))
+    cells = [c.replace("*", "").strip() for c in row.split("|")[2:6]]
+    table = [[float(x) for x in c.split(" / ")] for c in cells]  # test correct, wrong; released correct, wrong
+    summary = (ROOT / "docs" / "released-pairs.md").read_text().replace("\n", " ")
+    triple = r"(\d+\.\d+) / (\d+\.\d+) / (\d+\.\d+)"
+    released = re.search(
+        rf"released V0→Vk pairs: {triple} % of faces / edges / vertices correct, {triple} % wrong", summary
+    )
+    test = re.search(rf"`complete` test {triple} %, {triple} % wrong", summary)
+    assert released and test
+    got = [test.groups()[:3], test.groups()[3:], released.groups()[:3], released.groups()[3:]]
+    for quoted, precise in zip(table, got):  # the README rounds (to 0.1 or 0.01), never differs
+        assert all(abs(q - float(p)) <= 0.05 + 1e-9 for q, p in zip(quoted, precise)), (quoted, precise)
