@@ -109,6 +109,7 @@ def test_git_diff_and_log_show_the_change_list(tmp_path):
     git("config", "user.email", "ci@example.com")
     git("config", "user.name", "CI")
     git("config", "diff.brepmatch.command", f"{sys.executable} -m brepmatch.cli.main diff --git-driver")
+    git("config", "diff.brepmatch.textconv", f"{sys.executable} -m brepmatch.cli.main diff --textconv")
     (repo / ".gitattributes").write_text("*.step diff=brepmatch\n")
     write_step(_plate(10.0), repo / "plate.step")
     git("add", ".")
@@ -122,6 +123,12 @@ def test_git_diff_and_log_show_the_change_list(tmp_path):
     log = git("log", "-p", "--ext-diff")
     assert "hole moved 5 mm" in log and "cylinder: moved 5.0 mm along +X" in log
     assert "new file plate.step" in log  # the first commit: no original to match against
+    # without --ext-diff git shows the line diff of each side's listing (textconv): the hole's
+    # cylinder line goes and comes back 5 mm further along X, the faces that did not change stay
+    plain = git("log", "-p", "-1")
+    assert "-face cylinder area 150.8 mm² at (10.0, 12.0, 4.0) radius 3.0 axis +Z" in plain
+    assert "+face cylinder area 150.8 mm² at (15.0, 12.0, 4.0) radius 3.0 axis +Z" in plain
+    assert " face cylinder area 100.5 mm² at (32.0, 22.0, 4.0) radius 2.0 axis +Z" in plain
     assert np.all(
         [
             line.startswith(

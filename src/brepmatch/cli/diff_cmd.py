@@ -49,6 +49,11 @@ def add_parser(sub):
         metavar="ARG",
         help="run as git's external diff driver (git passes path, old file, hex, mode, new file, hex, mode)",
     )
+    p.add_argument(
+        "--textconv",
+        metavar="FILE",
+        help="print one file as text for git's textconv (git log -p without --ext-diff): one line per face",
+    )
     p.set_defaults(internal_error_code=2)
     return p
 
@@ -77,6 +82,8 @@ def run(args) -> int:
     from brepmatch.reporting.text import lines
     from brepmatch.vocabulary import DEFAULT_METHOD
 
+    if args.textconv:
+        return _textconv(args)
     kinds = _listed(args.kinds, KIND_WORDS, "--kinds")
     fail_on = _listed(args.fail_on, FAIL_CLASSES, "--fail-on", empty_ok=True)
     labels: tuple[str | None, str | None] = (None, None)
@@ -108,3 +115,15 @@ def run(args) -> int:
         return 0  # git stops at a driver that exits non-zero
     failing = [e for kind in kinds for e in diff.of(kind) if e.change in fail_on]
     return 1 if failing else 0
+
+
+def _textconv(args) -> int:
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.errors import BadInputError
+    from brepmatch.loading.part import load
+    from brepmatch.reporting.text import listing
+
+    if args.old or args.new or args.git_driver:
+        raise BadInputError("--textconv takes one FILE and no OLD NEW")
+    sys.stdout.write("\n".join(listing(load(args.textconv, limits=args.limits))) + "\n")
+    return 0

@@ -7,9 +7,15 @@ given), one line per change, in :data:`~brepmatch.reporting.changes.REPORT_CLASS
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-from brepmatch.reporting.changes import SINGULAR, Difference, EntityChange, FileFacts
+from brepmatch.features import layout
+from brepmatch.kernel.geometry import SURFACE_TYPES
+from brepmatch.reporting.changes import SINGULAR, Difference, EntityChange, FileFacts, direction, facts, number
 from brepmatch.vocabulary import Kind
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
 
 
 def _file_line(mark: str, f: FileFacts, label: str | None) -> str:
@@ -46,3 +52,30 @@ def lines(
     for kind in kinds:
         out += [change_line(e) for e in diff.of(kind)]
     return out
+
+
+def listing(part: Part) -> list[str]:
+    """One part as text for git's ``textconv`` (``git log -p`` without ``--ext-diff``): a
+    header, then one line per face with its type, name, area, centroid and surface parameters,
+    sorted and rounded to 0.001, with no index, so a face that did not change keeps its line
+    and git's line diff shows the faces that did."""
+    f, s = part.features.face, part.features.surfaces
+    names = (part.attributes or {}).get("faces") or []
+    rows = []
+    for k in range(part.counts()["faces"]):
+        kind = SURFACE_TYPES[s.code[k]]
+        words = [f"face {kind}"]
+        name = names[k].get("name") if k < len(names) and names[k] else None
+        if name:
+            words.append(f'"{name}"')
+        c = f[k, layout.FACE["centroid"]]
+        words.append(f"area {number(float(f[k, layout.FACE['area']][0]))} mm²")
+        words.append("at (" + ", ".join(number(float(x)) for x in c) + ")")
+        if kind in ("cylinder", "cone", "sphere", "torus"):
+            words.append(f"radius {number(float(s.radii[k, 0]))}")
+        if kind in ("plane", "cylinder", "cone") and abs(float(s.frame[k, 3] @ s.frame[k, 3]) - 1) < 1e-6:
+            words.append(f"{'normal' if kind == 'plane' else 'axis'} {direction(s.frame[k, 3])}")
+        rows.append(" ".join(words))
+    head = facts(part)
+    n = head.counts
+    return [f"{head.name}: {n['faces']} faces, {n['edges']} edges, {n['vertices']} vertices (mm)", *sorted(rows)]
