@@ -162,20 +162,30 @@ STEP_NUMBER_LIMIT = 1e6
 _STEP_TUPLE = re.compile(rb"(CARTESIAN_POINT|DIRECTION)\s*\(\s*'[^']*'\s*,\s*\(([^)]*)\)")
 
 
+#: a tuple of plain numbers with at most 6 digits before the point and no positive exponent:
+#: every one of them within :data:`STEP_NUMBER_LIMIT` (anything else is parsed number by number)
+_PLAIN_NUMBER = rb"\s*[+-]?(?:\d{1,6}(?:\.\d*)?|\.\d+)(?:[eE](?:-\d+|\+?0+))?\s*"
+_PLAIN_TUPLE = re.compile(_PLAIN_NUMBER + rb"(?:," + _PLAIN_NUMBER + rb")*")
+
+
+def bad_step_tuple(numbers: bytes) -> bool:
+    """Does one comma-separated tuple of a point or direction hold a number beyond
+    :data:`STEP_NUMBER_LIMIT`, or something that is not a number?"""
+    if _PLAIN_TUPLE.fullmatch(numbers):
+        return False  # the fast path: nothing here can be out of range
+    try:
+        return any(not abs(float(x)) <= STEP_NUMBER_LIMIT for x in numbers.split(b","))
+    except ValueError:
+        return True
+
+
 def step_number_notes(path: str | os.PathLike[str]) -> list[str]:
     """A note when the file's ``CARTESIAN_POINT`` or ``DIRECTION`` entities hold numbers no
     part has (beyond :data:`STEP_NUMBER_LIMIT`, or not numbers): damage the reader itself
     does not report, and that can change the shape read (a garbled direction is still a
     direction, a far point may be trimmed away)."""
     data = Path(path).read_bytes()
-    bad = 0
-    for m in _STEP_TUPLE.finditer(data):
-        try:
-            values = [abs(float(x)) for x in m.group(2).split(b",")]
-        except ValueError:
-            bad += 1
-            continue
-        bad += any(not v <= STEP_NUMBER_LIMIT for v in values)
+    bad = sum(bad_step_tuple(m.group(2)) for m in _STEP_TUPLE.finditer(data))
     if not bad:
         return []
     return [
