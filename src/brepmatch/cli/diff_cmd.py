@@ -75,12 +75,10 @@ def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from fnmatch import fnmatchcase
 
-    from brepmatch.cli.pair_args import scale_option
+    from brepmatch.cli.pair_args import matched
     from brepmatch.errors import BadInputError
-    from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting.changes import difference
     from brepmatch.reporting.text import lines
-    from brepmatch.vocabulary import DEFAULT_METHOD
 
     if args.textconv:
         return _textconv(args)
@@ -98,11 +96,7 @@ def run(args) -> int:
             return 0
     elif not (old and new):
         raise BadInputError("diff needs OLD and NEW (or --git-driver)")
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale))
-    got = match_pair(old, new, options, matches_file=args.matches)
-    if not args.quiet:
-        for w in [*got.original.warnings, *got.updated.warnings, *got.warnings]:
-            sys.stderr.write(f"brepmatch: warning: {w}\n")
+    got = matched(args, old, new)
     diff = difference(got.original, got.updated, got.matches)
     if args.only_named:
         diff.entities = [e for e in diff.entities if e.name is not None and fnmatchcase(e.name, args.only_named)]

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
-    from brepmatch.pipeline import PairResult
+    from brepmatch.pipeline import MatchOptions, PairResult
 
 
 def add_pair_arguments(p) -> None:
@@ -42,16 +42,37 @@ def scale_option(text: str | None) -> float | str | None:
         raise BadInputError(f"--scale takes 'auto' or a factor (25.4, 0.03937, ...), got {text!r}") from None
 
 
+def pair_options(args) -> MatchOptions:
+    """The pipeline's options from ``--method`` (default: model), ``--scale`` and the read limits."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.pipeline import MatchOptions
+    from brepmatch.vocabulary import DEFAULT_METHOD
+
+    scale = scale_option(getattr(args, "scale", None))
+    return MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale)
+
+
+def matched(args, old: str, new: str) -> PairResult:
+    """``old`` and ``new`` matched with :func:`pair_options` (or read from ``--matches``); every
+    warning, the parts' own and the pair's, on stderr unless ``--quiet``."""
+    # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
+    from brepmatch.pipeline import match_pair
+
+    got = match_pair(old, new, pair_options(args), matches_file=args.matches)
+    if not args.quiet:
+        for w in [*got.original.warnings, *got.updated.warnings, *got.warnings]:
+            sys.stderr.write(f"brepmatch: warning: {w}\n")
+    return got
+
+
 def paired(args, old: str | Part | None = None, new: str | Part | None = None) -> PairResult:
     """The two parts (``old``/``new``: already loaded, else read from ``args``) and their matches:
     ``--matches`` when given (checked to be made for these parts), else the result of
     ``--method``, announced on stderr. Warnings go to stderr unless ``--quiet``."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.pipeline import MatchOptions, match_pair
-    from brepmatch.vocabulary import DEFAULT_METHOD
+    from brepmatch.pipeline import match_pair
 
-    scale = scale_option(getattr(args, "scale", None))
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale)
+    options = pair_options(args)
     if not args.matches and not args.quiet:
         sys.stderr.write(f"brepmatch: no --matches given; matching with '{options.method}'…\n")
     got = match_pair(old or args.old, new or args.new, options, matches_file=args.matches)

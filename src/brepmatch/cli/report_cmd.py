@@ -62,13 +62,11 @@ def run(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from pathlib import Path
 
-    from brepmatch.cli.pair_args import scale_option
+    from brepmatch.cli.pair_args import matched
     from brepmatch.errors import BadInputError
     from brepmatch.matching.result import check_writable, write_bytes_atomic
-    from brepmatch.pipeline import MatchOptions, match_pair
     from brepmatch.reporting import document
     from brepmatch.reporting.changes import difference
-    from brepmatch.vocabulary import DEFAULT_METHOD
 
     if args.pairs:
         return _batch(args)
@@ -81,15 +79,7 @@ def run(args) -> int:
     if args.pdf and fmt != "html":
         raise BadInputError("--pdf prints the HTML report: name an .html file or give --format html")
     check_writable(args.output)
-    got = match_pair(
-        args.old,
-        args.new,
-        MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale)),
-        matches_file=args.matches,
-    )
-    if not args.quiet:
-        for w in [*got.original.warnings, *got.updated.warnings, *got.warnings]:
-            sys.stderr.write(f"brepmatch: warning: {w}\n")
+    got = matched(args, args.old, args.new)
     diff = difference(got.original, got.updated, got.matches)
     title = args.title or f"original: {Path(args.old).name} | updated: {Path(args.new).name}"
     if fmt == "html":
@@ -122,14 +112,12 @@ def run(args) -> int:
 def _batch(args) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
-    from brepmatch.cli.pair_args import scale_option
+    from brepmatch.cli.pair_args import pair_options
     from brepmatch.errors import BadInputError
-    from brepmatch.pipeline import MatchOptions
-    from brepmatch.vocabulary import DEFAULT_METHOD
 
     if args.old or args.new or args.matches or (args.format not in (None, "html")):
         raise BadInputError("--pairs takes no OLD NEW or --matches, and writes HTML")
-    options = MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale_option(args.scale))
+    options = pair_options(args)
     failed = match_pairs(
         args.pairs,
         args.output,

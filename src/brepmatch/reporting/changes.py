@@ -224,13 +224,19 @@ class _Compared:
         self.same = False
         self.details.append(text)
 
+    @classmethod
+    def displaced(cls, a: np.ndarray, b: np.ndarray, m: np.ndarray) -> _Compared:
+        """The comparison's start: point ``a`` (original) carried by ``m`` against ``b`` (updated)."""
+        out = cls()
+        out.shift = b - (m[:3, :3] @ a + m[:3, 3])
+        out.shift_original = m[:3, :3].T @ out.shift
+        return out
+
 
 def _compare_faces(o: Part, u: Part, i: int, j: int, m: np.ndarray, tol: float) -> _Compared:
     so, su, fo, fu = o.features.surfaces, u.features.surfaces, o.features.face, u.features.face
     r, t = m[:3, :3], m[:3, 3]
-    out = _Compared()
-    out.shift = fu[j, F["centroid"]] - (r @ fo[i, F["centroid"]] + t)
-    out.shift_original = r.T @ out.shift
+    out = _Compared.displaced(fo[i, F["centroid"]], fu[j, F["centroid"]], m)
     kind_o, kind_u = SURFACE_TYPES[so.code[i]], SURFACE_TYPES[su.code[j]]
     if kind_o != kind_u:
         out.differs(f"{kind_o} → {kind_u}")
@@ -293,10 +299,8 @@ def _placement_words(
 
 def _compare_edges(o: Part, u: Part, i: int, j: int, m: np.ndarray, tol: float) -> _Compared:
     co, cu, eo, eu = o.features.edges.curves, u.features.edges.curves, o.features.edge, u.features.edge
-    r, t = m[:3, :3], m[:3, 3]
-    out = _Compared()
-    out.shift = eu[j, E["centroid"]] - (r @ eo[i, E["centroid"]] + t)
-    out.shift_original = r.T @ out.shift
+    r = m[:3, :3]
+    out = _Compared.displaced(eo[i, E["centroid"]], eu[j, E["centroid"]], m)
     kind_o, kind_u = CURVE_TYPES[co.code[i]], CURVE_TYPES[cu.code[j]]
     if kind_o != kind_u:
         out.differs(f"{kind_o} → {kind_u}")
@@ -317,10 +321,7 @@ def _compare_edges(o: Part, u: Part, i: int, j: int, m: np.ndarray, tol: float) 
 
 
 def _compare_vertices(o: Part, u: Part, i: int, j: int, m: np.ndarray, tol: float) -> _Compared:
-    out = _Compared()
-    out.shift = u.features.vertex[j, V["point"]] - (m[:3, :3] @ o.features.vertex[i, V["point"]] + m[:3, 3])
-    out.shift_original = m[:3, :3].T @ out.shift
-    return out
+    return _Compared.displaced(o.features.vertex[i, V["point"]], u.features.vertex[j, V["point"]], m)
 
 
 COMPARE = {"faces": _compare_faces, "edges": _compare_edges, "vertices": _compare_vertices}

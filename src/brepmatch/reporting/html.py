@@ -7,17 +7,16 @@ from __future__ import annotations
 
 import base64
 import html
-import io
 from typing import TYPE_CHECKING
 
 import numpy as np
-from PIL import Image
 
 from brepmatch import __version__
 from brepmatch.reporting.changes import REPORT_CLASSES, SINGULAR, Difference, EntityChange, number
 from brepmatch.reporting.document import changed
 from brepmatch.viewing import picture
 from brepmatch.viewing.colours import CLASS_COLOURS
+from brepmatch.viewing.render import picture_png, png_bytes
 from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
@@ -69,11 +68,7 @@ SCRIPT = """
 
 def _png(image: np.ndarray) -> str:
     """A picture ((h, w, 3) in [0, 1]) as a data: URL."""
-    buf = io.BytesIO()
-    Image.fromarray((np.clip(image, 0, 1) * 255 + 0.5).astype(np.uint8), "RGB").save(
-        buf, format="PNG", compress_level=3
-    )
-    return "data:image/png;base64," + _b64(buf.getvalue())
+    return "data:image/png;base64," + _b64(png_bytes(image))
 
 
 def _b64(data: bytes) -> str:
@@ -217,9 +212,6 @@ def report_html(
     """The page and the drawing its pictures come from (every inset the changes need, up to
     :data:`~brepmatch.viewing.picture.REPORT_INSETS` per side). Each change links to the 3-D
     viewer on ``viewer_port`` (``brepmatch view ... --port``), which selects it."""
-    # the tessellation and drawing load the kernel's mesher: only a page with pictures needs them
-    from brepmatch.viewing.render import picture_png
-
     png, drawing = picture_png(
         original, updated, matches, view, title=title, diff=diff, most_insets=picture.REPORT_INSETS
     )

@@ -111,6 +111,13 @@ def _image(rgb: np.ndarray) -> Image.Image:
     return Image.fromarray((np.clip(rgb, 0, 1) * 255 + 0.5).astype(np.uint8), "RGB")
 
 
+def png_bytes(rgb: np.ndarray) -> bytes:
+    """A picture ((h, w, 3) RGB in [0, 1]) as PNG bytes."""
+    buf = io.BytesIO()
+    _image(rgb).save(buf, format="PNG", compress_level=3)
+    return buf.getvalue()
+
+
 @lru_cache(maxsize=8)
 def _font(px: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     """Pillow's own scalable font at ``px`` pixels (no font files to find)."""
