@@ -3,15 +3,25 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, TypeVar
 
 from brepmatch.cli.pair_args import add_scale_argument
 
+if TYPE_CHECKING:
+    import argparse
+
+    from brepmatch.cli.types import Subparsers
+    from brepmatch.vocabulary import Kind
+
+T = TypeVar("T", bound=str)
+
+
 #: what ``--fail-on`` may name: the classes of a change
 FAIL_CLASSES = ("added", "removed", "modified", "moved")
-KIND_WORDS = ("faces", "edges", "vertices")
+KIND_WORDS: tuple[Kind, ...] = ("faces", "edges", "vertices")
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "diff",
         help="print what changed between two parts, one line per change; exit 1 when something did",
@@ -58,7 +68,7 @@ def add_parser(sub):
     return p
 
 
-def _listed(text: str, allowed: tuple[str, ...], what: str, empty_ok: bool = False) -> tuple[str, ...]:
+def _listed(text: str, allowed: tuple[T, ...], what: str, empty_ok: bool = False) -> tuple[T, ...]:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
 
@@ -68,10 +78,10 @@ def _listed(text: str, allowed: tuple[str, ...], what: str, empty_ok: bool = Fal
     bad = [w for w in words if w not in allowed]
     if bad or not words:
         raise BadInputError(f"bad {what} {text!r} (comma separated, from: {', '.join(allowed)})")
-    return words
+    return tuple(a for w in words for a in allowed if a == w)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from fnmatch import fnmatchcase
 
@@ -111,7 +121,7 @@ def run(args) -> int:
     return 1 if failing else 0
 
 
-def _textconv(args) -> int:
+def _textconv(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
     from brepmatch.loading.part import load

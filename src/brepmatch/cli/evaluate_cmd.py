@@ -5,13 +5,20 @@ from __future__ import annotations
 import os
 from contextlib import nullcontext
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
+
+if TYPE_CHECKING:
+    import argparse
+
+    from brepmatch.cli.types import Subparsers
+
 
 DEFAULT_THRESHOLDS = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9"
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "evaluate",
         help="score matching methods on a dataset's pairs",
@@ -70,7 +77,7 @@ def review_table(paths: list[str]) -> str:
     return "\n".join(lines)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.review:
         print(review_table(args.review))
         if not args.dataset:
@@ -92,7 +99,7 @@ def run(args) -> int:
         return _evaluate_and_report(args, methods, thresholds)
 
 
-def _evaluate_and_report(args, methods: list[str], thresholds: list[float]) -> int:
+def _evaluate_and_report(args: argparse.Namespace, methods: list[str], thresholds: list[float]) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.evaluation import report
     from brepmatch.evaluation.harness import evaluate, pooled

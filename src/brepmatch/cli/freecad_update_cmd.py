@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.errors import BadInputError
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_parser(sub):
+    from brepmatch.cli.types import Subparsers
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "freecad-update",
         help="replace imported parts in a FreeCAD document by a new file, re-pointing references",
@@ -33,7 +39,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.integrations.freecad_update import FreeCAD, update
     from brepmatch.matching.result import write_json_atomic
@@ -67,7 +73,7 @@ def run(args) -> int:
     return 3 if done.not_repointed or done.errors or done.left else 0
 
 
-def _object_line(o: dict) -> str:
+def _object_line(o: dict[str, Any]) -> str:
     """One part's outcome: ``Bracket: updated (moved to Rig/left bracket)``."""
     if o["now"] == "added":
         return f"{o['label']}: added (new in this file, as {o['object']})"

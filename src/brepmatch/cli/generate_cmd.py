@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 from brepmatch.vocabulary import DATASET_RECIPES
+
+if TYPE_CHECKING:
+    import argparse
+
+    from brepmatch.cli.types import Subparsers
 
 
 def _range(text: str) -> tuple[int, int]:
@@ -16,7 +22,7 @@ def _range(text: str) -> tuple[int, int]:
         raise BadInputError(f"--variations must look like 4-18, got {text!r}") from None
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "generate",
         help="make a dataset of part variations with ground-truth matches",
@@ -72,7 +78,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     if args.corpus is None and args.procedural == 0:
         raise BadInputError("give --corpus DIR and/or --procedural N")
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)

@@ -5,9 +5,16 @@ from __future__ import annotations
 import json
 import sys
 from collections import Counter
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Iterable
+
+    from brepmatch.cli.types import Subparsers
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "inspect",
         help="list a part's entities with their indices and geometry",
@@ -20,11 +27,11 @@ def add_parser(sub):
     return p
 
 
-def _fmt(xs) -> str:
+def _fmt(xs: Iterable[float]) -> str:
     return "(" + ", ".join(f"{x:.4g}" for x in xs) + ")"
 
 
-def table(d: dict, limit: int | None) -> str:
+def table(d: dict[str, Any], limit: int | None) -> str:
     c = d["counts"]
     lines = [
         f"{d['path']}  [{d['format']}, {d['units']}, {d['solids']} solid(s)]",
@@ -72,7 +79,7 @@ def table(d: dict, limit: int | None) -> str:
     return "\n".join(lines)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
 

@@ -7,6 +7,7 @@ import os
 import sys
 from collections.abc import Mapping
 from dataclasses import replace
+from typing import NoReturn
 
 from brepmatch import __version__
 from brepmatch.cli import (
@@ -64,7 +65,7 @@ RUN_A_MODEL = (
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2
+    def error(self, message: str) -> NoReturn:  # one line, exit 2
         sys.stderr.write(f"brepmatch: error: {message} (see '{self.prog} --help')\n")
         raise SystemExit(2)
 
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None, environ: Mapping[str, str] | None = None
     return _run(args, env.debug)
 
 
-def _run(args, debug: bool) -> int:
+def _run(args: argparse.Namespace, debug: bool) -> int:
     """Run the chosen command, turning errors into the exit codes of the contract."""
     try:
         return int(args.run(args) or 0)

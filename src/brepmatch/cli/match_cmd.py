@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TextIO
 
 from brepmatch.cli.pair_args import add_scale_argument, scale_option
 from brepmatch.errors import BadInputError
@@ -11,10 +11,14 @@ from brepmatch.inference.defaults import DEFAULT_CLR_THRESHOLD, DEFAULT_THRESHOL
 from brepmatch.vocabulary import DEFAULT_METHOD, METHOD_NAMES
 
 if TYPE_CHECKING:
+    import argparse
+
+    from brepmatch.cli.types import Subparsers
+    from brepmatch.matching.alignment import Alignment
     from brepmatch.pipeline import MatchOptions, PairResult
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "match",
         help="match the entities of an updated part to the original's",
@@ -63,7 +67,7 @@ def add_parser(sub):
     return p
 
 
-def _add_frame_arguments(p) -> None:
+def _add_frame_arguments(p: argparse.ArgumentParser) -> None:
     """Where OLD is put before matching: found, as read, a given motion; scaled or not."""
     p.add_argument(
         "--no-align",
@@ -80,7 +84,7 @@ def _add_frame_arguments(p) -> None:
     add_scale_argument(p)
 
 
-def _align(args):
+def _align(args: argparse.Namespace) -> bool | Alignment:
     """What ``match`` is told about alignment: a given motion, off, or find one."""
     if args.transform and args.no_align:
         raise BadInputError("--transform and --no-align exclude each other")
@@ -92,7 +96,7 @@ def _align(args):
     return not args.no_align
 
 
-def options(args) -> MatchOptions:
+def options(args: argparse.Namespace) -> MatchOptions:
     """The pipeline's options from the parsed arguments (refused in one line when out of range)."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.pipeline import MatchOptions
@@ -109,7 +113,7 @@ def options(args) -> MatchOptions:
     )
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.pipeline import match_pair
 
@@ -125,7 +129,7 @@ def run(args) -> int:
     return 0
 
 
-def _batch(args) -> int:
+def _batch(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
 
@@ -163,7 +167,7 @@ def body_lines(got: PairResult) -> list[str]:
     return out
 
 
-def report(args, got: PairResult, out) -> None:
+def report(args: argparse.Namespace, got: PairResult, out: TextIO) -> None:
     """The warnings (stderr) and the summary (``out``) of one match."""
     if args.quiet:
         return
@@ -174,7 +178,7 @@ def report(args, got: PairResult, out) -> None:
     for w in got.warnings:
         sys.stderr.write(f"brepmatch: warning: {w}\n")
     warn = result.alignment is not None and result.alignment.how in ("ambiguous", "scaled")
-    if warn:
+    if warn and result.alignment is not None:
         sys.stderr.write(f"brepmatch: warning: {result.alignment.describe()}\n")
     lines = [f"{args.method} matching of {new.path} against {old.path}"]
     if result.alignment is not None and not warn:

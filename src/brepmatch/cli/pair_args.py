@@ -4,14 +4,16 @@ or a method to run), through the one pipeline (:func:`~brepmatch.pipeline.match_
 from __future__ import annotations
 
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 if TYPE_CHECKING:
+    import argparse
+
     from brepmatch.loading.part import Part
     from brepmatch.pipeline import MatchOptions, PairResult
 
 
-def add_pair_arguments(p) -> None:
+def add_pair_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("old", help="original part")
     p.add_argument("new", help="updated part")
     p.add_argument("--matches", help="matches file (default: run 'match' first)")
@@ -19,7 +21,7 @@ def add_pair_arguments(p) -> None:
     add_scale_argument(p)
 
 
-def add_scale_argument(p) -> None:
+def add_scale_argument(p: argparse.ArgumentParser) -> None:
     """``--scale auto|FACTOR``: the unit mix-up put right before matching."""
     p.add_argument(
         "--scale",
@@ -29,20 +31,22 @@ def add_scale_argument(p) -> None:
     )
 
 
-def scale_option(text: str | None) -> float | str | None:
+def scale_option(text: str | None) -> float | Literal["auto"] | None:
     """``--scale``'s value: None, 'auto' or a positive factor (refused in one line otherwise)."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
 
-    if text is None or text == "auto":
-        return text
+    if text is None:
+        return None
+    if text == "auto":
+        return "auto"
     try:
         return float(text)
     except ValueError:
         raise BadInputError(f"--scale takes 'auto' or a factor (25.4, 0.03937, ...), got {text!r}") from None
 
 
-def pair_options(args) -> MatchOptions:
+def pair_options(args: argparse.Namespace) -> MatchOptions:
     """The pipeline's options from ``--method`` (default: model), ``--scale`` and the read limits."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.pipeline import MatchOptions
@@ -52,7 +56,7 @@ def pair_options(args) -> MatchOptions:
     return MatchOptions(method=args.method or DEFAULT_METHOD, limits=args.limits, scale=scale)
 
 
-def matched(args, old: str, new: str) -> PairResult:
+def matched(args: argparse.Namespace, old: str, new: str) -> PairResult:
     """``old`` and ``new`` matched with :func:`pair_options` (or read from ``--matches``); every
     warning, the parts' own and the pair's, on stderr unless ``--quiet``."""
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
@@ -65,7 +69,7 @@ def matched(args, old: str, new: str) -> PairResult:
     return got
 
 
-def paired(args, old: str | Part | None = None, new: str | Part | None = None) -> PairResult:
+def paired(args: argparse.Namespace, old: str | Part | None = None, new: str | Part | None = None) -> PairResult:
     """The two parts (``old``/``new``: already loaded, else read from ``args``) and their matches:
     ``--matches`` when given (checked to be made for these parts), else the result of
     ``--method``, announced on stderr. Warnings go to stderr unless ``--quiet``."""

@@ -3,14 +3,21 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from brepmatch.cli.pair_args import add_scale_argument
+
+if TYPE_CHECKING:
+    import argparse
+
+    from brepmatch.cli.types import Subparsers
+
 
 #: the formats a report is written in, by -o's suffix unless --format says
 FORMATS = ("html", "md", "json", "csv")
 
 
-def add_parser(sub):
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.viewing.views import VIEWS
 
@@ -58,7 +65,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from pathlib import Path
 
@@ -109,7 +116,7 @@ def run(args) -> int:
     return 0
 
 
-def _batch(args) -> int:
+def _batch(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.batch import match_pairs
     from brepmatch.cli.pair_args import pair_options

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_parser(sub):
+    from brepmatch.cli.types import Subparsers
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "serve",
         help="run the matcher as a warm HTTP JSON service (match, inspect, transfer)",
@@ -23,7 +29,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.extras import need
 

@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from brepmatch.errors import BadInputError
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_parser(sub):
+    from brepmatch.cli.types import Subparsers
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "train",
         help="train the learned matcher on a generated dataset",
@@ -75,7 +81,7 @@ def parse_reencode(spec: str | None) -> dict[str, float]:
     return out
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.extras import need
 

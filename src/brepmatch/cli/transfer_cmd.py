@@ -4,12 +4,20 @@ from __future__ import annotations
 
 import json
 import sys
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.cli.pair_args import add_scale_argument, paired
 from brepmatch.errors import BadInputError
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_parser(sub):
+    from brepmatch.cli.types import Subparsers
+    from brepmatch.loading.part import Part
+    from brepmatch.matching.result import Matches
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "transfer",
         help="carry the original's names, colours and references over to the updated part",
@@ -35,7 +43,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import load
     from brepmatch.matching.result import check_writable
@@ -78,7 +86,7 @@ def run(args) -> int:
     return 0
 
 
-def _answer(args, refs: list, old, new, matches) -> None:
+def _answer(args: argparse.Namespace, refs: list[Any], old: Part, new: Part, matches: Matches) -> None:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.matching.result import write_json_atomic
     from brepmatch.transfer.refs import answers_document, resolve

@@ -5,11 +5,17 @@ from __future__ import annotations
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from brepmatch.cli.pair_args import add_pair_arguments, paired
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_parser(sub):
+    from brepmatch.cli.types import Subparsers
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "view",
         help="show the matches of two parts in the browser",
@@ -28,7 +34,7 @@ def add_parser(sub):
     return p
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.errors import BadInputError
     from brepmatch.viewing import review as rv

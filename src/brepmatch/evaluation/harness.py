@@ -12,6 +12,7 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -135,9 +136,9 @@ def evaluate(
     return records, failed
 
 
-def pooled(records: list[Record]) -> dict[tuple, tuple[Counts, int, float]]:
+def pooled(records: list[Record]) -> dict[tuple[Any, ...], tuple[Counts, int, float]]:
     """(method, threshold, subset, kind) -> (summed counts, pairs, mean seconds per pair)."""
-    acc: dict[tuple, list] = {}
+    acc: dict[tuple[Any, ...], list[Any]] = {}
     for r in records:
         key = (r.method, r.threshold, r.subset, r.kind)
         a = acc.setdefault(key, [Counts(), set(), {}])

@@ -18,6 +18,7 @@ became one updated entity) is right when the truth's partner is among those orig
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -57,8 +58,8 @@ def classify(
     truth: Matches,
     n_updated: dict[str, int],
     subset: dict[str, set[int]] | None = None,
-    unlabelled: dict | None = None,
-    split_original: dict | None = None,
+    unlabelled: dict[str, Any] | None = None,
+    split_original: dict[str, Any] | None = None,
 ) -> dict[str, Counts]:
     """Counts per entity type; ``subset`` restricts each type to those updated indices.
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import Any
 
 from brepmatch.evaluation.metrics import CLASSES
 from brepmatch.matching.result import KINDS
@@ -24,7 +25,7 @@ COLOURS = {
 }
 
 
-def _keys(pool: dict, subset: str) -> list[tuple]:
+def _keys(pool: dict[str, Any], subset: str) -> list[tuple[Any, ...]]:
     seen = []
     for m, t, s, _ in sorted(pool, key=lambda k: (k[0], -1 if k[1] is None else k[1])):
         if s == subset and (m, t) not in seen:
@@ -32,7 +33,7 @@ def _keys(pool: dict, subset: str) -> list[tuple]:
     return seen
 
 
-def table(pool: dict, subset: str = "all", methods: list[str] | None = None) -> str:
+def table(pool: dict[str, Any], subset: str = "all", methods: list[str] | None = None) -> str:
     """One block per method (and threshold): rows are classes, columns faces/edges/vertices."""
     lines = []
     order = _keys(pool, subset)
@@ -56,7 +57,7 @@ def table(pool: dict, subset: str = "all", methods: list[str] | None = None) -> 
     return "\n".join(lines)
 
 
-def write_metrics_csv(pool: dict, path: Path, subset: str = "all") -> None:
+def write_metrics_csv(pool: dict[str, Any], path: Path, subset: str = "all") -> None:
     """SPEC columns: method,threshold,entity,<five class rates>,pairs,entities."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -68,7 +69,7 @@ def write_metrics_csv(pool: dict, path: Path, subset: str = "all") -> None:
             w.writerow([m, "" if t is None else t, k, *[f"{r[x]:.6f}" for x in CLASSES], pairs, c.entities])
 
 
-def write_pairs_csv(records: list, path: Path) -> None:
+def write_pairs_csv(records: list[Any], path: Path) -> None:
     """Per pair, method, threshold, subset and entity type: the class counts and time."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -93,7 +94,7 @@ def write_pairs_csv(records: list, path: Path) -> None:
             )
 
 
-def plots(pool: dict, out: Path, subset: str = "all") -> list[Path]:
+def plots(pool: dict[str, Any], out: Path, subset: str = "all") -> list[Path]:
     """Stacked class bars per method (one bar per threshold) and the correct-vs-wrong trade-off."""
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib

@@ -39,16 +39,16 @@ class Updated:
     of it: ``updated``, ``left`` with why, or ``added``, and its bodies' changes)."""
 
     output: str
-    references: list[dict]
-    errors: list[dict]
-    objects: list[dict] = field(default_factory=list)
+    references: list[dict[str, Any]]
+    errors: list[dict[str, Any]]
+    objects: list[dict[str, Any]] = field(default_factory=list)
 
     @property
-    def not_repointed(self) -> list[dict]:
+    def not_repointed(self) -> list[dict[str, Any]]:
         return [r for r in self.references if not r["now"]]
 
     @property
-    def left(self) -> list[dict]:
+    def left(self) -> list[dict[str, Any]]:
         """The parts left as they were (their bodies not found in the new file, or ambiguous)."""
         return [o for o in self.objects if o["now"] == "left"]
 
@@ -70,7 +70,7 @@ def freecadcmd(command: str | None = None) -> str:
     raise BadInputError("FreeCAD's freecadcmd was not found (install FreeCAD, or set BREPMATCH_FREECADCMD)")
 
 
-def _job(freecad: FreeCAD, tmp: Path, name: str, **job) -> dict:
+def _job(freecad: FreeCAD, tmp: Path, name: str, **job) -> dict[str, Any]:
     """Run one step of the FreeCAD side; its result, or BadInputError with its one line."""
     path, result = tmp / f"{name}.json", tmp / f"{name}.result.json"
     path.write_text(json.dumps({**job, "result": str(result)}))
@@ -97,9 +97,9 @@ class _Plan:
 
     def __init__(self, tmp: Path) -> None:
         self.tmp = tmp
-        self.updates: list[dict] = []
-        self.added: list[dict] = []
-        self.objects: list[dict] = []
+        self.updates: list[dict[str, Any]] = []
+        self.added: list[dict[str, Any]] = []
+        self.objects: list[dict[str, Any]] = []
 
     def brep(self, shapes: list[Any], name: str) -> str:
         """Write ``shapes`` (one shape, or several as one compound) as BREP; its path."""
@@ -112,7 +112,7 @@ class _Plan:
         return str(path)
 
 
-def _held(old: Part, exported: list[dict]) -> list[list[int]]:
+def _held(old: Part, exported: list[dict[str, Any]]) -> list[list[int]]:
     """Per exported part, the indices of the old part's bodies it holds (the export is one
     compound of the parts in order, so each part holds the next run of faces)."""
     counts = [row["counts"] for row in exported]
@@ -152,7 +152,9 @@ def _namer(new: Part, bodies: list[int]) -> Any:
     return name
 
 
-def _answers(row: dict, offset: dict[str, int], old: Part, new: Part, matches: Matches, name: Any) -> list[dict]:
+def _answers(
+    row: dict[str, Any], offset: dict[str, int], old: Part, new: Part, matches: Matches, name: Any
+) -> list[dict[str, Any]]:
     """The answers for one part's referenced elements, named in its new shape (an answer
     outside that shape is lost: never re-pointed elsewhere)."""
     # the kernel loads when a document is updated, not when the command starts
@@ -172,7 +174,7 @@ def _answers(row: dict, offset: dict[str, int], old: Part, new: Part, matches: M
     return out
 
 
-def plan_update(exported: list[dict], old: Part, new: Part, matches: Matches, tmp: Path, add: bool) -> _Plan:
+def plan_update(exported: list[dict[str, Any]], old: Part, new: Part, matches: Matches, tmp: Path, add: bool) -> _Plan:
     """What to do with each exported part (``exported``: FreeCAD's rows; ``old``: their shapes
     as one part) given the matches to ``new``; ``add``: add the new file's unpaired bodies as
     parts of their own."""
@@ -212,7 +214,7 @@ def new_shape(new: Part, k: int) -> Any:
     return body_part(new, k).part.shape
 
 
-def _pairing(row: Any, new: Part) -> dict:
+def _pairing(row: Any, new: Part) -> dict[str, Any]:
     if row is None or row.updated is None:
         return {"change": row.change if row is not None else "removed", "updated": None}
     return {"change": row.change, "updated": new.bodies[row.updated].label}

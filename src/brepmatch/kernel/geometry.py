@@ -8,6 +8,8 @@ need per-point kernel calls, which are here. Lengths in mm, angles in radians.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
@@ -93,7 +95,7 @@ def _frame(ax) -> list[tuple[float, float, float]]:
     return [_xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), _xyz(ax.Direction())]
 
 
-def _analytic_surface(a, c: int) -> tuple[list, tuple[float, float], float]:
+def _analytic_surface(a, c: int) -> tuple[list[Any], tuple[float, float], float]:
     """(frame rows, radii, cone angle) of an analytic adaptor or gp surface of code ``c``."""
     s = {0: a.Plane, 1: a.Cylinder, 2: a.Cone, 3: a.Sphere, 4: a.Torus}[c]() if hasattr(a, "GetType") else a
     if c == 0:
@@ -129,7 +131,7 @@ def recognise_surface(face, tol: float) -> tuple[int, object] | None:
     )
 
 
-def surface_data(faces: list, tol: float | np.ndarray | None = None) -> SurfaceData:
+def surface_data(faces: list[Any], tol: float | np.ndarray | None = None) -> SurfaceData:
     """Read surface descriptors, area, centroid and inertia of every face; with ``tol`` (mm, one
     for all or one per face), free-form faces that lie within it of an analytic surface are
     described as that surface."""
@@ -209,7 +211,7 @@ def _analytic_curve(c, code: int) -> tuple[np.ndarray, tuple[float, float]]:
     return frame, ((s.Radius(), 0.0) if code == 1 else (s.MajorRadius(), s.MinorRadius()))
 
 
-def curve_data(edges: list, degenerate: np.ndarray, tol: float | np.ndarray | None = None) -> CurveData:
+def curve_data(edges: list[Any], degenerate: np.ndarray, tol: float | np.ndarray | None = None) -> CurveData:
     """Read curve descriptors, parameter range, length and centroid of every edge; with ``tol``
     (mm, one for all or one per edge), free-form curves within it of a line, circle or ellipse
     are described as that curve."""
@@ -251,7 +253,7 @@ def _first_vertex(edge):
     return TopExp.FirstVertex_s(edge)
 
 
-def vertex_points(vertices: list) -> np.ndarray:
+def vertex_points(vertices: list[Any]) -> np.ndarray:
     """(V, 3) vertex positions in mm."""
     out = np.empty((len(vertices), 3))
     for i, v in enumerate(vertices):
@@ -269,7 +271,7 @@ def tight_bbox(shape) -> tuple[float, ...]:
 
 
 def sample_curves(
-    edges: list, which: np.ndarray, trange: np.ndarray, count: int
+    edges: list[Any], which: np.ndarray, trange: np.ndarray, count: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sample the edges listed in ``which`` at ``count`` points equally spaced in arc length.
 
@@ -303,7 +305,7 @@ def sample_curves(
     return pts, tan, prm
 
 
-def evaluate_faces(faces: list, which: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def evaluate_faces(faces: list[Any], which: np.ndarray, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Evaluate free-form faces at parameter points: ``uv`` (k, m, 2) for the k faces in ``which``.
 
     Returns points (k, m, 3) and natural unit normals (D1U x D1V, before face orientation).

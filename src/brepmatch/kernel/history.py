@@ -15,6 +15,8 @@ argument's sub-shape.
 
 from __future__ import annotations
 
+from typing import Any
+
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_VERTEX
 from OCP.TopExp import TopExp
@@ -36,7 +38,7 @@ class History:
 
     def __init__(self, index) -> None:
         """``index``: the original part's :class:`~brepmatch.kernel.topology.ShapeIndex`."""
-        self.images: dict[str, list[list]] = {k: [[s] for s in getattr(index, k)] for k in KINDS}
+        self.images: dict[str, list[list[Any]]] = {k: [[s] for s in getattr(index, k)] for k in KINDS}
         self.changed: dict[str, list[bool]] = {k: [False] * len(v) for k, v in self.images.items()}
         self.pending: list[tuple[str, object, object]] = []  # (kind, alias, shape it stands in for)
 
@@ -86,7 +88,7 @@ class History:
                 imgs[:] = [s for s in imgs if not any(s.IsSame(a) for a in void[kind])]
                 before = len(imgs)
                 kept_as_is = 0
-                new: list = []
+                new: list[Any] = []
                 for s in imgs:
                     if present.Contains(s):
                         cands = [s]

@@ -6,6 +6,7 @@ numpy-like (3,) in mm. Failures raise :class:`OpFailed` with a short reason.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from OCP.BOPAlgo import BOPAlgo_CheckerSI, BOPAlgo_GlueOff
@@ -124,7 +125,7 @@ def box(corner, size):
     return BRepPrimAPI_MakeBox(_pnt(corner), float(size[0]), float(size[1]), float(size[2])).Shape()
 
 
-def planar_faces_at(shape, normal, offset: float, tol: float) -> list:
+def planar_faces_at(shape, normal, offset: float, tol: float) -> list[Any]:
     """Faces of ``shape`` lying in the plane {x : x·normal = offset} (within ``tol`` mm)."""
 
     n = np.asarray(normal, float)
@@ -209,7 +210,7 @@ def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, ang
     return face.Face()
 
 
-def _round_edges(maker, shape, edges: list, size: float, name: str):
+def _round_edges(maker, shape, edges: list[Any], size: float, name: str):
     mk = maker(shape)
     for e in edges:
         mk.Add(float(size), e)
@@ -222,17 +223,17 @@ def _round_edges(maker, shape, edges: list, size: float, name: str):
     return mk.Shape(), _listed(mk.Modified)
 
 
-def fillet(shape, edges: list, radius: float):
+def fillet(shape, edges: list[Any], radius: float):
     """Round edges (and their tangent chains) with ``radius``; returns (shape, modified)."""
     return _round_edges(BRepFilletAPI_MakeFillet, shape, edges, radius, "fillet")
 
 
-def chamfer(shape, edges: list, distance: float):
+def chamfer(shape, edges: list[Any], distance: float):
     """Chamfer edges by ``distance``; returns (shape, modified)."""
     return _round_edges(BRepFilletAPI_MakeChamfer, shape, edges, distance, "chamfer")
 
 
-def defeature(shape, faces: list):
+def defeature(shape, faces: list[Any]):
     algo = BRepAlgoAPI_Defeaturing()
     algo.SetShape(shape)
     for f in faces:
@@ -245,7 +246,7 @@ def defeature(shape, faces: list):
     return algo.Shape(), _listed(algo.Modified)
 
 
-def offset_faces(shape, faces: list, distances: list[float]):
+def offset_faces(shape, faces: list[Any], distances: list[float]):
     """Move ``faces`` (sub-shapes of ``shape``) along their material normals by ``distances``
     (mm; positive adds material), every other face staying on its surface: the neighbours
     stretch or shrink to meet them, as a direct-editing "offset face" does. Returns (shape,
@@ -263,7 +264,7 @@ def offset_faces(shape, faces: list, distances: list[float]):
     ancestors = Ancestors()
     TopExp.MapShapesAndAncestors_s(shape, TopAbs_VERTEX, TopAbs_EDGE, ancestors)
 
-    def image(s) -> list:
+    def image(s) -> list[Any]:
         for im in images:
             if im.HasImage(s):
                 out = List_TopoDS_Shape()
@@ -271,12 +272,12 @@ def offset_faces(shape, faces: list, distances: list[float]):
                 return list(out)
         return []
 
-    def modified(s) -> list:
+    def modified(s) -> list[Any]:
         if s.ShapeType() != TopAbs_VERTEX:
             return image(s)
         if not ancestors.Contains(s):
             return []
-        shared: list | None = None
+        shared: list[Any] | None = None
         for e in ancestors.FindFromKey(s):
             ends = [v for img in image(e) for v in _vertices(img)]
             shared = ends if shared is None else [v for v in shared if any(v.IsSame(w) for w in ends)]
@@ -299,7 +300,7 @@ def _as_solid(shape):
     return mk.Solid()
 
 
-def _vertices(shape) -> list:
+def _vertices(shape) -> list[Any]:
 
     out, ex = [], TopExp_Explorer(shape, TopAbs_VERTEX)
     while ex.More():
@@ -308,9 +309,9 @@ def _vertices(shape) -> list:
     return out
 
 
-def _distinct(shapes: list) -> int:
+def _distinct(shapes: list[Any]) -> int:
     """How many different sub-shapes (``IsSame``) the list holds."""
-    seen: list = []
+    seen: list[Any] = []
     for s in shapes:
         if not any(s.IsSame(t) for t in seen):
             seen.append(s)
@@ -376,7 +377,7 @@ def first_vertex(edge):
     return TopExp.FirstVertex_s(TopoDS.Edge(edge))
 
 
-def cylinder_parts(cyl_solid) -> tuple[object, dict]:
+def cylinder_parts(cyl_solid) -> tuple[object, dict[str, Any]]:
     """The lateral face of a primitive cylinder (from :func:`cylinder`) and its edges by role:
     ``"bottom"`` and ``"top"`` circles (in order along the axis) and the ``"seam"``."""
     lateral = _lateral_face(cyl_solid)

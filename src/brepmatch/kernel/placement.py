@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from typing import Any
 
 import numpy as np
 from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
@@ -51,7 +52,7 @@ def moved_index(index: ShapeIndex, matrix: np.ndarray) -> ShapeIndex:
     location composes from the root down). Same entities, same order."""
     loc = TopLoc_Location(rigid_trsf(matrix))
 
-    def each(handles: list, cast) -> list:
+    def each(handles: list[Any], cast) -> list[Any]:
         return [cast(h.Moved(loc)) for h in handles]
 
     return ShapeIndex(

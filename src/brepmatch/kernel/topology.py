@@ -16,7 +16,7 @@ one at the first parameter. A coedge is ``reversed`` when it runs against that d
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from OCP.BRep import BRep_Tool
@@ -42,11 +42,11 @@ class ShapeIndex:
     """The kernel handles of a shape's entities, in index order (see module docstring)."""
 
     shape: TopoDS_Shape
-    faces: list = field(default_factory=list)
-    edges: list = field(default_factory=list)
-    vertices: list = field(default_factory=list)
-    loops: list = field(default_factory=list)  # TopoDS_Wire, oriented as used in its face
-    coedges: list = field(default_factory=list)  # TopoDS_Edge, oriented as used in its loop
+    faces: list[Any] = field(default_factory=list)
+    edges: list[Any] = field(default_factory=list)
+    vertices: list[Any] = field(default_factory=list)
+    loops: list[Any] = field(default_factory=list)  # TopoDS_Wire, oriented as used in its face
+    coedges: list[Any] = field(default_factory=list)  # TopoDS_Edge, oriented as used in its loop
     solids: int = 0
     shells: int = 0
 
@@ -57,7 +57,7 @@ def _map(shape: TopoDS_Shape, kind) -> ShapeMap:
     return m
 
 
-def _edges_in_order(wire, face: TopoDS_Face) -> list:
+def _edges_in_order(wire, face: TopoDS_Face) -> list[Any]:
     """The wire's edges as oriented uses, in connected order where the kernel can walk it."""
     listed = []
     it = TopoDS_Iterator(wire)
@@ -75,9 +75,9 @@ def _edges_in_order(wire, face: TopoDS_Face) -> list:
 class EntityLists(NamedTuple):
     """A shape's faces, edges and vertices (kernel handles) in index order."""
 
-    faces: list
-    edges: list
-    vertices: list
+    faces: list[Any]
+    edges: list[Any]
+    vertices: list[Any]
 
 
 def entity_lists(shape: TopoDS_Shape) -> EntityLists:
@@ -151,7 +151,7 @@ def extract(shape: TopoDS_Shape) -> tuple[ShapeIndex, RawTopology]:
     return index, raw
 
 
-def entity_positions(shape: TopoDS_Shape, subshapes: dict) -> dict:
+def entity_positions(shape: TopoDS_Shape, subshapes: dict[str, Any]) -> dict[str, Any]:
     """For ``{key: sub-shape}``, the sub-shape's entity index in ``shape`` (key absent if none).
 
     Sub-shapes are found by identity (orientation ignored); one that is not a face, edge or
@@ -172,19 +172,19 @@ def entity_positions(shape: TopoDS_Shape, subshapes: dict) -> dict:
     return out
 
 
-def face_edge_shapes(face) -> list:
+def face_edge_shapes(face) -> list[Any]:
     """The edges of one face (each once)."""
     m = _map(face, TopAbs_EDGE)
     return [m.FindKey(i) for i in range(1, m.Extent() + 1)]
 
 
-def positions_in(entities: list):
+def positions_in(entities: list[Any]):
     """A function giving, for sub-shapes, their positions in ``entities`` (identity, any orientation)."""
     m = ShapeMap()
     for e in entities:
         m.Add(e)
 
-    def find(shapes: list) -> list[int]:
+    def find(shapes: list[Any]) -> list[int]:
         return [i - 1 for i in (m.FindIndex(s) for s in shapes) if i > 0]
 
     return find

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
@@ -46,7 +47,7 @@ from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists
 
-Attributes = dict[str, list[dict]]
+Attributes = dict[str, list[dict[str, Any]]]
 ATTRIBUTE_KINDS = ("solids", "faces", "edges", "vertices")
 _RGB = Quantity_TypeOfColor.Quantity_TOC_RGB
 _KIND_OF = {TopAbs_SOLID: "solids", TopAbs_FACE: "faces", TopAbs_EDGE: "edges", TopAbs_VERTEX: "vertices"}
@@ -71,14 +72,14 @@ def _document() -> TDocStd_Document:
     return TDocStd_Document(TCollection_ExtendedString("BinXCAF"))
 
 
-def _entities(shape: TopoDS_Shape) -> dict[str, list]:
+def _entities(shape: TopoDS_Shape) -> dict[str, list[Any]]:
     faces, edges, vertices = entity_lists(shape)
     return {"solids": solids_of(shape), "faces": faces, "edges": edges, "vertices": vertices}
 
 
-def _label_attributes(doc, label: TDF_Label, kind: str) -> dict:
+def _label_attributes(doc, label: TDF_Label, kind: str) -> dict[str, Any]:
     """The name, colour and layers XDE holds on one label."""
-    out: dict = {}
+    out: dict[str, Any] = {}
     name = TDataStd_Name()
     if label.IsAttribute(TDataStd_Name.GetID_s()) and label.FindAttribute(TDataStd_Name.GetID_s(), name):
         text = name.Get().ToExtString()
@@ -190,7 +191,7 @@ def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
     return attrs
 
 
-def _set(doc, label: TDF_Label, attrs: dict, kind: str) -> None:
+def _set(doc, label: TDF_Label, attrs: dict[str, Any], kind: str) -> None:
     if "name" in attrs:
         TDataStd_Name.Set_s(label, TCollection_ExtendedString(str(attrs["name"])))
     if "colour" in attrs:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from OCP.BRep import BRep_Builder, BRep_Tool
@@ -86,7 +87,7 @@ class Built:
     notes: list[str] = field(default_factory=list)
     valid: bool = False
     #: (id of the table, node) -> the entity as first built, where a repair replaced it
-    before: dict = field(default_factory=dict)
+    before: dict[str, Any] = field(default_factory=dict)
     #: XT face node -> the Geom_Surface made for it (one per face, so the surface object
     #: identifies the face even where a repair rebuilt its boundary)
     surfaces: dict[int, object] = field(default_factory=dict)
@@ -163,9 +164,6 @@ def _interpolate(points: np.ndarray):
     return interp.Curve()
 
 
-_REVOLVED = ("cylinder", "cone", "sphere", "torus")
-
-
 def _canonical_x(axis) -> np.ndarray:
     """A reference direction normal to ``axis`` that depends only on the axis line.
 
@@ -203,7 +201,7 @@ def _pin_seams(xbody) -> None:
     face on that axis has a closed edge with a real vertex (a circle through a vertex), the
     seam goes through that vertex, since the kernel's seam must end there.
     """
-    groups: list[tuple[np.ndarray, np.ndarray, list, list]] = []
+    groups: list[tuple[np.ndarray, np.ndarray, list[Any], list[Any]]] = []
     for xf in xbody.faces:
         fr = seam_frame(xf.surface)
         if fr is None:
@@ -242,20 +240,19 @@ def _occ_uv(srec: R.Surface, u: float, v: float) -> tuple[float, float]:
     cones and swept surfaces); a cone's v runs along its axis in XT, along the generator in
     OpenCASCADE; a spun surface is (curve, angle) in XT, (angle, curve) in OpenCASCADE.
     """
-    k = srec.form
-    if k == "offset":
+    if isinstance(srec, R.Offset):
         return _occ_uv(srec.basis, u, v)
-    if k in _REVOLVED:
+    if isinstance(srec, R.Revolved):
         u = u - _u_shift(srec)
-    if k == "plane":
+    if isinstance(srec, R.Plane):
         return u * MM, v * MM
-    if k == "cylinder":
+    if isinstance(srec, R.Cylinder):
         return u, v * MM
-    if k == "cone":
+    if isinstance(srec, R.Cone):
         return u, v * MM / srec.cos
-    if k == "swept":
+    if isinstance(srec, R.Swept):
         return (u * MM if srec.section.form == "line" else u), v * MM
-    if k == "spun":
+    if isinstance(srec, R.Spun):
         return v, (u * MM if srec.profile.form == "line" else u)
     return u, v
 
@@ -271,7 +268,7 @@ def _project(sas, q: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return np.array([c.X(), c.Y(), c.Z()]), np.array([nn.X(), nn.Y(), nn.Z()])
 
 
-def _onto_both(q: np.ndarray, surfs: list) -> np.ndarray | None:
+def _onto_both(q: np.ndarray, surfs: list[Any]) -> np.ndarray | None:
     """Newton steps from ``q`` onto the intersection of two surfaces (None if it fails)."""
     for _ in range(12):
         a, b = _project(surfs[0], q), _project(surfs[1], q)
@@ -293,7 +290,7 @@ def _onto_both(q: np.ndarray, surfs: list) -> np.ndarray | None:
     return q
 
 
-def _on_intersection(points: np.ndarray, surfs: list, start, end, per_span: int = 6) -> np.ndarray:
+def _on_intersection(points: np.ndarray, surfs: list[Any], start, end, per_span: int = 6) -> np.ndarray:
     """Points of an intersection curve: its chart points and ``per_span - 1`` more per chart
     span, each moved onto both surfaces, ending at its limit points. Where a refinement fails
     (blend-adjacent curves, tangent surfaces) a chart point stays as it is and a new point
@@ -357,21 +354,20 @@ def _periodic_where_closed(surf, want: tuple[bool, bool]):
 
 def make_surface(rec: R.Surface):
     """A ``Geom_Surface`` in its natural parametrisation, or None for an unsupported form."""
-    k = rec.form
-    if k == "plane":
+    if isinstance(rec, R.Plane):
         return Geom_Plane(_ax3(rec.point, rec.normal, rec.x_axis))
-    if k == "cylinder":
+    if isinstance(rec, R.Cylinder):
         return Geom_CylindricalSurface(_ax3(rec.point, rec.axis, _seam_x(rec)), rec.radius)
-    if k == "cone":
+    if isinstance(rec, R.Cone):
         angle = math.atan2(rec.sin, rec.cos)
         return Geom_ConicalSurface(_ax3(rec.point, rec.axis, _seam_x(rec)), angle, rec.radius)
-    if k == "sphere":
+    if isinstance(rec, R.Sphere):
         return Geom_SphericalSurface(_ax3(rec.centre, rec.axis, _seam_x(rec)), rec.radius)
-    if k == "torus":
+    if isinstance(rec, R.Torus):
         return Geom_ToroidalSurface(_ax3(rec.centre, rec.axis, _seam_x(rec)), rec.major, rec.minor)
-    if k == "bspline":
+    if isinstance(rec, R.BSplineSurface):
         return _bspline_surface(rec)
-    if k == "offset":
+    if isinstance(rec, R.Offset):
         basis = make_surface(rec.basis)
         if basis is None:
             return None
@@ -381,11 +377,11 @@ def make_surface(rec: R.Surface):
             if swept is not None:
                 return swept
         return Geom_OffsetSurface(basis, off)
-    if k == "swept":
+    if isinstance(rec, R.Swept):
         return Geom_SurfaceOfLinearExtrusion(make_curve(rec.section), _d(rec.direction))
-    if k == "pipe":
+    if isinstance(rec, R.Pipe):
         return _pipe_surface(rec)
-    if k == "spun":
+    if isinstance(rec, R.Spun):
         return Geom_SurfaceOfRevolution(make_curve(rec.profile), gp_Ax1(_p(rec.point), _d(rec.axis)))
     return None
 
@@ -435,23 +431,22 @@ def _pipe_surface(rec: R.Pipe):
 
 def make_curve(rec: R.Curve):
     """A 3D ``Geom_Curve`` for a curve record, in its natural direction."""
-    k = rec.form
-    if k == "line":
+    if isinstance(rec, R.Line):
         return Geom_Line(_p(rec.point), _d(rec.direction))
-    if k == "circle":
+    if isinstance(rec, R.Circle):
         return Geom_Circle(gp_Circ(gp_Ax2(_p(rec.centre), _d(rec.normal), _d(rec.x_axis)), rec.radius))
-    if k == "ellipse":
+    if isinstance(rec, R.Ellipse):
         n, x = np.asarray(rec.normal), np.asarray(rec.x_axis)
         major, minor = rec.major, rec.minor
         if major < minor:
             x = np.cross(n, x)
             major, minor = minor, major
         return Geom_Ellipse(gp_Elips(gp_Ax2(_p(rec.centre), _d(n), _d(x)), major, minor))
-    if k == "bspline":
+    if isinstance(rec, R.BSplineCurve):
         return _bspline_curve(rec)
-    if k == "trimmed":
+    if isinstance(rec, R.Trimmed):
         return make_curve(rec.basis)
-    if k == "sp":
+    if isinstance(rec, R.SpCurve):
         surf = make_surface(rec.surface)
         c2 = _bspline_curve(rec.curve2d)
         if surf is None:
@@ -465,13 +460,13 @@ def make_curve(rec: R.Curve):
             q = surf.Value(u, v)
             pts.append((q.X(), q.Y(), q.Z()))
         return _interpolate(np.array(pts))
-    if k == "points":
+    if isinstance(rec, R.Intersection):
         surfs = [make_surface(r) for r in rec.surfaces]
         pts = rec.points
         if len(surfs) == 2 and all(s is not None for s in surfs):
             pts = _on_intersection(pts, surfs, rec.start, rec.end)
         return _interpolate(pts)
-    raise XtBuildError(f"curve form {k} is not supported")
+    raise XtBuildError(f"curve form {rec.form} is not supported")
 
 
 def _param(curve, point: np.ndarray) -> tuple[float, float]:
@@ -525,7 +520,9 @@ def _on_half_plane(curve, t0: float, t1: float, frame, n: int = 720) -> float | 
     return None
 
 
-def _make_edge(b: BRep_Builder, xe, vertices: dict, vmap: dict, notes: list, frame=None) -> TopoDS_Edge:
+def _make_edge(
+    b: BRep_Builder, xe, vertices: dict[str, Any], vmap: dict[str, Any], notes: list[Any], frame=None
+) -> TopoDS_Edge:
     rec = xe.curve
     if rec is None:
         raise XtBuildError(f"edge {xe.node} has no curve")
@@ -614,9 +611,9 @@ def _fill_surface(wires: list[TopoDS_Wire]):
     return BRep_Tool.Surface_s(TopoDS.Face(fill.Shape()))
 
 
-def _ring_frames(xbody) -> dict[int, tuple]:
+def _ring_frames(xbody) -> dict[int, tuple[Any, ...]]:
     """Per ring edge (closed, no vertex in XT): the seam half-plane of its first revolved face."""
-    frames: dict[int, tuple] = {}
+    frames: dict[int, tuple[Any, ...]] = {}
     for xf in xbody.faces:
         fr = seam_frame(xf.surface)
         if fr is not None:
@@ -849,10 +846,10 @@ def centre(s) -> np.ndarray:
     return np.array([c.X(), c.Y(), c.Z()])
 
 
-def trace_split_edges(built: Built, col: list) -> None:
+def trace_split_edges(built: Built, col: list[Any]) -> None:
     """Edges a repair split (a seam added across them): every piece is traced to the XT edge."""
 
-    def final_edges(shape, depth: int = 0) -> list:
+    def final_edges(shape, depth: int = 0) -> list[Any]:
         if built.context is not None and depth < 8:
             value = built.context.Value(shape)
             if not value.IsSame(shape):
@@ -880,7 +877,7 @@ def trace_split_edges(built: Built, col: list) -> None:
             col[i] = node
 
 
-def match_by_surface(built: Built, col: list, faces: list) -> None:
+def match_by_surface(built: Built, col: list[Any], faces: list[Any]) -> None:
     """Faces a repair rebuilt: the XT face whose surface the kernel face lies on.
 
     First by identity (the repair kept the surface object, perhaps wrapped in a trimmed

@@ -2,7 +2,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -131,7 +131,7 @@ class Unjudged:
     updated: dict[str, list[int]]
 
 
-def unjudged(truth, raw: dict) -> Unjudged:
+def unjudged(truth, raw: dict[str, Any]) -> Unjudged:
     """What ``truth`` (Matches) and ``raw`` (its file as read) leave unjudged, as ``evaluate``
     scores (``unlabelled``, ``split_original``, ``also``)."""
     unl = raw.get("unlabelled", {})
@@ -144,7 +144,9 @@ def unjudged(truth, raw: dict) -> Unjudged:
     )
 
 
-def pair_tensors(original: Part, updated: Part, truth=None, seeds=None, raw: dict | None = None) -> PairTensors:
+def pair_tensors(
+    original: Part, updated: Part, truth=None, seeds=None, raw: dict[str, Any] | None = None
+) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     (``raw``, the truth file as read, names the entities it cannot judge) and inference's
     starting matches when ``seeds`` (Matches) is."""

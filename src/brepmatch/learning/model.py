@@ -16,6 +16,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 from torch import nn
 
@@ -113,7 +115,7 @@ class Encoder(nn.Module):
         return h
 
 
-def incidence_edges(p: PartTensors, off: dict, side: str) -> tuple[torch.Tensor, torch.Tensor]:
+def incidence_edges(p: PartTensors, off: dict[str, Any], side: str) -> tuple[torch.Tensor, torch.Tensor]:
     """(2, k) edges and (k,) type ids of one part's incidences, both directions (the integer
     bookkeeping is inference's, :func:`brepmatch.inference.conditioner.incidence_edges`)."""
     edges, types = np_graph.incidence_edges(p.arrays(), off, side)
@@ -157,7 +159,7 @@ def typed_gat(
     return out if conv.bias is None else out + conv.bias
 
 
-def match_edges(off: dict, matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+def match_edges(off: dict[str, Any], matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
     """(2, 2m) joint-graph edges (both directions) and their types for ``matches`` (see
     :func:`brepmatch.inference.conditioner.match_edges`)."""
     edges, types = np_graph.match_edges(off, {k: v.numpy() for k, v in matches.items()})
@@ -175,7 +177,7 @@ class Conditioner(nn.Module):
         self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
         self.act = nn.SiLU()
 
-    def initial(self, ha: dict, hb: dict) -> torch.Tensor:
+    def initial(self, ha: dict[str, Any], hb: dict[str, Any]) -> torch.Tensor:
         """Joint-graph node inputs: a's types then b's, each with its type and part embedding."""
         xs = []
         for side, h in (("a", ha), ("b", hb)):
@@ -188,7 +190,9 @@ class Conditioner(nn.Module):
         return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et)))
 
     @staticmethod
-    def split(x: torch.Tensor, ha: dict, hb: dict, off: dict) -> tuple[dict, dict]:
+    def split(
+        x: torch.Tensor, ha: dict[str, Any], hb: dict[str, Any], off: dict[str, Any]
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         out_a, out_b = {}, {}
         for side, out in (("a", out_a), ("b", out_b)):
             for t in TYPES:
@@ -198,13 +202,13 @@ class Conditioner(nn.Module):
 
     def forward(
         self,
-        ha: dict,
-        hb: dict,
+        ha: dict[str, Any],
+        hb: dict[str, Any],
         base_edges: torch.Tensor,
         base_types: torch.Tensor,
-        off: dict,
+        off: dict[str, Any],
         matches: dict[str, torch.Tensor],
-    ) -> tuple[dict, dict]:
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         me, mt = match_edges(off, matches)
         edges, types = torch.cat([base_edges, me], dim=1), torch.cat([base_types, mt])
         keep = edges[0] != edges[1]  # as GATConv does (a seam edge makes a face its own neighbour)
@@ -231,7 +235,7 @@ def _mean_shift(nbr: torch.Tensor, disp: torch.Tensor, has: torch.Tensor, n: int
     return s / c.clamp(min=1.0)[:, None], (c > 0).float()
 
 
-def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, tuple]:
+def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, tuple[Any, ...]]:
     """Per kind, for every entity of each part: the mean displacement (updated − original, in
     the pair frame) of its matched same-kind neighbours, and whether it has any."""
     out = {}
@@ -250,7 +254,9 @@ def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dic
     return out
 
 
-def shift_features(kind: str, pair: PairTensors, shifts: dict, i: torch.Tensor, j: torch.Tensor) -> torch.Tensor:
+def shift_features(
+    kind: str, pair: PairTensors, shifts: dict[str, Any], i: torch.Tensor, j: torch.Tensor
+) -> torch.Tensor:
     """(k, 4): for each side, whether the entity has matched neighbours and how well the
     candidate's displacement agrees with theirs (1 = within 1e-4 of the frame, 0 = a frame apart)."""
     sa, fa, sb, fb = shifts[kind]
@@ -329,7 +335,7 @@ class Scorer(nn.Module):
 class MatchModel(nn.Module):
     """Encoder + conditioner + scorer; ``config`` is stored beside the weights."""
 
-    def __init__(self, config: dict) -> None:
+    def __init__(self, config: dict[str, Any]) -> None:
         super().__init__()
         self.config = dict(config)
         h = config["hidden"]
@@ -350,7 +356,7 @@ class MatchModel(nn.Module):
             return ha, hb
         return self.conditioner(ha, hb, edges, types, off, matches)
 
-    def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict | None:
+    def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, Any] | None:
         """Neighbour-shift inputs for :meth:`score` (None when the model does not use them)."""
         if not self.config.get("shift"):
             return None
@@ -362,7 +368,15 @@ class MatchModel(nn.Module):
         return self.scorer.static(kind, pair_features(kind, pair.a, pair.b, i, j))
 
     def score(
-        self, kind: str, za, zb, pair: PairTensors, i, j, shifts: dict | None = None, static: torch.Tensor | None = None
+        self,
+        kind: str,
+        za,
+        zb,
+        pair: PairTensors,
+        i,
+        j,
+        shifts: dict[str, Any] | None = None,
+        static: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Logits of candidates (i, j) of ``kind`` given conditioned embeddings and shift inputs."""
         if static is None:

@@ -135,7 +135,7 @@ async def _run(request: Request, files: _Inputs, fn, *args) -> Any:
 
 
 @router.get("/health")
-async def health(request: Request) -> dict:
+async def health(request: Request) -> dict[str, Any]:
     """Liveness, the version and the worker processes."""
     return {"status": "ok", "version": __version__, "workers": request.app.state.settings.workers}
 
@@ -150,7 +150,7 @@ async def match(
     method: Annotated[str, Form()] = DEFAULT_METHOD,
     threshold: Annotated[float | None, Form(ge=0.0, le=1.0)] = None,
     align: Annotated[bool, Form()] = True,
-) -> dict:
+) -> dict[str, Any]:
     """Match ``updated`` to ``original``: the matches file, format version 2."""
     _check_method(method)
     files = _Inputs(request.app.state.settings)
@@ -169,7 +169,7 @@ async def inspect(
     request: Request,
     file: Annotated[UploadFile | None, File()] = None,
     file_path: Annotated[str | None, Form()] = None,
-) -> dict:
+) -> dict[str, Any]:
     """Every face, edge and vertex of one part (``inspect --json``)."""
     files = _Inputs(request.app.state.settings)
     try:
@@ -241,7 +241,7 @@ def _check_method(method: str) -> None:
         raise HTTPException(422, f"unknown method {method!r} (one of {', '.join(METHOD_NAMES)})")
 
 
-def _parse_refs(text: str) -> list:
+def _parse_refs(text: str) -> list[Any]:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

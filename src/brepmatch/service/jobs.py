@@ -51,7 +51,7 @@ def match_job(
     """The matches file for two files (:func:`~brepmatch.pipeline.match_pair`), each part
     called by ``names`` where the client named an upload."""
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.pipeline import MatchOptions, match_pair
 
@@ -64,7 +64,7 @@ def match_job(
 def inspect_job(path: str, limits: ReadLimits, name: str | None) -> Outcome:
     """``inspect --json`` of one file."""
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
 
@@ -79,7 +79,7 @@ def inspect_job(path: str, limits: ReadLimits, name: str | None) -> Outcome:
 def transfer_job(
     original: str,
     updated: str,
-    refs: list | None,
+    refs: list[Any] | None,
     out: str | None,
     method: str,
     limits: ReadLimits,
@@ -88,7 +88,7 @@ def transfer_job(
     """Answers for ``refs`` (the CLI's ``--refs`` answers file) and/or the updated part written
     to ``out`` with attributes carried."""
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
         from brepmatch.pipeline import MatchOptions, match_pair
@@ -99,7 +99,7 @@ def transfer_job(
         if refs is not None:
             check_refs(refs, a)  # a bad reference is refused before the matching work
         m = match_pair(a, b, MatchOptions(method=method, limits=limits, workers=1)).matches
-        result: dict = {"method": method}
+        result: dict[str, Any] = {"method": method}
         if refs is not None:
             result = answers_document(resolve(refs, a, b, m), a, b, m.method)
             for side, name in zip(("original", "updated"), names):

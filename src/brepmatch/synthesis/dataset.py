@@ -17,6 +17,7 @@ import time
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -90,7 +91,7 @@ def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> i
     return int(lo + round((hi - lo) * bias * rng.uniform(0.6, 1.0)))
 
 
-def _pair_stats(orig_disk, upd_disk, rows: dict) -> dict:
+def _pair_stats(orig_disk, upd_disk, rows: dict[str, Any]) -> dict[str, Any]:
     """Per kind: updated entities, those with a true match, and true matches exact matching finds."""
     ex = exact_match(orig_disk, upd_disk)
     out = {}
@@ -101,7 +102,7 @@ def _pair_stats(orig_disk, upd_disk, rows: dict) -> dict:
     return out
 
 
-def truth_document(rows: dict, orig, upd) -> dict:
+def truth_document(rows: dict[str, Any], orig, upd) -> dict[str, Any]:
     """A truth file (version 1) for a pair written as ``original.step`` / ``updated.step``:
     both headers, the method ``truth``, and ``rows`` (the lists per entity type, and any more keys)."""
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
@@ -134,11 +135,11 @@ def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str |
     return source, None
 
 
-def _count(counter: dict, key: str) -> None:
+def _count(counter: dict[str, Any], key: str) -> None:
     counter[key] = counter.get(key, 0) + 1
 
 
-def _record(res: dict, pid: str, outcome: tuple) -> None:
+def _record(res: dict[str, Any], pid: str, outcome: tuple[Any, ...]) -> None:
     """Count one variation's outcome (from :func:`_make_pair`) into a part's result record."""
     if outcome[0] != "ok":
         _count(res["rejected"], outcome[1])
@@ -156,9 +157,9 @@ def run_part(
     seed: int,
     lo: int,
     hi: int,
-    prior: dict | None = None,
+    prior: dict[str, Any] | None = None,
     max_faces: int | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """Make every variation of one source part; returns its result record.
 
     A source part with more than ``max_faces`` faces is skipped.
@@ -168,7 +169,7 @@ def run_part(
     over and not retried), only the new variation numbers are run.
     """
     t0 = time.perf_counter()
-    res: dict = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": []}
+    res: dict[str, Any] = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": []}
     res.update({"rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]})
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
@@ -209,7 +210,7 @@ def run_part(
 
 def _make_pair(
     source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str, recipe: str, seed: int, src: Source, k: int
-) -> tuple:
+) -> tuple[Any, ...]:
     """Make, check and write one pair; returns ("ok", stats, edit names) or ("rejected", why)."""
     final = out / "pairs" / pid
     rng = _stream(seed, src.id, recipe, k)
@@ -246,7 +247,7 @@ def _make_pair(
     return ("ok", stats, [e["edit"] for e in var.edits])
 
 
-def _in_child(fn, *args, timeout: float = 300.0) -> tuple:
+def _in_child(fn, *args, timeout: float = 300.0) -> tuple[Any, ...]:
     """Run ``fn(*args)`` in a forked child and return its result.
 
     Each variation starts from the same process state (the kernel's maps are ordered by
@@ -260,7 +261,7 @@ def _in_child(fn, *args, timeout: float = 300.0) -> tuple:
     return ("rejected", "time limit" if res.timed_out else "kernel crashed")
 
 
-def _guarded(fn, args) -> tuple:
+def _guarded(fn, args) -> tuple[Any, ...]:
     try:
         return fn(*args)
     except Exception as exc:  # noqa: BLE001 - reported as a rejection reason
@@ -268,7 +269,14 @@ def _guarded(fn, args) -> tuple:
 
 
 def _worker(
-    src: Source, out: str, recipe: str, seed: int, lo: int, hi: int, prior: dict | None, max_faces: int | None = None
+    src: Source,
+    out: str,
+    recipe: str,
+    seed: int,
+    lo: int,
+    hi: int,
+    prior: dict[str, Any] | None,
+    max_faces: int | None = None,
 ) -> None:
 
     faulthandler.disable()
@@ -315,7 +323,7 @@ def _planned(
     return sources, [s for s in sources if splits is None or side[s.key] in splits]
 
 
-def _settings_checked(root: Path, config: dict, out: str) -> bool:
+def _settings_checked(root: Path, config: dict[str, Any], out: str) -> bool:
     """Record the run's settings; a folder made with other settings is refused, unless only
     the top of --variations was raised (then True: extend its parts)."""
     cfg_file = root / ".work" / "config.json"
@@ -336,10 +344,10 @@ def _settings_checked(root: Path, config: dict, out: str) -> bool:
 
 def _todo(
     root: Path, sources: list[Source], chosen: set[str], extend: bool, span: list[int]
-) -> tuple[dict[str, dict], list[Source], dict[str, dict]]:
+) -> tuple[dict[str, dict[str, Any]], list[Source], dict[str, dict[str, Any]]]:
     """(results of parts already done, the chosen parts still to run, their earlier records
     when a widened --variations extends them)."""
-    results: dict[str, dict] = {}
+    results: dict[str, dict[str, Any]] = {}
     todo, priors = [], {}
     for s in sources:
         f = root / ".work" / "results" / f"{s.id}.json"
@@ -371,7 +379,7 @@ def generate(
     max_faces: int | None = None,
     cluster: str | None = None,
     shapes: tuple[str, ...] = procedural.SHAPES,
-) -> dict:
+) -> dict[str, Any]:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
@@ -410,7 +418,9 @@ def generate(
     return write_card(root, sources, results, config, corpus)
 
 
-def _run_jobs(jobs: list[tuple], cluster: str | None, workers: int, bar: tuple[str, int, int] | None) -> list[str]:
+def _run_jobs(
+    jobs: list[tuple[Any, ...]], cluster: str | None, workers: int, bar: tuple[str, int, int] | None
+) -> list[str]:
     """Run :func:`_part_job` on each job (on Dask workers, or here), outcomes in job order;
     ``bar``: (label, total parts, parts already done) for a progress bar."""
 
@@ -423,7 +433,7 @@ def _run_jobs(jobs: list[tuple], cluster: str | None, workers: int, bar: tuple[s
         progress.close()
 
 
-def _part_job(job: tuple) -> str:
+def _part_job(job: tuple[Any, ...]) -> str:
     """Generate one source part in a forked child with a time limit (a kernel crash or hang
     costs that part only): ``"done"``, ``"time limit"``, ``"worker died (exit N)"`` or, past
     the run's deadline, ``"not started"``. Runs in this process or on a Dask worker."""
@@ -436,7 +446,7 @@ def _part_job(job: tuple) -> str:
     return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"
 
 
-def _collected(root: Path, s, why: str) -> dict:
+def _collected(root: Path, s, why: str) -> dict[str, Any]:
     """The part's result record: the one its worker wrote, or one saying why there is none."""
     f = root / ".work" / "results" / f"{s.id}.json"
     if f.exists():
@@ -456,7 +466,7 @@ def _collected(root: Path, s, why: str) -> dict:
     return rec
 
 
-def _widens(old: dict, new: dict) -> bool:
+def _widens(old: dict[str, Any], new: dict[str, Any]) -> bool:
     """True when ``new`` only raises the top of the variations range of ``old``."""
     same = {k: v for k, v in old.items() if k != "variations"} == {k: v for k, v in new.items() if k != "variations"}
     (lo0, hi0), (lo1, hi1) = old["variations"], new["variations"]
@@ -471,7 +481,9 @@ def split_keys(keys: list[str], seed: int) -> dict[str, str]:
     return {k: ("train" if i < n_train else "val" if i < n_train + n_val else "test") for i, k in enumerate(uniq)}
 
 
-def write_card(root: Path, sources: list[Source], results: dict, config: dict, corpus: str | None) -> dict:
+def write_card(
+    root: Path, sources: list[Source], results: dict[str, Any], config: dict[str, Any], corpus: str | None
+) -> dict[str, Any]:
     """Write splits.json and dataset.json from the per-part results (splits decided over all
     ``sources``, whether or not each has a result yet)."""
     order = [s.id for s in sources if s.id in results]

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -97,7 +97,7 @@ def _extent_along(part: Part, n: np.ndarray) -> float:
     return float(proj.max() - proj.min()) if len(proj) else 0.0
 
 
-def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable) -> None:
+def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable[..., Any]) -> None:
     """Alias a face, its edges and vertices to their images at the far end of a prism."""
     face = part.index.faces[f]
     hist.alias("faces", face, top(face))
@@ -130,7 +130,7 @@ def push_pull(
     hist: History,
     reach: tuple[float, float] = (0.05, 0.3),
     size_share: float = 0.0,
-) -> tuple[object, dict]:
+) -> tuple[object, dict[str, Any]]:
     """Move one planar face, or all faces coplanar with it, along its normal by a share drawn
     from ``reach`` of the part's extent that way (at most twice the face's own size); with
     ``size_share``, that often outwards by :data:`SIZE_REACH` of the part's largest extent."""
@@ -436,7 +436,7 @@ ACROSS_ASPECT = (0.25, 4.0)
 NOTCH_DEPTH = (0.15, 0.9)
 
 
-def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict]:
+def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict[str, Any]]:
     """A rectangle on a planar face centred on a point of its boundary, so that it reaches
     past the face's edges (as a designer's sketch often does): half of the time it is squared
     to the boundary edge there. Returns the face, the sketch, its outward unit normal, params."""
@@ -689,13 +689,13 @@ def _wall_extent(part: Part, group: list[int], n: np.ndarray) -> float:
     return float(np.median(ext)) if ext else 0.0
 
 
-GEOMETRIC: dict[str, Callable] = {
+GEOMETRIC: dict[str, Callable[..., Any]] = {
     "push_pull": push_pull,
     "hole_resize": hole_resize,
     "hole_move": hole_move,
     "stretch": stretch,
 }
-CONSTRUCTIVE: dict[str, Callable] = {
+CONSTRUCTIVE: dict[str, Callable[..., Any]] = {
     "boss": boss,
     "pocket": pocket,
     "through_hole": through_hole,
@@ -705,9 +705,9 @@ CONSTRUCTIVE: dict[str, Callable] = {
 }
 #: the constructive edits of the across recipe: those above plus sketches across a face's
 #: boundary, which split faces and change their areas many-fold as the released variations do
-CONSTRUCTIVE_ACROSS: dict[str, Callable] = {**CONSTRUCTIVE, "notch": notch, "ledge": ledge}
+CONSTRUCTIVE_ACROSS: dict[str, Callable[..., Any]] = {**CONSTRUCTIVE, "notch": notch, "ledge": ledge}
 #: direct editing as in the released variations: groups of faces moved by large amounts
-DIRECT: dict[str, Callable] = {
+DIRECT: dict[str, Callable[..., Any]] = {
     "offset_group": offset_group,
     "push_pull": partial(push_pull, reach=(0.2, 1.5)),
     "stretch": partial(stretch, reach=(0.1, 3.0), log=True),
@@ -716,7 +716,7 @@ DIRECT: dict[str, Callable] = {
 }
 #: direct editing whose moves are mostly outwards and as large as the part whatever its
 #: thickness that way (the released variations' many-fold face growth)
-GROW: dict[str, Callable] = {
+GROW: dict[str, Callable[..., Any]] = {
     **DIRECT,
     "offset_group": partial(offset_group, size_share=SIZE_SHARE),
     "push_pull": partial(push_pull, reach=(0.2, 1.5), size_share=SIZE_SHARE),
@@ -724,8 +724,8 @@ GROW: dict[str, Callable] = {
 }
 #: moves "up to" another face: faces between vanish, faces on one plane merge (the released
 #: variations lose and merge faces several times as often as the other recipes)
-FLUSH: dict[str, Callable] = {"flush": flush}
-FAMILIES: dict[str, dict[str, Callable]] = {
+FLUSH: dict[str, Callable[..., Any]] = {"flush": flush}
+FAMILIES: dict[str, dict[str, Callable[..., Any]]] = {
     "geometric": GEOMETRIC,
     "constructive": CONSTRUCTIVE,
     "direct": DIRECT,

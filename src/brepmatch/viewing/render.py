@@ -10,7 +10,7 @@ from dataclasses import replace
 from functools import lru_cache
 from math import ceil
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -158,7 +158,7 @@ def _panel_title(diff: Difference, side: str, part: Part, matches: Matches) -> s
     return f"updated: {n} faces, {counts['added']} added{frame}"
 
 
-def _insets(canvas, pen, drawing: picture.Drawing, shown: list, dims: tuple[int, int, int], font) -> None:
+def _insets(canvas, pen, drawing: picture.Drawing, shown: list[Any], dims: tuple[int, int, int], font) -> None:
     """Each inset in the rows under its panel, its zoom box on the panel and a leader between."""
     w, h, top = dims
     iw, ih = picture.INSET_SIZE

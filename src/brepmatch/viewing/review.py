@@ -2,7 +2,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.errors import BadInputError
 from brepmatch.matching.result import KINDS, write_json_atomic
@@ -15,7 +15,7 @@ VERSION = 1
 VERDICTS = ("correct", "wrong", "extraneous", "missed")
 
 
-def new_review(original: Part, updated: Part, matches_path: str | None, method: str | None) -> dict:
+def new_review(original: Part, updated: Part, matches_path: str | None, method: str | None) -> dict[str, Any]:
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -27,7 +27,7 @@ def new_review(original: Part, updated: Part, matches_path: str | None, method: 
     }
 
 
-def load_review(path: str | Path, original: Part | None = None, updated: Part | None = None) -> dict:
+def load_review(path: str | Path, original: Part | None = None, updated: Part | None = None) -> dict[str, Any]:
     """Read a review file; with parts given, refuse one made for other parts."""
     p = Path(path)
     try:
@@ -47,7 +47,9 @@ def load_review(path: str | Path, original: Part | None = None, updated: Part | 
     return data
 
 
-def judge(review: dict, kind: str, updated: int, verdict: str | None, original: int | None, counts: dict) -> None:
+def judge(
+    review: dict[str, Any], kind: str, updated: int, verdict: str | None, original: int | None, counts: dict[str, Any]
+) -> None:
     """Record (or with ``verdict`` None, clear) one judgement; checks kinds and index ranges."""
     if kind not in KINDS:
         raise ValueError(f"unknown entity type {kind!r}")
@@ -65,11 +67,11 @@ def judge(review: dict, kind: str, updated: int, verdict: str | None, original: 
     review["judgements"][kind][str(updated)] = {"verdict": verdict, "original": original}
 
 
-def save_review(review: dict, path: str | Path) -> None:
+def save_review(review: dict[str, Any], path: str | Path) -> None:
     write_json_atomic(review, path)
 
 
-def summary(review: dict) -> dict[str, dict[str, int]]:
+def summary(review: dict[str, Any]) -> dict[str, dict[str, int]]:
     """Per entity type: judged, and counts per verdict."""
     out = {}
     for k in KINDS:

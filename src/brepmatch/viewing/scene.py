@@ -1,7 +1,7 @@
 from __future__ import annotations
 
 import base64
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,7 +17,7 @@ def _b64(a: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(a).tobytes()).decode("ascii")
 
 
-def mesh_json(mesh: Mesh) -> dict:
+def mesh_json(mesh: Mesh) -> dict[str, Any]:
     """Little-endian float32 / int32 buffers, base64."""
     return {
         "positions": _b64(mesh.positions.astype("<f4")),
@@ -29,7 +29,7 @@ def mesh_json(mesh: Mesh) -> dict:
     }
 
 
-def part_json(part: Part, name: str) -> dict:
+def part_json(part: Part, name: str) -> dict[str, Any]:
     """A part's header, tessellation and per-face surface types (for the entity panel)."""
 
     mesh = tessellate(part.shape, part.size())
@@ -46,7 +46,7 @@ def part_json(part: Part, name: str) -> dict:
     }
 
 
-def bodies_json(part: Part) -> list[dict]:
+def bodies_json(part: Part) -> list[dict[str, Any]]:
     """Per body its label and the indices of its faces, edges and vertices."""
     return [
         {"label": b.label, **{k: b.of(k).tolist() for k in KINDS}}  # type: ignore[arg-type]
@@ -54,7 +54,7 @@ def bodies_json(part: Part) -> list[dict]:
     ]
 
 
-def matches_json(matches: Matches) -> dict:
+def matches_json(matches: Matches) -> dict[str, Any]:
     """Per type: rows of [original, updated, score, source, change, also, merged] (change None
     for files of format version 1)."""
     return {
@@ -66,13 +66,13 @@ def matches_json(matches: Matches) -> dict:
     }
 
 
-def body_pairs_json(matches: Matches) -> list[list]:
+def body_pairs_json(matches: Matches) -> list[list[Any]]:
     """The body correspondence: rows of [original, updated, change, candidates] (indices into
     each part's ``bodies``, None where a side has none)."""
     return [[r.original, r.updated, r.change, list(r.candidates)] for r in matches.bodies]
 
 
-def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict:
+def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict[str, Any]:
     """Everything the viewer page draws: both parts, the matches and the body pairs."""
     return {
         "original": part_json(original, "original"),

@@ -20,6 +20,7 @@ import threading
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
+from typing import Any
 
 from brepmatch.errors import BadInputError
 from brepmatch.viewing import review as rv
@@ -37,7 +38,7 @@ MAX_BODY = 1 << 16
 class ViewerServer(ThreadingHTTPServer):
     daemon_threads = True
 
-    def __init__(self, address, scene: dict, review: dict | None, review_path: str | None) -> None:
+    def __init__(self, address, scene: dict[str, Any], review: dict[str, Any] | None, review_path: str | None) -> None:
         self.token = secrets.token_urlsafe(24)
         self.scene_bytes = json.dumps({**scene, "token": self.token}).encode()
         self.review = review
@@ -148,7 +149,11 @@ class Handler(BaseHTTPRequestHandler):
 
 
 def make_server(
-    scene: dict, host: str = "127.0.0.1", port: int = 0, review: dict | None = None, review_path: str | None = None
+    scene: dict[str, Any],
+    host: str = "127.0.0.1",
+    port: int = 0,
+    review: dict[str, Any] | None = None,
+    review_path: str | None = None,
 ) -> ViewerServer:
     """A server for ``scene`` (port 0: any free port). A port in use is a BadInputError."""
     try:

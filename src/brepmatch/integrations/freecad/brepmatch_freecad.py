@@ -21,6 +21,7 @@ import json
 import os
 import re
 import sys
+from typing import Any
 
 import FreeCAD  # noqa: F401 - present inside FreeCAD only
 import Part
@@ -43,7 +44,7 @@ SINGLE = ("Support", "AttachmentSupport")
 _ELEMENT = re.compile(r"^(Face|Edge|Vertex)[1-9][0-9]*$")
 
 
-def _links(value) -> list:
+def _links(value) -> list[Any]:
     """A link property's value as a list of (object, [subs])."""
     if value is None:
         return []
@@ -67,7 +68,7 @@ def _properties(doc, part):
                 yield obj, prop, "edges"
 
 
-def references(doc, part) -> list[dict]:
+def references(doc, part) -> list[dict[str, Any]]:
     """Every reference in ``doc`` to a sub-element of ``part``: object, property, element."""
     out = []
     for obj, prop, how in _properties(doc, part):
@@ -79,7 +80,7 @@ def references(doc, part) -> list[dict]:
     return out
 
 
-def _ref(obj, prop: str, element: str) -> dict:
+def _ref(obj, prop: str, element: str) -> dict[str, Any]:
     return {"object": obj.Name, "property": prop, "element": element}
 
 
@@ -90,13 +91,13 @@ def _global_shape(obj):
     return shape
 
 
-def imported_parts(doc) -> list:
+def imported_parts(doc) -> list[Any]:
     """Every imported part of the document (plain ``Part::Feature`` objects with faces), in
     document order: what ``--all`` updates."""
     return [o for o in doc.Objects if o.TypeId == "Part::Feature" and o.Shape.Faces]
 
 
-def export(doc_path: str, names: list, brep_out: str) -> dict:
+def export(doc_path: str, names: list[Any], brep_out: str) -> dict[str, Any]:
     """Write the shapes of the named parts (every imported part for ``["*"]``), placed where the
     document shows them, as one BREP compound in that order, and return per part its name,
     label, entity counts and the references to its sub-elements."""
@@ -124,7 +125,7 @@ def _part(doc, name: str):
     return obj
 
 
-def mapping(answers: list[dict]) -> dict[str, dict]:
+def mapping(answers: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     """Old element name -> ``{"answer", "now": [new element names, main first]}`` from
     brepmatch's answers (``transfer --refs``)."""
     out = {}
@@ -140,7 +141,7 @@ def mapping(answers: list[dict]) -> dict[str, dict]:
     return out
 
 
-def _renamed(subs: list[str], prop: str, moves: dict, report: list, obj) -> list[str]:
+def _renamed(subs: list[str], prop: str, moves: dict[str, Any], report: list[Any], obj) -> list[str]:
     new = []
     for s in subs:
         if not _ELEMENT.match(s or ""):
@@ -153,11 +154,11 @@ def _renamed(subs: list[str], prop: str, moves: dict, report: list, obj) -> list
     return new
 
 
-def repoint(doc, part, moves: dict) -> list[dict]:
+def repoint(doc, part, moves: dict[str, Any]) -> list[dict[str, Any]]:
     """Re-point every reference to ``part``'s sub-elements by ``moves`` (see :func:`mapping`);
     a reference with no partner is dropped (never left naming another element). Returns one
     row per reference: object, property, element, answer, now."""
-    report: list[dict] = []
+    report: list[dict[str, Any]] = []
     for obj, prop, how in _properties(doc, part):
         if how == "links":
             _repoint_links(obj, prop, part, moves, report)
@@ -169,7 +170,7 @@ def repoint(doc, part, moves: dict) -> list[dict]:
     return report
 
 
-def _repoint_links(obj, prop: str, part, moves: dict, report: list) -> None:
+def _repoint_links(obj, prop: str, part, moves: dict[str, Any], report: list[Any]) -> None:
     value = obj.getPropertyByName(prop)
     links = _links(value)
     if not any(target is part for target, _ in links):
@@ -196,7 +197,7 @@ def _put(obj, brep: str) -> None:
     obj.Shape = shape
 
 
-def apply(doc_path: str, updates: list, added: list, out_doc: str) -> dict:
+def apply(doc_path: str, updates: list[Any], added: list[Any], out_doc: str) -> dict[str, Any]:
     """Put each update's new shape (``{"object", "brep", "answers"}``) in its part's place and
     re-point the references to that part by its answers; add a part per ``added`` entry
     (``{"label", "brep"}``); recompute; save as ``out_doc``. Returns ``{"references": rows,
