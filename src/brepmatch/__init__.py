@@ -76,7 +76,7 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
     from brepmatch.settings import ReadLimits
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
     if name not in _LAZY:
         raise AttributeError(f"module 'brepmatch' has no attribute {name!r}")
     # the lazy API (PEP 562): names load on first use

@@ -27,7 +27,7 @@ surroundings contradict: :func:`~brepmatch.matching.closure.discordant`); ``mode
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from brepmatch.matching.closure import without_discordant
 from brepmatch.matching.exact import exact_match
@@ -76,7 +76,14 @@ def model_variant(
     (:func:`~brepmatch.matching.closure.without_discordant`). With ``start="overlap-unique",
     closure="end"`` and the rest as given, it is the default method (a test checks)."""
 
-    def run(original: Part, updated: Part, *, seeds=None, threshold=None, delta=None) -> Matches:
+    def run(
+        original: Part,
+        updated: Part,
+        *,
+        seeds: Matches | None = None,
+        threshold: float | None = None,
+        delta: float | None = None,
+    ) -> Matches:
         # loaded only when this method runs
         from brepmatch.inference.defaults import DEFAULT_MARGIN, DEFAULT_THRESHOLD
         from brepmatch.inference.search import model_match, verified
@@ -89,7 +96,7 @@ def model_variant(
             return Matches(list(base.faces), list(base.edges), list(base.vertices), method="model", threshold=t)
         net = loaded_model("model")
         m = DEFAULT_MARGIN if margin is None else margin
-        opts = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
+        opts: dict[str, Any] = dict(threshold=t, iterate=iterate, condition=condition, shifted=shifted, margin=m)
         opts.update(both_sides=both_sides, closure=closure)
         got = model_match(net, original, updated, base, **opts)
         if verify is not None:

@@ -14,7 +14,7 @@ from brepmatch.viewing.render import render
 
 def worst_pairs(records: list[Record], method: str, threshold: float | None, count: int) -> list[tuple[str, int]]:
     """(pair, wrong face labels) of the ``count`` worst pairs for one method and threshold."""
-    wrong = {}
+    wrong: dict[str, int] = {}
     for r in records:
         if r.method == method and r.threshold == threshold and r.subset == "all" and r.kind == "faces":
             wrong[r.pair] = wrong.get(r.pair, 0) + r.counts[3] + r.counts[4]

@@ -82,7 +82,7 @@ def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> li
     return out
 
 
-def _run_one_thread(args) -> list[Record] | str:
+def _run_one_thread(args: tuple[Any, ...]) -> list[Record] | str:
     """:func:`_run` in a worker process: one thread for the model (no oversubscription), and
     the weights files the caller chose."""
 
@@ -91,7 +91,7 @@ def _run_one_thread(args) -> list[Record] | str:
     return _run(args)
 
 
-def _run(args) -> list[Record] | str:
+def _run(args: tuple[Any, ...]) -> list[Record] | str:
     pair, methods, thresholds, _ = args
     try:
         return evaluate_pair(pair, methods, thresholds)

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from brepmatch.matching.result import KINDS, Matches
+from brepmatch.vocabulary import Kind
 
 CLASSES = ("true_positive", "true_negative", "missed", "incorrect", "false_positive")
 
@@ -57,10 +58,10 @@ def classify(
     pred: Matches,
     truth: Matches,
     n_updated: dict[str, int],
-    subset: dict[str, set[int]] | None = None,
-    unlabelled: dict[str, Any] | None = None,
-    split_original: dict[str, Any] | None = None,
-) -> dict[str, Counts]:
+    subset: dict[Kind, set[int]] | None = None,
+    unlabelled: dict[Any, Any] | None = None,
+    split_original: dict[Any, Any] | None = None,
+) -> dict[Kind, Counts]:
     """Counts per entity type; ``subset`` restricts each type to those updated indices.
 
     ``unlabelled`` (from a truth file: ``{"original": {kind: [i..]}, "updated": {kind: [j..]}}``)

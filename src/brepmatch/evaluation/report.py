@@ -25,7 +25,7 @@ COLOURS = {
 }
 
 
-def _keys(pool: dict[str, Any], subset: str) -> list[tuple[Any, ...]]:
+def _keys(pool: dict[Any, Any], subset: str) -> list[tuple[Any, ...]]:
     seen = []
     for m, t, s, _ in sorted(pool, key=lambda k: (k[0], -1 if k[1] is None else k[1])):
         if s == subset and (m, t) not in seen:
@@ -33,7 +33,7 @@ def _keys(pool: dict[str, Any], subset: str) -> list[tuple[Any, ...]]:
     return seen
 
 
-def table(pool: dict[str, Any], subset: str = "all", methods: list[str] | None = None) -> str:
+def table(pool: dict[Any, Any], subset: str = "all", methods: list[str] | None = None) -> str:
     """One block per method (and threshold): rows are classes, columns faces/edges/vertices."""
     lines = []
     order = _keys(pool, subset)
@@ -57,7 +57,7 @@ def table(pool: dict[str, Any], subset: str = "all", methods: list[str] | None =
     return "\n".join(lines)
 
 
-def write_metrics_csv(pool: dict[str, Any], path: Path, subset: str = "all") -> None:
+def write_metrics_csv(pool: dict[Any, Any], path: Path, subset: str = "all") -> None:
     """SPEC columns: method,threshold,entity,<five class rates>,pairs,entities."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -94,7 +94,7 @@ def write_pairs_csv(records: list[Any], path: Path) -> None:
             )
 
 
-def plots(pool: dict[str, Any], out: Path, subset: str = "all") -> list[Path]:
+def plots(pool: dict[Any, Any], out: Path, subset: str = "all") -> list[Path]:
     """Stacked class bars per method (one bar per threshold) and the correct-vs-wrong trade-off."""
     # matplotlib (about 0.3 s) loads only when a picture is drawn
     import matplotlib

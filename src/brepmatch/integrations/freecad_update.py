@@ -39,16 +39,16 @@ class Updated:
     of it: ``updated``, ``left`` with why, or ``added``, and its bodies' changes)."""
 
     output: str
-    references: list[dict[str, Any]]
-    errors: list[dict[str, Any]]
-    objects: list[dict[str, Any]] = field(default_factory=list)
+    references: list[dict[Any, Any]]
+    errors: list[dict[Any, Any]]
+    objects: list[dict[Any, Any]] = field(default_factory=list)
 
     @property
-    def not_repointed(self) -> list[dict[str, Any]]:
+    def not_repointed(self) -> list[dict[Any, Any]]:
         return [r for r in self.references if not r["now"]]
 
     @property
-    def left(self) -> list[dict[str, Any]]:
+    def left(self) -> list[dict[Any, Any]]:
         """The parts left as they were (their bodies not found in the new file, or ambiguous)."""
         return [o for o in self.objects if o["now"] == "left"]
 
@@ -70,7 +70,7 @@ def freecadcmd(command: str | None = None) -> str:
     raise BadInputError("FreeCAD's freecadcmd was not found (install FreeCAD, or set BREPMATCH_FREECADCMD)")
 
 
-def _job(freecad: FreeCAD, tmp: Path, name: str, **job) -> dict[str, Any]:
+def _job(freecad: FreeCAD, tmp: Path, name: str, **job: Any) -> dict[Any, Any]:
     """Run one step of the FreeCAD side; its result, or BadInputError with its one line."""
     path, result = tmp / f"{name}.json", tmp / f"{name}.result.json"
     path.write_text(json.dumps({**job, "result": str(result)}))
@@ -97,9 +97,9 @@ class _Plan:
 
     def __init__(self, tmp: Path) -> None:
         self.tmp = tmp
-        self.updates: list[dict[str, Any]] = []
-        self.added: list[dict[str, Any]] = []
-        self.objects: list[dict[str, Any]] = []
+        self.updates: list[dict[Any, Any]] = []
+        self.added: list[dict[Any, Any]] = []
+        self.objects: list[dict[Any, Any]] = []
 
     def brep(self, shapes: list[Any], name: str) -> str:
         """Write ``shapes`` (one shape, or several as one compound) as BREP; its path."""
@@ -112,7 +112,7 @@ class _Plan:
         return str(path)
 
 
-def _held(old: Part, exported: list[dict[str, Any]]) -> list[list[int]]:
+def _held(old: Part, exported: list[dict[Any, Any]]) -> list[list[int]]:
     """Per exported part, the indices of the old part's bodies it holds (the export is one
     compound of the parts in order, so each part holds the next run of faces)."""
     counts = [row["counts"] for row in exported]
@@ -153,8 +153,8 @@ def _namer(new: Part, bodies: list[int]) -> Any:
 
 
 def _answers(
-    row: dict[str, Any], offset: dict[str, int], old: Part, new: Part, matches: Matches, name: Any
-) -> list[dict[str, Any]]:
+    row: dict[Any, Any], offset: dict[str, int], old: Part, new: Part, matches: Matches, name: Any
+) -> list[dict[Any, Any]]:
     """The answers for one part's referenced elements, named in its new shape (an answer
     outside that shape is lost: never re-pointed elsewhere)."""
     # the kernel loads when a document is updated, not when the command starts
@@ -174,7 +174,7 @@ def _answers(
     return out
 
 
-def plan_update(exported: list[dict[str, Any]], old: Part, new: Part, matches: Matches, tmp: Path, add: bool) -> _Plan:
+def plan_update(exported: list[dict[Any, Any]], old: Part, new: Part, matches: Matches, tmp: Path, add: bool) -> _Plan:
     """What to do with each exported part (``exported``: FreeCAD's rows; ``old``: their shapes
     as one part) given the matches to ``new``; ``add``: add the new file's unpaired bodies as
     parts of their own."""
@@ -183,7 +183,7 @@ def plan_update(exported: list[dict[str, Any]], old: Part, new: Part, matches: M
     offset = {k: 0 for k in ("faces", "edges", "vertices")}
     for o, (row, bodies) in enumerate(zip(exported, _held(old, exported))):
         changes = [{"body": old.bodies[k].label, **_pairing(partner.get(k), new)} for k in bodies]
-        now = [partner[k].updated for k in bodies if k in partner and partner[k].updated is not None]
+        now = [u for k in bodies if k in partner and (u := partner[k].updated) is not None]
         entry = {"object": row["name"], "label": row["label"], "bodies": changes}
         if not now:
             why = "ambiguous" if any(c["change"] == "ambiguous" for c in changes) else "not in the new file"
@@ -197,10 +197,10 @@ def plan_update(exported: list[dict[str, Any]], old: Part, new: Part, matches: M
         for k in offset:
             offset[k] += row["counts"][k]
     if add:
-        for row in matches.bodies:
-            if row.original is None and row.updated is not None and row.change == "added":
-                body = new.bodies[row.updated]
-                brep = plan.brep([new_shape(new, row.updated)], f"added-{row.updated}")
+        for pair in matches.bodies:
+            if pair.original is None and pair.updated is not None and pair.change == "added":
+                body = new.bodies[pair.updated]
+                brep = plan.brep([new_shape(new, pair.updated)], f"added-{pair.updated}")
                 plan.added.append({"label": body.label, "brep": brep})
                 plan.objects.append({"object": None, "label": body.label, "bodies": [], "now": "added"})
     return plan
@@ -214,7 +214,7 @@ def new_shape(new: Part, k: int) -> Any:
     return body_part(new, k).part.shape
 
 
-def _pairing(row: Any, new: Part) -> dict[str, Any]:
+def _pairing(row: Any, new: Part) -> dict[Any, Any]:
     if row is None or row.updated is None:
         return {"change": row.change if row is not None else "removed", "updated": None}
     return {"change": row.change, "updated": new.bodies[row.updated].label}

@@ -377,7 +377,7 @@ def first_vertex(edge):
     return TopExp.FirstVertex_s(TopoDS.Edge(edge))
 
 
-def cylinder_parts(cyl_solid) -> tuple[object, dict[str, Any]]:
+def cylinder_parts(cyl_solid) -> tuple[object, dict[Any, Any]]:
     """The lateral face of a primitive cylinder (from :func:`cylinder`) and its edges by role:
     ``"bottom"`` and ``"top"`` circles (in order along the axis) and the ``"seam"``."""
     lateral = _lateral_face(cyl_solid)

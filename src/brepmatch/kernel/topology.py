@@ -151,7 +151,7 @@ def extract(shape: TopoDS_Shape) -> tuple[ShapeIndex, RawTopology]:
     return index, raw
 
 
-def entity_positions(shape: TopoDS_Shape, subshapes: dict[str, Any]) -> dict[str, Any]:
+def entity_positions(shape: TopoDS_Shape, subshapes: dict[Any, Any]) -> dict[Any, Any]:
     """For ``{key: sub-shape}``, the sub-shape's entity index in ``shape`` (key absent if none).
 
     Sub-shapes are found by identity (orientation ignored); one that is not a face, edge or

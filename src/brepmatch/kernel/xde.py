@@ -47,7 +47,7 @@ from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import rigid_trsf
 from brepmatch.kernel.topology import _map, entity_lists
 
-Attributes = dict[str, list[dict[str, Any]]]
+Attributes = dict[str, list[dict[Any, Any]]]
 ATTRIBUTE_KINDS = ("solids", "faces", "edges", "vertices")
 _RGB = Quantity_TypeOfColor.Quantity_TOC_RGB
 _KIND_OF = {TopAbs_SOLID: "solids", TopAbs_FACE: "faces", TopAbs_EDGE: "edges", TopAbs_VERTEX: "vertices"}
@@ -77,9 +77,9 @@ def _entities(shape: TopoDS_Shape) -> dict[str, list[Any]]:
     return {"solids": solids_of(shape), "faces": faces, "edges": edges, "vertices": vertices}
 
 
-def _label_attributes(doc, label: TDF_Label, kind: str) -> dict[str, Any]:
+def _label_attributes(doc, label: TDF_Label, kind: str) -> dict[Any, Any]:
     """The name, colour and layers XDE holds on one label."""
-    out: dict[str, Any] = {}
+    out: dict[Any, Any] = {}
     name = TDataStd_Name()
     if label.IsAttribute(TDataStd_Name.GetID_s()) and label.FindAttribute(TDataStd_Name.GetID_s(), name):
         text = name.Get().ToExtString()
@@ -191,7 +191,7 @@ def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
     return attrs
 
 
-def _set(doc, label: TDF_Label, attrs: dict[str, Any], kind: str) -> None:
+def _set(doc, label: TDF_Label, attrs: dict[Any, Any], kind: str) -> None:
     if "name" in attrs:
         TDataStd_Name.Set_s(label, TCollection_ExtendedString(str(attrs["name"])))
     if "colour" in attrs:

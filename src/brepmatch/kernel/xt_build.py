@@ -87,7 +87,7 @@ class Built:
     notes: list[str] = field(default_factory=list)
     valid: bool = False
     #: (id of the table, node) -> the entity as first built, where a repair replaced it
-    before: dict[str, Any] = field(default_factory=dict)
+    before: dict[Any, Any] = field(default_factory=dict)
     #: XT face node -> the Geom_Surface made for it (one per face, so the surface object
     #: identifies the face even where a repair rebuilt its boundary)
     surfaces: dict[int, object] = field(default_factory=dict)
@@ -521,7 +521,7 @@ def _on_half_plane(curve, t0: float, t1: float, frame, n: int = 720) -> float | 
 
 
 def _make_edge(
-    b: BRep_Builder, xe, vertices: dict[str, Any], vmap: dict[str, Any], notes: list[Any], frame=None
+    b: BRep_Builder, xe, vertices: dict[Any, Any], vmap: dict[Any, Any], notes: list[Any], frame=None
 ) -> TopoDS_Edge:
     rec = xe.curve
     if rec is None:

@@ -131,7 +131,7 @@ class Unjudged:
     updated: dict[str, list[int]]
 
 
-def unjudged(truth, raw: dict[str, Any]) -> Unjudged:
+def unjudged(truth, raw: dict[Any, Any]) -> Unjudged:
     """What ``truth`` (Matches) and ``raw`` (its file as read) leave unjudged, as ``evaluate``
     scores (``unlabelled``, ``split_original``, ``also``)."""
     unl = raw.get("unlabelled", {})
@@ -145,7 +145,7 @@ def unjudged(truth, raw: dict[str, Any]) -> Unjudged:
 
 
 def pair_tensors(
-    original: Part, updated: Part, truth=None, seeds=None, raw: dict[str, Any] | None = None
+    original: Part, updated: Part, truth=None, seeds=None, raw: dict[Any, Any] | None = None
 ) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     (``raw``, the truth file as read, names the entities it cannot judge) and inference's

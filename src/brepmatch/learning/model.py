@@ -115,7 +115,7 @@ class Encoder(nn.Module):
         return h
 
 
-def incidence_edges(p: PartTensors, off: dict[str, Any], side: str) -> tuple[torch.Tensor, torch.Tensor]:
+def incidence_edges(p: PartTensors, off: dict[Any, Any], side: str) -> tuple[torch.Tensor, torch.Tensor]:
     """(2, k) edges and (k,) type ids of one part's incidences, both directions (the integer
     bookkeeping is inference's, :func:`brepmatch.inference.conditioner.incidence_edges`)."""
     edges, types = np_graph.incidence_edges(p.arrays(), off, side)
@@ -159,7 +159,7 @@ def typed_gat(
     return out if conv.bias is None else out + conv.bias
 
 
-def match_edges(off: dict[str, Any], matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+def match_edges(off: dict[Any, Any], matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
     """(2, 2m) joint-graph edges (both directions) and their types for ``matches`` (see
     :func:`brepmatch.inference.conditioner.match_edges`)."""
     edges, types = np_graph.match_edges(off, {k: v.numpy() for k, v in matches.items()})
@@ -177,7 +177,7 @@ class Conditioner(nn.Module):
         self.norms = nn.ModuleList(nn.LayerNorm(hidden) for _ in range(layers))
         self.act = nn.SiLU()
 
-    def initial(self, ha: dict[str, Any], hb: dict[str, Any]) -> torch.Tensor:
+    def initial(self, ha: dict[Any, Any], hb: dict[Any, Any]) -> torch.Tensor:
         """Joint-graph node inputs: a's types then b's, each with its type and part embedding."""
         xs = []
         for side, h in (("a", ha), ("b", hb)):
@@ -191,8 +191,8 @@ class Conditioner(nn.Module):
 
     @staticmethod
     def split(
-        x: torch.Tensor, ha: dict[str, Any], hb: dict[str, Any], off: dict[str, Any]
-    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        x: torch.Tensor, ha: dict[Any, Any], hb: dict[Any, Any], off: dict[Any, Any]
+    ) -> tuple[dict[Any, Any], dict[Any, Any]]:
         out_a, out_b = {}, {}
         for side, out in (("a", out_a), ("b", out_b)):
             for t in TYPES:
@@ -202,13 +202,13 @@ class Conditioner(nn.Module):
 
     def forward(
         self,
-        ha: dict[str, Any],
-        hb: dict[str, Any],
+        ha: dict[Any, Any],
+        hb: dict[Any, Any],
         base_edges: torch.Tensor,
         base_types: torch.Tensor,
-        off: dict[str, Any],
+        off: dict[Any, Any],
         matches: dict[str, torch.Tensor],
-    ) -> tuple[dict[str, Any], dict[str, Any]]:
+    ) -> tuple[dict[Any, Any], dict[Any, Any]]:
         me, mt = match_edges(off, matches)
         edges, types = torch.cat([base_edges, me], dim=1), torch.cat([base_types, mt])
         keep = edges[0] != edges[1]  # as GATConv does (a seam edge makes a face its own neighbour)
@@ -255,7 +255,7 @@ def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dic
 
 
 def shift_features(
-    kind: str, pair: PairTensors, shifts: dict[str, Any], i: torch.Tensor, j: torch.Tensor
+    kind: str, pair: PairTensors, shifts: dict[Any, Any], i: torch.Tensor, j: torch.Tensor
 ) -> torch.Tensor:
     """(k, 4): for each side, whether the entity has matched neighbours and how well the
     candidate's displacement agrees with theirs (1 = within 1e-4 of the frame, 0 = a frame apart)."""
@@ -335,7 +335,7 @@ class Scorer(nn.Module):
 class MatchModel(nn.Module):
     """Encoder + conditioner + scorer; ``config`` is stored beside the weights."""
 
-    def __init__(self, config: dict[str, Any]) -> None:
+    def __init__(self, config: dict[Any, Any]) -> None:
         super().__init__()
         self.config = dict(config)
         h = config["hidden"]
@@ -356,7 +356,7 @@ class MatchModel(nn.Module):
             return ha, hb
         return self.conditioner(ha, hb, edges, types, off, matches)
 
-    def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, Any] | None:
+    def shifts(self, pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[Any, Any] | None:
         """Neighbour-shift inputs for :meth:`score` (None when the model does not use them)."""
         if not self.config.get("shift"):
             return None
@@ -375,7 +375,7 @@ class MatchModel(nn.Module):
         pair: PairTensors,
         i,
         j,
-        shifts: dict[str, Any] | None = None,
+        shifts: dict[Any, Any] | None = None,
         static: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Logits of candidates (i, j) of ``kind`` given conditioned embeddings and shift inputs."""

@@ -62,7 +62,7 @@ class TrainConfig:
     hold: float = 0.0  # weight of holding the --init model's scores on the replayed (--mix) pairs
 
     @classmethod
-    def of(cls, config: dict[str, Any]) -> TrainConfig:
+    def of(cls, config: dict[Any, Any]) -> TrainConfig:
         """The settings of a stored or given config dict (``dims`` aside; unknown keys refused)."""
         known = {f.name for f in fields(cls)}
         if "kind" in config and "network" not in config:  # the name before the rename
@@ -141,8 +141,8 @@ def build_cache(dataset: Path, ids: list[str], workers: int, progress: bool) -> 
 
 def sample_prior(
     truth: dict[str, torch.Tensor],
-    counts_a: dict[str, Any],
-    counts_b: dict[str, Any],
+    counts_a: dict[Any, Any],
+    counts_b: dict[Any, Any],
     rng: np.random.Generator,
     frac: float | None = None,
     wrong: bool | None = None,
@@ -241,8 +241,8 @@ class _Held:
     """A frozen teacher's view of one pair under one prior (what ``hold`` pulls scores toward)."""
 
     teacher: MatchModel
-    za: dict[str, Any]
-    zb: dict[str, Any]
+    za: dict[Any, Any]
+    zb: dict[Any, Any]
     shifts: object
 
     @classmethod
@@ -340,7 +340,7 @@ def _cached_files(
     return own + _mixed_files(mix, workers, progress, reencode), [fset[i] for i in val_ids if i in fset], len(own)
 
 
-def _resumed(model: MatchModel, state_dir: Path, cfg: dict[str, Any]) -> tuple[int, float]:
+def _resumed(model: MatchModel, state_dir: Path, cfg: dict[Any, Any]) -> tuple[int, float]:
     """Load the last checkpoint of a run with the same config: (epochs done, best val loss)."""
     resume = state_dir / "last.safetensors"
     if resume.exists() and (state_dir / "state.json").exists():
@@ -352,7 +352,7 @@ def _resumed(model: MatchModel, state_dir: Path, cfg: dict[str, Any]) -> tuple[i
 
 
 def _started_from(
-    init: str, model: MatchModel, cfg: dict[str, Any], card: dict[str, Any], outp: Path, log_path: Path, pairs_va
+    init: str, model: MatchModel, cfg: dict[Any, Any], card: dict[Any, Any], outp: Path, log_path: Path, pairs_va
 ) -> float:
     """Fine-tuning: load ``init``'s weights (same network required) and write them as the
     model to beat, so that fine-tuning never returns worse on val (epoch 0 of a fresh log;
@@ -382,7 +382,7 @@ class Replay:
         return self.teacher if idx >= self.start else None
 
 
-def _teacher(init: str | None, cfg: dict[str, Any]) -> MatchModel | None:
+def _teacher(init: str | None, cfg: dict[Any, Any]) -> MatchModel | None:
     """The frozen ``--init`` model when the config holds scores to it (``hold`` > 0)."""
     if not cfg.get("hold"):
         return None
@@ -397,7 +397,7 @@ def _epoch(
     opt,
     pairs_tr: list[Any],
     rng,
-    cfg: dict[str, Any],
+    cfg: dict[Any, Any],
     epoch: int,
     epochs: int,
     progress: bool,
@@ -428,7 +428,7 @@ def _epoch(
 
 
 def _checkpoint(
-    model: MatchModel, state_dir: Path, log_row: list[Any], epoch: int, best: float, cfg: dict[str, Any]
+    model: MatchModel, state_dir: Path, log_row: list[Any], epoch: int, best: float, cfg: dict[Any, Any]
 ) -> None:
     """Append the epoch's log row and save the resumable state."""
 
@@ -444,8 +444,8 @@ def _checkpoint(
 
 
 def _base_card(
-    root: Path, n_train: int, n_val: int, mix: list[Mix] | None, reencode: dict[str, Any] | None
-) -> dict[str, Any]:
+    root: Path, n_train: int, n_val: int, mix: list[Mix] | None, reencode: dict[Any, Any] | None
+) -> dict[Any, Any]:
     """What every epoch's training card starts with: the data trained and validated on."""
     return {
         "dataset": str(root),
@@ -462,7 +462,7 @@ def train(
     epochs: int = 12,
     workers: int = 2,
     progress: bool = True,
-    config: dict[str, Any] | None = None,
+    config: dict[Any, Any] | None = None,
     max_pairs: int | None = None,
     time_limit: float | None = None,
     seed: int = 0,
@@ -470,7 +470,7 @@ def train(
     mix: list[Mix] | None = None,
     reencode: dict[str, float] | None = None,
     keep: Literal["best", "last"] = "best",
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Train (or resume) and write the best model to ``out``; returns the training card.
 
     ``init``: a model file to start from (fine-tuning) instead of random weights; its network
@@ -522,7 +522,7 @@ def step_loss(
     model: MatchModel,
     p: PairTensors,
     rng: np.random.Generator,
-    cfg: dict[str, Any],
+    cfg: dict[Any, Any],
     fixed: bool = False,
     seeded: bool | None = None,
     teacher: MatchModel | None = None,
@@ -556,7 +556,7 @@ def step_loss(
 
 
 @torch.no_grad()
-def validate(model: MatchModel, pairs: list[PairTensors], cfg: dict[str, Any]) -> float:
+def validate(model: MatchModel, pairs: list[PairTensors], cfg: dict[Any, Any]) -> float:
     """Mean loss over the val pairs with fixed priors (with ``seed_priors`` in the config, every
     second pair takes the seeded prior)."""
     model.eval()
@@ -569,6 +569,6 @@ def validate(model: MatchModel, pairs: list[PairTensors], cfg: dict[str, Any]) -
     return float(np.mean(vals)) if vals else float("nan")
 
 
-def _card(root: Path) -> dict[str, Any]:
+def _card(root: Path) -> dict[Any, Any]:
     f = root / "dataset.json"
     return json.loads(f.read_text()) if f.exists() else {}

@@ -17,7 +17,7 @@ from brepmatch.learning.model import MatchModel
 __all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]
 
 
-def save_model(model, path: str | Path, card: dict[str, Any] | None = None) -> None:
+def save_model(model, path: str | Path, card: dict[Any, Any] | None = None) -> None:
     """Write weights (float32) and metadata atomically; ``card`` describes the training run."""
 
     p = Path(path)

@@ -18,6 +18,7 @@ import json
 import multiprocessing as mp
 import shutil
 import tempfile
+from collections.abc import AsyncIterator, Callable
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import asynccontextmanager
 from dataclasses import dataclass
@@ -76,6 +77,7 @@ class _Inputs:
             raise HTTPException(422, f"give either the file '{name}' or '{name}_path'")
         if path is not None:
             return self._path(path)
+        assert upload is not None  # one of the two, checked above
         limit = int(self.settings.max_upload_mb * 1024 * 1024)
         out = self.tmp / f"{name}{Path(upload.filename or '').suffix[:8]}"
         self.shown[str(out)] = Path(upload.filename or name).name or name
@@ -104,7 +106,7 @@ router = APIRouter()
 
 
 @asynccontextmanager
-async def _lifespan(app: FastAPI):
+async def _lifespan(app: FastAPI) -> AsyncIterator[None]:
     """Start (and warm) the worker processes before the first request; stop them at the end."""
     settings, pool = app.state.settings, app.state.pool
     if settings.workers > 0:
@@ -118,7 +120,7 @@ async def _lifespan(app: FastAPI):
         pool["p"].shutdown(cancel_futures=True)
 
 
-async def _run(request: Request, files: _Inputs, fn, *args) -> Any:
+async def _run(request: Request, files: _Inputs, fn: Callable[..., Any], *args: Any) -> Any:
     """Run a job in a worker (or a thread) within the time limit; a job's bad input is a 400."""
     settings, pool = request.app.state.settings, request.app.state.pool
     if "p" in pool:
@@ -135,7 +137,7 @@ async def _run(request: Request, files: _Inputs, fn, *args) -> Any:
 
 
 @router.get("/health")
-async def health(request: Request) -> dict[str, Any]:
+async def health(request: Request) -> dict[Any, Any]:
     """Liveness, the version and the worker processes."""
     return {"status": "ok", "version": __version__, "workers": request.app.state.settings.workers}
 
@@ -150,7 +152,7 @@ async def match(
     method: Annotated[str, Form()] = DEFAULT_METHOD,
     threshold: Annotated[float | None, Form(ge=0.0, le=1.0)] = None,
     align: Annotated[bool, Form()] = True,
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Match ``updated`` to ``original``: the matches file, format version 2."""
     _check_method(method)
     files = _Inputs(request.app.state.settings)
@@ -169,7 +171,7 @@ async def inspect(
     request: Request,
     file: Annotated[UploadFile | None, File()] = None,
     file_path: Annotated[str | None, Form()] = None,
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Every face, edge and vertex of one part (``inspect --json``)."""
     files = _Inputs(request.app.state.settings)
     try:
@@ -190,7 +192,7 @@ async def transfer(
     refs: Annotated[str | None, Form(description="JSON list of references")] = None,
     step: Annotated[bool, Form(description="answer with the STEP file, attributes carried")] = False,
     method: Annotated[str, Form()] = DEFAULT_METHOD,
-):
+) -> Any:
     """Answers for references (``refs``), or the updated part as STEP with the original's
     names, colours and layers carried over (``step=true``)."""
     _check_method(method)
@@ -205,7 +207,7 @@ async def transfer(
         settings = request.app.state.settings
         names = (files.name(a), files.name(b))
         result = await _run(request, files, jobs.transfer_job, a, b, ref_list, out, method, settings.limits, names)
-        if not step:
+        if out is None:
             return result
         kept = Path(tempfile.mkdtemp(prefix="brepmatch-serve-out-")) / "transferred.step"
         shutil.move(out, kept)
@@ -231,7 +233,7 @@ def make_app(settings: Settings = Settings()) -> FastAPI:
     return app
 
 
-def _cleanup(folder: Path):
+def _cleanup(folder: Path) -> BackgroundTask:
 
     return BackgroundTask(shutil.rmtree, folder, ignore_errors=True)
 

@@ -8,6 +8,7 @@ type the parent would have to unpickle.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from typing import Any
 
 from brepmatch.settings import ReadLimits
@@ -29,7 +30,7 @@ def warm(threads: int, weights: tuple[str | None, str | None] = (None, None)) ->
     loaded_model("model")
 
 
-def _guarded(fn, *args) -> Outcome:
+def _guarded(fn: Callable[..., Any], *args: Any) -> Outcome:
     # imported in the worker process that runs the job: the service's parent stays light
     from brepmatch.errors import BadInputError
 
@@ -51,7 +52,7 @@ def match_job(
     """The matches file for two files (:func:`~brepmatch.pipeline.match_pair`), each part
     called by ``names`` where the client named an upload."""
 
-    def run() -> dict[str, Any]:
+    def run() -> dict[Any, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.pipeline import MatchOptions, match_pair
 
@@ -64,7 +65,7 @@ def match_job(
 def inspect_job(path: str, limits: ReadLimits, name: str | None) -> Outcome:
     """``inspect --json`` of one file."""
 
-    def run() -> dict[str, Any]:
+    def run() -> dict[Any, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
 
@@ -88,7 +89,7 @@ def transfer_job(
     """Answers for ``refs`` (the CLI's ``--refs`` answers file) and/or the updated part written
     to ``out`` with attributes carried."""
 
-    def run() -> dict[str, Any]:
+    def run() -> dict[Any, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
         from brepmatch.loading.part import load
         from brepmatch.pipeline import MatchOptions, match_pair
@@ -99,7 +100,7 @@ def transfer_job(
         if refs is not None:
             check_refs(refs, a)  # a bad reference is refused before the matching work
         m = match_pair(a, b, MatchOptions(method=method, limits=limits, workers=1)).matches
-        result: dict[str, Any] = {"method": method}
+        result: dict[Any, Any] = {"method": method}
         if refs is not None:
             result = answers_document(resolve(refs, a, b, m), a, b, m.method)
             for side, name in zip(("original", "updated"), names):

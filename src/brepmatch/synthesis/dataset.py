@@ -91,7 +91,7 @@ def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> i
     return int(lo + round((hi - lo) * bias * rng.uniform(0.6, 1.0)))
 
 
-def _pair_stats(orig_disk, upd_disk, rows: dict[str, Any]) -> dict[str, Any]:
+def _pair_stats(orig_disk, upd_disk, rows: dict[Any, Any]) -> dict[Any, Any]:
     """Per kind: updated entities, those with a true match, and true matches exact matching finds."""
     ex = exact_match(orig_disk, upd_disk)
     out = {}
@@ -102,7 +102,7 @@ def _pair_stats(orig_disk, upd_disk, rows: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def truth_document(rows: dict[str, Any], orig, upd) -> dict[str, Any]:
+def truth_document(rows: dict[Any, Any], orig, upd) -> dict[Any, Any]:
     """A truth file (version 1) for a pair written as ``original.step`` / ``updated.step``:
     both headers, the method ``truth``, and ``rows`` (the lists per entity type, and any more keys)."""
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
@@ -135,11 +135,11 @@ def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str |
     return source, None
 
 
-def _count(counter: dict[str, Any], key: str) -> None:
+def _count(counter: dict[Any, Any], key: str) -> None:
     counter[key] = counter.get(key, 0) + 1
 
 
-def _record(res: dict[str, Any], pid: str, outcome: tuple[Any, ...]) -> None:
+def _record(res: dict[Any, Any], pid: str, outcome: tuple[Any, ...]) -> None:
     """Count one variation's outcome (from :func:`_make_pair`) into a part's result record."""
     if outcome[0] != "ok":
         _count(res["rejected"], outcome[1])
@@ -157,9 +157,9 @@ def run_part(
     seed: int,
     lo: int,
     hi: int,
-    prior: dict[str, Any] | None = None,
+    prior: dict[Any, Any] | None = None,
     max_faces: int | None = None,
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Make every variation of one source part; returns its result record.
 
     A source part with more than ``max_faces`` faces is skipped.
@@ -169,7 +169,7 @@ def run_part(
     over and not retried), only the new variation numbers are run.
     """
     t0 = time.perf_counter()
-    res: dict[str, Any] = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": []}
+    res: dict[Any, Any] = {"part": src.id, "key": src.key, "source": src.path or f"procedural:{src.seed}", "pairs": []}
     res.update({"rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]})
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
@@ -275,7 +275,7 @@ def _worker(
     seed: int,
     lo: int,
     hi: int,
-    prior: dict[str, Any] | None,
+    prior: dict[Any, Any] | None,
     max_faces: int | None = None,
 ) -> None:
 
@@ -323,7 +323,7 @@ def _planned(
     return sources, [s for s in sources if splits is None or side[s.key] in splits]
 
 
-def _settings_checked(root: Path, config: dict[str, Any], out: str) -> bool:
+def _settings_checked(root: Path, config: dict[Any, Any], out: str) -> bool:
     """Record the run's settings; a folder made with other settings is refused, unless only
     the top of --variations was raised (then True: extend its parts)."""
     cfg_file = root / ".work" / "config.json"
@@ -344,10 +344,10 @@ def _settings_checked(root: Path, config: dict[str, Any], out: str) -> bool:
 
 def _todo(
     root: Path, sources: list[Source], chosen: set[str], extend: bool, span: list[int]
-) -> tuple[dict[str, dict[str, Any]], list[Source], dict[str, dict[str, Any]]]:
+) -> tuple[dict[str, dict[Any, Any]], list[Source], dict[str, dict[Any, Any]]]:
     """(results of parts already done, the chosen parts still to run, their earlier records
     when a widened --variations extends them)."""
-    results: dict[str, dict[str, Any]] = {}
+    results: dict[str, dict[Any, Any]] = {}
     todo, priors = [], {}
     for s in sources:
         f = root / ".work" / "results" / f"{s.id}.json"
@@ -379,7 +379,7 @@ def generate(
     max_faces: int | None = None,
     cluster: str | None = None,
     shapes: tuple[str, ...] = procedural.SHAPES,
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
@@ -446,7 +446,7 @@ def _part_job(job: tuple[Any, ...]) -> str:
     return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"
 
 
-def _collected(root: Path, s, why: str) -> dict[str, Any]:
+def _collected(root: Path, s, why: str) -> dict[Any, Any]:
     """The part's result record: the one its worker wrote, or one saying why there is none."""
     f = root / ".work" / "results" / f"{s.id}.json"
     if f.exists():
@@ -466,7 +466,7 @@ def _collected(root: Path, s, why: str) -> dict[str, Any]:
     return rec
 
 
-def _widens(old: dict[str, Any], new: dict[str, Any]) -> bool:
+def _widens(old: dict[Any, Any], new: dict[Any, Any]) -> bool:
     """True when ``new`` only raises the top of the variations range of ``old``."""
     same = {k: v for k, v in old.items() if k != "variations"} == {k: v for k, v in new.items() if k != "variations"}
     (lo0, hi0), (lo1, hi1) = old["variations"], new["variations"]
@@ -482,8 +482,8 @@ def split_keys(keys: list[str], seed: int) -> dict[str, str]:
 
 
 def write_card(
-    root: Path, sources: list[Source], results: dict[str, Any], config: dict[str, Any], corpus: str | None
-) -> dict[str, Any]:
+    root: Path, sources: list[Source], results: dict[Any, Any], config: dict[Any, Any], corpus: str | None
+) -> dict[Any, Any]:
     """Write splits.json and dataset.json from the per-part results (splits decided over all
     ``sources``, whether or not each has a result yet)."""
     order = [s.id for s in sources if s.id in results]

@@ -130,7 +130,7 @@ def push_pull(
     hist: History,
     reach: tuple[float, float] = (0.05, 0.3),
     size_share: float = 0.0,
-) -> tuple[object, dict[str, Any]]:
+) -> tuple[object, dict[Any, Any]]:
     """Move one planar face, or all faces coplanar with it, along its normal by a share drawn
     from ``reach`` of the part's extent that way (at most twice the face's own size); with
     ``size_share``, that often outwards by :data:`SIZE_REACH` of the part's largest extent."""
@@ -436,7 +436,7 @@ ACROSS_ASPECT = (0.25, 4.0)
 NOTCH_DEPTH = (0.15, 0.9)
 
 
-def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict[str, Any]]:
+def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict[Any, Any]]:
     """A rectangle on a planar face centred on a point of its boundary, so that it reaches
     past the face's edges (as a designer's sketch often does): half of the time it is squared
     to the boundary edge there. Returns the face, the sketch, its outward unit normal, params."""

@@ -38,7 +38,7 @@ class Rejected(Exception):
 class Variation:
     shape: object
     history: History
-    edits: list[dict[str, Any]] = field(default_factory=list)
+    edits: list[dict[Any, Any]] = field(default_factory=list)
     part: Part | None = None  # the loaded result (graph and features of ``shape``)
 
 
@@ -79,7 +79,7 @@ def make_variation(source: Part, recipe: str, rng: np.random.Generator, throwawa
         shape, modified = ops.copy(source.shape)
         hist.apply(shape, modified, renames=True)
         part = from_shape(shape)
-    done: list[dict[str, Any]] = []
+    done: list[dict[Any, Any]] = []
     v0 = ops.volume(shape)
     for family in plan(recipe, rng):
         table = ed.FAMILIES[family]
@@ -164,8 +164,8 @@ def _sizes(part: Part, kind: str) -> np.ndarray:
 
 
 def truth(
-    source: Part, updated: Part, hist: History, map_orig: dict[str, Any], map_upd: dict[str, Any]
-) -> dict[str, list[dict[str, Any]]]:
+    source: Part, updated: Part, hist: History, map_orig: dict[Any, Any], map_upd: dict[Any, Any]
+) -> dict[str, list[dict[Any, Any]]]:
     """Ground-truth entries per kind, in the written files' indices.
 
     An entity that exact matching finds unchanged in place is matched to that partner (the
@@ -185,7 +185,7 @@ def truth(
             imgs = images[kind][m.original]
             images[kind][m.original] = [m.updated] + [k for k in imgs if k != m.updated]
             kept[kind][m.original] = True
-    out: dict[str, list[dict[str, Any]]] = {}
+    out: dict[str, list[dict[Any, Any]]] = {}
     for kind in KINDS:
         size_u = _sizes(updated, kind)
         size_o = _sizes(source, kind)

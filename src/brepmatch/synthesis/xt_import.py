@@ -60,14 +60,14 @@ def split_pieces(part: Part) -> dict[str, list[list[int]]]:
 
 
 def truth_rows(
-    original: Part, updated: Part, entries: list[dict[str, Any]]
-) -> tuple[dict[str, list[dict[str, Any]]], dict[str, Any]]:
+    original: Part, updated: Part, entries: list[dict[Any, Any]]
+) -> tuple[dict[str, list[dict[Any, Any]]], dict[Any, Any]]:
     """Truth rows per kind in the two parts' own indices, and counts of unusable entries.
 
     An updated XT edge split into pieces is one truth row: the first piece scored, the
     others listed in ``also``."""
     io, iu = _ids(original), _ids(updated)
-    rows: dict[str, list[dict[str, Any]]] = {k: [] for k in KINDS}
+    rows: dict[str, list[dict[Any, Any]]] = {k: [] for k in KINDS}
     used = {k: (set(), set()) for k in KINDS}
     stats = {"pairs_listed": len(entries), "not_found": 0, "type_mismatch": 0, "duplicate": 0}
     for e in entries:
@@ -94,8 +94,8 @@ def truth_rows(
     return rows, stats
 
 
-def _mapped(rows: dict[str, Any], map_o: dict[str, Any], map_u: dict[str, Any]) -> dict[str, Any]:
-    def one(k: str, r: dict[str, Any]) -> dict[str, Any]:
+def _mapped(rows: dict[Any, Any], map_o: dict[Any, Any], map_u: dict[Any, Any]) -> dict[Any, Any]:
+    def one(k: str, r: dict[Any, Any]) -> dict[Any, Any]:
         out = {**r, "original": int(map_o[k][r["original"]]), "updated": int(map_u[k][r["updated"]])}
         if "also" in r:
             out["also"] = sorted(int(map_u[k][j]) for j in r["also"])
@@ -113,13 +113,13 @@ class PairSource:
     original: Path
     updated: Path
     matches: str  # the Matches file(s) the id pairs come from
-    entries: list[dict[str, Any]]
+    entries: list[dict[Any, Any]]
     via: Path | None = None  # V0, for a pair of two variations (its truth composed through V0)
 
 
-def _released(matches: Path) -> dict[str, dict[int, list[dict[str, Any]]]]:
+def _released(matches: Path) -> dict[str, dict[int, list[dict[Any, Any]]]]:
     """Per model (the file stem before ``V0k``), per variation k, the released id pairs."""
-    out: dict[str, dict[int, list[dict[str, Any]]]] = {}
+    out: dict[str, dict[int, list[dict[Any, Any]]]] = {}
     for m in sorted(matches.glob("*.json")):
         stem = m.stem
         if len(stem) < 4 or stem[-3:-1] != "V0" or not stem[-1].isdigit() or stem[-1] == "0":
@@ -128,7 +128,7 @@ def _released(matches: Path) -> dict[str, dict[int, list[dict[str, Any]]]]:
     return out
 
 
-def composed(to_i: list[dict[str, Any]], to_j: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def composed(to_i: list[dict[Any, Any]], to_j: list[dict[Any, Any]]) -> list[dict[Any, Any]]:
     """Id pairs of Vi -> Vj from the released V0 -> Vi and V0 -> Vj pairs: an entity of Vi and
     one of Vj are the same when both descend from the same V0 entity. Entities that are new
     in Vi or in Vj (no V0 ancestor) get no partner here (see :func:`new_in_both`)."""
@@ -136,7 +136,7 @@ def composed(to_i: list[dict[str, Any]], to_j: list[dict[str, Any]]) -> list[dic
     return [{"val1": via_i[a], "val2": str(e.get("val2"))} for e in to_j if (a := str(e.get("val1"))) in via_i]
 
 
-def new_in_both(vi: Part, vj: Part, v0: Part) -> list[dict[str, Any]]:
+def new_in_both(vi: Part, vj: Part, v0: Part) -> list[dict[Any, Any]]:
     """Id pairs for entities that two variations both added: the exporter keeps an entity's id
     across versions, so an id on Vi and Vj that V0 does not have is one new entity in both
     (e.g. a face made by the same feature in both edits)."""
@@ -179,7 +179,7 @@ def _pairs(folder: Path, all_pairs: bool = False) -> list[PairSource]:
     return sorted(out, key=lambda p: p.pair)
 
 
-def _step_copy(part: Part, path: Path) -> tuple[Part, dict[str, Any]]:
+def _step_copy(part: Part, path: Path) -> tuple[Part, dict[Any, Any]]:
     write_step(part.shape, path, fixed_time=True)
     disk = load(path, isolate=False, workers=1)
     return disk, round_trip_map(part, disk)
@@ -201,8 +201,8 @@ class _Parts:
 
 
 def _truth_file(
-    o: Part, u: Part, od: Part, ud: Part, rows: dict[str, Any], mo: dict[str, Any], mu: dict[str, Any]
-) -> dict[str, Any]:
+    o: Part, u: Part, od: Part, ud: Part, rows: dict[Any, Any], mo: dict[Any, Any], mu: dict[Any, Any]
+) -> dict[Any, Any]:
     """The truth file of one imported pair (``od``, ``ud``: the STEP copies; ``mo``, ``mu``:
     index maps onto them)."""
     head = lambda p, name: {"path": name, "sha256": p.sha256, **p.counts()}  # noqa: E731
@@ -227,7 +227,7 @@ def _truth_file(
     }
 
 
-def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict[str, Any], Part] | str:
+def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict[Any, Any], Part] | str:
     """Write one pair's folder (atomically: built beside it, then renamed); returns its truth
     and the updated part's STEP copy, or the reason it was not imported."""
     o, u = parts(ps.original), parts(ps.updated)
@@ -255,7 +255,7 @@ def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict[str, An
     return truth, ud
 
 
-def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool = False) -> dict[str, Any]:
+def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool = False) -> dict[Any, Any]:
     """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card.
 
     ``all_pairs``: also every Vi -> Vj between two variations of a model (truth composed

@@ -158,7 +158,14 @@ def _panel_title(diff: Difference, side: str, part: Part, matches: Matches) -> s
     return f"updated: {n} faces, {counts['added']} added{frame}"
 
 
-def _insets(canvas, pen, drawing: picture.Drawing, shown: list[Any], dims: tuple[int, int, int], font) -> None:
+def _insets(
+    canvas: Image.Image,
+    pen: ImageDraw.ImageDraw,
+    drawing: picture.Drawing,
+    shown: list[Any],
+    dims: tuple[int, int, int],
+    font: Any,
+) -> None:
     """Each inset in the rows under its panel, its zoom box on the panel and a leader between."""
     w, h, top = dims
     iw, ih = picture.INSET_SIZE
@@ -185,7 +192,7 @@ def _insets(canvas, pen, drawing: picture.Drawing, shown: list[Any], dims: tuple
             pen.text((box[2] + 2, box[1]), str(inset.number), fill=INK, font=font)
 
 
-def _legend(pen, diff: Difference, scheme: picture.Scheme, font, at: tuple[int, int]) -> None:
+def _legend(pen: ImageDraw.ImageDraw, diff: Difference, scheme: picture.Scheme, font: Any, at: tuple[int, int]) -> None:
     """The colour key under both panels, with the face counts of each class, centred at ``at``."""
     if scheme == "pairs":
         keys = [

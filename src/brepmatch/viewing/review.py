@@ -15,7 +15,7 @@ VERSION = 1
 VERDICTS = ("correct", "wrong", "extraneous", "missed")
 
 
-def new_review(original: Part, updated: Part, matches_path: str | None, method: str | None) -> dict[str, Any]:
+def new_review(original: Part, updated: Part, matches_path: str | None, method: str | None) -> dict[Any, Any]:
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -27,7 +27,7 @@ def new_review(original: Part, updated: Part, matches_path: str | None, method: 
     }
 
 
-def load_review(path: str | Path, original: Part | None = None, updated: Part | None = None) -> dict[str, Any]:
+def load_review(path: str | Path, original: Part | None = None, updated: Part | None = None) -> dict[Any, Any]:
     """Read a review file; with parts given, refuse one made for other parts."""
     p = Path(path)
     try:
@@ -48,7 +48,7 @@ def load_review(path: str | Path, original: Part | None = None, updated: Part | 
 
 
 def judge(
-    review: dict[str, Any], kind: str, updated: int, verdict: str | None, original: int | None, counts: dict[str, Any]
+    review: dict[Any, Any], kind: str, updated: int, verdict: str | None, original: int | None, counts: dict[Any, Any]
 ) -> None:
     """Record (or with ``verdict`` None, clear) one judgement; checks kinds and index ranges."""
     if kind not in KINDS:
@@ -67,13 +67,13 @@ def judge(
     review["judgements"][kind][str(updated)] = {"verdict": verdict, "original": original}
 
 
-def save_review(review: dict[str, Any], path: str | Path) -> None:
+def save_review(review: dict[Any, Any], path: str | Path) -> None:
     write_json_atomic(review, path)
 
 
-def summary(review: dict[str, Any]) -> dict[str, dict[str, int]]:
+def summary(review: dict[Any, Any]) -> dict[str, dict[str, int]]:
     """Per entity type: judged, and counts per verdict."""
-    out = {}
+    out: dict[str, dict[str, int]] = {}
     for k in KINDS:
         js = review["judgements"].get(k, {}).values()
         row = {v: 0 for v in VERDICTS}

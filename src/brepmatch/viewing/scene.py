@@ -17,7 +17,7 @@ def _b64(a: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(a).tobytes()).decode("ascii")
 
 
-def mesh_json(mesh: Mesh) -> dict[str, Any]:
+def mesh_json(mesh: Mesh) -> dict[Any, Any]:
     """Little-endian float32 / int32 buffers, base64."""
     return {
         "positions": _b64(mesh.positions.astype("<f4")),
@@ -29,7 +29,7 @@ def mesh_json(mesh: Mesh) -> dict[str, Any]:
     }
 
 
-def part_json(part: Part, name: str) -> dict[str, Any]:
+def part_json(part: Part, name: str) -> dict[Any, Any]:
     """A part's header, tessellation and per-face surface types (for the entity panel)."""
 
     mesh = tessellate(part.shape, part.size())
@@ -46,15 +46,12 @@ def part_json(part: Part, name: str) -> dict[str, Any]:
     }
 
 
-def bodies_json(part: Part) -> list[dict[str, Any]]:
+def bodies_json(part: Part) -> list[dict[Any, Any]]:
     """Per body its label and the indices of its faces, edges and vertices."""
-    return [
-        {"label": b.label, **{k: b.of(k).tolist() for k in KINDS}}  # type: ignore[arg-type]
-        for b in part.bodies
-    ]
+    return [{"label": b.label, **{k: b.of(k).tolist() for k in KINDS}} for b in part.bodies]
 
 
-def matches_json(matches: Matches) -> dict[str, Any]:
+def matches_json(matches: Matches) -> dict[Any, Any]:
     """Per type: rows of [original, updated, score, source, change, also, merged] (change None
     for files of format version 1)."""
     return {
@@ -72,7 +69,7 @@ def body_pairs_json(matches: Matches) -> list[list[Any]]:
     return [[r.original, r.updated, r.change, list(r.candidates)] for r in matches.bodies]
 
 
-def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict[str, Any]:
+def scene(original: Part, updated: Part, matches: Matches, method: str | None = None) -> dict[Any, Any]:
     """Everything the viewer page draws: both parts, the matches and the body pairs."""
     return {
         "original": part_json(original, "original"),

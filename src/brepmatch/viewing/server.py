@@ -38,7 +38,9 @@ MAX_BODY = 1 << 16
 class ViewerServer(ThreadingHTTPServer):
     daemon_threads = True
 
-    def __init__(self, address, scene: dict[str, Any], review: dict[str, Any] | None, review_path: str | None) -> None:
+    def __init__(
+        self, address: tuple[str, int], scene: dict[Any, Any], review: dict[Any, Any] | None, review_path: str | None
+    ) -> None:
         self.token = secrets.token_urlsafe(24)
         self.scene_bytes = json.dumps({**scene, "token": self.token}).encode()
         self.review = review
@@ -47,14 +49,18 @@ class ViewerServer(ThreadingHTTPServer):
         self.lock = threading.Lock()
         super().__init__(address, Handler)
 
+    def _address(self) -> tuple[str, int]:
+        host, port = self.server_address[:2]
+        return (host.decode() if isinstance(host, bytes) else str(host)), int(port)
+
     @property
     def url(self) -> str:
-        host, port = self.server_address[:2]
+        host, port = self._address()
         return f"http://{host}:{port}/"
 
     def hosts(self) -> set[str] | None:
         """The ``Host`` values this server answers (None: any, when bound to every interface)."""
-        host, port = self.server_address[:2]
+        host, port = self._address()
         if host in ("0.0.0.0", "::"):
             return None
         names = {host, "localhost"} if host in ("127.0.0.1", "::1") else {host}
@@ -64,7 +70,7 @@ class ViewerServer(ThreadingHTTPServer):
 class Handler(BaseHTTPRequestHandler):
     server: ViewerServer
 
-    def log_message(self, fmt, *args) -> None:  # quiet: the terminal shows only the URL
+    def log_message(self, fmt: str, *args: Any) -> None:  # quiet: the terminal shows only the URL
         return
 
     def _send(self, body: bytes, ctype: str, status: int = 200) -> None:
@@ -75,7 +81,7 @@ class Handler(BaseHTTPRequestHandler):
         self.end_headers()
         self.wfile.write(body)
 
-    def _json(self, data, status: int = 200) -> None:
+    def _json(self, data: Any, status: int = 200) -> None:
         self._send(json.dumps(data).encode(), TYPES[".json"], status)
 
     def _refused(self) -> bool:
@@ -138,7 +144,8 @@ class Handler(BaseHTTPRequestHandler):
                     None if body.get("original") is None else int(body["original"]),
                     self.server.counts,
                 )
-                rv.save_review(self.server.review, self.server.review_path)
+                if self.server.review_path is not None:
+                    rv.save_review(self.server.review, self.server.review_path)
                 summary = rv.summary(self.server.review)
         except (ValueError, KeyError, TypeError) as exc:
             return self._json({"error": str(exc)}, HTTPStatus.BAD_REQUEST)
@@ -149,10 +156,10 @@ class Handler(BaseHTTPRequestHandler):
 
 
 def make_server(
-    scene: dict[str, Any],
+    scene: dict[Any, Any],
     host: str = "127.0.0.1",
     port: int = 0,
-    review: dict[str, Any] | None = None,
+    review: dict[Any, Any] | None = None,
     review_path: str | None = None,
 ) -> ViewerServer:
     """A server for ``scene`` (port 0: any free port). A port in use is a BadInputError."""

@@ -21,6 +21,7 @@ import json
 import os
 import re
 import sys
+from collections.abc import Iterator
 from typing import Any
 
 import FreeCAD  # noqa: F401 - present inside FreeCAD only
@@ -44,7 +45,7 @@ SINGLE = ("Support", "AttachmentSupport")
 _ELEMENT = re.compile(r"^(Face|Edge|Vertex)[1-9][0-9]*$")
 
 
-def _links(value) -> list[Any]:
+def _links(value: Any) -> list[Any]:
     """A link property's value as a list of (object, [subs])."""
     if value is None:
         return []
@@ -54,7 +55,7 @@ def _links(value) -> list[Any]:
     return [(o, [s] if isinstance(s, str) else list(s or [])) for o, s in value]
 
 
-def _properties(doc, part):
+def _properties(doc: Any, part: Any) -> Iterator[tuple[Any, str, str]]:
     """(object, property, "links" | "edges") for every property of another object that can
     name ``part``'s sub-elements: link-sub properties, and fillet/chamfer edge lists on it."""
     for obj in doc.Objects:
@@ -68,7 +69,7 @@ def _properties(doc, part):
                 yield obj, prop, "edges"
 
 
-def references(doc, part) -> list[dict[str, Any]]:
+def references(doc: Any, part: Any) -> list[dict[Any, Any]]:
     """Every reference in ``doc`` to a sub-element of ``part``: object, property, element."""
     out = []
     for obj, prop, how in _properties(doc, part):
@@ -80,24 +81,24 @@ def references(doc, part) -> list[dict[str, Any]]:
     return out
 
 
-def _ref(obj, prop: str, element: str) -> dict[str, Any]:
+def _ref(obj: Any, prop: str, element: str) -> dict[Any, Any]:
     return {"object": obj.Name, "property": prop, "element": element}
 
 
-def _global_shape(obj):
+def _global_shape(obj: Any) -> Any:
     """The object's shape where the document shows it: its own placement and its containers'."""
     shape = obj.Shape.copy()
     shape.Placement = obj.getGlobalPlacement()
     return shape
 
 
-def imported_parts(doc) -> list[Any]:
+def imported_parts(doc: Any) -> list[Any]:
     """Every imported part of the document (plain ``Part::Feature`` objects with faces), in
     document order: what ``--all`` updates."""
     return [o for o in doc.Objects if o.TypeId == "Part::Feature" and o.Shape.Faces]
 
 
-def export(doc_path: str, names: list[Any], brep_out: str) -> dict[str, Any]:
+def export(doc_path: str, names: list[Any], brep_out: str) -> dict[Any, Any]:
     """Write the shapes of the named parts (every imported part for ``["*"]``), placed where the
     document shows them, as one BREP compound in that order, and return per part its name,
     label, entity counts and the references to its sub-elements."""
@@ -116,7 +117,7 @@ def export(doc_path: str, names: list[Any], brep_out: str) -> dict[str, Any]:
         FreeCAD.closeDocument(doc.Name)
 
 
-def _part(doc, name: str):
+def _part(doc: Any, name: str) -> Any:
     obj = doc.getObject(name) or next(iter(doc.getObjectsByLabel(name)), None)
     if obj is None:
         raise LookupError(f"no object named {name!r} in {doc.FileName}")
@@ -125,7 +126,7 @@ def _part(doc, name: str):
     return obj
 
 
-def mapping(answers: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+def mapping(answers: list[dict[Any, Any]]) -> dict[str, dict[Any, Any]]:
     """Old element name -> ``{"answer", "now": [new element names, main first]}`` from
     brepmatch's answers (``transfer --refs``)."""
     out = {}
@@ -141,7 +142,7 @@ def mapping(answers: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _renamed(subs: list[str], prop: str, moves: dict[str, Any], report: list[Any], obj) -> list[str]:
+def _renamed(subs: list[str], prop: str, moves: dict[Any, Any], report: list[Any], obj: Any) -> list[str]:
     new = []
     for s in subs:
         if not _ELEMENT.match(s or ""):
@@ -154,11 +155,11 @@ def _renamed(subs: list[str], prop: str, moves: dict[str, Any], report: list[Any
     return new
 
 
-def repoint(doc, part, moves: dict[str, Any]) -> list[dict[str, Any]]:
+def repoint(doc: Any, part: Any, moves: dict[Any, Any]) -> list[dict[Any, Any]]:
     """Re-point every reference to ``part``'s sub-elements by ``moves`` (see :func:`mapping`);
     a reference with no partner is dropped (never left naming another element). Returns one
     row per reference: object, property, element, answer, now."""
-    report: list[dict[str, Any]] = []
+    report: list[dict[Any, Any]] = []
     for obj, prop, how in _properties(doc, part):
         if how == "links":
             _repoint_links(obj, prop, part, moves, report)
@@ -170,7 +171,7 @@ def repoint(doc, part, moves: dict[str, Any]) -> list[dict[str, Any]]:
     return report
 
 
-def _repoint_links(obj, prop: str, part, moves: dict[str, Any], report: list[Any]) -> None:
+def _repoint_links(obj: Any, prop: str, part: Any, moves: dict[Any, Any], report: list[Any]) -> None:
     value = obj.getPropertyByName(prop)
     links = _links(value)
     if not any(target is part for target, _ in links):
@@ -188,7 +189,7 @@ def _repoint_links(obj, prop: str, part, moves: dict[str, Any], report: list[Any
         setattr(obj, prop, [(t, subs) for t, subs in new if subs or t is not part])
 
 
-def _put(obj, brep: str) -> None:
+def _put(obj: Any, brep: str) -> None:
     """Give ``obj`` the shape in ``brep`` (placed where the document is to show it)."""
     shape = Part.Shape()
     shape.importBrep(brep)
@@ -197,7 +198,7 @@ def _put(obj, brep: str) -> None:
     obj.Shape = shape
 
 
-def apply(doc_path: str, updates: list[Any], added: list[Any], out_doc: str) -> dict[str, Any]:
+def apply(doc_path: str, updates: list[Any], added: list[Any], out_doc: str) -> dict[Any, Any]:
     """Put each update's new shape (``{"object", "brep", "answers"}``) in its part's place and
     re-point the references to that part by its answers; add a part per ``added`` entry
     (``{"label", "brep"}``); recompute; save as ``out_doc``. Returns ``{"references": rows,
