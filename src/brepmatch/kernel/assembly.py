@@ -6,7 +6,7 @@ solid of the shape, in the shape's solid order (``TopExp::MapShapes``, as its en
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from OCP.collections import Sequence_TDF_Label
@@ -79,7 +79,7 @@ class Leaf(NamedTuple):
     product: str
 
 
-def leaves(doc) -> Iterator[Leaf]:
+def leaves(doc: Any) -> Iterator[Leaf]:
     """Every placed part of an XDE document, depth first in the file's order (free shapes, then
     each assembly's components). A leaf's label lives only until the next one is asked for."""
 
@@ -110,7 +110,7 @@ def leaves(doc) -> Iterator[Leaf]:
         yield from walk(top, TopLoc_Location(), path)
 
 
-def product_tree(doc, shape: TopoDS_Shape) -> list[BodyRecord]:
+def product_tree(doc: Any, shape: TopoDS_Shape) -> list[BodyRecord]:
     """The bodies of an XDE document whose free shapes make ``shape``: one record per solid of
     ``shape``, in its solid order; solids the tree does not reach are named ``solid N``."""
     solids = solids_of(shape)

@@ -8,7 +8,7 @@ need per-point kernel calls, which are here. Lengths in mm, angles in radians.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from OCP.Bnd import Bnd_Box
@@ -25,6 +25,7 @@ from OCP.gp import (
     gp_Circ,
     gp_Cone,
     gp_Cylinder,
+    gp_Dir,
     gp_Elips,
     gp_Lin,
     gp_Pln,
@@ -41,6 +42,9 @@ from OCP.TopExp import TopExp
 
 from brepmatch.kernel.ops import built_boolean
 from brepmatch.kernel.samples import CurveData, SurfaceData
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Edge, TopoDS_Face, TopoDS_Shape
 
 #: Surface names (SPEC order); the integer code of a surface type is its position here.
 SURFACE_TYPES = (
@@ -87,15 +91,15 @@ _CURVE_CODE = {
 }
 
 
-def _xyz(p) -> tuple[float, float, float]:
+def _xyz(p: gp_Pnt | gp_Vec | gp_Dir) -> tuple[float, float, float]:
     return p.Coord()
 
 
-def _frame(ax) -> list[tuple[float, float, float]]:
+def _frame(ax: Any) -> list[tuple[float, float, float]]:
     return [_xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), _xyz(ax.Direction())]
 
 
-def _analytic_surface(a, c: int) -> tuple[list[Any], tuple[float, float], float]:
+def _analytic_surface(a: TopoDS_Shape, c: int) -> tuple[list[Any], tuple[float, float], float]:
     """(frame rows, radii, cone angle) of an analytic adaptor or gp surface of code ``c``."""
     s = {0: a.Plane, 1: a.Cylinder, 2: a.Cone, 3: a.Sphere, 4: a.Torus}[c]() if hasattr(a, "GetType") else a
     if c == 0:
@@ -107,7 +111,7 @@ def _analytic_surface(a, c: int) -> tuple[list[Any], tuple[float, float], float]
     return _frame(s.Position()), (s.Radius(), 0.0), 0.0
 
 
-def _recognise(shape, tol: float, tests) -> tuple[int, object] | None:
+def _recognise(shape: TopoDS_Shape, tol: float, tests: Any) -> tuple[int, object] | None:
     """The first (code, gp object) of ``tests`` ((code, gp class, recogniser method name)) that
     OCCT's canonical recognition finds ``shape`` lies on within ``tol`` mm, or None."""
     cr = ShapeAnalysis_CanonicalRecognition(shape)
@@ -121,7 +125,7 @@ def _recognise(shape, tol: float, tests) -> tuple[int, object] | None:
     return None
 
 
-def recognise_surface(face, tol: float) -> tuple[int, object] | None:
+def recognise_surface(face: TopoDS_Face, tol: float) -> tuple[int, object] | None:
     """(code, gp surface) of the plane, cylinder, cone or sphere a free-form face lies on within
     ``tol`` mm, or None (tori are not recognised)."""
     return _recognise(
@@ -163,7 +167,7 @@ def surface_data(faces: list[Any], tol: float | np.ndarray | None = None) -> Sur
         inertia[i] = [[m.Value(r, k) for k in (1, 2, 3)] for r in (1, 2, 3)]
     native = code.copy()
     tols = np.broadcast_to(np.asarray(tol if tol is not None else 0.0, dtype=float), n)
-    for i in np.flatnonzero((code > 4) & (tols > 0)):
+    for i in np.flatnonzero((code > 4) & (tols > 0)).tolist():
         got = recognise_surface(faces[i], float(tols[i]))
         if got is None:
             continue
@@ -194,13 +198,13 @@ def well_determined(size: float, radius: float, tol: float) -> bool:
     return radius * (1.0 - np.cos(theta / 2.0)) >= SAGITTA_TOLERANCES * tol
 
 
-def recognise_curve(edge, tol: float) -> tuple[int, object] | None:
+def recognise_curve(edge: TopoDS_Edge, tol: float) -> tuple[int, object] | None:
     """(code, gp curve) of the line, circle or ellipse a free-form edge lies on within ``tol``
     mm, or None."""
     return _recognise(edge, tol, ((0, gp_Lin, "IsLine"), (1, gp_Circ, "IsCircle"), (2, gp_Elips, "IsEllipse")))
 
 
-def _analytic_curve(c, code: int) -> tuple[np.ndarray, tuple[float, float]]:
+def _analytic_curve(c: Any, code: int) -> tuple[np.ndarray, tuple[float, float]]:
     """(frame rows, radii) of an analytic adaptor or gp curve of ``code``."""
     s = {0: c.Line, 1: c.Circle, 2: c.Ellipse}[code]() if hasattr(c, "GetType") else c
     frame = np.zeros((4, 3))
@@ -238,7 +242,7 @@ def curve_data(edges: list[Any], degenerate: np.ndarray, tol: float | np.ndarray
         centroid[i] = _xyz(props.CentreOfMass())
     native = code.copy()
     tols = np.broadcast_to(np.asarray(tol if tol is not None else 0.0, dtype=float), n)
-    for i in np.flatnonzero((code >= 5) & (code <= 7) & ~degenerate & (tols > 0)):
+    for i in np.flatnonzero((code >= 5) & (code <= 7) & ~degenerate & (tols > 0)).tolist():
         got = recognise_curve(edges[i], float(tols[i]))
         if got is None:
             continue
@@ -249,7 +253,7 @@ def curve_data(edges: list[Any], degenerate: np.ndarray, tol: float | np.ndarray
     return CurveData(code, frame, radii, trange, length, centroid, native)
 
 
-def _first_vertex(edge):
+def _first_vertex(edge: TopoDS_Edge) -> TopoDS_Shape:
     return TopExp.FirstVertex_s(edge)
 
 
@@ -261,7 +265,7 @@ def vertex_points(vertices: list[Any]) -> np.ndarray:
     return out
 
 
-def tight_bbox(shape) -> tuple[float, ...]:
+def tight_bbox(shape: TopoDS_Shape) -> tuple[float, ...]:
     """Tight axis-aligned box of a face or edge: (xmin, ymin, zmin, xmax, ymax, zmax)."""
     box = Bnd_Box()
     BRepBndLib.AddOptimal_s(shape, box, False, False)
@@ -328,7 +332,7 @@ def evaluate_faces(faces: list[Any], which: np.ndarray, uv: np.ndarray) -> tuple
     return pts, nrm
 
 
-def pcurve_samples(edge_use, face, count: int) -> np.ndarray:
+def pcurve_samples(edge_use: TopoDS_Edge, face: TopoDS_Face, count: int) -> np.ndarray:
     """Parameter-space polyline (n, 2) of an edge use on a face: 2 points for a straight pcurve,
     ``count`` otherwise. Empty when the edge has no curve on the face."""
     try:
@@ -344,7 +348,7 @@ def pcurve_samples(edge_use, face, count: int) -> np.ndarray:
     return np.array(out)
 
 
-def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.ndarray]:
+def pcurve_point_and_normal(edge_use: TopoDS_Edge, face: TopoDS_Face, t: float) -> tuple[np.ndarray, np.ndarray]:
     """Point and natural unit normal of ``face`` where the edge use passes at parameter ``t``."""
     c = BRepAdaptor_Curve2d(edge_use, face)
     uv, d2 = gp_Pnt2d(), gp_Vec2d()
@@ -357,7 +361,7 @@ def pcurve_point_and_normal(edge_use, face, t: float) -> tuple[np.ndarray, np.nd
     return np.array(_xyz(p)), (n / ln if ln > 1e-300 else n)
 
 
-def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
+def distance_to_surface(face: TopoDS_Face, points: np.ndarray) -> np.ndarray:
     """Distance (m,) from points (m, 3) to the (untrimmed) surface of ``face``, mm."""
 
     sas = ShapeAnalysis_Surface(BRep_Tool.Surface_s(face))
@@ -368,7 +372,7 @@ def distance_to_surface(face, points: np.ndarray) -> np.ndarray:
     return out
 
 
-def common_area(face_a, face_b, fuzzy: float = 0.0) -> float:
+def common_area(face_a: TopoDS_Face, face_b: TopoDS_Face, fuzzy: float = 0.0) -> float:
     """Area (mm²) of the region two faces on one surface share (0 when the kernel finds none).
     ``fuzzy`` (mm): when the kernel finds none, ask again with faces that far apart counted as
     on one surface (two faces 10⁻⁶ mm apart, as two files round one plane, share nothing at the
@@ -379,7 +383,7 @@ def common_area(face_a, face_b, fuzzy: float = 0.0) -> float:
     return area if area > 0 or fuzzy <= 0 else _common_area(face_a, face_b, fuzzy)
 
 
-def _common_area(face_a, face_b, fuzzy: float) -> float:
+def _common_area(face_a: TopoDS_Face, face_b: TopoDS_Face, fuzzy: float) -> float:
     op = built_boolean(BRepAlgoAPI_Common, face_a, face_b, fuzzy)
     if not op.IsDone() or op.Shape().IsNull():
         return 0.0
@@ -397,7 +401,7 @@ def _into_range(x: float, lo: float, hi: float, period: float | None) -> float:
     return x + period * round((0.5 * (lo + hi) - x) / period)
 
 
-def inside_face(face, points: np.ndarray, tol: float) -> np.ndarray:
+def inside_face(face: TopoDS_Face, points: np.ndarray, tol: float) -> np.ndarray:
     """(m,) bool: does each point (m, 3, mm) lie on the *bounded* ``face``, within ``tol`` mm of
     its surface and inside (or on) its boundary? The point is projected onto the surface and
     classified in parameter space against the face's trimming loops, its parameters first

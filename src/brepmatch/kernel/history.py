@@ -15,7 +15,7 @@ argument's sub-shape.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_VERTEX
@@ -23,10 +23,13 @@ from OCP.TopExp import TopExp
 
 from brepmatch.vocabulary import KINDS
 
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
+
 TOPABS = {"faces": TopAbs_FACE, "edges": TopAbs_EDGE, "vertices": TopAbs_VERTEX}
 
 
-def shape_map(shape, kind: str) -> ShapeMap:
+def shape_map(shape: TopoDS_Shape, kind: str) -> ShapeMap:
     """Indexed map of the ``kind`` sub-shapes of ``shape`` (1-based, MapShapes order)."""
     m = ShapeMap()
     TopExp.MapShapes_s(shape, TOPABS[kind], m)
@@ -36,7 +39,7 @@ def shape_map(shape, kind: str) -> ShapeMap:
 class History:
     """Images of the original part's entities in the current shape."""
 
-    def __init__(self, index) -> None:
+    def __init__(self, index: Any) -> None:
         """``index``: the original part's :class:`~brepmatch.kernel.topology.ShapeIndex`."""
         self.images: dict[str, list[list[Any]]] = {k: [[s] for s in getattr(index, k)] for k in KINDS}
         self.changed: dict[str, list[bool]] = {k: [False] * len(v) for k, v in self.images.items()}
@@ -49,17 +52,17 @@ class History:
         out.pending = list(self.pending)
         return out
 
-    def owners(self, kind: str, shape) -> list[int]:
+    def owners(self, kind: str, shape: TopoDS_Shape) -> list[int]:
         """Indices of the original entities that ``shape`` is currently an image of."""
         return [i for i, imgs in enumerate(self.images[kind]) if any(s.IsSame(shape) for s in imgs)]
 
-    def add(self, kind: str, owners: list[int], image) -> None:
+    def add(self, kind: str, owners: list[int], image: TopoDS_Shape) -> None:
         """Make ``image`` a further image of the original entities ``owners``."""
         for i in owners:
             if not any(s.IsSame(image) for s in self.images[kind][i]):
                 self.images[kind][i].append(image)
 
-    def alias(self, kind: str, shape, alias) -> int:
+    def alias(self, kind: str, shape: TopoDS_Shape, alias: TopoDS_Shape) -> int:
         """Let ``alias`` (a tool's sub-shape) carry on the identity of ``shape`` if the next
         operation removes ``shape``; if ``shape`` survives it, the alias is dropped. Returns
         how many originals it applied to."""
@@ -72,7 +75,7 @@ class History:
             self.pending.append((kind, alias, shape))
         return n
 
-    def apply(self, result, modified, renames: bool = False) -> None:
+    def apply(self, result: TopoDS_Shape, modified: Any, renames: bool = False) -> None:
         """Push every image through one operation whose output is ``result``.
 
         ``modified(s)`` returns the operation's Modified images of ``s`` (an iterable of shapes).
@@ -105,9 +108,9 @@ class History:
                 if not renames and (kept_as_is < before or len(new) != before):
                     self.changed[kind][i] = True
 
-    def to_indices(self, updated_index) -> dict[str, list[list[int]]]:
+    def to_indices(self, updated_index: Any) -> dict[str, list[list[int]]]:
         """Images as indices of the updated part (``updated_index``: its ShapeIndex)."""
-        out = {}
+        out: dict[str, list[list[int]]] = {}
         for kind in KINDS:
             m = ShapeMap()
             for s in getattr(updated_index, kind):

@@ -11,6 +11,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from OCP.BinTools import BinTools
 from OCP.BRep import BRep_Builder
@@ -92,7 +93,7 @@ class Fails:
         return Fails(self.count + other.count, self.benign + other.benign, (self.where + other.where)[:3])
 
 
-def read_fails(checks, model=None) -> Fails:
+def read_fails(checks: Any, model: Any = None) -> Fails:
     """The failures in an ``Interface_CheckIterator`` (entities named from ``model`` when given)."""
     count = benign = 0
     where: list[str] = []
@@ -194,7 +195,7 @@ def step_number_notes(path: str | os.PathLike[str]) -> list[str]:
     ]
 
 
-def check_step_read(status, reader) -> None:
+def check_step_read(status: Any, reader: Any) -> None:
     """Raise :class:`KernelReadError` unless a STEP ``ReadFile`` worked and left roots to transfer."""
     if status != IFSelect_ReturnStatus.IFSelect_RetDone:
         raise KernelReadError(f"not a readable STEP file ({status.name.removeprefix('IFSelect_')})")
@@ -202,13 +203,13 @@ def check_step_read(status, reader) -> None:
         raise KernelReadError("STEP file has no shape to transfer")
 
 
-def step_loss_notes(reader, parsed: Fails) -> list[str]:
+def step_loss_notes(reader: Any, parsed: Fails) -> list[str]:
     """The loss note for a STEP read: ``parsed`` failures (counted before the transfer) and the
     transfer's own."""
     return _loss_notes(parsed, read_fails(reader.WS().TransferReader().LastCheckList(), reader.WS().Model()))
 
 
-def one_shape(reader) -> TopoDS_Shape:
+def one_shape(reader: Any) -> TopoDS_Shape:
     shape = reader.OneShape()
     if shape is None or shape.IsNull():
         raise KernelReadError("the file holds no geometry")

@@ -8,6 +8,7 @@ never altered. Units are the part's (mm).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from OCP.BRep import BRep_Tool
@@ -19,6 +20,9 @@ from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopLoc import TopLoc_Location
 
 from brepmatch.kernel.topology import entity_lists
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
 
 
 @dataclass
@@ -42,7 +46,7 @@ def _translation(loc: TopLoc_Location) -> np.ndarray:
     return np.array(loc.Transformation().TranslationPart().Coord())
 
 
-def tessellate(shape, size: float, quality: float = 1.0, angle: float = 0.3) -> Mesh:
+def tessellate(shape: TopoDS_Shape, size: float, quality: float = 1.0, angle: float = 0.3) -> Mesh:
     """Mesh ``shape`` with a linear deflection of ``size / 1000 / quality`` (``size``: the part's
     diagonal, mm) and an angular deflection of ``angle`` (radians). Faces the mesher cannot
     handle get no triangles."""

@@ -6,7 +6,8 @@ numpy-like (3,) in mm. Failures raise :class:`OpFailed` with a short reason.
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from OCP.BOPAlgo import BOPAlgo_CheckerSI, BOPAlgo_GlueOff
@@ -40,6 +41,11 @@ from OCP.TopoDS import TopoDS, TopoDS_Compound
 
 from brepmatch.kernel.history import shape_map
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from OCP.TopoDS import TopoDS_Edge, TopoDS_Shape
+
 FUZZY = 1e-5  # mm: booleans treat gaps this small as contact
 
 
@@ -47,26 +53,30 @@ class OpFailed(Exception):
     """The kernel refused or botched an operation."""
 
 
-def _pnt(p) -> gp_Pnt:
+#: a point or direction: three numbers (mm where it is a point)
+Vector = np.ndarray | Sequence[float]
+
+
+def _pnt(p: Vector) -> gp_Pnt:
     return gp_Pnt(float(p[0]), float(p[1]), float(p[2]))
 
 
-def _dir(d) -> gp_Dir:
+def _dir(d: Vector) -> gp_Dir:
     return gp_Dir(float(d[0]), float(d[1]), float(d[2]))
 
 
-def _vec(v) -> gp_Vec:
+def _vec(v: Vector) -> gp_Vec:
     return gp_Vec(float(v[0]), float(v[1]), float(v[2]))
 
 
-def _listed(fn):
-    def modified(s):
+def _listed(fn: Callable[..., Any]) -> Any:
+    def modified(s: TopoDS_Shape) -> Any:
         return list(fn(s))
 
     return modified
 
 
-def built_boolean(cls, a, b, fuzzy: float = FUZZY):
+def built_boolean(cls: type[Any], a: TopoDS_Shape, b: TopoDS_Shape, fuzzy: float = FUZZY) -> Any:
     """The boolean ``cls`` (a ``BRepAlgoAPI_*`` class) of ``a`` and ``b``, built on one thread,
     gaps under ``fuzzy`` mm treated as contact (0: the kernel's own 1e-7 mm), and never touching
     its arguments: a destructive boolean raises their tolerances, and the next operation on the
@@ -86,29 +96,29 @@ def built_boolean(cls, a, b, fuzzy: float = FUZZY):
     return op
 
 
-def _boolean(cls, a, b):
+def _boolean(cls: type[Any], a: TopoDS_Shape, b: TopoDS_Shape) -> TopoDS_Shape:
     op = built_boolean(cls, a, b)
     if not op.IsDone() or op.Shape().IsNull():
         raise OpFailed(f"{cls.__name__.removeprefix('BRepAlgoAPI_').lower()} failed")
     return op.Shape(), _listed(op.Modified)
 
 
-def fuse(a, b):
+def fuse(a: TopoDS_Shape, b: TopoDS_Shape) -> TopoDS_Shape:
     """Boolean union; returns (shape, modified)."""
     return _boolean(BRepAlgoAPI_Fuse, a, b)
 
 
-def cut(a, b):
+def cut(a: TopoDS_Shape, b: TopoDS_Shape) -> TopoDS_Shape:
     """Boolean difference a − b; returns (shape, modified)."""
     return _boolean(BRepAlgoAPI_Cut, a, b)
 
 
-def common(a, b):
+def common(a: TopoDS_Shape, b: TopoDS_Shape) -> TopoDS_Shape:
     """Boolean intersection; returns (shape, modified)."""
     return _boolean(BRepAlgoAPI_Common, a, b)
 
 
-def compound(*shapes):
+def compound(*shapes: Any) -> TopoDS_Shape:
     """One compound holding the shapes (sub-shapes stay the same)."""
 
     c = TopoDS_Compound()
@@ -119,13 +129,13 @@ def compound(*shapes):
     return c
 
 
-def box(corner, size):
+def box(corner: Vector, size: Vector) -> TopoDS_Shape:
     """Axis-aligned box solid from ``corner`` with sides ``size`` (3,)."""
 
     return BRepPrimAPI_MakeBox(_pnt(corner), float(size[0]), float(size[1]), float(size[2])).Shape()
 
 
-def planar_faces_at(shape, normal, offset: float, tol: float) -> list[Any]:
+def planar_faces_at(shape: TopoDS_Shape, normal: Vector, offset: float, tol: float) -> list[Any]:
     """Faces of ``shape`` lying in the plane {x : x·normal = offset} (within ``tol`` mm)."""
 
     n = np.asarray(normal, float)
@@ -144,7 +154,7 @@ def planar_faces_at(shape, normal, offset: float, tol: float) -> list[Any]:
     return out
 
 
-def unify(shape):
+def unify(shape: TopoDS_Shape) -> TopoDS_Shape:
     """Merge faces lying on one surface and edges on one curve; returns (shape, modified)."""
     u = ShapeUpgrade_UnifySameDomain(shape, True, True, True)
     u.Build()
@@ -152,7 +162,7 @@ def unify(shape):
     return u.Shape(), _listed(hist.Modified)
 
 
-def prism(shape, vector):
+def prism(shape: TopoDS_Shape, vector: Vector) -> TopoDS_Shape:
     """Sweep a face (or any shape) along ``vector``; returns (solid, top) where ``top(s)`` is
     the image at the far end of a sub-shape ``s`` of the swept shape."""
     mk = BRepPrimAPI_MakePrism(shape, _vec(vector), True)
@@ -162,14 +172,14 @@ def prism(shape, vector):
     return mk.Shape(), mk.LastShape
 
 
-def cylinder(base, axis, radius: float, height: float):
+def cylinder(base: Vector, axis: Vector, radius: float, height: float) -> TopoDS_Shape:
     """Solid cylinder from ``base`` along unit ``axis``; returns the solid."""
     if radius <= 0 or height <= 0:
         raise OpFailed("degenerate cylinder")
     return BRepPrimAPI_MakeCylinder(gp_Ax2(_pnt(base), _dir(axis)), float(radius), float(height)).Shape()
 
 
-def sketch_axes(normal) -> tuple[np.ndarray, np.ndarray]:
+def sketch_axes(normal: Vector) -> tuple[np.ndarray, np.ndarray]:
     """The unit in-plane axes (x, y) :func:`sketch_face` lays a sketch out in (angle 0 = x)."""
     n = np.asarray(normal, float)
     n = n / np.linalg.norm(n)
@@ -179,7 +189,9 @@ def sketch_axes(normal) -> tuple[np.ndarray, np.ndarray]:
     return x, np.cross(n, x)
 
 
-def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, angle: float = 0.0):
+def sketch_face(
+    centre: Vector, normal: Vector, kind: str, size: float, aspect: float = 1.0, angle: float = 0.0
+) -> TopoDS_Shape:
     """A planar face in the plane through ``centre`` with ``normal``: ``circle`` (radius
     ``size``), ``rectangle`` (half-sides size and size·aspect) or ``hexagon`` (circumradius)."""
     n = np.asarray(normal, float)
@@ -210,7 +222,7 @@ def sketch_face(centre, normal, kind: str, size: float, aspect: float = 1.0, ang
     return face.Face()
 
 
-def _round_edges(maker, shape, edges: list[Any], size: float, name: str):
+def _round_edges(maker: Any, shape: TopoDS_Shape, edges: list[Any], size: float, name: str) -> Any:
     mk = maker(shape)
     for e in edges:
         mk.Add(float(size), e)
@@ -223,17 +235,17 @@ def _round_edges(maker, shape, edges: list[Any], size: float, name: str):
     return mk.Shape(), _listed(mk.Modified)
 
 
-def fillet(shape, edges: list[Any], radius: float):
+def fillet(shape: TopoDS_Shape, edges: list[Any], radius: float) -> TopoDS_Shape:
     """Round edges (and their tangent chains) with ``radius``; returns (shape, modified)."""
     return _round_edges(BRepFilletAPI_MakeFillet, shape, edges, radius, "fillet")
 
 
-def chamfer(shape, edges: list[Any], distance: float):
+def chamfer(shape: TopoDS_Shape, edges: list[Any], distance: float) -> TopoDS_Shape:
     """Chamfer edges by ``distance``; returns (shape, modified)."""
     return _round_edges(BRepFilletAPI_MakeChamfer, shape, edges, distance, "chamfer")
 
 
-def defeature(shape, faces: list[Any]):
+def defeature(shape: TopoDS_Shape, faces: list[Any]) -> TopoDS_Shape:
     algo = BRepAlgoAPI_Defeaturing()
     algo.SetShape(shape)
     for f in faces:
@@ -246,7 +258,7 @@ def defeature(shape, faces: list[Any]):
     return algo.Shape(), _listed(algo.Modified)
 
 
-def offset_faces(shape, faces: list[Any], distances: list[float]):
+def offset_faces(shape: TopoDS_Shape, faces: list[Any], distances: list[float]) -> TopoDS_Shape:
     """Move ``faces`` (sub-shapes of ``shape``) along their material normals by ``distances``
     (mm; positive adds material), every other face staying on its surface: the neighbours
     stretch or shrink to meet them, as a direct-editing "offset face" does. Returns (shape,
@@ -264,7 +276,7 @@ def offset_faces(shape, faces: list[Any], distances: list[float]):
     ancestors = Ancestors()
     TopExp.MapShapesAndAncestors_s(shape, TopAbs_VERTEX, TopAbs_EDGE, ancestors)
 
-    def image(s) -> list[Any]:
+    def image(s: TopoDS_Shape) -> list[Any]:
         for im in images:
             if im.HasImage(s):
                 out = List_TopoDS_Shape()
@@ -272,7 +284,7 @@ def offset_faces(shape, faces: list[Any], distances: list[float]):
                 return list(out)
         return []
 
-    def modified(s) -> list[Any]:
+    def modified(s: TopoDS_Shape) -> list[Any]:
         if s.ShapeType() != TopAbs_VERTEX:
             return image(s)
         if not ancestors.Contains(s):
@@ -286,7 +298,7 @@ def offset_faces(shape, faces: list[Any], distances: list[float]):
     return _as_solid(mk.Shape()), modified
 
 
-def _as_solid(shape):
+def _as_solid(shape: TopoDS_Shape) -> TopoDS_Shape:
     """The solid of a closed shell (what an offset of a solid's skin returns); a solid as is."""
 
     if solid_count(shape):
@@ -300,7 +312,7 @@ def _as_solid(shape):
     return mk.Solid()
 
 
-def _vertices(shape) -> list[Any]:
+def _vertices(shape: TopoDS_Shape) -> list[Any]:
 
     out, ex = [], TopExp_Explorer(shape, TopAbs_VERTEX)
     while ex.More():
@@ -318,14 +330,14 @@ def _distinct(shapes: list[Any]) -> int:
     return len(seen)
 
 
-def translate(shape, vector):
+def translate(shape: TopoDS_Shape, vector: Vector) -> TopoDS_Shape:
     t = gp_Trsf()
     t.SetTranslation(_vec(vector))
     mk = BRepBuilderAPI_Transform(shape, t, True)
     return mk.Shape(), _listed(mk.Modified)
 
 
-def scale(shape, factor: float):
+def scale(shape: TopoDS_Shape, factor: float) -> TopoDS_Shape:
     """``shape`` scaled by ``factor`` about the origin, as a new shape with the same topology
     in the same order (every sub-shape copied); returns the shape."""
     t = gp_Trsf()
@@ -333,7 +345,7 @@ def scale(shape, factor: float):
     return BRepBuilderAPI_Transform(shape, t, True).Shape()
 
 
-def copy(shape):
+def copy(shape: TopoDS_Shape) -> TopoDS_Shape:
     """A deep copy (new sub-shapes, copied geometry), so edits can never alter ``shape``;
     returns (copy, modified)."""
 
@@ -341,13 +353,13 @@ def copy(shape):
     return mk.Shape(), _listed(mk.Modified)
 
 
-def volume(shape) -> float:
+def volume(shape: TopoDS_Shape) -> float:
     p = GProp_GProps()
     BRepGProp.VolumeProperties_s(shape, p)
     return p.Mass()
 
 
-def solid_count(shape) -> int:
+def solid_count(shape: TopoDS_Shape) -> int:
     n, ex = 0, TopExp_Explorer(shape, TopAbs_SOLID)
     while ex.More():
         n += 1
@@ -355,7 +367,7 @@ def solid_count(shape) -> int:
     return n
 
 
-def self_intersects(shape) -> bool:
+def self_intersects(shape: TopoDS_Shape) -> bool:
     """True when faces of ``shape`` cut through each other (the boolean argument check; BRepCheck
     does not look for this)."""
 
@@ -368,16 +380,16 @@ def self_intersects(shape) -> bool:
     return bool(check.HasErrors())
 
 
-def is_valid(shape) -> bool:
+def is_valid(shape: TopoDS_Shape) -> bool:
     return BRepCheck_Analyzer(shape).IsValid()
 
 
-def first_vertex(edge):
+def first_vertex(edge: TopoDS_Edge) -> TopoDS_Shape:
     """The first vertex of ``edge`` (a circle's own vertex)."""
     return TopExp.FirstVertex_s(TopoDS.Edge(edge))
 
 
-def cylinder_parts(cyl_solid) -> tuple[object, dict[Any, Any]]:
+def cylinder_parts(cyl_solid: TopoDS_Shape) -> tuple[object, dict[Any, Any]]:
     """The lateral face of a primitive cylinder (from :func:`cylinder`) and its edges by role:
     ``"bottom"`` and ``"top"`` circles (in order along the axis) and the ``"seam"``."""
     lateral = _lateral_face(cyl_solid)
@@ -397,7 +409,7 @@ def cylinder_parts(cyl_solid) -> tuple[object, dict[Any, Any]]:
     return lateral, rims
 
 
-def _lateral_face(cyl_solid):
+def _lateral_face(cyl_solid: TopoDS_Shape) -> TopoDS_Shape:
     ex = TopExp_Explorer(cyl_solid, TopAbs_FACE)
     while ex.More():
         face = TopoDS.Face(ex.Current())

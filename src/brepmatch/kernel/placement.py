@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import tempfile
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
@@ -22,6 +22,9 @@ from OCP.TopoDS import TopoDS
 
 from brepmatch.kernel.io import quiet_kernel, read_shape
 from brepmatch.kernel.topology import ShapeIndex
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
 
 
 def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
@@ -41,7 +44,7 @@ def rigid_trsf(matrix: np.ndarray) -> gp_Trsf:
     return t
 
 
-def moved(shape, matrix: np.ndarray):
+def moved(shape: TopoDS_Shape, matrix: np.ndarray) -> TopoDS_Shape:
     """``shape`` moved rigidly by ``matrix`` (4×4, mm); same sub-shapes in the same order."""
     return shape.Moved(TopLoc_Location(rigid_trsf(matrix)))
 
@@ -52,7 +55,7 @@ def moved_index(index: ShapeIndex, matrix: np.ndarray) -> ShapeIndex:
     location composes from the root down). Same entities, same order."""
     loc = TopLoc_Location(rigid_trsf(matrix))
 
-    def each(handles: list[Any], cast) -> list[Any]:
+    def each(handles: list[Any], cast: Any) -> list[Any]:
         return [cast(h.Moved(loc)) for h in handles]
 
     return ShapeIndex(
@@ -67,20 +70,20 @@ def moved_index(index: ShapeIndex, matrix: np.ndarray) -> ShapeIndex:
     )
 
 
-def nurbs_converted(shape):
+def nurbs_converted(shape: TopoDS_Shape) -> Any:
     """``shape`` with every curve and surface rewritten as a B-spline (``BRepBuilderAPI_NurbsConvert``),
     and a function mapping an original sub-shape to its converted image (or None)."""
 
     mk = BRepBuilderAPI_NurbsConvert(shape, True)
 
-    def image(s):
+    def image(s: TopoDS_Shape) -> Any:
         got = mk.ModifiedShape(s)
         return None if got.IsNull() else got
 
     return mk.Shape(), image
 
 
-def write_iges(shape, path: str) -> None:
+def write_iges(shape: TopoDS_Shape, path: str) -> None:
     """Write ``shape`` to an IGES file (5.3, B-rep mode, mm); OSError when the writer fails."""
     quiet_kernel()
     IGESControl_Controller.Init_s()
@@ -91,7 +94,7 @@ def write_iges(shape, path: str) -> None:
         raise OSError("could not write the IGES file")
 
 
-def iges_round_trip(shape):
+def iges_round_trip(shape: TopoDS_Shape) -> Any:
     """``shape`` written to IGES (5.3, B-rep mode) and read back in this process: what an IGES
     exchange returns. (OCCT's IGES reader has been seen to loop for ever on one such file in a
     long-lived process: read untrusted or many files with ``loading.part.load``, in a child.)"""
@@ -104,7 +107,7 @@ def iges_round_trip(shape):
         os.unlink(path)
 
 
-def closed_faces_split(shape, pieces: int = 2):
+def closed_faces_split(shape: TopoDS_Shape, pieces: int = 2) -> Any:
     """``shape`` with every closed face (a full cylinder, a sphere) split into ``pieces`` faces
     along its closed direction, as some exporters write them (``ShapeUpgrade_ShapeDivideClosed``)."""
 

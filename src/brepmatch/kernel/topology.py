@@ -16,7 +16,7 @@ one at the first parameter. A coedge is ``reversed`` when it runs against that d
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 from OCP.BRep import BRep_Tool
@@ -36,6 +36,9 @@ from OCP.TopoDS import TopoDS, TopoDS_Face, TopoDS_Iterator, TopoDS_Shape, TopoD
 
 from brepmatch.kernel.samples import RawTopology
 
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Wire
+
 
 @dataclass
 class ShapeIndex:
@@ -51,13 +54,13 @@ class ShapeIndex:
     shells: int = 0
 
 
-def _map(shape: TopoDS_Shape, kind) -> ShapeMap:
+def _map(shape: TopoDS_Shape, kind: Any) -> ShapeMap:
     m = ShapeMap()
     TopExp.MapShapes_s(shape, kind, m)
     return m
 
 
-def _edges_in_order(wire, face: TopoDS_Face) -> list[Any]:
+def _edges_in_order(wire: TopoDS_Wire, face: TopoDS_Face) -> list[Any]:
     """The wire's edges as oriented uses, in connected order where the kernel can walk it."""
     listed = []
     it = TopoDS_Iterator(wire)
@@ -85,7 +88,7 @@ def entity_lists(shape: TopoDS_Shape) -> EntityLists:
     return _lists(_map(shape, TopAbs_FACE), _map(shape, TopAbs_EDGE), _map(shape, TopAbs_VERTEX))
 
 
-def _lists(fmap, emap, vmap) -> EntityLists:
+def _lists(fmap: Any, emap: Any, vmap: Any) -> EntityLists:
     return EntityLists(
         [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],
         [TopoDS.Edge(emap.FindKey(i)) for i in range(1, emap.Extent() + 1)],
@@ -172,13 +175,13 @@ def entity_positions(shape: TopoDS_Shape, subshapes: dict[Any, Any]) -> dict[Any
     return out
 
 
-def face_edge_shapes(face) -> list[Any]:
+def face_edge_shapes(face: TopoDS_Face) -> list[Any]:
     """The edges of one face (each once)."""
     m = _map(face, TopAbs_EDGE)
     return [m.FindKey(i) for i in range(1, m.Extent() + 1)]
 
 
-def positions_in(entities: list[Any]):
+def positions_in(entities: list[Any]) -> Any:
     """A function giving, for sub-shapes, their positions in ``entities`` (identity, any orientation)."""
     m = ShapeMap()
     for e in entities:

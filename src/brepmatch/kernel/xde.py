@@ -77,7 +77,7 @@ def _entities(shape: TopoDS_Shape) -> dict[str, list[Any]]:
     return {"solids": solids_of(shape), "faces": faces, "edges": edges, "vertices": vertices}
 
 
-def _label_attributes(doc, label: TDF_Label, kind: str) -> dict[Any, Any]:
+def _label_attributes(doc: Any, label: TDF_Label, kind: str) -> dict[Any, Any]:
     """The name, colour and layers XDE holds on one label."""
     out: dict[Any, Any] = {}
     name = TDataStd_Name()
@@ -124,7 +124,7 @@ def read_step_assembly(
     return shape, notes, _attributes_of(doc, shape), product_tree(doc, shape)
 
 
-def _free_shape(doc) -> TopoDS_Shape:
+def _free_shape(doc: Any) -> TopoDS_Shape:
     """The document's top-level shape; several are put in one compound, in the file's order
     (as the plain reader's ``OneShape`` does)."""
     labels = Sequence_TDF_Label()
@@ -136,7 +136,7 @@ def _free_shape(doc) -> TopoDS_Shape:
     return shapes[0] if len(shapes) == 1 else compound(*shapes)
 
 
-def _labels(doc) -> list[TDF_Label]:
+def _labels(doc: Any) -> list[TDF_Label]:
     """Every shape label of the document: top-level shapes, assembly components' prototypes,
     and the sub-shape labels (faces, edges, ...) XDE made for names, colours and layers."""
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
@@ -152,15 +152,15 @@ def _labels(doc) -> list[TDF_Label]:
     return out
 
 
-def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
+def _attributes_of(doc: Any, shape: TopoDS_Shape) -> Attributes:
     """The attributes XDE holds for ``shape`` and each of its entities: each labelled shape is
     found among the entities by identity, so the cost follows the labels, not the entities."""
     entities = _entities(shape)
     attrs: Attributes = {kind: [{} for _ in items] for kind, items in entities.items()}
     maps = {kind: ShapeMap() for kind in entities}
-    for kind, items in entities.items():
+    for of, items in entities.items():
         for item in items:
-            maps[kind].Add(item)
+            maps[of].Add(item)
     for label in _labels(doc):
         labelled = XCAFDoc_ShapeTool.GetShape_s(label)
         if labelled.IsNull():
@@ -173,7 +173,7 @@ def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
                 attrs[kind][at - 1] = {**_label_attributes(doc, label, kind), **attrs[kind][at - 1]}
             continue
         at = maps[kind].FindIndex(labelled) if kind else 0
-        if at > 0:
+        if kind and at > 0:
             attrs[kind][at - 1] = {**attrs[kind][at - 1], **_label_attributes(doc, label, kind)}
     for leaf in leaves(doc):  # a part placed by an assembly: its sub-shapes' labels, placed
         if leaf.location.IsIdentity():
@@ -186,12 +186,12 @@ def _attributes_of(doc, shape: TopoDS_Shape) -> Attributes:
             labelled = XCAFDoc_ShapeTool.GetShape_s(label)
             kind = _KIND_OF.get(labelled.ShapeType()) if not labelled.IsNull() else None
             at = maps[kind].FindIndex(labelled.Moved(leaf.location)) if kind else 0
-            if at > 0:
+            if kind and at > 0:
                 attrs[kind][at - 1] = {**attrs[kind][at - 1], **_label_attributes(doc, label, kind)}
     return attrs
 
 
-def _set(doc, label: TDF_Label, attrs: dict[Any, Any], kind: str) -> None:
+def _set(doc: Any, label: TDF_Label, attrs: dict[Any, Any], kind: str) -> None:
     if "name" in attrs:
         TDataStd_Name.Set_s(label, TCollection_ExtendedString(str(attrs["name"])))
     if "colour" in attrs:
@@ -202,7 +202,7 @@ def _set(doc, label: TDF_Label, attrs: dict[Any, Any], kind: str) -> None:
         XCAFDoc_DocumentTool.LayerTool_s(doc.Main()).SetLayer(label, TCollection_ExtendedString(str(layer)))
 
 
-def _write_doc(doc, path: str | os.PathLike[str], what: str) -> None:
+def _write_doc(doc: Any, path: str | os.PathLike[str], what: str) -> None:
     """Write an XDE document as AP214 STEP (mm) with names, colours and layers; OSError on failure."""
     Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
     Interface_Static.SetCVal_s("write.step.unit", "MM")

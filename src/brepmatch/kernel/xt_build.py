@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from OCP.BRep import BRep_Builder, BRep_Tool
@@ -68,6 +68,10 @@ from brepmatch.kernel.check import free_edges, invalid_report
 from brepmatch.kernel.geometry import tight_bbox
 from brepmatch.kernel.topology import entity_positions
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+    from OCP.TopoDS import TopoDS_Shape
+
 MM = 1000.0  # mm per metre: XT lengths (and length parameters) are in metres
 TOL = 1e-4  # mm; XT's default linear resolution is 1e-8 m
 
@@ -80,52 +84,52 @@ class XtBuildError(Exception):
 class Built:
     """The solid and, per XT node, the kernel entity it became (before ShapeFix replacements)."""
 
-    shape: object
-    faces: dict[int, object] = field(default_factory=dict)
-    edges: dict[int, object] = field(default_factory=dict)
-    vertices: dict[int, object] = field(default_factory=dict)
+    shape: TopoDS_Shape
+    faces: dict[int, TopoDS_Shape] = field(default_factory=dict)
+    edges: dict[int, TopoDS_Shape] = field(default_factory=dict)
+    vertices: dict[int, TopoDS_Shape] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     valid: bool = False
     #: (id of the table, node) -> the entity as first built, where a repair replaced it
     before: dict[Any, Any] = field(default_factory=dict)
     #: XT face node -> the Geom_Surface made for it (one per face, so the surface object
     #: identifies the face even where a repair rebuilt its boundary)
-    surfaces: dict[int, object] = field(default_factory=dict)
+    surfaces: dict[int, Any] = field(default_factory=dict)
     #: what BRepCheck still finds wrong when ``valid`` is False, in words (naming XT nodes)
     faults: list[str] = field(default_factory=list)
     #: XT face nodes of blend faces (rebuilt as pipes or filling surfaces)
     blends: list[int] = field(default_factory=list)
     #: the repair's ShapeBuild_ReShape (None if no repair ran): maps any built shape to its final one
-    context: object = None
+    context: Any = None
 
 
-def _p(a) -> gp_Pnt:
+def _p(a: TopoDS_Shape) -> gp_Pnt:
     return gp_Pnt(float(a[0]), float(a[1]), float(a[2]))
 
 
-def _d(a) -> gp_Dir:
+def _d(a: TopoDS_Shape) -> gp_Dir:
     return gp_Dir(float(a[0]), float(a[1]), float(a[2]))
 
 
-def _ax3(origin, z, x) -> gp_Ax3:
+def _ax3(origin: Any, z: Any, x: Any) -> gp_Ax3:
     return gp_Ax3(_p(origin), _d(z), _d(x))
 
 
-def _reals(vals) -> Array1_double:
+def _reals(vals: Any) -> Array1_double:
     arr = Array1_double(1, len(vals))
     for i, v in enumerate(vals, 1):
         arr.SetValue(i, float(v))
     return arr
 
 
-def _ints(vals) -> Array1_int:
+def _ints(vals: Any) -> Array1_int:
     arr = Array1_int(1, len(vals))
     for i, v in enumerate(vals, 1):
         arr.SetValue(i, int(v))
     return arr
 
 
-def _bspline_curve(rec: R.BSplineCurve):
+def _bspline_curve(rec: R.BSplineCurve) -> Any:
     poles = rec.poles
     n, dim = poles.shape
     if dim == 3:
@@ -144,7 +148,7 @@ def _bspline_curve(rec: R.BSplineCurve):
     return cls(arr, knots, mults, rec.degree, False)
 
 
-def _interpolate(points: np.ndarray):
+def _interpolate(points: np.ndarray) -> Any:
     pts = [points[0]]
     for q in points[1:]:
         if np.linalg.norm(q - pts[-1]) > 1e-7:
@@ -164,7 +168,7 @@ def _interpolate(points: np.ndarray):
     return interp.Curve()
 
 
-def _canonical_x(axis) -> np.ndarray:
+def _canonical_x(axis: ArrayLike) -> np.ndarray:
     """A reference direction normal to ``axis`` that depends only on the axis line.
 
     Surfaces of revolution about one axis then share their seam half-plane, so the kernel's
@@ -183,7 +187,7 @@ def _u_shift(srec: R.Revolved) -> float:
     return math.atan2(float(c @ np.cross(a, x)), float(c @ x))
 
 
-def seam_frame(srec: R.Surface):
+def seam_frame(srec: R.Surface) -> Any:
     """(point on axis, axis, reference direction) of the seam half-plane of a revolved surface."""
     if not isinstance(srec, R.Revolved):
         return None
@@ -194,7 +198,7 @@ def _seam_x(srec: R.Revolved) -> np.ndarray:
     return np.asarray(srec.seam_x) if srec.seam_x is not None else _canonical_x(srec.axis)
 
 
-def _pin_seams(xbody) -> None:
+def _pin_seams(xbody: Any) -> None:
     """Choose one seam direction per axis line and give it to the faces' surfaces as ``seam_x``.
 
     Revolved faces about one axis line share it, so ring vertices and seams line up; where a
@@ -257,7 +261,7 @@ def _occ_uv(srec: R.Surface, u: float, v: float) -> tuple[float, float]:
     return u, v
 
 
-def _project(sas, q: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+def _project(sas: Any, q: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Closest point to ``q`` on the surface of ``sas`` (a ShapeAnalysis_Surface, which keeps
     its projection set-up between calls) and the unit normal there, or None."""
     uv = sas.ValueOfUV(_p(q), 1e-9)
@@ -290,7 +294,7 @@ def _onto_both(q: np.ndarray, surfs: list[Any]) -> np.ndarray | None:
     return q
 
 
-def _on_intersection(points: np.ndarray, surfs: list[Any], start, end, per_span: int = 6) -> np.ndarray:
+def _on_intersection(points: np.ndarray, surfs: list[Any], start: Any, end: Any, per_span: int = 6) -> np.ndarray:
     """Points of an intersection curve: its chart points and ``per_span - 1`` more per chart
     span, each moved onto both surfaces, ending at its limit points. Where a refinement fails
     (blend-adjacent curves, tangent surfaces) a chart point stays as it is and a new point
@@ -317,7 +321,7 @@ def _on_intersection(points: np.ndarray, surfs: list[Any], start, end, per_span:
     return np.array(out)
 
 
-def _offset_extrusion(srec: R.Swept, off: float):
+def _offset_extrusion(srec: R.Swept, off: float) -> Any:
     """The offset of an extrusion C(u) + v D as an extrusion itself, or None.
 
     Its normal C'(u) x D does not depend on v, so the offset surface is the extrusion of the
@@ -336,7 +340,7 @@ def _offset_extrusion(srec: R.Swept, off: float):
     return Geom_SurfaceOfLinearExtrusion(approx.Curve(), _d(srec.direction))
 
 
-def _periodic_where_closed(surf, want: tuple[bool, bool]):
+def _periodic_where_closed(surf: Any, want: tuple[bool, bool]) -> Any:
     """Make a B-spline surface periodic in u and/or v (as ``want`` says) where it is closed."""
     if not isinstance(surf, Geom_BSplineSurface):
         return surf
@@ -352,7 +356,7 @@ def _periodic_where_closed(surf, want: tuple[bool, bool]):
     return surf
 
 
-def make_surface(rec: R.Surface):
+def make_surface(rec: R.Surface) -> Any:
     """A ``Geom_Surface`` in its natural parametrisation, or None for an unsupported form."""
     if isinstance(rec, R.Plane):
         return Geom_Plane(_ax3(rec.point, rec.normal, rec.x_axis))
@@ -372,7 +376,7 @@ def make_surface(rec: R.Surface):
         if basis is None:
             return None
         off = rec.offset * (-1.0 if rec.basis.reversed else 1.0)
-        if rec.basis.form == "swept":
+        if isinstance(rec.basis, R.Swept):
             swept = _offset_extrusion(rec.basis, off)
             if swept is not None:
                 return swept
@@ -386,7 +390,7 @@ def make_surface(rec: R.Surface):
     return None
 
 
-def _bspline_surface(rec: R.BSplineSurface):
+def _bspline_surface(rec: R.BSplineSurface) -> Any:
     """A B-spline surface record (poles in mm) as a ``Geom_BSplineSurface``, periodic where XT
     marks it so and the surface closes."""
     poles = rec.poles
@@ -417,7 +421,7 @@ def _bspline_surface(rec: R.BSplineSurface):
     return _periodic_where_closed(surf, (rec.u_periodic, rec.v_periodic))
 
 
-def _pipe_surface(rec: R.Pipe):
+def _pipe_surface(rec: R.Pipe) -> Any:
     """A constant-radius rolling-ball blend as a pipe round its spine; None when the
     approximation misses by more than 1e-3 mm."""
     pipe = GeomFill_Pipe(make_curve(rec.spine), float(rec.radius))
@@ -429,7 +433,7 @@ def _pipe_surface(rec: R.Pipe):
     return _periodic_where_closed(pipe.Surface(), (True, True))
 
 
-def make_curve(rec: R.Curve):
+def make_curve(rec: R.Curve) -> Any:
     """A 3D ``Geom_Curve`` for a curve record, in its natural direction."""
     if isinstance(rec, R.Line):
         return Geom_Line(_p(rec.point), _d(rec.direction))
@@ -451,15 +455,15 @@ def make_curve(rec: R.Curve):
         c2 = _bspline_curve(rec.curve2d)
         if surf is None:
             raise XtBuildError("SP-curve on an unsupported surface")
-        n = max(24, 6 * rec.curve2d.poles.shape[0])
+        steps = max(24, 6 * int(rec.curve2d.poles.shape[0]))
         t0, t1 = c2.FirstParameter(), c2.LastParameter()
-        pts = []
-        for t in np.linspace(t0, t1, n):
+        on: list[tuple[float, float, float]] = []
+        for t in np.linspace(t0, t1, steps):
             uv = c2.Value(float(t))
             u, v = _occ_uv(rec.surface, uv.X(), uv.Y())
             q = surf.Value(u, v)
-            pts.append((q.X(), q.Y(), q.Z()))
-        return _interpolate(np.array(pts))
+            on.append((q.X(), q.Y(), q.Z()))
+        return _interpolate(np.array(on))
     if isinstance(rec, R.Intersection):
         surfs = [make_surface(r) for r in rec.surfaces]
         pts = rec.points
@@ -469,7 +473,7 @@ def make_curve(rec: R.Curve):
     raise XtBuildError(f"curve form {rec.form} is not supported")
 
 
-def _param(curve, point: np.ndarray) -> tuple[float, float]:
+def _param(curve: Any, point: np.ndarray) -> tuple[float, float]:
     best: tuple[float, float] | None = None
     proj = GeomAPI_ProjectPointOnCurve(_p(point), curve)
     if proj.NbPoints() > 0:
@@ -484,7 +488,7 @@ def _param(curve, point: np.ndarray) -> tuple[float, float]:
     return best
 
 
-def _edge(b: BRep_Builder, curve, v1, v2, p1: float, p2: float) -> TopoDS_Edge:
+def _edge(b: BRep_Builder, curve: Any, v1: Any, v2: Any, p1: float, p2: float) -> TopoDS_Edge:
     e = TopoDS_Edge()
     b.MakeEdge(e, curve, TOL)
     b.Add(e, v1.Oriented(TopAbs_FORWARD))
@@ -493,7 +497,7 @@ def _edge(b: BRep_Builder, curve, v1, v2, p1: float, p2: float) -> TopoDS_Edge:
     return e
 
 
-def _on_half_plane(curve, t0: float, t1: float, frame, n: int = 720) -> float | None:
+def _on_half_plane(curve: Any, t0: float, t1: float, frame: Any, n: int = 720) -> float | None:
     """A parameter in [t0, t1) where the curve crosses the half-plane of ``frame`` (see
     :func:`seam_frame`), or None if it does not go round the axis."""
     origin, axis, x = frame
@@ -521,7 +525,7 @@ def _on_half_plane(curve, t0: float, t1: float, frame, n: int = 720) -> float | 
 
 
 def _make_edge(
-    b: BRep_Builder, xe, vertices: dict[Any, Any], vmap: dict[Any, Any], notes: list[Any], frame=None
+    b: BRep_Builder, xe: Any, vertices: dict[Any, Any], vmap: dict[Any, Any], notes: list[Any], frame: Any = None
 ) -> TopoDS_Edge:
     rec = xe.curve
     if rec is None:
@@ -582,7 +586,7 @@ EXACT_CURVES = ("line", "circle", "ellipse", "bspline")
 EXACT_SLACK = 0.01
 
 
-def _check_exact(xe, ends) -> None:
+def _check_exact(xe: Any, ends: Any) -> None:
     """Raise :class:`XtBuildError` when an end vertex lies off an exactly made curve by more
     than the file's tolerance allows: the file contradicts itself (damage), and enlarging the
     vertex tolerance would load a quietly different solid."""
@@ -599,7 +603,7 @@ def _check_exact(xe, ends) -> None:
             )
 
 
-def _fill_surface(wires: list[TopoDS_Wire]):
+def _fill_surface(wires: list[TopoDS_Wire]) -> Any:
     fill = BRepOffsetAPI_MakeFilling()
     exp = TopExp_Explorer(wires[0], TopAbs_EDGE)
     while exp.More():
@@ -611,7 +615,7 @@ def _fill_surface(wires: list[TopoDS_Wire]):
     return BRep_Tool.Surface_s(TopoDS.Face(fill.Shape()))
 
 
-def _ring_frames(xbody) -> dict[int, tuple[Any, ...]]:
+def _ring_frames(xbody: Any) -> dict[int, tuple[Any, ...]]:
     """Per ring edge (closed, no vertex in XT): the seam half-plane of its first revolved face."""
     frames: dict[int, tuple[Any, ...]] = {}
     for xf in xbody.faces:
@@ -624,7 +628,7 @@ def _ring_frames(xbody) -> dict[int, tuple[Any, ...]]:
     return frames
 
 
-def _make_face(b: BRep_Builder, xf, out: Built) -> bool:
+def _make_face(b: BRep_Builder, xf: Any, out: Built) -> bool:
     """Build one XT face on its surface with its loops into ``out.faces``; True when its
     surface had to be rebuilt as a filling surface on its boundary."""
     wires = []
@@ -656,7 +660,7 @@ def _make_face(b: BRep_Builder, xf, out: Built) -> bool:
     return filled
 
 
-def _repaired(solid, out: Built) -> None:
+def _repaired(solid: TopoDS_Shape, out: Built) -> None:
     """ShapeFix the solid (never splitting a face: XT loops are right as they are) and follow
     every built entity to its repaired self (``out.before`` keeps the originals)."""
     sfs = ShapeFix_Shape(solid)
@@ -674,7 +678,7 @@ def _repaired(solid, out: Built) -> None:
     out.valid = BRepCheck_Analyzer(out.shape).IsValid()
 
 
-def build(xbody) -> Built:
+def build(xbody: Any) -> Built:
     """Build the solid for an :class:`~brepmatch.loading.xt.model.XtBody`.
 
     Raises :class:`XtBuildError` when a piece cannot be made. ``Built.valid`` reports the
@@ -715,7 +719,7 @@ def build(xbody) -> Built:
     return out
 
 
-def sewing_tolerance(xbody) -> float:
+def sewing_tolerance(xbody: Any) -> float:
     """How far apart (mm) sewing may join boundaries: the file's own largest vertex tolerance,
     at least 10× the build tolerance and at most 0.1 mm (a wider gap is a fault, not noise)."""
     own = max(xbody.vertex_tolerance.values(), default=0.0)
@@ -758,10 +762,10 @@ def _sewn(out: Built, tol: float) -> None:
     out.valid = False
 
 
-def _labeller(out: Built):
+def _labeller(out: Built) -> Any:
     """A sub-shape's name for messages: its XT node where it traces to one."""
 
-    def label(s) -> str:
+    def label(s: TopoDS_Shape) -> str:
         for what, table in (("face", out.faces), ("edge", out.edges), ("vertex", out.vertices)):
             for node, t in table.items():
                 if t.IsSame(s):
@@ -785,14 +789,14 @@ def check_faces(out: Built) -> None:
     for node in out.blends:
         f = out.faces[node]
         fb = np.array(tight_bbox(f))
-        eb = []
+        boxes = []
         exp = TopExp_Explorer(f, TopAbs_EDGE)
         while exp.More():
-            eb.append(tight_bbox(exp.Current()))
+            boxes.append(tight_bbox(exp.Current()))
             exp.Next()
-        if not eb or not np.all(np.isfinite(fb)):
+        if not boxes or not np.all(np.isfinite(fb)):
             raise XtBuildError(f"blend face {node} could not be rebuilt")
-        eb = np.array(eb)
+        eb = np.array(boxes)
         lo, hi = eb[:, :3].min(axis=0), eb[:, 3:].max(axis=0)
         slack = 0.5 * float(np.linalg.norm(hi - lo)) + 1e-3
         if np.any(fb[:3] < lo - slack) or np.any(fb[3:] > hi + slack):
@@ -801,7 +805,7 @@ def check_faces(out: Built) -> None:
         _check_in_domain(node, f)
 
 
-def _check_in_domain(node: int, f, samples: int = 9) -> None:
+def _check_in_domain(node: int, f: Any, samples: int = 9) -> None:
     """A face's parameter-space boundary must stay inside its surface's parameter range in
     every direction that is not periodic (BRepCheck does not look; the face would then cover
     a wrong region while looking valid). The pcurves are sampled: ``BRepTools.UVBounds``
@@ -809,7 +813,7 @@ def _check_in_domain(node: int, f, samples: int = 9) -> None:
     face = TopoDS.Face(f)
     surf = BRep_Tool.Surface_s(face)
     u0, u1, v0, v1 = surf.Bounds()
-    uv = []
+    on: list[tuple[float, float]] = []
     exp = TopExp_Explorer(face, TopAbs_EDGE)
     while exp.More():
         e = TopoDS.Edge(exp.Current())
@@ -818,11 +822,11 @@ def _check_in_domain(node: int, f, samples: int = 9) -> None:
             a, b = BRep_Tool.Range_s(e, face)
             for t in np.linspace(a, b, samples):
                 q = c2.Value(float(t))
-                uv.append((q.X(), q.Y()))
+                on.append((q.X(), q.Y()))
         exp.Next()
-    if not uv:
+    if not on:
         return
-    uv = np.array(uv)
+    uv = np.array(on)
     for k, (lo, hi, periodic) in enumerate(((u0, u1, surf.IsUPeriodic()), (v0, v1, surf.IsVPeriodic()))):
         # a projection may overshoot the edge of the range a little; a face on the wrong
         # region overshoots by a large share of it
@@ -831,7 +835,7 @@ def _check_in_domain(node: int, f, samples: int = 9) -> None:
             raise XtBuildError(f"face {node}: its boundary runs off its surface ({'uv'[k]})")
 
 
-def centre(s) -> np.ndarray:
+def centre(s: TopoDS_Shape) -> np.ndarray:
     """Centre of mass of a face (area), edge (length) or vertex (its point), mm."""
 
     if s.ShapeType() == TopAbs_VERTEX:
@@ -849,7 +853,7 @@ def centre(s) -> np.ndarray:
 def trace_split_edges(built: Built, col: list[Any]) -> None:
     """Edges a repair split (a seam added across them): every piece is traced to the XT edge."""
 
-    def final_edges(shape, depth: int = 0) -> list[Any]:
+    def final_edges(shape: TopoDS_Shape, depth: int = 0) -> list[Any]:
         if built.context is not None and depth < 8:
             value = built.context.Value(shape)
             if not value.IsSame(shape):

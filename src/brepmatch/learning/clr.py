@@ -8,6 +8,8 @@ temperature :data:`TEMPERATURE`). Matching runs in NumPy: :mod:`brepmatch.infere
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 
 from brepmatch.learning.inputs import PairTensors
@@ -16,7 +18,7 @@ from brepmatch.learning.model import KINDS, MatchModel
 TEMPERATURE = 0.1
 
 
-def contrastive_loss(model: MatchModel, pair: PairTensors):
+def contrastive_loss(model: MatchModel, pair: PairTensors) -> Any:
     ha, hb = model.encoder(pair.a), model.encoder(pair.b)
     losses = []
     for k in KINDS:

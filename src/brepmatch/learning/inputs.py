@@ -13,7 +13,7 @@ from brepmatch.features import layout
 from brepmatch.features.edges import EDGE_SAMPLES
 from brepmatch.features.frame import Frame
 from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
-from brepmatch.matching.result import KINDS
+from brepmatch.matching.result import KINDS, Matches
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
@@ -63,7 +63,7 @@ class PartTensors:
 
     @classmethod
     def from_dict(cls, d: dict[str, torch.Tensor], prefix: str) -> PartTensors:
-        def group(name):
+        def group(name: str) -> Any:
             return {k[len(prefix) + len(name) + 1 :]: v for k, v in d.items() if k.startswith(f"{prefix}{name}.")}
 
         return cls(
@@ -113,7 +113,7 @@ class PairTensors:
     unjudged_b: dict[str, torch.Tensor] = field(default_factory=dict)
 
 
-def _pairs_of(matches, kind: str) -> torch.Tensor:
+def _pairs_of(matches: Matches | None, kind: str) -> torch.Tensor:
     p = matches.pairs(kind) if matches is not None else np.zeros((0, 2), dtype=np.int64)
     return torch.as_tensor(p, dtype=torch.int64).reshape(-1, 2)
 
@@ -131,7 +131,7 @@ class Unjudged:
     updated: dict[str, list[int]]
 
 
-def unjudged(truth, raw: dict[Any, Any]) -> Unjudged:
+def unjudged(truth: Matches, raw: dict[Any, Any]) -> Unjudged:
     """What ``truth`` (Matches) and ``raw`` (its file as read) leave unjudged, as ``evaluate``
     scores (``unlabelled``, ``split_original``, ``also``)."""
     unl = raw.get("unlabelled", {})
@@ -145,7 +145,11 @@ def unjudged(truth, raw: dict[Any, Any]) -> Unjudged:
 
 
 def pair_tensors(
-    original: Part, updated: Part, truth=None, seeds=None, raw: dict[Any, Any] | None = None
+    original: Part,
+    updated: Part,
+    truth: Matches | None = None,
+    seeds: Matches | None = None,
+    raw: dict[Any, Any] | None = None,
 ) -> PairTensors:
     """Both parts in their common frame, with the true pairs when ``truth`` (Matches) is given
     (``raw``, the truth file as read, names the entities it cannot judge) and inference's

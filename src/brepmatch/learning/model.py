@@ -72,7 +72,9 @@ class Step(nn.Module):
         self.f = mlp(2 * h, h, h)
         self.norm = nn.LayerNorm(h)
 
-    def forward(self, h_src, h_dst, src_idx, dst_idx) -> torch.Tensor:
+    def forward(
+        self, h_src: torch.Tensor, h_dst: torch.Tensor, src_idx: torch.Tensor, dst_idx: torch.Tensor
+    ) -> torch.Tensor:
         agg = scatter(h_src[src_idx], dst_idx, h_dst.shape[0], "mean")
         return self.norm(h_dst + self.f(torch.cat([h_dst, agg], dim=1)))
 
@@ -185,7 +187,7 @@ class Conditioner(nn.Module):
                 xs.append(h[t] + self.type_emb.weight[ti] + self.side_emb.weight[0 if side == "a" else 1])
         return torch.cat(xs)
 
-    def layer(self, k: int, x: torch.Tensor, src, dst, et) -> torch.Tensor:
+    def layer(self, k: int, x: torch.Tensor, src: torch.Tensor, dst: torch.Tensor, et: torch.Tensor) -> torch.Tensor:
         """Layer ``k``: residual GAT, SiLU, LayerNorm."""
         return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et)))
 
@@ -315,7 +317,14 @@ class Scorer(nn.Module):
         return nn.functional.linear(feats, first.weight[:, 4 * h : 4 * h + PAIR_FEATURES[kind]], first.bias)
 
     def forward(
-        self, kind: str, za, zb, i, j, static: torch.Tensor, dynamic: torch.Tensor | None = None
+        self,
+        kind: str,
+        za: torch.Tensor,
+        zb: torch.Tensor,
+        i: torch.Tensor,
+        j: torch.Tensor,
+        static: torch.Tensor,
+        dynamic: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Logits of pairs (za[i], zb[j]); ``static`` from :meth:`static`, ``dynamic`` the shift features."""
         net, h = self.mlps[kind], self.hidden
@@ -343,14 +352,14 @@ class MatchModel(nn.Module):
         self.conditioner = Conditioner(h, config.get("gat_layers", 4), config.get("heads", 8))
         self.scorer = Scorer(h, SHIFT_FEATURES if config.get("shift") else 0)
 
-    def encode(self, pair: PairTensors):
+    def encode(self, pair: PairTensors) -> Any:
         ha, hb = self.encoder(pair.a), self.encoder(pair.b)
         off = offsets(pair.a, pair.b)
         ea, ta = incidence_edges(pair.a, off, "a")
         eb, tb = incidence_edges(pair.b, off, "b")
         return ha, hb, off, torch.cat([ea, eb], dim=1), torch.cat([ta, tb])
 
-    def condition(self, enc, matches: dict[str, torch.Tensor]):
+    def condition(self, enc: torch.Tensor, matches: dict[str, torch.Tensor]) -> Any:
         ha, hb, off, edges, types = enc
         if not self.config.get("condition", True):
             return ha, hb
@@ -362,7 +371,7 @@ class MatchModel(nn.Module):
             return None
         return neighbour_shifts(pair, matches if self.config.get("condition", True) else {})
 
-    def static(self, kind: str, pair: PairTensors, i, j) -> torch.Tensor:
+    def static(self, kind: str, pair: PairTensors, i: torch.Tensor, j: torch.Tensor) -> torch.Tensor:
         """The part of the scores of candidates (i, j) that does not depend on the matches; pass
         it to :meth:`score` to score the same candidates over many rounds."""
         return self.scorer.static(kind, pair_features(kind, pair.a, pair.b, i, j))
@@ -370,11 +379,11 @@ class MatchModel(nn.Module):
     def score(
         self,
         kind: str,
-        za,
-        zb,
+        za: torch.Tensor,
+        zb: torch.Tensor,
         pair: PairTensors,
-        i,
-        j,
+        i: torch.Tensor,
+        j: torch.Tensor,
         shifts: dict[Any, Any] | None = None,
         static: torch.Tensor | None = None,
     ) -> torch.Tensor:

@@ -22,7 +22,7 @@ away), or the truth cannot be carried.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from brepmatch.matching.exact import exact_match
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned
 from brepmatch.matching.result import KINDS, Matches
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
 
 Encoding = Literal["bspline", "split", "turned"]
 ENCODINGS: tuple[Encoding, ...] = ("bspline", "split", "turned")
@@ -57,7 +60,7 @@ class Reencoded:
     encoding: Encoding
 
 
-def same_order(part: Part, other: Part, image) -> Images | None:
+def same_order(part: Part, other: Part, image: TopoDS_Shape) -> Images | None:
     """The identity per entity type when ``other`` lists the images (``image``: a kernel
     history) of ``part``'s entities in order; None otherwise."""
     if part.counts() != other.counts():

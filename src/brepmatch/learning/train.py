@@ -82,7 +82,7 @@ NETWORK_KEYS = ("network", "hidden", "face_layers", "gat_layers", "heads", "cond
 CLR_CONFIG = asdict(TrainConfig(network="clr", contrastive=True, condition=False))
 
 
-def _cache_one(args) -> tuple[str, str | None]:
+def _cache_one(args: Any) -> tuple[str, str | None]:
     """Cache one pair, as generated or re-encoded (``encoding``: :mod:`.reencode`); returns
     its cache name and an error message (None when cached)."""
     pair_dir, cache, encoding = args
@@ -192,7 +192,7 @@ def pair_loss(
     neg_weight: float,
     teacher: MatchModel | None = None,
     hold: float = 0.0,
-):
+) -> Any:
     """Weighted BCE over candidate pairs of the entities the prior leaves free (true pairs are
     always included, so the model sees every positive). With a ``teacher``, ``hold`` times the
     same weighted BCE toward the teacher's probabilities on the same candidates is added."""
@@ -352,7 +352,7 @@ def _resumed(model: MatchModel, state_dir: Path, cfg: dict[Any, Any]) -> tuple[i
 
 
 def _started_from(
-    init: str, model: MatchModel, cfg: dict[Any, Any], card: dict[Any, Any], outp: Path, log_path: Path, pairs_va
+    init: str, model: MatchModel, cfg: dict[Any, Any], card: dict[Any, Any], outp: Path, log_path: Path, pairs_va: Any
 ) -> float:
     """Fine-tuning: load ``init``'s weights (same network required) and write them as the
     model to beat, so that fine-tuning never returns worse on val (epoch 0 of a fresh log;
@@ -394,9 +394,9 @@ def _teacher(init: str | None, cfg: dict[Any, Any]) -> MatchModel | None:
 
 def _epoch(
     model: MatchModel,
-    opt,
+    opt: Any,
     pairs_tr: list[Any],
-    rng,
+    rng: np.random.Generator,
     cfg: dict[Any, Any],
     epoch: int,
     epochs: int,
@@ -526,7 +526,7 @@ def step_loss(
     fixed: bool = False,
     seeded: bool | None = None,
     teacher: MatchModel | None = None,
-):
+) -> Any:
     """The training loss of one pair: contrastive for a CLR model, else prior-conditioned BCE.
 
     With ``seed_priors`` = q in the config, a share q of the steps (``seeded``) starts the prior

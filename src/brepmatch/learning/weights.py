@@ -17,7 +17,7 @@ from brepmatch.learning.model import MatchModel
 __all__ = ["FORMAT", "SHIPPED", "as_network", "load_model", "save_model"]
 
 
-def save_model(model, path: str | Path, card: dict[Any, Any] | None = None) -> None:
+def save_model(model: Any, path: str | Path, card: dict[Any, Any] | None = None) -> None:
     """Write weights (float32) and metadata atomically; ``card`` describes the training run."""
 
     p = Path(path)
@@ -30,7 +30,7 @@ def save_model(model, path: str | Path, card: dict[Any, Any] | None = None) -> N
     p.with_suffix(".json").write_text(json.dumps({"config": model.config, "card": card or {}}, indent=1) + "\n")
 
 
-def load_model(path: str | Path | None = None, network: str | None = None):
+def load_model(path: str | Path | None = None, network: str | None = None) -> Any:
     """Load a model file (the shipped one by default) as a PyTorch ``MatchModel``. A missing,
     foreign or mismatched file is a :class:`BadInputError` with one line, never a crash (the
     checks are :func:`brepmatch.inference.weights.read_weights`')."""
@@ -42,7 +42,7 @@ def load_model(path: str | Path | None = None, network: str | None = None):
     return model, card
 
 
-def as_network(model) -> Network:
+def as_network(model: Any) -> Network:
     """The NumPy :class:`~brepmatch.inference.network.Network` of a PyTorch ``MatchModel``
     (the same weights: what inference computes with the model, without PyTorch)."""
     params = {k: v.detach().float().numpy().copy() for k, v in model.state_dict().items()}

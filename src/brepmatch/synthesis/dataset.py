@@ -17,7 +17,7 @@ import time
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from tqdm import tqdm
@@ -34,6 +34,11 @@ from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
 from brepmatch.synthesis import procedural
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 from brepmatch.vocabulary import DATASET_RECIPES, KINDS
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from OCP.TopoDS import TopoDS_Shape
 
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0
@@ -79,7 +84,7 @@ def list_sources(
     return out
 
 
-def _stream(*parts) -> np.random.Generator:
+def _stream(*parts: Any) -> np.random.Generator:
     return np.random.default_rng(
         [int(p) if isinstance(p, (int, np.integer)) else zlib.crc32(str(p).encode()) for p in parts]
     )
@@ -91,7 +96,7 @@ def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> i
     return int(lo + round((hi - lo) * bias * rng.uniform(0.6, 1.0)))
 
 
-def _pair_stats(orig_disk, upd_disk, rows: dict[Any, Any]) -> dict[Any, Any]:
+def _pair_stats(orig_disk: Any, upd_disk: Any, rows: dict[Any, Any]) -> dict[Any, Any]:
     """Per kind: updated entities, those with a true match, and true matches exact matching finds."""
     ex = exact_match(orig_disk, upd_disk)
     out = {}
@@ -102,7 +107,7 @@ def _pair_stats(orig_disk, upd_disk, rows: dict[Any, Any]) -> dict[Any, Any]:
     return out
 
 
-def truth_document(rows: dict[Any, Any], orig, upd) -> dict[Any, Any]:
+def truth_document(rows: dict[Any, Any], orig: Any, upd: Any) -> dict[Any, Any]:
     """A truth file (version 1) for a pair written as ``original.step`` / ``updated.step``:
     both headers, the method ``truth``, and ``rows`` (the lists per entity type, and any more keys)."""
     head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
@@ -209,7 +214,16 @@ def run_part(
 
 
 def _make_pair(
-    source, orig_disk, map_orig, orig_file: Path, out: Path, pid: str, recipe: str, seed: int, src: Source, k: int
+    source: Any,
+    orig_disk: Any,
+    map_orig: Any,
+    orig_file: Path,
+    out: Path,
+    pid: str,
+    recipe: str,
+    seed: int,
+    src: Source,
+    k: int,
 ) -> tuple[Any, ...]:
     """Make, check and write one pair; returns ("ok", stats, edit names) or ("rejected", why)."""
     final = out / "pairs" / pid
@@ -247,7 +261,7 @@ def _make_pair(
     return ("ok", stats, [e["edit"] for e in var.edits])
 
 
-def _in_child(fn, *args, timeout: float = 300.0) -> tuple[Any, ...]:
+def _in_child(fn: Callable[..., Any], *args: Any, timeout: float = 300.0) -> tuple[Any, ...]:
     """Run ``fn(*args)`` in a forked child and return its result.
 
     Each variation starts from the same process state (the kernel's maps are ordered by
@@ -261,7 +275,7 @@ def _in_child(fn, *args, timeout: float = 300.0) -> tuple[Any, ...]:
     return ("rejected", "time limit" if res.timed_out else "kernel crashed")
 
 
-def _guarded(fn, args) -> tuple[Any, ...]:
+def _guarded(fn: Callable[..., Any], args: Any) -> tuple[Any, ...]:
     try:
         return fn(*args)
     except Exception as exc:  # noqa: BLE001 - reported as a rejection reason
@@ -446,7 +460,7 @@ def _part_job(job: tuple[Any, ...]) -> str:
     return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"
 
 
-def _collected(root: Path, s, why: str) -> dict[Any, Any]:
+def _collected(root: Path, s: TopoDS_Shape, why: str) -> dict[Any, Any]:
     """The part's result record: the one its worker wrote, or one saying why there is none."""
     f = root / ".work" / "results" / f"{s.id}.json"
     if f.exists():

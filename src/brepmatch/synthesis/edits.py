@@ -30,6 +30,9 @@ from brepmatch.kernel import ops
 from brepmatch.kernel.history import History
 
 if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+    from OCP.TopoDS import TopoDS_Shape
+
     from brepmatch.loading.part import Part
 
 F, E = layout.FACE, layout.EDGE
@@ -110,13 +113,13 @@ def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable[..
             hist.alias("vertices", part.index.vertices[v], top(part.index.vertices[v]))
 
 
-def _finish(shape, hist: History, op_result) -> object:
+def _finish(shape: TopoDS_Shape, hist: History, op_result: TopoDS_Shape) -> object:
     new, modified = op_result
     hist.apply(new, modified)
     return new
 
 
-def _unified(shape, hist: History):
+def _unified(shape: TopoDS_Shape, hist: History) -> TopoDS_Shape:
     try:
         return _finish(shape, hist, ops.unify(shape))
     except Exception:  # noqa: BLE001 - keep the un-unified shape
@@ -124,8 +127,8 @@ def _unified(shape, hist: History):
 
 
 def push_pull(
-    shape,
-    part,
+    shape: TopoDS_Shape,
+    part: Part,
     rng: np.random.Generator,
     hist: History,
     reach: tuple[float, float] = (0.05, 0.3),
@@ -161,7 +164,7 @@ def push_pull(
     return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
 
 
-def _swept(shape, part: Part, hist: History, group: list[int], vec: np.ndarray, out: bool):
+def _swept(shape: TopoDS_Shape, part: Part, hist: History, group: list[int], vec: np.ndarray, out: bool) -> Any:
     """``shape`` with each face of ``group`` swept by ``vec`` (mm) into a prism fused to it
     (``out``) or cut from it, each face's identity passed to its prism's far face; unified."""
     for g in group:
@@ -186,7 +189,7 @@ def parallel_planes(part: Part, faces: np.ndarray) -> list[tuple[int, int, float
     return out
 
 
-def flush(shape, part: Part, rng, hist):
+def flush(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Direct editing's "up to face": a plane face swept along its normal until it lies on the
     plane of another plane face facing the same way (a step made flush, a boss cut down to the
     level beside it): faces between the two planes vanish and faces meeting on one plane merge."""
@@ -199,14 +202,14 @@ def flush(shape, part: Part, rng, hist):
     return shape, {"faces": [f], "to": g, "distance": d, "normal": n.round(6).tolist()}
 
 
-def _hole_params(part: Part, f: int):
+def _hole_params(part: Part, f: int) -> Any:
     s = part.features.surfaces
     loc, z = s.frame[f, 0], s.frame[f, 3]
     v0, v1 = s.uv_bounds[f, 2], s.uv_bounds[f, 3]
     return loc + v0 * z, z, float(s.radii[f, 0]), float(v1 - v0)
 
 
-def _replace_hole(shape, part: Part, hist: History, f: int, new_base, radius: float):
+def _replace_hole(shape: TopoDS_Shape, part: Part, hist: History, f: int, new_base: ArrayLike, radius: float) -> Any:
     """Fill hole face ``f`` with a plug, then cut the new hole; the old hole's face, rim circles
     and seam live on as the new hole's (the cutting cylinder's) face, circles and seam."""
     base, axis, r, h = _hole_params(part, f)
@@ -242,7 +245,7 @@ def _replace_hole(shape, part: Part, hist: History, f: int, new_base, radius: fl
     return _unified(shape, hist)
 
 
-def _pick_hole(part: Part, rng):
+def _pick_hole(part: Part, rng: np.random.Generator) -> Any:
     holes = _holes(part)
     if len(holes) == 0:
         raise EditFailed("no hole")
@@ -250,7 +253,13 @@ def _pick_hole(part: Part, rng):
     return (f, *_hole_params(part, f))
 
 
-def hole_resize(shape, part: Part, rng, hist, log_factor: tuple[float, float] | None = None):
+def hole_resize(
+    shape: TopoDS_Shape,
+    part: Part,
+    rng: np.random.Generator,
+    hist: History,
+    log_factor: tuple[float, float] | None = None,
+) -> Any:
     """Change a hole's radius by 25–60 % (up or down), or with ``log_factor`` (lo, hi) by a
     factor whose |log| is drawn uniformly from it (up or down)."""
     f, base, axis, r, h = _pick_hole(part, rng)
@@ -262,7 +271,7 @@ def hole_resize(shape, part: Part, rng, hist, log_factor: tuple[float, float] | 
     return shape, {"face": f, "radius": r, "new_radius": r * factor}
 
 
-def hole_move(shape, part: Part, rng, hist):
+def hole_move(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Move a hole sideways by 0.5–2 radii."""
     f, base, axis, r, h = _pick_hole(part, rng)
     ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
@@ -275,13 +284,15 @@ def hole_move(shape, part: Part, rng, hist):
     return shape, {"face": f, "radius": r, "shift": shift.round(6).tolist()}
 
 
-def _thin_axis(box: np.ndarray, rng) -> int:
+def _thin_axis(box: np.ndarray, rng: np.random.Generator) -> int:
     """A box axis, drawn with odds inverse to the box's extent along it."""
     ext = np.maximum(box[3:] - box[:3], 1e-3 * max(float(np.max(box[3:] - box[:3])), 1e-9))
     return int(rng.choice(3, p=(1 / ext) / (1 / ext).sum()))
 
 
-def _stretch_distance(rng, reach: tuple[float, float], log: bool, grow: bool, at: float, lo: float, hi: float) -> float:
+def _stretch_distance(
+    rng: np.random.Generator, reach: tuple[float, float], log: bool, grow: bool, at: float, lo: float, hi: float
+) -> float:
     """A stretch's distance, mm, for a section at ``at`` of the extent [``lo``, ``hi``] (see
     :func:`stretch`)."""
     if log:
@@ -293,14 +304,14 @@ def _stretch_distance(rng, reach: tuple[float, float], log: bool, grow: bool, at
 
 
 def stretch(
-    shape,
+    shape: TopoDS_Shape,
     part: Part,
-    rng,
-    hist,
+    rng: np.random.Generator,
+    hist: History,
     reach: tuple[float, float] = (0.05, 0.25),
     log: bool = False,
     size_share: float = 0.0,
-):
+) -> Any:
     """Cut the part by a plane across one box axis and move the far side along the axis:
     away from the plane (the gap filled by sweeping the section) by a share drawn from
     ``reach`` of the part's extent (uniformly, or log-uniformly with ``log``), or towards it
@@ -324,7 +335,7 @@ def stretch(
     big = 4.0 * _size(part) + 1.0
     corner = (box[:3] + box[3:]) / 2 - big / 2
 
-    def slab(start: float):
+    def slab(start: float) -> Any:
         c = corner.copy()
         c[axis] = start
         return ops.box(c, np.full(3, big))
@@ -350,7 +361,7 @@ def stretch(
     return _unified(pieces, hist), {"axis": axis, "at": at, "distance": d if grow else -d}
 
 
-def _sketch_site(part: Part, rng, f: int):
+def _sketch_site(part: Part, rng: np.random.Generator, f: int) -> Any:
     """A point inside planar face f, and the largest size that keeps a sketch inside it."""
     g = part.features.face_grid[f]
     inside = g[..., 6].reshape(-1) > 0.5
@@ -364,7 +375,7 @@ def _sketch_site(part: Part, rng, f: int):
     return pts[k].astype(float), float(dist[k])
 
 
-def _pick_site(part: Part, rng):
+def _pick_site(part: Part, rng: np.random.Generator) -> Any:
     """A planar face (1 %+ of the area), a roomy point on it, the room there, its unit normal."""
     cands = _planar_faces(part, min_share=0.01)
     if len(cands) == 0:
@@ -374,7 +385,7 @@ def _pick_site(part: Part, rng):
     return f, centre, room, _unit_normal(part, f)
 
 
-def _sketch_on_face(part: Part, rng):
+def _sketch_on_face(part: Part, rng: np.random.Generator) -> Any:
     f, centre, room, n = _pick_site(part, rng)
     kind = str(rng.choice(["circle", "rectangle", "hexagon"]))
     size = float(rng.uniform(0.3, 0.7) * room / (1.5 if kind == "rectangle" else 1.0))
@@ -386,7 +397,7 @@ def _sketch_on_face(part: Part, rng):
     return f, face, centre, n, kind, size, aspect, angle
 
 
-def boss(shape, part: Part, rng, hist):
+def boss(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a sketch on a planar face outwards (add material)."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     h = float(rng.uniform(0.3, 1.5) * size)
@@ -402,7 +413,7 @@ def boss(shape, part: Part, rng, hist):
     }
 
 
-def pocket(shape, part: Part, rng, hist):
+def pocket(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a sketch on a planar face inwards (remove material), not through the part."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     depth = float(rng.uniform(0.15, 0.6) * min(_extent_along(part, n), 2 * size))
@@ -418,7 +429,7 @@ def pocket(shape, part: Part, rng, hist):
     }
 
 
-def through_hole(shape, part: Part, rng, hist):
+def through_hole(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Drill a round hole through the part, normal to a planar face."""
     f, centre, room, n = _pick_site(part, rng)
     r = float(rng.uniform(0.2, 0.6) * room)
@@ -436,7 +447,7 @@ ACROSS_ASPECT = (0.25, 4.0)
 NOTCH_DEPTH = (0.15, 0.9)
 
 
-def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict[Any, Any]]:
+def _across_sketch(part: Part, rng: np.random.Generator) -> tuple[int, object, np.ndarray, dict[Any, Any]]:
     """A rectangle on a planar face centred on a point of its boundary, so that it reaches
     past the face's edges (as a designer's sketch often does): half of the time it is squared
     to the boundary edge there. Returns the face, the sketch, its outward unit normal, params."""
@@ -460,7 +471,7 @@ def _across_sketch(part: Part, rng) -> tuple[int, object, np.ndarray, dict[Any, 
     return f, face, n, params
 
 
-def notch(shape, part: Part, rng, hist):
+def notch(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Cut a rectangle sketched across a planar face's boundary into the part: a notch, a step
     or (a long one) a slot that splits the face."""
     f, face, n, params = _across_sketch(part, rng)
@@ -472,7 +483,7 @@ def notch(shape, part: Part, rng, hist):
     return _unified(shape, hist), {**params, "depth": depth}
 
 
-def ledge(shape, part: Part, rng, hist):
+def ledge(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a rectangle sketched across a planar face's boundary outwards (add material that
     reaches past the face: its neighbours grow or are split)."""
     f, face, n, params = _across_sketch(part, rng)
@@ -496,7 +507,7 @@ def _local_size(part: Part, e: int) -> float:
     return float(min(length, np.sqrt(max(areas.min(), 0.0)) if len(areas) else length))
 
 
-def _pick_edges(part: Part, rng, convexity) -> list[int]:
+def _pick_edges(part: Part, rng: np.random.Generator, convexity: int) -> list[int]:
     cands = _edge_candidates(part, convexity)
     if len(cands) == 0:
         cands = _edge_candidates(part, (0, 1))
@@ -515,7 +526,7 @@ def _pick_edges(part: Part, rng, convexity) -> list[int]:
     return chosen
 
 
-def fillet(shape, part: Part, rng, hist):
+def fillet(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
     """Round one or a few edges (and their tangent chains), radius relative to local size."""
     conv = (0,) if rng.random() < 0.6 else (1,)
     edges = _pick_edges(part, rng, conv)
@@ -524,7 +535,7 @@ def fillet(shape, part: Part, rng, hist):
     return shape, {"edges": edges, "radius": r}
 
 
-def chamfer(shape, part: Part, rng, hist):
+def chamfer(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
     """Chamfer one or a few convex edges, size relative to local size."""
     edges = _pick_edges(part, rng, (0,))
     d = float(rng.uniform(0.08, 0.3) * min(_local_size(part, e) for e in edges))
@@ -532,7 +543,7 @@ def chamfer(shape, part: Part, rng, hist):
     return shape, {"edges": edges, "distance": d}
 
 
-def defeature(shape, part: Part, rng, hist):
+def defeature(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
     """Remove a hole or a fillet face with the kernel's defeaturing."""
     g = part.graph
     smooth = np.bincount(g.coedge_face[g.edge_convexity[g.coedge_edge] == 2], minlength=g.n_faces)
@@ -604,12 +615,12 @@ def _largest_extent(part: Part) -> float:
     return float(np.max(box[3:] - box[:3]))
 
 
-def _by_size(rng, size_share: float) -> bool:
+def _by_size(rng: np.random.Generator, size_share: float) -> bool:
     """Whether an outward move is drawn as a share of the part's largest extent (``grow``)."""
     return size_share > 0 and bool(rng.random() < size_share)
 
 
-def _thin_first(part: Part, faces: np.ndarray, rng) -> int:
+def _thin_first(part: Part, faces: np.ndarray, rng: np.random.Generator) -> int:
     """One of the plane ``faces``, drawn with odds inverse to the part's extent along its
     normal: a plate's broad faces (pulled, they make it a block) far more often than its rims."""
     ext = np.array([_extent_along(part, n) for n in _unit_normals(part, faces)])
@@ -617,13 +628,15 @@ def _thin_first(part: Part, faces: np.ndarray, rng) -> int:
     return int(rng.choice(faces, p=w / w.sum()))
 
 
-def _size_distance(part: Part, rng) -> float:
+def _size_distance(part: Part, rng: np.random.Generator) -> float:
     """An outward distance, mm: :data:`SIZE_REACH` of the largest extent, log-uniformly."""
     lo, hi = SIZE_REACH
     return float(np.exp(rng.uniform(np.log(lo), np.log(hi))) * _largest_extent(part))
 
 
-def _offset_distance(part: Part, group: list[int], n: np.ndarray | None, rng, out: bool) -> tuple[float, str]:
+def _offset_distance(
+    part: Part, group: list[int], n: np.ndarray | None, rng: np.random.Generator, out: bool
+) -> tuple[float, str]:
     """An offset distance (mm, positive) for :func:`offset_group` and the scale it was drawn on:
     the walls next to the group, or the part's extent along ``n``."""
     ext = _wall_extent(part, group, n) if n is not None else 0.0
@@ -635,7 +648,9 @@ def _offset_distance(part: Part, group: list[int], n: np.ndarray | None, rng, ou
     return float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(ext, 1e-6)), scale
 
 
-def offset_group(shape, part: Part, rng, hist, size_share: float = 0.0):
+def offset_group(
+    shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History, size_share: float = 0.0
+) -> Any:
     """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
     distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
     stretching or shrinking to meet them; with ``size_share``, that often outwards by

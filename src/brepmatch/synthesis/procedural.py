@@ -13,12 +13,17 @@ cross holes, chamfered or rounded ends); ``--shapes thin`` draws them, ``all`` s
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from brepmatch.features import layout, surfaces
 from brepmatch.kernel import ops
 from brepmatch.loading.graph import CONCAVE, CONVEX
 from brepmatch.loading.part import from_shape
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
 
 SHAPES = ("plate", "bracket", "housing")
 #: every shape :func:`make_part` builds (``generate --shapes``)
@@ -29,7 +34,18 @@ THIN_SHAPES = ("sheet", "bar")
 KNOWN_SHAPES = ALL_SHAPES + THIN_SHAPES
 
 
-def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
+def _holes(
+    shape: TopoDS_Shape,
+    rng: np.random.Generator,
+    x0: float,
+    x1: float,
+    y0: float,
+    y1: float,
+    z0: float,
+    height: float,
+    count: int,
+    rmax: float,
+) -> Any:
     for _ in range(count):
         r = float(rng.uniform(0.3, 1.0) * rmax)
         if x1 - x0 <= 4 * r or y1 - y0 <= 4 * r:
@@ -43,7 +59,15 @@ def _holes(shape, rng, x0, x1, y0, y1, z0, height, count, rmax):
     return shape
 
 
-def _round_some(shape, rng, curve: int, convexity: int, count: int, share: tuple[float, float], chamfer: bool):
+def _round_some(
+    shape: TopoDS_Shape,
+    rng: np.random.Generator,
+    curve: int,
+    convexity: int,
+    count: int,
+    share: tuple[float, float],
+    chamfer: bool,
+) -> Any:
     """Fillet (or chamfer) up to ``count`` edges of one curve type and convexity, the size a
     ``share`` of the shortest adjacent edge length; the shape unchanged if the kernel fails."""
     part = from_shape(shape)
@@ -63,7 +87,7 @@ def _round_some(shape, rng, curve: int, convexity: int, count: int, share: tuple
     return new if ops.is_valid(new) and ops.solid_count(new) == 1 else shape
 
 
-def _shaft(rng):
+def _shaft(rng: np.random.Generator) -> Any:
     """Coaxial cylinders along z (2-5 steps), a bore, chamfered ends, filleted step roots."""
     shape, z = None, 0.0
     radii = rng.uniform(4, 25, size=int(rng.integers(2, 6)))
@@ -79,7 +103,7 @@ def _shaft(rng):
     return _round_some(shape, rng, surfaces.CIRCLE, CONVEX, int(rng.integers(1, 3)), (0.05, 0.2), chamfer=True)
 
 
-def _flange(rng):
+def _flange(rng: np.random.Generator) -> Any:
     """A disc with a hub, a bore, a bolt circle, a filleted hub root and a chamfered rim."""
     big, t = float(rng.uniform(20, 60)), float(rng.uniform(4, 12))
     hub, h = float(rng.uniform(0.3, 0.6) * big), float(rng.uniform(5, 30))
@@ -96,11 +120,11 @@ def _flange(rng):
     return ops.unify(shape)[0]
 
 
-def _log_uniform(rng, lo: float, hi: float) -> float:
+def _log_uniform(rng: np.random.Generator, lo: float, hi: float) -> float:
     return float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
 
 
-def _sheet(rng):
+def _sheet(rng: np.random.Generator) -> Any:
     """A plate 1.5-6 mm thick and 40-450 mm long: holes, often a slot cut in from one long edge,
     sometimes a flange standing along the other (an angle)."""
     w, t = _log_uniform(rng, 40, 450), float(rng.uniform(1.5, 6))
@@ -115,7 +139,7 @@ def _sheet(rng):
     return _holes(shape, rng, 0, w, 0, d - t, 0, t, int(rng.integers(1, 7)), min(w, d) / 10)
 
 
-def _bar(rng):
+def _bar(rng: np.random.Generator) -> Any:
     """Bar stock 60-400 mm long along x with a 4-15 mm section (square, flat or round): up to
     three cross holes, the ends of a square or flat bar often chamfered or rounded."""
     length, a = _log_uniform(rng, 60, 400), float(rng.uniform(4, 15))
@@ -134,7 +158,7 @@ def _bar(rng):
     return shape
 
 
-def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAPES):
+def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAPES) -> Any:
     """A valid single solid (mm) for ``seed``; ``which`` one of :data:`KNOWN_SHAPES` (drawn from
     ``among`` if None; the default draw is what it always was)."""
     rng = np.random.default_rng(seed)
@@ -175,7 +199,7 @@ def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAP
     return _checked(shape, which, seed)
 
 
-def _checked(shape, which: str, seed: int):
+def _checked(shape: TopoDS_Shape, which: str, seed: int) -> TopoDS_Shape:
     if not ops.is_valid(shape) or ops.solid_count(shape) != 1:
         raise ops.OpFailed(f"procedural {which} {seed} is not one valid solid")
     return shape
