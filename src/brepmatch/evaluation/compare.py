@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from brepmatch.errors import BadInputError
-from brepmatch.matching.result import KINDS
+from brepmatch.vocabulary import KINDS
 
 
 class PairCounts(NamedTuple):

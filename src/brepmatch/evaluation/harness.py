@@ -25,9 +25,10 @@ from brepmatch.loading.part import load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.prepare import aligned
 from brepmatch.matching.registration import register
-from brepmatch.matching.result import KINDS, read_for_parts
+from brepmatch.matching.result import read_for_parts
 from brepmatch.methods import match, use_weights
 from brepmatch.threads import configure
+from brepmatch.vocabulary import KINDS
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from brepmatch.matching.result import KINDS, Matches
-from brepmatch.vocabulary import Kind
+from brepmatch.matching.result import Matches
+from brepmatch.vocabulary import KINDS, Kind
 
 CLASSES = ("true_positive", "true_negative", "missed", "incorrect", "false_positive")
 

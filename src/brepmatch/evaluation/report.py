@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from brepmatch.evaluation.metrics import CLASSES
-from brepmatch.matching.result import KINDS
+from brepmatch.vocabulary import KINDS
 
 LABELS = {
     "true_positive": "true positive",

@@ -13,7 +13,8 @@ from typing import Any
 import torch
 
 from brepmatch.learning.inputs import PairTensors
-from brepmatch.learning.model import KINDS, MatchModel
+from brepmatch.learning.model import MatchModel
+from brepmatch.vocabulary import KINDS
 
 TEMPERATURE = 0.1
 

@@ -13,7 +13,8 @@ from brepmatch.features import layout
 from brepmatch.features.edges import EDGE_SAMPLES
 from brepmatch.features.frame import Frame
 from brepmatch.inference.arrays import TYPES, PartArrays, pair_frame, part_arrays
-from brepmatch.matching.result import KINDS, Matches
+from brepmatch.matching.result import Matches
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

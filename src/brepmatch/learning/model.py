@@ -16,7 +16,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import torch
 from torch import nn
@@ -29,7 +29,7 @@ from brepmatch.inference.scorer import same_kind_neighbours as np_same_kind_neig
 from brepmatch.inference.weights import EDGE_TYPES, PAIR_FEATURES, SHIFT_FEATURES
 from brepmatch.learning.inputs import TYPES, PairTensors, PartTensors
 from brepmatch.learning.ops import GATParameters, scatter, softmax
-from brepmatch.vocabulary import KINDS
+from brepmatch.vocabulary import KINDS, Kind
 
 
 def mlp(i: int, h: int, o: int) -> nn.Sequential:
@@ -60,7 +60,7 @@ class GridCNN(nn.Module):
 
     def forward(self, g: torch.Tensor) -> torch.Tensor:
         if g.shape[0] == 0:
-            return g.new_zeros((0, self.net[-1].out_features))
+            return g.new_zeros((0, cast(nn.Linear, self.net[-1]).out_features))
         return self.net(g)
 
 
@@ -164,7 +164,7 @@ def typed_gat(
 def match_edges(off: dict[Any, Any], matches: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
     """(2, 2m) joint-graph edges (both directions) and their types for ``matches`` (see
     :func:`brepmatch.inference.conditioner.match_edges`)."""
-    edges, types = np_graph.match_edges(off, {k: v.numpy() for k, v in matches.items()})
+    edges, types = np_graph.match_edges(off, {cast(Kind, k): v.numpy() for k, v in matches.items()})
     return torch.from_numpy(edges), torch.from_numpy(types)
 
 
@@ -189,13 +189,14 @@ class Conditioner(nn.Module):
 
     def layer(self, k: int, x: torch.Tensor, src: torch.Tensor, dst: torch.Tensor, et: torch.Tensor) -> torch.Tensor:
         """Layer ``k``: residual GAT, SiLU, LayerNorm."""
-        return self.norms[k](x + self.act(typed_gat(self.convs[k], x, src, dst, et)))
+        return self.norms[k](x + self.act(typed_gat(cast(GATParameters, self.convs[k]), x, src, dst, et)))
 
     @staticmethod
     def split(
         x: torch.Tensor, ha: dict[Any, Any], hb: dict[Any, Any], off: dict[Any, Any]
     ) -> tuple[dict[Any, Any], dict[Any, Any]]:
-        out_a, out_b = {}, {}
+        out_a: dict[Any, Any] = {}
+        out_b: dict[Any, Any] = {}
         for side, out in (("a", out_a), ("b", out_b)):
             for t in TYPES:
                 start = off[(side, t)]
@@ -221,7 +222,7 @@ class Conditioner(nn.Module):
         return self.split(x, ha, hb, off)
 
 
-def same_kind_neighbours(p: PartTensors, kind: str) -> torch.Tensor:
+def same_kind_neighbours(p: PartTensors, kind: Kind) -> torch.Tensor:
     """(2, k) directed pairs of distinct neighbours of one kind (see
     :func:`brepmatch.inference.scorer.same_kind_neighbours`). Cached on ``p``."""
     cache = p.__dict__.setdefault("_neighbours", {})
@@ -240,7 +241,7 @@ def _mean_shift(nbr: torch.Tensor, disp: torch.Tensor, has: torch.Tensor, n: int
 def neighbour_shifts(pair: PairTensors, matches: dict[str, torch.Tensor]) -> dict[str, tuple[Any, ...]]:
     """Per kind, for every entity of each part: the mean displacement (updated − original, in
     the pair frame) of its matched same-kind neighbours, and whether it has any."""
-    out = {}
+    out: dict[str, tuple[Any, ...]] = {}
     for kind in KINDS:
         na, nb = pair.a.pos[kind].shape[0], pair.b.pos[kind].shape[0]
         da, ha = torch.zeros(na, 3), torch.zeros(na)
@@ -311,9 +312,12 @@ class Scorer(nn.Module):
             }
         )
 
+    def _mlp(self, kind: str) -> nn.Sequential:
+        return cast(nn.Sequential, self.mlps[kind])
+
     def static(self, kind: str, feats: torch.Tensor) -> torch.Tensor:
         """(k, 2·hidden): the first layer's pair-feature columns and bias for ``feats``."""
-        first, h = self.mlps[kind][0], self.hidden
+        first, h = cast(nn.Linear, self._mlp(kind)[0]), self.hidden
         return nn.functional.linear(feats, first.weight[:, 4 * h : 4 * h + PAIR_FEATURES[kind]], first.bias)
 
     def forward(
@@ -327,8 +331,8 @@ class Scorer(nn.Module):
         dynamic: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Logits of pairs (za[i], zb[j]); ``static`` from :meth:`static`, ``dynamic`` the shift features."""
-        net, h = self.mlps[kind], self.hidden
-        w = net[0].weight
+        net, h = self._mlp(kind), self.hidden
+        w = cast(nn.Linear, net[0]).weight
         x, y = za.index_select(0, i), zb.index_select(0, j)
         rest = [(x - y).abs(), x * y] + ([] if dynamic is None else [dynamic])
         cols = (
@@ -379,8 +383,8 @@ class MatchModel(nn.Module):
     def score(
         self,
         kind: str,
-        za: torch.Tensor,
-        zb: torch.Tensor,
+        za: dict[str, torch.Tensor],
+        zb: dict[str, torch.Tensor],
         pair: PairTensors,
         i: torch.Tensor,
         j: torch.Tensor,

@@ -34,7 +34,8 @@ from brepmatch.matching.alignment import random_motion
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned
-from brepmatch.matching.result import KINDS, Matches
+from brepmatch.matching.result import Matches
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from OCP.TopoDS import TopoDS_Shape

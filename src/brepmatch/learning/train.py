@@ -33,12 +33,13 @@ from brepmatch.errors import BadInputError
 from brepmatch.inference.candidates import candidates
 from brepmatch.learning.clr import contrastive_loss
 from brepmatch.learning.inputs import PairTensors, cache_is_current, input_dims, load_pair, pair_tensors, save_pair
-from brepmatch.learning.model import KINDS, MatchModel
+from brepmatch.learning.model import MatchModel
 from brepmatch.learning.reencode import reencoded
 from brepmatch.learning.weights import load_model, save_model
 from brepmatch.loading.part import load
 from brepmatch.matching.result import read_for_parts
 from brepmatch.matching.seeds import model_seeds
+from brepmatch.vocabulary import KINDS
 
 
 @dataclass(frozen=True)
@@ -145,7 +146,7 @@ def sample_prior(
     counts_b: dict[Any, Any],
     rng: np.random.Generator,
     frac: float | None = None,
-    wrong: bool | None = None,
+    wrong: bool | float | None = None,
     seeds: dict[str, torch.Tensor] | None = None,
 ) -> dict[str, torch.Tensor]:
     """A random subset of the true matches (fraction ``frac``), optionally with wrong pairs.
@@ -156,7 +157,7 @@ def sample_prior(
         frac = 0.5 if rng.random() < 0.5 else float(rng.uniform(0.0, 0.9))
     if wrong is None:
         wrong = rng.random() < 0.33
-    out = {}
+    out: dict[str, torch.Tensor] = {}
     for k in KINDS:
         t = truth[k]
         base = seeds[k] if seeds is not None else t[:0]
@@ -241,9 +242,9 @@ class _Held:
     """A frozen teacher's view of one pair under one prior (what ``hold`` pulls scores toward)."""
 
     teacher: MatchModel
-    za: dict[Any, Any]
-    zb: dict[Any, Any]
-    shifts: object
+    za: dict[str, torch.Tensor]
+    zb: dict[str, torch.Tensor]
+    shifts: dict[Any, Any] | None
 
     @classmethod
     @torch.no_grad()
@@ -539,6 +540,7 @@ def step_loss(
         return contrastive_loss(model, p)
     if seeded is None:
         seeded = not fixed and bool(p.seeds) and bool(tc.seed_priors) and rng.random() < tc.seed_priors
+    frac: float | None
     if fixed:
         frac = tc.prior_frac or (0.3 if seeded else 0.5)
     else:

@@ -19,8 +19,8 @@ import numpy as np
 from brepmatch.features import layout, surfaces
 from brepmatch.kernel.geometry import inside_face
 from brepmatch.matching.exact import AREA_RTOL, Tolerances, _inside_samples, same_surface
-from brepmatch.matching.result import KINDS, Match, Matches
-from brepmatch.vocabulary import Change
+from brepmatch.matching.result import Match, Matches
+from brepmatch.vocabulary import KINDS, Change
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

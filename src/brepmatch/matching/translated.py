@@ -9,8 +9,8 @@ from brepmatch.features import layout
 from brepmatch.features.frame import Frame
 from brepmatch.matching.exact import Placed, Tolerances, match_edges, match_faces, match_vertices
 from brepmatch.matching.grid import grid_pairs
-from brepmatch.matching.result import KINDS, Match, Matches
-from brepmatch.vocabulary import Kind
+from brepmatch.matching.result import Match, Matches
+from brepmatch.vocabulary import KINDS, Kind
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features

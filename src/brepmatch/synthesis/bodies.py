@@ -121,12 +121,14 @@ def _write(items: list[tuple[Slot, str, Any, np.ndarray]], encoding: str, path: 
         write_step(compound(*(moved(shape, at) for _, _, shape, at in items)), path, fixed_time=True)
 
 
-def _local(whole: Part, k: int, source: Part, at: np.ndarray) -> dict[str, np.ndarray] | None:
+def _local(whole: Part, k: int, source: Part, at: np.ndarray | None) -> dict[str, np.ndarray] | None:
     """Per entity type, the whole part's index of each entity of ``source`` as body ``k`` of
     ``whole`` placed at ``at``; None unless exact matching pairs every entity."""
     view = body_part(whole, k)
+    if at is None:
+        return None
     found = exact_match(placed(source, at), view.part)
-    out = {}
+    out: dict[str, np.ndarray] = {}
     for kind in KINDS:
         got = found.mapping(kind)
         if len(got) != source.counts()[kind] or len(got) != view.part.counts()[kind]:

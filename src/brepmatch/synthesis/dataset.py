@@ -76,7 +76,7 @@ def list_sources(
             out.append(Source(id=sid, key=keys.get(p.name, rel), path=str(p)))
         ids = [s.id for s in out]
         if len(set(ids)) != len(ids):  # disambiguate equal stems in different folders
-            out = [Source(id=f"{s.id}_{zlib.crc32(s.path.encode()):08x}", key=s.key, path=s.path) for s in out]
+            out = [Source(id=f"{s.id}_{zlib.crc32(str(s.path).encode()):08x}", key=s.key, path=s.path) for s in out]
     out += [
         Source(id=f"proc{k:04d}", key=f"procedural/{k}", path=None, seed=k, shapes=shapes)
         for k in range(procedural_count)
@@ -99,7 +99,7 @@ def variation_count(faces: int, lo: int, hi: int, rng: np.random.Generator) -> i
 def _pair_stats(orig_disk: Any, upd_disk: Any, rows: dict[Any, Any]) -> dict[Any, Any]:
     """Per kind: updated entities, those with a true match, and true matches exact matching finds."""
     ex = exact_match(orig_disk, upd_disk)
-    out = {}
+    out: dict[str, list[int]] = {}
     for kind in KINDS:
         t = {(r["original"], r["updated"]) for r in rows[kind]}
         e = {(m.original, m.updated) for m in ex.of(kind)}
@@ -110,7 +110,10 @@ def _pair_stats(orig_disk: Any, upd_disk: Any, rows: dict[Any, Any]) -> dict[Any
 def truth_document(rows: dict[Any, Any], orig: Any, upd: Any) -> dict[Any, Any]:
     """A truth file (version 1) for a pair written as ``original.step`` / ``updated.step``:
     both headers, the method ``truth``, and ``rows`` (the lists per entity type, and any more keys)."""
-    head = lambda p, name: {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}  # noqa: E731
+
+    def head(p: Part, name: str) -> dict[str, Any]:
+        return {"path": name, "sha256": p.sha256, **{k: p.counts()[k] for k in KINDS}}
+
     return {
         "format": FORMAT,
         "version": TRUTH_VERSION,
@@ -502,7 +505,7 @@ def write_card(
     ``sources``, whether or not each has a result yet)."""
     order = [s.id for s in sources if s.id in results]
     side = split_keys([s.key for s in sources], config["seed"])
-    splits = {"train": [], "val": [], "test": []}
+    splits: dict[str, list[str]] = {"train": [], "val": [], "test": []}
     rejected: dict[str, int] = {}
     edits: dict[str, int] = {}
     skipped: dict[str, int] = {}

@@ -30,7 +30,6 @@ from brepmatch.kernel import ops
 from brepmatch.kernel.history import History
 
 if TYPE_CHECKING:
-    from numpy.typing import ArrayLike
     from OCP.TopoDS import TopoDS_Shape
 
     from brepmatch.loading.part import Part
@@ -209,7 +208,7 @@ def _hole_params(part: Part, f: int) -> Any:
     return loc + v0 * z, z, float(s.radii[f, 0]), float(v1 - v0)
 
 
-def _replace_hole(shape: TopoDS_Shape, part: Part, hist: History, f: int, new_base: ArrayLike, radius: float) -> Any:
+def _replace_hole(shape: TopoDS_Shape, part: Part, hist: History, f: int, new_base: np.ndarray, radius: float) -> Any:
     """Fill hole face ``f`` with a plug, then cut the new hole; the old hole's face, rim circles
     and seam live on as the new hole's (the cutting cylinder's) face, circles and seam."""
     base, axis, r, h = _hole_params(part, f)
@@ -217,13 +216,13 @@ def _replace_hole(shape: TopoDS_Shape, part: Part, hist: History, f: int, new_ba
     face = part.index.faces[f]
     edges = _face_edges(part, f)
     owners = {"face": hist.owners("faces", face)}
-    ends = {}
+    ends: dict[str, list[int]] = {}
     for e in edges:
         mid = part.features.edge[e, E["mid"]]
         axial = float((mid - base) @ axis)
         role = "seam" if g.edge_seam[e] else ("bottom" if axial < 0.5 * h else "top")
         ends.setdefault(role, []).extend(hist.owners("edges", part.index.edges[e]))
-    corners = {}
+    corners: dict[str, list[int]] = {}
     for v in np.unique(g.edge_vertices[edges].reshape(-1)):
         if v >= 0:
             axial = float((part.features.vertex[v, :3] - base) @ axis)
@@ -507,7 +506,7 @@ def _local_size(part: Part, e: int) -> float:
     return float(min(length, np.sqrt(max(areas.min(), 0.0)) if len(areas) else length))
 
 
-def _pick_edges(part: Part, rng: np.random.Generator, convexity: int) -> list[int]:
+def _pick_edges(part: Part, rng: np.random.Generator, convexity: tuple[int, ...]) -> list[int]:
     cands = _edge_candidates(part, convexity)
     if len(cands) == 0:
         cands = _edge_candidates(part, (0, 1))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -16,6 +16,9 @@ from brepmatch.loading.part import Part, from_shape
 from brepmatch.matching.exact import Tolerances, exact_match
 from brepmatch.synthesis import edits as ed
 from brepmatch.vocabulary import KINDS
+
+if TYPE_CHECKING:
+    from OCP.TopoDS import TopoDS_Shape
 
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3
@@ -36,10 +39,10 @@ class Rejected(Exception):
 
 @dataclass
 class Variation:
-    shape: object
+    shape: TopoDS_Shape
     history: History
+    part: Part  # the loaded result (graph and features of ``shape``)
     edits: list[dict[Any, Any]] = field(default_factory=list)
-    part: Part | None = None  # the loaded result (graph and features of ``shape``)
 
 
 def plan(recipe: str, rng: np.random.Generator) -> list[str]:
@@ -143,7 +146,7 @@ def round_trip_map(mem: Part, disk: Part) -> dict[str, np.ndarray]:
     # δ no finer than 1 µm: a STEP write may re-fit a B-spline edge within kernel tolerance
     delta = max(Tolerances.for_pair(mem, disk).delta, ROUND_TRIP_DELTA_FLOOR)
     m = exact_match(mem, disk, delta=delta)
-    out = {}
+    out: dict[str, np.ndarray] = {}
     for kind in KINDS:
         pairs = m.pairs(kind)
         n = mem.counts()[kind]
@@ -205,7 +208,7 @@ def truth(
         rows = []
         for j, i in winners.items():
             also = sorted(map_upd[kind][k] for k in images[kind][i] if k != j and k not in mains)
-            row = {
+            row: dict[str, Any] = {
                 "original": int(map_orig[kind][i]),
                 "updated": int(map_upd[kind][j]),
                 "score": 1.0,

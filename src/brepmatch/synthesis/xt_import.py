@@ -68,7 +68,7 @@ def truth_rows(
     others listed in ``also``."""
     io, iu = _ids(original), _ids(updated)
     rows: dict[str, list[dict[Any, Any]]] = {k: [] for k in KINDS}
-    used = {k: (set(), set()) for k in KINDS}
+    used: dict[str, tuple[set[int], set[int]]] = {k: (set(), set()) for k in KINDS}
     stats = {"pairs_listed": len(entries), "not_found": 0, "type_mismatch": 0, "duplicate": 0}
     for e in entries:
         a, b = str(e.get("val1")), str(e.get("val2"))
@@ -233,8 +233,8 @@ def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict[Any, An
     o, u = parts(ps.original), parts(ps.updated)
     v0 = parts(ps.via) if ps.via else None
     read = ((ps.original, o), (ps.updated, u), (ps.via, v0))
-    bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in read if isinstance(x, str)]
-    if bad:
+    bad = [f"{p.name[-8:]}: {x.split(': ', 1)[-1]}" for p, x in read if p is not None and isinstance(x, str)]
+    if bad or isinstance(o, str) or isinstance(u, str) or isinstance(v0, str):
         return "; ".join(bad)
     pdir, tmp = root / "pairs" / ps.pair, root / "pairs" / f".{ps.pair}.tmp"
     shutil.rmtree(tmp, ignore_errors=True)

@@ -5,7 +5,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from brepmatch.errors import BadInputError
-from brepmatch.matching.result import KINDS, write_json_atomic
+from brepmatch.matching.result import write_json_atomic
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part

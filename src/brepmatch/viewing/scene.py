@@ -7,7 +7,8 @@ import numpy as np
 
 from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 from brepmatch.kernel.mesh import Mesh, tessellate
-from brepmatch.matching.result import KINDS, Matches
+from brepmatch.matching.result import Matches
+from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
     from brepmatch.loading.part import Part
