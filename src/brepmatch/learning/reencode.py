@@ -38,7 +38,7 @@ from brepmatch.matching.result import Matches
 from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
-    from OCP.TopoDS import TopoDS_Shape
+    from brepmatch.kernel.types import Shape
 
 Encoding = Literal["bspline", "split", "turned"]
 ENCODINGS: tuple[Encoding, ...] = ("bspline", "split", "turned")
@@ -61,7 +61,7 @@ class Reencoded:
     encoding: Encoding
 
 
-def same_order(part: Part, other: Part, image: TopoDS_Shape) -> Images | None:
+def same_order(part: Part, other: Part, image: Shape) -> Images | None:
     """The identity per entity type when ``other`` lists the images (``image``: a kernel
     history) of ``part``'s entities in order; None otherwise."""
     if part.counts() != other.counts():

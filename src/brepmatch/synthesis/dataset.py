@@ -38,7 +38,7 @@ from brepmatch.vocabulary import DATASET_RECIPES, KINDS
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from OCP.TopoDS import TopoDS_Shape
+    from brepmatch.kernel.types import Shape
 
 #: one variation normally takes 0.1–10 s; one that runs past this is rejected ("time limit")
 VARIATION_TIMEOUT_S = 30.0
@@ -463,7 +463,7 @@ def _part_job(job: tuple[Any, ...]) -> str:
     return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"
 
 
-def _collected(root: Path, s: TopoDS_Shape, why: str) -> dict[Any, Any]:
+def _collected(root: Path, s: Shape, why: str) -> dict[Any, Any]:
     """The part's result record: the one its worker wrote, or one saying why there is none."""
     f = root / ".work" / "results" / f"{s.id}.json"
     if f.exists():

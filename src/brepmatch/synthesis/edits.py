@@ -30,8 +30,7 @@ from brepmatch.kernel import ops
 from brepmatch.kernel.history import History
 
 if TYPE_CHECKING:
-    from OCP.TopoDS import TopoDS_Shape
-
+    from brepmatch.kernel.types import Shape
     from brepmatch.loading.part import Part
 
 F, E = layout.FACE, layout.EDGE
@@ -112,13 +111,13 @@ def _alias_face_and_boundary(hist: History, part: Part, f: int, top: Callable[..
             hist.alias("vertices", part.index.vertices[v], top(part.index.vertices[v]))
 
 
-def _finish(shape: TopoDS_Shape, hist: History, op_result: TopoDS_Shape) -> object:
+def _finish(shape: Shape, hist: History, op_result: Shape) -> object:
     new, modified = op_result
     hist.apply(new, modified)
     return new
 
 
-def _unified(shape: TopoDS_Shape, hist: History) -> TopoDS_Shape:
+def _unified(shape: Shape, hist: History) -> Shape:
     try:
         return _finish(shape, hist, ops.unify(shape))
     except Exception:  # noqa: BLE001 - keep the un-unified shape
@@ -126,7 +125,7 @@ def _unified(shape: TopoDS_Shape, hist: History) -> TopoDS_Shape:
 
 
 def push_pull(
-    shape: TopoDS_Shape,
+    shape: Shape,
     part: Part,
     rng: np.random.Generator,
     hist: History,
@@ -163,7 +162,7 @@ def push_pull(
     return shape, {"faces": group, "distance": d if out else -d, "normal": n.round(6).tolist()}
 
 
-def _swept(shape: TopoDS_Shape, part: Part, hist: History, group: list[int], vec: np.ndarray, out: bool) -> Any:
+def _swept(shape: Shape, part: Part, hist: History, group: list[int], vec: np.ndarray, out: bool) -> Any:
     """``shape`` with each face of ``group`` swept by ``vec`` (mm) into a prism fused to it
     (``out``) or cut from it, each face's identity passed to its prism's far face; unified."""
     for g in group:
@@ -188,7 +187,7 @@ def parallel_planes(part: Part, faces: np.ndarray) -> list[tuple[int, int, float
     return out
 
 
-def flush(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def flush(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Direct editing's "up to face": a plane face swept along its normal until it lies on the
     plane of another plane face facing the same way (a step made flush, a boss cut down to the
     level beside it): faces between the two planes vanish and faces meeting on one plane merge."""
@@ -208,7 +207,7 @@ def _hole_params(part: Part, f: int) -> Any:
     return loc + v0 * z, z, float(s.radii[f, 0]), float(v1 - v0)
 
 
-def _replace_hole(shape: TopoDS_Shape, part: Part, hist: History, f: int, new_base: np.ndarray, radius: float) -> Any:
+def _replace_hole(shape: Shape, part: Part, hist: History, f: int, new_base: np.ndarray, radius: float) -> Any:
     """Fill hole face ``f`` with a plug, then cut the new hole; the old hole's face, rim circles
     and seam live on as the new hole's (the cutting cylinder's) face, circles and seam."""
     base, axis, r, h = _hole_params(part, f)
@@ -253,7 +252,7 @@ def _pick_hole(part: Part, rng: np.random.Generator) -> Any:
 
 
 def hole_resize(
-    shape: TopoDS_Shape,
+    shape: Shape,
     part: Part,
     rng: np.random.Generator,
     hist: History,
@@ -270,7 +269,7 @@ def hole_resize(
     return shape, {"face": f, "radius": r, "new_radius": r * factor}
 
 
-def hole_move(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def hole_move(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Move a hole sideways by 0.5–2 radii."""
     f, base, axis, r, h = _pick_hole(part, rng)
     ref = np.array([1.0, 0, 0]) if abs(axis[0]) < 0.9 else np.array([0, 1.0, 0])
@@ -303,7 +302,7 @@ def _stretch_distance(
 
 
 def stretch(
-    shape: TopoDS_Shape,
+    shape: Shape,
     part: Part,
     rng: np.random.Generator,
     hist: History,
@@ -396,7 +395,7 @@ def _sketch_on_face(part: Part, rng: np.random.Generator) -> Any:
     return f, face, centre, n, kind, size, aspect, angle
 
 
-def boss(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def boss(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a sketch on a planar face outwards (add material)."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     h = float(rng.uniform(0.3, 1.5) * size)
@@ -412,7 +411,7 @@ def boss(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: Histor
     }
 
 
-def pocket(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def pocket(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a sketch on a planar face inwards (remove material), not through the part."""
     f, face, centre, n, kind, size, aspect, angle = _sketch_on_face(part, rng)
     depth = float(rng.uniform(0.15, 0.6) * min(_extent_along(part, n), 2 * size))
@@ -428,7 +427,7 @@ def pocket(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: Hist
     }
 
 
-def through_hole(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def through_hole(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Drill a round hole through the part, normal to a planar face."""
     f, centre, room, n = _pick_site(part, rng)
     r = float(rng.uniform(0.2, 0.6) * room)
@@ -470,7 +469,7 @@ def _across_sketch(part: Part, rng: np.random.Generator) -> tuple[int, object, n
     return f, face, n, params
 
 
-def notch(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def notch(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Cut a rectangle sketched across a planar face's boundary into the part: a notch, a step
     or (a long one) a slot that splits the face."""
     f, face, n, params = _across_sketch(part, rng)
@@ -482,7 +481,7 @@ def notch(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: Histo
     return _unified(shape, hist), {**params, "depth": depth}
 
 
-def ledge(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
+def ledge(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Any:
     """Extrude a rectangle sketched across a planar face's boundary outwards (add material that
     reaches past the face: its neighbours grow or are split)."""
     f, face, n, params = _across_sketch(part, rng)
@@ -525,7 +524,7 @@ def _pick_edges(part: Part, rng: np.random.Generator, convexity: tuple[int, ...]
     return chosen
 
 
-def fillet(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
+def fillet(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Shape:
     """Round one or a few edges (and their tangent chains), radius relative to local size."""
     conv = (0,) if rng.random() < 0.6 else (1,)
     edges = _pick_edges(part, rng, conv)
@@ -534,7 +533,7 @@ def fillet(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: Hist
     return shape, {"edges": edges, "radius": r}
 
 
-def chamfer(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
+def chamfer(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Shape:
     """Chamfer one or a few convex edges, size relative to local size."""
     edges = _pick_edges(part, rng, (0,))
     d = float(rng.uniform(0.08, 0.3) * min(_local_size(part, e) for e in edges))
@@ -542,7 +541,7 @@ def chamfer(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: His
     return shape, {"edges": edges, "distance": d}
 
 
-def defeature(shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History) -> TopoDS_Shape:
+def defeature(shape: Shape, part: Part, rng: np.random.Generator, hist: History) -> Shape:
     """Remove a hole or a fillet face with the kernel's defeaturing."""
     g = part.graph
     smooth = np.bincount(g.coedge_face[g.edge_convexity[g.coedge_edge] == 2], minlength=g.n_faces)
@@ -647,9 +646,7 @@ def _offset_distance(
     return float(np.exp(rng.uniform(np.log(reach[0]), np.log(reach[1 if out else 2]))) * max(ext, 1e-6)), scale
 
 
-def offset_group(
-    shape: TopoDS_Shape, part: Part, rng: np.random.Generator, hist: History, size_share: float = 0.0
-) -> Any:
+def offset_group(shape: Shape, part: Part, rng: np.random.Generator, hist: History, size_share: float = 0.0) -> Any:
     """Direct editing: move a group of faces (:func:`face_group`) along their normals by one
     distance (:data:`OFFSET_REACH` of the part's extent that way), the neighbouring faces
     stretching or shrinking to meet them; with ``size_share``, that often outwards by

@@ -23,7 +23,7 @@ from brepmatch.loading.graph import CONCAVE, CONVEX
 from brepmatch.loading.part import from_shape
 
 if TYPE_CHECKING:
-    from OCP.TopoDS import TopoDS_Shape
+    from brepmatch.kernel.types import Shape
 
 SHAPES = ("plate", "bracket", "housing")
 #: every shape :func:`make_part` builds (``generate --shapes``)
@@ -35,7 +35,7 @@ KNOWN_SHAPES = ALL_SHAPES + THIN_SHAPES
 
 
 def _holes(
-    shape: TopoDS_Shape,
+    shape: Shape,
     rng: np.random.Generator,
     x0: float,
     x1: float,
@@ -60,7 +60,7 @@ def _holes(
 
 
 def _round_some(
-    shape: TopoDS_Shape,
+    shape: Shape,
     rng: np.random.Generator,
     curve: int,
     convexity: int,
@@ -199,7 +199,7 @@ def make_part(seed: int, which: str | None = None, among: tuple[str, ...] = SHAP
     return _checked(shape, which, seed)
 
 
-def _checked(shape: TopoDS_Shape, which: str, seed: int) -> TopoDS_Shape:
+def _checked(shape: Shape, which: str, seed: int) -> Shape:
     if not ops.is_valid(shape) or ops.solid_count(shape) != 1:
         raise ops.OpFailed(f"procedural {which} {seed} is not one valid solid")
     return shape

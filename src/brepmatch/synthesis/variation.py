@@ -18,7 +18,7 @@ from brepmatch.synthesis import edits as ed
 from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
-    from OCP.TopoDS import TopoDS_Shape
+    from brepmatch.kernel.types import Shape
 
 #: mm: the finest δ the STEP round-trip check uses (small parts give a smaller default δ)
 ROUND_TRIP_DELTA_FLOOR = 1e-3
@@ -39,7 +39,7 @@ class Rejected(Exception):
 
 @dataclass
 class Variation:
-    shape: TopoDS_Shape
+    shape: Shape
     history: History
     part: Part  # the loaded result (graph and features of ``shape``)
     edits: list[dict[Any, Any]] = field(default_factory=list)
