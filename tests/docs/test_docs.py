@@ -94,3 +94,20 @@ def test_the_readme_and_the_research_summary_quote_the_same_figures():
     got = [test.groups()[:3], test.groups()[3:], released.groups()[:3], released.groups()[3:]]
     for quoted, precise in zip(table, got):  # the README rounds (to 0.1 or 0.01), never differs
         assert all(abs(q - float(p)) <= 0.05 + 1e-9 for q, p in zip(quoted, precise)), (quoted, precise)
+
+
+def test_the_readmes_robustness_figure_is_the_tables():
+    """The README's "within N points of the part as generated" is what docs/registration.md's
+    table says for the turned (not ambiguous), B-spline and IGES copies, all 74 parts."""
+    readme = (ROOT / "README.md").read_text().replace("\n", " ")
+    claim = re.search(r"B-spline or IGES copy is labelled within (\d+\.\d+) points of the part as generated", readme)
+    assert claim
+    rows = {}
+    for line in (ROOT / "docs" / "registration.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[3][:1].isdigit() and cells[4][:1].isdigit():
+            rows[cells[0].split(" (")[0]] = (float(cells[3].split(" / ")[0]), float(cells[4].split(" / ")[0]))
+    copies = [rows["turned, pairs not reported ambiguous"], rows["B-spline"], rows["IGES"]]
+    gaps = [abs(copy - generated) for copy, generated in copies]
+    assert max(gaps) <= float(claim.group(1)) + 1e-9, gaps
+    assert max(gaps) > float(claim.group(1)) - 0.1 - 1e-9, gaps  # the README quotes the table, not a looser bound
