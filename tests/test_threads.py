@@ -9,21 +9,41 @@ import sys
 import pytest
 
 from brepmatch import threads
+from brepmatch.errors import BadInputError
+from brepmatch.settings import from_environment
 
 
 def test_default_is_half_the_allowed_cpus_and_never_more(monkeypatch):
-    monkeypatch.delenv("BREPMATCH_THREADS", raising=False)
-    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.setattr(threads, "_configured", None)
+    monkeypatch.setenv("BREPMATCH_THREADS", "5")  # the environment is read by the settings, not here
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3, 4, 5})
     assert threads.cpus() == 6 and threads.threads() == 3
     assert threads.threads(64) == 6 and threads.threads(0) == 1
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {3})
     assert threads.threads() == 1
-    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+
+
+def test_a_configured_count_holds_for_the_process(monkeypatch):
+    monkeypatch.setattr(threads, "_configured", None)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2, 3})
-    assert threads.threads() == 2
-    monkeypatch.setenv("BREPMATCH_THREADS", "3")
-    assert threads.threads() == 3
+    monkeypatch.setitem(sys.modules, "torch", None)  # configuring must not touch PyTorch here
+    monkeypatch.delitem(sys.modules, "torch")
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "GOMP_SPINCOUNT"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setattr("threadpoolctl.threadpool_limits", lambda **kw: None, raising=False)
+    assert threads.configure(2) == 2
+    assert threads.threads() == 2 and threads.configure() == 2  # None keeps the configured count
+    assert threads.threads(1) == 1
+
+
+def test_the_settings_read_the_thread_count_once():
+    assert from_environment({"BREPMATCH_THREADS": "3"}).threads == 3
+    assert from_environment({"OMP_NUM_THREADS": "2"}).threads == 2
+    assert from_environment({"BREPMATCH_THREADS": "3", "OMP_NUM_THREADS": "2"}).threads == 3
+    assert from_environment({"OMP_NUM_THREADS": "4,2"}).threads is None  # OpenMP's nested form
+    assert from_environment({}).threads is None
+    with pytest.raises(BadInputError, match="BREPMATCH_THREADS"):
+        from_environment({"BREPMATCH_THREADS": "two"})
 
 
 @pytest.mark.parametrize("argv, want", [([], None), (["--threads", "1"], 1)])

@@ -98,7 +98,8 @@ VARIABLES: tuple[Variable, ...] = (
         "BREPMATCH_THREADS",
         "positive integer",
         "half the CPUs",
-        "threads for the learned matcher and training (as `--threads`; at most the CPUs allowed)",
+        "threads for the learned matcher and training (as `--threads`; at most the CPUs allowed; "
+        "where it is unset, a whole-number `OMP_NUM_THREADS` is taken)",
     ),
     Variable("BREPMATCH_MODEL", "path", "the shipped model", "the learned matcher's weights (a `.safetensors` file)"),
     Variable("BREPMATCH_CLR_MODEL", "path", "the shipped CLR model", "the contrastive baseline's weights"),
@@ -133,6 +134,15 @@ def _integer(name: str, text: str) -> int:
     if not text.strip().isdigit() or int(text) < 1:
         raise BadInputError(f"environment variable {name}={text!r} is not a positive integer")
     return int(text)
+
+
+def _threads(env: Mapping[str, str]) -> int | None:
+    """``BREPMATCH_THREADS`` (refused unless a positive integer), else OpenMP's own
+    ``OMP_NUM_THREADS`` where it is a positive integer (other values are OpenMP's business)."""
+    if "BREPMATCH_THREADS" in env:
+        return _integer("BREPMATCH_THREADS", env["BREPMATCH_THREADS"])
+    omp = env.get("OMP_NUM_THREADS", "").strip()
+    return int(omp) if omp.isdigit() and int(omp) >= 1 else None
 
 
 def _flag(name: str, text: str) -> bool:
@@ -170,7 +180,7 @@ def from_environment(environ: Mapping[str, str] | None = None) -> Environment:
     )
     return Environment(
         limits=limits,
-        threads=_integer("BREPMATCH_THREADS", env["BREPMATCH_THREADS"]) if "BREPMATCH_THREADS" in env else None,
+        threads=_threads(env),
         model=path("BREPMATCH_MODEL"),
         clr_model=path("BREPMATCH_CLR_MODEL"),
         freecadcmd=path("BREPMATCH_FREECADCMD"),

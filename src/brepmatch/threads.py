@@ -7,8 +7,10 @@ each other: measured on 2 cores (``benchmarks/speed.py``), two matches of an 859
 once took 6.5x as long each with PyTorch's defaults, and 1.1x with one thread each. So:
 
 * the default is half the CPUs this process may use (``os.sched_getaffinity``), at least one:
-  1 on 2 cores, where one thread is also within 15 % of two alone; ``BREPMATCH_THREADS`` or
-  ``--threads N`` set it, never above the CPUs allowed;
+  1 on 2 cores, where one thread is also within 15 % of two alone; :func:`configure` sets it
+  (the command line passes ``--threads N``, ``BREPMATCH_THREADS`` or ``OMP_NUM_THREADS``, read
+  once by :mod:`brepmatch.settings`), never above the CPUs allowed, and the count holds for the
+  rest of the process and its forked children (spawned workers configure their own);
 * OpenMP's spin is cut to a few microseconds (``GOMP_SPINCOUNT``, ``OMP_WAIT_POLICY`` left to
   the user) unless the environment says otherwise; this must happen before PyTorch is first
   imported, so :func:`configure` runs at the start of the command line and of
@@ -25,6 +27,9 @@ import sys
 #: OpenMP spin iterations before an idle thread sleeps (GNU libgomp's default is 300000)
 SPIN_COUNT = "10000"
 
+#: the count :func:`configure` chose in this process (None: not configured yet)
+_configured: int | None = None
+
 
 def cpus() -> int:
     """CPUs this process may run on (its affinity mask; all of them where there is none)."""
@@ -35,25 +40,21 @@ def cpus() -> int:
 
 
 def threads(requested: int | None = None) -> int:
-    """The intra-op thread count: ``requested``, else ``BREPMATCH_THREADS``, else
-    ``OMP_NUM_THREADS``, else half the CPUs allowed; always within 1 .. :func:`cpus`."""
+    """The intra-op thread count: ``requested``, else the count this process was configured
+    with, else half the CPUs allowed; always within 1 .. :func:`cpus`."""
     if requested is None:
-        for name in ("BREPMATCH_THREADS", "OMP_NUM_THREADS"):
-            env = os.environ.get(name, "").strip()
-            if env.isdigit():
-                requested = int(env)
-                break
-        else:
-            requested = max(1, cpus() // 2)
+        requested = _configured if _configured is not None else max(1, cpus() // 2)
     return max(1, min(int(requested), cpus()))
 
 
 def configure(requested: int | None = None) -> int:
     """Apply :func:`threads`: before PyTorch and NumPy are imported through the environment they
     read (``OMP_NUM_THREADS``, ``OPENBLAS_NUM_THREADS``; ``GOMP_SPINCOUNT`` unless set), after
-    them through ``torch.set_num_threads`` and ``threadpoolctl``. Returns the count."""
+    them through ``torch.set_num_threads`` and ``threadpoolctl``. ``requested`` None keeps
+    the count already configured (or the default). Returns the count."""
+    global _configured
     n = threads(requested)
-    os.environ["BREPMATCH_THREADS"] = str(n)  # child processes and later calls agree
+    _configured = n  # later calls in this process, and forked children, agree
     os.environ.setdefault("GOMP_SPINCOUNT", SPIN_COUNT)
     if "numpy" in sys.modules:
         # needed only when NumPy's BLAS is already loaded (else the environment does it)
