@@ -92,3 +92,26 @@ def test_review_files_are_counted(tmp_path, capsys):
     wrong = next(line for line in out if line.startswith("wrong ")).split()
     assert judged[1:] == ["2", "1", "0"] and wrong[1] == "1"
     assert next(line for line in out if line.startswith("wrong %")).split()[2] == "50.0%"
+
+
+def test_research_commands_read_files_within_the_configured_limits(tmp_path, capsys):
+    """``generate`` and ``evaluate`` read their files with the limits from the environment,
+    as every other command does: a corpus file or a pair over the size limit is skipped."""
+    from brepmatch.loading.part import example_pair
+
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    (corpus / "bracket.step").write_bytes(example_pair()[0].read_bytes())
+    tiny = {"BREPMATCH_MAX_FILE_MB": "0.001"}
+    ds = tmp_path / "ds"
+    args = ["generate", "--corpus", str(corpus), "--out", str(ds), "--variations", "4-4", "--workers", "1", "--quiet"]
+    assert main(args, environ=tiny) == 0
+    card = json.loads((ds / "dataset.json").read_text())
+    assert card["pairs"] == 0 and "over the 1.02 KiB limit" in json.dumps(card["parts"])
+    ds = tmp_path / "ds2"  # the same corpus within the default limits
+    assert main([*args[:4], str(ds), *args[5:]]) == 0
+    assert json.loads((ds / "dataset.json").read_text())["pairs"] > 0
+    capsys.readouterr()
+    code = main(["evaluate", str(ds), "--split", "all", "--methods", "exact", "--quiet"], environ=tiny)
+    err = capsys.readouterr().err
+    assert code == 2 and "over the 1.02 KiB limit" in err and "no pair could be evaluated" in err, (code, err)

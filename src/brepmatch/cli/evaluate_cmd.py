@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -114,7 +115,12 @@ def _evaluate_and_report(args: argparse.Namespace, methods: list[str], threshold
         limit=args.limit,
         cluster=args.cluster,
         weights=(args.env.model, args.env.clr_model),
+        limits=args.limits,
     )
+    if not records:  # nothing to score: say why instead of printing empty tables
+        for f in failed:
+            sys.stderr.write(f"brepmatch: skipped {f}\n")
+        raise BadInputError(f"no pair could be evaluated ({len(failed)} skipped)", args.dataset)
     pool = pooled(records)
     print(report.table(pool, "all", methods))
     print(report.table(pool, "unsettled", methods))

@@ -105,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
             max_faces=args.max_faces,
             cluster=args.cluster,
             shapes=_shapes(args.shapes),
+            limits=args.limits,
         )
     if not args.quiet:
         print(

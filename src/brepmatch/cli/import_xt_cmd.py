@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.synthesis.xt_import import import_pairs
 
-    card = import_pairs(args.dir, args.out, progress=not args.quiet, all_pairs=args.all_pairs)
+    card = import_pairs(args.dir, args.out, progress=not args.quiet, all_pairs=args.all_pairs, limits=args.limits)
     if not args.quiet:
         print(f"{card['pairs']} of {card['pairs_listed']} pairs imported -> {args.out}")
         for f in card["failed"]:

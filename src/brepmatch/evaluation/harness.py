@@ -27,6 +27,7 @@ from brepmatch.matching.prepare import aligned
 from brepmatch.matching.registration import register
 from brepmatch.matching.result import read_for_parts
 from brepmatch.methods import match, use_weights
+from brepmatch.settings import ReadLimits
 from brepmatch.threads import configure
 from brepmatch.vocabulary import KINDS
 
@@ -60,10 +61,12 @@ def dataset_pairs(dataset: str, split: str | None) -> list[Path]:
     return [root / "pairs" / i for i in ids]
 
 
-def evaluate_pair(pair: Path, methods: list[str], thresholds: list[float]) -> list[Record]:
-    """Score every method on one pair."""
-    orig = load(pair / "original.step", isolate=False, workers=1)
-    upd = load(pair / "updated.step", isolate=False, workers=1)
+def evaluate_pair(
+    pair: Path, methods: list[str], thresholds: list[float], limits: ReadLimits = ReadLimits()
+) -> list[Record]:
+    """Score every method on one pair (its files read within ``limits``)."""
+    orig = load(pair / "original.step", isolate=False, workers=1, limits=limits)
+    upd = load(pair / "updated.step", isolate=False, workers=1, limits=limits)
     truth, raw, _ = read_for_parts(pair / "truth.json", orig, upd)
     alignment = register(orig, upd)  # once per pair; every method is given it (and its regions)
     _, placed_upd, _ = aligned(orig, upd, alignment)
@@ -93,9 +96,9 @@ def _run_one_thread(args: tuple[Any, ...]) -> list[Record] | str:
 
 
 def _run(args: tuple[Any, ...]) -> list[Record] | str:
-    pair, methods, thresholds, _ = args
+    pair, methods, thresholds, _, limits = args
     try:
-        return evaluate_pair(pair, methods, thresholds)
+        return evaluate_pair(pair, methods, thresholds, limits)
     except BadInputError as exc:
         return f"{pair.name}: {exc}"
 
@@ -110,6 +113,7 @@ def evaluate(
     limit: int | None = None,
     cluster: str | None = None,
     weights: tuple[str | None, str | None] = (None, None),
+    limits: ReadLimits = ReadLimits(),
 ) -> tuple[list[Record], list[str]]:
     """Records for every pair × method × threshold × subset × entity type, and skipped pairs.
 
@@ -117,7 +121,8 @@ def evaluate(
     pairs over processes (:mod:`brepmatch.distributed`); the records are the same and in the
     same order either way. ``weights``: the weights files of the learned matcher and the
     contrastive baseline in worker processes (None: the shipped ones; this process keeps its
-    own, :func:`~brepmatch.methods.use_weights`)."""
+    own, :func:`~brepmatch.methods.use_weights`). ``limits``: how each pair's files are read (the
+    largest file, the farthest geometry, strict or not)."""
     unknown = [m for m in methods if m not in EVALUATED]
     if unknown:
         raise BadInputError(f"unknown method(s) {', '.join(unknown)} (available: {', '.join(sorted(EVALUATED))})")
@@ -125,7 +130,7 @@ def evaluate(
     if not pairs:
         raise BadInputError(f"no pairs in split {split!r}", dataset)
 
-    jobs = [(p, methods, thresholds, weights) for p in pairs]
+    jobs = [(p, methods, thresholds, weights, limits) for p in pairs]
     records: list[Record] = []
     failed: list[str] = []
     bar = tqdm(total=len(jobs), unit="pair", disable=not progress, desc="evaluate")

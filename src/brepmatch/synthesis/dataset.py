@@ -31,6 +31,7 @@ from brepmatch.kernel.io import quiet_kernel, write_step
 from brepmatch.loading.part import Part, from_shape, load
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
+from brepmatch.settings import ReadLimits
 from brepmatch.synthesis import procedural
 from brepmatch.synthesis.variation import Rejected, make_variation, round_trip_map, truth
 from brepmatch.vocabulary import DATASET_RECIPES, KINDS
@@ -125,11 +126,13 @@ def truth_document(rows: dict[Any, Any], orig: Any, upd: Any) -> dict[Any, Any]:
     }
 
 
-def _source_part(src: Source, max_faces: int | None) -> tuple[Part | None, str | None]:
-    """The loaded source part, or None and why it is skipped."""
+def _source_part(
+    src: Source, max_faces: int | None, limits: ReadLimits = ReadLimits()
+) -> tuple[Part | None, str | None]:
+    """The loaded source part (its file read within ``limits``), or None and why it is skipped."""
     try:
         if src.path:
-            source = load(src.path, isolate=False, workers=1)
+            source = load(src.path, isolate=False, workers=1, limits=limits)
         else:
             source = from_shape(procedural.make_part(src.seed, among=src.shapes), path=src.id)
     except (BadInputError, ops.OpFailed) as exc:
@@ -167,8 +170,10 @@ def run_part(
     hi: int,
     prior: dict[Any, Any] | None = None,
     max_faces: int | None = None,
+    limits: ReadLimits = ReadLimits(),
 ) -> dict[Any, Any]:
-    """Make every variation of one source part; returns its result record.
+    """Make every variation of one source part (its file read within ``limits``); returns its
+    result record.
 
     A source part with more than ``max_faces`` faces is skipped.
 
@@ -181,7 +186,7 @@ def run_part(
     res.update({"rejected": {}, "edits": {}, "stats": {}, "skipped": None, "range": [lo, hi]})
     work = out / ".work" / src.id
     work.mkdir(parents=True, exist_ok=True)
-    source, res["skipped"] = _source_part(src, max_faces)
+    source, res["skipped"] = _source_part(src, max_faces, limits)
     if source is None:
         return res
     orig_file = work / "original.step"
@@ -294,11 +299,12 @@ def _worker(
     hi: int,
     prior: dict[Any, Any] | None,
     max_faces: int | None = None,
+    limits: ReadLimits = ReadLimits(),
 ) -> None:
 
     faulthandler.disable()
     quiet_kernel()
-    res = run_part(src, Path(out), recipe, seed, lo, hi, prior, max_faces)
+    res = run_part(src, Path(out), recipe, seed, lo, hi, prior, max_faces, limits)
     write_json_atomic(res, Path(out) / ".work" / "results" / f"{src.id}.json")
 
 
@@ -396,8 +402,10 @@ def generate(
     max_faces: int | None = None,
     cluster: str | None = None,
     shapes: tuple[str, ...] = procedural.SHAPES,
+    limits: ReadLimits = ReadLimits(),
 ) -> dict[Any, Any]:
     """Generate (or resume) a dataset; returns the dataset card written to dataset.json.
+    ``limits``: how the corpus files are read (the generated files are the run's own).
 
     ``splits`` (e.g. ``("val", "test")``) generates only the parts that fall in those splits.
     The split of a part is decided over all listed sources either way, so such a partial
@@ -426,7 +434,9 @@ def generate(
     extend = _settings_checked(root, config, out)
     results, todo, priors = _todo(root, sources, {s.id for s in wanted}, extend, [lo, hi])
     deadline = None if time_limit is None else time.time() + time_limit
-    jobs = [(s, str(root), recipe, seed, lo, hi, priors.get(s.id), max_faces, part_timeout, deadline) for s in todo]
+    jobs = [
+        (s, str(root), recipe, seed, lo, hi, priors.get(s.id), max_faces, part_timeout, deadline, limits) for s in todo
+    ]
     label = (f"generate {recipe}", len(wanted), len(wanted) - len(todo))
     outcomes = _run_jobs(jobs, cluster, workers, label if progress else None)
     for s, why in zip(todo, outcomes):
@@ -454,10 +464,12 @@ def _part_job(job: tuple[Any, ...]) -> str:
     """Generate one source part in a forked child with a time limit (a kernel crash or hang
     costs that part only): ``"done"``, ``"time limit"``, ``"worker died (exit N)"`` or, past
     the run's deadline, ``"not started"``. Runs in this process or on a Dask worker."""
-    s, out, recipe, seed, lo, hi, prior, max_faces, part_timeout, deadline = job
+    s, out, recipe, seed, lo, hi, prior, max_faces, part_timeout, deadline, limits = job
     if deadline is not None and time.time() > deadline:
         return "not started"
-    res = call_in_child(_worker, s, out, recipe, seed, lo, hi, prior, max_faces, timeout=part_timeout, daemon=False)
+    res = call_in_child(
+        _worker, s, out, recipe, seed, lo, hi, prior, max_faces, limits, timeout=part_timeout, daemon=False
+    )
     if res.timed_out:
         return "time limit"
     return "done" if res.exitcode == 0 else f"worker died (exit {res.exitcode})"

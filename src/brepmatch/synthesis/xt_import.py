@@ -28,6 +28,7 @@ from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import Part, load
 from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.result import FORMAT, TRUTH_VERSION, write_json_atomic
+from brepmatch.settings import ReadLimits
 from brepmatch.synthesis.variation import Rejected, round_trip_map
 from brepmatch.vocabulary import KINDS
 
@@ -188,13 +189,14 @@ def _step_copy(part: Part, path: Path) -> tuple[Part, dict[Any, Any]]:
 class _Parts:
     """Parts read once per file: a loaded :class:`Part`, or the one-line reason it is not."""
 
-    def __init__(self) -> None:
+    def __init__(self, limits: ReadLimits) -> None:
+        self.limits = limits
         self.cache: dict[Path, Part | str] = {}
 
     def __call__(self, p: Path) -> Part | str:
         if p not in self.cache:
             try:
-                self.cache[p] = load(p) if p.exists() else "file missing"
+                self.cache[p] = load(p, limits=self.limits) if p.exists() else "file missing"
             except BadInputError as exc:
                 self.cache[p] = str(exc)
         return self.cache[p]
@@ -255,8 +257,11 @@ def _import_one(ps: PairSource, parts: _Parts, root: Path) -> tuple[dict[Any, An
     return truth, ud
 
 
-def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool = False) -> dict[Any, Any]:
-    """Convert every pair under ``folder`` into the dataset ``out``; returns the dataset card.
+def import_pairs(
+    folder: str, out: str, progress: bool = True, all_pairs: bool = False, limits: ReadLimits = ReadLimits()
+) -> dict[Any, Any]:
+    """Convert every pair under ``folder`` into the dataset ``out`` (each file read within
+    ``limits``); returns the dataset card.
 
     ``all_pairs``: also every Vi -> Vj between two variations of a model (truth composed
     through V0). The card's ``models`` maps each imported pair to its source model, so
@@ -268,7 +273,7 @@ def import_pairs(folder: str, out: str, progress: bool = True, all_pairs: bool =
     (root / "pairs").mkdir(parents=True, exist_ok=True)
     done, failed, models = [], [], {}
     t0 = time.perf_counter()
-    parts = _Parts()
+    parts = _Parts(limits)
 
     totals = {k: [0, 0] for k in KINDS}
     for ps in tqdm(pairs, desc="import", unit="pair", disable=not progress):
