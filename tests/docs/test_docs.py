@@ -111,3 +111,33 @@ def test_the_readmes_robustness_figure_is_the_tables():
     gaps = [abs(copy - generated) for copy, generated in copies]
     assert max(gaps) <= float(claim.group(1)) + 1e-9, gaps
     assert max(gaps) > float(claim.group(1)) - 0.1 - 1e-9, gaps  # the README quotes the table, not a looser bound
+
+
+def test_the_readmes_speed_figures_are_the_speed_pages():
+    """Every figure of the README's speed paragraph (now and, in brackets, before) is in the
+    row of docs/speed.md's table that measured it."""
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    page = {
+        line.split("|")[1].strip(): line
+        for line in (ROOT / "docs" / "speed.md").read_text().splitlines()
+        if "|" in line
+    }
+
+    def row(start: str) -> str:
+        return next(v for k, v in page.items() if k.startswith(start))
+
+    n = r"(\d+\.\d+)"
+    quoted = [
+        (rf"`brepmatch --help` {n} s", row("`brepmatch --help`")),
+        (rf"the example pair's `match` process {n} s \({n} s\)", row("`match` of the bundled example pair")),
+        (rf"match / read time {n} and {n} on the 631- and 859-face", row("631-face revision pair") + row("859-face")),
+        (rf"859-face revision pairs \({n}, {n}\)", row("631-face revision pair") + row("859-face")),
+        (rf"each take {n}× one alone", row("two 859-face matches")),
+        (rf"a self-match {n}× its read time", row("self-match")),
+        (rf"peak memory (\d+) MB", row("peak memory")),
+    ]
+    for pattern, cells in quoted:
+        got = re.search(pattern, readme)
+        assert got, pattern
+        for figure in got.groups():
+            assert re.search(rf"(?<![\d.]){re.escape(figure)}(?![\d])", cells), (figure, cells)
