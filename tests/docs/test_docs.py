@@ -134,7 +134,7 @@ def test_the_readmes_speed_figures_are_the_speed_pages():
         (rf"859-face revision pairs \({n}, {n}\)", row("631-face revision pair") + row("859-face")),
         (rf"each take {n}× one alone", row("two 859-face matches")),
         (rf"a self-match {n}× its read time", row("self-match")),
-        (rf"peak memory (\d+) MB", row("peak memory")),
+        (r"peak memory (\d+) MB", row("peak memory")),
     ]
     for pattern, cells in quoted:
         got = re.search(pattern, readme)
