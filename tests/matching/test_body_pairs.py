@@ -99,3 +99,36 @@ def test_one_body_is_one_row():
     part = from_shape(parts.box_with_holes())
     got = match(part, part, "exact")
     assert _changes(got) == [(0, 0, "unchanged")]
+
+
+def test_a_body_edited_and_moved_alone_keeps_its_partner():
+    """A body given another hole and moved on its own: its shape alone does not say which body
+    it was, its own registered motion does (most of its faces are where they were on it)."""
+    bracket, edited = parts.box_with_holes(), parts.hole(parts.box_with_holes(), 25.0, 15.0, 2.0)
+    old = _part((bracket, _at(0)), (parts.cylinder(), _at(80)), (parts.box(8, 8, 8), _at(0, 60)))
+    new = _part(
+        (edited, _at(10, -70, 30, (1, 1, 0), 60)), (parts.cylinder(), _at(80)), (parts.box(8, 8, 8), _at(0, 60))
+    )
+    got = match(old, new, "model")
+    assert _changes(got) == [(0, 0, "modified"), (1, 1, "unchanged"), (2, 2, "unchanged")]
+    moved_row = got.bodies[0]
+    assert np.allclose(moved_row.transform, _at(10, -70, 30, (1, 1, 0), 60), atol=1e-6)
+    # the faces the edit left are matched to themselves on the moved body
+    assert _all_matched(got, old, new, 1, 1)
+    faces = {m.original: m.updated for m in got.faces if m.original in set(old.bodies[0].faces.tolist())}
+    assert len(faces) == len(old.bodies[0].faces)
+
+
+def test_two_edited_bodies_that_both_moved_and_keep_alike_are_ambiguous():
+    """Two copies of one part, each edited the same way and moved on its own: either original
+    copy lays as much on either updated one, so all four are ambiguous, none guessed."""
+    plate, edited = parts.box_with_holes(), parts.hole(parts.box_with_holes(), 25.0, 15.0, 2.0)
+    old = _part((plate, _at(0)), (plate, _at(0, 60)))
+    new = _part((edited, _at(150, 0, 40, (0, 1, 0), 30)), (edited, _at(-150, 0, -40, (1, 0, 0), 45)))
+    rows = pair_bodies(old, new)
+    assert {(r.original, r.updated, r.change) for r in rows} == {
+        (0, None, "ambiguous"),
+        (1, None, "ambiguous"),
+        (None, 0, "ambiguous"),
+        (None, 1, "ambiguous"),
+    }

@@ -24,6 +24,12 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p.add_argument("--split", default="test", help="the split whose pairs are composed (default test)")
     p.add_argument("--pairs", type=int, default=40, help="pairs to compose (default 40)")
     p.add_argument("--seed", type=int, default=0, help="random seed of the roles and placements (default 0)")
+    p.add_argument(
+        "--edited-moved",
+        action="store_true",
+        help="give every pair a body both edited and moved on its own as well (another dataset: "
+        "the draws of the other roles change too)",
+    )
     return p
 
 
@@ -36,7 +42,15 @@ def run(args: argparse.Namespace) -> int:
     if args.pairs < 1:
         raise BadInputError(f"--pairs must be at least 1, got {args.pairs}")
     with output_lock(args.out, "generate-bodies"):
-        done = compose(args.dataset, args.out, args.split, args.pairs, args.seed, progress=not args.quiet)
+        done = compose(
+            args.dataset,
+            args.out,
+            args.split,
+            args.pairs,
+            args.seed,
+            progress=not args.quiet,
+            edited_moved=args.edited_moved,
+        )
     if not args.quiet:
         print("wrote " + ", ".join(f"{n} pairs to {args.out}/{e}" for e, n in done.items()))
     return 0

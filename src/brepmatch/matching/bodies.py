@@ -13,12 +13,16 @@ lie once the whole file's motion is put on the original (:func:`pair_bodies`):
 3. the other bodies pair by descriptor distance (or, where descriptors differ more, by the
    share of faces exact matching finds unchanged, at least ``SHARED_MIN``) and placement, best
    first, while the distance is under ``MODIFIED_MAX``, the two lie near each other
-   (``NEAR``: an edited body stays about where it was; one edited *and* moved is left removed
-   and added, never guessed from descriptors alone) and the next candidate of either is
+   (``NEAR``: an edited body stays about where it was; one edited *and* moved is left to step
+   4, never guessed from descriptors alone) and the next candidate of either is
    clearly worse; a body whose two best are alike is ``ambiguous``; then a body left alone
    where it was (no other free body near it on either side) pairs with its one neighbour within
    ``ALONE_MAX``;
-4. the rest are ``removed`` (original) or ``added`` (updated).
+4. a body edited *and* moved on its own: each pair of bodies still free is registered on its
+   own (:func:`~brepmatch.matching.registration.register`); where that motion lays at least
+   ``SHARED_MIN`` of the faces exactly on the other body's, the two are one body, paired when
+   that partner is the only one on both sides and ``ambiguous`` when there are several;
+5. the rest are ``removed`` (original) or ``added`` (updated).
 
 Names are a hint only: between two otherwise equal candidates, the one with the same name wins.
 Numpy over the parts' features, and exact matching between bodies near each other.
@@ -35,6 +39,7 @@ import numpy as np
 from brepmatch.features import layout
 from brepmatch.loading.part import body_part, placed
 from brepmatch.matching.exact import exact_match
+from brepmatch.matching.registration import register
 from brepmatch.matching.result import BodyPair
 
 if TYPE_CHECKING:
@@ -202,8 +207,27 @@ class _Pairing:
             if rows == [i]:
                 self.pair(i, cols[0])
 
+    def moved_and_changed(self, kept: Callable[[int, int], float]) -> None:
+        """4. Bodies still free whose own registered motion keeps ``SHARED_MIN`` of their faces
+        exactly (``kept``): one partner on both sides is a pair, several are ambiguous."""
+        if not self.free_a or not self.free_b:
+            return
+        ok = {(i, j) for i in sorted(self.free_a) for j in sorted(self.free_b) if kept(i, j) >= SHARED_MIN}
+        for i in sorted(self.free_a):
+            cols = tuple(sorted(j for a, j in ok if a == i))
+            if not cols:
+                continue
+            rows = [a for a, j in ok if j in cols]
+            if len(cols) == 1 and rows == [i]:
+                self.pair(i, cols[0])
+                continue
+            self.ambiguous[i] = cols  # another body keeps as much: none is guessed
+            self.free_a.discard(i)
+            self.ambiguous_updated.update(cols)
+        self.free_b -= self.ambiguous_updated
+
     def rows(self) -> list[BodyPair]:
-        """4. Every body in one row: pairs, ambiguous, removed, then the updated left over."""
+        """5. Every body in one row: pairs, ambiguous, removed, then the updated left over."""
         out: list[BodyPair] = []
         for i in range(self.shape.shape[0]):
             if i in self.pairs:  # the entity matching refines the change
@@ -255,15 +279,22 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     state.same_shapes()
     state.changed(lambda i, j: kept_share(original, updated, i, j, None if motion is None else m))
     state.alone()
+    state.moved_and_changed(lambda i, j: kept_share(original, updated, i, j, None, own=True))
     return state.rows()
 
 
-def kept_share(original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None) -> float:
+def kept_share(
+    original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None, own: bool = False
+) -> float:
     """The share of the faces of body ``i`` of ``original`` and body ``j`` of ``updated`` that
-    exact matching pairs (as the files place them, or under ``motion``, whichever pairs more):
-    what an edit left as it was. In [0, 1], over the larger body's face count."""
+    exact matching pairs (as the files place them, or under ``motion``, whichever pairs more;
+    with ``own``, only under the motion registration finds between the two bodies, 0 where it
+    finds none): what an edit left as it was. In [0, 1], over the larger body's face count."""
     a, b = body_part(original, i).part, body_part(updated, j).part
     larger = max(a.counts()["faces"], b.counts()["faces"], 1)
+    if own:
+        found = register(a, b)
+        return len(exact_match(placed(a, found.matrix), b).faces) / larger if found.applied else 0.0
     best = len(exact_match(a, b).faces)
     if motion is not None and not np.allclose(motion, np.eye(4)):
         best = max(best, len(exact_match(placed(a, motion), b).faces))

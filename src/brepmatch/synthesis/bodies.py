@@ -8,9 +8,11 @@ split stays held out), each with a role:
 * ``unchanged``: a part in both files, in the same place;
 * ``moved``: a part in both files, moved on its own (turned and shifted out of the row);
 * ``removed`` / ``added``: a part in one file only;
-* ``twice``: a part placed twice in both files, in the same places (instances of one part).
+* ``twice``: a part placed twice in both files, in the same places (instances of one part);
+* ``edited-moved`` (only with ``edited_moved``): an edited part that also moved on its own.
 
-Every pair has an edited, an unchanged and a moved body; the rest are drawn. Bodies stand in a
+Every pair has an edited, an unchanged and a moved body (and with ``edited_moved`` an edited
+and moved one); the rest are drawn, 3-7 bodies in all. Bodies stand in a
 row, each turned at random. Each pair is written in two encodings, as two datasets:
 ``OUT/assembly`` (a STEP assembly: a named product per part, a named instance per body) and
 ``OUT/multisolid`` (the same solids in one plain compound, no product tree). The truth is
@@ -43,7 +45,9 @@ from brepmatch.matching.result import read_json, write_json_atomic
 from brepmatch.synthesis.dataset import truth_document
 from brepmatch.vocabulary import KINDS
 
-Role = Literal["edited", "unchanged", "moved", "removed", "added", "twice"]
+Role = Literal["edited", "unchanged", "moved", "removed", "added", "twice", "edited-moved"]
+#: the roles whose updated body is the source pair's updated part
+EDITED: tuple[Role, ...] = ("edited", "edited-moved")
 ENCODINGS = ("assembly", "multisolid")
 #: the gap between neighbours in the row, of the larger one's size
 GAP = 0.6
@@ -60,20 +64,26 @@ class Slot:
     after: np.ndarray | None
 
 
-def _roles(rng: np.random.Generator) -> list[Role]:
-    """An edited, an unchanged and a moved body, then 0–4 more of any role."""
+def _roles(rng: np.random.Generator, edited_moved: bool = False) -> list[Role]:
+    """An edited, an unchanged and a moved body (and an edited and moved one), then more of any
+    role, 3-7 in all."""
     extra: tuple[Role, ...] = ("removed", "added", "twice", "edited", "unchanged", "moved")
     roles: list[Role] = ["edited", "unchanged", "moved"]
-    roles += [extra[int(i)] for i in rng.integers(len(extra), size=int(rng.integers(0, 5)))]
+    if edited_moved:
+        roles.append("edited-moved")
+    roles += [extra[int(i)] for i in rng.integers(len(extra), size=int(rng.integers(0, 8 - len(roles))))]
     return roles
 
 
 def plan(
-    sources: list[Path], rng: np.random.Generator, frame: Callable[[Path], tuple[np.ndarray, float]]
+    sources: list[Path],
+    rng: np.random.Generator,
+    frame: Callable[[Path], tuple[np.ndarray, float]],
+    edited_moved: bool = False,
 ) -> list[Slot]:
     """The bodies of one pair: roles drawn, each from another source pair, placed in a row.
     ``frame(source)``: the centre (mm) and box diagonal (mm) of a source's original."""
-    roles = _roles(rng)
+    roles = _roles(rng, edited_moved)
     picked = rng.choice(len(sources), size=len(roles), replace=False)
     slots: list[Slot] = []
     x = 0.0
@@ -85,7 +95,7 @@ def plan(
             here[:3, 3] = np.array([x + size / 2, 0.0, 0.0]) - here[:3, :3] @ centre
             x += size * (1 + GAP)
             after = here
-            if role == "moved":  # out of the row and turned: nobody takes its place
+            if role in ("moved", "edited-moved"):  # out of the row and turned: nobody takes its place
                 shift = random_motion(rng, size)
                 centre_now = here[:3, :3] @ centre + here[:3, 3]
                 shift[:3, 3] += centre_now - shift[:3, :3] @ centre_now + (0.0, 0.0, 2.5 * size)
@@ -101,7 +111,7 @@ def _side_shapes(slots: list[Slot], side: str) -> list[tuple[Slot, str, Any, np.
         at = s.before if side == "original" else s.after
         if at is None:
             continue
-        name = "updated.step" if side == "updated" and s.role == "edited" else "original.step"
+        name = "updated.step" if side == "updated" and s.role in EDITED else "original.step"
         out.append((s, s.source.name, read_shape(s.source / name, "step"), at))
     return out
 
@@ -158,11 +168,11 @@ def _truth(
         if ia is None or ib is None:
             continue
         ma = _local(orig, ia, a_src, s.before)
-        mb = _local(upd, ib, b_src if s.role == "edited" else a_src, s.after)
+        mb = _local(upd, ib, b_src if s.role in EDITED else a_src, s.after)
         if ma is None or mb is None:
             return None
         for kind in KINDS:
-            if s.role == "edited":
+            if s.role in EDITED:
                 pairs = [(int(r["original"]), int(r["updated"]), r) for r in src_truth.get(kind, [])]
             else:
                 pairs = [(i, i, {}) for i in range(len(ma[kind]))]
@@ -217,9 +227,11 @@ def compose(
     count: int = 40,
     seed: int = 0,
     progress: bool = True,
+    edited_moved: bool = False,
 ) -> dict[str, int]:
     """Write ``count`` multi-body pairs from ``dataset``'s ``split`` into ``out/assembly`` and
-    ``out/multisolid`` (see the module); returns pairs written per encoding."""
+    ``out/multisolid`` (see the module); returns pairs written per encoding. ``edited_moved``:
+    every pair also has a body both edited and moved on its own."""
     root = Path(dataset)
     try:
         ids = json.loads((root / "splits.json").read_text())[split]
@@ -239,7 +251,7 @@ def compose(
             done = {e: n + 1 for e, n in done.items()}
             continue
         rng = np.random.default_rng([seed, k])
-        slots = plan(sources, rng, lambda src: _frame(src, loaded))
+        slots = plan(sources, rng, lambda src: _frame(src, loaded), edited_moved)
         for e in ENCODINGS:
             done[e] += _write_pair(slots, loaded, Path(out) / e / "pairs" / pid, e, f"rig {k}")
     for e in ENCODINGS:
