@@ -3,11 +3,14 @@ holding disjoint entities that cover the part, in the whole part's index order."
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import parts
 import pytest
 
 from brepmatch.cli.main import main
+from brepmatch.kernel.io import write_step
 from brepmatch.kernel.topology import extract
 from brepmatch.kernel.xde import write_step_assembly
 from brepmatch.loading.part import body_part, from_shape, graph_and_features, load, placed
@@ -152,3 +155,21 @@ def test_parts_whose_solids_share_entities_are_read_in_one_pass():
 
     BRep_Builder().Add(comp, parts.single_face_sheet())
     assert kernel_pass.body_runs(extract(comp)[1]) is None
+
+
+@pytest.mark.parametrize("which", ["example", "assembly", "multisolid"])
+def test_describing_a_file_equals_describing_its_loaded_part(which, tmp_path):
+    """``inspect``'s reading path (the shape left in the reading child) says what the loaded
+    part says: every entity, attribute, body and warning."""
+    from brepmatch.loading.part import describe_file, example_pair
+
+    if which == "example":
+        path = example_pair()[0]
+    elif which == "assembly":
+        path = Path(__file__).resolve().parents[2].parent / "shared" / "assemblies" / "Manta_M4P_Din_Mount_2pc.step"
+        if not path.exists():
+            pytest.skip("needs ../shared/assemblies")
+    else:
+        path = tmp_path / "two.step"
+        write_step(parts.multi_solid(), path)
+    assert describe_file(path) == load(path).describe()

@@ -81,16 +81,15 @@ def table(d: dict[str, Any], limit: int | None) -> str:
 
 def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
-    from brepmatch.loading.part import load
+    from brepmatch.loading.part import describe_file
 
-    part = load(args.file, limits=args.limits)
-    d = part.describe()
+    d = describe_file(args.file, limits=args.limits)
     if args.json:
         json.dump(d, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         print(table(d, None if args.all else 20))
     if not args.quiet and not args.json:
-        for w in part.warnings:
+        for w in d["warnings"]:
             sys.stderr.write(f"brepmatch: warning: {args.file}: {w}\n")
     return 0

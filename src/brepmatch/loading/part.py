@@ -24,7 +24,7 @@ from brepmatch.kernel.topology import ShapeIndex, extract, sub_index
 from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.kernel_pass import kernel_pass_by_body
-from brepmatch.loading.reader import read
+from brepmatch.loading.reader import ReadResult, read
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 from brepmatch.threads import cpus
 
@@ -80,48 +80,71 @@ class Part:
         return float(np.linalg.norm(b[3:] - b[:3]))
 
     def describe(self) -> dict[str, Any]:
-        """The SPEC ``inspect --json`` form (plus graph details: loops, convexity, incidences)."""
-        faces, edges = _face_items(self), _edge_items(self)
-        # geometry recognised as analytic says what it was written as
-        for items, native, names in (
-            (faces, self.features.surfaces.native, kg.SURFACE_TYPES),
-            (edges, self.features.edges.curves.native, kg.CURVE_TYPES),
-        ):
-            for item, written in zip(items, native.tolist()):
-                name = names[written]
-                if name != item.get("surface", item.get("curve")):
-                    item["written_as"] = name
-        v, V = self.features.vertex, layout.VERTEX
-        vertices = [{"index": i, "point": _rounded(v[i, V["point"]])} for i in range(self.graph.n_vertices)]
-        if self.attributes:
-            for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):
-                for item, attrs in zip(items, self.attributes.get(key, [])):
-                    if attrs:
-                        item["attributes"] = attrs
-        return {
-            "path": self.path,
-            "units": "mm",
-            "solids": self.solids,
-            "sha256": self.sha256,
-            "format": self.fmt,
-            "warnings": self.warnings,
-            "counts": self.counts(),
-            "bodies": [b.describe() for b in self.bodies],
-            "faces": faces,
-            "edges": edges,
-            "vertices": vertices,
-        }
+        """``inspect --json``'s form (docs/formats.md: every entity with its geometry, plus graph
+        details: loops, convexity, incidences)."""
+        head = Header(self.path, self.sha256, self.fmt, self.warnings, self.solids)
+        return described(head, self.graph, self.features, self.attributes, self.bodies)
+
+
+class Header(NamedTuple):
+    """What ``inspect`` says of a file besides its entities."""
+
+    path: str
+    sha256: str
+    fmt: str
+    warnings: list[str]
+    solids: int
+
+
+def described(
+    head: Header,
+    graph: EntityGraph,
+    feats: Features,
+    attributes: dict[str, list[dict[str, Any]]] | None,
+    bodies: list[Body],
+) -> dict[str, Any]:
+    """``inspect --json``'s form of a part from its arrays (:meth:`Part.describe`)."""
+    faces, edges = _face_items(graph, feats), _edge_items(graph, feats)
+    # geometry recognised as analytic says what it was written as
+    for items, native, names in (
+        (faces, feats.surfaces.native, kg.SURFACE_TYPES),
+        (edges, feats.edges.curves.native, kg.CURVE_TYPES),
+    ):
+        for item, written in zip(items, native.tolist()):
+            name = names[written]
+            if name != item.get("surface", item.get("curve")):
+                item["written_as"] = name
+    v, V = feats.vertex, layout.VERTEX
+    vertices = [{"index": i, "point": _rounded(v[i, V["point"]])} for i in range(graph.n_vertices)]
+    if attributes:
+        for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):
+            for item, attrs in zip(items, attributes.get(key, [])):
+                if attrs:
+                    item["attributes"] = attrs
+    return {
+        "path": head.path,
+        "units": "mm",
+        "solids": head.solids,
+        "sha256": head.sha256,
+        "format": head.fmt,
+        "warnings": head.warnings,
+        "counts": graph.counts(),
+        "bodies": [b.describe() for b in bodies],
+        "faces": faces,
+        "edges": edges,
+        "vertices": vertices,
+    }
 
 
 def _rounded(a: np.ndarray) -> list[float]:
     return [round(float(x), 9) for x in a]
 
 
-def _face_items(part: Part) -> list[dict[str, Any]]:
+def _face_items(graph: EntityGraph, feats: Features) -> list[dict[str, Any]]:
     """``inspect --json``'s face entries (mm, mm²)."""
-    f, F, code = part.features.face, layout.FACE, part.features.surfaces.code
-    face_edges: list[list[int]] = [[] for _ in range(part.graph.n_faces)]
-    for fi, ei in part.graph.face_edges():
+    f, F, code = feats.face, layout.FACE, feats.surfaces.code
+    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
+    for fi, ei in graph.face_edges():
         face_edges[fi].append(int(ei))
     return [
         {
@@ -130,18 +153,18 @@ def _face_items(part: Part) -> list[dict[str, Any]]:
             "area": round(float(f[i, F["area"]][0]), 9),
             "centroid": _rounded(f[i, F["centroid"]]),
             "bbox": _rounded(f[i, F["bbox"]]),
-            "reversed": bool(part.graph.face_reversed[i]),
-            "solid": int(part.graph.face_solid[i]),
+            "reversed": bool(graph.face_reversed[i]),
+            "solid": int(graph.face_solid[i]),
             "loops": int(f[i, F["loops"]][0]),
             "edges": face_edges[i],
         }
-        for i in range(part.graph.n_faces)
+        for i in range(graph.n_faces)
     ]
 
 
-def _edge_items(part: Part) -> list[dict[str, Any]]:
+def _edge_items(g: EntityGraph, feats: Features) -> list[dict[str, Any]]:
     """``inspect --json``'s edge entries (mm)."""
-    e, E, g, ccode = part.features.edge, layout.EDGE, part.graph, part.features.edges.curves.code
+    e, E, ccode = feats.edge, layout.EDGE, feats.edges.curves.code
     return [
         {
             "index": i,
@@ -208,16 +231,16 @@ def _analysed(
 
 
 def _in_child(path: str, max_extent_mm: float, workers: int) -> Callable[[Any], tuple[Any, ...]]:
-    """What the reading child computes after the read: ("ok", graph, features, seconds) or
-    ("bad", message) for a shape refused as such."""
+    """What the reading child computes after the read: ("ok", graph, features, seconds, solids)
+    or ("bad", message) for a shape refused as such."""
 
     def run(shape: Any) -> tuple[Any, ...]:
         t = time.perf_counter()
         try:
-            graph, feats = graph_and_features(shape, None, max_extent_mm, workers)
+            index, graph, feats = _analysed(shape, None, max_extent_mm, workers)
         except BadInputError as exc:
             return ("bad", str(exc))  # named without the path: the caller adds it
-        return ("ok", graph, feats, time.perf_counter() - t)
+        return ("ok", graph, feats, time.perf_counter() - t, index.solids)
 
     return run
 
@@ -239,7 +262,7 @@ def from_shape(
         index, graph, feats = _analysed(shape, path)
         timings = {"features": time.perf_counter() - t0}
     else:
-        graph, feats, seconds = derived
+        graph, feats, seconds = derived[:3]
         index = extract(shape)[0]  # the kernel handles, in the order the child numbered them
         timings = {"features": seconds, "index": time.perf_counter() - t0}
     part = Part(
@@ -253,9 +276,12 @@ def from_shape(
         timings=timings,
         bodies=bodies_of(graph, records if records is not None else solid_records(index.solids)),
     )
-    if index.solids == 0:
-        part.warnings.append(f"no solid in the file: {graph.n_faces} faces read as a sheet")
+    part.warnings += _sheet_warning(index.solids, graph)
     return part
+
+
+def _sheet_warning(solids: int, graph: EntityGraph) -> list[str]:
+    return [f"no solid in the file: {graph.n_faces} faces read as a sheet"] if solids == 0 else []
 
 
 def load(
@@ -284,12 +310,7 @@ def load(
             strict=limits.strict if strict is None else strict,
         )
     t0 = time.perf_counter()
-    then = _in_child(str(path), limits.max_extent_mm, cpus() if workers is None else max(1, workers))
-    res = read(path, isolate=isolate, timeout=limits.timeout_s, max_mb=limits.max_file_mb, then=then)
-    if res.warnings and limits.strict:
-        raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))
-    if res.derived[0] != "ok":
-        raise BadInputError(res.derived[1], str(path))
+    res = _read_checked(path, isolate, limits, workers)
     t1 = time.perf_counter()
     part = from_shape(
         res.shape,
@@ -303,6 +324,34 @@ def load(
     part.attributes = res.attributes
     part.timings = {"read": t1 - t0, **part.timings}
     return part
+
+
+def _read_checked(
+    path: str | os.PathLike[str], isolate: bool, limits: ReadLimits, workers: int | None, ship_shape: bool = True
+) -> ReadResult:
+    """The file read (in a child where ``isolate``) with its graph and features derived there,
+    refused under ``limits`` as :func:`load` says."""
+    then = _in_child(str(path), limits.max_extent_mm, cpus() if workers is None else max(1, workers))
+    res = read(
+        path, isolate=isolate, timeout=limits.timeout_s, max_mb=limits.max_file_mb, then=then, ship_shape=ship_shape
+    )
+    if res.warnings and limits.strict:
+        raise BadInputError(f"{res.warnings[0]} (refused under --strict)", str(path))
+    if res.derived[0] != "ok":
+        raise BadInputError(res.derived[1], str(path))
+    return res
+
+
+def describe_file(
+    path: str | os.PathLike[str], *, limits: ReadLimits = ReadLimits(), workers: int | None = None
+) -> dict[str, Any]:
+    """``load(path, limits=limits).describe()``, equal to it (tested), without taking the shape
+    over from the reading child: what ``inspect`` needs, read at nearly the kernel's own speed."""
+    res = _read_checked(path, True, limits, workers, ship_shape=False)
+    graph, feats, _, solids = res.derived[1:]
+    head = Header(str(path), sha256_of(path), res.fmt, res.warnings + _sheet_warning(solids, graph), solids)
+    bodies = bodies_of(graph, list(res.bodies) or solid_records(solids))
+    return described(head, graph, feats, res.attributes, bodies)
 
 
 def placed(part: Part, matrix: np.ndarray) -> Part:

@@ -133,13 +133,14 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[
     return shape, None, notes, plain_bodies(shape)
 
 
-def _child(path: str, fmt: str, out: str, then: Callable[[object], object] | None = None) -> tuple[Any, ...]:
+def _child(path: str, fmt: str, out: str | None, then: Callable[[object], object] | None = None) -> tuple[Any, ...]:
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
         shape, attrs, notes, bodies = _read_any(path, fmt)
-        write_bin(shape, out)
+        if out is not None:  # the shape goes back to the caller
+            write_bin(shape, out)
         derived = then(shape) if then is not None else None  # a crash here is the child's too
         return ("ok", "", attrs, notes, bodies, derived)
     except KernelReadError as exc:
@@ -155,6 +156,7 @@ def read(
     timeout: float | None = None,
     max_mb: float | None = None,
     then: Callable[[object], object] | None = None,
+    ship_shape: bool = True,
 ) -> ReadResult:
     """Read a CAD file into one shape (mm), checking it first.
 
@@ -162,7 +164,9 @@ def read(
     wrote yourself). ``timeout`` is in seconds. ``then(shape)``, when given, runs right after
     the read, in the same child: whatever else asks the kernel about an untrusted shape (the
     part's graph and features) crashes the child, not the caller; its (picklable) result is
-    ``ReadResult.derived``. Raises :class:`BadInputError` on bad input.
+    ``ReadResult.derived``. ``ship_shape`` False leaves the shape in the child (``shape`` is
+    None): for a caller that needs only what ``then`` derived. Raises :class:`BadInputError` on
+    bad input.
     """
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.io import KernelReadError, read_shape
@@ -172,7 +176,8 @@ def read(
     if not isolate:
         try:
             shape, attrs, notes, bodies = _read_any(str(p), fmt)
-            return ReadResult(shape, fmt, notes, attrs, then(shape) if then is not None else None, bodies)
+            kept = shape if ship_shape else None
+            return ReadResult(kept, fmt, notes, attrs, then(shape) if then is not None else None, bodies)
         except KernelReadError as exc:
             raise BadInputError(str(exc), name) from None
 
@@ -180,7 +185,8 @@ def read(
     tmp = tempfile.mkdtemp(prefix="brepmatch-read-")
     out = os.path.join(tmp, "shape.bin")
     try:
-        res = call_in_child(_child, str(p), fmt, out, then, timeout=limit, daemon=False)  # may fork its own workers
+        to = out if ship_shape else None
+        res = call_in_child(_child, str(p), fmt, to, then, timeout=limit, daemon=False)  # may fork its own workers
         if res.timed_out:
             raise BadInputError(
                 f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
@@ -193,6 +199,8 @@ def read(
         if status != "ok":
             raise BadInputError(text, name)
         attrs, notes, bodies, derived = extra
+        if not ship_shape:
+            return ReadResult(None, fmt, list(notes), attrs, derived, bodies)
         try:
             shape = read_shape(out, "bin")
         except KernelReadError as exc:

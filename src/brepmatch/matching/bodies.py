@@ -283,9 +283,7 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     return state.rows()
 
 
-def kept_share(
-    original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None, own: bool = False
-) -> float:
+def kept_share(original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None, own: bool = False) -> float:
     """The share of the faces of body ``i`` of ``original`` and body ``j`` of ``updated`` that
     exact matching pairs (as the files place them, or under ``motion``, whichever pairs more;
     with ``own``, only under the motion registration finds between the two bodies, 0 where it

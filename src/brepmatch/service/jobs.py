@@ -67,9 +67,9 @@ def inspect_job(path: str, limits: ReadLimits, name: str | None) -> Outcome:
 
     def run() -> dict[Any, Any]:
         # imported in the worker process that runs the job: the service's parent stays light
-        from brepmatch.loading.part import load
+        from brepmatch.loading.part import describe_file
 
-        described = load(path, limits=limits).describe()
+        described = describe_file(path, limits=limits)
         if name is not None:
             described["path"] = name
         return described
