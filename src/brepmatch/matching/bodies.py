@@ -20,8 +20,9 @@ lie once the whole file's motion is put on the original (:func:`pair_bodies`):
    ``ALONE_MAX``;
 4. a body edited *and* moved on its own: each pair of bodies still free is registered on its
    own (:func:`~brepmatch.matching.registration.register`); where that motion lays at least
-   ``SHARED_MIN`` of the faces exactly on the other body's, the two are one body, paired when
-   that partner is the only one on both sides and ``ambiguous`` when there are several;
+   ``MOVED_SHARED_MIN`` of the smaller body's faces exactly on the other's, the two are one
+   body, paired when that partner is the only one on both sides and ``ambiguous`` when there
+   are several;
 5. the rest are ``removed`` (original) or ``added`` (updated).
 
 Names are a hint only: between two otherwise equal candidates, the one with the same name wins.
@@ -62,6 +63,11 @@ NEAR = 0.25
 ALONE_MAX = 0.7
 #: bodies near each other that share this share of their faces exactly are an edited body
 SHARED_MIN = 0.3
+#: bodies apart whose own registered motion lays this share of the smaller one's faces exactly
+#: on the other are one edited body that moved (chosen on composed validation pairs with such a
+#: body in each: 0.2 and 0.3 paired the same, none wrongly; over the larger body's faces, as
+#: ``SHARED_MIN`` counts, missed two heavy edits more)
+MOVED_SHARED_MIN = 0.3
 #: surface type codes (:data:`brepmatch.kernel.geometry.SURFACE_TYPES` has fewer)
 SURFACE_CODES = 32
 #: the weight of placement (centroid distance over the part's size) against shape
@@ -208,11 +214,11 @@ class _Pairing:
                 self.pair(i, cols[0])
 
     def moved_and_changed(self, kept: Callable[[int, int], float]) -> None:
-        """4. Bodies still free whose own registered motion keeps ``SHARED_MIN`` of their faces
-        exactly (``kept``): one partner on both sides is a pair, several are ambiguous."""
+        """4. Bodies still free whose own registered motion keeps ``MOVED_SHARED_MIN`` of their
+        faces exactly (``kept``): one partner on both sides is a pair, several are ambiguous."""
         if not self.free_a or not self.free_b:
             return
-        ok = {(i, j) for i in sorted(self.free_a) for j in sorted(self.free_b) if kept(i, j) >= SHARED_MIN}
+        ok = {(i, j) for i in sorted(self.free_a) for j in sorted(self.free_b) if kept(i, j) >= MOVED_SHARED_MIN}
         for i in sorted(self.free_a):
             cols = tuple(sorted(j for a, j in ok if a == i))
             if not cols:
@@ -279,20 +285,29 @@ def pair_bodies(original: Part, updated: Part, motion: np.ndarray | None = None)
     state.same_shapes()
     state.changed(lambda i, j: kept_share(original, updated, i, j, None if motion is None else m))
     state.alone()
-    state.moved_and_changed(lambda i, j: kept_share(original, updated, i, j, None, own=True))
+    state.moved_and_changed(lambda i, j: moved_kept_share(original, updated, i, j))
     return state.rows()
 
 
-def kept_share(original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None, own: bool = False) -> float:
+def moved_kept_share(original: Part, updated: Part, i: int, j: int) -> float:
+    """The share of the faces of the smaller of body ``i`` of ``original`` and body ``j`` of
+    ``updated`` that exact matching pairs under the motion registration finds between the two
+    bodies alone (0 where it finds none, or several alike): what an edit left of a body that
+    also moved on its own. In [0, 1]."""
+    a, b = body_part(original, i).part, body_part(updated, j).part
+    found = register(a, b)
+    if not found.applied:
+        return 0.0
+    smaller = max(min(a.counts()["faces"], b.counts()["faces"]), 1)
+    return len(exact_match(placed(a, found.matrix), b).faces) / smaller
+
+
+def kept_share(original: Part, updated: Part, i: int, j: int, motion: np.ndarray | None) -> float:
     """The share of the faces of body ``i`` of ``original`` and body ``j`` of ``updated`` that
-    exact matching pairs (as the files place them, or under ``motion``, whichever pairs more;
-    with ``own``, only under the motion registration finds between the two bodies, 0 where it
-    finds none): what an edit left as it was. In [0, 1], over the larger body's face count."""
+    exact matching pairs (as the files place them, or under ``motion``, whichever pairs more):
+    what an edit left as it was. In [0, 1], over the larger body's face count."""
     a, b = body_part(original, i).part, body_part(updated, j).part
     larger = max(a.counts()["faces"], b.counts()["faces"], 1)
-    if own:
-        found = register(a, b)
-        return len(exact_match(placed(a, found.matrix), b).faces) / larger if found.applied else 0.0
     best = len(exact_match(a, b).faces)
     if motion is not None and not np.allclose(motion, np.eye(4)):
         best = max(best, len(exact_match(placed(a, motion), b).faces))
