@@ -7,7 +7,7 @@ from OCP.BRep import BRep_Builder
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeChamfer, BRepFilletAPI_MakeFillet
-from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 from OCP.TopExp import TopExp_Explorer
@@ -166,3 +166,63 @@ def history_truth(src, hist, shape):
     identu = {k: np.arange(up.counts()[k]) for k in kinds}
     rows = truth(src, up, hist, ident, identu)
     return up, {k: {r["original"]: r for r in rows[k]} for k in kinds}
+
+
+def _tool_cylinder(x, y, z0, r, h):
+    return BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, y, z0), gp_Dir(0, 0, 1)), r, h).Shape()
+
+
+def counterbored(shape, x, y, r, big, depth, top):
+    """A through hole of radius ``r`` with a counterbore of radius ``big``, ``depth`` deep from
+    the face at z = ``top``."""
+    s = hole(shape, x, y, r)
+    return BRepAlgoAPI_Cut(s, _tool_cylinder(x, y, top - depth, big, depth + 1.0)).Shape()
+
+
+def countersunk(shape, x, y, r, big, top):
+    """A through hole of radius ``r`` with a 90-degree countersink of radius ``big`` at z = ``top``."""
+    s = hole(shape, x, y, r)
+    h = big - r
+    cone = BRepPrimAPI_MakeCone(gp_Ax2(gp_Pnt(x, y, top - h), gp_Dir(0, 0, 1)), r, big + 1.0, h + 1.0).Shape()
+    return BRepAlgoAPI_Cut(s, cone).Shape()
+
+
+def blind(shape, x, y, r, depth, top, point=False):
+    """A blind hole of radius ``r``, ``depth`` deep from z = ``top``: flat-bottomed, or with a
+    90-degree drill point below that depth when ``point``."""
+    s = BRepAlgoAPI_Cut(shape, _tool_cylinder(x, y, top - depth, r, depth + 1.0)).Shape()
+    if point:
+        cone = BRepPrimAPI_MakeCone(gp_Ax2(gp_Pnt(x, y, top - depth), gp_Dir(0, 0, -1)), r, 0.0, r).Shape()
+        s = BRepAlgoAPI_Cut(s, cone).Shape()
+    return s
+
+
+def flange(holes=6, pitch_deg=None, ring=20.0, r=2.0):
+    """A disc (radius 30, 6 thick) with a central bore (radius 8) and ``holes`` holes of radius
+    ``r`` on a circle of radius ``ring``, ``pitch_deg`` apart (default: a full ring)."""
+    s = hole(BRepPrimAPI_MakeCylinder(30.0, 6.0).Shape(), 0.0, 0.0, 8.0)
+    step = np.radians(pitch_deg if pitch_deg is not None else 360.0 / holes)
+    for k in range(holes):
+        s = hole(s, ring * np.cos(k * step), ring * np.sin(k * step), r)
+    return s
+
+
+def stadium_slot(shape, x0, x1, y, r, z0=-1.0, h=100.0):
+    """``shape`` with a through slot of width 2 ``r`` from x0 to x1 along y = ``y``, its ends
+    half cylinders (a milled slot)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse  # only this part needs it
+
+    tool = BRepPrimAPI_MakeBox(gp_Pnt(x0, y - r, z0), x1 - x0, 2 * r, h).Shape()
+    for x in (x0, x1):
+        tool = BRepAlgoAPI_Fuse(tool, _tool_cylinder(x, y, z0, r, h)).Shape()
+    return BRepAlgoAPI_Cut(shape, tool).Shape()
+
+
+def inner_fillet_block():
+    """An L-shaped block (a 30 x 20 x 20 box less its upper front quarter) with a 3 mm fillet on
+    the inside corner: a concave, internal cylinder that is no hole."""
+    corner = BRepPrimAPI_MakeBox(gp_Pnt(-1, -1, 10), 32.0, 11.0, 11.0).Shape()
+    s = BRepAlgoAPI_Cut(box(30.0, 20.0, 20.0), corner).Shape()
+    fillet = BRepFilletAPI_MakeFillet(s)
+    fillet.Add(3.0, edge_at(s, 15.0, 10.0, 10.0))
+    return fillet.Shape()

@@ -16,6 +16,7 @@ LAYERS = (
     ("brepmatch.distributed", "brepmatch.kernel"),
     ("brepmatch.loading.reader", "brepmatch.loading.graph", "brepmatch.loading.xt"),
     ("brepmatch.features",),
+    ("brepmatch.recognition",),
     ("brepmatch.loading.part", "brepmatch.loading"),
     ("brepmatch.matching",),
     ("brepmatch.inference",),

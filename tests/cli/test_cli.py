@@ -8,6 +8,7 @@ import pytest
 from clirun import run
 
 from brepmatch.cli.main import main
+from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import example_pair
 
 
@@ -53,6 +54,21 @@ def test_inspect_table(capsys):
     old, _ = example_pair()
     code, stdout, _ = run(capsys, "inspect", str(old))
     assert code == 0 and "surfaces:" in stdout and "face" in stdout
+
+
+def test_inspect_features_lists_the_holes_and_their_patterns(capsys, tmp_path):
+    path = tmp_path / "flange.step"
+    write_step(parts.flange(6), path)
+    code, stdout, _ = run(capsys, "inspect", str(path), "--json", "--features")
+    d = json.loads(stdout)
+    assert code == 0 and len(d["holes"]) == 7 and all(h["through"] and h["form"] == "simple" for h in d["holes"])
+    (ring,) = d["patterns"]
+    assert ring["kind"] == "circular" and ring["counts"] == [6] and abs(ring["pitches"][0] - 60.0) < 1e-6
+    assert sorted(ring["members"]) == sorted(k for k, h in enumerate(d["holes"]) if abs(h["diameter"] - 4) < 1e-6)
+    code, stdout, _ = run(capsys, "inspect", str(path), "--features")
+    assert code == 0 and "circular" in stdout and "60°" in stdout and "no hole" not in stdout
+    # without --features, inspect's form is as before
+    assert "holes" not in json.loads(run(capsys, "inspect", str(path), "--json")[1])
 
 
 def test_seeds_are_kept(tmp_path, capsys):

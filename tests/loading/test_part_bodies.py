@@ -160,7 +160,7 @@ def test_parts_whose_solids_share_entities_are_read_in_one_pass():
 @pytest.mark.parametrize("which", ["example", "assembly", "multisolid"])
 def test_describing_a_file_equals_describing_its_loaded_part(which, tmp_path):
     """``inspect``'s reading path (the shape left in the reading child) says what the loaded
-    part says: every entity, attribute, body and warning."""
+    part says: every entity, attribute, body, warning, hole and pattern."""
     from brepmatch.loading.part import describe_file, example_pair
 
     if which == "example":
@@ -172,4 +172,4 @@ def test_describing_a_file_equals_describing_its_loaded_part(which, tmp_path):
     else:
         path = tmp_path / "two.step"
         write_step(parts.multi_solid(), path)
-    assert describe_file(path) == load(path).describe()
+    assert describe_file(path, holes=True) == load(path).describe(holes=True)

@@ -24,6 +24,12 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p.add_argument("file", help="STEP, IGES, BREP or Parasolid (.x_t, .x_b) file")
     p.add_argument("--json", action="store_true", help="print every entity as JSON (docs/formats.md)")
     p.add_argument("--all", action="store_true", help="list every entity in the table (default: 20 per type)")
+    p.add_argument(
+        "--features",
+        action="store_true",
+        help="also list the holes (simple, counterbored, countersunk; through or blind) and the patterns "
+        "they form (linear, grid, circular), with their faces and sizes",
+    )
     return p
 
 
@@ -79,16 +85,47 @@ def table(d: dict[str, Any], limit: int | None) -> str:
     return "\n".join(lines)
 
 
+def _ids(xs: list[int], most: int = 8) -> str:
+    return " ".join(map(str, xs[:most])) + (f" +{len(xs) - most}" if len(xs) > most else "")
+
+
+def features_table(d: dict[str, Any], limit: int | None) -> str:
+    """The holes and patterns of ``inspect --json --features``'s form, as text (mm, degrees)."""
+    holes, patterns = d["holes"], d["patterns"]
+    lines = ["", f"{'hole':>6}  {'form':<12} {'through':<7} {'diameter':>10} {'depth':>10}  opening  faces"]
+    shown = holes if limit is None else holes[:limit]
+    for k, h in enumerate(shown):
+        lines.append(
+            f"{k:>6}  {h['form']:<12} {'yes' if h['through'] else 'blind':<7} {h['diameter']:>10.4g} "
+            f"{h['depth']:>10.4g}  {_fmt(h['position'])}  {_ids(h['faces'])}"
+        )
+    if len(shown) < len(holes):
+        lines.append(f"{'':>6}  ... {len(holes) - len(shown)} more (use --all)")
+    if not holes:
+        lines.append(f"{'':>6}  no hole")
+    lines += ["", f"{'pattern':>7}  {'kind':<9} {'count':>7} {'pitch':>16}  holes"]
+    for k, p in enumerate(patterns):
+        unit = "°" if p["kind"] == "circular" else " mm"
+        count = " x ".join(map(str, p["counts"]))
+        pitch = " x ".join(f"{x:.4g}" for x in p["pitches"]) + unit
+        lines.append(f"{k:>7}  {p['kind']:<9} {count:>7} {pitch:>16}  {_ids(p['members'], 12)}")
+    if not patterns:
+        lines.append(f"{'':>7}  no pattern of holes")
+    return "\n".join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import describe_file
 
-    d = describe_file(args.file, limits=args.limits)
+    d = describe_file(args.file, limits=args.limits, holes=args.features)
     if args.json:
         json.dump(d, sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         print(table(d, None if args.all else 20))
+        if args.features:
+            print(features_table(d, None if args.all else 20))
     if not args.quiet and not args.json:
         for w in d["warnings"]:
             sys.stderr.write(f"brepmatch: warning: {args.file}: {w}\n")

@@ -25,6 +25,7 @@ from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.kernel_pass import kernel_pass_by_body
 from brepmatch.loading.reader import ReadResult, read
+from brepmatch.recognition import recognise
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 from brepmatch.threads import cpus
 
@@ -79,11 +80,12 @@ class Part:
         b = self.features.bbox()
         return float(np.linalg.norm(b[3:] - b[:3]))
 
-    def describe(self) -> dict[str, Any]:
+    def describe(self, holes: bool = False) -> dict[str, Any]:
         """``inspect --json``'s form (docs/formats.md: every entity with its geometry, plus graph
-        details: loops, convexity, incidences)."""
+        details: loops, convexity, incidences); with ``holes``, the holes and patterns of holes
+        recognised on it too (:mod:`brepmatch.recognition`)."""
         head = Header(self.path, self.sha256, self.fmt, self.warnings, self.solids)
-        return described(head, self.graph, self.features, self.attributes, self.bodies)
+        return described(head, self.graph, self.features, self.attributes, self.bodies, holes)
 
 
 class Header(NamedTuple):
@@ -102,6 +104,7 @@ def described(
     feats: Features,
     attributes: dict[str, list[dict[str, Any]]] | None,
     bodies: list[Body],
+    holes: bool = False,
 ) -> dict[str, Any]:
     """``inspect --json``'s form of a part from its arrays (:meth:`Part.describe`)."""
     faces, edges = _face_items(graph, feats), _edge_items(graph, feats)
@@ -121,7 +124,7 @@ def described(
             for item, attrs in zip(items, attributes.get(key, [])):
                 if attrs:
                     item["attributes"] = attrs
-    return {
+    out = {
         "path": head.path,
         "units": "mm",
         "solids": head.solids,
@@ -134,6 +137,11 @@ def described(
         "edges": edges,
         "vertices": vertices,
     }
+    if holes:
+        found = recognise(graph, feats)
+        out["holes"] = [h.describe() for h in found.holes]
+        out["patterns"] = [p.describe() for p in found.patterns]
+    return out
 
 
 def _rounded(a: np.ndarray) -> list[float]:
@@ -343,15 +351,19 @@ def _read_checked(
 
 
 def describe_file(
-    path: str | os.PathLike[str], *, limits: ReadLimits = ReadLimits(), workers: int | None = None
+    path: str | os.PathLike[str],
+    *,
+    limits: ReadLimits = ReadLimits(),
+    workers: int | None = None,
+    holes: bool = False,
 ) -> dict[str, Any]:
-    """``load(path, limits=limits).describe()``, equal to it (tested), without taking the shape
-    over from the reading child: what ``inspect`` needs, read at nearly the kernel's own speed."""
+    """``load(path, limits=limits).describe(holes)``, equal to it (tested), without taking the
+    shape over from the reading child: what ``inspect`` needs, read at nearly the kernel's own speed."""
     res = _read_checked(path, True, limits, workers, ship_shape=False)
     graph, feats, _, solids = res.derived[1:]
     head = Header(str(path), sha256_of(path), res.fmt, res.warnings + _sheet_warning(solids, graph), solids)
     bodies = bodies_of(graph, list(res.bodies) or solid_records(solids))
-    return described(head, graph, feats, res.attributes, bodies)
+    return described(head, graph, feats, res.attributes, bodies, holes)
 
 
 def placed(part: Part, matrix: np.ndarray) -> Part:

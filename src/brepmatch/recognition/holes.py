@@ -1,0 +1,267 @@
+"""Holes: internal cylinders and the coaxial faces that complete them, read off the entity
+graph and the features.
+
+A hole is a connected set of coaxial faces around one axis line, at least one of them an
+*internal* cylinder (the material normal points at the axis):
+
+* internal cylinders (the bores: one per diameter, a bore cut in two by a seam is one);
+* internal cones on the axis (a countersink at the opening, a drill point at the bottom);
+* planes across the axis all of whose edges are circles on the axis shared with the hole's
+  own cylinders or cones (the step of a counterbore, the flat bottom of a blind hole).
+
+It is ``through`` when its boundary (the edges it shares with the rest of the part) lies at both
+ends of its axial extent, ``blind`` otherwise; ``countersunk`` when a cone meets the opening,
+``counterbored`` when its bores have more than one diameter, ``simple`` otherwise. Lengths are
+mm, measured in the part's own frame: the same hole is found with the same parameters however
+the part is turned (tested). Pure numpy over the graph and the features.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from brepmatch.features import surfaces as S
+
+if TYPE_CHECKING:
+    from brepmatch.features.compute import Features
+    from brepmatch.loading.graph import EntityGraph
+
+HoleForm = Literal["simple", "counterbored", "countersunk"]
+
+#: lengths this close, as a share of the part's box diagonal, are the same (axes on one line,
+#: equal radii); recognised analytic geometry is exact to about 1e-9 of it, free-form recognised
+#: as analytic to 1e-5
+LENGTH_RTOL = 1e-5
+#: unit directions this close (1 - |cos|) are parallel
+PARALLEL_TOL = 1e-9
+#: an internal face's material normals point at its axis: the mean cosine is below this
+INWARD = -0.5
+#: a bore goes round its axis: no gap between its faces' samples wider than this (degrees) as
+#: seen from the axis (a concave fillet or a slot's rounded end is a part of a turn)
+MAX_GAP_DEG = 60.0
+
+
+@dataclass(frozen=True)
+class Hole:
+    """One hole: its entities (indices into the part) and its parameters.
+
+    ``axis`` is a unit vector from the opening into the material; ``position`` the point on the
+    axis where the hole opens (for a through hole, the end of its widest bore); ``diameter`` the
+    smallest bore's; ``depth`` the hole's extent along its axis (for a through hole, the part's
+    thickness there); ``steps`` (diameter, length) per bore from the opening inward."""
+
+    faces: tuple[int, ...]
+    edges: tuple[int, ...]
+    vertices: tuple[int, ...]
+    form: HoleForm
+    through: bool
+    axis: np.ndarray
+    position: np.ndarray
+    diameter: float
+    depth: float
+    steps: tuple[tuple[float, float], ...]
+
+    def describe(self) -> dict[str, Any]:
+        """``inspect --json --features``'s form (docs/formats.md), lengths rounded to 1e-9 mm."""
+        return {
+            "form": self.form,
+            "through": self.through,
+            "diameter": round(self.diameter, 9),
+            "depth": round(self.depth, 9),
+            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
+            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "steps": [[round(d, 9), round(t, 9)] for d, t in self.steps],
+            "faces": list(self.faces),
+            "edges": list(self.edges),
+            "vertices": list(self.vertices),
+        }
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-300)
+
+
+def _internal(feats: Features, faces: np.ndarray) -> np.ndarray:
+    """Which of these cylinder or cone faces have their material normals pointing at the axis."""
+    s, grid = feats.surfaces, feats.face_grid[faces].astype(float)
+    loc, z = s.frame[faces, 0], _unit(s.frame[faces, 3])
+    p, n, inside = grid[..., :3], grid[..., 3:6], grid[..., 6] > 0.5
+    d = p - loc[:, None, None, :]
+    radial = _unit(d - np.einsum("fijk,fk->fij", d, z)[..., None] * z[:, None, None, :])
+    cos = np.einsum("fijk,fijk->fij", n, radial)
+    count = inside.sum(axis=(1, 2))
+    mean = np.where(count > 0, (cos * inside).sum(axis=(1, 2)) / np.maximum(count, 1), 0)
+    return mean < INWARD
+
+
+def _on_line(points: np.ndarray, loc: np.ndarray, axis: np.ndarray, tol: float) -> np.ndarray:
+    """Which points lie within ``tol`` of the line through ``loc`` along unit ``axis``."""
+    d = points - loc
+    return np.linalg.norm(d - (d @ axis)[:, None] * axis, axis=1) <= tol
+
+
+def length_tol(feats: Features) -> float:
+    """Lengths closer than this (mm) are the same: ``LENGTH_RTOL`` of the part's box diagonal."""
+    box = feats.bbox()
+    return LENGTH_RTOL * max(float(np.linalg.norm(box[3:] - box[:3])), 1e-9)
+
+
+class _Faces:
+    """The faces that can belong to a hole, each with its axis line."""
+
+    def __init__(self, graph: EntityGraph, feats: Features) -> None:
+        s, c = feats.surfaces, feats.edges.curves
+        self.tol = length_tol(feats)
+        self.graph, self.feats = graph, feats
+        self.loc = s.frame[:, 0].copy()
+        self.axis = _unit(s.frame[:, 3].copy())
+        self.kind = np.full(graph.n_faces, -1)
+        revolved = np.flatnonzero((s.code == S.CYLINDER) | (s.code == S.CONE))
+        inner = revolved[_internal(feats, revolved)] if len(revolved) else revolved
+        self.kind[inner] = s.code[inner]
+        self.edges = [[] for _ in range(graph.n_faces)]  # type: list[list[int]]
+        for f, e in graph.face_edges():
+            self.edges[int(f)].append(int(e))
+        circle = c.code == S.CIRCLE
+        for f in np.flatnonzero(s.code == S.PLANE):
+            es = [e for e in self.edges[f] if not graph.edge_seam[e]]
+            if not es or not all(circle[e] for e in es):
+                continue
+            centres, normals = c.frame[es, 0], _unit(c.frame[es, 3])
+            n = self.axis[f]
+            if (1 - np.abs(normals @ n)).max() > PARALLEL_TOL or not _on_line(centres, centres[0], n, self.tol).all():
+                continue
+            self.kind[f], self.loc[f] = S.PLANE, centres[0]
+
+    def coaxial(self, f: int, g: int) -> bool:
+        """Faces ``f`` and ``g`` turn about one axis line."""
+        a, b = self.axis[f], self.axis[g]
+        if 1 - abs(float(a @ b)) > PARALLEL_TOL:
+            return False
+        return bool(_on_line(self.loc[g][None], self.loc[f], a, self.tol)[0])
+
+
+def _components(faces: _Faces) -> list[list[int]]:
+    """Connected sets of coaxial candidate faces that hold an internal cylinder."""
+    parent = list(range(faces.graph.n_faces))
+
+    def root(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for f, g, _ in faces.graph.face_adjacency.tolist():
+        if f < g and faces.kind[f] >= 0 and faces.kind[g] >= 0 and faces.coaxial(f, g):
+            parent[root(f)] = root(g)
+    groups: dict[int, list[int]] = {}
+    for f in np.flatnonzero(faces.kind >= 0).tolist():
+        groups.setdefault(root(f), []).append(f)
+    return [sorted(m) for m in groups.values() if any(faces.kind[f] == S.CYLINDER for f in m)]
+
+
+def _full_bores(faces: _Faces, members: list[int]) -> list[int]:
+    """The members less the cylinders of every radius whose faces do not go round the axis."""
+    grid, radius = faces.feats.face_grid, faces.feats.surfaces.radii[:, 0]
+    cyl = [f for f in members if faces.kind[f] == S.CYLINDER]
+    a = faces.axis[cyl[0]]
+    e1 = np.cross(a, np.eye(3)[int(np.argmin(np.abs(a)))])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    drop: set[int] = set()
+    for r in {round(float(radius[f]) / faces.tol) for f in cyl}:
+        bore = [f for f in cyl if abs(round(float(radius[f]) / faces.tol) - r) <= 2]
+        pts = np.concatenate([grid[f][grid[f][..., 6] > 0.5][:, :3] for f in bore]).astype(float)
+        d = pts - faces.loc[cyl[0]]
+        ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
+        gaps = np.diff(np.r_[ang, ang[:1] + 360.0]) if len(ang) else np.array([360.0])
+        if gaps.max() > MAX_GAP_DEG:
+            drop.update(bore)
+    return [f for f in members if f not in drop]
+
+
+def _closed_planes(faces: _Faces, members: list[int]) -> list[int]:
+    """The members left once planes with an edge onto a face outside the hole are dropped (an
+    annulus between a bore and the part's outside is not the hole's)."""
+    edge_faces = faces.graph.edge_faces()
+    keep = set(members)
+    for f in members:
+        if faces.kind[f] == S.PLANE:
+            others = {int(x) for e in faces.edges[f] for x in edge_faces[e] if x >= 0 and x != f}
+            if not others <= keep:
+                keep.discard(f)
+    return sorted(keep)
+
+
+def _hole(faces: _Faces, members: list[int]) -> Hole:
+    """The parameters of one hole from its faces (see the module)."""
+    g, feats = faces.graph, faces.feats
+    cyl = [f for f in members if faces.kind[f] == S.CYLINDER]
+    a, origin = faces.axis[cyl[0]], faces.loc[cyl[0]]
+    edges = sorted({e for f in members for e in faces.edges[f]})
+    edge_faces = g.edge_faces()
+    inside = set(members)
+    boundary = [e for e in edges if any(x >= 0 and x not in inside for x in edge_faces[e])]
+    pts = feats.edges.points
+
+    def t_of(es: list[int]) -> np.ndarray:
+        return ((pts[es].reshape(-1, 3) - origin) @ a) if es else np.zeros(0)
+
+    t_all, t_open = t_of(edges), t_of(boundary)
+    lo, hi = float(t_all.min()), float(t_all.max())
+    at_lo = bool(len(t_open)) and float(t_open.min()) <= lo + faces.tol
+    at_hi = bool(len(t_open)) and float(t_open.max()) >= hi - faces.tol
+    radius = feats.surfaces.radii[:, 0]
+    spans = sorted((float(t.min()), float(t.max()), float(radius[f])) for f in cyl for t in [t_of(faces.edges[f])])
+    through = at_lo and at_hi
+    cone_open = [e for f in members if faces.kind[f] == S.CONE for e in faces.edges[f] if e in boundary]
+    if cone_open:
+        from_low = float(t_of(cone_open).mean()) <= (lo + hi) / 2
+    elif through:
+        from_low = spans[0][2] >= spans[-1][2]
+    else:
+        from_low = at_lo
+    axis, start = (a, lo) if from_low else (-a, hi)
+    bores = spans if from_low else spans[::-1]
+    steps = _merged_steps(bores, faces.tol)
+    form: HoleForm = "countersunk" if cone_open else ("counterbored" if len(steps) > 1 else "simple")
+    vertices = sorted({int(v) for e in edges for v in g.edge_vertices[e] if v >= 0})
+    return Hole(
+        faces=tuple(members),
+        edges=tuple(edges),
+        vertices=tuple(vertices),
+        form=form,
+        through=through,
+        axis=axis,
+        position=origin + start * a,
+        diameter=2 * min(r for _, _, r in bores),
+        depth=hi - lo,
+        steps=steps,
+    )
+
+
+def _merged_steps(bores: list[tuple[float, float, float]], tol: float) -> tuple[tuple[float, float], ...]:
+    """(diameter, length) per bore in order, faces of one diameter (a bore cut by a seam, or in
+    pieces along its length) joined."""
+    out: list[list[float]] = []
+    for t0, t1, r in bores:
+        if out and abs(out[-1][0] - 2 * r) <= 2 * tol:
+            out[-1][1], out[-1][2] = min(out[-1][1], t0), max(out[-1][2], t1)
+        else:
+            out.append([2 * r, t0, t1])
+    return tuple((d, t1 - t0) for d, t0, t1 in out)
+
+
+def holes(graph: EntityGraph, feats: Features) -> list[Hole]:
+    """Every hole of a part (see the module), in the order of their first face."""
+    faces = _Faces(graph, feats)
+    found = []
+    for members in _components(faces):
+        kept = _closed_planes(faces, _full_bores(faces, members))
+        if any(faces.kind[f] == S.CYLINDER for f in kept):
+            found.append(_hole(faces, kept))
+    return sorted(found, key=lambda h: h.faces[0])

@@ -1,0 +1,237 @@
+"""Patterns of holes: equal holes with one axis direction, placed at regular steps.
+
+Holes are *equal* when they have the same form, both go through or both are blind, and their
+axes, diameters, depths and bore steps agree within the length tolerance. Each set of equal
+holes (two or more) is tried, in this order, as
+
+* ``linear``: its openings on one line at one pitch, ``p_k = p_0 + k * pitch * d``;
+* ``grid``: rows of one linear pattern repeated at a second pitch, ``p_ij = p_0 + i u + j v``
+  (``u``, ``v`` unit vectors at any angle, at least two rows of at least two);
+* ``circular``: three or more openings on one circle about a line parallel to the holes' axis,
+  at one angular pitch (a full ring or an arc of it).
+
+A set that is none of these is not a pattern (its holes stay holes). Members are ordered by
+their place: along the row from the end whose hole comes first in the part, row by row for a
+grid, and turning right-handed about the hole axis for a ring. Lengths are mm, angles degrees,
+measured in the part's own frame, so a turned part has the same patterns (tested).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from brepmatch.recognition.holes import PARALLEL_TOL, Hole, length_tol
+
+if TYPE_CHECKING:
+    from brepmatch.features.compute import Features
+
+PatternKind = Literal["linear", "grid", "circular"]
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """Equal holes at regular places.
+
+    ``members`` index the part's holes in pattern order; ``counts`` are the members per
+    direction (``(n,)`` for a row or a ring, ``(n, m)`` for a grid: n per row, m rows);
+    ``pitches`` the step per direction (mm; degrees for a ring); ``directions`` the unit step
+    directions (a row, a grid's two; a ring's axis, right-handed for its order); ``centre`` the
+    first member's opening (a ring: its centre on the axis); ``radius`` a ring's, mm (0 else)."""
+
+    kind: PatternKind
+    members: tuple[int, ...]
+    counts: tuple[int, ...]
+    pitches: tuple[float, ...]
+    directions: tuple[np.ndarray, ...]
+    centre: np.ndarray
+    radius: float
+
+    def describe(self) -> dict[str, Any]:
+        """``inspect --json --features``'s form (docs/formats.md), lengths rounded to 1e-9 mm."""
+        return {
+            "kind": self.kind,
+            "members": list(self.members),
+            "counts": list(self.counts),
+            "pitches": [round(x, 9) for x in self.pitches],
+            "directions": [[round(float(x), 12) + 0.0 for x in d] for d in self.directions],
+            "centre": [round(float(x), 9) + 0.0 for x in self.centre],
+            "radius": round(self.radius, 9),
+        }
+
+    def entities(self, holes: list[Hole]) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
+        """(faces, edges, vertices) of all members, each sorted."""
+        faces = sorted({f for m in self.members for f in holes[m].faces})
+        edges = sorted({e for m in self.members for e in holes[m].edges})
+        vertices = sorted({v for m in self.members for v in holes[m].vertices})
+        return tuple(faces), tuple(edges), tuple(vertices)
+
+
+def _facing(h: Hole, ref: Hole) -> Hole:
+    """``h`` seen from the end that faces the way ``ref`` does: a through hole whose axis points
+    against ``ref``'s is the same hole entered from its other end."""
+    if not h.through or float(h.axis @ ref.axis) >= 0:
+        return h
+    return replace(h, axis=-h.axis, position=h.position + h.depth * h.axis, steps=h.steps[::-1])
+
+
+def _equal(a: Hole, b: Hole, tol: float) -> bool:
+    """Same hole up to its place (see the module)."""
+    if a.form != b.form or a.through != b.through or len(a.steps) != len(b.steps):
+        return False
+    if 1 - float(a.axis @ b.axis) > PARALLEL_TOL:
+        return False
+    near = [abs(a.diameter - b.diameter), abs(a.depth - b.depth)]
+    near += [abs(x - y) for s, t in zip(a.steps, b.steps, strict=True) for x, y in zip(s, t, strict=True)]
+    return max(near) <= 2 * tol
+
+
+def _equal_sets(holes: list[Hole], tol: float) -> list[list[int]]:
+    """Sets of two or more equal holes, each in part order."""
+    sets: list[list[int]] = []
+    for i, h in enumerate(holes):
+        for s in sets:
+            if _equal(holes[s[0]], _facing(h, holes[s[0]]), tol):
+                s.append(i)
+                break
+        else:
+            sets.append([i])
+    return [s for s in sets if len(s) >= 2]
+
+
+def _row(points: np.ndarray, order: list[int], tol: float) -> tuple[list[int], float, np.ndarray] | None:
+    """The members of a row in place order, its pitch and unit direction, or None when the
+    points are not on one line at one pitch. ``order`` names the points (hole indices)."""
+    ends = np.argsort(np.linalg.norm(points - points[0], axis=1))
+    far = points[ends[-1]] - points[0]
+    if np.linalg.norm(far) <= tol:
+        return None
+    d = far / np.linalg.norm(far)
+    t = (points - points[0]) @ d
+    if np.linalg.norm(points - points[0] - t[:, None] * d, axis=1).max() > tol:
+        return None
+    k = np.argsort(t)
+    if order[int(k[-1])] < order[int(k[0])]:
+        k, d, t = k[::-1], -d, -t
+    steps = np.diff(t[k])
+    pitch = float(steps.mean())
+    if pitch <= tol or np.abs(steps - pitch).max() > tol:
+        return None
+    return [order[int(i)] for i in k], pitch, d
+
+
+def _linear(points: np.ndarray, order: list[int], tol: float) -> Pattern | None:
+    row = _row(points, order, tol)
+    if row is None:
+        return None
+    members, pitch, d = row
+    first = points[order.index(members[0])]
+    return Pattern("linear", tuple(members), (len(members),), (pitch,), (d,), first, 0.0)
+
+
+def _lattice(points: np.ndarray, d: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Rows of the points along unit ``d``: (rows x per-row index array, the rows' pitch, the
+    unit step from row to row), or None when they are not rows of one pitch, two or more of two or
+    more, whose first members are on one line at one pitch."""
+    t = (points - points[0]) @ d
+    off = points - points[0] - t[:, None] * d
+    rows: list[list[int]] = []
+    for i in range(len(points)):
+        for r in rows:
+            if np.linalg.norm(off[i] - off[r[0]]) <= tol:
+                r.append(i)
+                break
+        else:
+            rows.append([i])
+    n, m = len(rows[0]), len(rows)
+    if m < 2 or n < 2 or any(len(r) != n for r in rows):
+        return None
+    rows = [sorted(r, key=lambda i: t[i]) for r in rows]
+    steps = np.array([np.diff(t[r]) for r in rows])
+    pitch = float(steps.mean())
+    if np.abs(steps - pitch).max() > tol:
+        return None
+    heads = np.array([points[r[0]] for r in rows])
+    across = _row(heads, list(range(m)), tol)
+    if across is None:
+        return None
+    grid = np.array([rows[j] for j in across[0]])
+    return grid, np.array([pitch, across[1]]), across[2]
+
+
+def _grid(points: np.ndarray, order: list[int], tol: float) -> Pattern | None:
+    """A full lattice of at least 2 x 2 (see the module), or None. Its first member is the
+    corner hole that comes first in the part, its rows run towards that corner's neighbour that
+    comes first."""
+    if len(points) < 4:
+        return None
+    dist = np.linalg.norm(points - points[0], axis=1)
+    for j in np.argsort(dist)[1:]:
+        found = _lattice(points, (points[j] - points[0]) / dist[j], tol)
+        if found is not None:
+            break
+    else:
+        return None
+    grid, _, _ = found
+    idx = np.array(order)[grid]
+    corners = [(0, 0), (0, -1), (-1, 0), (-1, -1)]
+    r, c = min(corners, key=lambda rc: idx[rc])
+    grid = grid[:: 1 if r == 0 else -1, :: 1 if c == 0 else -1]
+    if order[grid[1, 0]] < order[grid[0, 1]]:
+        grid = grid.T
+    u, v = points[grid[0, 1]] - points[grid[0, 0]], points[grid[1, 0]] - points[grid[0, 0]]
+    pu, pv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
+    members = tuple(order[i] for i in grid.ravel())
+    counts = (grid.shape[1], grid.shape[0])
+    return Pattern("grid", members, counts, (pu, pv), (u / pu, v / pv), points[grid[0, 0]], 0.0)
+
+
+def _circular(points: np.ndarray, order: list[int], axis: np.ndarray, tol: float) -> Pattern | None:
+    """Three or more points on one circle about a line along ``axis`` at one angular pitch."""
+    if len(points) < 3:
+        return None
+    h = points @ axis
+    if np.abs(h - h[0]).max() > tol:
+        return None
+    e1 = points[1] - points[0] - ((points[1] - points[0]) @ axis) * axis
+    if np.linalg.norm(e1) <= tol:
+        return None
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    xy = np.stack([(points - points[0]) @ e1, (points - points[0]) @ e2], axis=1)
+    # the circle through the points, least squares in the plane across the axis
+    A = np.column_stack([2 * xy, np.ones(len(xy))])
+    sol, *_ = np.linalg.lstsq(A, (xy**2).sum(axis=1), rcond=None)
+    c = sol[:2]
+    radius = float(np.sqrt(max(sol[2] + c @ c, 0.0)))
+    if radius <= tol or np.abs(np.linalg.norm(xy - c, axis=1) - radius).max() > tol:
+        return None
+    ang = np.arctan2(xy[:, 1] - c[1], xy[:, 0] - c[0]) % (2 * np.pi)
+    k = np.argsort(ang)
+    gaps = np.diff(np.r_[ang[k], ang[k[0]] + 2 * np.pi])
+    pitch = float(np.sort(gaps)[:-1].mean()) if len(gaps) > 1 else 0.0
+    step_tol = tol / radius
+    if np.abs(np.sort(gaps)[:-1] - pitch).max() > step_tol:
+        return None
+    full = abs(float(gaps.max()) - pitch) <= step_tol
+    start = int(np.argmax(gaps)) + 1 if not full else int(np.argmin([order[int(i)] for i in k]))
+    k = np.roll(k, -start)
+    members = [order[int(i)] for i in k]
+    centre = points[0] + c[0] * e1 + c[1] * e2
+    return Pattern("circular", tuple(members), (len(members),), (float(np.degrees(pitch)),), (axis,), centre, radius)
+
+
+def patterns(holes: list[Hole], feats: Features) -> list[Pattern]:
+    """The patterns among a part's holes (see the module), in the order of their first member;
+    a hole belongs to at most one."""
+    tol = length_tol(feats)
+    found = []
+    for s in _equal_sets(holes, tol):
+        points = np.array([_facing(holes[i], holes[s[0]]).position for i in s])
+        axis = holes[s[0]].axis
+        p = _linear(points, s, tol) or _grid(points, s, tol) or _circular(points, s, axis, tol)
+        if p is not None:
+            found.append(p)
+    return sorted(found, key=lambda p: min(p.members))
