@@ -51,7 +51,7 @@ nav:
       - Dependencies: dependencies.md
   - Explanation:
       - How it works: how-it-works.md
-      - Holes and patterns: features.md
+      - Features and patterns: features.md
       - Other frames and encodings: registration.md
       - Architecture: architecture.md
   - Research:

@@ -226,3 +226,41 @@ def inner_fillet_block():
     fillet = BRepFilletAPI_MakeFillet(s)
     fillet.Add(3.0, edge_at(s, 15.0, 10.0, 10.0))
     return fillet.Shape()
+
+
+def blind_stadium_slot(shape, x0, x1, y, r, depth, top):
+    """``shape`` with a slot like :func:`stadium_slot`, ``depth`` deep from z = ``top``."""
+    return stadium_slot(shape, x0, x1, y, r, z0=top - depth, h=depth + 1.0)
+
+
+def bossed_plate():
+    """A 60 x 40 x 5 plate with a boss of radius 4, 6 high, on its top at (15, 20), and one of
+    radius 5, 8 high, with a through hole of radius 2, at (40, 20)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse  # only this part needs it
+
+    s = box(60.0, 40.0, 5.0)
+    for x, r, h in ((15.0, 4.0, 6.0), (40.0, 5.0, 8.0)):
+        s = BRepAlgoAPI_Fuse(s, _tool_cylinder(x, 20.0, 5.0, r, h)).Shape()
+    return hole(s, 40.0, 20.0, 2.0)
+
+
+def pocketed_plate(corner=2.0):
+    """A 60 x 40 x 10 plate with a 30 x 20 pocket 4 deep in its top (x 15..45, y 10..30), its
+    four corners filleted with radius ``corner`` (none for 0)."""
+    s = BRepAlgoAPI_Cut(box(60.0, 40.0, 10.0), BRepPrimAPI_MakeBox(gp_Pnt(15, 10, 6), 30.0, 20.0, 5.0).Shape()).Shape()
+    if corner:
+        mk = BRepFilletAPI_MakeFillet(s)
+        for x, y in ((15.0, 10.0), (45.0, 10.0), (15.0, 30.0), (45.0, 30.0)):
+            mk.Add(corner, edge_at(s, x, y, 8.0))
+        s = mk.Shape()
+    return s
+
+
+def fuse_bosses(shape, places, r, h, z):
+    """``shape`` with a boss of radius ``r`` and height ``h`` standing at each (x, y) of ``places``
+    on its face at z = ``z``."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse  # only this part needs it
+
+    for x, y in places:
+        shape = BRepAlgoAPI_Fuse(shape, _tool_cylinder(x, y, z, r, h)).Shape()
+    return shape

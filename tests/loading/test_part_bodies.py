@@ -172,4 +172,4 @@ def test_describing_a_file_equals_describing_its_loaded_part(which, tmp_path):
     else:
         path = tmp_path / "two.step"
         write_step(parts.multi_solid(), path)
-    assert describe_file(path, holes=True) == load(path).describe(holes=True)
+    assert describe_file(path, features=True) == load(path).describe(features=True)

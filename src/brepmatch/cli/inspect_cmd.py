@@ -27,8 +27,9 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     p.add_argument(
         "--features",
         action="store_true",
-        help="also list the holes (simple, counterbored, countersunk; through or blind) and the patterns "
-        "they form (linear, grid, circular), with their faces and sizes",
+        help="also list the holes (simple, counterbored, countersunk; through or blind), slots, bosses, "
+        "pockets and fillet chains, and the patterns they form (linear, grid, circular), with their "
+        "faces and sizes (docs/features.md)",
     )
     return p
 
@@ -90,27 +91,44 @@ def _ids(xs: list[int], most: int = 8) -> str:
 
 
 def features_table(d: dict[str, Any], limit: int | None) -> str:
-    """The holes and patterns of ``inspect --json --features``'s form, as text (mm, degrees)."""
-    holes, patterns = d["holes"], d["patterns"]
-    lines = ["", f"{'hole':>6}  {'form':<12} {'through':<7} {'diameter':>10} {'depth':>10}  opening  faces"]
-    shown = holes if limit is None else holes[:limit]
-    for k, h in enumerate(shown):
-        lines.append(
-            f"{k:>6}  {h['form']:<12} {'yes' if h['through'] else 'blind':<7} {h['diameter']:>10.4g} "
-            f"{h['depth']:>10.4g}  {_fmt(h['position'])}  {_ids(h['faces'])}"
+    """The features of ``inspect --json --features``'s form, as text (mm, degrees)."""
+    rows: list[tuple[str, str]] = []
+    for h in d["holes"]:
+        steps = " then ".join(f"Ø{dia:.4g} x {t:.4g}" for dia, t in h["steps"])
+        rows.append(
+            ("hole", f"{h['form']}, {'through' if h['through'] else 'blind'}, {steps}  at {_fmt(h['position'])}")
         )
-    if len(shown) < len(holes):
-        lines.append(f"{'':>6}  ... {len(holes) - len(shown)} more (use --all)")
-    if not holes:
-        lines.append(f"{'':>6}  no hole")
-    lines += ["", f"{'pattern':>7}  {'kind':<9} {'count':>7} {'pitch':>16}  holes"]
-    for k, p in enumerate(patterns):
+    for x in d["slots"]:
+        size = f"{x['width']:.4g} wide, {x['length']:.4g} long, {x['depth']:.4g} deep"
+        rows.append(("slot", f"{'through' if x['through'] else 'blind'}, {size}  at {_fmt(x['position'])}"))
+    for x in d["bosses"]:
+        rows.append(("boss", f"Ø{x['diameter']:.4g}, {x['height']:.4g} high  at {_fmt(x['position'])}"))
+    for x in d["pockets"]:
+        corner = f", corners r{x['corner_radius']:.4g}" if x["corner_radius"] else ""
+        size = f"{x['length']:.4g} x {x['width']:.4g}, {x['depth']:.4g} deep{corner}"
+        rows.append(("pocket", f"{size}  at {_fmt(x['position'])}"))
+    for x in d["fillets"]:
+        rows.append((x["kind"], f"r{x['radius']:.4g}, {x['length']:.4g} long, {len(x['faces'])} face(s)"))
+    counts: dict[str, int] = {}
+    lines = ["", f"{'feature':>12}  what, size (mm)  faces"]
+    feats = [("hole", "holes"), ("slot", "slots"), ("boss", "bosses"), ("pocket", "pockets")]
+    faces_of = [f["faces"] for _, key in feats for f in d[key]] + [f["faces"] for f in d["fillets"]]
+    shown = rows if limit is None else rows[:limit]
+    for (kind, text), faces in zip(shown, faces_of, strict=False):
+        k = counts[kind] = counts.get(kind, -1) + 1
+        lines.append(f"{kind + ' ' + str(k):>12}  {text}  faces {_ids(faces)}")
+    if len(shown) < len(rows):
+        lines.append(f"{'':>12}  ... {len(rows) - len(shown)} more (use --all)")
+    if not rows:
+        lines.append(f"{'':>12}  no hole, slot, boss, pocket or fillet")
+    lines += ["", f"{'pattern':>12}  {'kind':<9} {'of':<7} {'count':>7} {'pitch':>16}  members"]
+    for k, p in enumerate(d["patterns"]):
         unit = "°" if p["kind"] == "circular" else " mm"
         count = " x ".join(map(str, p["counts"]))
         pitch = " x ".join(f"{x:.4g}" for x in p["pitches"]) + unit
-        lines.append(f"{k:>7}  {p['kind']:<9} {count:>7} {pitch:>16}  {_ids(p['members'], 12)}")
-    if not patterns:
-        lines.append(f"{'':>7}  no pattern of holes")
+        lines.append(f"{k:>12}  {p['kind']:<9} {p['of']:<7} {count:>7} {pitch:>16}  {_ids(p['members'], 12)}")
+    if not d["patterns"]:
+        lines.append(f"{'':>12}  no pattern")
     return "\n".join(lines)
 
 
@@ -118,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.loading.part import describe_file
 
-    d = describe_file(args.file, limits=args.limits, holes=args.features)
+    d = describe_file(args.file, limits=args.limits, features=args.features)
     if args.json:
         json.dump(d, sys.stdout, indent=1)
         sys.stdout.write("\n")

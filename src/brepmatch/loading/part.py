@@ -80,12 +80,12 @@ class Part:
         b = self.features.bbox()
         return float(np.linalg.norm(b[3:] - b[:3]))
 
-    def describe(self, holes: bool = False) -> dict[str, Any]:
+    def describe(self, features: bool = False) -> dict[str, Any]:
         """``inspect --json``'s form (docs/formats.md: every entity with its geometry, plus graph
-        details: loops, convexity, incidences); with ``holes``, the holes and patterns of holes
-        recognised on it too (:mod:`brepmatch.recognition`)."""
+        details: loops, convexity, incidences); with ``features``, the holes, slots, bosses,
+        pockets, fillet chains and patterns recognised on it too (:mod:`brepmatch.recognition`)."""
         head = Header(self.path, self.sha256, self.fmt, self.warnings, self.solids)
-        return described(head, self.graph, self.features, self.attributes, self.bodies, holes)
+        return described(head, self.graph, self.features, self.attributes, self.bodies, features)
 
 
 class Header(NamedTuple):
@@ -104,7 +104,7 @@ def described(
     feats: Features,
     attributes: dict[str, list[dict[str, Any]]] | None,
     bodies: list[Body],
-    holes: bool = False,
+    features: bool = False,
 ) -> dict[str, Any]:
     """``inspect --json``'s form of a part from its arrays (:meth:`Part.describe`)."""
     faces, edges = _face_items(graph, feats), _edge_items(graph, feats)
@@ -137,10 +137,8 @@ def described(
         "edges": edges,
         "vertices": vertices,
     }
-    if holes:
-        found = recognise(graph, feats)
-        out["holes"] = [h.describe() for h in found.holes]
-        out["patterns"] = [p.describe() for p in found.patterns]
+    if features:
+        out.update(recognise(graph, feats).describe())
     return out
 
 
@@ -355,15 +353,15 @@ def describe_file(
     *,
     limits: ReadLimits = ReadLimits(),
     workers: int | None = None,
-    holes: bool = False,
+    features: bool = False,
 ) -> dict[str, Any]:
-    """``load(path, limits=limits).describe(holes)``, equal to it (tested), without taking the
+    """``load(path, limits=limits).describe(features)``, equal to it (tested), without taking the
     shape over from the reading child: what ``inspect`` needs, read at nearly the kernel's own speed."""
     res = _read_checked(path, True, limits, workers, ship_shape=False)
     graph, feats, _, solids = res.derived[1:]
     head = Header(str(path), sha256_of(path), res.fmt, res.warnings + _sheet_warning(solids, graph), solids)
     bodies = bodies_of(graph, list(res.bodies) or solid_records(solids))
-    return described(head, graph, feats, res.attributes, bodies, holes)
+    return described(head, graph, feats, res.attributes, bodies, features)
 
 
 def placed(part: Part, matrix: np.ndarray) -> Part:

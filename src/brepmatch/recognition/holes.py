@@ -24,6 +24,16 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from brepmatch.features import surfaces as S
+from brepmatch.recognition.geometry import (
+    PARALLEL_TOL,
+    TURN,
+    length_tol,
+    on_line,
+    samples,
+    turn,
+    unit,
+    widest_gap_deg,
+)
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features
@@ -31,14 +41,6 @@ if TYPE_CHECKING:
 
 HoleForm = Literal["simple", "counterbored", "countersunk"]
 
-#: lengths this close, as a share of the part's box diagonal, are the same (axes on one line,
-#: equal radii); recognised analytic geometry is exact to about 1e-9 of it, free-form recognised
-#: as analytic to 1e-5
-LENGTH_RTOL = 1e-5
-#: unit directions this close (1 - |cos|) are parallel
-PARALLEL_TOL = 1e-9
-#: an internal face's material normals point at its axis: the mean cosine is below this
-INWARD = -0.5
 #: a bore goes round its axis: no gap between its faces' samples wider than this (degrees) as
 #: seen from the axis (a concave fillet or a slot's rounded end is a part of a turn)
 MAX_GAP_DEG = 60.0
@@ -80,36 +82,6 @@ class Hole:
         }
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 1e-300)
-
-
-def _internal(feats: Features, faces: np.ndarray) -> np.ndarray:
-    """Which of these cylinder or cone faces have their material normals pointing at the axis."""
-    s, grid = feats.surfaces, feats.face_grid[faces].astype(float)
-    loc, z = s.frame[faces, 0], _unit(s.frame[faces, 3])
-    p, n, inside = grid[..., :3], grid[..., 3:6], grid[..., 6] > 0.5
-    d = p - loc[:, None, None, :]
-    radial = _unit(d - np.einsum("fijk,fk->fij", d, z)[..., None] * z[:, None, None, :])
-    cos = np.einsum("fijk,fijk->fij", n, radial)
-    count = inside.sum(axis=(1, 2))
-    mean = np.where(count > 0, (cos * inside).sum(axis=(1, 2)) / np.maximum(count, 1), 0)
-    return mean < INWARD
-
-
-def _on_line(points: np.ndarray, loc: np.ndarray, axis: np.ndarray, tol: float) -> np.ndarray:
-    """Which points lie within ``tol`` of the line through ``loc`` along unit ``axis``."""
-    d = points - loc
-    return np.linalg.norm(d - (d @ axis)[:, None] * axis, axis=1) <= tol
-
-
-def length_tol(feats: Features) -> float:
-    """Lengths closer than this (mm) are the same: ``LENGTH_RTOL`` of the part's box diagonal."""
-    box = feats.bbox()
-    return LENGTH_RTOL * max(float(np.linalg.norm(box[3:] - box[:3])), 1e-9)
-
-
 class _Faces:
     """The faces that can belong to a hole, each with its axis line."""
 
@@ -118,10 +90,10 @@ class _Faces:
         self.tol = length_tol(feats)
         self.graph, self.feats = graph, feats
         self.loc = s.frame[:, 0].copy()
-        self.axis = _unit(s.frame[:, 3].copy())
+        self.axis = unit(s.frame[:, 3].copy())
         self.kind = np.full(graph.n_faces, -1)
         revolved = np.flatnonzero((s.code == S.CYLINDER) | (s.code == S.CONE))
-        inner = revolved[_internal(feats, revolved)] if len(revolved) else revolved
+        inner = revolved[turn(feats, revolved) < -TURN]
         self.kind[inner] = s.code[inner]
         self.edges = [[] for _ in range(graph.n_faces)]  # type: list[list[int]]
         for f, e in graph.face_edges():
@@ -131,9 +103,9 @@ class _Faces:
             es = [e for e in self.edges[f] if not graph.edge_seam[e]]
             if not es or not all(circle[e] for e in es):
                 continue
-            centres, normals = c.frame[es, 0], _unit(c.frame[es, 3])
+            centres, normals = c.frame[es, 0], unit(c.frame[es, 3])
             n = self.axis[f]
-            if (1 - np.abs(normals @ n)).max() > PARALLEL_TOL or not _on_line(centres, centres[0], n, self.tol).all():
+            if (1 - np.abs(normals @ n)).max() > PARALLEL_TOL or not on_line(centres, centres[0], n, self.tol).all():
                 continue
             self.kind[f], self.loc[f] = S.PLANE, centres[0]
 
@@ -142,7 +114,7 @@ class _Faces:
         a, b = self.axis[f], self.axis[g]
         if 1 - abs(float(a @ b)) > PARALLEL_TOL:
             return False
-        return bool(_on_line(self.loc[g][None], self.loc[f], a, self.tol)[0])
+        return bool(on_line(self.loc[g][None], self.loc[f], a, self.tol)[0])
 
 
 def _components(faces: _Faces) -> list[list[int]]:
@@ -166,20 +138,14 @@ def _components(faces: _Faces) -> list[list[int]]:
 
 def _full_bores(faces: _Faces, members: list[int]) -> list[int]:
     """The members less the cylinders of every radius whose faces do not go round the axis."""
-    grid, radius = faces.feats.face_grid, faces.feats.surfaces.radii[:, 0]
+    radius = faces.feats.surfaces.radii[:, 0]
     cyl = [f for f in members if faces.kind[f] == S.CYLINDER]
-    a = faces.axis[cyl[0]]
-    e1 = np.cross(a, np.eye(3)[int(np.argmin(np.abs(a)))])
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(a, e1)
+    a, loc = faces.axis[cyl[0]], faces.loc[cyl[0]]
     drop: set[int] = set()
-    for r in {round(float(radius[f]) / faces.tol) for f in cyl}:
-        bore = [f for f in cyl if abs(round(float(radius[f]) / faces.tol) - r) <= 2]
-        pts = np.concatenate([grid[f][grid[f][..., 6] > 0.5][:, :3] for f in bore]).astype(float)
-        d = pts - faces.loc[cyl[0]]
-        ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
-        gaps = np.diff(np.r_[ang, ang[:1] + 360.0]) if len(ang) else np.array([360.0])
-        if gaps.max() > MAX_GAP_DEG:
+    for f in cyl:
+        bore = [g for g in cyl if abs(radius[g] - radius[f]) <= 2 * faces.tol]
+        pts = np.concatenate([samples(faces.feats, g)[0] for g in bore])
+        if widest_gap_deg(pts, loc, a) > MAX_GAP_DEG:
             drop.update(bore)
     return [f for f in members if f not in drop]
 

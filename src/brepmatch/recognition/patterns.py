@@ -1,18 +1,22 @@
-"""Patterns of holes: equal holes with one axis direction, placed at regular steps.
+"""Patterns of features: equal holes, slots, bosses or pockets with one axis direction, placed
+at regular steps.
 
-Holes are *equal* when they have the same form, both go through or both are blind, and their
-axes, diameters, depths and bore steps agree within the length tolerance. Each set of equal
-holes (two or more) is tried, in this order, as
+Features of one kind are *equal* when their words agree (a hole's form, through or blind) and
+their axes and sizes (a hole's diameter, depth and bore steps; a slot's width, length and
+depth; a boss's diameter and height; a pocket's depth, extents and corner radius) agree within
+the length tolerance; a through hole or slot entered from its other end is the same. Each set of
+equal features (two or more) is tried, in this order, as
 
-* ``linear``: its openings on one line at one pitch, ``p_k = p_0 + k * pitch * d``;
+* ``linear``: on one line at one pitch, ``p_k = p_0 + k * pitch * d``;
 * ``grid``: rows of one linear pattern repeated at a second pitch, ``p_ij = p_0 + i u + j v``
   (``u``, ``v`` unit vectors at any angle, at least two rows of at least two);
-* ``circular``: three or more openings on one circle about a line parallel to the holes' axis,
-  at one angular pitch (a full ring or an arc of it).
+* ``circular``: three or more on one circle about a line parallel to their axis, at one angular
+  pitch (a full ring or an arc of it).
 
-A set that is none of these is not a pattern (its holes stay holes). Members are ordered by
-their place: along the row from the end whose hole comes first in the part, row by row for a
-grid, and turning right-handed about the hole axis for a ring. Lengths are mm, angles degrees,
+A set that is none of these is not a pattern (its members stay features). Places are the
+features' ``position`` (a hole's opening, a boss's base, a pocket's floor). Members are ordered
+by their place: along the row from the end whose feature comes first in the part, row by row
+for a grid, and turning right-handed about the axis for a ring. Lengths are mm, angles degrees,
 measured in the part's own frame, so a turned part has the same patterns (tested).
 """
 
@@ -23,19 +27,29 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from brepmatch.recognition.holes import PARALLEL_TOL, Hole, length_tol
+from brepmatch.recognition.bosses import Boss
+from brepmatch.recognition.geometry import PARALLEL_TOL, length_tol
+from brepmatch.recognition.holes import Hole
+from brepmatch.recognition.pockets import Pocket
+from brepmatch.recognition.slots import Slot
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from brepmatch.features.compute import Features
 
 PatternKind = Literal["linear", "grid", "circular"]
+#: what a pattern repeats: the name of the list of :class:`~brepmatch.recognition.Recognised` its members index
+FeatureKind = Literal["holes", "slots", "bosses", "pockets"]
+Placed = Hole | Slot | Boss | Pocket
 
 
 @dataclass(frozen=True)
 class Pattern:
-    """Equal holes at regular places.
+    """Equal features at regular places.
 
-    ``members`` index the part's holes in pattern order; ``counts`` are the members per
+    ``of`` names the kind repeated, and ``members`` index the part's features of that kind
+    (``Recognised.holes``, ...) in pattern order; ``counts`` are the members per
     direction (``(n,)`` for a row or a ring, ``(n, m)`` for a grid: n per row, m rows);
     ``pitches`` the step per direction (mm; degrees for a ring); ``directions`` the unit step
     directions (a row, a grid's two; a ring's axis, right-handed for its order); ``centre`` the
@@ -48,11 +62,13 @@ class Pattern:
     directions: tuple[np.ndarray, ...]
     centre: np.ndarray
     radius: float
+    of: FeatureKind = "holes"
 
     def describe(self) -> dict[str, Any]:
         """``inspect --json --features``'s form (docs/formats.md), lengths rounded to 1e-9 mm."""
         return {
             "kind": self.kind,
+            "of": self.of,
             "members": list(self.members),
             "counts": list(self.counts),
             "pitches": [round(x, 9) for x in self.pitches],
@@ -61,35 +77,46 @@ class Pattern:
             "radius": round(self.radius, 9),
         }
 
-    def entities(self, holes: list[Hole]) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
-        """(faces, edges, vertices) of all members, each sorted."""
-        faces = sorted({f for m in self.members for f in holes[m].faces})
-        edges = sorted({e for m in self.members for e in holes[m].edges})
-        vertices = sorted({v for m in self.members for v in holes[m].vertices})
+    def entities(self, members: Sequence[Placed]) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]:
+        """(faces, edges, vertices) of all members, each sorted; ``members`` is the part's list
+        of features of kind ``of``."""
+        faces = sorted({f for m in self.members for f in members[m].faces})
+        edges = sorted({e for m in self.members for e in members[m].edges})
+        vertices = sorted({v for m in self.members for v in members[m].vertices})
         return tuple(faces), tuple(edges), tuple(vertices)
 
 
-def _facing(h: Hole, ref: Hole) -> Hole:
-    """``h`` seen from the end that faces the way ``ref`` does: a through hole whose axis points
-    against ``ref``'s is the same hole entered from its other end."""
-    if not h.through or float(h.axis @ ref.axis) >= 0:
+def _facing(h: Placed, ref: Placed) -> Placed:
+    """``h`` seen from the end that faces the way ``ref`` does: a through hole or slot whose axis
+    points against ``ref``'s is the same feature entered from its other end."""
+    if not isinstance(h, (Hole, Slot)) or not h.through or float(h.axis @ ref.axis) >= 0:
         return h
-    return replace(h, axis=-h.axis, position=h.position + h.depth * h.axis, steps=h.steps[::-1])
+    if isinstance(h, Hole):
+        return replace(h, axis=-h.axis, position=h.position + h.depth * h.axis, steps=h.steps[::-1])
+    return replace(h, axis=-h.axis, position=h.position + h.depth * h.axis)
 
 
-def _equal(a: Hole, b: Hole, tol: float) -> bool:
-    """Same hole up to its place (see the module)."""
-    if a.form != b.form or a.through != b.through or len(a.steps) != len(b.steps):
+def _signature(x: Placed) -> tuple[tuple[object, ...], list[float]]:
+    """(the words, the sizes in mm) that equal features share (see the module)."""
+    if isinstance(x, Hole):
+        return ("hole", x.form, x.through, len(x.steps)), [x.diameter, x.depth, *(v for st in x.steps for v in st)]
+    if isinstance(x, Slot):
+        return ("slot", x.through), [x.width, x.length, x.depth]
+    if isinstance(x, Boss):
+        return ("boss",), [x.diameter, x.height]
+    return ("pocket",), [x.depth, x.length, x.width, x.corner_radius]
+
+
+def _equal(a: Placed, b: Placed, tol: float) -> bool:
+    """Same feature up to its place (see the module)."""
+    (wa, sa), (wb, sb) = _signature(a), _signature(b)
+    if wa != wb or 1 - float(a.axis @ b.axis) > PARALLEL_TOL:
         return False
-    if 1 - float(a.axis @ b.axis) > PARALLEL_TOL:
-        return False
-    near = [abs(a.diameter - b.diameter), abs(a.depth - b.depth)]
-    near += [abs(x - y) for s, t in zip(a.steps, b.steps, strict=True) for x, y in zip(s, t, strict=True)]
-    return max(near) <= 2 * tol
+    return max(abs(x - y) for x, y in zip(sa, sb, strict=True)) <= 2 * tol
 
 
-def _equal_sets(holes: list[Hole], tol: float) -> list[list[int]]:
-    """Sets of two or more equal holes, each in part order."""
+def _equal_sets(holes: Sequence[Placed], tol: float) -> list[list[int]]:
+    """Sets of two or more equal features, each in part order."""
     sets: list[list[int]] = []
     for i, h in enumerate(holes):
         for s in sets:
@@ -223,15 +250,15 @@ def _circular(points: np.ndarray, order: list[int], axis: np.ndarray, tol: float
     return Pattern("circular", tuple(members), (len(members),), (float(np.degrees(pitch)),), (axis,), centre, radius)
 
 
-def patterns(holes: list[Hole], feats: Features) -> list[Pattern]:
-    """The patterns among a part's holes (see the module), in the order of their first member;
-    a hole belongs to at most one."""
+def patterns(features: Sequence[Placed], of: FeatureKind, feats: Features) -> list[Pattern]:
+    """The patterns among a part's features of one kind (see the module), in the order of their
+    first member; a feature belongs to at most one. ``of`` names the kind the members index."""
     tol = length_tol(feats)
     found = []
-    for s in _equal_sets(holes, tol):
-        points = np.array([_facing(holes[i], holes[s[0]]).position for i in s])
-        axis = holes[s[0]].axis
+    for s in _equal_sets(features, tol):
+        points = np.array([_facing(features[i], features[s[0]]).position for i in s])
+        axis = features[s[0]].axis
         p = _linear(points, s, tol) or _grid(points, s, tol) or _circular(points, s, axis, tol)
         if p is not None:
-            found.append(p)
+            found.append(replace(p, of=of))
     return sorted(found, key=lambda p: min(p.members))

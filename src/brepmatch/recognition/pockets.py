@@ -1,0 +1,133 @@
+"""Pockets: a closed depression with a flat floor, read off the entity graph and the features.
+
+A pocket's *floor* is a plane all of whose edges are concave (every side of it rises into a
+wall); its *walls* are the faces reached from the floor across concave and smooth edges (side
+walls, the fillets in their corners) up to the *rim*, where every edge onto the rest of the part
+is convex. A depression that opens to a side of the part (a step, a slot through the side) has
+a floor edge that is not concave and is no pocket. ``axis`` points from the opening into the
+material (against the floor's outward normal), ``position`` is the floor's centroid, ``depth``
+the rim's height above the floor, ``length`` and ``width`` the floor's extents along its
+principal directions (``direction`` is the length's), ``corner_radius`` the radius of the
+walls' corner fillets when they are all one (0 without). Lengths are mm, in the part's own frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.features import surfaces as S
+from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH
+from brepmatch.recognition.geometry import length_tol, samples, unit
+
+if TYPE_CHECKING:
+    from collections.abc import Collection
+
+    from brepmatch.features.compute import Features
+    from brepmatch.loading.graph import EntityGraph
+
+
+@dataclass(frozen=True)
+class Pocket:
+    """One pocket: its entities and parameters (see the module)."""
+
+    faces: tuple[int, ...]
+    edges: tuple[int, ...]
+    vertices: tuple[int, ...]
+    floor: int
+    axis: np.ndarray
+    direction: np.ndarray
+    position: np.ndarray
+    depth: float
+    length: float
+    width: float
+    corner_radius: float
+
+    def describe(self) -> dict[str, Any]:
+        """``inspect --json --features``'s form (docs/formats.md), lengths rounded to 1e-9 mm."""
+        return {
+            "floor": self.floor,
+            "depth": round(self.depth, 9),
+            "length": round(self.length, 9),
+            "width": round(self.width, 9),
+            "corner_radius": round(self.corner_radius, 9),
+            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
+            "direction": [round(float(x), 12) + 0.0 for x in self.direction],
+            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "faces": list(self.faces),
+            "edges": list(self.edges),
+            "vertices": list(self.vertices),
+        }
+
+
+def pockets(graph: EntityGraph, feats: Features, taken: Collection[int] = ()) -> list[Pocket]:
+    """Every pocket of a part (see the module), faces in ``taken`` (holes, slots, bosses) left
+    out as floors and walls; in the order of their floor."""
+    left_out = set(taken)
+    near: list[list[tuple[int, int]]] = [[] for _ in range(graph.n_faces)]
+    for f, g, e in graph.face_adjacency.tolist():
+        if f != g:
+            near[f].append((g, e))
+    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
+    for f, e in graph.face_edges().tolist():
+        face_edges[f].append(e)
+    found = []
+    conv = graph.edge_convexity
+    for floor in np.flatnonzero(feats.surfaces.code == S.PLANE).tolist():
+        if floor in left_out or not near[floor] or any(conv[e] != CONCAVE for _, e in near[floor]):
+            continue
+        walls: set[int] = set()
+        todo = [g for g, _ in near[floor]]
+        while todo:
+            w = todo.pop()
+            if w in walls or w == floor:
+                continue
+            walls.add(w)
+            todo += [g for g, e in near[w] if conv[e] in (CONCAVE, SMOOTH) and g not in walls and g != floor]
+        rim = [(w, g, e) for w in walls for g, e in near[w] if g != floor and g not in walls]
+        if walls & left_out or not rim or any(conv[e] != CONVEX for _, _, e in rim):
+            continue
+        found.append(_pocket(graph, feats, floor, sorted(walls), face_edges))
+    return found
+
+
+def _pocket(graph: EntityGraph, feats: Features, floor: int, walls: list[int], face_edges: list[list[int]]) -> Pocket:
+    s, pts = feats.surfaces, feats.edges.points
+    members = sorted({floor, *walls})
+    edges = sorted({e for f in members for e in face_edges[f]})
+    vertices = sorted({int(v) for e in edges for v in graph.edge_vertices[e] if v >= 0})
+    n = unit(s.frame[floor, 3])  # the plane's own normal, turned to point out of the material
+    n = n if float(samples(feats, floor)[1].mean(axis=0) @ n) > 0 else -n
+    centroid = feats.face[floor, layout.FACE["centroid"]].astype(float)
+    wall_pts = pts[[e for w in walls for e in face_edges[w]]].reshape(-1, 3)
+    outline = pts[face_edges[floor]].reshape(-1, 3) - centroid
+    flat = outline - (outline @ n)[:, None] * n
+    _, _, vt = np.linalg.svd(flat, full_matrices=False)
+    d1 = unit(vt[0] - (vt[0] @ n) * n)
+    tol = length_tol(feats)
+    lead = next((float(x) for x in flat @ d1 if abs(x) > tol), 1.0)  # a sign that turns with the part
+    d1 = d1 if lead > 0 else -d1
+    d2 = np.cross(n, d1)
+    extent = [float(np.ptp(flat @ d)) for d in (d1, d2)]
+    corners = [
+        float(s.radii[w, 0])
+        for w in walls
+        if s.code[w] == S.CYLINDER and 1 - abs(float(unit(s.frame[w, 3]) @ n)) <= 1e-9
+    ]
+    corner = corners[0] if corners and max(corners) - min(corners) <= 2 * tol else 0.0
+    return Pocket(
+        faces=tuple(members),
+        edges=tuple(edges),
+        vertices=tuple(vertices),
+        floor=floor,
+        axis=-n,
+        direction=d1,
+        position=centroid,
+        depth=float(((wall_pts - centroid) @ n).max()),
+        length=extent[0],
+        width=extent[1],
+        corner_radius=corner,
+    )
