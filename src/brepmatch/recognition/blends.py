@@ -69,7 +69,7 @@ def _blend_radius(feats: Features) -> np.ndarray:
     return r
 
 
-def _spine_length(graph: EntityGraph, feats: Features, f: int, edges: list[int]) -> float:
+def _spine_length(feats: Features, f: int, edges: list[int]) -> float:
     """How far face ``f`` runs along its spine (mm), from its edges' samples (which hold their
     ends): see :class:`FilletChain`."""
     s = feats.surfaces
@@ -118,8 +118,11 @@ def fillet_chains(graph: EntityGraph, feats: Features, taken: Collection[int] = 
     groups: dict[int, list[int]] = {}
     for f in np.flatnonzero(sign != 0).tolist():
         groups.setdefault(root(f), []).append(f)
+    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
+    for f, e in graph.face_edges().tolist():
+        face_edges[f].append(e)
     return [
-        _chain(graph, feats, sorted(m), radius, sign, rests)
+        _chain(graph, feats, sorted(m), radius, sign, rests, face_edges)
         for m in sorted(groups.values(), key=min)
         if any(len(rests.get(f, ())) >= 2 for f in m)
     ]
@@ -132,13 +135,10 @@ def _chain(
     radius: np.ndarray,
     sign: np.ndarray,
     rests: dict[int, set[int]],
+    face_edges: list[list[int]],
 ) -> FilletChain:
     inside = set(members)
-    face_edges: dict[int, list[int]] = {}
-    for f, e in graph.face_edges().tolist():
-        if f in inside:
-            face_edges.setdefault(f, []).append(e)
-    edges = sorted({e for es in face_edges.values() for e in es})
+    edges = sorted({e for f in members for e in face_edges[f]})
     vertices = sorted({int(v) for e in edges for v in graph.edge_vertices[e] if v >= 0})
     supports = sorted({g for f in members for g in rests.get(f, ()) if g not in inside})
     return FilletChain(
@@ -147,6 +147,6 @@ def _chain(
         vertices=tuple(vertices),
         kind="round" if sign[members[0]] > 0 else "fillet",
         radius=float(np.mean(radius[members])),
-        length=sum(_spine_length(graph, feats, f, face_edges.get(f, [])) for f in members),
+        length=sum(_spine_length(feats, f, face_edges[f]) for f in members),
         supports=tuple(supports),
     )

@@ -88,6 +88,7 @@ class _Faces:
     def __init__(self, graph: EntityGraph, feats: Features) -> None:
         s, c = feats.surfaces, feats.edges.curves
         self.tol = length_tol(feats)
+        self.edge_faces = graph.edge_faces()
         self.graph, self.feats = graph, feats
         self.loc = s.frame[:, 0].copy()
         self.axis = unit(s.frame[:, 3].copy())
@@ -153,7 +154,7 @@ def _full_bores(faces: _Faces, members: list[int]) -> list[int]:
 def _closed_planes(faces: _Faces, members: list[int]) -> list[int]:
     """The members left once planes with an edge onto a face outside the hole are dropped (an
     annulus between a bore and the part's outside is not the hole's)."""
-    edge_faces = faces.graph.edge_faces()
+    edge_faces = faces.edge_faces
     keep = set(members)
     for f in members:
         if faces.kind[f] == S.PLANE:
@@ -169,7 +170,7 @@ def _hole(faces: _Faces, members: list[int]) -> Hole:
     cyl = [f for f in members if faces.kind[f] == S.CYLINDER]
     a, origin = faces.axis[cyl[0]], faces.loc[cyl[0]]
     edges = sorted({e for f in members for e in faces.edges[f]})
-    edge_faces = g.edge_faces()
+    edge_faces = faces.edge_faces
     inside = set(members)
     boundary = [e for e in edges if any(x >= 0 and x not in inside for x in edge_faces[e])]
     pts = feats.edges.points
