@@ -26,7 +26,7 @@ BODY_CHANGES: tuple[BodyChange, ...] = get_args(BodyChange)
 
 #: the recipes ``generate`` makes datasets by (which edits a variation applies); "kind" is the
 #: entity type only
-DatasetRecipe = Literal["complete", "geometric", "constructive", "direct", "across", "grow", "flush"]
+DatasetRecipe = Literal["complete", "geometric", "constructive", "direct", "across", "grow", "flush", "patterns"]
 DATASET_RECIPES: tuple[DatasetRecipe, ...] = get_args(DatasetRecipe)
 
 #: the matching methods a user picks from (the registry in :mod:`brepmatch.methods`

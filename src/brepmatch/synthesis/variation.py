@@ -15,6 +15,7 @@ from brepmatch.kernel.history import History
 from brepmatch.loading.part import Part, from_shape
 from brepmatch.matching.exact import Tolerances, exact_match
 from brepmatch.synthesis import edits as ed
+from brepmatch.synthesis.pattern_edits import PATTERNS
 from brepmatch.vocabulary import KINDS
 
 if TYPE_CHECKING:
@@ -31,6 +32,10 @@ MAX_VOLUME_CHANGE = {"complete": 0.6, "direct": 16.0, "across": 16.0, "grow": 10
 #: and by at least this (else the edit did nothing)
 MIN_VOLUME_CHANGE = 1e-5
 TRIES_PER_EDIT = 4
+
+
+#: every family of edits a plan draws from: those of :mod:`.edits` and the pattern edits
+FAMILIES: dict[str, dict[str, Any]] = {**ed.FAMILIES, "patterns": PATTERNS}
 
 
 class Rejected(Exception):
@@ -65,6 +70,8 @@ def plan(recipe: str, rng: np.random.Generator) -> list[str]:
             + ["flush"] * int(rng.integers(1, 3))
             + ["across"] * int(rng.integers(0, 3))
         )
+    if recipe == "patterns":  # a pattern of holes edited as one, then perhaps a plain edit elsewhere
+        return ["patterns"] + ["geometric"] * int(rng.integers(0, 2))
     raise ValueError(f"unknown dataset recipe {recipe!r}")
 
 
@@ -85,7 +92,7 @@ def make_variation(source: Part, recipe: str, rng: np.random.Generator, throwawa
     done: list[dict[Any, Any]] = []
     v0 = ops.volume(shape)
     for family in plan(recipe, rng):
-        table = ed.FAMILIES[family]
+        table = FAMILIES[family]
         names = sorted(table)
         weights = np.array([ed.WEIGHTS.get(family, {}).get(n, 1.0) for n in names])
         last = "no edit applies"
