@@ -21,7 +21,8 @@ default less the vertex matches, or the edge and then the vertex matches, that t
 surroundings contradict: :func:`~brepmatch.matching.closure.discordant`); ``model-vetX`` (as
 ``model-vetEV``, exact edge matches included);
 ``model-vetNN`` (the default, then adjacency's proposals vetted at NN / 100 as in
-``model-verifiedNN``, the edges closed after both searches).
+``model-verifiedNN``, the edges closed after both searches); ``model-patterns`` (the default,
+then pattern members paired consistently: :mod:`brepmatch.matching.patterns`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from brepmatch.matching.closure import without_discordant
 from brepmatch.matching.exact import exact_match
 from brepmatch.matching.overlap import unique_face_overlaps
+from brepmatch.matching.patterns import completed_patterns
 from brepmatch.matching.result import Matches
 from brepmatch.matching.seeds import merge_seeds, seed_subset, settled, with_translated
 from brepmatch.methods import METHODS, THRESHOLDED, loaded_model
@@ -112,7 +114,18 @@ def model_variant(
     return run
 
 
+def with_patterns(base: Callable[..., Matches]) -> Callable[..., Matches]:
+    """``base``, then its matches made consistent over the patterns both parts hold
+    (:func:`~brepmatch.matching.patterns.completed_patterns`)."""
+
+    def run(original: Part, updated: Part, **kw: Any) -> Matches:
+        return completed_patterns(original, updated, base(original, updated, **kw))
+
+    return run
+
+
 ABLATIONS: dict[str, Callable[..., Matches]] = {
+    "model-patterns": with_patterns(METHODS["model"]),
     "model-untranslated": model_variant(translated=False),
     "model-static": model_variant(shifted=False, translated=False),
     "model-nomargin": model_variant(margin=0.0, translated=False),

@@ -86,7 +86,7 @@ class Pattern:
         return tuple(faces), tuple(edges), tuple(vertices)
 
 
-def _facing(h: Placed, ref: Placed) -> Placed:
+def facing(h: Placed, ref: Placed) -> Placed:
     """``h`` seen from the end that faces the way ``ref`` does: a through hole or slot whose axis
     points against ``ref``'s is the same feature entered from its other end."""
     if not isinstance(h, (Hole, Slot)) or not h.through or float(h.axis @ ref.axis) >= 0:
@@ -120,7 +120,7 @@ def _equal_sets(holes: Sequence[Placed], tol: float) -> list[list[int]]:
     sets: list[list[int]] = []
     for i, h in enumerate(holes):
         for s in sets:
-            if _equal(holes[s[0]], _facing(h, holes[s[0]]), tol):
+            if _equal(holes[s[0]], facing(h, holes[s[0]]), tol):
                 s.append(i)
                 break
         else:
@@ -256,7 +256,7 @@ def patterns(features: Sequence[Placed], of: FeatureKind, feats: Features) -> li
     tol = length_tol(feats)
     found = []
     for s in _equal_sets(features, tol):
-        points = np.array([_facing(features[i], features[s[0]]).position for i in s])
+        points = np.array([facing(features[i], features[s[0]]).position for i in s])
         axis = features[s[0]].axis
         p = _linear(points, s, tol) or _grid(points, s, tol) or _circular(points, s, axis, tol)
         if p is not None:

@@ -1,0 +1,208 @@
+"""Patterns matched as groups: when members of a pattern found on the original have partners in
+the members of one pattern found on the updated part, the members left without partners get
+theirs under the same correspondence.
+
+Two patterns *correspond* when they repeat the same kind of feature (holes, slots, ...) in the
+same arrangement (kind and counts) and matched faces join their members. The member
+correspondence is one of the pattern's own symmetries (a row read forwards or backwards, a ring
+turned or read the other way, a grid flipped or, square, transposed); it is taken only when
+exactly one symmetry agrees with every member pair the matches already hold. The matches the member
+pairs already hold (the *template*: every member pair's, joined) then say, entity by entity,
+which role of a member became which role of its partner; every member pair with no match of a
+kind yet gets the same roles paired (faces, edges and vertices), and nothing is added where two
+member pairs say different things of one role. A role is an entity's place in its member, in the member's
+own frame (kind, radius, distance from the member's place along and across its axis): roles are
+taken only when they tell a member's entities apart. The added matches carry the lowest score
+of their template's and the source ``pattern``.
+
+Matches that pair members against the correspondence (the member at one end of a row matched
+to the member second from the other end, its neighbours in place) are dropped first, when the
+correspondence is well supported: at least :data:`MIN_AGREEING` member pairs and more than half
+of them agree with it, and no other symmetry does as well. Conservative by construction:
+patterns that do not correspond one to one, an ambiguous member correspondence (a full ring
+with no member matched) or member pairs whose roles cannot be told apart add nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from brepmatch.features import layout
+from brepmatch.matching.result import Match, Matches
+from brepmatch.recognition import Pattern, Recognised, recognise
+from brepmatch.recognition.geometry import length_tol
+from brepmatch.recognition.patterns import facing
+from brepmatch.vocabulary import KINDS
+
+if TYPE_CHECKING:
+    from brepmatch.loading.part import Part
+
+#: role keys are rounded to this many length tolerances
+ROLE_STEP = 100.0
+#: member pairs that must agree with a correspondence before the pairs contradicting it are dropped
+MIN_AGREEING = 2
+
+
+def symmetries(p: Pattern) -> list[tuple[int, ...]]:
+    """The member orders a pattern reads the same in, as permutations of ``range(n)`` (position k
+    of the pattern's order goes to position ``perm[k]``)."""
+    n = len(p.members)
+    if p.kind == "linear":
+        return [tuple(range(n)), tuple(range(n))[::-1]]
+    if p.kind == "grid":
+        per_row, rows = p.counts
+        idx = np.arange(n).reshape(rows, per_row)
+        flips = [idx, idx[::-1], idx[:, ::-1], idx[::-1, ::-1]]
+        grids = flips + ([g.T for g in flips] if per_row == rows else [])
+        return sorted({tuple(int(k) for k in g.ravel()) for g in grids})
+    full = abs(p.pitches[0] * n - 360.0) < 1e-6 * 360.0
+    if not full:
+        return [tuple(range(n)), tuple(range(n))[::-1]]
+    turns = [tuple((k + s) % n for k in range(n)) for s in range(n)]
+    return turns + [tuple((s - k) % n for k in range(n)) for s in range(n)]
+
+
+def _members(found: Recognised, p: Pattern) -> list[Any]:
+    """The pattern's members in its order, each seen from the end its first member faces."""
+    xs = [getattr(found, p.of)[m] for m in p.members]
+    return [facing(x, xs[0]) for x in xs]
+
+
+def _owner(found: Recognised, p: Pattern, kind: str) -> dict[int, int]:
+    """Entity index -> position of its member in the pattern's order."""
+    out = {}
+    for k, x in enumerate(_members(found, p)):
+        for i in getattr(x, kind):
+            out[i] = k
+    return out
+
+
+def _correspondence(
+    pa: Pattern, pb: Pattern, ra: Recognised, rb: Recognised, found: Matches
+) -> tuple[tuple[int, ...], set[tuple[int, int]]] | None:
+    """The symmetry of ``pa`` the face matches' member pairs agree with, and the member pairs
+    that contradict it; None unless one symmetry agrees with every pair, or with at least
+    :data:`MIN_AGREEING` pairs and more than half of them, better than any other does."""
+    own_a, own_b = _owner(ra, pa, "faces"), _owner(rb, pb, "faces")
+    seen = {(own_a[m.original], own_b[m.updated]) for m in found.faces if m.original in own_a and m.updated in own_b}
+    if not seen:
+        return None
+    agree = sorted(((sum(s[i] == j for i, j in seen), s) for s in symmetries(pa)), reverse=True)
+    (best, sigma), runner = agree[0], agree[1][0] if len(agree) > 1 else -1
+    if best == runner or (best < len(seen) and (best < MIN_AGREEING or 2 * best <= len(seen))):
+        return None
+    return sigma, {(i, j) for i, j in seen if sigma[i] != j}
+
+
+def _roles(part: Part, member: Any, kind: str, tol: float) -> dict[tuple[float, ...], int] | None:
+    """Role key -> entity of one member, or None when two of its entities share a key."""
+    f = part.features
+    axis, at = np.asarray(member.axis, dtype=float), np.asarray(member.position, dtype=float)
+    if kind == "faces":
+        pts, code, rad = f.face[:, layout.FACE["centroid"]], f.surfaces.code, f.surfaces.radii[:, 0]
+    elif kind == "edges":
+        pts, code, rad = f.edges.curves.centroid, f.edges.curves.code, f.edges.curves.radii[:, 0]
+    else:
+        pts, code, rad = f.vertex[:, layout.VERTEX["point"]], np.zeros(len(f.vertex), int), np.zeros(len(f.vertex))
+    out: dict[tuple[float, ...], int] = {}
+    for i in getattr(member, kind):
+        d = pts[i] - at
+        along = float(d @ axis)
+        across = float(np.linalg.norm(d - along * axis))
+        key = (float(code[i]), *(round(x / (ROLE_STEP * tol)) for x in (rad[i], along, across)))
+        if key in out:
+            return None
+        out[key] = i
+    return out
+
+
+def completed_patterns(original: Part, updated: Part, found: Matches) -> Matches:
+    """``found`` with the members of corresponding patterns that have no partner yet paired as
+    their template pair is (see the module); ``found`` itself is not changed."""
+    ra, rb = recognise(original.graph, original.features), recognise(updated.graph, updated.features)
+    tol = max(length_tol(original.features), length_tol(updated.features))
+    out = replace(found, faces=list(found.faces), edges=list(found.edges), vertices=list(found.vertices))
+    for pa in ra.patterns:
+        partners = [pb for pb in rb.patterns if (pb.of, pb.kind, pb.counts) == (pa.of, pa.kind, pa.counts)]
+        sigmas = [(pb, s) for pb in partners if (s := _correspondence(pa, pb, ra, rb, found)) is not None]
+        if len(sigmas) == 1:
+            pb, (sigma, wrong) = sigmas[0]
+            _drop(out, (ra, rb), (pa, pb), wrong)
+            _complete((original, updated), (ra, rb), (pa, pb), sigma, out, tol)
+    return out
+
+
+def _drop(
+    out: Matches, found: tuple[Recognised, Recognised], pair: tuple[Pattern, Pattern], wrong: set[tuple[int, int]]
+) -> None:
+    """Remove every match between the members of each member pair in ``wrong``."""
+    for kind in KINDS:
+        own_a, own_b = _owner(found[0], pair[0], kind), _owner(found[1], pair[1], kind)
+        keep = [m for m in out.of(kind) if (own_a.get(m.original), own_b.get(m.updated)) not in wrong]
+        setattr(out, kind, keep)
+
+
+def _complete(
+    parts: tuple[Part, Part],
+    found: tuple[Recognised, Recognised],
+    pair: tuple[Pattern, Pattern],
+    sigma: tuple[int, ...],
+    out: Matches,
+    tol: float,
+) -> None:
+    """Add the matches of every member pair of ``pair`` with none yet, as the template says."""
+    (a, b), (ra, rb), (pa, pb) = parts, found, pair
+    ma, mb = _members(ra, pa), _members(rb, pb)
+    taken = {k: ({m.original for m in out.of(k)}, {m.updated for m in out.of(k)}) for k in KINDS}
+    for kind in KINDS:
+        roles_a = [_roles(a, x, kind, tol) for x in ma]
+        roles_b = [_roles(b, x, kind, tol) for x in mb]
+        template = _template(out, kind, ma, mb, sigma, roles_a, roles_b)
+        if template is None:
+            continue
+        role_map, score = template
+        for i, x in enumerate(ma):
+            j = sigma[i]
+            ra_i, rb_j = roles_a[i], roles_b[j]
+            if ra_i is None or rb_j is None:
+                continue
+            if set(getattr(x, kind)) & taken[kind][0] or set(getattr(mb[j], kind)) & taken[kind][1]:
+                continue  # a member pair the matches already speak for
+            for key_a, key_b in role_map.items():
+                if key_a in ra_i and key_b in rb_j:
+                    out.of(kind).append(Match(ra_i[key_a], rb_j[key_b], score=score, source="pattern"))
+
+
+def _template(
+    out: Matches,
+    kind: str,
+    ma: list[Any],
+    mb: list[Any],
+    sigma: tuple[int, ...],
+    roles_a: list[dict[tuple[float, ...], int] | None],
+    roles_b: list[dict[tuple[float, ...], int] | None],
+) -> tuple[dict[tuple[float, ...], tuple[float, ...]], float] | None:
+    """The role pairs the matches of this kind hold within the member pairs (every member pair's
+    matched roles, joined), with their lowest score; None when no member pair holds one or two
+    say different things of one role."""
+    by_original = {m.original: m for m in out.of(kind)}
+    pairs: dict[tuple[float, ...], tuple[float, ...]] = {}
+    scores = []
+    for i in range(len(ma)):
+        ra_i, rb_j = roles_a[i], roles_b[sigma[i]]
+        if ra_i is None or rb_j is None:
+            continue
+        key_of_b = {e: key for key, e in rb_j.items()}
+        for key, e in ra_i.items():
+            m = by_original.get(e)
+            if m is None or m.updated not in key_of_b:
+                continue
+            if pairs.setdefault(key, key_of_b[m.updated]) != key_of_b[m.updated]:
+                return None
+            scores.append(m.score)
+    if not pairs or len(set(pairs.values())) != len(pairs):
+        return None
+    return pairs, min(scores)
