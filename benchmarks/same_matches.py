@@ -1,6 +1,6 @@
 """Whether two folders of matches files (two brepmatch versions on the same pairs, from
 ``brepmatch match --pairs``) hold the same matches, leaving out what a newer format version
-adds (the ``bodies`` section, each match's ``body``) and the version number.
+adds (the ``bodies`` and ``features`` sections, each match's ``body``) and the version number.
 
     brepmatch match --pairs PAIRS.csv -o runs/new
     python benchmarks/same_matches.py runs/old runs/new
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 #: what a newer version adds without changing a match
-ADDED = ("version", "bodies")
+ADDED = ("version", "bodies", "features")
 
 
 def comparable(data: dict) -> dict:

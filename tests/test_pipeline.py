@@ -99,7 +99,7 @@ def test_several_solids_are_matched_body_by_body(tmp_path):
     assert got.warnings == []
     assert [row["change"] for row in got.document["bodies"]] == ["unchanged"] * 3
     assert {entry["body"] for entry in got.document["faces"]} == {0, 1, 2}
-    assert match_pair(from_shape(box(), path="one"), from_shape(box(), path="two")).document["version"] == 3
+    assert match_pair(from_shape(box(), path="one"), from_shape(box(), path="two")).document["version"] == 4
 
 
 def test_a_given_matches_file_is_used_instead_of_matching(pair, tmp_path):

@@ -19,7 +19,7 @@ def test_match_example_pair_writes_spec_file(tmp_path, capsys):
     assert code == 0
     assert "faces 12: " in stdout and " unchanged, " in stdout and "matched" not in stdout
     data = json.loads(out.read_text())
-    assert data["format"] == "brepmatch.matches" and data["version"] == 3
+    assert data["format"] == "brepmatch.matches" and data["version"] == 4
     assert data["method"] == "model" and data["threshold"] == 0.7  # the shipped model is the default
     for side, path in (("original", old), ("updated", new)):
         assert data[side]["path"] == str(path) and len(data[side]["sha256"]) == 64

@@ -25,7 +25,7 @@ def test_match_to_stdout_keeps_stdout_pure_json(capsys):
     code, out, err = run(capsys, "match", str(old), str(new), "--method", "exact", "-o", "-")
     assert code == 0
     data = json.loads(out)  # nothing else on stdout
-    assert data["version"] == 3 and "faces 12: " in err
+    assert data["version"] == 4 and "faces 12: " in err
 
 
 def test_transfer_writes_step_and_answers_references(tmp_path, capsys):

@@ -66,6 +66,18 @@ def test_the_diff_shown_in_the_readme_and_the_docs_is_what_diff_prints(capsys, m
     assert [x for x in printed if x in full] == printed
 
 
+def test_the_feature_changes_shown_in_the_readme_are_what_match_prints(capsys):
+    from brepmatch.cli.main import main
+    from brepmatch.loading.part import example_pair
+
+    old, new = example_pair()
+    assert main(["match", str(old), str(new)]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    text = (ROOT / "README.md").read_text()
+    block = text[text.index("$ brepmatch match src/brepmatch/examples/") :].split("```")[0].splitlines()[1:]
+    assert len(block) >= 3 and all(line in printed for line in block)
+
+
 def test_the_command_line_reference_is_what_the_parser_says():
     """docs/reference/cli.md is generated from the argparse definitions; regenerate it with
     ``python scripts/cli_reference.py`` after changing an option."""

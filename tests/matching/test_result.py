@@ -99,7 +99,7 @@ def test_version_2_file_lists_changes_added_removed_and_a_summary(example_parts)
     original, updated = example_parts
     data = to_json(match(original, updated, "model"), original, updated)
     validate(data)
-    assert data["version"] == 3
+    assert data["version"] == 4
     for kind in KINDS:
         rows = data[kind]
         assert all(r["change"] in ("unchanged", "moved", "modified") for r in rows)
@@ -141,8 +141,8 @@ def test_version_1_files_still_read_and_newer_ones_are_refused():
     }
     got = from_json(v1)
     assert got.faces == [Match(0, 1, 0.9, "model", (2,))] and got.faces[0].change is None
-    with pytest.raises(BadInputError, match="reads versions up to 3"):
-        from_json({**v1, "version": 4})
+    with pytest.raises(BadInputError, match="reads versions up to 4"):
+        from_json({**v1, "version": 5})
     with pytest.raises(BadInputError, match="unknown change"):
         from_json({**v1, "faces": [{"original": 0, "updated": 1, "change": "renamed"}]})
     with pytest.raises(BadInputError, match="twice"):  # merged counts on the original side
@@ -183,8 +183,11 @@ def test_version_3_bodies_are_written_validated_and_read_back():
     assert [(r.original, r.updated, r.change) for r in back.bodies] == [
         (r.original, r.updated, r.change) for r in found.bodies
     ]
-    with pytest.raises(ValueError, match="schema"):  # version 3 carries its bodies
+    with pytest.raises(ValueError, match="schema"):  # version 3 on carries its bodies
         validate({k: v for k, v in data.items() if k != "bodies"})
+    with pytest.raises(ValueError, match="schema"):  # version 4 its features
+        validate({k: v for k, v in data.items() if k != "features"})
+    validate({k: v for k, v in data.items() if k != "features"} | {"version": 3})
     v2 = {k: v for k, v in data.items() if k != "bodies"} | {"version": 2}
     for kind in KINDS:
         v2[kind] = [{k: v for k, v in m.items() if k != "body"} for m in data[kind]]

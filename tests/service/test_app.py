@@ -31,7 +31,7 @@ def test_match_by_upload_and_by_path_agree(client):
     by_path = client.post("/match", data={"original_path": "old.step", "updated_path": "new.step"})
     assert up.status_code == by_path.status_code == 200
     a, b = up.json(), by_path.json()
-    assert a["version"] == 3 and a["method"] == "model"
+    assert a["version"] == 4 and a["method"] == "model"
     assert a["faces"] == b["faces"] and a["summary"] == b["summary"]
     exact = client.post("/match", files=_uploads(), data={"method": "exact"}).json()
     assert len(exact["faces"]) < len(a["faces"])

@@ -185,8 +185,10 @@ def report(args: argparse.Namespace, got: PairResult, out: TextIO) -> None:
         lines.append("  " + result.alignment.describe())
     # imported when the command runs: help and start-up load nothing (tests/cli/test_startup.py)
     from brepmatch.reporting.changes import difference
+    from brepmatch.reporting.text import feature_lines
 
     lines += ["  " + line for line in difference(old, new, result).summary()]
+    lines += ["  " + line for line in feature_lines(got.document.get("features", []))]
     if getattr(args, "verbose", False):
         lines += ["  " + line for line in result.summary(old.counts(), new.counts())]
     if len(result.bodies) > 1:

@@ -1,8 +1,9 @@
 """Matches between two parts, and the matches file (read, validate, write atomically).
 
 The file format is versioned (``docs/formats.md``; JSON Schema ``matches.schema.json`` beside this
-module). Version 3 is written (version 2 and a ``bodies`` section); versions 1 and 2 (and
-hand-written seeds) are still read.
+module). Version 4 is written (version 3 and a ``features`` section: what became of each hole,
+slot, boss, pocket, fillet chain and pattern, :mod:`brepmatch.matching.feature_changes`);
+versions 1 to 3 (and hand-written seeds) are still read.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.alignment import from_json as alignment_from_json
+from brepmatch.matching.feature_changes import feature_changes
 from brepmatch.vocabulary import BODY_CHANGES, CHANGES, KINDS, BodyChange, Change, Kind
 
 if TYPE_CHECKING:
@@ -29,7 +31,7 @@ if TYPE_CHECKING:
 Counts = tuple[dict[str, int], dict[str, int]]
 FORMAT = "brepmatch.matches"
 #: the version written; every version up to it is read
-VERSION = 3
+VERSION = 4
 #: truth files (datasets) keep the version-1 form: the lists and headers, no summary
 TRUTH_VERSION = 1
 SCHEMA_PATH = Path(__file__).with_name("matches.schema.json")
@@ -215,6 +217,7 @@ def to_json(matches: Matches, original: Part, updated: Part) -> dict[str, Any]:
             entries: list[dict[str, Any]] = out[kind]
             for entry in entries:
                 entry["body"] = row_of[int(body_of[entry["original"]])]
+    out["features"] = [row.to_json() for row in feature_changes(original, updated, m)]
     return out
 
 

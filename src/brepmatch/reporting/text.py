@@ -6,8 +6,9 @@ given), one line per change, in :data:`~brepmatch.reporting.changes.REPORT_CLASS
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from brepmatch.features import layout
 from brepmatch.kernel.geometry import SURFACE_TYPES
@@ -79,3 +80,57 @@ def listing(part: Part) -> list[str]:
     head = facts(part)
     n = head.counts
     return [f"{head.name}: {n['faces']} faces, {n['edges']} edges, {n['vertices']} vertices (mm)", *sorted(rows)]
+
+
+#: what the matches file's ``features`` rows call each kind, for people
+FEATURE_WORDS = {"hole": "hole", "slot": "slot", "boss": "boss", "pocket": "pocket", "fillet": "fillet chain"}
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list):
+        return "(" + ", ".join(_value(x) for x in v) + ")"
+    return str(v)
+
+
+def feature_lines(rows: list[dict[str, Any]], most: int = 12) -> list[str]:
+    """The matches file's ``features`` rows in words: one count line, then a line per pattern
+    and per changed feature that is no pattern's member (at most ``most``), e.g. ``pattern of 4
+    holes adapted o0 → u0: member form simple → counterbored``."""
+    if not rows:
+        return []
+    count = Counter(r["change"] for r in rows)
+    order = ("carried", "adapted", "ambiguous", "removed", "added")
+    out = ["features " + ", ".join(f"{count[c]} {c}" for c in order if count[c])]
+    kind_of = {"holes": "hole", "slots": "slot", "bosses": "boss", "pockets": "pocket"}
+    told = {  # members whose pattern's line says what they all did
+        (kind_of[r["of"]], m)
+        for r in rows
+        if r["kind"] == "pattern"
+        and r["change"] == "adapted"
+        and any(k.startswith("member ") for k in r.get("changed", {}))
+        for m in r.get("members", [])
+        if m is not None
+    }
+    shown = 0
+    for r in rows:
+        if r["change"] == "carried" or (r["kind"], r["updated"]) in told:
+            continue
+        if shown == most:
+            out.append(f"  ... {sum(1 for x in rows if x['change'] != 'carried') - most} more changed")
+            break
+        shown += 1
+        o = f"o{r['original']}" if r["original"] is not None else "-"
+        u = f"u{r['updated']}" if r["updated"] is not None else "-"
+        what = FEATURE_WORDS.get(r["kind"], r["kind"])
+        if r["kind"] == "pattern":
+            n = len(r.get("members", []))
+            what = f"pattern of {n} {r['of']}" if n else f"pattern of {r['of']}"
+        line = f"  {what} {r['change']} {o} → {u}"
+        if r.get("changed"):
+            line += ": " + "; ".join(f"{k} {_value(a)} → {_value(b)}" for k, (a, b) in r["changed"].items())
+        if r.get("candidates"):
+            line += " (candidates " + ", ".join(f"u{c}" for c in r["candidates"]) + ")"
+        out.append(line)
+    return out

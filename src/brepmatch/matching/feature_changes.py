@@ -1,0 +1,269 @@
+"""What became of each feature: the holes, slots, bosses, pockets, fillet chains and patterns
+recognised on both parts (:mod:`brepmatch.recognition`), paired through the face matches.
+
+A feature of the original *goes to* the feature of the same kind on the updated part that holds
+the most partners of its faces (a face's partner and its pieces); two features are paired when
+each goes to the other. Then a pair is ``carried`` when its parameters agree (sizes within
+:data:`SIZE_RTOL` of the part, the place within it once the original is moved as its body
+moved), else ``adapted``, with each changed parameter old → new; a feature whose faces lead to
+several features of its kind equally is ``ambiguous``, with those as candidates; an original
+feature none of whose faces has a partner in a feature of its kind is ``removed``, an updated
+feature no original feature goes to is ``added``. Patterns pair the same way through their
+members' pairs, and list their members' pairs in pattern order.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
+
+import numpy as np
+
+from brepmatch.recognition import Recognised, recognise
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from brepmatch.loading.part import Part
+    from brepmatch.matching.result import Matches
+
+T = TypeVar("T")
+FeatureName = Literal["hole", "slot", "boss", "pocket", "fillet", "pattern"]
+FeatureChangeName = Literal["carried", "adapted", "ambiguous", "removed", "added"]
+#: the list of :class:`~brepmatch.recognition.Recognised` each feature name indexes
+LISTS: dict[FeatureName, str] = {
+    "hole": "holes",
+    "slot": "slots",
+    "boss": "bosses",
+    "pocket": "pockets",
+    "fillet": "fillets",
+    "pattern": "patterns",
+}
+#: sizes and places agree within this share of the larger part's box diagonal
+SIZE_RTOL = 1e-5
+#: the parameters compared per feature (a place, ``position``, besides for those that have one)
+SIZES: dict[FeatureName, tuple[str, ...]] = {
+    "hole": ("form", "through", "diameter", "depth", "steps"),
+    "slot": ("through", "width", "length", "depth"),
+    "boss": ("diameter", "height"),
+    "pocket": ("depth", "length", "width", "corner_radius"),
+    "fillet": ("kind", "radius", "length"),
+    "pattern": ("kind", "of", "counts", "pitches"),
+}
+
+
+@dataclass(frozen=True)
+class FeatureChange:
+    """One row of the ``features`` section: indices into the kind's list on each side (None on
+    the side it lacks), the change, each changed parameter (name, old, new), the candidates of
+    an ambiguous feature (updated indices) and, for a pattern, its members' pairs in pattern
+    order (updated member feature index, or None)."""
+
+    kind: FeatureName
+    original: int | None
+    updated: int | None
+    change: FeatureChangeName
+    changed: tuple[tuple[str, Any, Any], ...] = ()
+    candidates: tuple[int, ...] = ()
+    members: tuple[int | None, ...] = ()
+    #: a pattern's: the list its members index (``holes``, ``slots``, ...)
+    of: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry as the matches file writes it (docs/formats.md)."""
+        out: dict[str, Any] = {
+            "kind": self.kind,
+            "original": self.original,
+            "updated": self.updated,
+            "change": self.change,
+        }
+        if self.changed:
+            out["changed"] = {name: [old, new] for name, old, new in self.changed}
+        if self.candidates:
+            out["candidates"] = list(self.candidates)
+        if self.of is not None:
+            out["of"] = self.of
+        if self.members:
+            out["members"] = list(self.members)
+        return out
+
+
+def _partners(matches: Matches) -> dict[int, list[int]]:
+    """Original face -> its updated partner and pieces."""
+    return {m.original: [m.updated, *m.also] for m in matches.faces}
+
+
+def _motion(original: Part, matches: Matches, face: int) -> np.ndarray:
+    """The motion that carries the original's body holding ``face`` onto its partner."""
+    for row in matches.bodies:
+        if row.original is not None and row.transform is not None and face in original.bodies[row.original].of("faces"):
+            return np.asarray(row.transform, dtype=float)
+    if matches.alignment is not None:
+        return np.asarray(matches.alignment.matrix, dtype=float)
+    return np.eye(4)
+
+
+def _changed(kind: FeatureName, x: Any, y: Any, motion: np.ndarray, tol: float) -> tuple[tuple[str, Any, Any], ...]:
+    """The parameters of ``x`` that ``y`` has otherwise (rounded as the file writes them)."""
+    dx, dy = x.describe(), y.describe()
+    out = []
+    for name in SIZES[kind]:
+        a, b = dx[name], dy[name]
+        if isinstance(a, float | int) and not isinstance(a, bool):
+            same = abs(float(a) - float(b)) <= tol
+        elif isinstance(a, list):
+            aa, bb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+            same = aa.shape == bb.shape and (aa.size == 0 or float(np.abs(aa - bb).max()) <= tol)
+        else:
+            same = a == b
+        if not same:
+            out.append((name, a, b))
+    if "position" in dx:
+        at, to = _place(x), _place(y)
+        moved = motion[:3, :3] @ at + motion[:3, 3]
+        if float(np.linalg.norm(moved - to)) > tol:
+            out.append(("position", [round(float(v), 9) + 0.0 for v in moved], [round(float(v), 9) + 0.0 for v in to]))
+    return tuple(out)
+
+
+def _place(x: Any) -> np.ndarray:
+    """Where a feature is: a through hole's or slot's middle on its axis (either end may be the
+    one it is entered from), else its ``position``."""
+    p = np.asarray(x.position, dtype=float)
+    return p + 0.5 * x.depth * np.asarray(x.axis, dtype=float) if getattr(x, "through", False) else p
+
+
+def _goes_to(xs: Sequence[Sequence[T]], ys: Sequence[Sequence[T]], to: dict[T, list[T]]) -> list[Counter[int]]:
+    """Per feature of ``xs`` (each a list of its parts), how many of its parts' partners (through
+    ``to``) each feature of ``ys`` holds."""
+    owner = {f: k for k, y in enumerate(ys) for f in y}
+    return [Counter(owner[g] for f in x for g in to.get(f, ()) if g in owner) for x in xs]
+
+
+def _paired(
+    votes_a: list[Counter[int]], votes_b: list[Counter[int]]
+) -> tuple[dict[int, int], dict[int, tuple[int, ...]]]:
+    """(original -> updated for mutual best choices, original -> candidates where its best is shared)."""
+    pairs, ambiguous = {}, {}
+    for i, v in enumerate(votes_a):
+        if not v:
+            continue
+        top = max(v.values())
+        best = sorted(j for j, n in v.items() if n == top)
+        if len(best) > 1:
+            ambiguous[i] = tuple(best)
+            continue
+        j = best[0]
+        back = votes_b[j]
+        if back and max(back.values()) == back[i] and sum(n == back[i] for n in back.values()) == 1:
+            pairs[i] = j
+    return pairs, ambiguous
+
+
+def feature_changes(original: Part, updated: Part, matches: Matches) -> list[FeatureChange]:
+    """Every feature's row (see the module): the original's in order, then the added ones."""
+    ra, rb = recognise(original.graph, original.features), recognise(updated.graph, updated.features)
+    tol = SIZE_RTOL * max(original.size(), updated.size(), 1e-9)
+    to = _partners(matches)
+    back: dict[int, list[int]] = {}
+    for f, gs in to.items():
+        for g in gs:
+            back.setdefault(g, []).append(f)
+    rows: list[FeatureChange] = []
+    paired: dict[str, dict[int, int]] = {}
+    for kind, key in LISTS.items():
+        if kind == "pattern":
+            continue
+        xs, ys = getattr(ra, key), getattr(rb, key)
+        fa, fb = [x.faces for x in xs], [y.faces for y in ys]
+        pairs, ambiguous = _paired(_goes_to(fa, fb, to), _goes_to(fb, fa, back))
+        paired[key] = pairs
+        rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
+    rows += _pattern_rows(ra, rb, paired, rows, (original, matches, tol))
+    return rows
+
+
+def _rows(
+    kind: FeatureName,
+    xs: list[Any],
+    ys: list[Any],
+    pairs: dict[int, int],
+    ambiguous: dict[int, tuple[int, ...]],
+    original: Part,
+    matches: Matches,
+    tol: float,
+) -> list[FeatureChange]:
+    rows = []
+    for i, x in enumerate(xs):
+        if i in pairs:
+            changed = _changed(kind, x, ys[pairs[i]], _motion(original, matches, x.faces[0]), tol)
+            rows.append(FeatureChange(kind, i, pairs[i], "adapted" if changed else "carried", changed))
+        elif i in ambiguous:
+            rows.append(FeatureChange(kind, i, None, "ambiguous", candidates=ambiguous[i]))
+        else:
+            rows.append(FeatureChange(kind, i, None, "removed"))
+    spoken = set(pairs.values()) | {j for c in ambiguous.values() for j in c}
+    rows += [FeatureChange(kind, None, j, "added") for j in range(len(ys)) if j not in spoken]
+    return rows
+
+
+def _shared(
+    rows: list[FeatureChange], of: str, members: tuple[int, ...], tol: float
+) -> tuple[tuple[str, Any, Any], ...]:
+    """The changes every member of a pattern made alike, as ``member <name>``; ``position`` (the
+    first member's) when they all moved by one offset."""
+    kind = next(k for k, key in LISTS.items() if key == of)
+    by = {r.original: r for r in rows if r.kind == kind and r.original is not None}
+    each = [by[m] for m in members if m in by]
+    if len(each) != len(members) or any(r.change != "adapted" for r in each):
+        return ()
+    common = [c for c in each[0].changed if c[0] != "position" and all(c in r.changed for r in each[1:])]
+    out = [(f"member {name}", old, new) for name, old, new in common]
+    moves = [c for r in each for c in r.changed if c[0] == "position"]
+    if len(moves) == len(each):
+        offsets = np.array([np.subtract(new, old) for _, old, new in moves])
+        if float(np.abs(offsets - offsets[0]).max()) <= tol:
+            out.append(moves[0])
+    return tuple(out)
+
+
+def _pattern_rows(
+    ra: Recognised,
+    rb: Recognised,
+    paired: dict[str, dict[int, int]],
+    feature_rows: list[FeatureChange],
+    context: tuple[Part, Matches, float],
+) -> list[FeatureChange]:
+    """The patterns' rows: paired through their members' pairs; a pattern whose members all
+    changed alike says so."""
+    original, matches, tol = context
+    xs = [[(p.of, m) for m in p.members] for p in ra.patterns]
+    ys = [[(q.of, m) for m in q.members] for q in rb.patterns]
+    member_to = {(key, i): [(key, j)] for key, pairs in paired.items() for i, j in pairs.items()}
+    member_back = {(key, j): [(key, i)] for key, pairs in paired.items() for i, j in pairs.items()}
+    pairs, ambiguous = _paired(_goes_to(xs, ys, member_to), _goes_to(ys, xs, member_back))
+    rows = []
+    for i, p in enumerate(ra.patterns):
+        change: FeatureChangeName
+        if i not in pairs:
+            change = "ambiguous" if i in ambiguous else "removed"
+            rows.append(FeatureChange("pattern", i, None, change, candidates=ambiguous.get(i, ()), of=p.of))
+            continue
+        q = rb.patterns[pairs[i]]
+        first = getattr(ra, p.of)[p.members[0]].faces[0]
+        changed = _changed("pattern", p, q, _motion(original, matches, first), tol)
+        members = tuple(paired[p.of].get(m) for m in p.members)
+        changed += _shared(feature_rows, p.of, p.members, tol)
+        rows.append(
+            FeatureChange(
+                "pattern", i, pairs[i], "adapted" if changed else "carried", changed, members=members, of=p.of
+            )
+        )
+    spoken = set(pairs.values()) | {j for c in ambiguous.values() for j in c}
+    rows += [
+        FeatureChange("pattern", None, j, "added", of=rb.patterns[j].of)
+        for j in range(len(rb.patterns))
+        if j not in spoken
+    ]
+    return rows
