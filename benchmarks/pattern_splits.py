@@ -1,11 +1,15 @@
-"""Patterns that end split: on each pair, the patterns recognised on either part whose members
-are partly matched by the default method and partly not (a member is matched when any of its
-faces is), with each member's state. The consistency figure of docs/features.md.
+"""Patterns that end split: the patterns recognised on either part whose members are partly
+matched and partly not (a member is matched when any of its faces is), with each member's
+state. The consistency figures of docs/features.md.
 
     python benchmarks/pattern_splits.py ../shared/revisions [--method model] [--limit N]
+    python benchmarks/pattern_splits.py data/patterns --split val --methods model,model-patterns
 
 A folder of pairs is one sub-folder per pair holding ``old.step`` and ``new.step`` (the shared
-revision pairs' layout). Prints one block per split pattern and a count line per pair.
+revision pairs' layout): every split pattern is listed. A dataset (``pairs/ID/original.step``,
+``updated.step``, ``truth.json``) is scored against its truth: a pattern ends *split against
+the truth* when its members' states differ from the truth's and the result splits it; members
+*paired right* are those whose faces all have their true partners.
 """
 
 from __future__ import annotations
@@ -16,51 +20,94 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from brepmatch.evaluation.ablations import EVALUATED
+from brepmatch.evaluation.harness import dataset_pairs
+from brepmatch.loading.part import load
+from brepmatch.matching.result import Matches, read_for_parts
+from brepmatch.methods import match
 from brepmatch.pipeline import MatchOptions, match_pair
 from brepmatch.recognition import Recognised, recognise
 
 
-def _split(found: Recognised, matched: set[int], side: str) -> list[str]:
-    """One line per pattern of one side whose members are partly matched."""
+def _states(found: Recognised, matched: set[int]) -> list[tuple[int, list[bool]]]:
+    """Per pattern, its index and each member's matched state."""
     out = []
     for k, p in enumerate(found.patterns):
         members = getattr(found, p.of)
-        state = ["matched" if set(members[m].faces) & matched else "unmatched" for m in p.members]
-        if len(set(state)) > 1:
-            faces = [members[m].faces for m in p.members]
-            out.append(
-                f"  {side} pattern {k}: {p.kind} of {len(p.members)} {p.of} ({' x '.join(map(str, p.counts))}); "
-                + ", ".join(f"{s} faces {list(f)}" for s, f in zip(state, faces, strict=True))
-            )
+        out.append((k, [bool(set(members[m].faces) & matched) for m in p.members]))
     return out
 
 
-def splits(old: Path, new: Path, method: str) -> tuple[int, list[str]]:
-    """(patterns on both parts, one text line per split pattern) for one pair."""
+def _matched(m: Matches) -> tuple[set[int], set[int]]:
+    faces = m.faces
+    return {x.original for x in faces} | {o for x in faces for o in x.merged}, {x.updated for x in faces} | {
+        u for x in faces for u in x.also
+    }
+
+
+def revision_splits(old: Path, new: Path, method: str) -> tuple[int, list[str]]:
+    """(patterns on both parts, one text line per split pattern) for one revision pair."""
     res = match_pair(old, new, MatchOptions(method=method))
-    faces = res.matches.faces
     lines, total = [], 0
-    for side, part, matched in (
-        ("original", res.original, {m.original for m in faces} | {o for m in faces for o in m.merged}),
-        ("updated", res.updated, {m.updated for m in faces} | {u for m in faces for u in m.also}),
+    for side, part, matched in zip(
+        ("original", "updated"), (res.original, res.updated), _matched(res.matches), strict=True
     ):
         found = recognise(part.graph, part.features)
         total += len(found.patterns)
-        lines += _split(found, matched, side)
+        for k, state in _states(found, matched):
+            if len(set(state)) > 1:
+                lines.append(f"  {side} pattern {k}: {found.patterns[k].kind} of {len(state)}; matched {state}")
     return total, lines
+
+
+def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int]]:
+    """Per method: (patterns on the original, split against the truth, members, members paired right)."""
+    a, b = load(pair / "original.step", isolate=False, workers=1), load(pair / "updated.step", isolate=False, workers=1)
+    truth, _, _ = read_for_parts(pair / "truth.json", a, b)
+    found = recognise(a.graph, a.features)
+    true_state = dict(_states(found, _matched(truth)[0]))
+    true_map = truth.mapping("faces")
+    out = {}
+    for method in methods:
+        got = match(a, b, method, threshold=0.7, matcher=EVALUATED[method])
+        state, mp = dict(_states(found, _matched(got)[0])), got.mapping("faces")
+        split = sum(1 for k, s in state.items() if len(set(s)) > 1 and s != true_state[k])
+        right = members = 0
+        for p in found.patterns:
+            for m in p.members:
+                faces = getattr(found, p.of)[m].faces
+                members += 1
+                right += all(mp.get(f) == true_map.get(f) for f in faces)
+        out[method] = (len(found.patterns), split, members, right)
+    return out
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("root", type=Path, help="a folder of pair folders, each with old.step and new.step")
-    ap.add_argument("--method", default="model")
+    ap.add_argument("root", type=Path, help="a folder of revision pairs (old.step, new.step), or a dataset")
+    ap.add_argument("--method", default="model", help="revision pairs: the method")
+    ap.add_argument("--methods", default="model,model-patterns", help="a dataset: the methods compared")
+    ap.add_argument("--split", default="val", help="a dataset: the split")
     ap.add_argument("--limit", type=int, default=None)
     args = ap.parse_args()
+    if (args.root / "pairs").is_dir():
+        methods = args.methods.split(",")
+        pairs = dataset_pairs(str(args.root), args.split)[: args.limit]
+        sums = {m: [0, 0, 0, 0] for m in methods}
+        for d in tqdm(pairs, desc="pairs", file=sys.stderr):
+            for m, row in dataset_scores(d, methods).items():
+                sums[m] = [x + y for x, y in zip(sums[m], row, strict=True)]
+        for m, (n, split, members, right) in sums.items():
+            print(
+                f"{m}: {len(pairs)} pairs, {n} patterns, {split} split against the truth; "
+                f"{right}/{members} members paired right ({100 * right / max(members, 1):.1f} %)"
+            )
+        return 0
     pairs = sorted(d for d in args.root.iterdir() if (d / "old.step").exists() and (d / "new.step").exists())
     pairs = pairs[: args.limit] if args.limit else pairs
     total = split = 0
     for d in tqdm(pairs, desc="pairs", file=sys.stderr):
-        n, lines = splits(d / "old.step", d / "new.step", args.method)
+        n, lines = revision_splits(d / "old.step", d / "new.step", args.method)
         total += n
         split += len(lines)
         print(f"{d.name}: {n} pattern(s), {len(lines)} split")

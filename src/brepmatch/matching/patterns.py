@@ -6,14 +6,15 @@ Two patterns *correspond* when they repeat the same kind of feature (holes, slot
 same arrangement (kind and counts) and matched faces join their members. The member
 correspondence is one of the pattern's own symmetries (a row read forwards or backwards, a ring
 turned or read the other way, a grid flipped or, square, transposed); it is taken only when
-exactly one symmetry agrees with every member pair the matches already hold. The matches the member
-pairs already hold (the *template*: every member pair's, joined) then say, entity by entity,
-which role of a member became which role of its partner; every member pair with no match of a
-kind yet gets the same roles paired (faces, edges and vertices), and nothing is added where two
-member pairs say different things of one role. A role is an entity's place in its member, in the member's
-own frame (kind, radius, distance from the member's place along and across its axis): roles are
-taken only when they tell a member's entities apart. The added matches carry the lowest score
-of their template's and the source ``pattern``.
+exactly one symmetry agrees with every member pair the matches already hold. The matches the
+member pairs already hold (the *template*: every member pair's, joined) then say, entity by
+entity, which role of a member became which role of its partner; every member pair with no
+match of a kind yet gets the same roles paired (faces, edges and vertices), and nothing is added
+where two member pairs say different things of one role. A role is an entity's place in its
+member, in the member's own frame (kind and radius, then as needed the distance from the
+member's place along and across its axis): roles are taken only when they tell a member's
+entities apart. The added matches carry the lowest score of their template's and the source
+``pattern``.
 
 Matches that pair members against the correspondence (the member at one end of a row matched
 to the member second from the other end, its neighbours in place) are dropped first, when the
@@ -97,8 +98,8 @@ def _correspondence(
     return sigma, {(i, j) for i, j in seen if sigma[i] != j}
 
 
-def _roles(part: Part, member: Any, kind: str, tol: float) -> dict[tuple[float, ...], int] | None:
-    """Role key -> entity of one member, or None when two of its entities share a key."""
+def _keys(part: Part, member: Any, kind: str, tol: float) -> list[tuple[int, tuple[float, ...]]]:
+    """(entity, its full role key: kind, radius, distance along and across the axis) per entity."""
     f = part.features
     axis, at = np.asarray(member.axis, dtype=float), np.asarray(member.position, dtype=float)
     if kind == "faces":
@@ -107,16 +108,24 @@ def _roles(part: Part, member: Any, kind: str, tol: float) -> dict[tuple[float, 
         pts, code, rad = f.edges.curves.centroid, f.edges.curves.code, f.edges.curves.radii[:, 0]
     else:
         pts, code, rad = f.vertex[:, layout.VERTEX["point"]], np.zeros(len(f.vertex), int), np.zeros(len(f.vertex))
-    out: dict[tuple[float, ...], int] = {}
+    out = []
     for i in getattr(member, kind):
         d = pts[i] - at
         along = float(d @ axis)
         across = float(np.linalg.norm(d - along * axis))
-        key = (float(code[i]), *(round(x / (ROLE_STEP * tol)) for x in (rad[i], along, across)))
-        if key in out:
-            return None
-        out[key] = i
+        out.append((i, (float(code[i]), *(round(x / (ROLE_STEP * tol)) for x in (rad[i], along, across)))))
     return out
+
+
+def _roles(part: Part, members: list[Any], kind: str, tol: float) -> list[dict[tuple[float, ...], int] | None]:
+    """Per member, role key -> entity: keys as short as tells every member's entities apart (the
+    kind and radius alone where they do, then the distance along the axis, then across it, so a
+    face trimmed by an edit keeps its role); None for a member whose entities no key tells apart."""
+    keys = [_keys(part, x, kind, tol) for x in members]
+    for length in (2, 3, 4):
+        if all(len({k[:length] for _, k in ks}) == len(ks) for ks in keys):
+            return [{k[:length]: i for i, k in ks} for ks in keys]
+    return [{k: i for i, k in ks} if len({k for _, k in ks}) == len(ks) else None for ks in keys]
 
 
 def completed_patterns(original: Part, updated: Part, found: Matches) -> Matches:
@@ -158,8 +167,7 @@ def _complete(
     ma, mb = _members(ra, pa), _members(rb, pb)
     taken = {k: ({m.original for m in out.of(k)}, {m.updated for m in out.of(k)}) for k in KINDS}
     for kind in KINDS:
-        roles_a = [_roles(a, x, kind, tol) for x in ma]
-        roles_b = [_roles(b, x, kind, tol) for x in mb]
+        roles_a, roles_b = _roles(a, ma, kind, tol), _roles(b, mb, kind, tol)
         template = _template(out, kind, ma, mb, sigma, roles_a, roles_b)
         if template is None:
             continue
