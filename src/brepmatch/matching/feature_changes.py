@@ -161,9 +161,12 @@ def _paired(
     return pairs, ambiguous
 
 
-def feature_changes(original: Part, updated: Part, matches: Matches) -> list[FeatureChange]:
-    """Every feature's row (see the module): the original's in order, then the added ones."""
-    ra, rb = recognise(original.graph, original.features), recognise(updated.graph, updated.features)
+def feature_changes(
+    original: Part, updated: Part, matches: Matches, found: tuple[Recognised, Recognised] | None = None
+) -> list[FeatureChange]:
+    """Every feature's row (see the module): the original's in order, then the added ones.
+    ``found``: what recognition found on each part, when the caller has it already."""
+    ra, rb = found or (recognise(original.graph, original.features), recognise(updated.graph, updated.features))
     tol = SIZE_RTOL * max(original.size(), updated.size(), 1e-9)
     to = _partners(matches)
     back: dict[int, list[int]] = {}

@@ -8,13 +8,18 @@ A reference names one entity of the original, or several that share a name:
 * ``{"name": "mount face"}``: by the name the original's file gives it (STEP, through XDE);
   optional ``"kind"`` narrows it; every entity with that name is answered;
 * ``{"xt_id": 4711}``: by Parasolid export id (``.x_t`` files);
+* ``{"feature": "hole", "index": 2}``: a recognised feature's faces (or those of ``"kind"``),
+  numbered as ``inspect --features`` lists them (``hole``, ``slot``, ``boss``, ``pocket``,
+  ``fillet``, ``pattern``: a pattern's members' entities);
 * any of these with ``"body"``: the body's instance path (``"Rig/left bracket"``), its name
   when no other body has it, or its index (as ``inspect`` lists them); ``element`` and
   ``index`` then count within that body, as FreeCAD numbers each object of an imported
   assembly, and ``name`` / ``xt_id`` look only there. Its answers also name the updated body
   and the element in that body's numbering (``updated_body``, ``updated_body_element``).
 
-Each may carry an ``"id"`` of the caller's, repeated in its answers. Answers fail closed:
+Each may carry an ``"id"`` of the caller's, repeated in its answers. An answer for an entity in
+a recognised feature also gives what became of that feature and of its pattern (``features``:
+the matches file's rows). Answers fail closed:
 
 * ``matched``: one partner (``updated``, ``score``, ``change``);
 * ``split``: the entity became several (``pieces``, the main one first);
@@ -41,8 +46,10 @@ import numpy as np
 from brepmatch.errors import BadInputError
 from brepmatch.loading.part import body_part
 from brepmatch.loading.xt import ID_ATTRIBUTE
+from brepmatch.matching.feature_changes import LISTS, feature_changes
 from brepmatch.matching.registration import look_alikes
 from brepmatch.matching.result import Matches, part_header
+from brepmatch.recognition import Recognised, recognise
 from brepmatch.vocabulary import KINDS, Kind
 
 if TYPE_CHECKING:
@@ -93,6 +100,8 @@ class Resolved:
     #: answer's index in that body's own numbering
     updated_body: dict[str, Any] | None = None
     updated_in_body: int | None = None
+    #: the rows of the matches file's ``features`` section for the features the entity is in
+    features: tuple[dict[str, Any], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"ref": self.ref, "kind": self.kind, "original": self.original}
@@ -115,6 +124,8 @@ class Resolved:
         if self.updated_body is not None and self.updated_in_body is not None:
             out["updated_body"] = self.updated_body
             out["updated_body_element"] = element_name(self.kind, self.updated_in_body)
+        if self.features:
+            out["features"] = list(self.features)
         return out
 
 
@@ -143,11 +154,13 @@ def body_of_ref(ref: dict[str, Any], part: Part) -> int | None:
     raise BadInputError(f"reference {json.dumps(ref)[:60]} names no body of {part.path}")
 
 
-def targets(ref: object, original: Part) -> list[tuple[Kind, int]]:
+def targets(ref: object, original: Part, found: Recognised | None = None) -> list[tuple[Kind, int]]:
     """The original entities one reference names (whole-part indices); :class:`BadInputError`
-    when it names none."""
+    when it names none. ``found``: the original's features, for a reference that names one."""
     if not isinstance(ref, dict):
         raise BadInputError(f"a reference must be an object, got {json.dumps(ref)[:60]}")
+    if "feature" in ref:
+        return _feature_targets(ref, original, found)
     body = body_of_ref(ref, original)
     if body is not None and len(original.bodies) > 1:
         view = body_part(original, body)
@@ -177,6 +190,42 @@ def targets(ref: object, original: Part) -> list[tuple[Kind, int]]:
     if not got or bad:
         raise BadInputError(f"reference {json.dumps(ref)[:60]} names no entity of {original.path}")
     return got
+
+
+def _feature_targets(ref: dict[str, Any], original: Part, found: Recognised | None) -> list[tuple[Kind, int]]:
+    """The entities of the feature ``{"feature": KIND, "index": N}`` names (its faces, or those
+    of ``"kind"``; a pattern's are all its members')."""
+    what, index, kind = ref["feature"], ref.get("index"), ref.get("kind", "faces")
+    if what not in LISTS:
+        raise BadInputError(f"unknown feature {what!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(LISTS)})")
+    if kind not in KINDS:
+        raise BadInputError(f"unknown kind {kind!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(KINDS)})")
+    found = found or recognise(original.graph, original.features)
+    items = getattr(found, LISTS[what])
+    if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(items):
+        raise BadInputError(
+            f"reference {json.dumps(ref)[:60]} names no {what} of {original.path} (it has {len(items)})"
+        )
+    x = items[index]
+    members = [getattr(found, x.of)[m] for m in x.members] if what == "pattern" else [x]
+    return [(kind, int(i)) for i in sorted({i for m in members for i in getattr(m, kind)})]
+
+
+def _feature_rows(
+    original: Part, updated: Part, matches: Matches, found: tuple[Recognised, Recognised]
+) -> dict[tuple[str, int], tuple[dict[str, Any], ...]]:
+    """(entity kind, original entity) -> the ``features`` rows of the features that hold it."""
+    rows = feature_changes(original, updated, matches, found)
+    out: dict[tuple[str, int], list[dict[str, Any]]] = {}
+    for row in rows:
+        if row.original is None:
+            continue
+        x = getattr(found[0], LISTS[row.kind])[row.original]
+        members = [getattr(found[0], x.of)[m] for m in x.members] if row.kind == "pattern" else [x]
+        for kind in KINDS:
+            for i in {i for m in members for i in getattr(m, kind)}:
+                out.setdefault((kind, int(i)), []).append(row.to_json())
+    return {k: tuple(v) for k, v in out.items()}
 
 
 def _look_alike_candidates(
@@ -214,12 +263,12 @@ def resolve_one(ref: dict[str, Any], kind: Kind, o: int, original: Part, updated
     return Resolved(ref, kind, o, "ambiguous", candidates=cands) if cands else Resolved(ref, kind, o, "lost")
 
 
-def check_refs(refs: list[Any], original: Part) -> None:
+def check_refs(refs: list[Any], original: Part, found: Recognised | None = None) -> None:
     """Raise :class:`BadInputError` for the first reference that names no entity of ``original``."""
     if not isinstance(refs, list):
         raise BadInputError('references must be a list (or {"refs": [...]})')
     for ref in refs:
-        targets(ref, original)
+        targets(ref, original, found)
 
 
 def _in_body(answer: Resolved, updated: Part) -> Resolved:
@@ -240,12 +289,15 @@ def _in_body(answer: Resolved, updated: Part) -> Resolved:
 
 def resolve(refs: list[Any], original: Part, updated: Part, matches: Matches) -> list[Resolved]:
     """Answers for a list of references (see the module), in order; a reference naming several
-    entities gets one answer each."""
-    check_refs(refs, original)
+    entities gets one answer each; an entity in a recognised feature carries what became of
+    the feature (and of its pattern)."""
+    ra = recognise(original.graph, original.features)
+    check_refs(refs, original, ra)
+    rows = _feature_rows(original, updated, matches, (ra, recognise(updated.graph, updated.features)))
     out = []
     for ref in refs:
-        for kind, o in targets(ref, original):
-            got = resolve_one(ref, kind, o, original, updated, matches)
+        for kind, o in targets(ref, original, ra):
+            got = replace(resolve_one(ref, kind, o, original, updated, matches), features=rows.get((kind, o), ()))
             out.append(_in_body(got, updated) if "body" in ref else got)
     return out
 
