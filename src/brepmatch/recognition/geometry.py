@@ -11,6 +11,7 @@ from brepmatch.features import surfaces as S
 
 if TYPE_CHECKING:
     from brepmatch.features.compute import Features
+    from brepmatch.loading.graph import EntityGraph
 
 #: lengths this close, as a share of the part's box diagonal, are the same (axes on one line,
 #: equal radii); recognised analytic geometry is exact to about 1e-9 of it, free-form recognised
@@ -48,6 +49,14 @@ def samples(feats: Features, f: int) -> tuple[np.ndarray, np.ndarray]:
     grid = feats.face_grid[f].astype(float)
     inside = grid[..., 6] > 0.5
     return grid[inside][:, :3], grid[inside][:, 3:6]
+
+
+def plane_normal(feats: Features, graph: EntityGraph, f: int) -> np.ndarray:
+    """The unit normal of plane face ``f`` pointing out of the material (the surface's own
+    x × y, turned for a reversed face)."""
+    frame = feats.surfaces.frame[f]
+    n = unit(np.cross(frame[1], frame[2]))
+    return -n if graph.face_reversed[f] else n
 
 
 def turn(feats: Features, faces: np.ndarray) -> np.ndarray:

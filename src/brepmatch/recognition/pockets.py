@@ -21,7 +21,7 @@ import numpy as np
 from brepmatch.features import layout
 from brepmatch.features import surfaces as S
 from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH
-from brepmatch.recognition.geometry import length_tol, samples, unit
+from brepmatch.recognition.geometry import length_tol, plane_normal, unit
 
 if TYPE_CHECKING:
     from collections.abc import Collection
@@ -99,8 +99,7 @@ def _pocket(graph: EntityGraph, feats: Features, floor: int, walls: list[int], f
     members = sorted({floor, *walls})
     edges = sorted({e for f in members for e in face_edges[f]})
     vertices = sorted({int(v) for e in edges for v in graph.edge_vertices[e] if v >= 0})
-    n = unit(s.frame[floor, 3])  # the plane's own normal, turned to point out of the material
-    n = n if float(samples(feats, floor)[1].mean(axis=0) @ n) > 0 else -n
+    n = plane_normal(feats, graph, floor)
     centroid = feats.face[floor, layout.FACE["centroid"]].astype(float)
     wall_pts = pts[[e for w in walls for e in face_edges[w]]].reshape(-1, 3)
     outline = pts[face_edges[floor]].reshape(-1, 3) - centroid

@@ -23,6 +23,7 @@ from brepmatch.recognition.geometry import (
     TURN,
     length_tol,
     on_line,
+    plane_normal,
     samples,
     turn,
     unit,
@@ -127,7 +128,7 @@ def _walls(feats: Features, g: _Graph, end: tuple[int, ...]) -> tuple[int, int] 
     planes = sorted({n for f in end for n, e in g.next[f] if convexity[e] == SMOOTH and code[n] == S.PLANE})
     if len(planes) != 2:
         return None
-    n0, n1 = (unit(samples(feats, p)[1].mean(axis=0)) for p in planes)
+    n0, n1 = (plane_normal(feats, g.graph, p) for p in planes)
     return (planes[0], planes[1]) if float(n0 @ n1) < -1 + 1e-6 else None
 
 
