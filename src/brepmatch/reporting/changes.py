@@ -15,13 +15,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal, get_args
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 import numpy as np
 
 from brepmatch.features import layout
 from brepmatch.kernel.geometry import CURVE_TYPES, SURFACE_TYPES
 from brepmatch.matching.exact import DEFAULT_DELTA_FRACTION, Tolerances
+from brepmatch.matching.feature_changes import feature_changes
 from brepmatch.matching.result import Match, Matches, body_index
 from brepmatch.vocabulary import KINDS, BodyChange, Kind
 
@@ -109,6 +110,8 @@ class Difference:
     alignment: str
     bodies: list[BodyLine]
     entities: list[EntityChange]
+    #: what became of each recognised feature: the matches file's ``features`` rows
+    features: list[dict[str, Any]] = field(default_factory=list)
 
     def of(self, kind: Kind, changed: bool = True) -> list[EntityChange]:
         """The entities of one type (only the changed ones unless ``changed`` is False), in
@@ -453,6 +456,7 @@ def difference(original: Part, updated: Part, matches: Matches) -> Difference:
         al.describe() if al else "not registered",
         _body_lines(original, updated, matches, entities),
         entities,
+        [row.to_json() for row in feature_changes(original, updated, matches)],
     )
 
 

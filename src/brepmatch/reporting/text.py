@@ -50,6 +50,7 @@ def lines(
             + (f": {b.motion}" if b.motion not in ("", "in place") else "")
         )
     out += diff.summary()
+    out += feature_lines(diff.features)
     for kind in kinds:
         out += [change_line(e) for e in diff.of(kind)]
     return out
