@@ -36,6 +36,17 @@ def test_the_json_report_follows_its_schema_and_counts(bracket_diff):
     assert len(data["changes"]) == changed
 
 
+def test_every_format_says_what_became_of_the_features(bracket_diff):
+    got, diff = bracket_diff
+    data = document.to_json(diff)
+    assert data["features"] == got.document["features"] and data["features"]
+    assert any(r["kind"] == "pattern" and r["change"] == "adapted" for r in data["features"])
+    md = document.to_markdown(diff, "bracket")
+    assert "Features: 2 carried, 2 adapted, 1 added" in md and "- pattern of 2 holes adapted" in md
+    page, _ = report_html(got.original, got.updated, got.matches, diff, "bracket")
+    assert "<h2>Features</h2>" in page and "fillet chain added" in page
+
+
 def test_csv_and_markdown_list_every_change(bracket_diff):
     _, diff = bracket_diff
     rows = list(csv.DictReader(io.StringIO(document.to_csv(diff))))

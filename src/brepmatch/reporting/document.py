@@ -13,6 +13,7 @@ from typing import Any
 
 from brepmatch import __version__
 from brepmatch.reporting.changes import REPORT_CLASSES, SINGULAR, Difference, EntityChange
+from brepmatch.reporting.text import feature_lines
 from brepmatch.vocabulary import KINDS
 
 FORMAT = "brepmatch.report"
@@ -58,6 +59,7 @@ def to_json(diff: Difference) -> dict[str, Any]:
         "bodies": [asdict(b) for b in diff.bodies],
         "summary": {kind: diff.counts(kind) for kind in KINDS},
         "changes": [_row(e) for e in changed(diff)],
+        "features": diff.features,
     }
 
 
@@ -97,6 +99,10 @@ def to_markdown(diff: Difference, title: str) -> str:
     for kind in KINDS:
         c = diff.counts(kind)
         lines.append(f"| {kind} | " + " | ".join(str(c[k]) for k in REPORT_CLASSES) + " |")
+    words = feature_lines(diff.features)
+    if words:
+        lines += ["", "Features: " + words[0].removeprefix("features "), ""]
+        lines += [f"- {_md_cell(w.strip())}" for w in words[1:]]
     lines += [
         "",
         "| entity | change | original → updated | type | name | what changed |",

@@ -14,6 +14,7 @@ import numpy as np
 from brepmatch import __version__
 from brepmatch.reporting.changes import REPORT_CLASSES, SINGULAR, Difference, EntityChange, number
 from brepmatch.reporting.document import changed
+from brepmatch.reporting.text import feature_lines
 from brepmatch.viewing import picture
 from brepmatch.viewing.colours import CLASS_COLOURS
 from brepmatch.viewing.render import picture_png, png_bytes
@@ -176,6 +177,16 @@ def _bodies(diff: Difference) -> str:
     )
 
 
+def _features(diff: Difference) -> str:
+    """What became of each feature, in words (the change list's ``features`` lines)."""
+    words = feature_lines(diff.features)
+    if not words:
+        return ""
+    items = "".join(f"<li>{html.escape(w.strip())}</li>" for w in words[1:])
+    head = html.escape(words[0].removeprefix("features "))
+    return f"<h2>Features</h2><p>{head}</p>" + (f"<ul>{items}</ul>" if items else "")
+
+
 def _closeups(drawing: picture.Drawing, diff: Difference) -> str:
     if not drawing.insets:
         return ""
@@ -233,7 +244,7 @@ def report_html(
         f'<h1>{html.escape(title)}</h1><p class="gen">brepmatch {__version__}, method {html.escape(diff.method)}</p>',
         "<h2>Files</h2>" + _files(diff),
         f"<h2>Alignment</h2><p>{html.escape(diff.alignment)}</p>" + _bodies(diff),
-        "<h2>Summary</h2>" + _summary(diff),
+        "<h2>Summary</h2>" + _summary(diff) + _features(diff),
         f'<h2 id="picture">Picture</h2><img class="main" src="data:image/png;base64,{_b64(png)}" '
         'alt="both parts coloured by change">',
         f"<p>{hidden} changed faces too small to show anywhere.</p>" if hidden else "",
