@@ -77,7 +77,7 @@ def _one(job: PairJob) -> PairRow:
     use_weights(*job.weights)
     try:
         got = match_pair(job.original, job.updated, job.options, output=job.out)
-        diff = difference(got.original, got.updated, got.matches)
+        diff = difference(got.original, got.updated, got.matches, got.document.get("features"))
         links: tuple[str, ...] = (Path(job.out).name,)
         thumb = None
         if job.report:

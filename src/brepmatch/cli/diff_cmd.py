@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     elif not (old and new):
         raise BadInputError("diff needs OLD and NEW (or --git-driver)")
     got = matched(args, old, new)
-    diff = difference(got.original, got.updated, got.matches)
+    diff = difference(got.original, got.updated, got.matches, got.document.get("features"))
     if args.only_named:
         diff.entities = [e for e in diff.entities if e.name is not None and fnmatchcase(e.name, args.only_named)]
     if not args.quiet:

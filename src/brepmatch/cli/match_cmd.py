@@ -187,7 +187,7 @@ def report(args: argparse.Namespace, got: PairResult, out: TextIO) -> None:
     from brepmatch.reporting.changes import difference
     from brepmatch.reporting.text import feature_lines
 
-    lines += ["  " + line for line in difference(old, new, result).summary()]
+    lines += ["  " + line for line in difference(old, new, result, got.document.get("features")).summary()]
     lines += ["  " + line for line in feature_lines(got.document.get("features", []))]
     if getattr(args, "verbose", False):
         lines += ["  " + line for line in result.summary(old.counts(), new.counts())]

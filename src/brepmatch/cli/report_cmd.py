@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         raise BadInputError("--pdf prints the HTML report: name an .html file or give --format html")
     check_writable(args.output)
     got = matched(args, args.old, args.new)
-    diff = difference(got.original, got.updated, got.matches)
+    diff = difference(got.original, got.updated, got.matches, got.document.get("features"))
     title = args.title or f"original: {Path(args.old).name} | updated: {Path(args.new).name}"
     if fmt == "html":
         # the HTML report draws pictures (the mesher, the rasteriser, Pillow): loaded only for it

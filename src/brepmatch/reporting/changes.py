@@ -416,9 +416,12 @@ def _unmatched(part: Part, kind: Kind, change: ReportClass, idx: list[int]) -> l
     return out
 
 
-def difference(original: Part, updated: Part, matches: Matches) -> Difference:
+def difference(
+    original: Part, updated: Part, matches: Matches, features: list[dict[str, Any]] | None = None
+) -> Difference:
     """The change list of a matched pair (``updated`` as loaded, in its own frame: each body's
-    motion from ``matches`` is taken out before shapes are compared)."""
+    motion from ``matches`` is taken out before shapes are compared). ``features``: the matches
+    file's ``features`` rows when the caller has them (else they are worked out here)."""
     tol = REPORT_FRACTION * Tolerances.for_pair(original, updated).delta / DEFAULT_DELTA_FRACTION
     entities: list[EntityChange] = []
     for kind in KINDS:
@@ -456,7 +459,7 @@ def difference(original: Part, updated: Part, matches: Matches) -> Difference:
         al.describe() if al else "not registered",
         _body_lines(original, updated, matches, entities),
         entities,
-        [row.to_json() for row in feature_changes(original, updated, matches)],
+        features if features is not None else [row.to_json() for row in feature_changes(original, updated, matches)],
     )
 
 
