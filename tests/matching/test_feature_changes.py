@@ -66,3 +66,18 @@ def test_added_features_and_the_section_in_the_matches_file():
     doc = to_json(m, a, b)
     validate(doc)
     assert doc["version"] == 4 and doc["features"] == rows
+
+
+def test_a_feature_whose_faces_found_no_partner_is_ambiguous_while_a_look_alike_is_free():
+    from brepmatch.matching.result import Matches
+
+    a, b = _plate(), _plate(dx=1.0)
+    rows = [r.to_json() for r in feature_changes(a, b, Matches())]  # nothing matched at all
+    holes = [r for r in rows if r["kind"] == "hole"]
+    assert all(r["change"] == "ambiguous" and r["candidates"] == [0, 1, 2, 3] for r in holes)
+    (pattern,) = [r for r in rows if r["kind"] == "pattern"]
+    assert pattern["change"] == "ambiguous" and pattern["candidates"] == [0]
+    assert not [r for r in rows if r["change"] in ("added", "removed")]
+    # where the updated part has nothing of that size, the feature is removed
+    rows = [r.to_json() for r in feature_changes(a, _plate(r=3.0), Matches())]
+    assert {r["change"] for r in rows if r["original"] is not None} == {"removed"}

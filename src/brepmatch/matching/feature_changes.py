@@ -6,10 +6,12 @@ the most partners of its faces (a face's partner and its pieces); two features a
 each goes to the other. Then a pair is ``carried`` when its parameters agree (sizes within
 :data:`SIZE_RTOL` of the part, the place within it once the original is moved as its body
 moved), else ``adapted``, with each changed parameter old → new; a feature whose faces lead to
-several features of its kind equally is ``ambiguous``, with those as candidates; an original
-feature none of whose faces has a partner in a feature of its kind is ``removed``, an updated
-feature no original feature goes to is ``added``. Patterns pair the same way through their
-members' pairs, and list their members' pairs in pattern order.
+several features of its kind equally is ``ambiguous``, with those as candidates, and so is one
+whose faces found no partner while the updated part holds unpaired features of its kind and
+sizes (it may have moved there: those are its candidates); any other original feature is
+``removed``, and an updated feature no original one goes to or names as a candidate is
+``added``. Patterns pair the same way through their members' pairs, and list their members'
+pairs in pattern order.
 """
 
 from __future__ import annotations
@@ -204,11 +206,31 @@ def _rows(
             rows.append(FeatureChange(kind, i, pairs[i], "adapted" if changed else "carried", changed))
         elif i in ambiguous:
             rows.append(FeatureChange(kind, i, None, "ambiguous", candidates=ambiguous[i]))
+        elif alike := _look_alikes(kind, x, ys, set(pairs.values()), tol):
+            rows.append(FeatureChange(kind, i, None, "ambiguous", candidates=alike))
         else:
             rows.append(FeatureChange(kind, i, None, "removed"))
-    spoken = set(pairs.values()) | {j for c in ambiguous.values() for j in c}
+    spoken = set(pairs.values()) | {j for r in rows for j in r.candidates}
     rows += [FeatureChange(kind, None, j, "added") for j in range(len(ys)) if j not in spoken]
     return rows
+
+
+def _look_alikes(kind: FeatureName, x: Any, ys: list[Any], taken: set[int], tol: float) -> tuple[int, ...]:
+    """The updated features of ``x``'s kind and sizes that nothing was paired with: where its
+    faces found no partner, these may still be it (moved), so ``x`` is ambiguous, not removed."""
+    same = [
+        j
+        for j, y in enumerate(ys)
+        if j not in taken and not [c for c in _changed(kind, x, y, np.eye(4), tol) if c[0] != "position"]
+    ]
+    return tuple(same)
+
+
+def _same_member(ra: Recognised, p: Any, rb: Recognised, q: Any, tol: float) -> bool:
+    """Patterns ``p`` and ``q`` repeat features of one size."""
+    kind = next(k for k, key in LISTS.items() if key == p.of)
+    x, y = getattr(ra, p.of)[p.members[0]], getattr(rb, q.of)[q.members[0]]
+    return not [c for c in _changed(kind, x, y, np.eye(4), tol) if c[0] != "position"]
 
 
 def _shared(
@@ -250,8 +272,13 @@ def _pattern_rows(
     for i, p in enumerate(ra.patterns):
         change: FeatureChangeName
         if i not in pairs:
-            change = "ambiguous" if i in ambiguous else "removed"
-            rows.append(FeatureChange("pattern", i, None, change, candidates=ambiguous.get(i, ()), of=p.of))
+            alike = ambiguous.get(i) or tuple(
+                j
+                for j in _look_alikes("pattern", p, rb.patterns, set(pairs.values()), tol)
+                if _same_member(ra, p, rb, rb.patterns[j], tol)
+            )
+            change = "ambiguous" if alike else "removed"
+            rows.append(FeatureChange("pattern", i, None, change, candidates=alike, of=p.of))
             continue
         q = rb.patterns[pairs[i]]
         first = getattr(ra, p.of)[p.members[0]].faces[0]
@@ -263,7 +290,7 @@ def _pattern_rows(
                 "pattern", i, pairs[i], "adapted" if changed else "carried", changed, members=members, of=p.of
             )
         )
-    spoken = set(pairs.values()) | {j for c in ambiguous.values() for j in c}
+    spoken = set(pairs.values()) | {j for r in rows for j in r.candidates}
     rows += [
         FeatureChange("pattern", None, j, "added", of=rb.patterns[j].of)
         for j in range(len(rb.patterns))
