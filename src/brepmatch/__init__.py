@@ -41,6 +41,9 @@ _LAZY = {
     "save_matches": "brepmatch.api",
     "to_json": "brepmatch.matching.result",
     "transfer": "brepmatch.api",
+    "recognise": "brepmatch.recognition",
+    "Recognised": "brepmatch.recognition",
+    "feature_changes": "brepmatch.matching.feature_changes",
 }
 
 __all__ = [
@@ -58,8 +61,11 @@ __all__ = [
     "load",
     "match",
     "match_pair",
+    "Recognised",
+    "feature_changes",
     "read_json",
     "read_matches",
+    "recognise",
     "resolve",
     "save_matches",
     "to_json",
@@ -70,9 +76,11 @@ if TYPE_CHECKING:  # what a type checker and an IDE see
     from brepmatch.api import read_matches, resolve, save_matches, transfer
     from brepmatch.errors import BadInputError, BrepmatchError
     from brepmatch.loading.part import Part, example_pair, from_shape, load
+    from brepmatch.matching.feature_changes import feature_changes
     from brepmatch.matching.result import Match, Matches, read_json, to_json
     from brepmatch.methods import METHODS, match
     from brepmatch.pipeline import MatchOptions, PairResult, match_pair
+    from brepmatch.recognition import Recognised, recognise
     from brepmatch.settings import ReadLimits
 
 
