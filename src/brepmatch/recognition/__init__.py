@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 from brepmatch.recognition.blends import FilletChain, fillet_chains
 from brepmatch.recognition.bosses import Boss, bosses
+from brepmatch.recognition.geometry import face_facts
 from brepmatch.recognition.holes import Hole, holes
 from brepmatch.recognition.patterns import Pattern, patterns
 from brepmatch.recognition.pockets import Pocket, pockets
@@ -67,14 +68,15 @@ class Recognised(NamedTuple):
 def recognise(graph: EntityGraph, feats: Features) -> Recognised:
     """Every hole, slot, boss, pocket and fillet chain of a part, and the patterns of each kind
     (see the modules). Holes are found first, then slots, bosses and pockets among the faces left."""
-    found_holes = holes(graph, feats)
+    facts = face_facts(graph, feats)
+    found_holes = holes(graph, feats, facts)
     taken = {f for h in found_holes for f in h.faces}
-    found_slots = slots(graph, feats, taken)
+    found_slots = slots(graph, feats, taken, facts)
     taken |= {f for x in found_slots for f in x.faces}
-    found_bosses = bosses(graph, feats, taken)
+    found_bosses = bosses(graph, feats, taken, facts)
     taken |= {f for x in found_bosses for f in x.faces}
-    found_pockets = pockets(graph, feats, taken)
-    chains = fillet_chains(graph, feats, taken)
+    found_pockets = pockets(graph, feats, taken, facts)
+    chains = fillet_chains(graph, feats, taken, facts)
     found_patterns = [
         *patterns(found_holes, "holes", feats),
         *patterns(found_slots, "slots", feats),

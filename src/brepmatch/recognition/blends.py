@@ -21,7 +21,7 @@ import numpy as np
 
 from brepmatch.features import surfaces as S
 from brepmatch.loading.graph import SMOOTH
-from brepmatch.recognition.geometry import TURN, length_tol, turn, unit, widest_gap_deg
+from brepmatch.recognition.geometry import TURN, FaceFacts, face_facts, length_tol, unit, widest_gap_deg
 
 if TYPE_CHECKING:
     from collections.abc import Collection
@@ -83,17 +83,21 @@ def _spine_length(feats: Features, f: int, edges: list[int]) -> float:
     return float(s.radii[f, 0]) * np.radians(360.0 - widest_gap_deg(p, loc, z))
 
 
-def fillet_chains(graph: EntityGraph, feats: Features, taken: Collection[int] = ()) -> list[FilletChain]:
+def fillet_chains(
+    graph: EntityGraph, feats: Features, taken: Collection[int] = (), facts: FaceFacts | None = None
+) -> list[FilletChain]:
     """Every fillet chain of a part (see the module), faces in ``taken`` (holes, slots) left
-    out; in the order of their first face."""
+    out; in the order of their first face. ``facts``: the part's :class:`~.geometry.FaceFacts`,
+    when the caller has them."""
     tol = length_tol(feats)
+    facts = facts or face_facts(graph, feats)
     radius = _blend_radius(feats)
     cand = np.flatnonzero(~np.isnan(radius))
     left_out = set(taken)
     cand = np.array([f for f in cand.tolist() if f not in left_out], dtype=np.int64)
     sign = np.zeros(graph.n_faces)
     if len(cand):
-        t = turn(feats, cand)
+        t = facts.turns[cand]
         sign[cand] = np.where(t > TURN, 1.0, np.where(t < -TURN, -1.0, 0.0))
 
     def same(f: int, g: int) -> bool:
@@ -118,9 +122,7 @@ def fillet_chains(graph: EntityGraph, feats: Features, taken: Collection[int] = 
     groups: dict[int, list[int]] = {}
     for f in np.flatnonzero(sign != 0).tolist():
         groups.setdefault(root(f), []).append(f)
-    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
-    for f, e in graph.face_edges().tolist():
-        face_edges[f].append(e)
+    face_edges = facts.face_edges
     return [
         _chain(graph, feats, sorted(m), radius, sign, rests, face_edges)
         for m in sorted(groups.values(), key=min)

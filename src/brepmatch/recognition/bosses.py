@@ -22,10 +22,13 @@ from brepmatch.loading.graph import CONCAVE
 from brepmatch.recognition.geometry import (
     PARALLEL_TOL,
     TURN,
+    FaceFacts,
+    face_facts,
     length_tol,
+    listed,
     on_line,
+    same_cylinder,
     samples,
-    turn,
     unit,
     widest_gap_deg,
 )
@@ -57,20 +60,19 @@ class Boss:
         return {
             "diameter": round(self.diameter, 9),
             "height": round(self.height, 9),
-            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
-            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "axis": listed(self.axis, 12),
+            "position": listed(self.position),
             "faces": list(self.faces),
             "edges": list(self.edges),
             "vertices": list(self.vertices),
         }
 
 
-def _cylinders(graph: EntityGraph, feats: Features, taken: set[int], tol: float) -> list[list[int]]:
+def _cylinders(graph: EntityGraph, feats: Features, turns: np.ndarray, taken: set[int], tol: float) -> list[list[int]]:
     """Convex cylinder faces not taken, joined where they meet on one axis with one radius."""
     s = feats.surfaces
     cyl = np.array([f for f in np.flatnonzero(s.code == S.CYLINDER).tolist() if f not in taken], dtype=np.int64)
-    convex = set(cyl[turn(feats, cyl) > TURN].tolist()) if len(cyl) else set()
-    z = unit(s.frame[:, 3])
+    convex = set(cyl[turns[cyl] > TURN].tolist()) if len(cyl) else set()
     parent = {f: f for f in convex}
 
     def root(x: int) -> int:
@@ -79,28 +81,24 @@ def _cylinders(graph: EntityGraph, feats: Features, taken: set[int], tol: float)
         return x
 
     for f, g, _ in graph.face_adjacency.tolist():
-        if f in convex and g in convex and f != g and 1 - abs(float(z[f] @ z[g])) <= PARALLEL_TOL:
-            if (
-                abs(s.radii[f, 0] - s.radii[g, 0]) <= 2 * tol
-                and on_line(s.frame[g, 0][None], s.frame[f, 0], z[f], tol)[0]
-            ):
-                parent[root(f)] = root(g)
+        if f in convex and g in convex and f != g and same_cylinder(feats, f, g, tol):
+            parent[root(f)] = root(g)
     groups: dict[int, list[int]] = {}
     for f in sorted(convex):
         groups.setdefault(root(f), []).append(f)
     return list(groups.values())
 
 
-def bosses(graph: EntityGraph, feats: Features, taken: Collection[int] = ()) -> list[Boss]:
+def bosses(
+    graph: EntityGraph, feats: Features, taken: Collection[int] = (), facts: FaceFacts | None = None
+) -> list[Boss]:
     """Every boss of a part (see the module), faces in ``taken`` left out; in the order of their
-    first face."""
+    first face. ``facts``: the part's :class:`~.geometry.FaceFacts`, when the caller has them."""
     tol, s = length_tol(feats), feats.surfaces
-    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
-    for f, e in graph.face_edges().tolist():
-        face_edges[f].append(e)
-    edge_faces = graph.edge_faces()
+    facts = facts or face_facts(graph, feats)
+    face_edges, edge_faces = facts.face_edges, facts.edge_faces
     found = []
-    for group in _cylinders(graph, feats, set(taken), tol):
+    for group in _cylinders(graph, feats, facts.turns, set(taken), tol):
         a, loc = unit(s.frame[group[0], 3]), s.frame[group[0], 0]
         pts = np.concatenate([samples(feats, f)[0] for f in group])
         if widest_gap_deg(pts, loc, a) > MAX_GAP_DEG:

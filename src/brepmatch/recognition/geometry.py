@@ -3,7 +3,7 @@ curved face turns against its material. Numpy over :class:`~brepmatch.features.c
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -42,6 +42,15 @@ def on_line(points: np.ndarray, loc: np.ndarray, axis: np.ndarray, tol: float) -
     return np.linalg.norm(d - (d @ axis)[:, None] * axis, axis=1) <= tol
 
 
+def same_cylinder(feats: Features, f: int, g: int, tol: float) -> bool:
+    """Cylinder faces ``f`` and ``g`` have one axis line and one radius (``tol`` mm)."""
+    s = feats.surfaces
+    zf, zg = unit(s.frame[f, 3]), unit(s.frame[g, 3])
+    if 1 - abs(float(zf @ zg)) > PARALLEL_TOL or abs(s.radii[f, 0] - s.radii[g, 0]) > 2 * tol:
+        return False
+    return bool(on_line(s.frame[g, 0][None], s.frame[f, 0], zf, tol)[0])
+
+
 def samples(feats: Features, f: int) -> tuple[np.ndarray, np.ndarray]:
     """The points and material normals (outward) of face ``f``'s grid samples inside the face.
     The grid is single precision: good for signs and coverage, not for sizes (those come from the
@@ -67,9 +76,11 @@ def turn(feats: Features, faces: np.ndarray) -> np.ndarray:
     s = feats.surfaces
     out = np.zeros(len(faces))
     for k, f in enumerate(np.asarray(faces).tolist()):
-        p, n = samples(feats, f)
         code = int(s.code[f])
-        if not len(p) or code not in (S.CYLINDER, S.CONE, S.TORUS, S.SPHERE):
+        if code not in (S.CYLINDER, S.CONE, S.TORUS, S.SPHERE):
+            continue
+        p, n = samples(feats, f)
+        if not len(p):
             continue
         loc, z = s.frame[f, 0], unit(s.frame[f, 3])
         d = p - loc
@@ -92,3 +103,31 @@ def widest_gap_deg(points: np.ndarray, loc: np.ndarray, axis: np.ndarray) -> flo
     d = points - loc
     ang = np.sort(np.degrees(np.arctan2(d @ e2, d @ e1)))
     return float(np.diff(np.r_[ang, ang[:1] + 360.0]).max())
+
+
+def listed(v: np.ndarray, digits: int = 9) -> list[float]:
+    """A vector as the ``describe`` forms write it: rounded, no negative zero."""
+    return [round(float(x), digits) + 0.0 for x in v]
+
+
+class FaceFacts(NamedTuple):
+    """What every recogniser asks of a part, read once per part: per face its edges (in the
+    graph's order) and its neighbours across each edge (itself left out), per edge its faces,
+    and per face its :func:`turn`."""
+
+    face_edges: list[list[int]]
+    neighbours: list[list[tuple[int, int]]]
+    edge_faces: np.ndarray
+    turns: np.ndarray
+
+
+def face_facts(graph: EntityGraph, feats: Features) -> FaceFacts:
+    """The :class:`FaceFacts` of a part."""
+    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
+    for f, e in graph.face_edges().tolist():
+        face_edges[f].append(e)
+    neighbours: list[list[tuple[int, int]]] = [[] for _ in range(graph.n_faces)]
+    for f, g, e in graph.face_adjacency.tolist():
+        if f != g:
+            neighbours[f].append((g, e))
+    return FaceFacts(face_edges, neighbours, graph.edge_faces(), turn(feats, np.arange(graph.n_faces)))

@@ -27,10 +27,12 @@ from brepmatch.features import surfaces as S
 from brepmatch.recognition.geometry import (
     PARALLEL_TOL,
     TURN,
+    FaceFacts,
+    face_facts,
     length_tol,
+    listed,
     on_line,
     samples,
-    turn,
     unit,
     widest_gap_deg,
 )
@@ -73,8 +75,8 @@ class Hole:
             "through": self.through,
             "diameter": round(self.diameter, 9),
             "depth": round(self.depth, 9),
-            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
-            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "axis": listed(self.axis, 12),
+            "position": listed(self.position),
             "steps": [[round(d, 9), round(t, 9)] for d, t in self.steps],
             "faces": list(self.faces),
             "edges": list(self.edges),
@@ -85,20 +87,18 @@ class Hole:
 class _Faces:
     """The faces that can belong to a hole, each with its axis line."""
 
-    def __init__(self, graph: EntityGraph, feats: Features) -> None:
+    def __init__(self, graph: EntityGraph, feats: Features, facts: FaceFacts) -> None:
         s, c = feats.surfaces, feats.edges.curves
         self.tol = length_tol(feats)
-        self.edge_faces = graph.edge_faces()
+        self.edge_faces = facts.edge_faces
         self.graph, self.feats = graph, feats
         self.loc = s.frame[:, 0].copy()
         self.axis = unit(s.frame[:, 3].copy())
         self.kind = np.full(graph.n_faces, -1)
         revolved = np.flatnonzero((s.code == S.CYLINDER) | (s.code == S.CONE))
-        inner = revolved[turn(feats, revolved) < -TURN]
+        inner = revolved[facts.turns[revolved] < -TURN]
         self.kind[inner] = s.code[inner]
-        self.edges = [[] for _ in range(graph.n_faces)]  # type: list[list[int]]
-        for f, e in graph.face_edges():
-            self.edges[int(f)].append(int(e))
+        self.edges = facts.face_edges
         circle = c.code == S.CIRCLE
         for f in np.flatnonzero(s.code == S.PLANE):
             es = [e for e in self.edges[f] if not graph.edge_seam[e]]
@@ -223,9 +223,10 @@ def _merged_steps(bores: list[tuple[float, float, float]], tol: float) -> tuple[
     return tuple((d, t1 - t0) for d, t0, t1 in out)
 
 
-def holes(graph: EntityGraph, feats: Features) -> list[Hole]:
-    """Every hole of a part (see the module), in the order of their first face."""
-    faces = _Faces(graph, feats)
+def holes(graph: EntityGraph, feats: Features, facts: FaceFacts | None = None) -> list[Hole]:
+    """Every hole of a part (see the module), in the order of their first face. ``facts``: the
+    part's :class:`~brepmatch.recognition.geometry.FaceFacts`, when the caller has them."""
+    faces = _Faces(graph, feats, facts or face_facts(graph, feats))
     found = []
     for members in _components(faces):
         kept = _closed_planes(faces, _full_bores(faces, members))

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from brepmatch.recognition.bosses import Boss
-from brepmatch.recognition.geometry import PARALLEL_TOL, length_tol
+from brepmatch.recognition.geometry import PARALLEL_TOL, length_tol, listed
 from brepmatch.recognition.holes import Hole
 from brepmatch.recognition.pockets import Pocket
 from brepmatch.recognition.slots import Slot
@@ -72,8 +72,8 @@ class Pattern:
             "members": list(self.members),
             "counts": list(self.counts),
             "pitches": [round(x, 9) for x in self.pitches],
-            "directions": [[round(float(x), 12) + 0.0 for x in d] for d in self.directions],
-            "centre": [round(float(x), 9) + 0.0 for x in self.centre],
+            "directions": [listed(d, 12) for d in self.directions],
+            "centre": listed(self.centre),
             "radius": round(self.radius, 9),
         }
 

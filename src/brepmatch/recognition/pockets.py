@@ -21,7 +21,7 @@ import numpy as np
 from brepmatch.features import layout
 from brepmatch.features import surfaces as S
 from brepmatch.loading.graph import CONCAVE, CONVEX, SMOOTH
-from brepmatch.recognition.geometry import length_tol, plane_normal, unit
+from brepmatch.recognition.geometry import FaceFacts, face_facts, length_tol, listed, plane_normal, unit
 
 if TYPE_CHECKING:
     from collections.abc import Collection
@@ -54,26 +54,24 @@ class Pocket:
             "length": round(self.length, 9),
             "width": round(self.width, 9),
             "corner_radius": round(self.corner_radius, 9),
-            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
-            "direction": [round(float(x), 12) + 0.0 for x in self.direction],
-            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "axis": listed(self.axis, 12),
+            "direction": listed(self.direction, 12),
+            "position": listed(self.position),
             "faces": list(self.faces),
             "edges": list(self.edges),
             "vertices": list(self.vertices),
         }
 
 
-def pockets(graph: EntityGraph, feats: Features, taken: Collection[int] = ()) -> list[Pocket]:
+def pockets(
+    graph: EntityGraph, feats: Features, taken: Collection[int] = (), facts: FaceFacts | None = None
+) -> list[Pocket]:
     """Every pocket of a part (see the module), faces in ``taken`` (holes, slots, bosses) left
-    out as floors and walls; in the order of their floor."""
+    out as floors and walls; in the order of their floor. ``facts``: the part's
+    :class:`~.geometry.FaceFacts`, when the caller has them."""
     left_out = set(taken)
-    near: list[list[tuple[int, int]]] = [[] for _ in range(graph.n_faces)]
-    for f, g, e in graph.face_adjacency.tolist():
-        if f != g:
-            near[f].append((g, e))
-    face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
-    for f, e in graph.face_edges().tolist():
-        face_edges[f].append(e)
+    facts = facts or face_facts(graph, feats)
+    near, face_edges = facts.neighbours, facts.face_edges
     found = []
     conv = graph.edge_convexity
     for floor in np.flatnonzero(feats.surfaces.code == S.PLANE).tolist():

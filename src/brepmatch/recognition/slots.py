@@ -21,11 +21,13 @@ from brepmatch.loading.graph import SMOOTH
 from brepmatch.recognition.geometry import (
     PARALLEL_TOL,
     TURN,
+    FaceFacts,
+    face_facts,
     length_tol,
-    on_line,
+    listed,
     plane_normal,
+    same_cylinder,
     samples,
-    turn,
     unit,
     widest_gap_deg,
 )
@@ -34,7 +36,6 @@ if TYPE_CHECKING:
     from collections.abc import Collection
 
     from brepmatch.features.compute import Features
-    from brepmatch.kernel.samples import SurfaceData
     from brepmatch.loading.graph import EntityGraph
 
 #: an end turns through at most this share of a full turn (a bore goes all round)
@@ -65,9 +66,9 @@ class Slot:
             "width": round(self.width, 9),
             "length": round(self.length, 9),
             "depth": round(self.depth, 9),
-            "axis": [round(float(x), 12) + 0.0 for x in self.axis],
-            "direction": [round(float(x), 12) + 0.0 for x in self.direction],
-            "position": [round(float(x), 9) + 0.0 for x in self.position],
+            "axis": listed(self.axis, 12),
+            "direction": listed(self.direction, 12),
+            "position": listed(self.position),
             "faces": list(self.faces),
             "edges": list(self.edges),
             "vertices": list(self.vertices),
@@ -75,17 +76,11 @@ class Slot:
 
 
 class _Graph:
-    """The neighbours of each face, by edge, and each face's edges."""
+    """The graph with the neighbours of each face, by edge, each face's edges and turns."""
 
-    def __init__(self, graph: EntityGraph) -> None:
+    def __init__(self, graph: EntityGraph, facts: FaceFacts) -> None:
         self.graph = graph
-        self.next: list[list[tuple[int, int]]] = [[] for _ in range(graph.n_faces)]
-        for f, g, e in graph.face_adjacency.tolist():
-            if f != g:
-                self.next[f].append((g, e))
-        self.edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
-        for f, e in graph.face_edges().tolist():
-            self.edges[f].append(e)
+        self.next, self.edges, self.turns = facts.neighbours, facts.face_edges, facts.turns
 
 
 def _ends(feats: Features, g: _Graph, taken: set[int], tol: float) -> list[tuple[int, ...]]:
@@ -93,7 +88,7 @@ def _ends(feats: Features, g: _Graph, taken: set[int], tol: float) -> list[tuple
     radius (an end cut in pieces), that turn through part of a turn."""
     s = feats.surfaces
     cyl = np.array([f for f in np.flatnonzero(s.code == S.CYLINDER).tolist() if f not in taken], dtype=np.int64)
-    concave = set(cyl[turn(feats, cyl) < -TURN].tolist()) if len(cyl) else set()
+    concave = set(cyl[g.turns[cyl] < -TURN].tolist()) if len(cyl) else set()
     z = unit(s.frame[:, 3])
     groups: list[tuple[int, ...]] = []
     seen: set[int] = set()
@@ -105,7 +100,7 @@ def _ends(feats: Features, g: _Graph, taken: set[int], tol: float) -> list[tuple
         while todo:
             h = todo.pop()
             for n, _ in g.next[h]:
-                if n in concave and n not in seen and _coaxial(s, z, h, n, tol):
+                if n in concave and n not in seen and same_cylinder(feats, h, n, tol):
                     seen.add(n)
                     group.append(n)
                     todo.append(n)
@@ -113,13 +108,6 @@ def _ends(feats: Features, g: _Graph, taken: set[int], tol: float) -> list[tuple
         if widest_gap_deg(pts, s.frame[f, 0], z[f]) >= MIN_END_GAP_DEG:
             groups.append(tuple(sorted(group)))
     return groups
-
-
-def _coaxial(s: SurfaceData, z: np.ndarray, f: int, g: int, tol: float) -> bool:
-    """Cylinders ``f`` and ``g`` have one axis line and one radius."""
-    if 1 - abs(float(z[f] @ z[g])) > PARALLEL_TOL or abs(s.radii[f, 0] - s.radii[g, 0]) > 2 * tol:
-        return False
-    return bool(on_line(s.frame[g, 0][None], s.frame[f, 0], z[f], tol)[0])
 
 
 def _walls(feats: Features, g: _Graph, end: tuple[int, ...]) -> tuple[int, int] | None:
@@ -132,10 +120,12 @@ def _walls(feats: Features, g: _Graph, end: tuple[int, ...]) -> tuple[int, int] 
     return (planes[0], planes[1]) if float(n0 @ n1) < -1 + 1e-6 else None
 
 
-def slots(graph: EntityGraph, feats: Features, taken: Collection[int] = ()) -> list[Slot]:
+def slots(
+    graph: EntityGraph, feats: Features, taken: Collection[int] = (), facts: FaceFacts | None = None
+) -> list[Slot]:
     """Every slot of a part (see the module), faces in ``taken`` (holes) left out; in the order
-    of their first face."""
-    tol, g, s = length_tol(feats), _Graph(graph), feats.surfaces
+    of their first face. ``facts``: the part's :class:`~.geometry.FaceFacts`, when the caller has them."""
+    tol, g, s = length_tol(feats), _Graph(graph, facts or face_facts(graph, feats)), feats.surfaces
     by_walls: dict[tuple[int, int], list[tuple[int, ...]]] = {}
     for end in _ends(feats, g, set(taken), tol):
         walls = _walls(feats, g, end)
