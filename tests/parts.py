@@ -207,14 +207,19 @@ def flange(holes=6, pitch_deg=None, ring=20.0, r=2.0):
     return s
 
 
-def stadium_slot(shape, x0, x1, y, r, z0=-1.0, h=100.0):
+def stadium_slot(shape, x0, x1, y, r, z0=-1.0, h=100.0, along_y=False):
     """``shape`` with a through slot of width 2 ``r`` from x0 to x1 along y = ``y``, its ends
-    half cylinders (a milled slot)."""
+    half cylinders (a milled slot); ``along_y``: the slot runs from y = x0 to x1 along x = ``y``."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse  # only this part needs it
 
-    tool = BRepPrimAPI_MakeBox(gp_Pnt(x0, y - r, z0), x1 - x0, 2 * r, h).Shape()
-    for x in (x0, x1):
-        tool = BRepAlgoAPI_Fuse(tool, _tool_cylinder(x, y, z0, r, h)).Shape()
+    if along_y:
+        tool = BRepPrimAPI_MakeBox(gp_Pnt(y - r, x0, z0), 2 * r, x1 - x0, h).Shape()
+        ends = [(y, x0), (y, x1)]
+    else:
+        tool = BRepPrimAPI_MakeBox(gp_Pnt(x0, y - r, z0), x1 - x0, 2 * r, h).Shape()
+        ends = [(x0, y), (x1, y)]
+    for x, yy in ends:
+        tool = BRepAlgoAPI_Fuse(tool, _tool_cylinder(x, yy, z0, r, h)).Shape()
     return BRepAlgoAPI_Cut(shape, tool).Shape()
 
 

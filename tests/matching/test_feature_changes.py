@@ -4,12 +4,17 @@ against the matches file's schema and read in words."""
 
 from __future__ import annotations
 
-import parts
+from pathlib import Path
 
-from brepmatch.loading.part import from_shape
+import parts
+import pytest
+
+from brepmatch.kernel.io import write_step
+from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.feature_changes import feature_changes
 from brepmatch.matching.result import to_json, validate
 from brepmatch.methods import match
+from brepmatch.pipeline import match_pair
 from brepmatch.reporting.text import feature_lines
 
 
@@ -81,3 +86,86 @@ def test_a_feature_whose_faces_found_no_partner_is_ambiguous_while_a_look_alike_
     # where the updated part has nothing of that size, the feature is removed
     rows = [r.to_json() for r in feature_changes(a, _plate(r=3.0), Matches())]
     assert {r["change"] for r in rows if r["original"] is not None} == {"removed"}
+
+
+def _slotted_plate(holes_per_slot=0, counterbored=False, pitch=17.0):
+    """A plate with four slots in a row, or the same plate with one hole where each slot was
+    (counterbored or not), or two holes where each slot's ends were."""
+    s = parts.box(80.0, 30.0, 8.0)
+    for k in range(4):
+        x = 12.0 + pitch * k
+        if holes_per_slot == 0:
+            s = parts.stadium_slot(s, x - 3.0, x + 3.0, 15.0, 2.0)
+        elif holes_per_slot == 1:
+            s = parts.counterbored(s, x, 15.0, 2.0, 3.5, 3.0, 8.0) if counterbored else parts.hole(s, x, 15.0, 2.0)
+        else:
+            s = parts.hole(parts.hole(s, x - 3.0, 15.0, 1.0), x + 3.0, 15.0, 1.0)
+    return from_shape(s)
+
+
+def _kind_change(rows):
+    slots = [r for r in rows if r["kind"] == "slot"]
+    (pattern,) = [r for r in rows if r["kind"] == "pattern" and r["original"] is not None]
+    return slots, pattern
+
+
+def test_slots_drilled_as_counterbored_holes_are_one_pattern_changed_in_kind():
+    a, b = _slotted_plate(), _slotted_plate(1, counterbored=True)
+    rows, m = _rows(a, b)
+    slots, pattern = _kind_change(rows)
+    assert [(r["change"], r["updated_kind"], r["updated"]) for r in slots] == [("adapted", "hole", k) for k in range(4)]
+    assert all(r["changed"]["kind"] == ["slot", "hole"] for r in slots)
+    assert pattern["change"] == "adapted" and (pattern["of"], pattern["updated_of"]) == ("slots", "holes")
+    assert pattern["members"] == [0, 1, 2, 3] and pattern["changed"]["member kind"] == ["slot", "hole"]
+    assert not [r for r in rows if r["change"] in ("removed", "added")]
+    validate(to_json(m, a, b))
+    lines = feature_lines(rows)
+    assert (
+        len(lines) == 2 and "pattern of 4 slots adapted o0 → u0: of slots → holes; member kind slot → hole" in lines[1]
+    )
+    # and back: the holes elongated into slots
+    rows, _ = _rows(b, a)
+    holes = [r for r in rows if r["kind"] == "hole"]
+    assert [(r["change"], r.get("updated_kind")) for r in holes] == [("adapted", "slot")] * 4
+
+
+def test_a_slot_with_two_holes_in_its_place_is_ambiguous_and_so_is_its_pattern():
+    a, b = _slotted_plate(pitch=12.0), _slotted_plate(2, pitch=12.0)
+    rows, _ = _rows(a, b)
+    slots, pattern = _kind_change(rows)
+    assert [(r["change"], r["candidates"]) for r in slots] == [("ambiguous", [2 * k, 2 * k + 1]) for k in range(4)]
+    assert pattern["change"] == "ambiguous" and pattern["candidates"] == [0]
+    assert not [r for r in rows if r["change"] == "added"]  # each hole is some slot's candidate
+
+
+def test_a_hole_beside_a_removed_slot_is_not_its_new_form():
+    a, b = _slotted_plate(), from_shape(parts.hole(parts.box(80.0, 30.0, 8.0), 12.0, 24.0, 2.0))
+    rows, _ = _rows(a, b)
+    assert {r["change"] for r in rows if r["kind"] == "slot"} == {"removed"}
+    assert [r["change"] for r in rows if r["kind"] == "hole"] == ["added"]
+
+
+CORPUS = Path(__file__).resolve().parents[2].parent / "shared" / "corpus"
+HINGE = CORPUS / "VoronDesign+Voron-2/58bedb416bc8_hinge_plate_side_a.STEP"
+
+
+@pytest.mark.skipif(not HINGE.is_file(), reason="../shared/corpus is not here")
+def test_four_slotted_holes_of_a_corpus_part_counterbored_end_as_one_adapted_pattern(tmp_path):
+    """A real plate (29 x 50 mm, a step 20.6 mm high) with four slotted holes milled in a row
+    along its 5.5 mm line, and the same plate with four counterbored holes where they were,
+    both written to STEP and read back as a user's files are."""
+    source = load(HINGE)
+    slotted, drilled = source.shape, source.shape
+    for k in range(4):
+        y = 11.5 + 9.0 * k
+        slotted = parts.stadium_slot(slotted, y - 1.5, y + 1.5, 5.5, 1.5, z0=-50.0, along_y=True)
+        drilled = parts.counterbored(drilled, 5.5, y, 1.5, 2.4, 1.0, 20.6)
+    a, b = (tmp_path / "slotted.step", tmp_path / "drilled.step")
+    write_step(slotted, a)
+    write_step(drilled, b)
+    result = match_pair(a, b)
+    rows = result.document["features"]
+    slots, pattern = _kind_change([r for r in rows if r["kind"] != "pattern" or r.get("of") == "slots"])
+    assert len(slots) == 4 and all(r["change"] == "adapted" and r["updated_kind"] == "hole" for r in slots)
+    assert pattern["change"] == "adapted" and pattern["updated_of"] == "holes" and None not in pattern["members"]
+    assert sorted(pattern["members"]) == sorted(r["updated"] for r in slots)

@@ -10,8 +10,12 @@ several features of its kind equally is ``ambiguous``, with those as candidates,
 whose faces found no partner while the updated part holds unpaired features of its kind and
 sizes (it may have moved there: those are its candidates); any other original feature is
 ``removed``, and an updated feature no original one goes to or names as a candidate is
-``added``. Patterns pair the same way through their members' pairs, and list their members'
-pairs in pattern order.
+``added``. A hole removed where a slot was added, or a slot removed where a hole was added
+(the one's axis parallel to the other's and passing within it, their depths overlapping), is
+the one feature changed in kind (``adapted``, ``kind`` old → new, the updated side's kind in
+``updated_kind``) when each is the other's only such partner, ``ambiguous`` with its candidates
+when it has several. Patterns pair the same way through their members' pairs, and list their
+members' pairs in pattern order.
 """
 
 from __future__ import annotations
@@ -71,6 +75,9 @@ class FeatureChange:
     members: tuple[int | None, ...] = ()
     #: a pattern's: the list its members index (``holes``, ``slots``, ...)
     of: str | None = None
+    #: the updated feature's kind (its pattern's members' list) where it is not the original's
+    updated_kind: FeatureName | None = None
+    updated_of: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The entry as the matches file writes it (docs/formats.md)."""
@@ -86,6 +93,10 @@ class FeatureChange:
             out["candidates"] = list(self.candidates)
         if self.of is not None:
             out["of"] = self.of
+        if self.updated_kind is not None:
+            out["updated_kind"] = self.updated_kind
+        if self.updated_of is not None:
+            out["updated_of"] = self.updated_of
         if self.members:
             out["members"] = list(self.members)
         return out
@@ -185,7 +196,8 @@ def feature_changes(
         pairs, ambiguous = _paired(_goes_to(fa, fb, to), _goes_to(fb, fa, back))
         paired[key] = pairs
         rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
-    rows += _pattern_rows(ra, rb, paired, rows, (original, matches, tol))
+    rows, crossed = _kind_changes(rows, ra, rb, (original, matches, tol))
+    rows += _pattern_rows(ra, rb, paired, crossed, rows, (original, matches, tol))
     return rows
 
 
@@ -213,6 +225,108 @@ def _rows(
     spoken = set(pairs.values()) | {j for r in rows for j in r.candidates}
     rows += [FeatureChange(kind, None, j, "added") for j in range(len(ys)) if j not in spoken]
     return rows
+
+
+#: the kinds one may become the other (a hole elongated into a slot, a slot drilled as a hole)
+CHANGING_KINDS: tuple[FeatureName, ...] = ("hole", "slot")
+#: two features' axes are parallel within this (1 - |cos|)
+AXIS_TOL = 1e-6
+
+
+def _footprint(x: Any) -> tuple[np.ndarray, np.ndarray, float]:
+    """A hole's or slot's ends where it opens (two points: the slot's end centres, the hole's
+    axis point twice) and its half width (mm)."""
+    p = np.asarray(x.position, dtype=float)
+    if hasattr(x, "direction"):
+        half = 0.5 * max(x.length - x.width, 0.0) * np.asarray(x.direction, dtype=float)
+        return p - half, p + half, 0.5 * x.width
+    return p, p, 0.5 * x.diameter
+
+
+def _within(
+    points: tuple[np.ndarray, np.ndarray], outline: tuple[np.ndarray, np.ndarray, float], flat: np.ndarray, tol: float
+) -> bool:
+    """Whether both ``points``, seen along the axis (``flat`` projects across it), lie within
+    ``outline`` (a segment's ends and a half width)."""
+    e0, e1, half = outline
+    span = flat @ (e1 - e0)
+    for q in points:
+        d = flat @ (q - e0)
+        t = float(np.clip(d @ span / max(float(span @ span), 1e-300), 0.0, 1.0))
+        if float(np.linalg.norm(d - t * span)) > half + tol:
+            return False
+    return True
+
+
+def _in_place(x: Any, y: Any, motion: np.ndarray, tol: float) -> bool:
+    """Whether ``x`` (moved by ``motion``) and ``y`` are one opening changed in kind: parallel
+    axes, the one's ends within the other's outline seen along the axis, their depths overlapping."""
+    turn, shift = motion[:3, :3], motion[:3, 3]
+    ax, ay = turn @ np.asarray(x.axis, dtype=float), np.asarray(y.axis, dtype=float)
+    if 1.0 - abs(float(ax @ ay)) > AXIS_TOL:
+        return False
+    a0, a1, ra = _footprint(x)
+    a0, a1 = turn @ a0 + shift, turn @ a1 + shift
+    b0, b1, rb = _footprint(y)
+    flat = np.eye(3) - np.outer(ay, ay)  # across the axis
+    if not (_within((b0, b1), (a0, a1, ra), flat, tol) or _within((a0, a1), (b0, b1, rb), flat, tol)):
+        return False
+    reach = [
+        sorted((float(ay @ p), float(ay @ p) + d * float(ay @ a))) for p, d, a in ((a0, x.depth, ax), (b0, y.depth, ay))
+    ]
+    return min(reach[0][1], reach[1][1]) - max(reach[0][0], reach[1][0]) > tol
+
+
+def _kind_changes(
+    rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
+) -> tuple[list[FeatureChange], dict[tuple[str, int], tuple[str, int]]]:
+    """``rows`` with each removed hole or slot that an added one of the other kind took the
+    place of (see the module) paired with it or made ambiguous, and the pairs as
+    ``{(list, original index): (list, updated index)}``."""
+    original, matches, tol = context
+    gone = [
+        (r.kind, r.original)
+        for r in rows
+        if r.change == "removed" and r.kind in CHANGING_KINDS and r.original is not None
+    ]
+    new = [
+        (r.kind, r.updated) for r in rows if r.change == "added" and r.kind in CHANGING_KINDS and r.updated is not None
+    ]
+    feature = lambda r, kind, i: getattr(r, LISTS[kind])[i]  # noqa: E731
+    near: dict[tuple[FeatureName, int], list[tuple[FeatureName, int]]] = {}
+    for kx, i in gone:
+        x = feature(ra, kx, i)
+        motion = _motion(original, matches, x.faces[0])
+        near[(kx, i)] = [(ky, j) for ky, j in new if ky != kx and _in_place(x, feature(rb, ky, j), motion, tol)]
+    claimed = Counter(y for ys in near.values() for y in ys)
+    out: list[FeatureChange] = []
+    crossed: dict[tuple[str, int], tuple[str, int]] = {}
+    told: set[tuple[FeatureName, int]] = set()
+    for r in rows:
+        ys = near.get((r.kind, r.original), []) if r.change == "removed" and r.original is not None else []
+        if len(ys) == 1 and claimed[ys[0]] == 1 and r.original is not None:
+            (ky, j), x = ys[0], feature(ra, r.kind, r.original)
+            moved = _motion(original, matches, x.faces[0])
+            at = moved[:3, :3] @ _place(x) + moved[:3, 3]
+            changed: tuple[tuple[str, Any, Any], ...] = (("kind", r.kind, ky),)
+            to = _place(feature(rb, ky, j))
+            if float(np.linalg.norm(at - to)) > tol:
+                changed += (
+                    ("position", [round(float(v), 9) + 0.0 for v in at], [round(float(v), 9) + 0.0 for v in to]),
+                )
+            out.append(FeatureChange(r.kind, r.original, j, "adapted", changed, updated_kind=ky))
+            crossed[(LISTS[r.kind], r.original)] = (LISTS[ky], j)
+        elif ys:
+            out.append(
+                FeatureChange(
+                    r.kind, r.original, None, "ambiguous", candidates=tuple(j for _, j in ys), updated_kind=ys[0][0]
+                )
+            )
+        else:
+            out.append(r)
+            continue
+        told |= set(ys)
+    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in told)], crossed
 
 
 def _look_alikes(kind: FeatureName, x: Any, ys: list[Any], taken: set[int], tol: float) -> tuple[int, ...]:
@@ -253,29 +367,47 @@ def _shared(
     return tuple(out)
 
 
+def _held_candidates(p: Any, feature_rows: list[FeatureChange], rb: Recognised) -> tuple[int, ...]:
+    """The updated patterns that hold a candidate of a member of ``p``, when every member is
+    ambiguous: the pattern is then as ambiguous as its members."""
+    kind = next(k for k, key in LISTS.items() if key == p.of)
+    by = {r.original: r for r in feature_rows if r.kind == kind and r.original is not None}
+    each = [by.get(m) for m in p.members]
+    if not each or any(r is None or r.change != "ambiguous" for r in each):
+        return ()
+    held = {(LISTS[r.updated_kind or kind], c) for r in each if r is not None for c in r.candidates}
+    return tuple(j for j, q in enumerate(rb.patterns) if any((q.of, m) in held for m in q.members))
+
+
 def _pattern_rows(
     ra: Recognised,
     rb: Recognised,
     paired: dict[str, dict[int, int]],
+    crossed: dict[tuple[str, int], tuple[str, int]],
     feature_rows: list[FeatureChange],
     context: tuple[Part, Matches, float],
 ) -> list[FeatureChange]:
-    """The patterns' rows: paired through their members' pairs; a pattern whose members all
-    changed alike says so."""
+    """The patterns' rows: paired through their members' pairs (``paired`` per list, ``crossed``
+    between lists: :func:`_kind_changes`); a pattern whose members all changed alike says so."""
     original, matches, tol = context
     xs = [[(p.of, m) for m in p.members] for p in ra.patterns]
     ys = [[(q.of, m) for m in q.members] for q in rb.patterns]
-    member_to = {(key, i): [(key, j)] for key, pairs in paired.items() for i, j in pairs.items()}
-    member_back = {(key, j): [(key, i)] for key, pairs in paired.items() for i, j in pairs.items()}
+    member = {(key, i): (key, j) for key, pairs in paired.items() for i, j in pairs.items()} | crossed
+    member_to = {a: [b] for a, b in member.items()}
+    member_back = {b: [a] for a, b in member.items()}
     pairs, ambiguous = _paired(_goes_to(xs, ys, member_to), _goes_to(ys, xs, member_back))
     rows = []
     for i, p in enumerate(ra.patterns):
         change: FeatureChangeName
         if i not in pairs:
-            alike = ambiguous.get(i) or tuple(
-                j
-                for j in _look_alikes("pattern", p, rb.patterns, set(pairs.values()), tol)
-                if _same_member(ra, p, rb, rb.patterns[j], tol)
+            alike = (
+                ambiguous.get(i)
+                or tuple(
+                    j
+                    for j in _look_alikes("pattern", p, rb.patterns, set(pairs.values()), tol)
+                    if _same_member(ra, p, rb, rb.patterns[j], tol)
+                )
+                or _held_candidates(p, feature_rows, rb)
             )
             change = "ambiguous" if alike else "removed"
             rows.append(FeatureChange("pattern", i, None, change, candidates=alike, of=p.of))
@@ -283,11 +415,18 @@ def _pattern_rows(
         q = rb.patterns[pairs[i]]
         first = getattr(ra, p.of)[p.members[0]].faces[0]
         changed = _changed("pattern", p, q, _motion(original, matches, first), tol)
-        members = tuple(paired[p.of].get(m) for m in p.members)
+        members = tuple(member[(p.of, m)][1] if (p.of, m) in member else None for m in p.members)
         changed += _shared(feature_rows, p.of, p.members, tol)
         rows.append(
             FeatureChange(
-                "pattern", i, pairs[i], "adapted" if changed else "carried", changed, members=members, of=p.of
+                "pattern",
+                i,
+                pairs[i],
+                "adapted" if changed else "carried",
+                changed,
+                members=members,
+                of=p.of,
+                updated_of=q.of if q.of != p.of else None,
             )
         )
     spoken = set(pairs.values()) | {j for r in rows for j in r.candidates}
