@@ -28,7 +28,7 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
         "--features",
         action="store_true",
         help="also list the holes (simple, counterbored, countersunk; through or blind), slots, bosses, "
-        "pockets and fillet chains, and the patterns they form (linear, grid, circular), with their "
+        "pockets, fillet chains and chamfer chains, and the patterns they form (linear, grid, circular), with their "
         "faces and sizes (docs/features.md)",
     )
     return p
@@ -109,10 +109,17 @@ def features_table(d: dict[str, Any], limit: int | None) -> str:
         rows.append(("pocket", f"{size}  at {_fmt(x['position'])}"))
     for x in d["fillets"]:
         rows.append((x["kind"], f"r{x['radius']:.4g}, {x['length']:.4g} long, {len(x['faces'])} face(s)"))
+    for x in d["chamfers"]:
+        size = " x ".join(f"{v:.4g}" for v in x["distances"])
+        rows.append(("chamfer", f"{size}, {x['length']:.4g} long, {len(x['faces'])} face(s)"))
     counts: dict[str, int] = {}
     lines = ["", f"{'feature':>12}  what, size (mm)  faces"]
     feats = [("hole", "holes"), ("slot", "slots"), ("boss", "bosses"), ("pocket", "pockets")]
-    faces_of = [f["faces"] for _, key in feats for f in d[key]] + [f["faces"] for f in d["fillets"]]
+    faces_of = (
+        [f["faces"] for _, key in feats for f in d[key]]
+        + [f["faces"] for f in d["fillets"]]
+        + [f["faces"] for f in d["chamfers"]]
+    )
     shown = rows if limit is None else rows[:limit]
     for (kind, text), faces in zip(shown, faces_of, strict=False):
         k = counts[kind] = counts.get(kind, -1) + 1
@@ -120,7 +127,7 @@ def features_table(d: dict[str, Any], limit: int | None) -> str:
     if len(shown) < len(rows):
         lines.append(f"{'':>12}  ... {len(rows) - len(shown)} more (use --all)")
     if not rows:
-        lines.append(f"{'':>12}  no hole, slot, boss, pocket or fillet")
+        lines.append(f"{'':>12}  no hole, slot, boss, pocket, fillet or chamfer")
     lines += ["", f"{'pattern':>12}  {'kind':<9} {'of':<7} {'count':>7} {'pitch':>16}  members"]
     for k, p in enumerate(d["patterns"]):
         unit = "°" if p["kind"] == "circular" else " mm"

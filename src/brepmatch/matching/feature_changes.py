@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from brepmatch.matching.result import Matches
 
 T = TypeVar("T")
-FeatureName = Literal["hole", "slot", "boss", "pocket", "fillet", "pattern"]
+FeatureName = Literal["hole", "slot", "boss", "pocket", "fillet", "chamfer", "pattern"]
 FeatureChangeName = Literal["carried", "adapted", "ambiguous", "removed", "added"]
 #: the list of :class:`~brepmatch.recognition.Recognised` each feature name indexes
 LISTS: dict[FeatureName, str] = {
@@ -44,6 +44,7 @@ LISTS: dict[FeatureName, str] = {
     "boss": "bosses",
     "pocket": "pockets",
     "fillet": "fillets",
+    "chamfer": "chamfers",
     "pattern": "patterns",
 }
 #: sizes and places agree within this share of the larger part's box diagonal
@@ -55,6 +56,7 @@ SIZES: dict[FeatureName, tuple[str, ...]] = {
     "boss": ("diameter", "height"),
     "pocket": ("depth", "length", "width", "corner_radius"),
     "fillet": ("kind", "radius", "length"),
+    "chamfer": ("distances", "length"),
     "pattern": ("kind", "of", "counts", "pitches"),
 }
 

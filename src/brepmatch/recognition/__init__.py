@@ -1,6 +1,7 @@
 """Features a designer thinks in, recognised on a part's entity graph and features (numpy
 only, no kernel call): holes (:mod:`.holes`), slots (:mod:`.slots`), bosses (:mod:`.bosses`),
-pockets (:mod:`.pockets`), fillet chains (:mod:`.blends`) and patterns of them
+pockets (:mod:`.pockets`), fillet chains (:mod:`.blends`), chamfer chains (:mod:`.chamfers`)
+and patterns of them
 (:mod:`.patterns`).
 
     >>> from brepmatch.recognition import recognise
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 from brepmatch.recognition.blends import FilletChain, fillet_chains
 from brepmatch.recognition.bosses import Boss, bosses
+from brepmatch.recognition.chamfers import ChamferChain, chamfer_chains
 from brepmatch.recognition.geometry import face_facts
 from brepmatch.recognition.holes import Hole, holes
 from brepmatch.recognition.patterns import Pattern, patterns
@@ -25,6 +27,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "Boss",
+    "ChamferChain",
     "FilletChain",
     "Hole",
     "Pattern",
@@ -32,6 +35,7 @@ __all__ = [
     "Recognised",
     "Slot",
     "bosses",
+    "chamfer_chains",
     "fillet_chains",
     "holes",
     "patterns",
@@ -51,6 +55,7 @@ class Recognised(NamedTuple):
     bosses: list[Boss]
     pockets: list[Pocket]
     fillets: list[FilletChain]
+    chamfers: list[ChamferChain]
     patterns: list[Pattern]
 
     def describe(self) -> dict[str, list[dict[str, Any]]]:
@@ -61,12 +66,13 @@ class Recognised(NamedTuple):
             "bosses": [x.describe() for x in self.bosses],
             "pockets": [x.describe() for x in self.pockets],
             "fillets": [x.describe() for x in self.fillets],
+            "chamfers": [x.describe() for x in self.chamfers],
             "patterns": [x.describe() for x in self.patterns],
         }
 
 
 def recognise(graph: EntityGraph, feats: Features) -> Recognised:
-    """Every hole, slot, boss, pocket and fillet chain of a part, and the patterns of each kind
+    """Every hole, slot, boss, pocket, fillet chain and chamfer chain of a part, and the patterns of each kind
     (see the modules). Holes are found first, then slots, bosses and pockets among the faces left."""
     facts = face_facts(graph, feats)
     found_holes = holes(graph, feats, facts)
@@ -77,10 +83,11 @@ def recognise(graph: EntityGraph, feats: Features) -> Recognised:
     taken |= {f for x in found_bosses for f in x.faces}
     found_pockets = pockets(graph, feats, taken, facts)
     chains = fillet_chains(graph, feats, taken, facts)
+    bevels = chamfer_chains(graph, feats, taken, facts)
     found_patterns = [
         *patterns(found_holes, "holes", feats),
         *patterns(found_slots, "slots", feats),
         *patterns(found_bosses, "bosses", feats),
         *patterns(found_pockets, "pockets", feats),
     ]
-    return Recognised(found_holes, found_slots, found_bosses, found_pockets, chains, found_patterns)
+    return Recognised(found_holes, found_slots, found_bosses, found_pockets, chains, bevels, found_patterns)

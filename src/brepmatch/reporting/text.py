@@ -84,7 +84,14 @@ def listing(part: Part) -> list[str]:
 
 
 #: what the matches file's ``features`` rows call each kind, for people
-FEATURE_WORDS = {"hole": "hole", "slot": "slot", "boss": "boss", "pocket": "pocket", "fillet": "fillet chain"}
+FEATURE_WORDS = {
+    "hole": "hole",
+    "slot": "slot",
+    "boss": "boss",
+    "pocket": "pocket",
+    "fillet": "fillet chain",
+    "chamfer": "chamfer chain",
+}
 
 
 def _value(v: Any) -> str:

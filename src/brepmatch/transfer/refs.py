@@ -10,7 +10,7 @@ A reference names one entity of the original, or several that share a name:
 * ``{"xt_id": 4711}``: by Parasolid export id (``.x_t`` files);
 * ``{"feature": "hole", "index": 2}``: a recognised feature's faces (or those of ``"kind"``),
   numbered as ``inspect --features`` lists them (``hole``, ``slot``, ``boss``, ``pocket``,
-  ``fillet``, ``pattern``: a pattern's members' entities);
+  ``fillet``, ``chamfer``, ``pattern``: a pattern's members' entities);
 * any of these with ``"body"``: the body's instance path (``"Rig/left bracket"``), its name
   when no other body has it, or its index (as ``inspect`` lists them); ``element`` and
   ``index`` then count within that body, as FreeCAD numbers each object of an imported
