@@ -17,12 +17,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from tqdm import tqdm
 
 from brepmatch.evaluation.ablations import EVALUATED
 from brepmatch.evaluation.harness import dataset_pairs
-from brepmatch.loading.part import load
+from brepmatch.loading.part import Part, load
+from brepmatch.matching.feature_changes import LISTS, feature_changes
 from brepmatch.matching.result import Matches, read_for_parts
 from brepmatch.methods import match
 from brepmatch.pipeline import MatchOptions, match_pair
@@ -60,13 +62,31 @@ def revision_splits(old: Path, new: Path, method: str) -> tuple[int, list[str]]:
     return total, lines
 
 
-def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int]]:
-    """Per method: (patterns on the original, split against the truth, members, members paired right)."""
+def _member_changes(
+    a: Part, b: Part, m: Matches, found: tuple[Recognised, Recognised]
+) -> dict[tuple[str, int], tuple[Any, ...]]:
+    """Per pattern member of the original (its kind and index), what the features section says
+    became of it: change, partner (kind and index) and the names of the parameters it changed."""
+    rows = {(r.kind, r.original): r for r in feature_changes(a, b, m, found) if r.original is not None}
+    out = {}
+    for p in found[0].patterns:
+        kind = next(k for k, key in LISTS.items() if key == p.of)
+        for i in p.members:
+            r = rows[(kind, i)]
+            out[(kind, i)] = (r.change, r.updated_kind or kind, r.updated, tuple(sorted(c[0] for c in r.changed)))
+    return out
+
+
+def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int, int]]:
+    """Per method: (patterns on the original, split against the truth, members, members paired
+    right, members whose change the features section gives as the truth's)."""
     a, b = load(pair / "original.step", isolate=False, workers=1), load(pair / "updated.step", isolate=False, workers=1)
     truth, _, _ = read_for_parts(pair / "truth.json", a, b)
     found = recognise(a.graph, a.features)
+    both = (found, recognise(b.graph, b.features))
     true_state = dict(_states(found, _matched(truth)[0]))
     true_map = truth.mapping("faces")
+    true_changes = _member_changes(a, b, truth, both)
     out = {}
     for method in methods:
         got = match(a, b, method, threshold=0.7, matcher=EVALUATED[method])
@@ -78,8 +98,17 @@ def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, 
                 faces = getattr(found, p.of)[m].faces
                 members += 1
                 right += all(mp.get(f) == true_map.get(f) for f in faces)
-        out[method] = (len(found.patterns), split, members, right)
+        changes = _member_changes(a, b, got, both)
+        said = sum(changes[k] == v for k, v in true_changes.items())
+        if said < len(true_changes) and VERBOSE:
+            for k, v in true_changes.items():
+                if changes[k] != v:
+                    print(f"  {pair.name} {method} {k}: truth {v}, got {changes[k]}", file=sys.stderr)
+        out[method] = (len(found.patterns), split, members, right, said)
     return out
+
+
+VERBOSE = False
 
 
 def main() -> int:
@@ -89,18 +118,22 @@ def main() -> int:
     ap.add_argument("--methods", default="model,model-patterns", help="a dataset: the methods compared")
     ap.add_argument("--split", default="val", help="a dataset: the split")
     ap.add_argument("--limit", type=int, default=None)
+    ap.add_argument("--verbose", action="store_true", help="a dataset: list each member whose change differs")
     args = ap.parse_args()
+    global VERBOSE
+    VERBOSE = args.verbose
     if (args.root / "pairs").is_dir():
         methods = args.methods.split(",")
         pairs = dataset_pairs(str(args.root), args.split)[: args.limit]
-        sums = {m: [0, 0, 0, 0] for m in methods}
+        sums = {m: [0, 0, 0, 0, 0] for m in methods}
         for d in tqdm(pairs, desc="pairs", file=sys.stderr):
             for m, row in dataset_scores(d, methods).items():
                 sums[m] = [x + y for x, y in zip(sums[m], row, strict=True)]
-        for m, (n, split, members, right) in sums.items():
+        for m, (n, split, members, right, said) in sums.items():
             print(
                 f"{m}: {len(pairs)} pairs, {n} patterns, {split} split against the truth; "
-                f"{right}/{members} members paired right ({100 * right / max(members, 1):.1f} %)"
+                f"{right}/{members} members paired right ({100 * right / max(members, 1):.1f} %); "
+                f"{said}/{members} members' changes as the truth's ({100 * said / max(members, 1):.1f} %)"
             )
         return 0
     pairs = sorted(d for d in args.root.iterdir() if (d / "old.step").exists() and (d / "new.step").exists())

@@ -110,3 +110,33 @@ def test_the_same_patterns_are_found_on_the_part_turned(seed, kind):
     for d, e in zip(p.directions, q.directions, strict=True):
         assert np.abs(m[:3, :3] @ d - e).max() <= 1e-9
     assert np.abs(m[:3, :3] @ p.centre + m[:3, 3] - q.centre).max() <= 10 * TOL
+
+
+def _side_holes(dy=0.0):
+    """A 40 x 30 x 20 block with a blind hole (radius 2, 5 deep) in each end face, facing each
+    other at (y, z) = (15, 10), the second ``dy`` further along y."""
+    s = parts.box(40.0, 30.0, 20.0)
+    for x0, d in ((-1.0, 1.0), (41.0, -1.0)):
+        y = 15.0 + (dy if d < 0 else 0.0)
+        tool = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x0, y, 10.0), gp_Dir(d, 0, 0)), 2.0, 6.0).Shape()
+        s = BRepAlgoAPI_Cut(s, tool).Shape()
+    return s
+
+
+def test_two_holes_facing_each_other_are_a_mirrored_pair():
+    found = _found(_side_holes())
+    (p,) = found.patterns
+    assert p.kind == "mirrored" and p.members == (0, 1) and p.counts == (2,)
+    a, b = (found.holes[m] for m in p.members)
+    assert abs(p.pitches[0] - 40.0) <= TOL and np.abs(np.abs(p.directions[0]) - (1, 0, 0)).max() <= 1e-9
+    assert np.abs(p.centre - (20.0, 15.0, 10.0)).max() <= TOL and np.abs(a.axis + b.axis).max() <= 1e-9
+    assert _found(_side_holes(dy=3.0)).patterns == []  # not each other's mirror image
+
+
+def test_mirrored_patterns_are_found_again_on_the_part_turned():
+    shape = _side_holes()
+    for seed in range(3):
+        m = random_motion(np.random.default_rng(seed), 200.0)
+        (p,), (q,) = _found(shape).patterns, _found(moved(shape, m)).patterns
+        assert (p.kind, p.members) == (q.kind, q.members)
+        assert np.abs(m[:3, :3] @ p.centre + m[:3, 3] - q.centre).max() <= 10 * TOL

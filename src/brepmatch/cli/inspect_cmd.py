@@ -28,8 +28,8 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
         "--features",
         action="store_true",
         help="also list the holes (simple, counterbored, countersunk; through or blind), slots, bosses, "
-        "pockets, fillet chains and chamfer chains, and the patterns they form (linear, grid, circular), with their "
-        "faces and sizes (docs/features.md)",
+        "pockets, fillet and chamfer chains, and the patterns they form (linear, grid, circular, "
+        "mirrored), with their faces and sizes (docs/features.md)",
     )
     return p
 

@@ -59,6 +59,8 @@ def symmetries(p: Pattern) -> list[tuple[int, ...]]:
         flips = [idx, idx[::-1], idx[:, ::-1], idx[::-1, ::-1]]
         grids = flips + ([g.T for g in flips] if per_row == rows else [])
         return sorted({tuple(int(k) for k in g.ravel()) for g in grids})
+    if p.kind == "mirrored":  # pairs, each read from either side of the plane
+        return [tuple(range(n)), tuple(k + 1 if k % 2 == 0 else k - 1 for k in range(n))]
     full = abs(p.pitches[0] * n - 360.0) < 1e-6 * 360.0
     if not full:
         return [tuple(range(n)), tuple(range(n))[::-1]]

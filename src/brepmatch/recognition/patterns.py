@@ -13,10 +13,17 @@ equal features (two or more) is tried, in this order, as
 * ``circular``: three or more on one circle about a line parallel to their axis, at one angular
   pitch (a full ring or an arc of it).
 
+Equal features left in no pattern whose axes are not parallel are then tried in pairs as
+
+* ``mirrored``: two equal features, each the other's mirror image in the plane halfway
+  between their places (axis, and a slot's direction, reflected in it); pairs mirrored in one
+  plane are one pattern.
+
 A set that is none of these is not a pattern (its members stay features). Places are the
 features' ``position`` (a hole's opening, a boss's base, a pocket's floor). Members are ordered
 by their place: along the row from the end whose feature comes first in the part, row by row
-for a grid, and turning right-handed about the axis for a ring. Lengths are mm, angles degrees,
+for a grid, turning right-handed about the axis for a ring, and pair by pair (each pair's
+first feature first) for a mirror. Lengths are mm, angles degrees,
 measured in the part's own frame, so a turned part has the same patterns (tested).
 """
 
@@ -38,7 +45,7 @@ if TYPE_CHECKING:
 
     from brepmatch.features.compute import Features
 
-PatternKind = Literal["linear", "grid", "circular"]
+PatternKind = Literal["linear", "grid", "circular", "mirrored"]
 #: what a pattern repeats: the name of the list of :class:`~brepmatch.recognition.Recognised` its members index
 FeatureKind = Literal["holes", "slots", "bosses", "pockets"]
 Placed = Hole | Slot | Boss | Pocket
@@ -52,8 +59,10 @@ class Pattern:
     (``Recognised.holes``, ...) in pattern order; ``counts`` are the members per
     direction (``(n,)`` for a row or a ring, ``(n, m)`` for a grid: n per row, m rows);
     ``pitches`` the step per direction (mm; degrees for a ring); ``directions`` the unit step
-    directions (a row, a grid's two; a ring's axis, right-handed for its order); ``centre`` the
-    first member's opening (a ring: its centre on the axis); ``radius`` a ring's, mm (0 else)."""
+    directions (a row, a grid's two; a ring's axis, right-handed for its order; a mirror's
+    plane normal, from the first member to the second); ``centre`` the first member's opening
+    (a ring: its centre on the axis; a mirror: the first pair's middle, on the plane);
+    ``radius`` a ring's, mm (0 else). A mirror's ``pitches`` hold the first pair's distance."""
 
     kind: PatternKind
     members: tuple[int, ...]
@@ -250,6 +259,60 @@ def _circular(points: np.ndarray, order: list[int], axis: np.ndarray, tol: float
     return Pattern("circular", tuple(members), (len(members),), (float(np.degrees(pitch)),), (axis,), centre, radius)
 
 
+def _reflect(v: np.ndarray, n: np.ndarray) -> np.ndarray:
+    return v - 2.0 * float(v @ n) * n
+
+
+def _mirror_of(a: Placed, b: Placed, tol: float) -> tuple[np.ndarray, float] | None:
+    """(the unit plane normal from ``a`` to ``b``, the plane's offset along it) when ``b`` is
+    ``a``'s mirror image (see the module) and their axes are not parallel, else None."""
+    (wa, sa), (wb, sb) = _signature(a), _signature(b)
+    if wa != wb or max(abs(x - y) for x, y in zip(sa, sb, strict=True)) > 2 * tol:
+        return None
+    gap = b.position - a.position
+    far = float(np.linalg.norm(gap))
+    if far <= tol or 1.0 - float(a.axis @ b.axis) <= PARALLEL_TOL:  # one way: a linear pattern's
+        return None
+    n = gap / far
+    if 1.0 - float(_reflect(a.axis, n) @ b.axis) > PARALLEL_TOL:
+        return None
+    if (
+        isinstance(a, Slot)
+        and isinstance(b, Slot)
+        and 1.0 - abs(float(_reflect(a.direction, n) @ b.direction)) > PARALLEL_TOL
+    ):
+        return None
+    return n, float(n @ (a.position + b.position)) / 2.0
+
+
+def _mirrored(features: Sequence[Placed], left: list[int], tol: float) -> list[Pattern]:
+    """The mirror patterns among the features ``left`` in no other pattern (see the module)."""
+    planes: list[tuple[np.ndarray, float, list[tuple[int, int]]]] = []
+    used: set[int] = set()
+    for k, i in enumerate(left):
+        for j in left[k + 1 :]:
+            if i in used or j in used or (got := _mirror_of(features[i], features[j], tol)) is None:
+                continue
+            n, off = got
+            for m, o, pairs in planes:
+                if (1.0 - float(m @ n) <= PARALLEL_TOL and abs(o - off) <= tol) or (
+                    1.0 + float(m @ n) <= PARALLEL_TOL and abs(o + off) <= tol
+                ):
+                    pairs.append((i, j))
+                    break
+            else:
+                planes.append((n, off, [(i, j)]))
+            used |= {i, j}
+    out = []
+    for _, _, pairs in planes:
+        i, j = pairs[0]
+        a, b = features[i].position, features[j].position
+        members = tuple(x for pair in pairs for x in pair)
+        gap = float(np.linalg.norm(b - a))
+        out.append(Pattern("mirrored", members, (len(members),), (gap,), ((b - a) / gap,), (a + b) / 2.0, 0.0))
+    return out
+
+
 def patterns(features: Sequence[Placed], of: FeatureKind, feats: Features) -> list[Pattern]:
     """The patterns among a part's features of one kind (see the module), in the order of their
     first member; a feature belongs to at most one. ``of`` names the kind the members index."""
@@ -261,4 +324,6 @@ def patterns(features: Sequence[Placed], of: FeatureKind, feats: Features) -> li
         p = _linear(points, s, tol) or _grid(points, s, tol) or _circular(points, s, axis, tol)
         if p is not None:
             found.append(replace(p, of=of))
+    taken = {m for p in found for m in p.members}
+    found += [replace(p, of=of) for p in _mirrored(features, [i for i in range(len(features)) if i not in taken], tol)]
     return sorted(found, key=lambda p: min(p.members))
