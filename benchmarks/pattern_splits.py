@@ -92,6 +92,14 @@ def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, 
         got = match(a, b, method, threshold=0.7, matcher=EVALUATED[method])
         state, mp = dict(_states(found, _matched(got)[0])), got.mapping("faces")
         split = sum(1 for k, s in state.items() if len(set(s)) > 1 and s != true_state[k])
+        if VERBOSE:
+            for k, st in state.items():
+                if len(set(st)) > 1 and st != true_state[k]:
+                    p = found.patterns[k]
+                    print(
+                        f"  {pair.name} {method} pattern {k} ({p.kind} of {p.of}): matched {st}, truth {true_state[k]}",
+                        file=sys.stderr,
+                    )
         right = members = 0
         for p in found.patterns:
             for m in p.members:

@@ -12,9 +12,10 @@ import pytest
 from brepmatch.kernel.io import write_step
 from brepmatch.loading.part import from_shape, load
 from brepmatch.matching.feature_changes import feature_changes
-from brepmatch.matching.result import to_json, validate
+from brepmatch.matching.result import Match, Matches, to_json, validate
 from brepmatch.methods import match
 from brepmatch.pipeline import match_pair
+from brepmatch.recognition import recognise
 from brepmatch.reporting.text import feature_lines
 
 
@@ -169,3 +170,31 @@ def test_four_slotted_holes_of_a_corpus_part_counterbored_end_as_one_adapted_pat
     assert len(slots) == 4 and all(r["change"] == "adapted" and r["updated_kind"] == "hole" for r in slots)
     assert pattern["change"] == "adapted" and pattern["updated_of"] == "holes" and None not in pattern["members"]
     assert sorted(pattern["members"]) == sorted(r["updated"] for r in slots)
+
+
+def _only_hole(a, b, k):
+    """Matches that pair hole ``k``'s faces of ``a`` with those of ``b`` in place, nothing else."""
+    ha, hb = recognise(a.graph, a.features).holes[k], recognise(b.graph, b.features).holes[k]
+    return Matches(faces=[Match(f, g, score=1.0, source="exact") for f, g in zip(ha.faces, hb.faces, strict=True)])
+
+
+def test_a_member_left_without_partner_takes_the_one_in_its_place_of_the_pattern():
+    a, b = _plate(n=2), from_shape(parts.hole(parts.hole(parts.box(90.0, 60.0, 8.0), 15.0, 20.0, 2.0), 33.0, 20.0, 2.0))
+    rows = [r.to_json() for r in feature_changes(a, b, _only_hole(a, b, 0))]
+    holes = [r for r in rows if r["kind"] == "hole"]
+    assert [(r["change"], r["updated"]) for r in holes] == [("carried", 0), ("adapted", 1)]
+    assert list(holes[1]["changed"]) == ["position"] and not [r for r in rows if r["change"] == "added"]
+    (pattern,) = [r for r in rows if r["kind"] == "pattern"]
+    assert pattern["change"] == "adapted" and pattern["members"] == [0, 1] and "pitches" in pattern["changed"]
+
+
+def test_a_ring_with_one_member_paired_pairs_only_the_member_opposite():
+    """A ring read from its one paired member may turn either way: only the member opposite is
+    in one place under both."""
+    a, b = from_shape(parts.flange()), from_shape(parts.flange(ring=21.0))
+    rows = [r.to_json() for r in feature_changes(a, b, _only_hole(a, b, 0))]
+    (ring,) = [r for r in rows if r["kind"] == "pattern"]
+    members = recognise(a.graph, a.features).patterns[0].members
+    assert ring["members"] == [0, None, None, members[3], None, None] and ring["changed"]["radius"] == [20.0, 21.0]
+    by = {r["original"]: r for r in rows if r["kind"] == "hole"}
+    assert {by[m]["change"] for m in members[1:3] + members[4:]} == {"ambiguous"}

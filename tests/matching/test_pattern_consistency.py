@@ -3,14 +3,12 @@ matches that contradict it dropped, and nothing guessed where the symmetry is am
 
 from __future__ import annotations
 
-import numpy as np
 import parts
-import pytest
 
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.patterns import completed_patterns, symmetries
+from brepmatch.matching.patterns import completed_patterns
 from brepmatch.matching.result import Match, Matches
-from brepmatch.recognition import Pattern, recognise
+from brepmatch.recognition import recognise
 
 
 def _row_plate(counterbored=False, dx=0.0):
@@ -31,24 +29,6 @@ def _bores(part, radius=2.0) -> list[int]:
 
 def _with(faces: list[tuple[int, int]]) -> Matches:
     return Matches(faces=[Match(o, u, score=0.9, source="model") for o, u in faces], method="model")
-
-
-@pytest.mark.parametrize(
-    ("kind", "counts", "pitch", "n_sym"),
-    [
-        ("linear", (4,), 10.0, 2),
-        ("circular", (6,), 60.0, 12),
-        ("circular", (3,), 40.0, 2),
-        ("grid", (3, 2), 10.0, 4),
-        ("grid", (2, 2), 10.0, 8),
-    ],
-)
-def test_a_pattern_reads_the_same_in_its_symmetries_only(kind, counts, pitch, n_sym):
-    n = int(np.prod(counts))
-    p = Pattern(kind, tuple(range(n)), counts, (pitch,) * len(counts), (np.eye(3)[0],), np.zeros(3), 0.0)
-    sym = symmetries(p)
-    assert len(sym) == len(set(sym)) == n_sym and all(sorted(s) == list(range(n)) for s in sym)
-    assert tuple(range(n)) in sym
 
 
 def test_members_left_out_get_their_partners_and_a_crossed_match_is_put_right():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import parts
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
@@ -13,7 +14,8 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.alignment import random_motion
-from brepmatch.recognition import Recognised, recognise
+from brepmatch.recognition import Pattern, Recognised, recognise
+from brepmatch.recognition.patterns import symmetries
 
 TOL = 1e-6 * float(np.linalg.norm((90.0, 60.0, 8.0)))
 
@@ -140,3 +142,22 @@ def test_mirrored_patterns_are_found_again_on_the_part_turned():
         (p,), (q,) = _found(shape).patterns, _found(moved(shape, m)).patterns
         assert (p.kind, p.members) == (q.kind, q.members)
         assert np.abs(m[:3, :3] @ p.centre + m[:3, 3] - q.centre).max() <= 10 * TOL
+
+
+@pytest.mark.parametrize(
+    ("kind", "counts", "pitch", "n_sym"),
+    [
+        ("linear", (4,), 10.0, 2),
+        ("circular", (6,), 60.0, 12),
+        ("circular", (3,), 40.0, 2),
+        ("grid", (3, 2), 10.0, 4),
+        ("grid", (2, 2), 10.0, 8),
+        ("mirrored", (4,), 30.0, 2),
+    ],
+)
+def test_a_pattern_reads_the_same_in_its_symmetries_only(kind, counts, pitch, n_sym):
+    n = int(np.prod(counts))
+    p = Pattern(kind, tuple(range(n)), counts, (pitch,) * len(counts), (np.eye(3)[0],), np.zeros(3), 0.0)
+    sym = symmetries(p)
+    assert len(sym) == len(set(sym)) == n_sym and all(sorted(s) == list(range(n)) for s in sym)
+    assert tuple(range(n)) in sym

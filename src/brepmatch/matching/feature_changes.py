@@ -14,7 +14,10 @@ sizes (it may have moved there: those are its candidates); any other original fe
 (the one's axis parallel to the other's and passing within it, their depths overlapping), is
 the one feature changed in kind (``adapted``, ``kind`` old → new, the updated side's kind in
 ``updated_kind``) when each is the other's only such partner, ``ambiguous`` with its candidates
-when it has several. Patterns pair the same way through their members' pairs, and list their
+when it has several. A pattern member left without a partner while others of its pattern
+paired takes the member in its place of the one updated pattern they paired into (same kind,
+arrangement and counts), when the pattern's symmetries that agree with the paired members all
+put it there. Patterns pair the same way through their members' pairs, and list their
 members' pairs in pattern order.
 """
 
@@ -27,6 +30,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 import numpy as np
 
 from brepmatch.recognition import Recognised, recognise
+from brepmatch.recognition.patterns import symmetries
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -57,7 +61,7 @@ SIZES: dict[FeatureName, tuple[str, ...]] = {
     "pocket": ("depth", "length", "width", "corner_radius"),
     "fillet": ("kind", "radius", "length"),
     "chamfer": ("distances", "length"),
-    "pattern": ("kind", "of", "counts", "pitches"),
+    "pattern": ("kind", "of", "counts", "pitches", "radius"),
 }
 
 
@@ -199,6 +203,16 @@ def feature_changes(
         paired[key] = pairs
         rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
     rows, crossed = _kind_changes(rows, ra, rb, (original, matches, tol))
+    rows = _by_place(rows, ra, rb, (original, matches, tol))
+    for r in rows:  # what pairing by place added
+        if (
+            r.kind in LISTS
+            and r.kind != "pattern"
+            and r.updated is not None
+            and r.updated_kind is None
+            and r.original is not None
+        ):
+            paired[LISTS[r.kind]][r.original] = r.updated
     rows += _pattern_rows(ra, rb, paired, crossed, rows, (original, matches, tol))
     return rows
 
@@ -329,6 +343,48 @@ def _kind_changes(
             continue
         told |= set(ys)
     return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in told)], crossed
+
+
+def _by_place(
+    rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
+) -> list[FeatureChange]:
+    """``rows`` with each pattern member that found no partner paired with the member in its
+    place (see the module), and that member's ``added`` row gone."""
+    original, matches, tol = context
+    at = {(r.kind, r.original): k for k, r in enumerate(rows) if r.original is not None and r.updated_kind is None}
+    taken = {(r.kind, r.updated) for r in rows if r.updated is not None and r.updated_kind is None}
+    out, gone = list(rows), set()
+    for p in ra.patterns:
+        kind = next(k for k, key in LISTS.items() if key == p.of)
+        if any((kind, m) not in at for m in p.members):
+            continue  # a member changed kind: the pattern pairs across kinds
+        state = [rows[at[(kind, m)]] for m in p.members]
+        anchors = {
+            k: r.updated for k, r in enumerate(state) if r.change in ("carried", "adapted") and r.updated is not None
+        }
+        if not anchors or len(anchors) == len(state):
+            continue
+        into = [q for q in rb.patterns if (q.of, q.kind, q.counts) == (p.of, p.kind, p.counts)]
+        into = [q for q in into if set(anchors.values()) <= set(q.members)]
+        if len(into) != 1:
+            continue
+        q = into[0]
+        perms = [s for s in symmetries(p) if all(q.members[s[k]] == j for k, j in anchors.items())]
+        for k, r in enumerate(state):
+            places = {q.members[s[k]] for s in perms}
+            if k in anchors or len(places) != 1 or r.change not in ("ambiguous", "removed") or r.original is None:
+                continue
+            (j,) = places
+            if (kind, j) in taken:
+                continue
+            x, y = getattr(ra, p.of)[r.original], getattr(rb, p.of)[j]
+            changed = _changed(kind, x, y, _motion(original, matches, x.faces[0]), tol)
+            out[at[(kind, r.original)]] = FeatureChange(
+                kind, r.original, j, "adapted" if changed else "carried", changed
+            )
+            taken.add((kind, j))
+            gone.add((kind, j))
+    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in gone)]
 
 
 def _look_alikes(kind: FeatureName, x: Any, ys: list[Any], taken: set[int], tol: float) -> tuple[int, ...]:

@@ -313,6 +313,27 @@ def _mirrored(features: Sequence[Placed], left: list[int], tol: float) -> list[P
     return out
 
 
+def symmetries(p: Pattern) -> list[tuple[int, ...]]:
+    """The member orders a pattern reads the same in, as permutations of ``range(n)`` (position k
+    of the pattern's order goes to position ``perm[k]``)."""
+    n = len(p.members)
+    if p.kind == "linear":
+        return [tuple(range(n)), tuple(range(n))[::-1]]
+    if p.kind == "grid":
+        per_row, rows = p.counts
+        idx = np.arange(n).reshape(rows, per_row)
+        flips = [idx, idx[::-1], idx[:, ::-1], idx[::-1, ::-1]]
+        grids = flips + ([g.T for g in flips] if per_row == rows else [])
+        return sorted({tuple(int(k) for k in g.ravel()) for g in grids})
+    if p.kind == "mirrored":  # pairs, each read from either side of the plane
+        return [tuple(range(n)), tuple(k + 1 if k % 2 == 0 else k - 1 for k in range(n))]
+    full = abs(p.pitches[0] * n - 360.0) < 1e-6 * 360.0
+    if not full:
+        return [tuple(range(n)), tuple(range(n))[::-1]]
+    turns = [tuple((k + s) % n for k in range(n)) for s in range(n)]
+    return turns + [tuple((s - k) % n for k in range(n)) for s in range(n)]
+
+
 def patterns(features: Sequence[Placed], of: FeatureKind, feats: Features) -> list[Pattern]:
     """The patterns among a part's features of one kind (see the module), in the order of their
     first member; a feature belongs to at most one. ``of`` names the kind the members index."""
