@@ -77,9 +77,24 @@ def _member_changes(
     return out
 
 
-def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int, int]]:
+def _feature_splits(
+    found: Recognised, changes: dict[tuple[str, int], tuple[Any, ...]], truth: dict[tuple[str, int], tuple[Any, ...]]
+) -> int:
+    """Patterns whose members the features section leaves partly paired and partly not where
+    the truth's does not."""
+    out = 0
+    for p in found.patterns:
+        kind = next(k for k, key in LISTS.items() if key == p.of)
+        got = [changes[(kind, m)][0] in ("carried", "adapted") for m in p.members]
+        true = [truth[(kind, m)][0] in ("carried", "adapted") for m in p.members]
+        out += len(set(got)) > 1 and got != true
+    return out
+
+
+def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int, int, int]]:
     """Per method: (patterns on the original, split against the truth, members, members paired
-    right, members whose change the features section gives as the truth's)."""
+    right, members whose change the features section gives as the truth's, patterns the
+    features section splits against the truth)."""
     a, b = load(pair / "original.step", isolate=False, workers=1), load(pair / "updated.step", isolate=False, workers=1)
     truth, _, _ = read_for_parts(pair / "truth.json", a, b)
     found = recognise(a.graph, a.features)
@@ -112,7 +127,7 @@ def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, 
             for k, v in true_changes.items():
                 if changes[k] != v:
                     print(f"  {pair.name} {method} {k}: truth {v}, got {changes[k]}", file=sys.stderr)
-        out[method] = (len(found.patterns), split, members, right, said)
+        out[method] = (len(found.patterns), split, members, right, said, _feature_splits(found, changes, true_changes))
     return out
 
 
@@ -133,15 +148,16 @@ def main() -> int:
     if (args.root / "pairs").is_dir():
         methods = args.methods.split(",")
         pairs = dataset_pairs(str(args.root), args.split)[: args.limit]
-        sums = {m: [0, 0, 0, 0, 0] for m in methods}
+        sums = {m: [0, 0, 0, 0, 0, 0] for m in methods}
         for d in tqdm(pairs, desc="pairs", file=sys.stderr):
             for m, row in dataset_scores(d, methods).items():
                 sums[m] = [x + y for x, y in zip(sums[m], row, strict=True)]
-        for m, (n, split, members, right, said) in sums.items():
+        for m, (n, split, members, right, said, apart) in sums.items():
             print(
                 f"{m}: {len(pairs)} pairs, {n} patterns, {split} split against the truth; "
                 f"{right}/{members} members paired right ({100 * right / max(members, 1):.1f} %); "
-                f"{said}/{members} members' changes as the truth's ({100 * said / max(members, 1):.1f} %)"
+                f"{said}/{members} members' changes as the truth's ({100 * said / max(members, 1):.1f} %); "
+                f"{apart} patterns the features section splits against the truth"
             )
         return 0
     pairs = sorted(d for d in args.root.iterdir() if (d / "old.step").exists() and (d / "new.step").exists())
