@@ -8,8 +8,10 @@ import parts
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from OCP.BRepAdaptor import BRepAdaptor_Curve
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeFillet
 
+from brepmatch.features import layout
 from brepmatch.kernel.placement import moved
 from brepmatch.loading.part import from_shape
 from brepmatch.matching.alignment import random_motion
@@ -144,3 +146,35 @@ def test_every_feature_is_found_again_on_the_part_turned(seed):
     assert [(p.kind, p.of, p.members, p.counts) for p in a.patterns] == [
         (p.kind, p.of, p.members, p.counts) for p in b.patterns
     ]
+
+
+def _valley_pocket(valley_x=25.0):
+    """A 60 x 40 x 20 block with a pocket from x = 10 to 50, y = 10 to 30, whose floor is two
+    planes sloping down to a valley along y at x = ``valley_x``, 8 below the top."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Pnt, gp_Vec
+
+    poly = BRepBuilderAPI_MakePolygon()
+    for x, z in ((10.0, 21.0), (10.0, 15.0), (valley_x, 12.0), (50.0, 15.0), (50.0, 21.0)):
+        poly.Add(gp_Pnt(x, 10.0, z))
+    poly.Close()
+    tool = BRepPrimAPI_MakePrism(BRepBuilderAPI_MakeFace(poly.Wire()).Face(), gp_Vec(0, 20.0, 0)).Shape()
+    return BRepAlgoAPI_Cut(parts.box(60.0, 40.0, 20.0), tool).Shape()
+
+
+def test_a_floor_in_two_planes_is_one_pocket_on_the_larger():
+    part = from_shape(_valley_pocket())
+    found = recognise(part.graph, part.features)
+    (p,) = found.pockets
+    area = part.features.face[:, layout.FACE["area"]][:, 0]
+    floors = [
+        f
+        for f in p.faces
+        if part.features.surfaces.code[f] == 0 and 0.05 < abs(part.features.face[f, layout.FACE["axis"]][2]) < 0.999
+    ]
+    assert len(p.faces) == 6 and len(floors) == 2 and p.floor == max(floors, key=lambda f: area[f])
+    # the same pocket read on the mirror-image valley: the floor follows the larger plane
+    q = from_shape(_valley_pocket(35.0))
+    (r,) = recognise(q.graph, q.features).pockets
+    assert abs(q.features.face[r.floor, layout.FACE["area"]][0] - area[p.floor]) <= 1e-6 * area[p.floor]

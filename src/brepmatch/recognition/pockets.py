@@ -8,7 +8,9 @@ a floor edge that is not concave and is no pocket. ``axis`` points from the open
 material (against the floor's outward normal), ``position`` is the floor's centroid, ``depth``
 the rim's height above the floor, ``length`` and ``width`` the floor's extents along its
 principal directions (``direction`` is the length's), ``corner_radius`` the radius of the
-walls' corner fillets when they are all one (0 without). Lengths are mm, in the part's own frame.
+walls' corner fillets when they are all one (0 without). Where several planes of one depression
+are floors (a floor in two planes meeting in a valley), the largest is its floor, and no face is
+in two pockets. Lengths are mm, in the part's own frame.
 """
 
 from __future__ import annotations
@@ -28,6 +30,10 @@ if TYPE_CHECKING:
 
     from brepmatch.features.compute import Features
     from brepmatch.loading.graph import EntityGraph
+
+
+#: floor areas this close (a share of the larger) are equal: the first in the part is the floor
+AREA_RTOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -72,7 +78,7 @@ def pockets(
     left_out = set(taken)
     facts = facts or face_facts(graph, feats)
     near, face_edges = facts.neighbours, facts.face_edges
-    found = []
+    regions: dict[frozenset[int], list[int]] = {}
     conv = graph.edge_convexity
     for floor in np.flatnonzero(feats.surfaces.code == S.PLANE).tolist():
         if floor in left_out or not near[floor] or any(conv[e] != CONCAVE for _, e in near[floor]):
@@ -88,8 +94,32 @@ def pockets(
         rim = [(w, g, e) for w in walls for g, e in near[w] if g != floor and g not in walls]
         if walls & left_out or not rim or any(conv[e] != CONVEX for _, _, e in rim):
             continue
-        found.append(_pocket(graph, feats, floor, sorted(walls), face_edges))
-    return found
+        regions.setdefault(frozenset({floor, *walls}), []).append(floor)
+    return _one_floor_each(graph, feats, regions, face_edges)
+
+
+def _one_floor_each(
+    graph: EntityGraph, feats: Features, regions: dict[frozenset[int], list[int]], face_edges: list[list[int]]
+) -> list[Pocket]:
+    """One pocket per depression: of the floors that lead to one set of faces (a floor in two
+    planes, a valley between them), the largest (the first in the part among equals); a set
+    that shares a face with a larger floor's is left out, so no face is in two pockets. In the
+    order of their floor."""
+    area = feats.face[:, layout.FACE["area"]][:, 0]
+
+    def largest(floors: list[int]) -> int:
+        top = max(float(area[f]) for f in floors)
+        return min(f for f in floors if float(area[f]) >= top * (1.0 - AREA_RTOL))
+
+    best = {faces: largest(floors) for faces, floors in regions.items()}
+    held: set[int] = set()
+    found = []
+    for faces, floor in sorted(best.items(), key=lambda kv: (-float(area[kv[1]]), kv[1])):
+        if faces & held:
+            continue
+        held |= faces
+        found.append(_pocket(graph, feats, floor, sorted(faces - {floor}), face_edges))
+    return sorted(found, key=lambda p: p.floor)
 
 
 def _pocket(graph: EntityGraph, feats: Features, floor: int, walls: list[int], face_edges: list[list[int]]) -> Pocket:
