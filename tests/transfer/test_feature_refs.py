@@ -65,3 +65,19 @@ def test_a_feature_reference_that_names_nothing_is_bad_input(pair, ref):
     a, b, m = pair
     with pytest.raises(BadInputError):
         resolve([ref], a, b, m)
+
+
+def test_a_slot_drilled_as_a_hole_answers_with_its_kind_change():
+    def slotted(drilled):
+        s = parts.box(80.0, 30.0, 8.0)
+        for k in range(4):
+            x = 12.0 + 17.0 * k
+            s = parts.hole(s, x, 15.0, 2.0) if drilled else parts.stadium_slot(s, x - 3.0, x + 3.0, 15.0, 2.0)
+        return from_shape(s)
+
+    a, b = slotted(False), slotted(True)
+    answers = resolve([{"feature": "slot", "index": 1}], a, b, match(a, b))
+    assert answers
+    for x in answers:
+        (row,) = [r for r in x.to_json()["features"] if r["kind"] == "slot"]
+        assert (row["change"], row["updated_kind"], row["updated"]) == ("adapted", "hole", 1)
