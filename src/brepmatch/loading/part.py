@@ -25,7 +25,7 @@ from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.kernel_pass import kernel_pass_by_body
 from brepmatch.loading.reader import ReadResult, read
-from brepmatch.recognition import recognise
+from brepmatch.recognition import Recognised, recognise
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 from brepmatch.threads import cpus
 
@@ -62,6 +62,15 @@ class Part:
     bodies: list[Body] = field(default_factory=list)
     #: bodies as parts of their own, made when first asked for (:func:`body_part`)
     body_parts: dict[int, BodyView] = field(default_factory=dict, repr=False)
+    #: what recognition found on the part, made when first asked for (:meth:`recognised`)
+    found: Recognised | None = field(default=None, init=False, repr=False, compare=False)
+
+    def recognised(self) -> Recognised:
+        """The part's holes, slots, bosses, pockets, fillet and chamfer chains and patterns
+        (:func:`brepmatch.recognition.recognise`), found once per part and kept."""
+        if self.found is None:
+            self.found = recognise(self.graph, self.features)
+        return self.found
 
     @property
     def solids(self) -> int:

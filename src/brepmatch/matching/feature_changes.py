@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 
-from brepmatch.recognition import Recognised, recognise
+from brepmatch.recognition import Recognised
 from brepmatch.recognition.patterns import symmetries
 
 if TYPE_CHECKING:
@@ -185,7 +185,7 @@ def feature_changes(
 ) -> list[FeatureChange]:
     """Every feature's row (see the module): the original's in order, then the added ones.
     ``found``: what recognition found on each part, when the caller has it already."""
-    ra, rb = found or (recognise(original.graph, original.features), recognise(updated.graph, updated.features))
+    ra, rb = found or (original.recognised(), updated.recognised())
     tol = SIZE_RTOL * max(original.size(), updated.size(), 1e-9)
     to = _partners(matches)
     back: dict[int, list[int]] = {}

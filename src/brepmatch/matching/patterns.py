@@ -33,7 +33,7 @@ import numpy as np
 
 from brepmatch.features import layout
 from brepmatch.matching.result import Match, Matches
-from brepmatch.recognition import Pattern, Recognised, recognise
+from brepmatch.recognition import Pattern, Recognised
 from brepmatch.recognition.geometry import length_tol
 from brepmatch.recognition.patterns import facing, symmetries
 from brepmatch.vocabulary import KINDS
@@ -112,7 +112,7 @@ def _roles(part: Part, members: list[Any], kind: str, tol: float) -> list[dict[t
 def completed_patterns(original: Part, updated: Part, found: Matches) -> Matches:
     """``found`` with the members of corresponding patterns that have no partner yet paired as
     their template pair is (see the module); ``found`` itself is not changed."""
-    ra, rb = recognise(original.graph, original.features), recognise(updated.graph, updated.features)
+    ra, rb = original.recognised(), updated.recognised()
     tol = max(length_tol(original.features), length_tol(updated.features))
     out = replace(found, faces=list(found.faces), edges=list(found.edges), vertices=list(found.vertices))
     for pa in ra.patterns:

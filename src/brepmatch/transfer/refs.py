@@ -49,7 +49,7 @@ from brepmatch.loading.xt import ID_ATTRIBUTE
 from brepmatch.matching.feature_changes import LISTS, feature_changes
 from brepmatch.matching.registration import look_alikes
 from brepmatch.matching.result import Matches, part_header
-from brepmatch.recognition import Recognised, recognise
+from brepmatch.recognition import Recognised
 from brepmatch.vocabulary import KINDS, Kind
 
 if TYPE_CHECKING:
@@ -200,7 +200,7 @@ def _feature_targets(ref: dict[str, Any], original: Part, found: Recognised | No
         raise BadInputError(f"unknown feature {what!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(LISTS)})")
     if kind not in KINDS:
         raise BadInputError(f"unknown kind {kind!r} in reference {json.dumps(ref)[:60]} (known: {', '.join(KINDS)})")
-    found = found or recognise(original.graph, original.features)
+    found = found or original.recognised()
     items = getattr(found, LISTS[what])
     if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(items):
         raise BadInputError(
@@ -291,9 +291,9 @@ def resolve(refs: list[Any], original: Part, updated: Part, matches: Matches) ->
     """Answers for a list of references (see the module), in order; a reference naming several
     entities gets one answer each; an entity in a recognised feature carries what became of
     the feature (and of its pattern)."""
-    ra = recognise(original.graph, original.features)
+    ra = original.recognised()
     check_refs(refs, original, ra)
-    rows = _feature_rows(original, updated, matches, (ra, recognise(updated.graph, updated.features)))
+    rows = _feature_rows(original, updated, matches, (ra, updated.recognised()))
     out = []
     for ref in refs:
         for kind, o in targets(ref, original, ra):
