@@ -22,6 +22,7 @@ from brepmatch.loading.part import BodyView, body_part
 from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.bodies import pair_bodies
 from brepmatch.matching.changes import with_changes
+from brepmatch.matching.feature_consistency import without_kind_crossings
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
@@ -194,7 +195,8 @@ def match(
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
     split by an edit are then added as ``also``, merged ones as ``merged``
     (:mod:`brepmatch.matching.pieces`), and each match says how it changed
-    (:mod:`brepmatch.matching.changes`). A part of several bodies is matched body by body: the
+    (:mod:`brepmatch.matching.changes`); a hole or slot changed in kind keeps no entity partner
+    (:mod:`brepmatch.matching.feature_consistency`). A part of several bodies is matched body by body: the
     bodies are paired first (:func:`~brepmatch.matching.bodies.pair_bodies`), then each pair's
     entities: a body in place under the file's motion (found, or given as ``align``) under that
     motion, the others under their own, registered pair by pair (unless ``align`` is False).
@@ -207,8 +209,11 @@ def match(
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
     if len(original.bodies) > 1 or len(updated.bodies) > 1:
         result = _by_body(original, updated, fn, seeds, threshold, delta, align, workers)
+        result = without_kind_crossings(original, updated, result)  # its bodies are modified already
     else:
-        result = _one_body(original, updated, fn, seeds, threshold, delta, align)
+        result = without_kind_crossings(
+            original, updated, _one_body(original, updated, fn, seeds, threshold, delta, align)
+        )
         result.bodies = [_settled_pair(0, 0, result, original.counts(), updated.counts())]
     result.method = method
     result.check_one_to_one()
