@@ -24,7 +24,7 @@ from tqdm import tqdm
 from brepmatch.evaluation.ablations import EVALUATED
 from brepmatch.evaluation.harness import dataset_pairs
 from brepmatch.loading.part import Part, load
-from brepmatch.matching.feature_changes import LISTS, feature_changes
+from brepmatch.matching.feature_changes import KIND_OF, feature_changes
 from brepmatch.matching.result import Matches, read_for_parts
 from brepmatch.methods import match
 from brepmatch.pipeline import MatchOptions, match_pair
@@ -70,7 +70,7 @@ def _member_changes(
     rows = {(r.kind, r.original): r for r in feature_changes(a, b, m, found) if r.original is not None}
     out = {}
     for p in found[0].patterns:
-        kind = next(k for k, key in LISTS.items() if key == p.of)
+        kind = KIND_OF[p.of]
         for i in p.members:
             r = rows[(kind, i)]
             out[(kind, i)] = (r.change, r.updated_kind or kind, r.updated, tuple(sorted(c[0] for c in r.changed)))
@@ -84,7 +84,7 @@ def _feature_splits(
     the truth's does not."""
     out = 0
     for p in found.patterns:
-        kind = next(k for k, key in LISTS.items() if key == p.of)
+        kind = KIND_OF[p.of]
         got = [changes[(kind, m)][0] in ("carried", "adapted") for m in p.members]
         true = [truth[(kind, m)][0] in ("carried", "adapted") for m in p.members]
         out += len(set(got)) > 1 and got != true

@@ -29,7 +29,8 @@ from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 
-from brepmatch.recognition import Recognised
+from brepmatch.recognition import Recognised, Slot
+from brepmatch.recognition.geometry import listed
 from brepmatch.recognition.patterns import symmetries
 
 if TYPE_CHECKING:
@@ -51,6 +52,8 @@ LISTS: dict[FeatureName, str] = {
     "chamfer": "chamfers",
     "pattern": "patterns",
 }
+#: the feature name of each list (``"holes"`` -> ``"hole"``)
+KIND_OF: dict[str, FeatureName] = {key: kind for kind, key in LISTS.items()}
 #: sizes and places agree within this share of the larger part's box diagonal
 SIZE_RTOL = 1e-5
 #: the parameters compared per feature (a place, ``position``, besides for those that have one)
@@ -139,11 +142,16 @@ def _changed(kind: FeatureName, x: Any, y: Any, motion: np.ndarray, tol: float) 
         if not same:
             out.append((name, a, b))
     if "position" in dx:
-        at, to = _place(x), _place(y)
-        moved = motion[:3, :3] @ at + motion[:3, 3]
-        if float(np.linalg.norm(moved - to)) > tol:
-            out.append(("position", [round(float(v), 9) + 0.0 for v in moved], [round(float(v), 9) + 0.0 for v in to]))
+        out += _moved_place(x, y, motion, tol)
     return tuple(out)
+
+
+def _moved_place(x: Any, y: Any, motion: np.ndarray, tol: float) -> tuple[tuple[str, Any, Any], ...]:
+    """``("position", old, new)`` when ``x``'s place, moved by ``motion``, is not ``y``'s
+    (rounded as the file writes them), else nothing."""
+    moved = motion[:3, :3] @ _place(x) + motion[:3, 3]
+    to = _place(y)
+    return (("position", listed(moved), listed(to)),) if float(np.linalg.norm(moved - to)) > tol else ()
 
 
 def _place(x: Any) -> np.ndarray:
@@ -203,16 +211,9 @@ def feature_changes(
         paired[key] = pairs
         rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
     rows, crossed = _kind_changes(rows, ra, rb, (original, matches, tol))
-    rows = _by_place(rows, ra, rb, (original, matches, tol))
-    for r in rows:  # what pairing by place added
-        if (
-            r.kind in LISTS
-            and r.kind != "pattern"
-            and r.updated is not None
-            and r.updated_kind is None
-            and r.original is not None
-        ):
-            paired[LISTS[r.kind]][r.original] = r.updated
+    rows, placed = _by_place(rows, ra, rb, (original, matches, tol))
+    for (kind, i), j in placed.items():
+        paired[LISTS[kind]][i] = j
     rows += _pattern_rows(ra, rb, paired, crossed, rows, (original, matches, tol))
     return rows
 
@@ -253,7 +254,7 @@ def _footprint(x: Any) -> tuple[np.ndarray, np.ndarray, float]:
     """A hole's or slot's ends where it opens (two points: the slot's end centres, the hole's
     axis point twice) and its half width (mm)."""
     p = np.asarray(x.position, dtype=float)
-    if hasattr(x, "direction"):
+    if isinstance(x, Slot):
         half = 0.5 * max(x.length - x.width, 0.0) * np.asarray(x.direction, dtype=float)
         return p - half, p + half, 0.5 * x.width
     return p, p, 0.5 * x.diameter
@@ -322,14 +323,8 @@ def _kind_changes(
         ys = near.get((r.kind, r.original), []) if r.change == "removed" and r.original is not None else []
         if len(ys) == 1 and claimed[ys[0]] == 1 and r.original is not None:
             (ky, j), x = ys[0], feature(ra, r.kind, r.original)
-            moved = _motion(original, matches, x.faces[0])
-            at = moved[:3, :3] @ _place(x) + moved[:3, 3]
-            changed: tuple[tuple[str, Any, Any], ...] = (("kind", r.kind, ky),)
-            to = _place(feature(rb, ky, j))
-            if float(np.linalg.norm(at - to)) > tol:
-                changed += (
-                    ("position", [round(float(v), 9) + 0.0 for v in at], [round(float(v), 9) + 0.0 for v in to]),
-                )
+            moved = _moved_place(x, feature(rb, ky, j), _motion(original, matches, x.faces[0]), tol)
+            changed: tuple[tuple[str, Any, Any], ...] = (("kind", r.kind, ky), *moved)
             out.append(FeatureChange(r.kind, r.original, j, "adapted", changed, updated_kind=ky))
             crossed[(LISTS[r.kind], r.original)] = (LISTS[ky], j)
         elif ys:
@@ -347,15 +342,16 @@ def _kind_changes(
 
 def _by_place(
     rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
-) -> list[FeatureChange]:
+) -> tuple[list[FeatureChange], dict[tuple[FeatureName, int], int]]:
     """``rows`` with each pattern member that found no partner paired with the member in its
-    place (see the module), and that member's ``added`` row gone."""
+    place (see the module), and that member's ``added`` row gone; and the pairs so made
+    (``{(kind, original index): updated index}``)."""
     original, matches, tol = context
     at = {(r.kind, r.original): k for k, r in enumerate(rows) if r.original is not None and r.updated_kind is None}
     taken = {(r.kind, r.updated) for r in rows if r.updated is not None and r.updated_kind is None}
-    out, gone = list(rows), set()
+    out, placed = list(rows), {}
     for p in ra.patterns:
-        kind = next(k for k, key in LISTS.items() if key == p.of)
+        kind = KIND_OF[p.of]
         if any((kind, m) not in at for m in p.members):
             continue  # a member changed kind: the pattern pairs across kinds
         state = [rows[at[(kind, m)]] for m in p.members]
@@ -383,8 +379,9 @@ def _by_place(
                 kind, r.original, j, "adapted" if changed else "carried", changed
             )
             taken.add((kind, j))
-            gone.add((kind, j))
-    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in gone)]
+            placed[(kind, r.original)] = j
+    gone = {(kind, j) for (kind, _), j in placed.items()}
+    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in gone)], placed
 
 
 def _look_alikes(kind: FeatureName, x: Any, ys: list[Any], taken: set[int], tol: float) -> tuple[int, ...]:
@@ -400,7 +397,7 @@ def _look_alikes(kind: FeatureName, x: Any, ys: list[Any], taken: set[int], tol:
 
 def _same_member(ra: Recognised, p: Any, rb: Recognised, q: Any, tol: float) -> bool:
     """Patterns ``p`` and ``q`` repeat features of one size."""
-    kind = next(k for k, key in LISTS.items() if key == p.of)
+    kind = KIND_OF[p.of]
     x, y = getattr(ra, p.of)[p.members[0]], getattr(rb, q.of)[q.members[0]]
     return not [c for c in _changed(kind, x, y, np.eye(4), tol) if c[0] != "position"]
 
@@ -410,7 +407,7 @@ def _shared(
 ) -> tuple[tuple[str, Any, Any], ...]:
     """The changes every member of a pattern made alike, as ``member <name>``; ``position`` (the
     first member's) when they all moved by one offset."""
-    kind = next(k for k, key in LISTS.items() if key == of)
+    kind = KIND_OF[of]
     by = {r.original: r for r in rows if r.kind == kind and r.original is not None}
     each = [by[m] for m in members if m in by]
     if len(each) != len(members) or any(r.change != "adapted" for r in each):
@@ -428,7 +425,7 @@ def _shared(
 def _held_candidates(p: Any, feature_rows: list[FeatureChange], rb: Recognised) -> tuple[int, ...]:
     """The updated patterns that hold a candidate of a member of ``p``, when every member is
     ambiguous: the pattern is then as ambiguous as its members."""
-    kind = next(k for k, key in LISTS.items() if key == p.of)
+    kind = KIND_OF[p.of]
     by = {r.original: r for r in feature_rows if r.kind == kind and r.original is not None}
     each = [by.get(m) for m in p.members]
     if not each or any(r is None or r.change != "ambiguous" for r in each):

@@ -24,6 +24,8 @@ def without_kind_crossings(original: Part, updated: Part, matches: Matches) -> M
     """``matches`` less those that join an entity of a hole or slot changed in kind to one of the
     feature it became (or a candidate of it); the same object when there are none."""
     ra, rb = original.recognised(), updated.recognised()
+    if not ((ra.holes and rb.slots) or (ra.slots and rb.holes)):
+        return matches  # no hole and slot to trade places
     joined: dict[str, set[tuple[int, int]]] = {kind: set() for kind in KINDS}
     for row in feature_changes(original, updated, matches, (ra, rb)):
         if row.updated_kind is None or row.original is None or row.kind == "pattern":

@@ -21,7 +21,7 @@ import numpy as np
 from brepmatch.features import layout
 from brepmatch.features import surfaces as S
 from brepmatch.loading.graph import CONVEX
-from brepmatch.recognition.geometry import FaceFacts, face_facts, length_tol, unit
+from brepmatch.recognition.geometry import FaceFacts, face_facts, length_tol, plane_normals, unit
 
 if TYPE_CHECKING:
     from collections.abc import Collection
@@ -73,12 +73,9 @@ class _Planes(NamedTuple):
 
 
 def _planes(graph: EntityGraph, feats: Features) -> _Planes:
-    s = feats.surfaces
-    n = unit(np.cross(s.frame[:, 1], s.frame[:, 2]))
-    n = np.where(graph.face_reversed[:, None], -n, n) * (s.code == S.PLANE)[:, None]
     p = feats.edges.points
     d = unit(p[:, -1] - p[:, 0]) if len(p) else np.zeros((0, 3))
-    return _Planes(n, d, feats.face[:, layout.FACE["area"]][:, 0], feats.edges.curves.length)
+    return _Planes(plane_normals(feats, graph), d, feats.face[:, layout.FACE["area"]][:, 0], feats.edges.curves.length)
 
 
 def _bevel(
@@ -123,7 +120,8 @@ def _between(
     # the supports' planes meet along d: n1 x n2 (of length sin, as both are unit) is parallel to it
     meet = float(np.linalg.det(np.stack([n1, n2, d])))
     if 1.0 - c * c < 1e-12 or 1.0 - abs(meet) / np.sqrt(1.0 - c * c) > ALONG_TOL:
-        return None  # nf = a n1 + b n2 with a, b > 0: nf lies between the supports' normals
+        return None
+    # nf = a n1 + b n2 with a, b > 0: nf lies between the supports' normals
     a, b = (float(nf @ n1) - c * float(nf @ n2)) / (1 - c * c), (float(nf @ n2) - c * float(nf @ n1)) / (1 - c * c)
     if not (a > 0 and b > 0):
         return None

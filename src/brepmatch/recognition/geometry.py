@@ -63,9 +63,19 @@ def samples(feats: Features, f: int) -> tuple[np.ndarray, np.ndarray]:
 def plane_normal(feats: Features, graph: EntityGraph, f: int) -> np.ndarray:
     """The unit normal of plane face ``f`` pointing out of the material (the surface's own
     x × y, turned for a reversed face)."""
-    frame = feats.surfaces.frame[f]
-    n = unit(np.cross(frame[1], frame[2]))
-    return -n if graph.face_reversed[f] else n
+    return _outward(feats.surfaces.frame[f], graph.face_reversed[f])
+
+
+def plane_normals(feats: Features, graph: EntityGraph) -> np.ndarray:
+    """(F, 3): :func:`plane_normal` of every plane face, zero for the other faces."""
+    n = _outward(feats.surfaces.frame, graph.face_reversed)
+    return n * (feats.surfaces.code == S.PLANE)[:, None]
+
+
+def _outward(frame: np.ndarray, reversed_: np.ndarray) -> np.ndarray:
+    """Unit x × y of frames (..., 4, 3), negated where ``reversed_``."""
+    n = unit(np.cross(frame[..., 1, :], frame[..., 2, :]))
+    return np.where(np.asarray(reversed_)[..., None], -n, n)
 
 
 def turn(feats: Features, faces: np.ndarray) -> np.ndarray:
