@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from OCP.BOPAlgo import BOPAlgo_Builder
 from OCP.BRep import BRep_Builder
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
@@ -89,6 +90,15 @@ def multi_solid():
     b.Add(comp, BRepPrimAPI_MakeBox(gp_Pnt(20.0, 0.0, 0.0), 5.0, 5.0, 5.0).Shape())
     b.Add(comp, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(40.0, 0.0, 0.0), gp_Dir(0, 0, 1)), 3.0, 6.0).Shape())
     return comp
+
+
+def solids_sharing_a_face():
+    """Two 10 mm cubes side by side as one non-manifold compound: two solids, one face between them."""
+    builder = BOPAlgo_Builder()
+    builder.AddArgument(BRepPrimAPI_MakeBox(10, 10, 10).Shape())
+    builder.AddArgument(BRepPrimAPI_MakeBox(gp_Pnt(10, 0, 0), 10, 10, 10).Shape())
+    builder.Perform()
+    return builder.Shape()
 
 
 def placed_solids():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import faulthandler
 import multiprocessing as mp
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -16,19 +17,35 @@ class ChildResult:
     done: bool  # the function returned (or raised) and its value came back
     timed_out: bool  # killed at the time limit
     exitcode: int | None  # the child's exit code (negative: killed by that signal)
+    beside: Any = None  # what ``meanwhile`` returned, computed here while the child ran
 
 
-def call_in_child(fn: Callable[..., Any], *args: Any, timeout: float, daemon: bool = True) -> ChildResult:
+def call_in_child(
+    fn: Callable[..., Any],
+    *args: Any,
+    timeout: float,
+    daemon: bool = True,
+    meanwhile: Callable[[], Any] | None = None,
+) -> ChildResult:
     """``fn(*args)`` in a forked child (spawned where fork is missing); exceptions in the child
     are the function's business: let it return what should be reported. ``daemon=False`` lets
-    the child start children of its own (the generator's part workers read files in children)."""
+    the child start children of its own (the generator's part workers read files in children).
+    ``meanwhile()``, when given, runs in this process while the child works (safe work only: it
+    is not isolated); its value is ``beside``. ``timeout`` (seconds) counts from the start."""
     ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
     parent, child = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_run, args=(fn, args, child), daemon=daemon)  # type: ignore[attr-defined]
+    t0 = time.monotonic()
     proc.start()
     child.close()
+    try:
+        beside = meanwhile() if meanwhile is not None else None
+    except BaseException:
+        proc.kill()  # no child left behind
+        proc.join()
+        raise
     value, done = None, False
-    if parent.poll(timeout):
+    if parent.poll(max(0.0, timeout - (time.monotonic() - t0))):
         try:
             value, done = parent.recv(), True
         except EOFError:
@@ -39,7 +56,7 @@ def call_in_child(fn: Callable[..., Any], *args: Any, timeout: float, daemon: bo
         proc.kill()
         proc.join()
         timed_out = not done
-    return ChildResult(value, done, timed_out, proc.exitcode)
+    return ChildResult(value, done, timed_out, proc.exitcode, beside)
 
 
 def _run(fn: Callable[..., Any], args: tuple[Any, ...], conn: Any) -> None:

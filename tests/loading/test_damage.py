@@ -83,3 +83,16 @@ def test_the_warning_names_the_entities_that_failed(step_file):
     path.write_text(text)
     note = next(w for w in load(path).warnings if "failures parsing" in w)
     assert re.search(r"1 failures parsing the file and 0 turning it into a shape \(on #\d+ AdvancedFace\)", note), note
+
+
+def test_damaged_numbers_are_noted_read_in_a_child_or_not(step_file):
+    """A direction garbled into a huge number still reads as a direction: the note on the
+    file's numbers (scanned beside the reading child, or in this process) says so, once."""
+    path = step_file(parts.box_with_holes())
+    lines = path.read_text().splitlines()
+    at = next(i for i, line in enumerate(lines) if "DIRECTION(" in line and line.count(",") == 3)
+    lines[at] = re.sub(r"\(([-0-9.E+]+),", "(5.E+08,", lines[at], count=1)
+    path.write_text("\n".join(lines) + "\n")
+    for isolate in (True, False):
+        notes = [w for w in load(path, isolate=isolate).warnings if "hold numbers beyond" in w]
+        assert len(notes) == 1 and notes[0].startswith("1 points or directions"), isolate

@@ -10,6 +10,7 @@ import parts
 import pytest
 
 from brepmatch.cli.main import main
+from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.io import write_step
 from brepmatch.kernel.topology import extract
 from brepmatch.kernel.xde import write_step_assembly
@@ -117,8 +118,6 @@ def test_a_body_cut_from_the_part_is_the_body_read_alone(shape):
     """The fast path (graph and features cut from the whole part's) against the reference (the
     body's solid read by the kernel again): the same graph and the same features, free-form
     geometry recognised within its own body's tolerance, not the whole file's."""
-    from brepmatch.kernel.assembly import solids_of  # the reference reads the solid alone
-
     whole = from_shape(shape())
     assert len(whole.bodies) > 1
     for k, body in enumerate(whole.bodies):
@@ -140,21 +139,34 @@ def test_the_kernel_pass_body_by_body_in_workers_is_the_one_pass(shape, monkeypa
 
     monkeypatch.setattr(kernel_pass, "PARALLEL_MIN_FACES", 1)
     one = from_shape(shape())
-    graph, feats = graph_and_features(one.shape, workers=2)
-    assert kernel_pass.body_runs(extract(one.shape)[1]) is not None  # the workers did run
+    graph, feats, walked = kernel_pass.kernel_pass_by_body(one.shape, workers=2)
+    assert walked is None  # the workers did run
     _same_arrays(graph, one.graph, "graph")
     _same_arrays(feats, one.features, "features")
+    whole = extract(one.shape)[1]
+    joined = kernel_pass.joined_raw(
+        [extract(s)[1] for s in solids_of(one.shape)], [len(extract(s)[0].vertices) for s in solids_of(one.shape)]
+    )
+    for name, value in vars(whole).items():
+        assert np.array_equal(value, getattr(joined, name)), name
 
 
-def test_parts_whose_solids_share_entities_are_read_in_one_pass():
-    """A face outside every solid: no runs, the one-process pass."""
+def test_parts_whose_solids_share_entities_are_read_in_one_pass(monkeypatch):
+    """A face outside every solid, or a face two solids share: not disjoint solids, the
+    one-process pass (the whole part's index comes back)."""
+    from OCP.BRep import BRep_Builder  # a loose face added to a compound
+
     from brepmatch.loading import kernel_pass  # the rule that picks the pass
 
+    monkeypatch.setattr(kernel_pass, "PARALLEL_MIN_FACES", 1)
+    loose = parts.multi_solid()
+    BRep_Builder().Add(loose, parts.single_face_sheet())
+    for comp in (loose, parts.solids_sharing_a_face()):
+        assert kernel_pass.disjoint_solid_counts(comp, solids_of(comp)) is None
+        assert kernel_pass.kernel_pass_by_body(comp, workers=2)[2] is not None
     comp = parts.multi_solid()
-    from OCP.BRep import BRep_Builder  # a loose face added to the compound
-
-    BRep_Builder().Add(comp, parts.single_face_sheet())
-    assert kernel_pass.body_runs(extract(comp)[1]) is None
+    counts = kernel_pass.disjoint_solid_counts(comp, solids_of(comp))
+    assert counts is not None and counts.tolist() == [[6, 12, 8], [6, 12, 8], [3, 3, 2]]
 
 
 @pytest.mark.parametrize("which", ["example", "assembly", "multisolid"])

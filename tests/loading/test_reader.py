@@ -66,7 +66,7 @@ def test_too_large_says_both_sizes_in_real_units(tmp_path, step_file):
 def test_kernel_crash_becomes_bad_input(step_file, monkeypatch):
     p = step_file(parts.box())
 
-    def crash(path, fmt):
+    def crash(path, fmt, number_notes=True):
         os.kill(os.getpid(), signal.SIGSEGV)
 
     monkeypatch.setattr(reader, "_read_any", crash)  # what the reading child calls
@@ -77,7 +77,7 @@ def test_kernel_crash_becomes_bad_input(step_file, monkeypatch):
 def test_hang_becomes_bad_input(step_file, monkeypatch):
     p = step_file(parts.box())
 
-    def hang(path, fmt):
+    def hang(path, fmt, number_notes=True):
         time.sleep(60)
 
     monkeypatch.setattr(reader, "_read_any", hang)

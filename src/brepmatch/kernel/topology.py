@@ -88,6 +88,11 @@ def entity_lists(shape: TopoDS_Shape) -> EntityLists:
     return _lists(_map(shape, TopAbs_FACE), _map(shape, TopAbs_EDGE), _map(shape, TopAbs_VERTEX))
 
 
+def entity_counts(shape: TopoDS_Shape) -> tuple[int, int, int]:
+    """How many faces, edges and vertices ``shape`` holds (each once, as :func:`entity_lists`)."""
+    return _map(shape, TopAbs_FACE).Extent(), _map(shape, TopAbs_EDGE).Extent(), _map(shape, TopAbs_VERTEX).Extent()
+
+
 def _lists(fmap: Any, emap: Any, vmap: Any) -> EntityLists:
     return EntityLists(
         [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)],

@@ -104,10 +104,11 @@ def read_step_with_attributes(path: str | os.PathLike[str]) -> tuple[TopoDS_Shap
 
 
 def read_step_assembly(
-    path: str | os.PathLike[str],
+    path: str | os.PathLike[str], number_notes: bool = True
 ) -> tuple[TopoDS_Shape, list[str], Attributes, list[BodyRecord]]:
     """:func:`read_step_with_attributes` and the file's bodies, one per solid, from its product
-    tree (:func:`~brepmatch.kernel.assembly.product_tree`)."""
+    tree (:func:`~brepmatch.kernel.assembly.product_tree`). ``number_notes`` False leaves out
+    :func:`~brepmatch.kernel.io.step_number_notes` (for a caller that scans the text itself)."""
     check_step_complete(Path(path))
     _init()
     doc = _document()
@@ -120,7 +121,7 @@ def read_step_assembly(
     if not reader.Transfer(doc):
         raise KernelReadError("the STEP file's shapes could not be transferred")
     shape = _free_shape(doc)
-    notes = step_loss_notes(plain, parsed) + step_number_notes(path)
+    notes = step_loss_notes(plain, parsed) + (step_number_notes(path) if number_notes else [])
     return shape, notes, _attributes_of(doc, shape), product_tree(doc, shape)
 
 

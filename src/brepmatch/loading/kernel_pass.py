@@ -9,15 +9,15 @@ and the whole part's reference point and boxes are taken again over the joined a
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
+import numpy.ma  # noqa: F401 - np.unique imports it on first use: once here, not in every forked worker
 
 from brepmatch.features.compute import Features, compute, joined_features, plan
 from brepmatch.forked import fork_map
 from brepmatch.kernel import sampling
+from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.samples import RawTopology
-from brepmatch.kernel.topology import ShapeIndex, sub_index
+from brepmatch.kernel.topology import ShapeIndex, entity_counts, entity_lists, extract
 from brepmatch.loading.graph import EntityGraph, raw_graph
 
 #: the fewest faces for which reading body by body in several processes pays for the forks
@@ -32,81 +32,61 @@ def kernel_pass(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Featu
     return compute(desc, samples, raw, lambda which: sampling.tight_boxes(index.faces, which))
 
 
-class Run(NamedTuple):
-    """One body's entities: ``[start, stop)`` per list, in the whole part's order."""
-
-    faces: tuple[int, int]
-    loops: tuple[int, int]
-    coedges: tuple[int, int]
-    edges: tuple[int, int]
-    vertices: tuple[int, int]
-
-
-def _span(owner: np.ndarray, b: int) -> tuple[int, int] | None:
-    """The run of ``owner == b`` as [start, stop), None when it is not one run."""
-    at = np.flatnonzero(owner == b)
-    if len(at) == 0:
-        return (0, 0)
-    return (int(at[0]), int(at[-1]) + 1) if at[-1] - at[0] + 1 == len(at) else None
+def disjoint_solid_counts(shape: object, solids: list[object]) -> np.ndarray | None:
+    """Per solid of ``shape`` (``solids``, in index order), how many faces, edges and vertices
+    it holds ((S, 3) ints), where the solids hold every face, edge and vertex of ``shape`` and
+    share none: the part's entity lists are then the solids' own, one solid's after another
+    (each list is built by one depth-first walk of the shape). None otherwise."""
+    per_solid = np.array([entity_counts(solid) for solid in solids], dtype=np.int64).reshape(-1, 3)
+    return per_solid if (per_solid.sum(axis=0) == np.array(entity_counts(shape))).all() else None
 
 
-def body_runs(raw: RawTopology) -> list[Run] | None:
-    """Per solid, the runs of its entities, when every solid holds one run of faces, loops,
-    coedges, edges and vertices of its own (nothing shared, nothing outside a solid), one after
-    another; None otherwise (the part is then read in one pass)."""
-    if len(raw.face_solid) == 0 or (raw.face_solid < 0).any():
-        return None
-    face_body = raw.face_solid
-    loop_body = face_body[raw.loop_face]
-    coedge_body = loop_body[raw.coedge_loop]
-    edge_body = np.full(len(raw.edge_vertices), -1, dtype=np.int64)
-    edge_body[raw.coedge_edge] = coedge_body
-    if (edge_body < 0).any() or (edge_body[raw.coedge_edge] != coedge_body).any():
-        return None  # an edge on no face, or on faces of two solids
-    vertex_body = np.full(int(raw.edge_vertices.max(initial=-1)) + 1, -1, dtype=np.int64)
-    ends = raw.edge_vertices.reshape(-1)
-    vertex_body[ends[ends >= 0]] = np.repeat(edge_body, 2)[ends >= 0]
-    if (vertex_body < 0).any() or (vertex_body[ends[ends >= 0]] != np.repeat(edge_body, 2)[ends >= 0]).any():
-        return None
-    runs = []
-    for b in range(int(face_body.max()) + 1):
-        spans = [_span(owner, b) for owner in (face_body, loop_body, coedge_body, edge_body, vertex_body)]
-        if any(s is None for s in spans):
-            return None
-        runs.append(Run(*spans))  # type: ignore[arg-type]
-    starts = np.array([[r[k][0] for k in range(5)] for r in runs])
-    return runs if (np.diff(starts, axis=0) >= 0).all() else None
+def _body_pass(solid: object) -> tuple[RawTopology, EntityGraph, Features]:
+    index, raw = extract(solid)
+    return (raw, *kernel_pass(index, raw))
 
 
-def _cut(index: ShapeIndex, raw: RawTopology, run: Run, solid: object) -> tuple[ShapeIndex, RawTopology]:
-    (f0, f1), (l0, l1), (c0, c1), (e0, e1), (v0, v1) = run
-    ev = raw.edge_vertices[e0:e1]
-    sub = RawTopology(
-        face_reversed=raw.face_reversed[f0:f1],
-        loop_face=raw.loop_face[l0:l1] - f0,
-        loop_outer=raw.loop_outer[l0:l1],
-        coedge_loop=raw.coedge_loop[c0:c1] - l0,
-        coedge_edge=raw.coedge_edge[c0:c1] - e0,
-        coedge_reversed=raw.coedge_reversed[c0:c1],
-        edge_vertices=np.where(ev >= 0, ev - v0, -1),
-        edge_degenerate=raw.edge_degenerate[e0:e1],
-        face_solid=np.zeros(f1 - f0, dtype=np.int64),
+def joined_raw(raws: list[RawTopology], n_vertices: list[int]) -> RawTopology:
+    """The incidence arrays of a part from those of its solids read alone (disjoint, in index
+    order; ``n_vertices`` per solid): each solid's indices moved past the solids before it,
+    faces marked with their solid."""
+    counts = np.array([(len(r.face_reversed), len(r.loop_face), len(r.edge_vertices)) for r in raws]).reshape(-1, 3)
+    face0, loop0, edge0 = (np.concatenate([[0], np.cumsum(counts[:, k])[:-1]]).astype(np.int64) for k in range(3))
+    vertex0 = np.concatenate([[0], np.cumsum(n_vertices)[:-1]]).astype(np.int64)
+    cat = np.concatenate
+    return RawTopology(
+        face_reversed=cat([r.face_reversed for r in raws]),
+        loop_face=cat([r.loop_face + face0[b] for b, r in enumerate(raws)]),
+        loop_outer=cat([r.loop_outer for r in raws]),
+        coedge_loop=cat([r.coedge_loop + loop0[b] for b, r in enumerate(raws)]),
+        coedge_edge=cat([r.coedge_edge + edge0[b] for b, r in enumerate(raws)]),
+        coedge_reversed=cat([r.coedge_reversed for r in raws]),
+        edge_vertices=cat([np.where(r.edge_vertices >= 0, r.edge_vertices + vertex0[b], -1) for b, r in enumerate(raws)]),
+        edge_degenerate=cat([r.edge_degenerate for r in raws]),
+        face_solid=cat([np.full(len(r.face_reversed), b, dtype=np.int64) for b, r in enumerate(raws)]),
     )
-    picks = {name: np.arange(*span) for name, span in zip(("faces", "loops", "coedges", "edges", "vertices"), run)}
-    return sub_index(index, solid, picks), sub
 
 
-def kernel_pass_by_body(
-    index: ShapeIndex, raw: RawTopology, solids: list[object], workers: int
-) -> tuple[EntityGraph, Features]:
-    """:func:`kernel_pass`, body by body in ``workers`` forked processes where the part has
-    several solids laid out one after another (:func:`body_runs`) and at least
-    :data:`PARALLEL_MIN_FACES` faces; in this process otherwise. The same result either way."""
-    runs = body_runs(raw) if workers > 1 and len(solids) > 1 and len(index.faces) >= PARALLEL_MIN_FACES else None
-    if runs is None or len(runs) != len(solids):
-        return kernel_pass(index, raw)
-    pieces = fork_map(lambda b: kernel_pass(*_cut(index, raw, runs[b], solids[b])), len(runs), workers)
-    convexity = np.concatenate([g.edge_convexity for g, _ in pieces])
-    graph = raw_graph(raw, len(index.vertices), convexity)
-    feats = joined_features([f for _, f in pieces], graph, lambda which: sampling.tight_boxes(index.faces, which))
-    return graph, feats
+def kernel_pass_by_body(shape: object, workers: int) -> tuple[EntityGraph, Features, ShapeIndex | None]:
+    """The graph and features of ``shape`` (:func:`kernel_pass`), body by body in ``workers``
+    forked processes (each walks its own solid's topology too, the largest solids first) where
+    the part has several disjoint solids (:func:`disjoint_solid_counts`) and at least
+    :data:`PARALLEL_MIN_FACES` faces; in this process otherwise, where the third item is the
+    whole part's index (None after the workers). The same graph and features either way."""
+    solids = solids_of(shape)
+    counts = disjoint_solid_counts(shape, solids) if workers > 1 and len(solids) > 1 else None
+    if counts is None or counts[:, 0].sum() < PARALLEL_MIN_FACES:
+        index, raw = extract(shape)
+        return (*kernel_pass(index, raw), index)
+    order = np.argsort(-counts[:, 0], kind="stable").tolist()
+    done = fork_map(lambda k: _body_pass(solids[order[k]]), len(solids), workers)
+    pieces = [done[k] for k in np.argsort(order).tolist()]
+    n_vertices = counts[:, 2].tolist()
+    raw = joined_raw([r for r, _, _ in pieces], n_vertices)
+    convexity = np.concatenate([g.edge_convexity for _, g, _ in pieces])
+    graph = raw_graph(raw, sum(n_vertices), convexity)
+    # asked only for a face with neither an edge nor a sample: rare, so the face list is built then
+    feats = joined_features(
+        [f for _, _, f in pieces], graph, lambda which: sampling.tight_boxes(entity_lists(shape).faces, which)
+    )
+    return graph, feats, None

@@ -20,7 +20,7 @@ from brepmatch.kernel import sampling
 from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.ops import compound
 from brepmatch.kernel.placement import moved_index
-from brepmatch.kernel.topology import ShapeIndex, extract, sub_index
+from brepmatch.kernel.topology import ShapeIndex, entity_counts, extract, sub_index
 from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.kernel_pass import kernel_pass_by_body
@@ -127,7 +127,7 @@ def described(
             if name != item.get("surface", item.get("curve")):
                 item["written_as"] = name
     v, V = feats.vertex, layout.VERTEX
-    vertices = [{"index": i, "point": _rounded(v[i, V["point"]])} for i in range(graph.n_vertices)]
+    vertices = [{"index": i, "point": p} for i, p in enumerate(_rounded(v[: graph.n_vertices, V["point"]]))]
     if attributes:
         for key, items in (("faces", faces), ("edges", edges), ("vertices", vertices)):
             for item, attrs in zip(items, attributes.get(key, [])):
@@ -151,48 +151,54 @@ def described(
     return out
 
 
-def _rounded(a: np.ndarray) -> list[float]:
-    return [round(float(x), 9) for x in a]
+def _rounded(a: np.ndarray) -> list[Any]:
+    """``a`` rounded to 9 decimals as (nested) lists of Python floats."""
+    return np.round(np.asarray(a, dtype=float), 9).tolist()  # type: ignore[no-any-return]
 
 
 def _face_items(graph: EntityGraph, feats: Features) -> list[dict[str, Any]]:
     """``inspect --json``'s face entries (mm, mm²)."""
     f, F, code = feats.face, layout.FACE, feats.surfaces.code
     face_edges: list[list[int]] = [[] for _ in range(graph.n_faces)]
-    for fi, ei in graph.face_edges():
-        face_edges[fi].append(int(ei))
+    for fi, ei in graph.face_edges().tolist():
+        face_edges[fi].append(ei)
+    area, centroid, bbox = (_rounded(f[:, F[k]]) for k in ("area", "centroid", "bbox"))
+    reversed_, solid, loops = graph.face_reversed.tolist(), graph.face_solid.tolist(), f[:, F["loops"]][:, 0]
     return [
         {
             "index": i,
-            "surface": kg.SURFACE_TYPES[code[i]],
-            "area": round(float(f[i, F["area"]][0]), 9),
-            "centroid": _rounded(f[i, F["centroid"]]),
-            "bbox": _rounded(f[i, F["bbox"]]),
-            "reversed": bool(graph.face_reversed[i]),
-            "solid": int(graph.face_solid[i]),
-            "loops": int(f[i, F["loops"]][0]),
+            "surface": kg.SURFACE_TYPES[c],
+            "area": area[i][0],
+            "centroid": centroid[i],
+            "bbox": bbox[i],
+            "reversed": bool(reversed_[i]),
+            "solid": solid[i],
+            "loops": int(loops[i]),
             "edges": face_edges[i],
         }
-        for i in range(graph.n_faces)
+        for i, c in enumerate(code.tolist())
     ]
 
 
 def _edge_items(g: EntityGraph, feats: Features) -> list[dict[str, Any]]:
     """``inspect --json``'s edge entries (mm)."""
     e, E, ccode = feats.edge, layout.EDGE, feats.edges.curves.code
+    length, centroid, bbox = (_rounded(e[:, E[k]]) for k in ("length", "centroid", "bbox"))
+    ends, convex = g.edge_vertices.tolist(), g.edge_convexity.tolist()
+    degenerate, seam = g.edge_degenerate.tolist(), g.edge_seam.tolist()
     return [
         {
             "index": i,
-            "curve": kg.CURVE_TYPES[ccode[i]],
-            "length": round(float(e[i, E["length"]][0]), 9),
-            "centroid": _rounded(e[i, E["centroid"]]),
-            "bbox": _rounded(e[i, E["bbox"]]),
-            "vertices": [int(x) for x in g.edge_vertices[i]],
-            "convexity": CONVEXITY_NAMES[int(g.edge_convexity[i])],
-            "degenerate": bool(g.edge_degenerate[i]),
-            "seam": bool(g.edge_seam[i]),
+            "curve": kg.CURVE_TYPES[c],
+            "length": length[i][0],
+            "centroid": centroid[i],
+            "bbox": bbox[i],
+            "vertices": ends[i],
+            "convexity": CONVEXITY_NAMES[convex[i]],
+            "degenerate": bool(degenerate[i]),
+            "seam": bool(seam[i]),
         }
-        for i in range(g.n_edges)
+        for i, c in enumerate(ccode.tolist())
     ]
 
 
@@ -229,20 +235,22 @@ def graph_and_features(
     ``workers`` processes where that pays: :mod:`brepmatch.loading.kernel_pass`). Refuses a
     shape with no faces, or with geometry out of range (``max_extent_mm``,
     :func:`check_in_range`), in one line (:class:`BadInputError`)."""
-    return _analysed(shape, path, max_extent_mm, workers)[1:]
+    graph, feats, _ = _analysed(shape, path, max_extent_mm, workers)
+    return graph, feats
 
 
 def _analysed(
     shape: Any, path: str | None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM, workers: int = 1
-) -> tuple[ShapeIndex, EntityGraph, Features]:
-    index, raw = extract(shape)
-    if len(index.faces) == 0:
-        what = f"{len(index.edges)} edges and {len(index.vertices)} vertices" if index.edges else "nothing"
+) -> tuple[EntityGraph, Features, ShapeIndex | None]:
+    """:func:`graph_and_features`, and the whole part's index where the pass walked it whole."""
+    n_faces, n_edges, n_vertices = entity_counts(shape)
+    if n_faces == 0:
+        what = f"{n_edges} edges and {n_vertices} vertices" if n_edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
-        graph, feats = kernel_pass_by_body(index, raw, solids_of(shape), workers)
+        graph, feats, index = kernel_pass_by_body(shape, workers)
     check_in_range(feats, path, max_extent_mm)
-    return index, graph, feats
+    return graph, feats, index
 
 
 def _in_child(path: str, max_extent_mm: float, workers: int) -> Callable[[Any], tuple[Any, ...]]:
@@ -252,10 +260,10 @@ def _in_child(path: str, max_extent_mm: float, workers: int) -> Callable[[Any], 
     def run(shape: Any) -> tuple[Any, ...]:
         t = time.perf_counter()
         try:
-            index, graph, feats = _analysed(shape, None, max_extent_mm, workers)
+            graph, feats, _ = _analysed(shape, None, max_extent_mm, workers)
         except BadInputError as exc:
             return ("bad", str(exc))  # named without the path: the caller adds it
-        return ("ok", graph, feats, time.perf_counter() - t, index.solids)
+        return ("ok", graph, feats, time.perf_counter() - t, len(solids_of(shape)))
 
     return run
 
@@ -274,7 +282,8 @@ def from_shape(
     ``records``: its bodies as the reader named and placed them (default: one per solid)."""
     t0 = time.perf_counter()
     if derived is None:
-        index, graph, feats = _analysed(shape, path)
+        graph, feats, walked = _analysed(shape, path)
+        index = walked if walked is not None else extract(shape)[0]
         timings = {"features": time.perf_counter() - t0}
     else:
         graph, feats, seconds = derived[:3]

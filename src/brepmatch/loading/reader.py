@@ -112,10 +112,13 @@ def _read_xt(path: str) -> tuple[object, dict[str, Any] | None, list[str], list[
     return got.shape, got.attributes, got.notes, plain_bodies(got.shape, got.placements)
 
 
-def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[str], list[BodyRecord]]:
+def _read_any(
+    path: str, fmt: str, number_notes: bool = True
+) -> tuple[object, dict[str, Any] | None, list[str], list[BodyRecord]]:
     """(shape, attributes or None, notes, bodies) in this process: STEP through XDE (names,
     colours, layers and the product tree), XT through our reader (its attributes and instance
-    placements), the rest through the plain readers (one body per solid)."""
+    placements), the rest through the plain readers (one body per solid). ``number_notes``
+    False leaves a STEP file's number notes to the caller (:func:`_number_notes`)."""
     # the kernel loads only for a file that passed the checks above
     from brepmatch.kernel.assembly import plain_bodies
     from brepmatch.kernel.io import quiet_kernel, read_shape_noting
@@ -127,10 +130,19 @@ def _read_any(path: str, fmt: str) -> tuple[object, dict[str, Any] | None, list[
         # the kernel loads only for a file that passed the checks above
         from brepmatch.kernel.xde import read_step_assembly
 
-        shape, notes, attrs, bodies = read_step_assembly(path)
+        shape, notes, attrs, bodies = read_step_assembly(path, number_notes)
         return shape, attrs, notes, bodies
     shape, notes = read_shape_noting(path, fmt)
     return shape, None, notes, plain_bodies(shape)
+
+
+def _number_notes(path: str, fmt: str) -> list[str]:
+    """A STEP file's notes on damaged numbers (a scan of its text, no kernel call: safe in the
+    parent while the child reads); none for other formats."""
+    # the kernel loads only for a file that passed the checks above
+    from brepmatch.kernel.io import step_number_notes
+
+    return step_number_notes(path) if fmt == "step" else []
 
 
 def _child(path: str, fmt: str, out: str | None, then: Callable[[object], object] | None = None) -> tuple[Any, ...]:
@@ -138,7 +150,7 @@ def _child(path: str, fmt: str, out: str | None, then: Callable[[object], object
     from brepmatch.kernel.io import KernelReadError, write_bin
 
     try:
-        shape, attrs, notes, bodies = _read_any(path, fmt)
+        shape, attrs, notes, bodies = _read_any(path, fmt, number_notes=False)
         if out is not None:  # the shape goes back to the caller
             write_bin(shape, out)
         derived = then(shape) if then is not None else None  # a crash here is the child's too
@@ -186,7 +198,9 @@ def read(
     out = os.path.join(tmp, "shape.bin")
     try:
         to = out if ship_shape else None
-        res = call_in_child(_child, str(p), fmt, to, then, timeout=limit, daemon=False)  # may fork its own workers
+        res = call_in_child(  # the child may fork workers of its own
+            _child, str(p), fmt, to, then, timeout=limit, daemon=False, meanwhile=lambda: _number_notes(str(p), fmt)
+        )
         if res.timed_out:
             raise BadInputError(
                 f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
@@ -199,6 +213,7 @@ def read(
         if status != "ok":
             raise BadInputError(text, name)
         attrs, notes, bodies, derived = extra
+        notes = [*notes, *res.beside]
         if not ship_shape:
             return ReadResult(None, fmt, list(notes), attrs, derived, bodies)
         try:
