@@ -14,7 +14,7 @@ from brepmatch.kernel.assembly import solids_of
 from brepmatch.kernel.io import write_step
 from brepmatch.kernel.topology import extract
 from brepmatch.kernel.xde import write_step_assembly
-from brepmatch.loading.part import body_part, from_shape, graph_and_features, load, placed
+from brepmatch.loading.part import body_part, from_shape, load, placed
 from brepmatch.vocabulary import KINDS
 
 

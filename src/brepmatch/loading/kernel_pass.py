@@ -61,7 +61,7 @@ def joined_raw(raws: list[RawTopology], n_vertices: list[int]) -> RawTopology:
         coedge_loop=cat([r.coedge_loop + loop0[b] for b, r in enumerate(raws)]),
         coedge_edge=cat([r.coedge_edge + edge0[b] for b, r in enumerate(raws)]),
         coedge_reversed=cat([r.coedge_reversed for r in raws]),
-        edge_vertices=cat([np.where(r.edge_vertices >= 0, r.edge_vertices + vertex0[b], -1) for b, r in enumerate(raws)]),
+        edge_vertices=cat([np.where(r.edge_vertices >= 0, r.edge_vertices + v0, -1) for r, v0 in zip(raws, vertex0)]),
         edge_degenerate=cat([r.edge_degenerate for r in raws]),
         face_solid=cat([np.full(len(r.face_reversed), b, dtype=np.int64) for b, r in enumerate(raws)]),
     )

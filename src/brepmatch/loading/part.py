@@ -8,7 +8,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -25,9 +25,11 @@ from brepmatch.loading.bodies import Body, Record, bodies_of, solid_records
 from brepmatch.loading.graph import CONVEXITY_NAMES, EntityGraph, sub_graph
 from brepmatch.loading.kernel_pass import kernel_pass_by_body
 from brepmatch.loading.reader import ReadResult, read
-from brepmatch.recognition import Recognised, recognise
 from brepmatch.settings import DEFAULT_MAX_EXTENT_MM, ReadLimits
 from brepmatch.threads import cpus
+
+if TYPE_CHECKING:
+    from brepmatch.recognition import Recognised
 
 
 def sha256_of(path: str | os.PathLike[str]) -> str:
@@ -68,6 +70,9 @@ class Part:
     def recognised(self) -> Recognised:
         """The part's holes, slots, bosses, pockets, fillet and chamfer chains and patterns
         (:func:`brepmatch.recognition.recognise`), found once per part and kept."""
+        # recognition loads only where features are asked for (not for a plain ``inspect``)
+        from brepmatch.recognition import recognise
+
         if self.found is None:
             self.found = recognise(self.graph, self.features)
         return self.found
@@ -147,13 +152,16 @@ def described(
         "vertices": vertices,
     }
     if features:
+        # recognition loads only where features are asked for (not for a plain ``inspect``)
+        from brepmatch.recognition import recognise
+
         out.update(recognise(graph, feats).describe())
     return out
 
 
 def _rounded(a: np.ndarray) -> list[Any]:
     """``a`` rounded to 9 decimals as (nested) lists of Python floats."""
-    return np.round(np.asarray(a, dtype=float), 9).tolist()  # type: ignore[no-any-return]
+    return np.round(np.asarray(a, dtype=float), 9).tolist()
 
 
 def _face_items(graph: EntityGraph, feats: Features) -> list[dict[str, Any]]:
@@ -228,21 +236,14 @@ def check_in_range(feats: Features, path: str | None, limit: float = DEFAULT_MAX
         )
 
 
-def graph_and_features(
-    shape: Any, path: str | None = None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM, workers: int = 1
-) -> tuple[EntityGraph, Features]:
-    """(entity graph, features) of a shape: the kernel pass over every entity (body by body in
-    ``workers`` processes where that pays: :mod:`brepmatch.loading.kernel_pass`). Refuses a
-    shape with no faces, or with geometry out of range (``max_extent_mm``,
-    :func:`check_in_range`), in one line (:class:`BadInputError`)."""
-    graph, feats, _ = _analysed(shape, path, max_extent_mm, workers)
-    return graph, feats
-
-
 def _analysed(
     shape: Any, path: str | None, max_extent_mm: float = DEFAULT_MAX_EXTENT_MM, workers: int = 1
 ) -> tuple[EntityGraph, Features, ShapeIndex | None]:
-    """:func:`graph_and_features`, and the whole part's index where the pass walked it whole."""
+    """(entity graph, features) of a shape: the kernel pass over every entity (body by body in
+    ``workers`` processes where that pays: :mod:`brepmatch.loading.kernel_pass`), and the whole
+    part's index where the pass walked it whole (None otherwise). Refuses a shape with no
+    faces, or with geometry out of range (``max_extent_mm``, :func:`check_in_range`), in one
+    line (:class:`BadInputError`)."""
     n_faces, n_edges, n_vertices = entity_counts(shape)
     if n_faces == 0:
         what = f"{n_edges} edges and {n_vertices} vertices" if n_edges else "nothing"

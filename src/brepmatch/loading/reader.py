@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from brepmatch.child import call_in_child
+from brepmatch.child import ChildResult, call_in_child
 from brepmatch.errors import BadInputError
 from brepmatch.settings import DEFAULT_MAX_FILE_MB, DEFAULT_READ_TIMEOUT_S
 
@@ -161,6 +161,16 @@ def _child(path: str, fmt: str, out: str | None, then: Callable[[object], object
         return ("bad", f"the kernel failed to read it ({type(exc).__name__}: {exc})")
 
 
+def _refuse_failed(res: ChildResult, limit: float, name: str) -> None:
+    """A :class:`BadInputError` for a reading child that ran out of time or died."""
+    if res.timed_out:
+        raise BadInputError(f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name)
+    if not res.done:
+        code = res.exitcode or 0
+        why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
+        raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably corrupt", name)
+
+
 def read(
     path: str | os.PathLike[str],
     *,
@@ -201,25 +211,18 @@ def read(
         res = call_in_child(  # the child may fork workers of its own
             _child, str(p), fmt, to, then, timeout=limit, daemon=False, meanwhile=lambda: _number_notes(str(p), fmt)
         )
-        if res.timed_out:
-            raise BadInputError(
-                f"reading took longer than {limit:g} s (set BREPMATCH_READ_TIMEOUT to allow more)", name
-            )
-        if not res.done:
-            code = res.exitcode or 0
-            why = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
-            raise BadInputError(f"the CAD kernel crashed reading it ({why}); the file is probably corrupt", name)
+        _refuse_failed(res, limit, name)
         status, text, *extra = res.value
         if status != "ok":
             raise BadInputError(text, name)
         attrs, notes, bodies, derived = extra
         notes = [*notes, *res.beside]
         if not ship_shape:
-            return ReadResult(None, fmt, list(notes), attrs, derived, bodies)
+            return ReadResult(None, fmt, notes, attrs, derived, bodies)
         try:
             shape = read_shape(out, "bin")
         except KernelReadError as exc:
             raise BadInputError(f"could not take the shape over from the reader ({exc})", name) from None
-        return ReadResult(shape, fmt, list(notes), attrs, derived, bodies)
+        return ReadResult(shape, fmt, notes, attrs, derived, bodies)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
