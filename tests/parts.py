@@ -101,6 +101,16 @@ def solids_sharing_a_face():
     return builder.Shape()
 
 
+def stepped_plate(places, r=2.0):
+    """A 90 x 60 plate 8 mm thick, 4 mm from x = 60 on, with through holes of radius ``r`` at
+    ``places`` (x, y)."""
+    s = BRepAlgoAPI_Cut(box(90.0, 60.0, 8.0), BRepPrimAPI_MakeBox(gp_Pnt(60.0, -1.0, 4.0), 40.0, 62.0, 10.0).Shape())
+    s = s.Shape()
+    for x, y in places:
+        s = hole(s, x, y, r)
+    return s
+
+
 def placed_solids():
     """A filleted block, two placed instances of one holed box (one shape, two locations) and
     a sphere, in one compound."""

@@ -24,6 +24,7 @@ from brepmatch.matching.bodies import pair_bodies
 from brepmatch.matching.changes import with_changes
 from brepmatch.matching.feature_consistency import without_kind_crossings
 from brepmatch.matching.overlap import overlap_match, unique_face_overlaps
+from brepmatch.matching.patterns import completed_members
 from brepmatch.matching.pieces import with_pieces
 from brepmatch.matching.prepare import aligned, with_regions
 from brepmatch.matching.registration import register as registered
@@ -229,10 +230,14 @@ def _one_body(
     delta: float | None,
     align: bool | Alignment,
 ) -> Matches:
-    """The entity matching of one pair of single bodies (see :func:`match`)."""
+    """The entity matching of one pair of single bodies (see :func:`match`); pattern members
+    completed through the features they became (:func:`~brepmatch.matching.patterns.completed_members`,
+    on the parts as given: recognition is the loaded part's, roles are in each member's frame)."""
+    given = (original, updated)
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
-    result = with_pieces(original, updated, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta), delta)
+    found = completed_members(*given, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta))
+    result = with_pieces(original, updated, found, delta)
     result = with_changes(original, updated, result, alignment, delta)
     result.alignment = alignment
     return result

@@ -198,3 +198,48 @@ def test_a_ring_with_one_member_paired_pairs_only_the_member_opposite():
     assert ring["members"] == [0, None, None, members[3], None, None] and ring["changed"]["radius"] == [20.0, 21.0]
     by = {r["original"]: r for r in rows if r["kind"] == "hole"}
     assert {by[m]["change"] for m in members[1:3] + members[4:]} == {"ambiguous"}
+
+
+def _stepped(*places, r: float = 2.0):
+    return from_shape(parts.stepped_plate(places, r))
+
+
+def _hole_rows(a, b):
+    rows = [r.to_json() for r in feature_changes(a, b, _only_hole(a, b, _first_by_x(a)))]
+    return sorted((r for r in rows if r["kind"] == "hole"), key=lambda r: (r["original"] is None, r["original"]))
+
+
+def _first_by_x(part) -> int:
+    holes = recognise(part.graph, part.features).holes
+    return min(range(len(holes)), key=lambda k: holes[k].position[0])
+
+
+def test_a_member_moved_along_its_row_onto_thinner_material_is_adapted():
+    """A row of two, the second hole moved on along the row to where the plate is half as
+    thick: no pattern is left on the updated part, and the hole is the same hole moved, its
+    depth with it, not one removed and another added."""
+    a, b = _stepped((15.0, 20.0), (33.0, 20.0)), _stepped((15.0, 20.0), (75.0, 20.0))
+    assert recognise(b.graph, b.features).patterns == []
+    rows = _hole_rows(a, b)
+    assert [r["change"] for r in rows] == ["carried", "adapted"]
+    assert sorted(rows[1]["changed"]) == ["depth", "position", "steps"]
+    assert rows[1]["changed"]["depth"] == [8.0, 4.0]
+
+
+@pytest.mark.parametrize(
+    "moved, why",
+    [
+        ([(75.0, 23.0)], "off the row's line"),
+        ([(75.0, 20.0, 2.5)], "larger"),
+        ([(75.0, 20.0), (85.0, 20.0)], "two on the line"),
+    ],
+)
+def test_a_member_is_not_paired_along_its_row_with_what_it_cannot_be(moved, why):
+    a = _stepped((15.0, 20.0), (33.0, 20.0))
+    shape = _stepped((15.0, 20.0), *[m[:2] for m in moved if len(m) == 2]).shape
+    for m in (m for m in moved if len(m) == 3):
+        shape = parts.hole(shape, m[0], m[1], m[2])
+    b = from_shape(shape)
+    rows = _hole_rows(a, b)
+    assert [r["change"] for r in rows if r["original"] is not None] == ["carried", "removed"], why
+    assert len([r for r in rows if r["change"] == "added"]) == len(moved), why

@@ -3,12 +3,15 @@ matches that contradict it dropped, and nothing guessed where the symmetry is am
 
 from __future__ import annotations
 
+import numpy as np
 import parts
 
+from brepmatch.features import layout
 from brepmatch.loading.part import from_shape
-from brepmatch.matching.patterns import completed_patterns
+from brepmatch.matching.patterns import completed_members, completed_patterns
 from brepmatch.matching.result import Match, Matches
 from brepmatch.recognition import recognise
+from brepmatch.vocabulary import KINDS
 
 
 def _row_plate(counterbored=False, dx=0.0):
@@ -63,3 +66,58 @@ def test_nothing_is_guessed_where_the_correspondence_is_not_told():
     )
     o3 = _bores(b3)
     assert completed_patterns(a, b3, _with([(oa[0], o3[0])])).mapping("faces") == {oa[0]: o3[0]}
+
+
+def _points(part, kind: str):
+    f = part.features
+    if kind == "faces":
+        return f.face[:, layout.FACE["centroid"]]
+    return f.edges.curves.centroid if kind == "edges" else f.vertex[:, layout.VERTEX["point"]]
+
+
+def _near_in(a, b, kind: str, entities, offset) -> dict[int, int]:
+    """Each of ``a``'s ``entities`` (of ``kind``) -> the entity of ``b`` nearest its centroid plus ``offset``."""
+    pa, pb = _points(a, kind), _points(b, kind)
+    return {int(i): int(np.argmin(np.linalg.norm(pb - (pa[i] + offset), axis=1))) for i in entities}
+
+
+def _member_matches(a, b, k: int, offset=(0.0, 0.0, 0.0)) -> Matches:
+    """Hole ``k`` of ``a`` matched entity by entity to where it lies in ``b`` (moved by ``offset``)."""
+    hole = recognise(a.graph, a.features).holes[k]
+    out = Matches(method="model")
+    for kind in KINDS:
+        pairs = _near_in(a, b, kind, getattr(hole, kind), np.asarray(offset))
+        setattr(out, kind, [Match(i, j, score=0.9, source="model") for i, j in pairs.items()])
+    return out
+
+
+def _two_holes(x2: float, r2: float = 2.0, y2: float = 20.0):
+    return from_shape(parts.hole(parts.hole(parts.box(90.0, 60.0, 8.0), 15.0, 20.0, 2.0), x2, y2, r2))
+
+
+def test_a_member_moved_along_its_row_gets_its_entities_through_the_feature_it_became():
+    """The first hole matched entity by entity; the second, moved 3 mm along the row, left out
+    by the matcher: the features section pairs it by place, and its faces, edges and vertices
+    take the partners their roles have in the first pair (each the entity 3 mm on)."""
+    a, b = _two_holes(30.0), _two_holes(33.0)
+    ha, hb = (recognise(p.graph, p.features).holes for p in (a, b))
+    first = 0 if ha[0].position[0] < ha[1].position[0] else 1
+    given = _member_matches(a, b, first)  # b's first hole lies where a's does
+    done = completed_members(a, b, given)
+    second = 1 - first
+    for kind in KINDS:
+        want = _near_in(a, b, kind, getattr(ha[second], kind), np.array([3.0, 0.0, 0.0]))
+        got = {m.original: m.updated for m in done.of(kind) if m.original in set(getattr(ha[second], kind))}
+        assert got == want, kind
+        assert all(m.source == "feature" and m.score == 0.9 for m in done.of(kind) if m.original in got)
+    assert len(given.faces) == len(ha[first].faces)  # the input is left as it was
+
+
+def test_no_member_is_completed_where_the_features_section_pairs_none():
+    """The second hole made larger and moved off the row: removed and added, nothing completed."""
+    a, b = _two_holes(30.0), _two_holes(40.0, r2=2.5, y2=26.0)
+    ha = recognise(a.graph, a.features).holes
+    first = 0 if ha[0].position[0] < ha[1].position[0] else 1
+    given = _member_matches(a, b, first)
+    done = completed_members(a, b, given)
+    assert {k: done.mapping(k) for k in KINDS} == {k: given.mapping(k) for k in KINDS}

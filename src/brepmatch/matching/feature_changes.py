@@ -212,7 +212,8 @@ def feature_changes(
         rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
     rows, crossed = _kind_changes(rows, ra, rb, (original, matches, tol))
     rows, placed = _by_place(rows, ra, rb, (original, matches, tol))
-    for (kind, i), j in placed.items():
+    rows, moved = _along(rows, ra, rb, (original, matches, tol))
+    for (kind, i), j in (placed | moved).items():
         paired[LISTS[kind]][i] = j
     rows += _pattern_rows(ra, rb, paired, crossed, rows, (original, matches, tol))
     return rows
@@ -380,6 +381,73 @@ def _by_place(
             )
             taken.add((kind, j))
             placed[(kind, r.original)] = j
+    gone = {(kind, j) for (kind, _), j in placed.items()}
+    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in gone)], placed
+
+
+#: what a pattern member moved along its pattern may change besides its place: the depth of the
+#: material where it now lies (a hole's step lengths with it; the steps' diameters stay)
+ALONG_CHANGES = frozenset({"position", "depth", "steps"})
+
+
+def _on_pattern(p: Any, x: Any, y: Any, motion: np.ndarray, tol: float) -> bool:
+    """Whether ``y`` lies where member ``x`` of pattern ``p`` (moved by ``motion``) could move
+    along it: its axis parallel to ``x``'s, and, seen along that axis, on the row's line or on
+    the ring (whose axis it shares); never for grids and mirrors."""
+    turn, shift = motion[:3, :3], motion[:3, 3]
+    ax, ay = turn @ np.asarray(x.axis, dtype=float), np.asarray(y.axis, dtype=float)
+    if p.kind not in ("linear", "circular") or 1.0 - abs(float(ax @ ay)) > AXIS_TOL:
+        return False
+    flat = np.eye(3) - np.outer(ay, ay)  # across the axis: where along it a hole opens varies with depth
+    d = flat @ (np.asarray(y.position, dtype=float) - (turn @ np.asarray(p.centre, dtype=float) + shift))
+    step = turn @ np.asarray(p.directions[0], dtype=float)
+    if p.kind == "linear":
+        u = flat @ step
+        u = u / max(float(np.linalg.norm(u)), 1e-300)
+        return float(np.linalg.norm(d - float(d @ u) * u)) <= tol
+    return 1.0 - abs(float(step @ ay)) <= AXIS_TOL and abs(float(np.linalg.norm(d)) - p.radius) <= tol
+
+
+def _moved_along(kind: FeatureName, x: Any, y: Any, tol: float) -> bool:
+    """Whether ``y`` is ``x`` but for what moving along its pattern changes (:data:`ALONG_CHANGES`)."""
+    changed = _changed(kind, x, y, np.eye(4), tol)
+    if not {c[0] for c in changed} <= ALONG_CHANGES:
+        return False
+    steps = [c for c in changed if c[0] == "steps"]
+    return not steps or [d for d, _ in steps[0][1]] == [d for d, _ in steps[0][2]]
+
+
+def _along(
+    rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
+) -> tuple[list[FeatureChange], dict[tuple[FeatureName, int], int]]:
+    """``rows`` with each pattern member that found no partner, in a pattern some of whose
+    members did, paired with the one added feature like it on the pattern's line or ring (see
+    the module) when no other member could be that one; and the pairs so made."""
+    original, matches, tol = context
+    at = {(r.kind, r.original): k for k, r in enumerate(rows) if r.original is not None and r.updated_kind is None}
+    added = [(r.kind, r.updated) for r in rows if r.change == "added" and r.updated is not None]
+    near: dict[tuple[FeatureName, int], list[int]] = {}
+    for p in ra.patterns:
+        kind = KIND_OF[p.of]
+        state = [rows[at[(kind, m)]] if (kind, m) in at else None for m in p.members]
+        if not any(r is not None and r.change in ("carried", "adapted") for r in state):
+            continue
+        for m, r in zip(p.members, state, strict=True):
+            if r is None or r.change not in ("removed", "ambiguous"):
+                continue
+            x = getattr(ra, p.of)[m]
+            motion = _motion(original, matches, x.faces[0])
+            ys = [j for k, j in added if k == kind and _moved_along(kind, x, getattr(rb, p.of)[j], tol)]
+            near[(kind, m)] = [j for j in ys if _on_pattern(p, x, getattr(rb, p.of)[j], motion, tol)]
+    claimed = Counter((kind, j) for (kind, _), js in near.items() for j in js)
+    out, placed = list(rows), {}
+    for (kind, i), js in near.items():
+        if len(js) != 1 or claimed[(kind, js[0])] != 1:
+            continue
+        x, y = getattr(ra, LISTS[kind])[i], getattr(rb, LISTS[kind])[js[0]]
+        changed = _changed(kind, x, y, _motion(original, matches, x.faces[0]), tol)
+        out[at[(kind, i)]] = FeatureChange(kind, i, js[0], "adapted" if changed else "carried", changed)
+        placed[(kind, i)] = js[0]
     gone = {(kind, j) for (kind, _), j in placed.items()}
     return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in gone)], placed
 

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from brepmatch.features import layout
+from brepmatch.matching.feature_changes import KIND_OF, feature_changes
 from brepmatch.matching.result import Match, Matches
 from brepmatch.recognition import Pattern, Recognised
 from brepmatch.recognition.geometry import length_tol
@@ -144,8 +145,22 @@ def _complete(
     tol: float,
 ) -> None:
     """Add the matches of every member pair of ``pair`` with none yet, as the template says."""
-    (a, b), (ra, rb), (pa, pb) = parts, found, pair
-    ma, mb = _members(ra, pa), _members(rb, pb)
+    (ra, rb), (pa, pb) = found, pair
+    _complete_pairs(parts, _members(ra, pa), _members(rb, pb), sigma, out, tol, "pattern")
+
+
+def _complete_pairs(
+    parts: tuple[Part, Part],
+    ma: list[Any],
+    mb: list[Any],
+    sigma: tuple[int, ...],
+    out: Matches,
+    tol: float,
+    source: str,
+) -> None:
+    """Add the matches of every member pair (``ma[i]``, ``mb[sigma[i]]``) with none of a kind
+    yet, as the template of the member pairs' matches of that kind says."""
+    a, b = parts
     taken = {k: ({m.original for m in out.of(k)}, {m.updated for m in out.of(k)}) for k in KINDS}
     for kind in KINDS:
         roles_a, roles_b = _roles(a, ma, kind, tol), _roles(b, mb, kind, tol)
@@ -162,7 +177,32 @@ def _complete(
                 continue  # a member pair the matches already speak for
             for key_a, key_b in role_map.items():
                 if key_a in ra_i and key_b in rb_j:
-                    out.of(kind).append(Match(ra_i[key_a], rb_j[key_b], score=score, source="pattern"))
+                    out.of(kind).append(Match(ra_i[key_a], rb_j[key_b], score=score, source=source))
+
+
+def completed_members(original: Part, updated: Part, found: Matches) -> Matches:
+    """``found`` with the members of each original pattern completed through the features
+    they became (the features section's pairs: :func:`~brepmatch.matching.feature_changes.feature_changes`,
+    members paired by place included), whether or not the updated part repeats the pattern:
+    every member pair with no match of a kind gets the roles the other member pairs' matches
+    pair (faces, edges, vertices), as :func:`completed_patterns` does; nothing is dropped.
+    ``found`` itself is not changed."""
+    ra, rb = original.recognised(), updated.recognised()
+    if not ra.patterns:
+        return found
+    rows = {(r.kind, r.original): r for r in feature_changes(original, updated, found, (ra, rb))}
+    tol = max(length_tol(original.features), length_tol(updated.features))
+    out = replace(found, faces=list(found.faces), edges=list(found.edges), vertices=list(found.vertices))
+    for pa in ra.patterns:
+        partners = [rows[(KIND_OF[pa.of], m)] for m in pa.members]
+        kept = [k for k, r in enumerate(partners) if r.change in ("carried", "adapted") and r.updated_kind is None]
+        if len(kept) < 2:
+            continue
+        ma = [m for k, m in enumerate(_members(ra, pa)) if k in kept]
+        ys = [getattr(rb, pa.of)[partners[k].updated] for k in kept]
+        mb = [facing(y, ys[0]) for y in ys]
+        _complete_pairs((original, updated), ma, mb, tuple(range(len(ma))), out, tol, "feature")
+    return out
 
 
 def _template(
