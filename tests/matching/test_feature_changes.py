@@ -84,8 +84,15 @@ def test_a_feature_whose_faces_found_no_partner_is_ambiguous_while_a_look_alike_
     (pattern,) = [r for r in rows if r["kind"] == "pattern"]
     assert pattern["change"] == "ambiguous" and pattern["candidates"] == [0]
     assert not [r for r in rows if r["change"] in ("added", "removed")]
-    # where the updated part has nothing of that size, the feature is removed
+    # a larger hole in each one's place is that hole adapted; with nothing of its size, nor in
+    # its place, a hole is removed
     rows = [r.to_json() for r in feature_changes(a, _plate(r=3.0), Matches())]
+    holes = [r for r in rows if r["kind"] == "hole"]
+    assert all(
+        r["change"] == "adapted" and r["changed"] == {"diameter": [4.0, 6.0], "steps": [[[4.0, 8.0]], [[6.0, 8.0]]]}
+        for r in holes
+    )
+    rows = [r.to_json() for r in feature_changes(a, _plate(r=3.0, dx=7.0), Matches())]
     assert {r["change"] for r in rows if r["original"] is not None} == {"removed"}
 
 
@@ -243,3 +250,18 @@ def test_a_member_is_not_paired_along_its_row_with_what_it_cannot_be(moved, why)
     rows = _hole_rows(a, b)
     assert [r["change"] for r in rows if r["original"] is not None] == ["carried", "removed"], why
     assert len([r for r in rows if r["change"] == "added"]) == len(moved), why
+
+
+def test_a_member_counterbored_and_enlarged_in_its_place_is_that_member_adapted():
+    """One hole of a row of two made larger and counterbored where it was: the updated part
+    repeats no pattern and the hole's faces found no partner, yet it is the member adapted."""
+    a = _plate(n=2)
+    b = from_shape(
+        parts.counterbored(parts.hole(parts.box(90.0, 60.0, 8.0), 15.0, 20.0, 2.0), 30.0, 20.0, 2.5, 5.0, 3.0, 8.0)
+    )
+    assert recognise(b.graph, b.features).patterns == []
+    rows = [r.to_json() for r in feature_changes(a, b, _only_hole(a, b, 0))]
+    holes = sorted((r for r in rows if r["kind"] == "hole"), key=lambda r: r["original"])
+    assert [r["change"] for r in holes] == ["carried", "adapted"]
+    assert sorted(holes[1]["changed"]) == ["diameter", "form", "steps"]
+    assert holes[1]["changed"]["form"] == ["simple", "counterbored"]

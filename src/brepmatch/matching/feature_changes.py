@@ -10,15 +10,18 @@ several features of its kind equally is ``ambiguous``, with those as candidates,
 whose faces found no partner while the updated part holds unpaired features of its kind and
 sizes (it may have moved there: those are its candidates); any other original feature is
 ``removed``, and an updated feature no original one goes to or names as a candidate is
-``added``. A hole removed where a slot was added, or a slot removed where a hole was added
-(the one's axis parallel to the other's and passing within it, their depths overlapping), is
-the one feature changed in kind (``adapted``, ``kind`` old → new, the updated side's kind in
-``updated_kind``) when each is the other's only such partner, ``ambiguous`` with its candidates
-when it has several. A pattern member left without a partner while others of its pattern
-paired takes the member in its place of the one updated pattern they paired into (same kind,
-arrangement and counts), when the pattern's symmetries that agree with the paired members all
-put it there. Patterns pair the same way through their members' pairs, and list their
-members' pairs in pattern order.
+``added``. A hole or slot removed where a hole or slot was added (the one's axis parallel to
+the other's and passing within it, their depths overlapping) is the one opening changed: in
+size or form (``adapted``, ``diameter`` or ``form`` old → new) or in kind (``kind`` old → new,
+the updated side's kind in ``updated_kind``), when each is the other's only such partner;
+``ambiguous`` with its candidates when it has several. A pattern member left without a partner
+while others of its pattern paired takes the member in its place of the one updated pattern
+they paired into (same kind, arrangement and counts), when the pattern's symmetries that agree
+with the paired members all put it there; failing that, the one added feature like it that
+lies on the row's line or the ring, seen along its axis (moved along the pattern: its depth and
+step lengths may change with the material there, see :data:`ALONG_CHANGES`), when no other
+member could be that one. Patterns pair the same way through their members' pairs, and list
+their members' pairs in pattern order.
 """
 
 from __future__ import annotations
@@ -210,12 +213,12 @@ def feature_changes(
         pairs, ambiguous = _paired(_goes_to(fa, fb, to), _goes_to(fb, fa, back))
         paired[key] = pairs
         rows += _rows(kind, xs, ys, pairs, ambiguous, original, matches, tol)
-    rows, crossed = _kind_changes(rows, ra, rb, (original, matches, tol))
+    rows, in_place = _changes_in_place(rows, ra, rb, (original, matches, tol))
     rows, placed = _by_place(rows, ra, rb, (original, matches, tol))
     rows, moved = _along(rows, ra, rb, (original, matches, tol))
     for (kind, i), j in (placed | moved).items():
         paired[LISTS[kind]][i] = j
-    rows += _pattern_rows(ra, rb, paired, crossed, rows, (original, matches, tol))
+    rows += _pattern_rows(ra, rb, paired, in_place, rows, (original, matches, tol))
     return rows
 
 
@@ -295,12 +298,12 @@ def _in_place(x: Any, y: Any, motion: np.ndarray, tol: float) -> bool:
     return min(reach[0][1], reach[1][1]) - max(reach[0][0], reach[1][0]) > tol
 
 
-def _kind_changes(
+def _changes_in_place(
     rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
 ) -> tuple[list[FeatureChange], dict[tuple[str, int], tuple[str, int]]]:
-    """``rows`` with each removed hole or slot that an added one of the other kind took the
-    place of (see the module) paired with it or made ambiguous, and the pairs as
-    ``{(list, original index): (list, updated index)}``."""
+    """``rows`` with each removed hole or slot that an added one took the place of (see the
+    module) paired with it, or made ambiguous; and the pairs as ``{(list, original index): (list,
+    updated index)}`` (a slot become a hole, or a hole become another hole)."""
     original, matches, tol = context
     gone = [
         (r.kind, r.original)
@@ -315,30 +318,32 @@ def _kind_changes(
     for kx, i in gone:
         x = feature(ra, kx, i)
         motion = _motion(original, matches, x.faces[0])
-        near[(kx, i)] = [(ky, j) for ky, j in new if ky != kx and _in_place(x, feature(rb, ky, j), motion, tol)]
+        near[(kx, i)] = [(ky, j) for ky, j in new if _in_place(x, feature(rb, ky, j), motion, tol)]
     claimed = Counter(y for ys in near.values() for y in ys)
     out: list[FeatureChange] = []
-    crossed: dict[tuple[str, int], tuple[str, int]] = {}
+    in_place: dict[tuple[str, int], tuple[str, int]] = {}
     told: set[tuple[FeatureName, int]] = set()
     for r in rows:
         ys = near.get((r.kind, r.original), []) if r.change == "removed" and r.original is not None else []
         if len(ys) == 1 and claimed[ys[0]] == 1 and r.original is not None:
             (ky, j), x = ys[0], feature(ra, r.kind, r.original)
-            moved = _moved_place(x, feature(rb, ky, j), _motion(original, matches, x.faces[0]), tol)
-            changed: tuple[tuple[str, Any, Any], ...] = (("kind", r.kind, ky), *moved)
-            out.append(FeatureChange(r.kind, r.original, j, "adapted", changed, updated_kind=ky))
-            crossed[(LISTS[r.kind], r.original)] = (LISTS[ky], j)
+            y, motion = feature(rb, ky, j), _motion(original, matches, x.faces[0])
+            if ky == r.kind:
+                out.append(FeatureChange(r.kind, r.original, j, "adapted", _changed(ky, x, y, motion, tol)))
+            else:
+                changed: tuple[tuple[str, Any, Any], ...] = (("kind", r.kind, ky), *_moved_place(x, y, motion, tol))
+                out.append(FeatureChange(r.kind, r.original, j, "adapted", changed, updated_kind=ky))
+            in_place[(LISTS[r.kind], r.original)] = (LISTS[ky], j)
         elif ys:
-            out.append(
-                FeatureChange(
-                    r.kind, r.original, None, "ambiguous", candidates=tuple(j for _, j in ys), updated_kind=ys[0][0]
-                )
-            )
+            ys = [y for y in ys if y[0] == r.kind] or ys  # candidates of one kind: its own where it has any
+            ky, candidates = ys[0][0], tuple(j for _, j in ys)
+            other = None if ky == r.kind else ky
+            out.append(FeatureChange(r.kind, r.original, None, "ambiguous", candidates=candidates, updated_kind=other))
         else:
             out.append(r)
             continue
         told |= set(ys)
-    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in told)], crossed
+    return [r for r in out if not (r.change == "added" and (r.kind, r.updated) in told)], in_place
 
 
 def _by_place(
@@ -506,16 +511,17 @@ def _pattern_rows(
     ra: Recognised,
     rb: Recognised,
     paired: dict[str, dict[int, int]],
-    crossed: dict[tuple[str, int], tuple[str, int]],
+    in_place: dict[tuple[str, int], tuple[str, int]],
     feature_rows: list[FeatureChange],
     context: tuple[Part, Matches, float],
 ) -> list[FeatureChange]:
-    """The patterns' rows: paired through their members' pairs (``paired`` per list, ``crossed``
-    between lists: :func:`_kind_changes`); a pattern whose members all changed alike says so."""
+    """The patterns' rows: paired through their members' pairs (``paired`` per list, ``in_place``
+    those :func:`_changes_in_place` made, across lists too); a pattern whose members all changed
+    alike says so."""
     original, matches, tol = context
     xs = [[(p.of, m) for m in p.members] for p in ra.patterns]
     ys = [[(q.of, m) for m in q.members] for q in rb.patterns]
-    member = {(key, i): (key, j) for key, pairs in paired.items() for i, j in pairs.items()} | crossed
+    member = {(key, i): (key, j) for key, pairs in paired.items() for i, j in pairs.items()} | in_place
     member_to = {a: [b] for a, b in member.items()}
     member_back = {b: [a] for a, b in member.items()}
     pairs, ambiguous = _paired(_goes_to(xs, ys, member_to), _goes_to(ys, xs, member_back))
