@@ -236,8 +236,9 @@ def _one_body(
     given = (original, updated)
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
-    found = completed_members(*given, fn(original, updated, seeds=seeds, threshold=threshold, delta=delta))
-    result = with_pieces(original, updated, found, delta)
+    found = fn(original, updated, seeds=seeds, threshold=threshold, delta=delta)
+    found.alignment = alignment  # the features' places compare under it
+    result = with_pieces(original, updated, completed_members(*given, found), delta)
     result = with_changes(original, updated, result, alignment, delta)
     result.alignment = alignment
     return result

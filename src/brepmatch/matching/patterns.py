@@ -16,6 +16,11 @@ member's place along and across its axis): roles are taken only when they tell a
 entities apart. The added matches carry the lowest score of their template's and the source
 ``pattern``.
 
+Where the updated part does not repeat a pattern (a member moved along the row, or changed),
+:func:`completed_members` takes the member correspondence from the features section instead
+(:mod:`brepmatch.matching.feature_changes`: each member and the feature it became) and completes
+the member pairs the same way; it drops nothing. It is part of every ``match``.
+
 Matches that pair members against the correspondence (the member at one end of a row matched
 to the member second from the other end, its neighbours in place) are dropped first, when the
 correspondence is well supported: at least :data:`MIN_AGREEING` member pairs and more than half
