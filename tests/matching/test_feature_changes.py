@@ -6,11 +6,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import parts
 import pytest
 
 from brepmatch.kernel.io import write_step
-from brepmatch.loading.part import from_shape, load
+from brepmatch.loading.part import from_shape, load, placed
+from brepmatch.matching.alignment import Alignment
 from brepmatch.matching.feature_changes import feature_changes
 from brepmatch.matching.result import Match, Matches, to_json, validate
 from brepmatch.methods import match
@@ -265,3 +267,17 @@ def test_a_member_counterbored_and_enlarged_in_its_place_is_that_member_adapted(
     assert [r["change"] for r in holes] == ["carried", "adapted"]
     assert sorted(holes[1]["changed"]) == ["diameter", "form", "steps"]
     assert holes[1]["changed"]["form"] == ["simple", "counterbored"]
+
+
+def test_a_member_moved_along_its_row_of_a_part_turned_and_moved_is_adapted_under_the_alignment():
+    """The same re-pitched row on a part turned a quarter about z and moved: the row's line is
+    where the alignment carries it, so the moved hole is still the member adapted."""
+    turn = np.array([[0.0, -1.0, 0.0, 100.0], [1.0, 0.0, 0.0, 50.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    a, b = _stepped((15.0, 20.0), (33.0, 20.0)), placed(_stepped((15.0, 20.0), (75.0, 20.0)), turn)
+    given = _only_hole(a, b, _first_by_x(a))
+    rows = {(r.kind, r.original): r for r in feature_changes(a, b, given)}
+    assert rows[("hole", 1 - _first_by_x(a))].change == "removed"  # as the files lie
+    given.alignment = Alignment(turn, "found")
+    rows = {(r.kind, r.original): r for r in feature_changes(a, b, given)}
+    moved = rows[("hole", 1 - _first_by_x(a))]
+    assert moved.change == "adapted" and sorted(c[0] for c in moved.changed) == ["depth", "position", "steps"]
