@@ -425,9 +425,9 @@ def _moved_along(kind: FeatureName, x: Any, y: Any, tol: float) -> bool:
 def _along(
     rows: list[FeatureChange], ra: Recognised, rb: Recognised, context: tuple[Part, Matches, float]
 ) -> tuple[list[FeatureChange], dict[tuple[FeatureName, int], int]]:
-    """``rows`` with each pattern member that found no partner, in a pattern some of whose
-    members did, paired with the one added feature like it on the pattern's line or ring (see
-    the module) when no other member could be that one; and the pairs so made."""
+    """``rows`` with each pattern member removed from a pattern some of whose members paired,
+    paired with the one added feature like it on the pattern's line or ring (see the module)
+    when no other member could be that one; and the pairs so made."""
     original, matches, tol = context
     at = {(r.kind, r.original): k for k, r in enumerate(rows) if r.original is not None and r.updated_kind is None}
     added = [(r.kind, r.updated) for r in rows if r.change == "added" and r.updated is not None]
@@ -438,8 +438,8 @@ def _along(
         if not any(r is not None and r.change in ("carried", "adapted") for r in state):
             continue
         for m, r in zip(p.members, state, strict=True):
-            if r is None or r.change not in ("removed", "ambiguous"):
-                continue
+            if r is None or r.change != "removed":
+                continue  # an ambiguous member has look-alikes of its own sizes: never picked between
             x = getattr(ra, p.of)[m]
             motion = _motion(original, matches, x.faces[0])
             ys = [j for k, j in added if k == kind and _moved_along(kind, x, getattr(rb, p.of)[j], tol)]
