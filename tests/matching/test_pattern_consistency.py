@@ -121,3 +121,21 @@ def test_no_member_is_completed_where_the_features_section_pairs_none():
     given = _member_matches(a, b, first)
     done = completed_members(a, b, given)
     assert {k: done.mapping(k) for k in KINDS} == {k: given.mapping(k) for k in KINDS}
+
+
+def test_a_member_moved_onto_thinner_material_gets_its_faces_only():
+    """Moved along the row to where the plate is half as thick, the hole ends in other
+    material: its bore takes its partner, its edges and vertices (new ones there) none."""
+    a, b = (
+        from_shape(parts.stepped_plate([(15.0, 20.0), (33.0, 20.0)])),
+        from_shape(parts.stepped_plate([(15.0, 20.0), (75.0, 20.0)])),
+    )
+    ha, hb = (recognise(p.graph, p.features).holes for p in (a, b))
+    first = 0 if ha[0].position[0] < ha[1].position[0] else 1
+    done = completed_members(a, b, _member_matches(a, b, first))
+    moved_a, moved_b = ha[1 - first], min(hb, key=lambda h: -h.position[0])
+    assert {m.original: m.updated for m in done.faces if m.original in moved_a.faces} == dict(
+        zip(moved_a.faces, moved_b.faces, strict=True)
+    )
+    for kind in ("edges", "vertices"):
+        assert not [m for m in done.of(kind) if m.original in set(getattr(moved_a, kind))], kind

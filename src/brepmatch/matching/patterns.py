@@ -162,9 +162,11 @@ def _complete_pairs(
     out: Matches,
     tol: float,
     source: str,
+    faces_only: frozenset[int] = frozenset(),
 ) -> None:
     """Add the matches of every member pair (``ma[i]``, ``mb[sigma[i]]``) with none of a kind
-    yet, as the template of the member pairs' matches of that kind says."""
+    yet, as the template of the member pairs' matches of that kind says (only faces for the
+    pairs ``faces_only`` names)."""
     a, b = parts
     taken = {k: ({m.original for m in out.of(k)}, {m.updated for m in out.of(k)}) for k in KINDS}
     for kind in KINDS:
@@ -176,7 +178,7 @@ def _complete_pairs(
         for i, x in enumerate(ma):
             j = sigma[i]
             ra_i, rb_j = roles_a[i], roles_b[j]
-            if ra_i is None or rb_j is None:
+            if ra_i is None or rb_j is None or (kind != "faces" and i in faces_only):
                 continue
             if set(getattr(x, kind)) & taken[kind][0] or set(getattr(mb[j], kind)) & taken[kind][1]:
                 continue  # a member pair the matches already speak for
@@ -190,8 +192,9 @@ def completed_members(original: Part, updated: Part, found: Matches) -> Matches:
     they became (the features section's pairs: :func:`~brepmatch.matching.feature_changes.feature_changes`,
     members paired by place included), whether or not the updated part repeats the pattern:
     every member pair with no match of a kind gets the roles the other member pairs' matches
-    pair (faces, edges, vertices), as :func:`completed_patterns` does; nothing is dropped.
-    ``found`` itself is not changed."""
+    pair (faces, edges, vertices), as :func:`completed_patterns` does, but a member whose
+    feature changed depth its faces only (it now ends in other material, where its edges and
+    vertices are new ones); nothing is dropped. ``found`` itself is not changed."""
     ra, rb = original.recognised(), updated.recognised()
     if not ra.patterns:
         return found
@@ -206,7 +209,8 @@ def completed_members(original: Part, updated: Part, found: Matches) -> Matches:
         ma = [m for k, m in enumerate(_members(ra, pa)) if k in kept]
         ys = [getattr(rb, pa.of)[partners[k].updated] for k in kept]
         mb = [facing(y, ys[0]) for y in ys]
-        _complete_pairs((original, updated), ma, mb, tuple(range(len(ma))), out, tol, "feature")
+        deeper = frozenset(i for i, k in enumerate(kept) if "depth" in {c[0] for c in partners[k].changed})
+        _complete_pairs((original, updated), ma, mb, tuple(range(len(ma))), out, tol, "feature", deeper)
     return out
 
 
