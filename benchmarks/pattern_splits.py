@@ -9,7 +9,8 @@ A folder of pairs is one sub-folder per pair holding ``old.step`` and ``new.step
 revision pairs' layout): every split pattern is listed. A dataset (``pairs/ID/original.step``,
 ``updated.step``, ``truth.json``) is scored against its truth: a pattern ends *split against
 the truth* when its members' states differ from the truth's and the result splits it; members
-*paired right* are those whose faces all have their true partners.
+*paired right* are those whose faces all have their true partners; the entities the member
+completion paired (``source`` ``feature``) are counted with how many have their true partner.
 """
 
 from __future__ import annotations
@@ -91,10 +92,23 @@ def _feature_splits(
     return out
 
 
-def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, int, int, int, int]]:
+def _completed(got: Matches, truth: Matches) -> tuple[int, int]:
+    """(entities the member completion paired, of them with a partner the truth gives them)."""
+    made = right = 0
+    for kind in ("faces", "edges", "vertices"):
+        true = {m.original: {m.updated, *m.also} for m in truth.of(kind)}
+        for m in got.of(kind):
+            if m.source == "feature":
+                made += 1
+                right += m.updated in true.get(m.original, set())
+    return made, right
+
+
+def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, ...]]:
     """Per method: (patterns on the original, split against the truth, members, members paired
     right, members whose change the features section gives as the truth's, patterns the
-    features section splits against the truth)."""
+    features section splits against the truth, entities completed through features, of them
+    right)."""
     a, b = load(pair / "original.step", isolate=False, workers=1), load(pair / "updated.step", isolate=False, workers=1)
     truth, _, _ = read_for_parts(pair / "truth.json", a, b)
     found = recognise(a.graph, a.features)
@@ -127,7 +141,8 @@ def dataset_scores(pair: Path, methods: list[str]) -> dict[str, tuple[int, int, 
             for k, v in true_changes.items():
                 if changes[k] != v:
                     print(f"  {pair.name} {method} {k}: truth {v}, got {changes[k]}", file=sys.stderr)
-        out[method] = (len(found.patterns), split, members, right, said, _feature_splits(found, changes, true_changes))
+        apart = _feature_splits(found, changes, true_changes)
+        out[method] = (len(found.patterns), split, members, right, said, apart, *_completed(got, truth))
     return out
 
 
@@ -148,16 +163,17 @@ def main() -> int:
     if (args.root / "pairs").is_dir():
         methods = args.methods.split(",")
         pairs = dataset_pairs(str(args.root), args.split)[: args.limit]
-        sums = {m: [0, 0, 0, 0, 0, 0] for m in methods}
+        sums = {m: [0] * 8 for m in methods}
         for d in tqdm(pairs, desc="pairs", file=sys.stderr):
             for m, row in dataset_scores(d, methods).items():
                 sums[m] = [x + y for x, y in zip(sums[m], row, strict=True)]
-        for m, (n, split, members, right, said, apart) in sums.items():
+        for m, (n, split, members, right, said, apart, made, made_right) in sums.items():
             print(
                 f"{m}: {len(pairs)} pairs, {n} patterns, {split} split against the truth; "
                 f"{right}/{members} members paired right ({100 * right / max(members, 1):.1f} %); "
                 f"{said}/{members} members' changes as the truth's ({100 * said / max(members, 1):.1f} %); "
-                f"{apart} patterns the features section splits against the truth"
+                f"{apart} patterns the features section splits against the truth; "
+                f"{made_right}/{made} entities completed through features with their true partner"
             )
         return 0
     pairs = sorted(d for d in args.root.iterdir() if (d / "old.step").exists() and (d / "new.step").exists())
