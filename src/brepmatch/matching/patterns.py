@@ -196,12 +196,18 @@ def completed_members(original: Part, updated: Part, found: Matches) -> Matches:
     feature changed depth its faces only (it now ends in other material, where its edges and
     vertices are new ones); nothing is dropped. ``found`` itself is not changed."""
     ra, rb = original.recognised(), updated.recognised()
-    if not ra.patterns:
-        return found
+    matched = {kind: {m.original for m in found.of(kind)} for kind in KINDS}
+    open_members = [
+        pa
+        for pa in ra.patterns
+        if any(not set(getattr(getattr(ra, pa.of)[m], kind)) <= matched[kind] for m in pa.members for kind in KINDS)
+    ]
+    if not open_members:
+        return found  # every member's every entity has a partner: nothing to complete
     rows = {(r.kind, r.original): r for r in feature_changes(original, updated, found, (ra, rb))}
     tol = max(length_tol(original.features), length_tol(updated.features))
     out = replace(found, faces=list(found.faces), edges=list(found.edges), vertices=list(found.vertices))
-    for pa in ra.patterns:
+    for pa in open_members:
         partners = [rows[(KIND_OF[pa.of], m)] for m in pa.members]
         kept = [k for k, r in enumerate(partners) if r.change in ("carried", "adapted") and r.updated_kind is None]
         if len(kept) < 2:
