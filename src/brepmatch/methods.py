@@ -173,6 +173,8 @@ METHODS: dict[str, Callable[..., Matches]] = {
 }
 #: methods whose result depends on a score threshold (swept by ``evaluate``)
 THRESHOLDED: set[str] = {"model", "clr"}
+#: the baselines, measured as they are: their matches are not completed through features
+BASELINES: frozenset[str] = frozenset({"exact", "overlap", "adjacency", "clr"})
 
 
 def register(name: str, fn: Callable[..., Matches]) -> None:
@@ -208,12 +210,13 @@ def match(
     fn = matcher or METHODS.get(method)
     if fn is None:
         raise BadInputError(f"unknown method {method!r} (available: {', '.join(sorted(METHODS))})")
+    complete = method not in BASELINES
     if len(original.bodies) > 1 or len(updated.bodies) > 1:
-        result = _by_body(original, updated, fn, seeds, threshold, delta, align, workers)
+        result = _by_body(original, updated, fn, seeds, threshold, delta, align, workers, complete=complete)
         result = without_kind_crossings(original, updated, result)  # its bodies are modified already
     else:
         result = without_kind_crossings(
-            original, updated, _one_body(original, updated, fn, seeds, threshold, delta, align)
+            original, updated, _one_body(original, updated, fn, seeds, threshold, delta, align, complete=complete)
         )
         result.bodies = [_settled_pair(0, 0, result, original.counts(), updated.counts())]
     result.method = method
@@ -229,16 +232,18 @@ def _one_body(
     threshold: float | None,
     delta: float | None,
     align: bool | Alignment,
+    complete: bool = True,
 ) -> Matches:
-    """The entity matching of one pair of single bodies (see :func:`match`); pattern members
-    completed through the features they became (:func:`~brepmatch.matching.patterns.completed_members`,
-    on the parts as given: recognition is the loaded part's, roles are in each member's frame)."""
+    """The entity matching of one pair of single bodies (see :func:`match`); with ``complete``
+    (all but the :data:`BASELINES`), pattern members completed through the features they became
+    (:func:`~brepmatch.matching.patterns.completed_members`, on the parts as given: recognition
+    is the loaded part's, roles are in each member's frame)."""
     given = (original, updated)
     original, updated, alignment = aligned(original, updated, align)
     seeds = with_regions(original, updated, alignment, seeds, delta)
     found = fn(original, updated, seeds=seeds, threshold=threshold, delta=delta)
     found.alignment = alignment  # the features' places compare under it
-    result = with_pieces(original, updated, completed_members(*given, found), delta)
+    result = with_pieces(original, updated, completed_members(*given, found) if complete else found, delta)
     result = with_changes(original, updated, result, alignment, delta)
     result.alignment = alignment
     return result
@@ -307,6 +312,7 @@ def _by_body(
     delta: float | None,
     align: bool | Alignment,
     workers: int = 1,
+    complete: bool = True,
 ) -> Matches:
     """Match two parts of several bodies body by body (see :func:`match`)."""
     if isinstance(align, Alignment):
@@ -321,7 +327,7 @@ def _by_body(
         a, b = body_part(original, row.original), body_part(updated, row.updated)  # type: ignore[arg-type]
         # a body in place under the file's motion follows it; the others are registered alone
         own: bool | Alignment = whole if row.transform is not None or align is False else True
-        return _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own)
+        return _one_body(a.part, b.part, fn, _within(seeds, a, b), threshold, delta, own, complete=complete)
 
     big = sum(len(original.bodies[r.original].faces) for r in paired if r.original is not None) >= PARALLEL_MIN_FACES
     found_each = iter(fork_map(one, len(paired), workers if big else 1))

@@ -19,7 +19,8 @@ entities apart. The added matches carry the lowest score of their template's and
 Where the updated part does not repeat a pattern (a member moved along the row, or changed),
 :func:`completed_members` takes the member correspondence from the features section instead
 (:mod:`brepmatch.matching.feature_changes`: each member and the feature it became) and completes
-the member pairs the same way; it drops nothing. It is part of every ``match``.
+the member pairs the same way; it drops nothing. It is part of ``match`` for every method
+but the baselines (:data:`~brepmatch.methods.BASELINES`, measured as they are).
 
 Matches that pair members against the correspondence (the member at one end of a row matched
 to the member second from the other end, its neighbours in place) are dropped first, when the
