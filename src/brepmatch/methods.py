@@ -198,7 +198,9 @@ def match(
     updated part lies (``align``: see :func:`aligned`); faces and edges written in pieces or
     split by an edit are then added as ``also``, merged ones as ``merged``
     (:mod:`brepmatch.matching.pieces`), and each match says how it changed
-    (:mod:`brepmatch.matching.changes`); a hole or slot changed in kind keeps no entity partner
+    (:mod:`brepmatch.matching.changes`); pattern members the method left without partners are
+    completed through the features they became (all methods but :data:`BASELINES`:
+    :func:`~brepmatch.matching.patterns.completed_members`); a hole or slot changed in kind keeps no entity partner
     (:mod:`brepmatch.matching.feature_consistency`). A part of several bodies is matched body by body: the
     bodies are paired first (:func:`~brepmatch.matching.bodies.pair_bodies`), then each pair's
     entities: a body in place under the file's motion (found, or given as ``align``) under that
