@@ -32,13 +32,17 @@ def kernel_pass(index: ShapeIndex, raw: RawTopology) -> tuple[EntityGraph, Featu
     return compute(desc, samples, raw, lambda which: sampling.tight_boxes(index.faces, which))
 
 
-def disjoint_solid_counts(shape: object, solids: list[object]) -> np.ndarray | None:
+def disjoint_solid_counts(
+    shape: object, solids: list[object], whole: tuple[int, int, int] | None = None
+) -> np.ndarray | None:
     """Per solid of ``shape`` (``solids``, in index order), how many faces, edges and vertices
     it holds ((S, 3) ints), where the solids hold every face, edge and vertex of ``shape`` and
     share none: the part's entity lists are then the solids' own, one solid's after another
-    (each list is built by one depth-first walk of the shape). None otherwise."""
+    (each list is built by one depth-first walk of the shape). None otherwise. ``whole``:
+    ``shape``'s own counts (:func:`~brepmatch.kernel.topology.entity_counts`), when known."""
     per_solid = np.array([entity_counts(solid) for solid in solids], dtype=np.int64).reshape(-1, 3)
-    return per_solid if (per_solid.sum(axis=0) == np.array(entity_counts(shape))).all() else None
+    total = np.array(whole if whole is not None else entity_counts(shape))
+    return per_solid if (per_solid.sum(axis=0) == total).all() else None
 
 
 def _body_pass(solid: object) -> tuple[RawTopology, EntityGraph, Features]:
@@ -67,14 +71,17 @@ def joined_raw(raws: list[RawTopology], n_vertices: list[int]) -> RawTopology:
     )
 
 
-def kernel_pass_by_body(shape: object, workers: int) -> tuple[EntityGraph, Features, ShapeIndex | None]:
+def kernel_pass_by_body(
+    shape: object, workers: int, whole: tuple[int, int, int] | None = None
+) -> tuple[EntityGraph, Features, ShapeIndex | None]:
     """The graph and features of ``shape`` (:func:`kernel_pass`), body by body in ``workers``
     forked processes (each walks its own solid's topology too, the largest solids first) where
     the part has several disjoint solids (:func:`disjoint_solid_counts`) and at least
     :data:`PARALLEL_MIN_FACES` faces; in this process otherwise, where the third item is the
-    whole part's index (None after the workers). The same graph and features either way."""
+    whole part's index (None after the workers). The same graph and features either way.
+    ``whole``: the part's face, edge and vertex counts, when the caller has them."""
     solids = solids_of(shape)
-    counts = disjoint_solid_counts(shape, solids) if workers > 1 and len(solids) > 1 else None
+    counts = disjoint_solid_counts(shape, solids, whole) if workers > 1 and len(solids) > 1 else None
     if counts is None or counts[:, 0].sum() < PARALLEL_MIN_FACES:
         index, raw = extract(shape)
         return (*kernel_pass(index, raw), index)

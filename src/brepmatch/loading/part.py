@@ -179,7 +179,7 @@ def _face_items(graph: EntityGraph, feats: Features) -> list[dict[str, Any]]:
             "area": area[i][0],
             "centroid": centroid[i],
             "bbox": bbox[i],
-            "reversed": bool(reversed_[i]),
+            "reversed": reversed_[i],
             "solid": solid[i],
             "loops": int(loops[i]),
             "edges": face_edges[i],
@@ -203,8 +203,8 @@ def _edge_items(g: EntityGraph, feats: Features) -> list[dict[str, Any]]:
             "bbox": bbox[i],
             "vertices": ends[i],
             "convexity": CONVEXITY_NAMES[convex[i]],
-            "degenerate": bool(degenerate[i]),
-            "seam": bool(seam[i]),
+            "degenerate": degenerate[i],
+            "seam": seam[i],
         }
         for i, c in enumerate(ccode.tolist())
     ]
@@ -244,12 +244,13 @@ def _analysed(
     part's index where the pass walked it whole (None otherwise). Refuses a shape with no
     faces, or with geometry out of range (``max_extent_mm``, :func:`check_in_range`), in one
     line (:class:`BadInputError`)."""
-    n_faces, n_edges, n_vertices = entity_counts(shape)
+    counts = entity_counts(shape)
+    n_faces, n_edges, n_vertices = counts
     if n_faces == 0:
         what = f"{n_edges} edges and {n_vertices} vertices" if n_edges else "nothing"
         raise BadInputError(f"the file holds no faces (no surface geometry; it has {what})", path)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # checked just below
-        graph, feats, index = kernel_pass_by_body(shape, workers)
+        graph, feats, index = kernel_pass_by_body(shape, workers, counts)
     check_in_range(feats, path, max_extent_mm)
     return graph, feats, index
 
